@@ -1,0 +1,131 @@
+"""2D navigation (paper §4).
+
+The agent lives on a grid of ``GRID`` x ``GRID`` cells and moves one cell per step in one of the four
+cardinal directions, interleaving its x and y moves at random as a recorded behaviour would; once at its
+target it stays. A trajectory is ``STEPS + 1`` states:
+
+=====  =====  ==========  ===============================================
+ col   name   unit        meaning
+=====  =====  ==========  ===============================================
+ 0     x      arena       horizontal position, cell / (GRID - 1), in [0, 1]
+ 1     y      arena       vertical position, cell / (GRID - 1), in [0, 1]
+=====  =====  ==========  ===============================================
+
+Feedback describes the difference of final positions of two trajectories that share a start, in cells,
+as two mutually exclusive word groups of ``BINS`` words each: group ``x`` holds ``left_30 .. left_1,
+none, right_1 .. right_29`` and group ``y`` the same with ``down`` / ``up``. The 61 possible differences
+-30..30 fall into 60 bins: +30 shares the top bin with +29 (it needs a start on one wall and a target on
+the other, about 0.2% of pairs). Text reads "move 7 right and 3 down"; "stay" is the empty move.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nudge.domains.base import Domain
+from nudge.errors import InvalidInput
+from nudge.feedback import AXIS_OF, SIGN_OF, read_moves
+from nudge.layout import StateField, TrajectoryLayout
+from nudge.vocab import Label, Vocabulary, WordGroup
+
+GRID = 31
+"""Cells per axis."""
+STEPS = 60
+"""Moves per trajectory: enough to cross the grid along both axes."""
+BINS = 60
+"""Words per group (paper: 60 bins along x and y)."""
+CELL = 1.0 / (GRID - 1)
+"""One cell in normalized arena units."""
+LOWEST = -(GRID - 1)
+"""The cell difference of the first bin."""
+
+
+def _group(name: str, neg: str, pos: str) -> WordGroup:
+    words = [f"{neg}_{n}" for n in range(GRID - 1, 0, -1)] + ["none"]
+    words += [f"{pos}_{n}" for n in range(1, BINS - len(words) + 1)]
+    return WordGroup(name, tuple(words))
+
+
+class Nav2D(Domain):
+    name = "nav2d"
+    description = "a point agent on a 31x31 grid moving one cell per step to a target"
+    layout = TrajectoryLayout(
+        fields=(
+            StateField("x", "arena", "horizontal position, 0 = left wall, 1 = right wall", 0.0, 1.0),
+            StateField("y", "arena", "vertical position, 0 = bottom wall, 1 = top wall", 0.0, 1.0),
+        ),
+        length=STEPS + 1,
+        dt=1.0,
+    )
+    vocab = Vocabulary((_group("x", "left", "right"), _group("y", "down", "up")))
+    examples = ("move 7 right and 3 down", "move 2 left", "go up 5", "stay")
+
+    def parse(self, text: str) -> Label:
+        cells = {"x": 0, "y": 0}
+        for m in read_moves(text, with_numbers=True, example=self.examples[0]):
+            count = 1 if m.count is None else m.count
+            if count > GRID - 1:
+                raise InvalidInput(f"{count} cells {m.direction} is more than the grid allows (at most {GRID - 1})")
+            cells[AXIS_OF[m.direction]] = SIGN_OF[m.direction] * count
+        return (self._bin(cells["x"]), self._bin(cells["y"]))
+
+    def render(self, label: Label) -> str:
+        label = self.vocab.check(label)
+        parts = []
+        for k, (neg, pos) in zip(label, (("left", "right"), ("down", "up"))):
+            d = k + LOWEST
+            if d:
+                parts.append(f"{abs(d)} {pos if d > 0 else neg}")
+        return "move " + " and ".join(parts) if parts else "stay"
+
+    def label_of_displacement(self, displacement: np.ndarray) -> Label:
+        cells = np.rint(np.asarray(displacement, dtype=np.float64) / CELL).astype(int)
+        return (self._bin(int(cells[0])), self._bin(int(cells[1])))
+
+    def direction_of(self, label: Label) -> np.ndarray:
+        label = self.vocab.check(label)
+        return np.array([(k + LOWEST) * CELL for k in label], dtype=np.float64)
+
+    def final_position(self, trajectories: np.ndarray) -> np.ndarray:
+        return np.asarray(trajectories)[..., -1, :2]
+
+    @staticmethod
+    def _bin(cells: int) -> int:
+        return int(np.clip(cells - LOWEST, 0, BINS - 1))
+
+
+def walk(start: tuple[int, int], target: tuple[int, int], rng: np.random.Generator) -> np.ndarray:
+    """One recorded behaviour: cell path from ``start`` to ``target``, x and y moves in random order.
+
+    Returns normalized states, shape (STEPS + 1, 2).
+    """
+    dx, dy = target[0] - start[0], target[1] - start[1]
+    moves = np.array([(int(np.sign(dx)), 0)] * abs(dx) + [(0, int(np.sign(dy)))] * abs(dy), dtype=np.int64)
+    moves = moves.reshape(-1, 2)[rng.permutation(abs(dx) + abs(dy))]
+    cells = np.zeros((STEPS + 1, 2), np.int64)
+    cells[0] = start
+    cells[1:len(moves) + 1] = np.asarray(start) + np.cumsum(moves, axis=0)
+    cells[len(moves) + 1:] = target
+    return (cells * CELL).astype(np.float32)
+
+
+def check_moves(trajectory: np.ndarray, tolerance: float = 0.25) -> dict:
+    """Is a (decoded) trajectory a sequence of legal moves?
+
+    Each state is snapped to its nearest cell; a state further than ``tolerance`` cells from its cell is
+    off the grid, and a step whose snapped cells differ by more than one cell (Manhattan) is illegal.
+    Returns the snapped path (normalized), the indices of off-grid states and of illegal steps.
+    """
+    cells = np.rint(np.asarray(trajectory, dtype=np.float64) / CELL)
+    off = np.abs(np.asarray(trajectory) / CELL - cells).max(axis=1) > tolerance
+    cells = np.clip(cells, 0, GRID - 1)
+    jumps = np.abs(np.diff(cells, axis=0)).sum(axis=1) > 1
+    return {
+        "snapped": (cells * CELL).astype(np.float32),
+        "off_grid_states": np.flatnonzero(off).tolist(),
+        "illegal_steps": np.flatnonzero(jumps).tolist(),
+        "legal": not off.any() and not jumps.any(),
+    }
+
+
+NAV2D = Nav2D()

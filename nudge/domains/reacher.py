@@ -1,0 +1,116 @@
+"""2-DoF reacher (paper §4), the arm of Gymnasium's Reacher-v5.
+
+Two hinge joints on a plane: ``joint0`` at the origin (unlimited) and ``joint1`` at the end of a 0.1 m
+link (range ±3.0 rad); the fingertip sits 0.11 m beyond ``joint1``. Both are torque-driven by motors of
+gear 200 and control range ±1. The simulation (MuJoCo, RK4, timestep 0.01 s, frame_skip 2) lives in
+:mod:`nudge.domains.reacher_sim`; this module holds what needs no simulator. A trajectory is the 51
+states s_0..s_50 of one 50-step episode (dt = 0.02 s):
+
+=====  ==========  =======  ==========================================================
+ col   name        unit     meaning
+=====  ==========  =======  ==========================================================
+ 0     theta1      rad      angle of joint0 (qpos[0] in Reacher-v5), 0 = link along +x
+ 1     theta2      rad      angle of joint1 relative to link 0 (qpos[1]), in [-3, 3]
+ 2     theta1_dot  rad/s    angular velocity of joint0 (qvel[0])
+ 3     theta2_dot  rad/s    angular velocity of joint1 (qvel[1])
+=====  ==========  =======  ==========================================================
+
+Feedback describes the difference of final fingertip positions of two episodes that share their start,
+discretized to 3 bins per axis: group ``x`` = (left, none, right), group ``y`` = (down, none, up). In the
+data, the second episode reaches the first one's target moved ``STEP`` metres along one of 8 directions
+spread uniformly on the plane; a component counts when it exceeds ``THRESHOLD``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nudge.domains.base import Domain
+from nudge.feedback import AXIS_OF, read_moves
+from nudge.layout import StateField, TrajectoryLayout
+from nudge.vocab import Label, Vocabulary, WordGroup
+
+LINK0 = 0.1
+"""Metres from joint0 to joint1."""
+LINK1 = 0.11
+"""Metres from joint1 to the fingertip."""
+EPISODE_STEPS = 50
+"""Control steps per episode."""
+DT = 0.02
+"""Seconds per control step (timestep 0.01 x frame_skip 2)."""
+TARGET_RADIUS = 0.2
+"""Targets are drawn uniformly in the disk of this radius (metres)."""
+STEP = 0.05
+"""Metres a feedback moves the target."""
+THRESHOLD = 0.35 * STEP
+"""A final-fingertip change counts along an axis past this many metres (between 0 and STEP·sin 45°)."""
+DIRECTIONS = 8
+"""Directions of feedback, spread uniformly: angle k·45°, k = 0..7, 0 = +x."""
+
+_RENDER = {
+    ("none", "none"): "stay",
+    ("right", "none"): "move right",
+    ("left", "none"): "move left",
+    ("none", "up"): "reach higher",
+    ("none", "down"): "reach lower",
+    ("right", "up"): "move up and to the right",
+    ("left", "up"): "move up and to the left",
+    ("right", "down"): "move down and to the right",
+    ("left", "down"): "move down and to the left",
+}
+
+
+def fingertip(theta1, theta2) -> np.ndarray:
+    """Analytic forward kinematics: joint angles (...) -> fingertip (..., 2) in metres."""
+    theta1, theta2 = np.asarray(theta1, np.float64), np.asarray(theta2, np.float64)
+    return np.stack([LINK0 * np.cos(theta1) + LINK1 * np.cos(theta1 + theta2),
+                     LINK0 * np.sin(theta1) + LINK1 * np.sin(theta1 + theta2)], axis=-1)
+
+
+class Reacher(Domain):
+    name = "reacher"
+    description = "the 2-DoF arm of Gymnasium Reacher-v5 (MuJoCo), 50 torque-controlled steps"
+    layout = TrajectoryLayout(
+        fields=(
+            StateField("theta1", "rad", "angle of joint0 (shoulder), unlimited"),
+            StateField("theta2", "rad", "angle of joint1 (elbow) relative to link 0", -3.0, 3.0),
+            StateField("theta1_dot", "rad/s", "angular velocity of joint0"),
+            StateField("theta2_dot", "rad/s", "angular velocity of joint1"),
+        ),
+        length=EPISODE_STEPS + 1,
+        dt=DT,
+    )
+    vocab = Vocabulary((WordGroup("x", ("left", "none", "right")), WordGroup("y", ("down", "none", "up"))))
+    examples = ("reach higher", "move right", "move down and to the left", "move a bit to the left")
+
+    def parse(self, text: str) -> Label:
+        words = {"x": "none", "y": "none"}
+        for m in read_moves(text, with_numbers=False, example=self.examples[0]):
+            words[AXIS_OF[m.direction]] = m.direction
+        return tuple(g.words.index(words[g.name]) for g in self.vocab.groups)
+
+    def render(self, label: Label) -> str:
+        return _RENDER[self.vocab.words_of(label)]
+
+    def label_of_displacement(self, displacement: np.ndarray) -> Label:
+        d = np.asarray(displacement, dtype=np.float64)
+        return tuple(int(np.digitize(v, [-THRESHOLD, THRESHOLD])) for v in d[:2])
+
+    def direction_of(self, label: Label) -> np.ndarray:
+        """The displacement the label names: STEP metres along its direction (zero for "stay")."""
+        v = np.array([k - 1 for k in self.vocab.check(label)], dtype=np.float64)
+        n = np.linalg.norm(v)
+        return v / n * STEP if n else v
+
+    def final_position(self, trajectories: np.ndarray) -> np.ndarray:
+        t = np.asarray(trajectories)
+        return fingertip(t[..., -1, self.layout.column("theta1")], t[..., -1, self.layout.column("theta2")])
+
+
+def direction_vector(k: int) -> np.ndarray:
+    """Unit vector of feedback direction k (angle k·45°)."""
+    a = 2 * np.pi * k / DIRECTIONS
+    return np.array([np.cos(a), np.sin(a)])
+
+
+REACHER = Reacher()

@@ -1,0 +1,99 @@
+"""Trajectory layout: what one state holds, how many states a trajectory has, and checking a trajectory.
+
+A trajectory is a float32 array of shape ``(length, len(fields))``: states s_0..s_T, one row each, the
+columns in field order. Batches add a leading axis. Networks see exactly this shape; flattening happens
+inside the graphs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nudge.errors import InvalidInput
+
+
+@dataclass(frozen=True)
+class StateField:
+    name: str
+    # column name, e.g. "theta1"
+    unit: str
+    # physical unit, e.g. "rad"
+    description: str
+    # what the column is, for people and for the discovery RPC
+    low: float = -1e3
+    # smallest accepted value (inclusive); the default only rejects absurd inputs
+    high: float = 1e3
+    # largest accepted value (inclusive)
+
+
+@dataclass(frozen=True)
+class TrajectoryLayout:
+    fields: tuple[StateField, ...]
+    # the columns of one state, in order
+    length: int
+    # number of states, s_0..s_{length-1}
+    dt: float
+    # seconds between consecutive states
+
+    @property
+    def state_dim(self) -> int:
+        return len(self.fields)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.length, self.state_dim)
+
+    @property
+    def flat_dim(self) -> int:
+        return self.length * self.state_dim
+
+    def column(self, name: str) -> int:
+        for i, f in enumerate(self.fields):
+            if f.name == name:
+                return i
+        raise KeyError(f"no state field {name!r}; fields are {[f.name for f in self.fields]}")
+
+    def validate(self, trajectory, *, batched: bool = False, what: str = "trajectory",
+                 tolerance: float = 0.0) -> np.ndarray:
+        """Return ``trajectory`` as float32 of shape (length, S), or (n, length, S) if ``batched``.
+
+        Raises :class:`InvalidInput` naming the expected shape, the first non-finite entry, or the first
+        value outside its field's range (widened by ``tolerance`` times the range width).
+        """
+        arr = np.asarray(trajectory, dtype=np.float32)
+        expected = ("n",) + self.shape if batched else self.shape
+        if arr.size == 0:
+            raise InvalidInput(f"{what} is empty; expected shape {expected} ({self._columns()})")
+        if (batched and (arr.ndim != 3 or arr.shape[1:] != self.shape)) or (not batched and arr.shape != self.shape):
+            raise InvalidInput(f"{what} has shape {tuple(arr.shape)}; expected {expected} ({self._columns()})")
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            idx = tuple(int(i) for i in np.argwhere(bad)[0])
+            raise InvalidInput(f"{what} holds a non-finite value ({arr[idx]}) at index {idx}; "
+                               f"field {self.fields[idx[-1]].name!r}")
+        for j, f in enumerate(self.fields):
+            slack = tolerance * (f.high - f.low)
+            col = arr[..., j]
+            out = (col < f.low - slack) | (col > f.high + slack)
+            if out.any():
+                idx = tuple(int(i) for i in np.argwhere(out)[0])
+                raise InvalidInput(f"{what} field {f.name!r} is {float(col[idx]):.4g} {f.unit} at state "
+                                   f"{idx[-1]}; expected within [{f.low}, {f.high}] {f.unit}")
+        return arr
+
+    def _columns(self) -> str:
+        return "states x [" + ", ".join(f"{f.name} ({f.unit})" for f in self.fields) + "]"
+
+    def to_json(self) -> dict:
+        return {
+            "length": self.length,
+            "dt": self.dt,
+            "fields": [{"name": f.name, "unit": f.unit, "description": f.description,
+                        "low": f.low, "high": f.high} for f in self.fields],
+        }
+
+    @classmethod
+    def from_json(cls, d: dict) -> "TrajectoryLayout":
+        return cls(tuple(StateField(**f) for f in d["fields"]), int(d["length"]), float(d["dt"]))

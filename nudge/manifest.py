@@ -1,0 +1,192 @@
+"""The artifact manifest: everything the service needs to know about an exported model, beside the ONNX
+files in one directory per domain (``artifacts/<domain>/manifest.json``).
+
+The four graphs and their tensor names are fixed here, once; training writes them, the service checks
+them. Trajectories enter and leave the graphs in physical units, shape ``(batch, length, state_dim)``:
+normalization is baked into the graphs and is stated nowhere else.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from nudge.domains import Domain, get_domain
+from nudge.errors import ArtifactError
+from nudge.layout import TrajectoryLayout
+from nudge.vocab import Vocabulary
+
+SCHEMA_VERSION = 1
+MANIFEST = "manifest.json"
+CONTEXT_POINTS = "validation_points.npy"
+"""Validation-set embedding points projected to 3-D, float32 (n, 3): static context for recordings."""
+BATCH = "batch"
+"""The name of the dynamic leading dimension of every graph input and output."""
+
+TRAJECTORY_ENCODER = "trajectory_encoder"
+TRAJECTORY_DECODER = "trajectory_decoder"
+FEEDBACK_ENCODER = "feedback_encoder"
+FEEDBACK_DECODER = "feedback_decoder"
+GRAPH_NAMES = (TRAJECTORY_ENCODER, TRAJECTORY_DECODER, FEEDBACK_ENCODER, FEEDBACK_DECODER)
+
+
+@dataclass(frozen=True)
+class TensorSpec:
+    name: str
+    # the ONNX input or output name
+    shape: tuple
+    # dimensions; BATCH marks the dynamic one
+    dtype: str = "float32"
+    # element type
+
+
+@dataclass(frozen=True)
+class GraphSpec:
+    file: str
+    # file name inside the artifact directory
+    inputs: tuple[TensorSpec, ...]
+    # the graph's one input
+    outputs: tuple[TensorSpec, ...]
+    # the graph's one output
+
+
+def expected_graphs(layout: TrajectoryLayout, vocab: Vocabulary, embedding_dim: int) -> dict[str, GraphSpec]:
+    """The four graphs' interfaces for a domain: the one definition both training and serving use."""
+    traj = TensorSpec("trajectory", (BATCH, layout.length, layout.state_dim))
+    point = TensorSpec("point", (BATCH, embedding_dim))
+    words = TensorSpec("words", (BATCH, vocab.size))
+    vector = TensorSpec("vector", (BATCH, embedding_dim))
+    probs = TensorSpec("probabilities", (BATCH, vocab.size))
+    return {
+        TRAJECTORY_ENCODER: GraphSpec(f"{TRAJECTORY_ENCODER}.onnx", (traj,), (point,)),
+        TRAJECTORY_DECODER: GraphSpec(f"{TRAJECTORY_DECODER}.onnx", (point,), (traj,)),
+        FEEDBACK_ENCODER: GraphSpec(f"{FEEDBACK_ENCODER}.onnx", (words,), (vector,)),
+        FEEDBACK_DECODER: GraphSpec(f"{FEEDBACK_DECODER}.onnx", (vector,), (probs,)),
+    }
+
+
+@dataclass
+class Manifest:
+    domain: str
+    # domain name, one of nudge.domains.DOMAINS
+    layout: TrajectoryLayout
+    # the trajectory layout the graphs were trained on
+    vocab: Vocabulary
+    # the feedback vocabulary the graphs were trained on
+    embedding_dim: int
+    # dimension of points and feedback vectors
+    graphs: dict[str, GraphSpec]
+    # the four graphs by name
+    projection: dict
+    # {"mean": [D], "components": [[D] x 3]}: fixed 3-D view of the embedding for recordings
+    training: dict
+    # the training config, as run
+    metrics: dict
+    # validation metrics of the exported checkpoint
+    examples: list[str] = field(default_factory=list)
+    # feedback a person might send
+    files: dict[str, str] = field(default_factory=dict)
+    # sha256 of every other file in the directory
+    schema_version: int = SCHEMA_VERSION
+    # manifest format version
+    normalization: str = "inside the graphs: trajectories enter and leave in the layout's physical units"
+    # where normalization lives (here only to say so)
+
+    @property
+    def model_version(self) -> str:
+        """A short, content-derived id of this export."""
+        h = hashlib.sha256("".join(sorted(self.files.values())).encode()).hexdigest()
+        return f"{self.domain}-{h[:12]}"
+
+    def to_json(self) -> dict:
+        return {
+            "schema_version": self.schema_version,
+            "model_version": self.model_version,
+            "domain": self.domain,
+            "layout": self.layout.to_json(),
+            "vocabulary": self.vocab.to_json(),
+            "examples": list(self.examples),
+            "embedding_dim": self.embedding_dim,
+            "graphs": {k: asdict(g) for k, g in self.graphs.items()},
+            "normalization": self.normalization,
+            "projection": self.projection,
+            "training": self.training,
+            "metrics": self.metrics,
+            "files": self.files,
+        }
+
+    def write(self, directory: Path) -> Path:
+        """Hash every file the manifest names and write ``manifest.json``."""
+        directory = Path(directory)
+        names = [g.file for g in self.graphs.values()] + [CONTEXT_POINTS]
+        self.files = {n: sha256(directory / n) for n in names}
+        path = directory / MANIFEST
+        path.write_text(json.dumps(self.to_json(), indent=2) + "\n")
+        return path
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def load(directory: Path, *, verify_files: bool = True) -> Manifest:
+    """Read and check ``directory/manifest.json``; raises :class:`ArtifactError` saying what is wrong."""
+    directory = Path(directory)
+    path = directory / MANIFEST
+    if not path.is_file():
+        raise ArtifactError(f"no {MANIFEST} in {directory}; run the training pipeline first (see README)")
+    try:
+        d = json.loads(path.read_text())
+    except (OSError, ValueError) as e:
+        raise ArtifactError(f"{path} is not valid JSON: {e}") from None
+    if d.get("schema_version") != SCHEMA_VERSION:
+        raise ArtifactError(f"{path} has schema_version {d.get('schema_version')!r}; this build reads {SCHEMA_VERSION}")
+    try:
+        m = Manifest(
+            domain=d["domain"],
+            layout=TrajectoryLayout.from_json(d["layout"]),
+            vocab=Vocabulary.from_json(d["vocabulary"]),
+            embedding_dim=int(d["embedding_dim"]),
+            graphs={k: GraphSpec(g["file"], tuple(TensorSpec(t["name"], tuple(t["shape"]), t["dtype"]) for t in g["inputs"]),
+                                 tuple(TensorSpec(t["name"], tuple(t["shape"]), t["dtype"]) for t in g["outputs"]))
+                    for k, g in d["graphs"].items()},
+            projection=d["projection"],
+            training=d.get("training", {}),
+            metrics=d.get("metrics", {}),
+            examples=d.get("examples", []),
+            files=d["files"],
+        )
+    except (KeyError, TypeError, ValueError) as e:
+        raise ArtifactError(f"{path} is missing or has a malformed field: {e!r}") from None
+    check_against_domain(m, get_domain_or_fail(m.domain, path))
+    if verify_files:
+        for name, digest in m.files.items():
+            f = directory / name
+            if not f.is_file():
+                raise ArtifactError(f"{f} is listed in the manifest but missing; re-run the training pipeline")
+            if sha256(f) != digest:
+                raise ArtifactError(f"{f} does not match its sha256 in {path} (corrupt or replaced)")
+    return m
+
+
+def get_domain_or_fail(name: str, path: Path) -> Domain:
+    try:
+        return get_domain(name)
+    except Exception:
+        raise ArtifactError(f"{path} is for domain {name!r}, which this build does not know") from None
+
+
+def check_against_domain(m: Manifest, domain: Domain) -> None:
+    """The export must match this build's contract exactly: same layout, vocabulary and graph interfaces."""
+    if m.layout != domain.layout:
+        raise ArtifactError(f"the {m.domain} export's trajectory layout differs from this build's; retrain")
+    if m.vocab != domain.vocab:
+        raise ArtifactError(f"the {m.domain} export's vocabulary differs from this build's; retrain")
+    expected = expected_graphs(domain.layout, domain.vocab, m.embedding_dim)
+    if set(m.graphs) != set(expected):
+        raise ArtifactError(f"the {m.domain} export has graphs {sorted(m.graphs)}; expected {sorted(expected)}")
+    for name, spec in expected.items():
+        if m.graphs[name] != spec:
+            raise ArtifactError(f"the {m.domain} export's {name} interface is {m.graphs[name]}; expected {spec}")
