@@ -40,8 +40,13 @@ class Domain(ABC):
         """The (x, y) displacement a label asks for, in the domain's plane units."""
 
     @abstractmethod
+    def plane_path(self, trajectories: np.ndarray) -> np.ndarray:
+        """(..., length, S) trajectories -> (..., length, 2): the point that feedback speaks of (nav2d: the
+        agent, reacher: the fingertip) on the plane, in plane units."""
+
     def final_position(self, trajectories: np.ndarray) -> np.ndarray:
-        """(..., length, S) trajectories -> (..., 2) final position on the plane, in plane units."""
+        """(..., length, S) trajectories -> (..., 2) final position on the plane."""
+        return self.plane_path(np.asarray(trajectories)[..., -1:, :])[..., 0, :]
 
     def all_labels(self) -> list[Label]:
         import itertools

@@ -86,8 +86,9 @@ class Nav2D(Domain):
         label = self.vocab.check(label)
         return np.array([(k + LOWEST) * CELL for k in label], dtype=np.float64)
 
-    def final_position(self, trajectories: np.ndarray) -> np.ndarray:
-        return np.asarray(trajectories)[..., -1, :2]
+    def plane_path(self, trajectories: np.ndarray) -> np.ndarray:
+        t = np.asarray(trajectories, dtype=np.float64)
+        return np.stack([t[..., self.layout.column("x")], t[..., self.layout.column("y")]], axis=-1)
 
     @staticmethod
     def _bin(cells: int) -> int:

@@ -102,9 +102,9 @@ class Reacher(Domain):
         n = np.linalg.norm(v)
         return v / n * STEP if n else v
 
-    def final_position(self, trajectories: np.ndarray) -> np.ndarray:
+    def plane_path(self, trajectories: np.ndarray) -> np.ndarray:
         t = np.asarray(trajectories)
-        return fingertip(t[..., -1, self.layout.column("theta1")], t[..., -1, self.layout.column("theta2")])
+        return fingertip(t[..., self.layout.column("theta1")], t[..., self.layout.column("theta2")])
 
 
 def direction_vector(k: int) -> np.ndarray:

@@ -1,0 +1,325 @@
+from google.protobuf.internal import containers as _containers
+from google.protobuf.internal import enum_type_wrapper as _enum_type_wrapper
+from google.protobuf import descriptor as _descriptor
+from google.protobuf import message as _message
+from collections.abc import Iterable as _Iterable, Mapping as _Mapping
+from typing import ClassVar as _ClassVar, Optional as _Optional, Union as _Union
+
+DESCRIPTOR: _descriptor.FileDescriptor
+
+class DType(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
+    __slots__ = ()
+    DTYPE_UNSPECIFIED: _ClassVar[DType]
+    DTYPE_FLOAT32: _ClassVar[DType]
+DTYPE_UNSPECIFIED: DType
+DTYPE_FLOAT32: DType
+
+class Tensor(_message.Message):
+    __slots__ = ("shape", "dtype", "data", "values")
+    SHAPE_FIELD_NUMBER: _ClassVar[int]
+    DTYPE_FIELD_NUMBER: _ClassVar[int]
+    DATA_FIELD_NUMBER: _ClassVar[int]
+    VALUES_FIELD_NUMBER: _ClassVar[int]
+    shape: _containers.RepeatedScalarFieldContainer[int]
+    dtype: DType
+    data: bytes
+    values: _containers.RepeatedScalarFieldContainer[float]
+    def __init__(self, shape: _Optional[_Iterable[int]] = ..., dtype: _Optional[_Union[DType, str]] = ..., data: _Optional[bytes] = ..., values: _Optional[_Iterable[float]] = ...) -> None: ...
+
+class Point2(_message.Message):
+    __slots__ = ("x", "y")
+    X_FIELD_NUMBER: _ClassVar[int]
+    Y_FIELD_NUMBER: _ClassVar[int]
+    x: float
+    y: float
+    def __init__(self, x: _Optional[float] = ..., y: _Optional[float] = ...) -> None: ...
+
+class InfoRequest(_message.Message):
+    __slots__ = ()
+    def __init__(self) -> None: ...
+
+class StateField(_message.Message):
+    __slots__ = ("name", "unit", "description", "low", "high")
+    NAME_FIELD_NUMBER: _ClassVar[int]
+    UNIT_FIELD_NUMBER: _ClassVar[int]
+    DESCRIPTION_FIELD_NUMBER: _ClassVar[int]
+    LOW_FIELD_NUMBER: _ClassVar[int]
+    HIGH_FIELD_NUMBER: _ClassVar[int]
+    name: str
+    unit: str
+    description: str
+    low: float
+    high: float
+    def __init__(self, name: _Optional[str] = ..., unit: _Optional[str] = ..., description: _Optional[str] = ..., low: _Optional[float] = ..., high: _Optional[float] = ...) -> None: ...
+
+class WordGroup(_message.Message):
+    __slots__ = ("name", "words")
+    NAME_FIELD_NUMBER: _ClassVar[int]
+    WORDS_FIELD_NUMBER: _ClassVar[int]
+    name: str
+    words: _containers.RepeatedScalarFieldContainer[str]
+    def __init__(self, name: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ...) -> None: ...
+
+class DomainInfo(_message.Message):
+    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics")
+    class MetricsEntry(_message.Message):
+        __slots__ = ("key", "value")
+        KEY_FIELD_NUMBER: _ClassVar[int]
+        VALUE_FIELD_NUMBER: _ClassVar[int]
+        key: str
+        value: float
+        def __init__(self, key: _Optional[str] = ..., value: _Optional[float] = ...) -> None: ...
+    NAME_FIELD_NUMBER: _ClassVar[int]
+    DESCRIPTION_FIELD_NUMBER: _ClassVar[int]
+    TRAJECTORY_LENGTH_FIELD_NUMBER: _ClassVar[int]
+    DT_FIELD_NUMBER: _ClassVar[int]
+    STATE_FIELDS_FIELD_NUMBER: _ClassVar[int]
+    WORD_GROUPS_FIELD_NUMBER: _ClassVar[int]
+    EXAMPLE_FEEDBACK_FIELD_NUMBER: _ClassVar[int]
+    MODEL_VERSION_FIELD_NUMBER: _ClassVar[int]
+    MODEL_SHA256_FIELD_NUMBER: _ClassVar[int]
+    EMBEDDING_DIM_FIELD_NUMBER: _ClassVar[int]
+    METRICS_FIELD_NUMBER: _ClassVar[int]
+    name: str
+    description: str
+    trajectory_length: int
+    dt: float
+    state_fields: _containers.RepeatedCompositeFieldContainer[StateField]
+    word_groups: _containers.RepeatedCompositeFieldContainer[WordGroup]
+    example_feedback: _containers.RepeatedScalarFieldContainer[str]
+    model_version: str
+    model_sha256: str
+    embedding_dim: int
+    metrics: _containers.ScalarMap[str, float]
+    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ...) -> None: ...
+
+class Limits(_message.Message):
+    __slots__ = ("max_lambdas", "max_abs_lambda", "max_message_bytes")
+    MAX_LAMBDAS_FIELD_NUMBER: _ClassVar[int]
+    MAX_ABS_LAMBDA_FIELD_NUMBER: _ClassVar[int]
+    MAX_MESSAGE_BYTES_FIELD_NUMBER: _ClassVar[int]
+    max_lambdas: int
+    max_abs_lambda: float
+    max_message_bytes: int
+    def __init__(self, max_lambdas: _Optional[int] = ..., max_abs_lambda: _Optional[float] = ..., max_message_bytes: _Optional[int] = ...) -> None: ...
+
+class InfoResponse(_message.Message):
+    __slots__ = ("domains", "default_domain", "server_version", "limits")
+    DOMAINS_FIELD_NUMBER: _ClassVar[int]
+    DEFAULT_DOMAIN_FIELD_NUMBER: _ClassVar[int]
+    SERVER_VERSION_FIELD_NUMBER: _ClassVar[int]
+    LIMITS_FIELD_NUMBER: _ClassVar[int]
+    domains: _containers.RepeatedCompositeFieldContainer[DomainInfo]
+    default_domain: str
+    server_version: str
+    limits: Limits
+    def __init__(self, domains: _Optional[_Iterable[_Union[DomainInfo, _Mapping]]] = ..., default_domain: _Optional[str] = ..., server_version: _Optional[str] = ..., limits: _Optional[_Union[Limits, _Mapping]] = ...) -> None: ...
+
+class ParsedFeedback(_message.Message):
+    __slots__ = ("text", "words")
+    TEXT_FIELD_NUMBER: _ClassVar[int]
+    WORDS_FIELD_NUMBER: _ClassVar[int]
+    text: str
+    words: _containers.RepeatedCompositeFieldContainer[GroupWord]
+    def __init__(self, text: _Optional[str] = ..., words: _Optional[_Iterable[_Union[GroupWord, _Mapping]]] = ...) -> None: ...
+
+class GroupWord(_message.Message):
+    __slots__ = ("group", "word")
+    GROUP_FIELD_NUMBER: _ClassVar[int]
+    WORD_FIELD_NUMBER: _ClassVar[int]
+    group: str
+    word: str
+    def __init__(self, group: _Optional[str] = ..., word: _Optional[str] = ...) -> None: ...
+
+class EncodeRequest(_message.Message):
+    __slots__ = ("domain", "trajectory", "feedback")
+    DOMAIN_FIELD_NUMBER: _ClassVar[int]
+    TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
+    FEEDBACK_FIELD_NUMBER: _ClassVar[int]
+    domain: str
+    trajectory: Tensor
+    feedback: str
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ...) -> None: ...
+
+class EncodeResponse(_message.Message):
+    __slots__ = ("domain", "embedding", "feedback")
+    DOMAIN_FIELD_NUMBER: _ClassVar[int]
+    EMBEDDING_FIELD_NUMBER: _ClassVar[int]
+    FEEDBACK_FIELD_NUMBER: _ClassVar[int]
+    domain: str
+    embedding: Tensor
+    feedback: ParsedFeedback
+    def __init__(self, domain: _Optional[str] = ..., embedding: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ...) -> None: ...
+
+class Verification(_message.Message):
+    __slots__ = ("passed", "summary", "realized", "actions", "tracking_rmse", "decoded_final", "realized_final", "original_final", "realized_change", "requested_direction", "angle_deg", "angle_threshold_deg", "direction_ok", "illegal_steps", "off_grid_states")
+    PASSED_FIELD_NUMBER: _ClassVar[int]
+    SUMMARY_FIELD_NUMBER: _ClassVar[int]
+    REALIZED_FIELD_NUMBER: _ClassVar[int]
+    ACTIONS_FIELD_NUMBER: _ClassVar[int]
+    TRACKING_RMSE_FIELD_NUMBER: _ClassVar[int]
+    DECODED_FINAL_FIELD_NUMBER: _ClassVar[int]
+    REALIZED_FINAL_FIELD_NUMBER: _ClassVar[int]
+    ORIGINAL_FINAL_FIELD_NUMBER: _ClassVar[int]
+    REALIZED_CHANGE_FIELD_NUMBER: _ClassVar[int]
+    REQUESTED_DIRECTION_FIELD_NUMBER: _ClassVar[int]
+    ANGLE_DEG_FIELD_NUMBER: _ClassVar[int]
+    ANGLE_THRESHOLD_DEG_FIELD_NUMBER: _ClassVar[int]
+    DIRECTION_OK_FIELD_NUMBER: _ClassVar[int]
+    ILLEGAL_STEPS_FIELD_NUMBER: _ClassVar[int]
+    OFF_GRID_STATES_FIELD_NUMBER: _ClassVar[int]
+    passed: bool
+    summary: str
+    realized: Tensor
+    actions: Tensor
+    tracking_rmse: float
+    decoded_final: Point2
+    realized_final: Point2
+    original_final: Point2
+    realized_change: Point2
+    requested_direction: Point2
+    angle_deg: float
+    angle_threshold_deg: float
+    direction_ok: bool
+    illegal_steps: _containers.RepeatedScalarFieldContainer[int]
+    off_grid_states: _containers.RepeatedScalarFieldContainer[int]
+    def __init__(self, passed: _Optional[bool] = ..., summary: _Optional[str] = ..., realized: _Optional[_Union[Tensor, _Mapping]] = ..., actions: _Optional[_Union[Tensor, _Mapping]] = ..., tracking_rmse: _Optional[float] = ..., decoded_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_final: _Optional[_Union[Point2, _Mapping]] = ..., original_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_change: _Optional[_Union[Point2, _Mapping]] = ..., requested_direction: _Optional[_Union[Point2, _Mapping]] = ..., angle_deg: _Optional[float] = ..., angle_threshold_deg: _Optional[float] = ..., direction_ok: _Optional[bool] = ..., illegal_steps: _Optional[_Iterable[int]] = ..., off_grid_states: _Optional[_Iterable[int]] = ...) -> None: ...
+
+class AdjustRequest(_message.Message):
+    __slots__ = ("domain", "trajectory", "feedback", "verify", "record")
+    DOMAIN_FIELD_NUMBER: _ClassVar[int]
+    TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
+    FEEDBACK_FIELD_NUMBER: _ClassVar[int]
+    VERIFY_FIELD_NUMBER: _ClassVar[int]
+    RECORD_FIELD_NUMBER: _ClassVar[int]
+    domain: str
+    trajectory: Tensor
+    feedback: str
+    verify: bool
+    record: bool
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ...) -> None: ...
+
+class AdjustResponse(_message.Message):
+    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording")
+    DOMAIN_FIELD_NUMBER: _ClassVar[int]
+    TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
+    FEEDBACK_FIELD_NUMBER: _ClassVar[int]
+    POINT_BEFORE_FIELD_NUMBER: _ClassVar[int]
+    POINT_AFTER_FIELD_NUMBER: _ClassVar[int]
+    VERIFICATION_FIELD_NUMBER: _ClassVar[int]
+    RECORDING_FIELD_NUMBER: _ClassVar[int]
+    domain: str
+    trajectory: Tensor
+    feedback: ParsedFeedback
+    point_before: Tensor
+    point_after: Tensor
+    verification: Verification
+    recording: str
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ...) -> None: ...
+
+class DescribeRequest(_message.Message):
+    __slots__ = ("domain", "before", "after", "record")
+    DOMAIN_FIELD_NUMBER: _ClassVar[int]
+    BEFORE_FIELD_NUMBER: _ClassVar[int]
+    AFTER_FIELD_NUMBER: _ClassVar[int]
+    RECORD_FIELD_NUMBER: _ClassVar[int]
+    domain: str
+    before: Tensor
+    after: Tensor
+    record: bool
+    def __init__(self, domain: _Optional[str] = ..., before: _Optional[_Union[Tensor, _Mapping]] = ..., after: _Optional[_Union[Tensor, _Mapping]] = ..., record: _Optional[bool] = ...) -> None: ...
+
+class GroupDistribution(_message.Message):
+    __slots__ = ("group", "words", "probabilities")
+    GROUP_FIELD_NUMBER: _ClassVar[int]
+    WORDS_FIELD_NUMBER: _ClassVar[int]
+    PROBABILITIES_FIELD_NUMBER: _ClassVar[int]
+    group: str
+    words: _containers.RepeatedScalarFieldContainer[str]
+    probabilities: _containers.RepeatedScalarFieldContainer[float]
+    def __init__(self, group: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ..., probabilities: _Optional[_Iterable[float]] = ...) -> None: ...
+
+class DescribeResponse(_message.Message):
+    __slots__ = ("domain", "text", "feedback", "distributions", "confidence", "point_before", "point_after", "recording")
+    DOMAIN_FIELD_NUMBER: _ClassVar[int]
+    TEXT_FIELD_NUMBER: _ClassVar[int]
+    FEEDBACK_FIELD_NUMBER: _ClassVar[int]
+    DISTRIBUTIONS_FIELD_NUMBER: _ClassVar[int]
+    CONFIDENCE_FIELD_NUMBER: _ClassVar[int]
+    POINT_BEFORE_FIELD_NUMBER: _ClassVar[int]
+    POINT_AFTER_FIELD_NUMBER: _ClassVar[int]
+    RECORDING_FIELD_NUMBER: _ClassVar[int]
+    domain: str
+    text: str
+    feedback: ParsedFeedback
+    distributions: _containers.RepeatedCompositeFieldContainer[GroupDistribution]
+    confidence: float
+    point_before: Tensor
+    point_after: Tensor
+    recording: str
+    def __init__(self, domain: _Optional[str] = ..., text: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., distributions: _Optional[_Iterable[_Union[GroupDistribution, _Mapping]]] = ..., confidence: _Optional[float] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., recording: _Optional[str] = ...) -> None: ...
+
+class LambdaRange(_message.Message):
+    __slots__ = ("start", "stop", "count")
+    START_FIELD_NUMBER: _ClassVar[int]
+    STOP_FIELD_NUMBER: _ClassVar[int]
+    COUNT_FIELD_NUMBER: _ClassVar[int]
+    start: float
+    stop: float
+    count: int
+    def __init__(self, start: _Optional[float] = ..., stop: _Optional[float] = ..., count: _Optional[int] = ...) -> None: ...
+
+class ExtrapolateRequest(_message.Message):
+    __slots__ = ("domain", "trajectory", "feedback", "lambdas", "range", "verify", "record")
+    DOMAIN_FIELD_NUMBER: _ClassVar[int]
+    TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
+    FEEDBACK_FIELD_NUMBER: _ClassVar[int]
+    LAMBDAS_FIELD_NUMBER: _ClassVar[int]
+    RANGE_FIELD_NUMBER: _ClassVar[int]
+    VERIFY_FIELD_NUMBER: _ClassVar[int]
+    RECORD_FIELD_NUMBER: _ClassVar[int]
+    domain: str
+    trajectory: Tensor
+    feedback: str
+    lambdas: _containers.RepeatedScalarFieldContainer[float]
+    range: LambdaRange
+    verify: bool
+    record: bool
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., lambdas: _Optional[_Iterable[float]] = ..., range: _Optional[_Union[LambdaRange, _Mapping]] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ...) -> None: ...
+
+class ExtrapolationStep(_message.Message):
+    __slots__ = ("trajectory", "point", "final_position", "verification")
+    LAMBDA_FIELD_NUMBER: _ClassVar[int]
+    TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
+    POINT_FIELD_NUMBER: _ClassVar[int]
+    FINAL_POSITION_FIELD_NUMBER: _ClassVar[int]
+    VERIFICATION_FIELD_NUMBER: _ClassVar[int]
+    trajectory: Tensor
+    point: Tensor
+    final_position: Point2
+    verification: Verification
+    def __init__(self, trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., point: _Optional[_Union[Tensor, _Mapping]] = ..., final_position: _Optional[_Union[Point2, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., **kwargs) -> None: ...
+
+class ExtrapolateResponse(_message.Message):
+    __slots__ = ("domain", "feedback", "steps", "recording")
+    DOMAIN_FIELD_NUMBER: _ClassVar[int]
+    FEEDBACK_FIELD_NUMBER: _ClassVar[int]
+    STEPS_FIELD_NUMBER: _ClassVar[int]
+    RECORDING_FIELD_NUMBER: _ClassVar[int]
+    domain: str
+    feedback: ParsedFeedback
+    steps: _containers.RepeatedCompositeFieldContainer[ExtrapolationStep]
+    recording: str
+    def __init__(self, domain: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., steps: _Optional[_Iterable[_Union[ExtrapolationStep, _Mapping]]] = ..., recording: _Optional[str] = ...) -> None: ...
+
+class EchoRequest(_message.Message):
+    __slots__ = ("payload",)
+    PAYLOAD_FIELD_NUMBER: _ClassVar[int]
+    payload: bytes
+    def __init__(self, payload: _Optional[bytes] = ...) -> None: ...
+
+class EchoResponse(_message.Message):
+    __slots__ = ("payload",)
+    PAYLOAD_FIELD_NUMBER: _ClassVar[int]
+    payload: bytes
+    def __init__(self, payload: _Optional[bytes] = ...) -> None: ...
