@@ -1,0 +1,78 @@
+"""manifest.load refuses what the service must not serve, and says why."""
+
+import json
+
+import numpy as np
+import pytest
+
+from nudge import manifest as M
+from nudge.domains import get_domain
+from nudge.errors import ArtifactError
+
+
+def _export(tmp_path, domain="reacher"):
+    d = get_domain(domain)
+    graphs = M.expected_graphs(d.layout, d.vocab, 32)
+    for g in graphs.values():
+        (tmp_path / g.file).write_bytes(b"not really onnx " + g.file.encode())
+    np.save(tmp_path / M.CONTEXT_POINTS, np.zeros((4, 3), np.float32))
+    m = M.Manifest(domain=d.name, layout=d.layout, vocab=d.vocab, embedding_dim=32, graphs=graphs,
+                   projection={"mean": [0.0] * 32, "components": [[0.0] * 32] * 3},
+                   training={"seed": 0}, metrics={"val_pred_mse": 0.1}, examples=list(d.examples))
+    m.write(tmp_path)
+    return m
+
+
+def test_round_trip(tmp_path):
+    m = _export(tmp_path)
+    back = M.load(tmp_path)
+    assert back.graphs == m.graphs and back.vocab == m.vocab and back.layout == m.layout
+    assert back.model_version == m.model_version and back.model_version.startswith("reacher-")
+    assert set(back.files) == {g.file for g in m.graphs.values()} | {M.CONTEXT_POINTS}
+
+
+def test_missing_manifest(tmp_path):
+    with pytest.raises(ArtifactError, match="no manifest.json .* run the training pipeline"):
+        M.load(tmp_path)
+
+
+def test_corrupt_file_is_caught(tmp_path):
+    _export(tmp_path)
+    (tmp_path / "feedback_decoder.onnx").write_bytes(b"tampered")
+    with pytest.raises(ArtifactError, match="feedback_decoder.onnx does not match its sha256"):
+        M.load(tmp_path)
+
+
+def test_missing_file_is_caught(tmp_path):
+    _export(tmp_path)
+    (tmp_path / "trajectory_encoder.onnx").unlink()
+    with pytest.raises(ArtifactError, match="trajectory_encoder.onnx is listed in the manifest but missing"):
+        M.load(tmp_path)
+
+
+def test_corrupt_json_and_schema(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    path.write_text(json.dumps({**d, "schema_version": 99}))
+    with pytest.raises(ArtifactError, match="schema_version 99"):
+        M.load(tmp_path)
+    path.write_text("{ not json")
+    with pytest.raises(ArtifactError, match="not valid JSON"):
+        M.load(tmp_path)
+
+
+def test_mismatched_contract(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    d["vocabulary"][0]["words"] = ["left", "right"]
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match="vocabulary differs"):
+        M.load(tmp_path)
+    d = json.loads(path.read_text())
+    d["vocabulary"] = get_domain("reacher").vocab.to_json()
+    d["graphs"]["trajectory_encoder"]["inputs"][0]["name"] = "traj"
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match="trajectory_encoder interface"):
+        M.load(tmp_path)
