@@ -1,0 +1,83 @@
+"""Protobuf <-> numpy for the wire types of ``nudge.v1``.
+
+A :class:`Tensor` carries its shape and dtype and exactly one payload: ``data`` (raw little-endian float32,
+read with ``np.frombuffer``, no copy) or ``values`` (packed floats, readable in grpcurl's JSON). Anything
+else is an :class:`InvalidInput` saying what was expected. Answers use the encoding of the request.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from nudge.errors import InvalidInput
+from nudge.v1 import nudge_pb2 as pb
+
+FLOAT32 = np.dtype("<f4")
+DTYPE_NAMES = {v.number: v.name for v in pb.DType.DESCRIPTOR.values}
+
+
+def to_array(t: pb.Tensor, what: str, expected: tuple) -> np.ndarray:
+    """Tensor -> float32 array of the shape it declares. ``expected`` only words the errors."""
+    want = (f"expected shape {list(expected)} float32, as little-endian bytes in `data` (dtype DTYPE_FLOAT32) "
+            f"or as `values`")
+    shape = tuple(t.shape)
+    n_data, n_values = len(t.data), len(t.values)
+    if n_data and n_values:
+        raise InvalidInput(f"{what} sets both `data` and `values`; set exactly one: {want}")
+    if not shape:
+        raise InvalidInput(f"{what} is empty or has no shape; {want}")
+    if min(shape) < 0:
+        raise InvalidInput(f"{what} has negative dimensions {list(shape)}; {want}")
+    dtype = t.dtype
+    if dtype != pb.DTYPE_FLOAT32 and (n_data or dtype != pb.DTYPE_UNSPECIFIED):
+        raise InvalidInput(f"{what} has dtype {DTYPE_NAMES.get(dtype, dtype)}; {want}")
+    size = math.prod(shape)
+    if size == 0:
+        raise InvalidInput(f"{what} is empty (shape {list(shape)}); {want}")
+    if n_data:
+        if n_data != 4 * size:
+            raise InvalidInput(f"{what} declares shape {list(shape)} ({size} floats, {4 * size} bytes) but `data` "
+                               f"holds {n_data} bytes; {want}")
+        return np.frombuffer(t.data, FLOAT32).reshape(shape)
+    if n_values != size:
+        raise InvalidInput(f"{what} declares shape {list(shape)} ({size} floats) but holds {n_values} values; {want}")
+    return np.array(t.values, np.float32).reshape(shape)
+
+
+def uses_values(t: pb.Tensor) -> bool:
+    return len(t.values) > 0
+
+
+def to_tensor(a: np.ndarray, values: bool = False) -> pb.Tensor:
+    """Array -> Tensor, as `values` when ``values`` else as raw bytes."""
+    if values:
+        return pb.Tensor(shape=a.shape, dtype=pb.DTYPE_FLOAT32, values=np.asarray(a, np.float32).ravel().tolist())
+    return pb.Tensor(shape=a.shape, dtype=pb.DTYPE_FLOAT32, data=np.asarray(a, FLOAT32).tobytes())
+
+
+def point2(xy) -> pb.Point2:
+    return pb.Point2(x=float(xy[0]), y=float(xy[1]))
+
+
+def parsed(fb) -> pb.ParsedFeedback:
+    """core.Feedback -> ParsedFeedback."""
+    return pb.ParsedFeedback(text=fb.text, words=[pb.GroupWord(group=g, word=w) for g, w in fb.words])
+
+
+def verification(v, values: bool = False) -> pb.Verification:
+    """service.verify.Verification -> the wire message; fields the check does not produce stay unset."""
+    out = pb.Verification(passed=bool(v.passed), summary=v.summary, realized=to_tensor(v.realized, values),
+                          direction_ok=bool(v.direction_ok),
+                          illegal_steps=[int(i) for i in v.illegal_steps or ()],
+                          off_grid_states=[int(i) for i in v.off_grid_states or ()])
+    if v.actions is not None:
+        out.actions.CopyFrom(to_tensor(v.actions, values))
+    for name in ("tracking_rmse", "angle_deg", "angle_threshold_deg"):
+        if getattr(v, name) is not None:
+            setattr(out, name, float(getattr(v, name)))
+    for name in ("decoded_final", "realized_final", "original_final", "realized_change", "requested_direction"):
+        if getattr(v, name) is not None:
+            getattr(out, name).CopyFrom(point2(getattr(v, name)))
+    return out

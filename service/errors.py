@@ -1,0 +1,60 @@
+"""The one place where errors become gRPC status codes.
+
+Every :class:`nudge.errors.NudgeError` is the caller's to fix and maps to a code by its class; a call the
+client gave up on (deadline, cancellation) ends quietly; anything else is a bug: the client gets INTERNAL
+with a fixed message and an id, the traceback goes to the server log only.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import uuid
+
+import grpc
+
+from nudge.errors import ArtifactError, InvalidInput, NudgeError, UnknownDomain, UnknownWord
+from service.core import CallEnded, NotReady
+
+log = logging.getLogger("service")
+
+
+CODES: tuple[tuple[type[BaseException], grpc.StatusCode], ...] = (
+    # most specific first: the first matching class wins
+    (UnknownWord, grpc.StatusCode.INVALID_ARGUMENT),
+    (UnknownDomain, grpc.StatusCode.INVALID_ARGUMENT),
+    (InvalidInput, grpc.StatusCode.INVALID_ARGUMENT),
+    (ArtifactError, grpc.StatusCode.FAILED_PRECONDITION),
+    (NudgeError, grpc.StatusCode.FAILED_PRECONDITION),
+    (NotReady, grpc.StatusCode.UNAVAILABLE),
+)
+
+INTERNAL_MESSAGE = "internal error (id {id}); the server log has the details"
+
+
+def code_of(error: BaseException) -> grpc.StatusCode:
+    for cls, code in CODES:
+        if isinstance(error, cls):
+            return code
+    return grpc.StatusCode.INTERNAL
+
+
+def status_handler(method):
+    """Wrap a servicer method so that every exception leaves as a status code with a readable message."""
+
+    @functools.wraps(method)
+    def wrapper(self, request, context: grpc.ServicerContext):
+        try:
+            return method(self, request, context)
+        except (NudgeError, NotReady) as e:
+            context.abort(code_of(e), str(e))
+        except CallEnded:
+            # nobody is listening any more; the code only shows up in our own log line
+            code = grpc.StatusCode.DEADLINE_EXCEEDED if (context.time_remaining() or 1) <= 0 else grpc.StatusCode.CANCELLED
+            context.abort(code, "the call ended before the server finished")
+        except Exception:
+            error_id = uuid.uuid4().hex[:12]
+            log.exception("internal error %s in %s", error_id, method.__name__)
+            context.abort(grpc.StatusCode.INTERNAL, INTERNAL_MESSAGE.format(id=error_id))
+
+    return wrapper

@@ -1,0 +1,120 @@
+"""The exported networks of one domain as onnxruntime sessions, checked against the manifest.
+
+Loading verifies the manifest and every file's sha256 (:func:`nudge.manifest.load`), then opens the four
+graphs and checks each one's real ONNX input and output names, shapes and element types against the
+manifest's interface: a mismatch is an :class:`ArtifactError` at start, never a wrong answer later.
+Sessions are opened once and shared by all threads (``InferenceSession.run`` is thread-safe).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import onnxruntime as ort
+
+from nudge import manifest as mf
+from nudge.domains import DOMAINS, Domain, get_domain
+from nudge.errors import ArtifactError
+
+
+def session_options() -> ort.SessionOptions:
+    """Tuned for tiny graphs served from a thread pool on few cores: one thread per run (the pool gives the
+    parallelism, and thread hand-offs would cost more than these graphs compute), no spinning."""
+    so = ort.SessionOptions()
+    so.intra_op_num_threads = 1
+    so.inter_op_num_threads = 1
+    so.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+    so.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
+    so.add_session_config_entry("session.intra_op.allow_spinning", "0")
+    so.add_session_config_entry("session.inter_op.allow_spinning", "0")
+    so.log_severity_level = 3
+    return so
+
+
+class Graph:
+    """One ONNX graph with one input and one output, called with a batch."""
+
+    def __init__(self, path: Path, spec: mf.GraphSpec, options: ort.SessionOptions):
+        try:
+            self.session = ort.InferenceSession(str(path), sess_options=options, providers=["CPUExecutionProvider"])
+        except Exception as e:  # onnxruntime raises its own classes for unreadable or invalid models
+            raise ArtifactError(f"{path} is not a loadable ONNX model: {str(e).splitlines()[0]}") from None
+        check_interface(path, "input", self.session.get_inputs(), spec.inputs)
+        check_interface(path, "output", self.session.get_outputs(), spec.outputs)
+        self.input = spec.inputs[0].name
+        self.outputs = [spec.outputs[0].name]
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        return self.session.run(self.outputs, {self.input: x})[0]
+
+
+def check_interface(path: Path, kind: str, actual, expected: tuple[mf.TensorSpec, ...]) -> None:
+    got = [(a.name, tuple(a.shape), a.type) for a in actual]
+    want = [(e.name, e.shape, f"tensor({'float' if e.dtype == 'float32' else e.dtype})") for e in expected]
+    ok = len(got) == len(want) and all(
+        g[0] == w[0] and g[2] == w[2] and len(g[1]) == len(w[1])
+        and all(_dim_ok(gd, wd) for gd, wd in zip(g[1], w[1]))
+        for g, w in zip(got, want))
+    if not ok:
+        raise ArtifactError(f"{path} has {kind}s {got}; the manifest expects {want} "
+                            f"({mf.BATCH!r} = a dynamic dimension); re-export the model")
+
+
+def _dim_ok(actual, expected) -> bool:
+    if expected == mf.BATCH:
+        return not isinstance(actual, int)  # any symbolic or unknown dimension
+    return actual == expected
+
+
+@dataclass
+class DomainModel:
+    domain: Domain
+    # the domain's contract (layout, vocabulary, grammar)
+    manifest: mf.Manifest
+    # the verified manifest
+    directory: Path
+    # where the artifact files are
+    manifest_sha256: str
+    # sha256 of manifest.json, reported by Info
+    trajectory_encoder: Graph
+    trajectory_decoder: Graph
+    feedback_encoder: Graph
+    feedback_decoder: Graph
+    context_points: np.ndarray
+    # validation-set points projected to 3-D, (n, 3): static context for recordings
+
+
+def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> DomainModel:
+    directory = Path(directory)
+    m = mf.load(directory)
+    options = options or session_options()
+    graphs = {name: Graph(directory / spec.file, spec, options) for name, spec in m.graphs.items()}
+    try:
+        points = np.load(directory / mf.CONTEXT_POINTS, allow_pickle=False).astype(np.float32)
+    except Exception as e:
+        raise ArtifactError(f"{directory / mf.CONTEXT_POINTS} is not a readable .npy array: {e}") from None
+    if points.ndim != 2 or points.shape[1] != 3:
+        raise ArtifactError(f"{directory / mf.CONTEXT_POINTS} has shape {points.shape}; expected (n, 3)")
+    return DomainModel(domain=get_domain(m.domain), manifest=m, directory=directory,
+                       manifest_sha256=mf.sha256(directory / mf.MANIFEST), context_points=points, **graphs)
+
+
+def load_all(artifacts: Path) -> dict[str, DomainModel]:
+    """Every domain exported under ``artifacts/<domain>/``; at least one must be there."""
+    artifacts = Path(artifacts)
+    if not artifacts.is_dir():
+        raise ArtifactError(f"artifacts directory {artifacts} does not exist; run the training pipeline first (see README)")
+    # a directory counts when it holds a manifest or is named for a domain (then a missing manifest is an error)
+    dirs = sorted(p for p in artifacts.iterdir() if p.is_dir() and ((p / mf.MANIFEST).exists() or p.name in DOMAINS))
+    if not dirs:
+        raise ArtifactError(f"{artifacts} holds no per-domain directories (e.g. {artifacts}/reacher/manifest.json); "
+                            "run the training pipeline first (see README)")
+    models = {}
+    for d in dirs:
+        model = load_domain(d)
+        if model.manifest.domain != d.name:
+            raise ArtifactError(f"{d} holds an export for domain {model.manifest.domain!r}; expected {d.name!r}")
+        models[d.name] = model
+    return models

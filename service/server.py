@@ -1,0 +1,104 @@
+"""The gRPC server: Nudge, grpc.health.v1 and server reflection on one port, with graceful shutdown.
+
+Start order: bind the port and answer health NOT_SERVING at once, load and check every model (a bad file
+stops the start with an :class:`ArtifactError`), then flip health to SERVING and print
+``serving on HOST:PORT``. Shutdown: health NOT_SERVING, then calls in flight get ``grace_s`` to finish.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from concurrent import futures
+
+import grpc
+from grpc_health.v1 import health, health_pb2, health_pb2_grpc
+from grpc_reflection.v1alpha import reflection
+
+from nudge.errors import NudgeError
+from nudge.v1 import nudge_pb2, nudge_pb2_grpc
+from service import models
+from service.calllog import CallLog
+from service.config import ServerConfig
+from service.core import Core
+from service.recording import EmbeddingContext, Recorder
+from service.servicer import NudgeServicer
+from service.verify import verify
+
+log = logging.getLogger("service")
+
+SERVICE_NAME = nudge_pb2.DESCRIPTOR.services_by_name["Nudge"].full_name
+"""nudge.v1.Nudge: the name health and reflection know the service by."""
+
+
+class StartError(NudgeError):
+    """The server cannot start as configured (port taken, bad address)."""
+
+
+class Server:
+    def __init__(self, config: ServerConfig):
+        self.config = config.validate()
+        self.health = health.HealthServicer()
+        self.servicer = NudgeServicer(config.max_message_bytes)
+        self.recorder: Recorder | None = None
+        self.stopped = threading.Event()
+        limit = config.max_message_bytes
+        self.grpc = grpc.server(
+            futures.ThreadPoolExecutor(max_workers=config.workers, thread_name_prefix="nudge"),
+            interceptors=[CallLog()] if config.log_calls else [],
+            options=[("grpc.max_receive_message_length", limit), ("grpc.max_send_message_length", limit),
+                     ("grpc.so_reuseport", 0)])
+        nudge_pb2_grpc.add_NudgeServicer_to_server(self.servicer, self.grpc)
+        health_pb2_grpc.add_HealthServicer_to_server(self.health, self.grpc)
+        reflection.enable_server_reflection(
+            (SERVICE_NAME, health_pb2.DESCRIPTOR.services_by_name["Health"].full_name, reflection.SERVICE_NAME),
+            self.grpc)
+        for name in ("", SERVICE_NAME):
+            self.health.set(name, health_pb2.HealthCheckResponse.NOT_SERVING)
+        address = f"{config.host}:{config.port}"
+        try:
+            self.port = self.grpc.add_insecure_port(address)
+        except RuntimeError as e:
+            raise StartError(f"cannot listen on {address}: {e}; is another server running there?") from None
+        if self.port == 0:
+            raise StartError(f"cannot listen on {address}; is another server running there?")
+
+    @property
+    def address(self) -> str:
+        return f"{self.config.host}:{self.port}"
+
+    def start(self) -> "Server":
+        """Listen, load the models, then serve. Raises ArtifactError (after stopping) on bad model files."""
+        self.grpc.start()
+        try:
+            core = self._load()
+        except BaseException:
+            self.grpc.stop(None)
+            raise
+        self.servicer.ready(core)
+        for name in ("", SERVICE_NAME):
+            self.health.set(name, health_pb2.HealthCheckResponse.SERVING)
+        return self
+
+    def _load(self) -> Core:
+        served = models.load_all(self.config.artifacts)
+        self.config.recordings.mkdir(parents=True, exist_ok=True)
+        contexts = {name: EmbeddingContext(mean=m.manifest.projection["mean"],
+                                           components=m.manifest.projection["components"],
+                                           points=m.context_points)
+                    for name, m in served.items()}
+        self.recorder = Recorder(self.config.recordings, contexts)
+        return Core(served, verify=verify, recorder=self.recorder, record_all=self.config.record_all)
+
+    def stop(self, grace: float | None = None) -> None:
+        """Health NOT_SERVING, let calls in flight finish (up to ``grace`` seconds), close the recorder."""
+        if self.stopped.is_set():
+            return
+        self.health.enter_graceful_shutdown()
+        self.grpc.stop(self.config.grace_s if grace is None else grace).wait()
+        if self.recorder is not None:
+            self.recorder.close()
+        self.stopped.set()
+
+    def wait(self) -> None:
+        self.grpc.wait_for_termination()
