@@ -1,0 +1,201 @@
+"""Command line client of the nudge service.
+
+    python clients/cli.py adjust --feedback "reach higher"     # built-in example, verified, recorded
+    python clients/cli.py info | health
+    python clients/cli.py encode --feedback "move right"       # or --trajectory FILE
+    python clients/cli.py describe --before a.npy --after b.npy
+    python clients/cli.py extrapolate --feedback "move right" --lambdas 0,1,2   # or --range 0 2 5
+
+Common options (before or after the subcommand): --target HOST:PORT (default 127.0.0.1:50051), --domain
+(reacher | nav2d, default reacher), --json (machine-readable JSON on stdout), --timeout, --retries.
+Trajectories come from --trajectory FILE (.npy, or .json holding a list of states or {"trajectory": [...]});
+without one, the domain's built-in example (clients/examples/) is used. adjust, describe and extrapolate
+verify and record by default (--no-verify, --no-record).
+
+Exit status: 0 on success, 1 when the server refuses or cannot be reached (one line on stderr), 2 for a
+bad command line or trajectory file.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+if __package__ in (None, ""):  # run as a script: find the repository, and its .venv if this python lacks deps
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from clients.bootstrap import prepare
+    prepare(__file__)
+
+import argparse
+import json
+from dataclasses import dataclass
+
+import grpc
+import numpy as np
+
+from clients import summary
+from clients.client import DEFAULT_TARGET, NudgeClient, NudgeClientError
+from clients.examples import TrajectoryFileError, example_trajectory, load_trajectory
+from clients.results import as_json
+
+
+@dataclass(frozen=True)
+class Output:
+    data: object
+    # what --json prints
+    text: str
+    # what a person reads
+    ok: bool = True
+    # False: exit 1 after printing (health not SERVING)
+
+
+def _trajectory(args, flag: str = "trajectory", which: str = "before") -> np.ndarray:
+    path = getattr(args, flag, None)
+    return load_trajectory(path) if path else example_trajectory(args.domain, which)
+
+
+def _lambdas(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers like 0,1,2; got {text!r}") from None
+
+
+def _save(path: str | None, trajectory: np.ndarray) -> None:
+    if not path:
+        return
+    if path.endswith(".json"):
+        Path(path).write_text(json.dumps({"trajectory": trajectory.tolist()}) + "\n")
+    else:
+        np.save(path, trajectory)
+
+
+# ---- subcommands: (client, args) -> Output -------------------------------------------------------------
+
+def cmd_info(c: NudgeClient, args) -> Output:
+    info = c.info()
+    return Output(as_json(info), summary.info_text(info))
+
+
+def cmd_health(c: NudgeClient, args) -> Output:
+    status = c.health(args.service)
+    return Output({"status": status}, status, ok=status == "SERVING")
+
+
+def cmd_encode(c: NudgeClient, args) -> Output:
+    if args.feedback is not None:
+        r = c.encode_feedback(args.feedback, domain=args.domain)
+    else:
+        r = c.encode_trajectory(_trajectory(args), domain=args.domain)
+    return Output(as_json(r), summary.encode_text(r))
+
+
+def cmd_adjust(c: NudgeClient, args) -> Output:
+    original = _trajectory(args)
+    r = c.adjust(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record)
+    _save(args.out, r.trajectory)
+    return Output(as_json(r), summary.adjust_text(r, original))
+
+
+def cmd_describe(c: NudgeClient, args) -> Output:
+    before, after = _trajectory(args, "before", "before"), _trajectory(args, "after", "after")
+    r = c.describe(before, after, domain=args.domain, record=args.record)
+    return Output(as_json(r), summary.describe_text(r))
+
+
+def cmd_extrapolate(c: NudgeClient, args) -> Output:
+    original = _trajectory(args)
+    if args.range is not None:
+        start, stop, count = args.range
+        if count != int(count):
+            raise argparse.ArgumentTypeError(f"--range COUNT must be a whole number, got {count:g}")
+        kw = {"range": (start, stop, int(count))}
+    else:
+        kw = {"lambdas": args.lambdas}
+    r = c.extrapolate(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record, **kw)
+    return Output(as_json(r), summary.extrapolate_text(r, original))
+
+
+# ---- command line ----------------------------------------------------------------------------------------
+
+def _common(p: argparse.ArgumentParser, defaults: bool) -> None:
+    """Options accepted before and after the subcommand; only the top level holds the defaults, so a value
+    given on either side wins."""
+    d = (lambda v: v) if defaults else (lambda v: argparse.SUPPRESS)
+    p.add_argument("--target", default=d(DEFAULT_TARGET), help=f"server address (default {DEFAULT_TARGET})")
+    p.add_argument("--domain", default=d("reacher"), help="reacher or nav2d (default reacher)")
+    p.add_argument("--json", action="store_true", default=d(False), help="print machine-readable JSON")
+    p.add_argument("--timeout", type=float, default=d(10.0), help="seconds per call (default 10)")
+    p.add_argument("--retries", type=int, default=d(3), help="retries while the server is unavailable (default 3)")
+
+
+def _run_flags(p: argparse.ArgumentParser, verify: bool = True) -> None:
+    if verify:
+        p.add_argument("--no-verify", dest="verify", action="store_false", help="skip verification")
+    p.add_argument("--no-record", dest="record", action="store_false", help="write no Rerun recording")
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="cli.py", description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog=__doc__.split("\n\n", 1)[1])
+    _common(ap, defaults=True)
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def add(name: str, fn, help: str) -> argparse.ArgumentParser:
+        p = sub.add_parser(name, help=help, description=help)
+        _common(p, defaults=False)
+        p.set_defaults(fn=fn)
+        return p
+
+    add("info", cmd_info, "served domains, state layouts, vocabularies, model versions, limits")
+    p = add("health", cmd_health, "the grpc.health.v1 status (exit 1 unless SERVING)")
+    p.add_argument("--service", default="", help="service name to check (default: the whole server)")
+    p = add("encode", cmd_encode, "a trajectory's point, or a feedback text's vector and parsed words")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--feedback", help="feedback text to encode")
+    g.add_argument("--trajectory", help="trajectory file (.npy/.json); default: the built-in example")
+    p = add("adjust", cmd_adjust, "apply feedback to a trajectory; verify and record by default")
+    p.add_argument("--feedback", required=True, help='e.g. "reach higher"')
+    p.add_argument("--trajectory", help="trajectory file (.npy/.json); default: the built-in example")
+    p.add_argument("--out", help="write the adjusted trajectory to this .npy or .json file")
+    _run_flags(p)
+    p = add("describe", cmd_describe, "the feedback that takes one trajectory to another")
+    p.add_argument("--before", help="trajectory file; default: the built-in example")
+    p.add_argument("--after", help="trajectory file; default: the built-in example moved by the domain's first example feedback")
+    _run_flags(p, verify=False)
+    p = add("extrapolate", cmd_extrapolate, "apply feedback scaled by each lambda")
+    p.add_argument("--feedback", required=True, help='e.g. "move right"')
+    p.add_argument("--trajectory", help="trajectory file (.npy/.json); default: the built-in example")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--lambdas", type=_lambdas, default=[0.0, 1.0, 2.0], help="comma-separated, default 0,1,2")
+    g.add_argument("--range", type=float, nargs=3, metavar=("START", "STOP", "COUNT"),
+                   help="COUNT evenly spaced lambdas from START to STOP inclusive")
+    _run_flags(p)
+    return ap
+
+
+def error_line(e: NudgeClientError, target: str) -> str:
+    if e.code == grpc.StatusCode.UNAVAILABLE:
+        return f"cannot reach the nudge server at {target} — start it with `python -m service`"
+    return f"{e.code.name}: {e.details}"
+
+
+def main(argv=None) -> int:
+    ap = parser()
+    args = ap.parse_args(argv)
+    try:
+        with NudgeClient(args.target, timeout=args.timeout, retries=args.retries) as c:
+            out = args.fn(c, args)
+    except NudgeClientError as e:
+        print(error_line(e, args.target), file=sys.stderr)
+        return 1
+    except (TrajectoryFileError, argparse.ArgumentTypeError) as e:
+        print(f"cli.py {args.command}: {e}", file=sys.stderr)
+        return 2
+    print(json.dumps(out.data) if args.json else out.text)
+    return 0 if out.ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,158 @@
+"""A typed Python client of the nudge.v1 service: numpy arrays in, frozen dataclasses out.
+
+    with NudgeClient("127.0.0.1:50051") as c:
+        r = c.adjust(trajectory, "reach higher", verify=True)
+        r.trajectory, r.words, r.verification.passed
+
+Every call has a deadline (``timeout`` seconds). A call that fails with UNAVAILABLE (no server yet, a
+restart) is retried ``retries`` more times with exponential backoff; any other failure raises
+:class:`NudgeClientError` at once, carrying the gRPC code and the server's message.
+"""
+
+from __future__ import annotations
+
+import random
+import time
+from collections.abc import Sequence
+
+import grpc
+from grpc_health.v1 import health_pb2, health_pb2_grpc
+
+from clients import results as R
+from clients.tensors import TensorError, to_tensor
+from nudge.v1 import nudge_pb2 as pb
+from nudge.v1 import nudge_pb2_grpc
+
+DEFAULT_TARGET = "127.0.0.1:50051"
+
+
+class NudgeClientError(Exception):
+    """A call failed: ``code`` is the gRPC status code, ``details`` the server's message."""
+
+    def __init__(self, code: grpc.StatusCode, details: str, *, method: str = "", target: str = "", attempts: int = 1):
+        self.code = code
+        self.details = details
+        self.method = method
+        self.target = target
+        self.attempts = attempts
+        super().__init__(f"{code.name}: {details}")
+
+
+class NudgeClient:
+    def __init__(self, target: str = DEFAULT_TARGET, *, timeout: float = 10.0, retries: int = 3,
+                 backoff: float = 0.1, max_backoff: float = 1.0, encoding: str = "data",
+                 max_message_bytes: int = 64 * 1024 * 1024):
+        if timeout <= 0:
+            raise ValueError(f"timeout must be > 0 seconds, got {timeout}")
+        if retries < 0:
+            raise ValueError(f"retries must be >= 0, got {retries}")
+        self.target = target
+        # seconds each attempt may take (the gRPC deadline)
+        self.timeout = timeout
+        # extra attempts after an UNAVAILABLE failure
+        self.retries = retries
+        # first pause between attempts, doubled each time up to max_backoff (seconds)
+        self.backoff = backoff
+        self.max_backoff = max_backoff
+        # how trajectories travel: "data" (raw float32 bytes) or "values" (packed floats)
+        self.encoding = encoding
+        to_tensor([], encoding)  # fail now on an unknown encoding
+        self._channel = grpc.insecure_channel(target, options=[
+            ("grpc.max_send_message_length", max_message_bytes),
+            ("grpc.max_receive_message_length", max_message_bytes),
+            # reconnect as fast as we retry: gRPC's default 1 s reconnect backoff would make the channel
+            # fail our retries instantly without dialling again
+            ("grpc.initial_reconnect_backoff_ms", int(backoff * 1000)),
+            ("grpc.min_reconnect_backoff_ms", int(backoff * 1000)),
+            ("grpc.max_reconnect_backoff_ms", int(max_backoff * 1000)),
+        ])
+        self._stub = nudge_pb2_grpc.NudgeStub(self._channel)
+        self._health = health_pb2_grpc.HealthStub(self._channel)
+
+    # ---- lifecycle ---------------------------------------------------------------------------------------
+
+    def close(self) -> None:
+        self._channel.close()
+
+    def __enter__(self) -> "NudgeClient":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # ---- calls -------------------------------------------------------------------------------------------
+
+    def info(self) -> R.Info:
+        """The served domains, their layouts, vocabularies and models, and the request limits."""
+        return R.info_of(self._call("Info", self._stub.Info, pb.InfoRequest()))
+
+    def health(self, service: str = "") -> str:
+        """The grpc.health.v1 status name: "SERVING", "NOT_SERVING", ... ("" = the whole server)."""
+        r = self._call("Health.Check", self._health.Check, health_pb2.HealthCheckRequest(service=service))
+        return health_pb2.HealthCheckResponse.ServingStatus.Name(r.status)
+
+    def echo(self, payload: bytes = b"") -> bytes:
+        """The server's do-nothing call, the baseline of benchmarks."""
+        return self._call("Echo", self._stub.Echo, pb.EchoRequest(payload=payload)).payload
+
+    def encode_trajectory(self, trajectory, *, domain: str = "") -> R.EncodeResult:
+        """A trajectory (length, state_dim) -> its point E_tau(tau)."""
+        req = pb.EncodeRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"))
+        return R.encode_of(self._call("Encode", self._stub.Encode, req))
+
+    def encode_feedback(self, text: str, *, domain: str = "") -> R.EncodeResult:
+        """A feedback text -> its vector E_l(f) and the words it parsed to."""
+        return R.encode_of(self._call("Encode", self._stub.Encode, pb.EncodeRequest(domain=domain, feedback=text)))
+
+    def adjust(self, trajectory, feedback: str, *, domain: str = "reacher", verify: bool = False,
+               record: bool = False) -> R.AdjustResult:
+        """D_tau(E_tau(tau) + E_l(f)); ``verify`` executes it (MuJoCo / grid check), ``record`` writes a .rrd."""
+        req = pb.AdjustRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"),
+                               feedback=feedback, verify=verify, record=record)
+        return R.adjust_of(self._call("Adjust", self._stub.Adjust, req))
+
+    def describe(self, before, after, *, domain: str = "reacher", record: bool = False) -> R.DescribeResult:
+        """The feedback that takes ``before`` to ``after``: D_l(E_tau(after) - E_tau(before))."""
+        req = pb.DescribeRequest(domain=domain, before=self._tensor(before, "before"),
+                                 after=self._tensor(after, "after"), record=record)
+        return R.describe_of(self._call("Describe", self._stub.Describe, req))
+
+    def extrapolate(self, trajectory, feedback: str, *, lambdas: Sequence[float] | None = None,
+                    range: tuple[float, float, int] | None = None, domain: str = "reacher",
+                    verify: bool = False, record: bool = False) -> R.ExtrapolateResult:
+        """D_tau(E_tau(tau) + lambda E_l(f)) for each lambda: a list, or ``range=(start, stop, count)``."""
+        if (lambdas is None) == (range is None):
+            raise ValueError("pass exactly one of lambdas=[...] or range=(start, stop, count)")
+        req = pb.ExtrapolateRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"),
+                                    feedback=feedback, verify=verify, record=record)
+        if lambdas is not None:
+            req.lambdas.extend(float(v) for v in lambdas)
+        else:
+            start, stop, count = range
+            req.range.CopyFrom(pb.LambdaRange(start=float(start), stop=float(stop), count=int(count)))
+        return R.extrapolate_of(self._call("Extrapolate", self._stub.Extrapolate, req))
+
+    # ---- plumbing ----------------------------------------------------------------------------------------
+
+    def _tensor(self, array, what: str) -> pb.Tensor:
+        try:
+            return to_tensor(array, self.encoding)
+        except TensorError as e:
+            raise NudgeClientError(grpc.StatusCode.INVALID_ARGUMENT, f"{what}: {e}", target=self.target) from None
+
+    def _call(self, method: str, rpc, request):
+        """One RPC under a deadline, retried with backoff while the server is UNAVAILABLE."""
+        attempts = self.retries + 1
+        for attempt in range(1, attempts + 1):
+            try:
+                response = rpc(request, timeout=self.timeout)
+            except grpc.RpcError as e:
+                code, details = e.code(), e.details() or ""
+                if code == grpc.StatusCode.UNAVAILABLE and attempt < attempts:
+                    # full jitter keeps many clients from retrying in lockstep
+                    pause = min(self.max_backoff, self.backoff * 2 ** (attempt - 1))
+                    time.sleep(pause * (0.5 + 0.5 * random.random()))
+                    continue
+                raise NudgeClientError(code, details, method=method, target=self.target, attempts=attempt) from None
+            return response
+        raise AssertionError("unreachable: the last attempt returns or raises")

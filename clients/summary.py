@@ -1,0 +1,123 @@
+"""Readable text for people at the CLI: each result as a few aligned lines.
+
+Changes on the plane are told in the domain's natural unit (reacher: cm of fingertip travel, nav2d: grid
+cells) and as a compass word, with +y as north and +x as east.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from clients import results as R
+from nudge.domains import get_domain, nav2d
+
+PLANE_UNITS = {"reacher": (100.0, "cm"), "nav2d": (1.0 / nav2d.CELL, "cells")}
+# domain -> (factor from plane units, unit name) for the distances shown
+RMSE_UNITS = {"reacher": (1.0, "rad"), "nav2d": (1.0 / nav2d.CELL, "cells")}
+# domain -> (factor, unit) of Verification.tracking_rmse (reacher: joint angles; nav2d: arena units)
+COMPASS = ("east", "north-east", "north", "north-west", "west", "south-west", "south", "south-east")
+# 8 compass words, counter-clockwise from +x, each covering 45 degrees
+
+
+def compass(vector) -> str:
+    x, y = float(vector[0]), float(vector[1])
+    if np.hypot(x, y) < 1e-9:
+        return "nowhere"
+    k = int(np.round(np.degrees(np.arctan2(y, x)) / 45.0)) % 8
+    return COMPASS[k]
+
+
+def movement(vector, domain: str) -> str:
+    """(dx, dy) in plane units -> e.g. "4.9 cm north (dx +0.2, dy +4.9)"."""
+    factor, unit = PLANE_UNITS.get(domain, (1.0, "units"))
+    raw = np.asarray(vector, np.float64) * factor
+    # rounding first, then + 0.0, shows -0.04 as +0.0 rather than -0.0
+    v = np.round(raw, 1) + 0.0
+    return f"{np.hypot(*raw):.1f} {unit} {compass(raw)} (dx {v[0]:+.1f}, dy {v[1]:+.1f})"
+
+
+def _rows(rows: list[tuple[str, str]]) -> str:
+    width = max(len(k) for k, _ in rows)
+    return "\n".join(f"{k.ljust(width)}  {v}" for k, v in rows)
+
+
+def words(p: R.ParsedFeedback) -> str:
+    return ", ".join(f"{g}={w}" for g, w in p.words)
+
+
+def info_text(info: R.Info) -> str:
+    out = [f"nudge server {info.server_version or '(no version)'}, default domain {info.default_domain!r}; "
+           f"limits: {info.limits.max_lambdas} lambdas, |lambda| <= {info.limits.max_abs_lambda:g}, "
+           f"{info.limits.max_message_bytes} bytes per message"]
+    for d in info.domains:
+        fields = ", ".join(f"{f.name} ({f.unit})" for f in d.state_fields)
+        groups = "; ".join(f"{g.name}: {' '.join(g.words) if len(g.words) <= 8 else f'{g.words[0]} .. {g.words[-1]} ({len(g.words)} words)'}"
+                           for g in d.word_groups)
+        metrics = ", ".join(f"{k} {v:.4g}" for k, v in sorted(d.metrics.items()))
+        out += ["", f"{d.name}: {d.description}", _rows([
+            ("trajectory", f"{d.trajectory_length} states x [{fields}], dt {d.dt:g} s"),
+            ("vocabulary", groups),
+            ("examples", " | ".join(d.example_feedback)),
+            ("model", f"{d.model_version} (manifest sha256 {d.model_sha256[:12]}), embedding dim {d.embedding_dim}"),
+            ("metrics", metrics or "(none)"),
+        ])]
+    return "\n".join(out)
+
+
+def encode_text(r: R.EncodeResult) -> str:
+    rows = [("domain", r.domain)]
+    if r.feedback is not None:
+        rows.append(("parsed", f"{r.feedback.text!r} ({words(r.feedback)})"))
+    rows.append(("vector" if r.feedback is not None else "point", np.array2string(r.embedding, precision=3, max_line_width=100)))
+    rows.append(("norm", f"{np.linalg.norm(r.embedding):.4f}"))
+    return _rows(rows)
+
+
+def verification_rows(v: R.VerificationResult | None, domain: str) -> list[tuple[str, str]]:
+    if v is None:
+        return [("verified", "not asked (--no-verify)")]
+    rows = []
+    if v.realized_change is not None:
+        how = "tracked in MuJoCo" if domain == "reacher" else "snapped to the grid"
+        factor, unit = RMSE_UNITS.get(domain, (1.0, ""))
+        rows.append(("realized", f"{movement(v.realized_change, domain)} {how}, "
+                                 f"tracking RMSE {v.tracking_rmse * factor:.4f} {unit}"))
+    rows.append(("verified", f"{'PASSED' if v.passed else 'FAILED'}: {v.summary}"))
+    return rows
+
+
+def adjust_text(r: R.AdjustResult, original: np.ndarray) -> str:
+    domain = get_domain(r.domain)
+    change = domain.final_position(r.trajectory) - domain.final_position(original)
+    what = "fingertip" if r.domain == "reacher" else "agent"
+    rows = [("parsed", f"{r.text!r} ({words(r.feedback)})"),
+            ("decoded", f"final {what} moves {movement(change, r.domain)}")]
+    rows += verification_rows(r.verification, r.domain)
+    rows.append(("recording", r.recording or "not asked (--no-record)"))
+    return _rows(rows)
+
+
+def describe_text(r: R.DescribeResult) -> str:
+    rows = [("description", f"{r.text!r} ({words(r.feedback)}), confidence {r.confidence:.3f}")]
+    for d in r.distributions:
+        top = np.argsort(d.probabilities)[::-1][:3]
+        rows.append((f"group {d.group}", ", ".join(f"{d.words[i]} {d.probabilities[i]:.3f}" for i in top)))
+    rows.append(("recording", r.recording or "not asked (--no-record)"))
+    return _rows(rows)
+
+
+def extrapolate_text(r: R.ExtrapolateResult, original: np.ndarray) -> str:
+    domain = get_domain(r.domain)
+    start = domain.final_position(original)
+    lines = [f"parsed {r.feedback.text!r} ({words(r.feedback)})"]
+    for s in r.steps:
+        change = domain.final_position(s.trajectory) - start
+        line = f"lambda {s.lam:+6.2f}  decoded {movement(change, r.domain)}"
+        if s.verification is not None:
+            v = s.verification
+            line += f"  | {'PASSED' if v.passed else 'FAILED'}"
+            if v.realized_change is not None:
+                line += f", realized {movement(v.realized_change, r.domain)}"
+        lines.append(line)
+    lines.append(f"recording {r.recording or 'not asked (--no-record)'}")
+    return "\n".join(lines)
