@@ -1,0 +1,90 @@
+"""The one config of a training run: data protocol, networks, losses, optimisation.
+
+Every program in this package (one training, the ablation, the whole pipeline) builds its runs from
+:class:`TrainConfig`; :mod:`training.presets` holds the named settings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+
+from nudge.domains import DOMAINS
+
+PROTOCOLS = ("paper", "grouped")
+LOSS_TERMS = ("align", "pred", "tau", "desc")
+SCHEDULES = ("constant", "cosine")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    domain: str = "nav2d"
+    # which domain's data to train on, one of nudge.domains.DOMAINS
+    protocol: str = "grouped"
+    # "paper": independent pairs, split by pair; "grouped": all labelled pairs within start groups, split by group
+    trajectories: int = 2000
+    # trajectory budget (paper: 1000 pairs = 2000 trajectories)
+    group_size: int = 10
+    # nav2d "grouped": trajectories that share one start (reacher groups are a centre target + its 8 neighbours)
+    val_fraction: float = 0.25
+    # share of pairs ("paper") or start groups ("grouped") held out for validation (paper: 250 of 1000)
+    embedding_dim: int = 32
+    # dimension of behaviour points and feedback vectors (paper: 32)
+    losses: tuple[str, ...] = LOSS_TERMS
+    # which loss terms are on (the ablation switches them off)
+    lambda1: float = 1.0
+    # weight of L_pred + L_tau in the total loss
+    lambda2: float = 1.0
+    # weight of L_desc in the total loss
+    lr: float = 1e-4
+    # Adam learning rate (paper: 1e-4)
+    lr_schedule: str = "constant"
+    # "constant", or "cosine" decay to lr/20 over the run
+    weight_decay: float = 0.0
+    # L2 penalty passed to Adam
+    epochs: int = 300
+    # passes over the training pairs
+    batch_size: int = 32
+    # pairs per optimisation step
+    evals: int = 60
+    # validation evaluations over the run (the best checkpoint is chosen among them)
+    seed: int = 0
+    # seeds data generation, initialisation and batching
+    threads: int = 1
+    # torch intra-op threads for this run
+    progress: bool = True
+    # show tqdm progress bars
+
+    def __post_init__(self):
+        if self.domain not in DOMAINS:
+            raise ValueError(f"domain is {self.domain!r}; expected one of {sorted(DOMAINS)}")
+        if self.protocol not in PROTOCOLS:
+            raise ValueError(f"protocol is {self.protocol!r}; expected one of {PROTOCOLS}")
+        if self.trajectories < 8:
+            raise ValueError(f"trajectories is {self.trajectories}; expected at least 8")
+        if self.group_size < 2:
+            raise ValueError(f"group_size is {self.group_size}; expected at least 2 (a pair)")
+        if not 0.0 < self.val_fraction < 1.0:
+            raise ValueError(f"val_fraction is {self.val_fraction}; expected strictly between 0 and 1")
+        if self.embedding_dim < 3:
+            raise ValueError(f"embedding_dim is {self.embedding_dim}; expected at least 3 (the 3-D projection)")
+        unknown = [t for t in self.losses if t not in LOSS_TERMS]
+        if unknown or not self.losses:
+            raise ValueError(f"losses is {self.losses!r}; expected a non-empty subset of {LOSS_TERMS}")
+        for name in ("lambda1", "lambda2", "weight_decay"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} is {getattr(self, name)}; expected >= 0")
+        if not 0.0 < self.lr < 1.0:
+            raise ValueError(f"lr is {self.lr}; expected in (0, 1)")
+        if self.lr_schedule not in SCHEDULES:
+            raise ValueError(f"lr_schedule is {self.lr_schedule!r}; expected one of {SCHEDULES}")
+        for name in ("epochs", "batch_size", "evals", "threads"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} is {getattr(self, name)}; expected >= 1")
+
+    def with_(self, **changes) -> "TrainConfig":
+        return replace(self, **changes)
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["losses"] = list(self.losses)
+        return d

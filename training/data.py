@@ -1,0 +1,74 @@
+"""Labelled trajectory pairs, the two ways of forming them, and the train/validation split.
+
+A :class:`Pairs` holds every trajectory once (physical units, the domain layout's shape) and the pairs as
+index arrays into it, so the grouped protocol's many pairs cost no copies. Labels always come from the
+trajectories' ACTUAL final positions on the plane (``domain.final_position``), never from the targets the
+expert was given, so a label says what really changed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nudge.domains import Domain, get_domain
+
+
+@dataclass(frozen=True)
+class Pairs:
+    trajectories: np.ndarray
+    # (N, length, state_dim) float32, physical units
+    first: np.ndarray
+    # (n,) int64: index of tau_1 of each pair
+    second: np.ndarray
+    # (n,) int64: index of tau_2 of each pair
+    labels: np.ndarray
+    # (n, groups) int64: the feedback f that takes tau_1 to tau_2, one word per group
+    group: np.ndarray
+    # (n,) int64: the start group of each pair; the split never cuts a group
+
+    def __len__(self) -> int:
+        return len(self.first)
+
+    def subset(self, mask: np.ndarray) -> "Pairs":
+        return Pairs(self.trajectories, self.first[mask], self.second[mask], self.labels[mask], self.group[mask])
+
+    def used_trajectories(self) -> np.ndarray:
+        """Indices of the trajectories some pair uses, sorted."""
+        return np.unique(np.concatenate([self.first, self.second]))
+
+
+def label_pairs(domain: Domain, trajectories: np.ndarray, first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """(n,) index pairs -> (n, groups) labels of the change of final position from tau_1 to tau_2."""
+    final = domain.final_position(trajectories)  # (N, 2) plane units
+    moved = final[second] - final[first]
+    return np.array([domain.label_of_displacement(d) for d in moved], dtype=np.int64).reshape(len(first), -1)
+
+
+def make_pairs(domain_name: str, protocol: str, trajectories: int, rng: np.random.Generator, *,
+               group_size: int = 10, progress: bool = True) -> Pairs:
+    """Generate ``trajectories`` expert trajectories of a domain and pair them by ``protocol``."""
+    domain = get_domain(domain_name)
+    if domain.name == "nav2d":
+        from training import nav2d_data as gen
+        states, first, second, group = gen.generate(protocol, trajectories, rng, group_size=group_size,
+                                                    progress=progress)
+    else:
+        from training import reacher_data as gen
+        states, first, second, group = gen.generate(protocol, trajectories, rng, progress=progress)
+    # MuJoCo joint limits are soft: the elbow may overshoot its ±3 rad limit by a few mrad
+    domain.layout.validate(states, batched=True, what=f"generated {domain.name} trajectories", tolerance=1e-3)
+    return Pairs(states, first, second, label_pairs(domain, states, first, second), group)
+
+
+def split(pairs: Pairs, val_fraction: float, rng: np.random.Generator) -> tuple[Pairs, Pairs]:
+    """Hold out ``val_fraction`` of the start groups (paper protocol: every pair is its own group)."""
+    groups = np.unique(pairs.group)
+    n_val = int(round(val_fraction * len(groups)))
+    if not 0 < n_val < len(groups):
+        raise ValueError(f"{len(groups)} groups with val_fraction {val_fraction} leave an empty side; "
+                         f"expected at least one group on each side")
+    val_groups = rng.choice(groups, size=n_val, replace=False)
+    val = np.isin(pairs.group, val_groups)
+    return pairs.subset(~val), pairs.subset(val)

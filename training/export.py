@@ -1,0 +1,75 @@
+"""Export a trained model as the contract the service reads: four ONNX graphs and a manifest.
+
+Graph interfaces (file, tensor names, shapes) come from :func:`nudge.manifest.expected_graphs`; the
+leading ``batch`` dimension is dynamic. Standardisation is inside the trajectory graphs, and the feedback
+decoder's graph outputs the per-group softmax probabilities. The manifest also fixes a 3-D PCA of the
+embedding and stores the validation points projected with it (``validation_points.npy``).
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from nudge.domains import get_domain
+from nudge.manifest import (BATCH, CONTEXT_POINTS, FEEDBACK_DECODER, FEEDBACK_ENCODER, TRAJECTORY_DECODER,
+                            TRAJECTORY_ENCODER, GraphSpec, Manifest, expected_graphs)
+from training import projection
+from training.model import JointModel
+
+EXAMPLE_BATCH = 2
+"""Batch size of the example input the exporter traces with (the exported dimension stays dynamic)."""
+OPSET = 17
+
+
+def graph_modules(model: JointModel) -> dict[str, nn.Module]:
+    """The torch module behind each exported graph; each maps the graph's input to its output."""
+    return {
+        TRAJECTORY_ENCODER: model.trajectory_encoder,
+        TRAJECTORY_DECODER: model.trajectory_decoder,
+        FEEDBACK_ENCODER: model.feedback_encoder,
+        FEEDBACK_DECODER: model.feedback_decoder,
+    }
+
+
+def example_input(spec: GraphSpec) -> torch.Tensor:
+    (t,) = spec.inputs
+    shape = tuple(EXAMPLE_BATCH if d == BATCH else d for d in t.shape)
+    return torch.zeros(shape, dtype=torch.float32)
+
+
+def export_graph(module: nn.Module, spec: GraphSpec, path: Path) -> None:
+    (inp,), (out,) = spec.inputs, spec.outputs
+    with warnings.catch_warnings():
+        # the TorchScript exporter is deprecated in favour of dynamo; it is ~5x faster on these MLPs and
+        # gives the same graph, so the pipeline keeps its time budget with it
+        warnings.simplefilter("ignore")
+        torch.onnx.export(module, (example_input(spec),), str(path), input_names=[inp.name],
+                          output_names=[out.name], dynamic_axes={inp.name: {0: BATCH}, out.name: {0: BATCH}},
+                          opset_version=OPSET, dynamo=False)
+
+
+@torch.no_grad()
+def export(model: JointModel, directory: Path, *, domain_name: str, training: dict, metrics: dict,
+           validation_trajectories: np.ndarray) -> Path:
+    """Write the four graphs, validation_points.npy and manifest.json into ``directory``; returns it."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    domain = get_domain(domain_name)
+    model.eval()
+    graphs = expected_graphs(domain.layout, domain.vocab, model.dim)
+    for name, module in graph_modules(model).items():
+        export_graph(module, graphs[name], directory / graphs[name].file)
+    points = model.trajectory_encoder(torch.from_numpy(np.asarray(validation_trajectories, np.float32))).numpy()
+    mean, comps = projection.fit(points)
+    np.save(directory / CONTEXT_POINTS, projection.apply(points, mean, comps))
+    Manifest(
+        domain=domain.name, layout=domain.layout, vocab=domain.vocab, embedding_dim=model.dim, graphs=graphs,
+        projection={"mean": mean.tolist(), "components": comps.tolist()},
+        training=training, metrics=metrics, examples=list(domain.examples),
+    ).write(directory)
+    return directory

@@ -1,0 +1,88 @@
+"""The losses of paper §3.2 on one batch of pairs (tau_1, tau_2, f).
+
+    L_align = || E_l(f) - (E_tau(tau_2) - E_tau(tau_1)) ||^2        summed over the embedding, mean over pairs
+    L_pred  = mean over elements of (D_tau(E_tau(tau_1) + E_l(f)) - tau_2)^2   in standardised units
+    L_tau   = mean over elements of (D_tau(E_tau(tau)) - tau)^2 for tau in {tau_1, tau_2}, standardised
+    L_desc  = sum over word groups of CE(f_group, D_l(E_tau(tau_2) - E_tau(tau_1))_group), mean over pairs
+    total   = w_align L_align + w_pred L_pred + w_tau L_tau + w_desc L_desc
+
+with the paper's weights (1, lambda1, lambda1, lambda2); a term switched off by the ablation weighs 0 and
+is still computed and logged.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+
+from training.config import TrainConfig
+from training.model import JointModel
+
+
+@dataclass(frozen=True)
+class LossWeights:
+    align: float
+    # weight of L_align (paper: 1)
+    pred: float
+    # weight of L_pred (paper: lambda1)
+    tau: float
+    # weight of L_tau (paper: lambda1)
+    desc: float
+    # weight of L_desc (paper: lambda2)
+
+    @classmethod
+    def of(cls, cfg: TrainConfig) -> "LossWeights":
+        on = set(cfg.losses)
+        return cls(1.0 * ("align" in on), cfg.lambda1 * ("pred" in on), cfg.lambda1 * ("tau" in on),
+                   cfg.lambda2 * ("desc" in on))
+
+
+@dataclass
+class Outputs:
+    """What one forward pass over a batch computes; losses and metrics both read it."""
+    point1: torch.Tensor
+    # (b, dim) E_tau(tau_1)
+    point2: torch.Tensor
+    # (b, dim) E_tau(tau_2)
+    vector: torch.Tensor
+    # (b, dim) E_l(f)
+    predicted: torch.Tensor
+    # (b, length, S) D_tau(E_tau(tau_1) + E_l(f)), standardised
+    target: torch.Tensor
+    # (b, length, S) tau_2, standardised
+    logits: torch.Tensor
+    # (b, V) D_l(E_tau(tau_2) - E_tau(tau_1)) before the per-group softmax
+
+
+def forward(model: JointModel, tau1: torch.Tensor, tau2: torch.Tensor, words: torch.Tensor) -> Outputs:
+    point1, point2 = model.trajectory_encoder(tau1), model.trajectory_encoder(tau2)
+    vector = model.feedback_encoder(words)
+    predicted = model.trajectory_decoder.standardized(point1 + vector)
+    target = model.standardizer.normalize(tau2)
+    logits = model.feedback_decoder.logits(point2 - point1)
+    return Outputs(point1, point2, vector, predicted, target, logits)
+
+
+def description_ce(model: JointModel, logits: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
+    """(b, V) logits, (b, groups) labels -> (b,) sum over groups of the cross-entropy, nats."""
+    return sum(F.cross_entropy(logits[:, s], labels[:, j], reduction="none")
+               for j, s in enumerate(model.vocab.slices))
+
+
+def joint_loss(model: JointModel, tau1: torch.Tensor, tau2: torch.Tensor, words: torch.Tensor,
+               labels: torch.Tensor, weights: LossWeights) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+    """Returns (total, terms): the weighted total and each unweighted term by name."""
+    out = forward(model, tau1, tau2, words)
+    both = torch.cat([tau1, tau2])  # (2b, length, S)
+    reconstructed = model.trajectory_decoder.standardized(model.trajectory_encoder(both))
+    terms = {
+        "align": ((out.vector - (out.point2 - out.point1)) ** 2).sum(dim=1).mean(),
+        "pred": F.mse_loss(out.predicted, out.target),
+        "tau": F.mse_loss(reconstructed, model.standardizer.normalize(both)),
+        "desc": description_ce(model, out.logits, labels).mean(),
+    }
+    total = (weights.align * terms["align"] + weights.pred * terms["pred"] + weights.tau * terms["tau"]
+             + weights.desc * terms["desc"])
+    return total, terms

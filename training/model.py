@@ -1,0 +1,115 @@
+"""The four networks of the joint embedding space (paper §3.1), sized as the paper sizes them.
+
+Trajectories enter E_tau and leave D_tau in PHYSICAL units, shape (batch, length, state_dim): the
+per-field standardisation (mean/std of the training trajectories) is a buffer of the networks, so it is
+baked into the exported graphs and stated nowhere else. Flattening happens inside, too.
+
+- E_tau: flattened trajectory D -> D/2 -> D/4 -> 32
+- D_tau: 32 -> D/4 -> D/2 -> D (the mirror)
+- E_l:   bag of words V -> V/2 -> V/2 -> 32
+- D_l:   32 -> 32 -> V, a softmax per word group (training reads the logits)
+Leaky-ReLU between layers, none after the last.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import nn
+
+from nudge.layout import TrajectoryLayout
+from nudge.vocab import Vocabulary
+
+
+def mlp(*sizes: int) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for i, (a, b) in enumerate(zip(sizes[:-1], sizes[1:])):
+        layers.append(nn.Linear(a, b))
+        if i < len(sizes) - 2:
+            layers.append(nn.LeakyReLU())
+    return nn.Sequential(*layers)
+
+
+class Standardizer(nn.Module):
+    """Per-field standardisation, (..., state_dim) physical <-> standardised."""
+
+    def __init__(self, mean: np.ndarray, std: np.ndarray):
+        super().__init__()
+        self.register_buffer("mean", torch.as_tensor(np.asarray(mean, np.float32)))
+        self.register_buffer("std", torch.as_tensor(np.asarray(std, np.float32)))
+
+    @classmethod
+    def fit(cls, trajectories: np.ndarray) -> "Standardizer":
+        flat = np.asarray(trajectories, np.float64).reshape(-1, trajectories.shape[-1])  # (N*length, S)
+        # a constant field would divide by zero; it carries no information, so any scale will do
+        return cls(flat.mean(axis=0), np.maximum(flat.std(axis=0), 1e-6))
+
+    def normalize(self, x: torch.Tensor) -> torch.Tensor:
+        return (x - self.mean) / self.std
+
+    def denormalize(self, z: torch.Tensor) -> torch.Tensor:
+        return z * self.std + self.mean
+
+
+class TrajectoryEncoder(nn.Module):
+    def __init__(self, layout: TrajectoryLayout, dim: int, standardizer: Standardizer):
+        super().__init__()
+        d = layout.flat_dim
+        self.standardizer = standardizer
+        self.net = mlp(d, d // 2, d // 4, dim)
+
+    def forward(self, trajectory: torch.Tensor) -> torch.Tensor:
+        z = self.standardizer.normalize(trajectory)  # (b, length, S)
+        return self.net(z.flatten(1))  # (b, length*S) -> (b, dim)
+
+
+class TrajectoryDecoder(nn.Module):
+    def __init__(self, layout: TrajectoryLayout, dim: int, standardizer: Standardizer):
+        super().__init__()
+        d = layout.flat_dim
+        self.shape = layout.shape
+        self.standardizer = standardizer
+        self.net = mlp(dim, d // 4, d // 2, d)
+
+    def standardized(self, point: torch.Tensor) -> torch.Tensor:
+        """(b, dim) -> (b, length, S) in standardised units: what the losses compare."""
+        return self.net(point).unflatten(1, self.shape)  # (b, length*S) -> (b, length, S)
+
+    def forward(self, point: torch.Tensor) -> torch.Tensor:
+        return self.standardizer.denormalize(self.standardized(point))
+
+
+class FeedbackEncoder(nn.Module):
+    def __init__(self, vocab: Vocabulary, dim: int):
+        super().__init__()
+        v = vocab.size
+        self.net = mlp(v, v // 2, v // 2, dim)
+
+    def forward(self, words: torch.Tensor) -> torch.Tensor:
+        return self.net(words)
+
+
+class FeedbackDecoder(nn.Module):
+    def __init__(self, vocab: Vocabulary, dim: int):
+        super().__init__()
+        self.slices = vocab.slices
+        self.net = mlp(dim, 32, vocab.size)
+
+    def logits(self, vector: torch.Tensor) -> torch.Tensor:
+        return self.net(vector)
+
+    def forward(self, vector: torch.Tensor) -> torch.Tensor:
+        """(b, dim) -> (b, V): each word group's softmax, concatenated in vocabulary order."""
+        logits = self.net(vector)
+        return torch.cat([torch.softmax(logits[:, s], dim=1) for s in self.slices], dim=1)
+
+
+class JointModel(nn.Module):
+    def __init__(self, layout: TrajectoryLayout, vocab: Vocabulary, dim: int, standardizer: Standardizer):
+        super().__init__()
+        self.layout, self.vocab, self.dim = layout, vocab, dim
+        self.standardizer = standardizer
+        self.trajectory_encoder = TrajectoryEncoder(layout, dim, standardizer)
+        self.trajectory_decoder = TrajectoryDecoder(layout, dim, standardizer)
+        self.feedback_encoder = FeedbackEncoder(vocab, dim)
+        self.feedback_decoder = FeedbackDecoder(vocab, dim)

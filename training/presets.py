@@ -1,0 +1,45 @@
+"""Named settings: the configs each program runs, per preset, domain and protocol.
+
+- ``full``: the pipeline's settings. "paper" follows the paper (1000 pairs, 750/250, Adam 1e-4, lambdas
+  1); "grouped" is the better protocol on the same 2000-trajectory budget, tuned.
+- ``tiny``: seconds-long smoke runs for tests; its numbers mean nothing.
+"""
+
+from __future__ import annotations
+
+from training.config import LOSS_TERMS, TrainConfig
+
+PRESETS = ("tiny", "full")
+
+ABLATIONS: dict[str, tuple[str, ...]] = {
+    "Full model": LOSS_TERMS,
+    "Without L_tau": ("align", "pred", "desc"),
+    "Without L_pred": ("align", "tau", "desc"),
+    "Without L_align": ("pred", "tau", "desc"),
+    "Without L_desc": ("align", "pred", "tau"),
+    "Only L_desc": ("desc",),
+}
+"""Table 1's rows: the loss terms each keeps."""
+
+_FULL = {
+    ("nav2d", "paper"): dict(trajectories=2000, epochs=400, batch_size=32, lr=1e-4, evals=80),
+    ("reacher", "paper"): dict(trajectories=2000, epochs=400, batch_size=32, lr=1e-4, evals=80),
+    ("nav2d", "grouped"): dict(trajectories=2000, group_size=10, epochs=40, batch_size=64, lr=1e-3,
+                               lr_schedule="cosine", evals=80),
+    ("reacher", "grouped"): dict(trajectories=2000, epochs=150, batch_size=32, lr=1e-3, lr_schedule="cosine",
+                                 evals=80),
+}
+
+_TINY = {
+    "paper": dict(trajectories=120, epochs=4, batch_size=32, lr=1e-3, evals=4),
+    "grouped": dict(trajectories=120, group_size=6, epochs=3, batch_size=64, lr=1e-3, evals=3),
+}
+
+
+def config(preset: str, domain: str, protocol: str, *, seed: int = 0, progress: bool = True,
+           losses: tuple[str, ...] = LOSS_TERMS, **overrides) -> TrainConfig:
+    if preset not in PRESETS:
+        raise ValueError(f"preset is {preset!r}; expected one of {PRESETS}")
+    base = _TINY[protocol] if preset == "tiny" else _FULL[(domain, protocol)]
+    return TrainConfig(domain=domain, protocol=protocol, seed=seed, progress=progress, losses=losses,
+                       **{**base, **overrides})

@@ -1,0 +1,129 @@
+"""One training run: Adam on the joint loss, the best checkpoint by validation loss kept.
+
+Deterministic for a given config: the seed fixes initialisation and batch order, and the run uses
+``cfg.threads`` intra-op threads (CPU kernels give the same result for the same thread count).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from nudge.domains import get_domain
+from training import projection
+from training.config import TrainConfig
+from training.data import Pairs
+from training.losses import LossWeights, joint_loss
+from training.metrics import evaluate
+from training.model import JointModel, Standardizer
+from training.recording import Recorder
+from training.tensors import PairTensors
+
+
+@dataclass
+class RunResult:
+    config: TrainConfig
+    # the config as run
+    model: JointModel
+    # the best checkpoint (lowest validation loss), in eval mode
+    best_step: int
+    # optimisation step of the best checkpoint
+    metrics: dict[str, float]
+    # validation metrics of the best checkpoint
+    history: list[dict] = field(default_factory=list)
+    # one row per evaluation: step, lr, train_* (mean since the last evaluation) and val_* metrics
+    seconds: float = 0.0
+    # wall time of the run
+    pairs: dict[str, int] = field(default_factory=dict)
+    # how many train / validation pairs and trajectories the run saw
+
+
+def build_model(cfg: TrainConfig, train: Pairs) -> JointModel:
+    domain = get_domain(cfg.domain)
+    torch.manual_seed(cfg.seed)
+    std = Standardizer.fit(train.trajectories[train.used_trajectories()])
+    return JointModel(domain.layout, domain.vocab, cfg.embedding_dim, std)
+
+
+def train(cfg: TrainConfig, train_pairs: Pairs, val_pairs: Pairs, recording: Path | None = None,
+          run_name: str = "run") -> RunResult:
+    started = time.perf_counter()
+    torch.set_num_threads(cfg.threads)
+    domain = get_domain(cfg.domain)
+    model = build_model(cfg, train_pairs)
+    weights = LossWeights.of(cfg)
+    tr, va = PairTensors.of(train_pairs, domain.vocab), PairTensors.of(val_pairs, domain.vocab)
+    opt = torch.optim.Adam(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    steps_per_epoch = math.ceil(len(tr) / cfg.batch_size)
+    total_steps = cfg.epochs * steps_per_epoch
+    eval_every = max(1, total_steps // cfg.evals)
+    floor = cfg.lr / 20
+
+    def lr_at(step: int) -> float:
+        if cfg.lr_schedule == "constant":
+            return cfg.lr
+        return floor + 0.5 * (cfg.lr - floor) * (1 + math.cos(math.pi * step / total_steps))
+
+    recorder = Recorder(recording, run_name) if recording is not None else None
+    gen = torch.Generator().manual_seed(cfg.seed)
+    best_loss, best_state, best_step, best_metrics = math.inf, None, 0, {}
+    history: list[dict] = []
+    running: dict[str, float] = {}
+    seen = 0
+    step = 0
+    bar = tqdm(total=total_steps, desc=f"train {run_name}", unit="step", disable=not cfg.progress, leave=False)
+    for _ in range(cfg.epochs):
+        order = torch.randperm(len(tr), generator=gen)
+        for b in range(steps_per_epoch):
+            idx = order[b * cfg.batch_size:(b + 1) * cfg.batch_size]
+            for g in opt.param_groups:
+                g["lr"] = lr_at(step)
+            total, terms = joint_loss(model, *tr.batch(idx), weights)
+            opt.zero_grad(set_to_none=True)
+            total.backward()
+            opt.step()
+            step += 1
+            seen += 1
+            for k, v in {"loss": total, **terms}.items():
+                running[k] = running.get(k, 0.0) + float(v.detach())
+            if step % eval_every == 0 or step == total_steps:
+                val_loss, metrics = evaluate(model, va, weights)
+                row = {"step": step, "lr": lr_at(step), **{f"train_{k}": v / seen for k, v in running.items()},
+                       **metrics}
+                history.append(row)
+                running, seen = {}, 0
+                if recorder is not None:
+                    recorder.scalars(step, "train", {k[6:]: v for k, v in row.items() if k.startswith("train_")})
+                    recorder.scalars(step, "val", metrics)
+                if val_loss < best_loss:
+                    best_loss, best_step, best_metrics = val_loss, step, metrics
+                    best_state = copy.deepcopy(model.state_dict())
+                bar.set_postfix(val_loss=f"{val_loss:.4g}", mse=f"{metrics['val_pred_mse']:.3g}",
+                                ce=f"{metrics['val_desc_ce']:.3g}")
+            bar.update(1)
+    bar.close()
+    model.load_state_dict(best_state)
+    model.eval()
+    if recorder is not None:
+        points = validation_points(model, val_pairs)
+        mean, comps = projection.fit(points)
+        recorder.points(best_step, projection.apply(points, mean, comps))
+        recorder.close()
+    return RunResult(cfg, model, best_step, best_metrics, history, time.perf_counter() - started,
+                     {"train_pairs": len(train_pairs), "val_pairs": len(val_pairs),
+                      "train_trajectories": int(len(train_pairs.used_trajectories())),
+                      "val_trajectories": int(len(val_pairs.used_trajectories()))})
+
+
+@torch.no_grad()
+def validation_points(model: JointModel, val_pairs: Pairs) -> np.ndarray:
+    """E_tau of every validation trajectory, (n, dim) float32."""
+    trajectories = torch.from_numpy(val_pairs.trajectories[val_pairs.used_trajectories()])
+    return model.trajectory_encoder(trajectories).numpy().astype(np.float32)
