@@ -28,6 +28,7 @@ steps and holds it; :func:`track` follows it. Trajectories are smooth and a dete
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import mujoco
@@ -105,14 +106,16 @@ MJCF = f"""
 """
 
 _MODEL: mujoco.MjModel | None = None
+_MODEL_LOCK = threading.Lock()
 
 
 def load_model() -> mujoco.MjModel:
     """The compiled Reacher-v5 model, compiled once per process (MjModel is read-only when simulating, so
     threads may share it; each needs its own :class:`ReacherSim`)."""
     global _MODEL
-    if _MODEL is None:
-        _MODEL = mujoco.MjModel.from_xml_string(MJCF)
+    with _MODEL_LOCK:
+        if _MODEL is None:
+            _MODEL = mujoco.MjModel.from_xml_string(MJCF)
     return _MODEL
 
 
