@@ -1,0 +1,184 @@
+"""Verification: an expert's reach to the moved target passes for its direction and fails for the opposite;
+poor tracking fails; nav2d walks are legal and jumps are not."""
+
+import threading
+
+import numpy as np
+import pytest
+
+from nudge.domains import nav2d, reacher
+from nudge.domains import reacher_sim as rs
+from nudge.errors import InvalidInput
+from service.verify import ANGLE_THRESHOLD_DEG, TRACKING_RMSE_MAX, reacher_sim, verify
+
+R, N = reacher.REACHER, nav2d.NAV2D
+STAY = R.label_of_displacement(np.zeros(2))
+
+
+@pytest.fixture(scope="module")
+def pairs():
+    """(original, {k: moved}) for a few starts: the expert reaching a target and the target + STEP·u_k."""
+    sim, rng, out = rs.ReacherSim(), np.random.default_rng(0), []
+    while len(out) < 3:
+        th, thd = rs.initial_state(rng)
+        target = rs.sample_target(rng)
+        # keep every moved target inside the arm's reach, so the pair is the data set's kind of pair
+        if np.linalg.norm(target) > reacher.TARGET_RADIUS - reacher.STEP:
+            continue
+        first = rs.expert(sim, th, thd, target).states
+        moved = {k: rs.expert(sim, th, thd, target + reacher.STEP * reacher.direction_vector(k)).states
+                 for k in range(reacher.DIRECTIONS)}
+        out.append((first, moved))
+    return out
+
+
+def test_reach_to_moved_target_passes_for_its_direction(pairs):
+    for first, moved in pairs:
+        for k, second in moved.items():
+            u = reacher.direction_vector(k)
+            v = verify(R, first, second, R.label_of_displacement(reacher.STEP * u))
+            assert v.passed and v.direction_ok, v.summary
+            assert v.angle_deg < 5.0 and v.angle_threshold_deg == ANGLE_THRESHOLD_DEG
+            np.testing.assert_allclose(v.requested_direction, u, atol=1e-12)
+            assert v.tracking_rmse < 1e-3
+            assert v.realized.shape == R.layout.shape and v.actions.shape == (reacher.EPISODE_STEPS, 2)
+            assert np.abs(v.actions).max() <= 1.0
+            np.testing.assert_allclose(v.realized_change, v.realized_final - v.original_final)
+            assert np.linalg.norm(v.realized_change) == pytest.approx(reacher.STEP, abs=1e-3)
+            np.testing.assert_allclose(v.decoded_final, v.realized_final, atol=1e-3)
+            assert "passed" in v.summary and "cm" in v.summary and R.render(v_label(k)) in v.summary
+
+
+def v_label(k):
+    return R.label_of_displacement(reacher.STEP * reacher.direction_vector(k))
+
+
+def test_opposite_and_perpendicular_feedback_fail(pairs):
+    first, moved = pairs[0]
+    for k, second in moved.items():
+        opposite = verify(R, first, second, v_label((k + 4) % 8))
+        assert not opposite.passed and not opposite.direction_ok, opposite.summary
+        assert opposite.angle_deg > 170.0
+        assert "failed" in opposite.summary
+        perpendicular = verify(R, first, second, v_label((k + 2) % 8))
+        assert not perpendicular.passed and perpendicular.angle_deg == pytest.approx(90.0, abs=5.0)
+        # one direction away (45°) is the edge; the realized change sits right at it, numerically either side
+        assert verify(R, first, second, v_label((k + 1) % 8)).angle_deg == pytest.approx(45.0, abs=5.0)
+
+
+def test_lambda_sign_and_zero(pairs):
+    first, moved = pairs[0]
+    right = v_label(0)
+    assert verify(R, first, moved[0], right, scale=2.0).passed
+    assert verify(R, first, moved[0], right, scale=0.5).passed
+    back = verify(R, first, moved[4], right, scale=-1.0)
+    assert back.passed, back.summary
+    np.testing.assert_allclose(back.requested_direction, [-1.0, 0.0])
+    assert not verify(R, first, moved[0], right, scale=-1.0).passed
+    # λ = 0 asks for no change
+    zero = verify(R, first, first, right, scale=0.0)
+    assert zero.passed and zero.angle_deg is None
+    np.testing.assert_array_equal(zero.requested_direction, [0.0, 0.0])
+    assert not verify(R, first, moved[0], right, scale=0.0).passed
+
+
+def test_stay_passes_only_without_a_change(pairs):
+    first, moved = pairs[1]
+    same = verify(R, first, first, STAY)
+    assert same.passed and same.direction_ok, same.summary
+    assert np.abs(same.realized_change).max() < 1e-3
+    for second in moved.values():
+        v = verify(R, first, second, STAY)
+        assert not v.passed and "stay" in v.summary
+
+
+def test_poor_tracking_fails_even_in_the_right_direction(pairs):
+    first, moved = pairs[2]
+    jumpy = moved[0].astype(np.float64).copy()
+    # jitter of ±0.4 rad every step: no arm at 200 N·m follows it, yet the final state is the right one
+    jumpy[1:-1, R.layout.column("theta1")] += 0.4 * (-1.0) ** np.arange(1, R.layout.length - 1)
+    v = verify(R, first, jumpy, v_label(0))
+    assert v.tracking_rmse > TRACKING_RMSE_MAX
+    assert v.direction_ok and not v.passed, v.summary
+    assert f"> {TRACKING_RMSE_MAX} rad" in v.summary
+
+
+def test_reacher_rejects_bad_inputs(pairs):
+    first, _ = pairs[0]
+    with pytest.raises(InvalidInput, match=r"\(51, 4\)"):
+        verify(R, first, first[:-1], STAY)
+    bad = first.copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(InvalidInput, match="non-finite"):
+        verify(R, first, bad, STAY)
+    with pytest.raises(InvalidInput):
+        verify(R, first, first, (5, 1))
+
+
+def test_one_simulator_per_thread():
+    seen = {}
+
+    def grab(i):
+        seen[i] = (reacher_sim(), reacher_sim())
+
+    threads = [threading.Thread(target=grab, args=(i,)) for i in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert all(a is b for a, b in seen.values())
+    assert len({id(a) for a, _ in seen.values()}) == 3
+    assert len({id(a.model) for a, _ in seen.values()}) == 1
+
+
+def test_parallel_verification_is_deterministic(pairs):
+    first, moved = pairs[0]
+    want = verify(R, first, moved[2], v_label(2))
+    got = [None] * 4
+
+    def run(i):
+        got[i] = [verify(R, first, moved[2], v_label(2)) for _ in range(5)]
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for vs in got:
+        for v in vs:
+            np.testing.assert_array_equal(v.realized, want.realized)
+            assert v.summary == want.summary
+
+
+def _nav_pair(rng, start=(5, 6), first_target=(12, 20), second_target=(19, 17)):
+    return nav2d.walk(start, first_target, rng), nav2d.walk(start, second_target, rng)
+
+
+def test_nav2d_walk_is_legal_and_its_change_passes():
+    a, b = _nav_pair(np.random.default_rng(1))
+    label = N.label_of_displacement(b[-1] - a[-1])
+    v = verify(N, a, b, label)
+    assert v.passed and v.direction_ok and v.illegal_steps == [] and v.off_grid_states == [], v.summary
+    assert v.actions is None and v.tracking_rmse < 1e-6 and v.angle_deg < 1.0
+    np.testing.assert_allclose(v.realized_change / nav2d.CELL, [7, -3], atol=1e-5)
+    np.testing.assert_allclose(v.requested_direction, np.array([7, -3]) / np.hypot(7, -3))
+    assert "legal" in v.summary and "passed" in v.summary
+    opposite = verify(N, a, b, N.label_of_displacement(a[-1] - b[-1]))
+    assert not opposite.passed and not opposite.direction_ok
+    stay = N.label_of_displacement(np.zeros(2))
+    assert verify(N, a, a, stay).passed and not verify(N, a, b, stay).passed
+
+
+def test_nav2d_jump_is_illegal():
+    a, b = _nav_pair(np.random.default_rng(2))
+    jumped = b.copy()
+    jumped[30:, N.layout.column("x")] = np.clip(jumped[30:, N.layout.column("x")] + 2 * nav2d.CELL, 0, 1)
+    v = verify(N, a, jumped, N.label_of_displacement(jumped[-1] - a[-1]))
+    assert v.illegal_steps == [29] and not v.passed, v.summary
+    assert v.direction_ok  # the change itself is the requested one: only the jump fails
+    assert "1 illegal steps" in v.summary
+    off = b.copy()
+    off[10, N.layout.column("y")] += 0.5 * nav2d.CELL
+    v = verify(N, a, off, N.label_of_displacement(b[-1] - a[-1]))
+    assert 10 in v.off_grid_states and not v.passed
+    assert v.tracking_rmse > 0
