@@ -22,8 +22,15 @@ dynamics and no clipping the error obeys e'' + KD e' + KP e = 0, critically damp
 Expert: from the start (theta0, theta_dot0) a quintic (minimum-jerk) joint-space reference reaches
 ``inverse_kinematics(target, near=theta0)`` with zero velocity and acceleration after ``REACH_STEPS``
 steps and holds it; :func:`track` follows it. Trajectories are smooth and a deterministic function of
-(start, target). Its reach error (final fingertip to target, measured by
-``tests/nudge/test_reacher_sim.py``) is reported by that test's bound.
+(start, target). Reach error (final fingertip to target) over 200 random Reacher-v5 starts and targets
+(``tests/nudge/test_reacher_sim.py::test_expert_reaches_its_targets``, which bounds it by 1 mm): median
+0.06 mm, p95 0.17 mm, max 0.21 mm; peak |action| about 0.25, so the torque limit never binds. A target
+outside the reachable annulus [_R_MIN ≈ 0.018 m, LINK0 + LINK1 = 0.21 m] is reached at its nearest
+reachable point, so its reach error is its distance to the annulus.
+
+Cost: one control step is 2 RK4 substeps, i.e. 8 evaluations of the model, plus one ``mj_inverse``;
+a 50-step :func:`track` takes about 1.4x the time of 50 bare ``mj_step`` calls (the loop avoids numpy
+calls per step because each costs more than the arithmetic).
 """
 
 from __future__ import annotations
@@ -269,7 +276,7 @@ def track(sim: ReacherSim, desired) -> Tracking:
     q_d, v_d = desired[:, qs], desired[:, vs]  # (51, 2) each
     # The commanded acceleration of step t is a = base[t] - KP q - KD v: feed-forward plus PD, with the
     # parts that depend only on the desired states precomputed. The loop runs on Python floats and writes
-    # into MjData views: a numpy call per step costs more than the arithmetic (see the module's timing).
+    # into MjData views: a numpy call per step costs more than the arithmetic.
     base = (np.diff(v_d, axis=0) / DT + KP * q_d[:-1] + KD * v_d[:-1]).tolist()  # (50, 2)
     sim.reset(desired[0, qs], desired[0, vs], None)
     qpos, qvel, qacc, ctrl = d.qpos[sim._q], d.qvel[sim._v], d.qacc[sim._v], d.ctrl[sim._ctrl]

@@ -27,6 +27,9 @@ def test_mujoco_fingertip_matches_analytic_kinematics(sim):
     for theta in rng.uniform([-2 * np.pi, -3.0], [2 * np.pi, 3.0], size=(100, 2)):
         sim.reset(theta, [0.0, 0.0])
         np.testing.assert_allclose(sim.fingertip(), reacher.fingertip(*theta), atol=1e-9, rtol=0)
+    # the target sits where reset puts it, through Reacher-v5's slide joints (ref .1, -.1)
+    sim.reset([0.0, 0.0], [0.0, 0.0], target=[0.07, -0.12])
+    np.testing.assert_allclose(sim.data.xpos[sim.model.body("target").id, :2], [0.07, -0.12], atol=1e-12)
     # also after stepping: the fingertip is read at the state reached, not at an RK4 stage
     sim.reset([0.3, -0.4], [2.0, -1.0])
     for _ in range(5):
