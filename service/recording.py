@@ -1,0 +1,224 @@
+"""Rerun recordings of service calls: one `.rrd` per Adjust / Describe / Extrapolate call.
+
+The server makes one :class:`Recorder` with its recordings directory and the per-domain
+:class:`EmbeddingContext`; each call method writes a complete file (footer included, ``rerun rrd
+verify`` passes) and returns its path. Names are chosen here (``adjust-reacher-20261212T231501-000042.rrd``)
+and reserved with an exclusive create, so concurrent calls and servers sharing a directory never
+collide. Thread-safe; writing any number of files leaves threads and memory flat (see
+``service.recording_streams`` for how, ``python -m service.recording_soak`` for the figures).
+
+What a file shows is in ``service.recording_scene``, its default layout in ``service.recording_layout``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+import rerun as rr
+
+from nudge.domains import Domain, get_domain
+from nudge.errors import InvalidInput, UnknownDomain
+
+from service import recording_scene as scene
+from service.recording_context import EmbeddingContext
+from service.recording_layout import application_id, blueprint
+from service.recording_streams import Streams
+
+__all__ = ["EmbeddingContext", "Recorder"]
+
+
+class Recorder:
+    def __init__(self, directory: Path, contexts: dict[str, EmbeddingContext]):
+        self.directory = Path(directory).resolve()
+        self.directory.mkdir(parents=True, exist_ok=True)
+        self.contexts = dict(contexts)
+        self._streams = Streams()
+        self._blueprints: dict[tuple[str, str], object] = {}
+        self._lock = threading.Lock()
+        # guards the counter, the blueprint cache and the closed flag
+        self._counter = 0
+        self._closed = False
+
+    # --- the three calls -----------------------------------------------------------------------------
+
+    def adjust(self, *, domain, original, adjusted, realized, point_before, point_after, feedback_vector,
+               feedback_text, words, summary) -> Path:
+        d, ctx = self._domain(domain)
+        original, adjusted = _trajectory(d, original, "original"), _trajectory(d, adjusted, "adjusted")
+        realized = None if realized is None else _trajectory(d, realized, "realized")
+        words = scene.words_by_group(d, words)
+        with self._file(d, "adjust") as (rec, path):
+            scene.log_plane_frame(rec, d)
+            scene.log_path(rec, d, "original", original)
+            scene.log_path(rec, d, "adjusted", adjusted)
+            if realized is not None:
+                scene.log_path(rec, d, "realized", realized)
+            start = d.final_position(original)
+            scene.log_plane_arrow(rec, "feedback", start, scene.requested_change(d, words), feedback_text)
+            scene.log_embedding_context(rec, ctx)
+            scene.log_point(rec, ctx, "before", point_before, "z before")
+            scene.log_point(rec, ctx, "after", point_after, "z after")
+            scene.log_embedding_arrow(rec, ctx, "feedback", point_before, feedback_vector, feedback_text)
+            moved = d.final_position(adjusted) - start
+            scene.log_document(rec, "request", "\n\n".join([
+                f"## Adjust · {d.name}",
+                f"**feedback**: {feedback_text}",
+                scene.words_table(words),
+                f"**decoded final position** moved by {scene.fmt_point(moved)} (plane units of {d.name})",
+                f"**verification**: {scene.markdown_summary(summary)}",
+            ]))
+        return path
+
+    def describe(self, *, domain, before, after, point_before, point_after, text,
+                 distributions: dict[str, np.ndarray], confidence) -> Path:
+        d, ctx = self._domain(domain)
+        before, after = _trajectory(d, before, "before"), _trajectory(d, after, "after")
+        with self._file(d, "describe") as (rec, path):
+            scene.log_plane_frame(rec, d)
+            scene.log_path(rec, d, "before", before)
+            scene.log_path(rec, d, "after", after)
+            start = d.final_position(before)
+            scene.log_plane_arrow(rec, "change", start, d.final_position(after) - start, text)
+            scene.log_embedding_context(rec, ctx)
+            scene.log_point(rec, ctx, "before", point_before, "z before")
+            scene.log_point(rec, ctx, "after", point_after, "z after")
+            delta = np.asarray(point_after, np.float32) - np.asarray(point_before, np.float32)
+            scene.log_embedding_arrow(rec, ctx, "difference", point_before, delta, text)
+            table = scene.log_distributions(rec, d, distributions)
+            scene.log_document(rec, "description", "\n\n".join([
+                f"## Describe · {d.name}",
+                f"**description**: {text}",
+                f"**confidence**: {float(confidence):.3f}",
+                table,
+            ]))
+        return path
+
+    def extrapolate(self, *, domain, original, lambdas, trajectories, realized, points, point_before,
+                    feedback_vector, feedback_text, words) -> Path:
+        d, ctx = self._domain(domain)
+        original = _trajectory(d, original, "original")
+        lambdas = np.asarray(lambdas, np.float64).reshape(-1)
+        n = len(lambdas)
+        trajectories = [_trajectory(d, t, f"trajectories[{k}]") for k, t in enumerate(_per_lambda(trajectories, n, "trajectories"))]
+        realized = [None] * n if realized is None else [
+            None if r is None else _trajectory(d, r, f"realized[{k}]") for k, r in enumerate(_per_lambda(realized, n, "realized"))]
+        points = np.asarray(points, np.float32)
+        if points.shape != (n, ctx.dim):
+            raise InvalidInput(f"points have shape {points.shape}; expected ({n}, {ctx.dim}), one per lambda")
+        words = scene.words_by_group(d, words)
+        with self._file(d, "extrapolate") as (rec, path):
+            scene.log_plane_frame(rec, d)
+            scene.log_path(rec, d, "original", original)
+            start = d.final_position(original)
+            scene.log_plane_arrow(rec, "feedback", start, scene.requested_change(d, words), feedback_text)
+            scene.log_embedding_context(rec, ctx)
+            scene.log_point(rec, ctx, "before", point_before, "z before")
+            scene.log_embedding_arrow(rec, ctx, "feedback", point_before, feedback_vector, feedback_text)
+            rec.log(f"{scene.EMBEDDING}/lambda_line", rr.LineStrips3D([ctx.project(points)],
+                                                                     colors=[scene.COLORS["extrapolated"]]), static=True)
+            for k, lam in enumerate(lambdas):
+                rec.set_time(scene.LAMBDA, sequence=k)
+                label = f"λ = {lam:.3g}"
+                self._log_lambda(rec, d, ctx, trajectories[k], realized[k], points[k], label)
+                final = d.final_position(trajectories[k])
+                rec.log(f"{scene.TEXT}/lambda", rr.TextLog(
+                    f"{label}: decoded final position {scene.fmt_point(final)}, moved {scene.fmt_point(final - start)}"))
+            scene.log_document(rec, "request", "\n\n".join([
+                f"## Extrapolate · {d.name}",
+                f"**feedback**: {feedback_text}",
+                scene.words_table(words),
+                "**λ values** (time line `lambda_index`): " + ", ".join(f"{v:.3g}" for v in lambdas),
+                f"**verified**: {sum(r is not None for r in realized)} of {n}",
+            ]))
+        return path
+
+    def close(self) -> None:
+        """Stop recording and free the rerun streams this recorder holds; later calls raise."""
+        with self._lock:
+            self._closed = True
+        self._streams.close()
+
+    # --- helpers -------------------------------------------------------------------------------------
+
+    @staticmethod
+    def _log_lambda(rec, d: Domain, ctx: EmbeddingContext, trajectory, realized, point, label: str) -> None:
+        """One λ on the `lambda_index` time line: the decoded (and realized) path, its end, its point."""
+        color = scene.COLORS["extrapolated"]
+        rec.log(f"{scene.PLANE}/extrapolated/path", rr.LineStrips2D([d.plane_path(trajectory)], colors=[color],
+                                                                    radii=[-1.5], labels=[label]))
+        rec.log(f"{scene.PLANE}/extrapolated/position", rr.Points2D(d.final_position(trajectory)[None],
+                                                                    colors=[color], radii=[-5.0]))
+        links = scene.arm(d, trajectory[-1:])
+        if links is not None:
+            rec.log(f"{scene.PLANE}/extrapolated/arm", rr.LineStrips2D(links, colors=[color], radii=[-3.0]))
+        if realized is not None:
+            rec.log(f"{scene.PLANE}/realized/path", rr.LineStrips2D([d.plane_path(realized)], radii=[-1.5],
+                                                                    colors=[scene.COLORS["realized"]]))
+        rec.log(f"{scene.EMBEDDING}/extrapolated", rr.Points3D(ctx.project(point)[None], colors=[color],
+                                                               radii=[-6.0], labels=[label], show_labels=True))
+
+    def _domain(self, domain) -> tuple[Domain, EmbeddingContext]:
+        """A Domain or its name -> (Domain, its context)."""
+        d = domain if isinstance(domain, Domain) else get_domain(str(domain))
+        ctx = self.contexts.get(d.name)
+        if ctx is None:
+            raise UnknownDomain(f"no embedding context for domain {d.name!r}; recordings are set up for "
+                                f"{sorted(self.contexts)}")
+        return d, ctx
+
+    def _blueprint(self, d: Domain, kind: str):
+        key = (d.name, kind)
+        with self._lock:
+            if key not in self._blueprints:
+                self._blueprints[key] = blueprint(d, kind)
+            return self._blueprints[key]
+
+    def _reserve(self, d: Domain, kind: str) -> Path:
+        """A new file name, created empty so that no other call or process takes it."""
+        while True:
+            with self._lock:
+                if self._closed:
+                    raise RuntimeError("this Recorder is closed")
+                self._counter += 1
+                n = self._counter
+            stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%S")
+            path = self.directory / f"{kind}-{d.name}-{stamp}-{n:06d}.rrd"
+            try:
+                path.open("x").close()
+                return path
+            except FileExistsError:
+                continue
+
+    @contextlib.contextmanager
+    def _file(self, d: Domain, kind: str):
+        """A fresh stream bound to a reserved file; a body that fails leaves no file behind."""
+        path = self._reserve(d, kind)
+        done = False
+        try:
+            with self._streams.open(path, application_id=application_id(d, kind), blueprint=self._blueprint(d, kind),
+                                    name=path.stem) as rec:
+                yield rec, path
+            done = True
+        finally:
+            if not done:
+                path.unlink(missing_ok=True)
+
+
+def _trajectory(d: Domain, x, what: str) -> np.ndarray:
+    """Shape check only: the service validated values before the call; recordings draw what they get."""
+    arr = np.asarray(x, np.float32)
+    if arr.shape != d.layout.shape:
+        raise InvalidInput(f"{what} has shape {arr.shape}; expected {d.layout.shape} for {d.name}")
+    return arr
+
+
+def _per_lambda(items, n: int, what: str) -> Sequence:
+    """A list per λ, or an array stacked along the first axis (the server stacks them)."""
+    if len(items) != n:
+        raise InvalidInput(f"{what} holds {len(items)} entries; expected {n}, one per lambda")
+    return items

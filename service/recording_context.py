@@ -1,0 +1,80 @@
+"""The fixed 3-D view of one domain's embedding that every recording uses.
+
+Training saves a projection (a mean and three principal directions of the validation points) in the
+manifest and the validation points, already projected, in ``validation_points.npy``. Recordings draw
+every point and vector through the same projection, so two recordings of one model share their axes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from nudge import manifest as mf
+from nudge.errors import ArtifactError, InvalidInput
+
+
+@dataclass(frozen=True, eq=False)
+class EmbeddingContext:
+    mean: np.ndarray
+    # (D,) subtracted before projecting, from manifest.projection["mean"]
+    components: np.ndarray
+    # (3, D) the projection's rows, from manifest.projection["components"]
+    points: np.ndarray
+    # (n, 3) the validation set's points, already projected: static context in every recording
+
+    def __post_init__(self):
+        # The server may hand in the manifest's JSON lists; store float32 arrays and check them once here.
+        mean = np.asarray(self.mean, np.float32)
+        components = np.asarray(self.components, np.float32)
+        points = np.asarray(self.points, np.float32)
+        if mean.ndim != 1 or mean.size == 0:
+            raise ArtifactError(f"projection mean has shape {mean.shape}; expected (D,) with D >= 1")
+        if components.shape != (3, mean.size):
+            raise ArtifactError(f"projection components have shape {components.shape}; expected (3, {mean.size})")
+        if points.ndim != 2 or points.shape[1] != 3:
+            raise ArtifactError(f"validation points have shape {points.shape}; expected (n, 3)")
+        for name, a in (("mean", mean), ("components", components), ("validation points", points)):
+            if not np.isfinite(a).all():
+                raise ArtifactError(f"projection {name} holds non-finite values")
+        object.__setattr__(self, "mean", mean)
+        object.__setattr__(self, "components", components)
+        object.__setattr__(self, "points", points)
+
+    @property
+    def dim(self) -> int:
+        """D: the embedding dimension this projection reads."""
+        return self.mean.size
+
+    @classmethod
+    def from_artifacts(cls, manifest: mf.Manifest, directory: Path) -> "EmbeddingContext":
+        """The context of one exported domain: projection from the manifest, points from the directory."""
+        path = Path(directory) / mf.CONTEXT_POINTS
+        try:
+            points = np.load(path, allow_pickle=False)
+        except Exception as e:
+            raise ArtifactError(f"{path} is not a readable .npy array: {e}") from None
+        try:
+            mean, components = manifest.projection["mean"], manifest.projection["components"]
+        except (KeyError, TypeError):
+            raise ArtifactError(f"the {manifest.domain} manifest's projection is {manifest.projection!r}; "
+                                "expected {'mean': [D], 'components': [[D] x 3]}") from None
+        ctx = cls(mean=mean, components=components, points=points)
+        if ctx.dim != manifest.embedding_dim:
+            raise ArtifactError(f"the {manifest.domain} projection reads {ctx.dim}-d points; the manifest's "
+                                f"embedding_dim is {manifest.embedding_dim}")
+        return ctx
+
+    def project(self, z) -> np.ndarray:
+        """(..., D) points -> (..., 3) in the recording's fixed view."""
+        z = np.asarray(z, np.float32)
+        if z.shape[-1:] != (self.dim,):
+            raise InvalidInput(f"a point to project has shape {z.shape}; expected (..., {self.dim})")
+        return (z - self.mean) @ self.components.T  # (..., D) @ (D, 3) -> (..., 3)
+
+    def project_vector(self, z, v) -> np.ndarray:
+        """Where the feedback vector ``v`` applied at ``z`` points in the view: project(z+v) - project(z)."""
+        z = np.asarray(z, np.float32)
+        return self.project(z + np.asarray(v, np.float32)) - self.project(z)

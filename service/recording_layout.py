@@ -1,0 +1,57 @@
+"""The default blueprint of each kind of recording: what the viewer shows when a file is opened.
+
+A blueprint belongs to an application id in the viewer, so each (domain, call) pair has its own
+application id (``nudge-reacher-adjust``...) and its own layout; recordings of one kind share it.
+"""
+
+from __future__ import annotations
+
+import rerun.blueprint as rrb
+
+from nudge.domains import Domain
+
+from service.recording_scene import EMBEDDING, LAMBDA, PLANE, STEP, TEXT, WORDS, workspace
+
+KINDS = ("adjust", "describe", "extrapolate")
+
+
+def application_id(domain: Domain, kind: str) -> str:
+    return f"nudge-{domain.name}-{kind}"
+
+
+def blueprint(domain: Domain, kind: str) -> rrb.Blueprint:
+    if kind not in KINDS:
+        raise ValueError(f"no layout for recording kind {kind!r}; kinds are {KINDS}")
+    if kind == "describe":
+        words = rrb.Horizontal(*(rrb.BarChartView(origin=f"{WORDS}/{g.name}", name=f"words: {g.name}")
+                                 for g in domain.vocab.groups))
+        side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/description", name="description"),
+                            words, row_shares=[3, 2, 2])
+    elif kind == "extrapolate":
+        side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/request", name="request"),
+                            rrb.TextLogView(origin=f"{TEXT}/lambda", name="per λ"), row_shares=[3, 2, 2])
+    else:
+        side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/request", name="request"),
+                            row_shares=[3, 2])
+    return rrb.Blueprint(
+        rrb.Horizontal(_plane_view(domain), side, column_shares=[3, 2]),
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(state="expanded", timeline=LAMBDA if kind == "extrapolate" else STEP),
+    )
+
+
+def _plane_view(domain: Domain) -> rrb.Spatial2DView:
+    # The view sits at the root so that the y-flip transform logged on `plane` applies; bounds are in the
+    # view's (flipped) frame, a margin around the domain's workspace.
+    outline = workspace(domain)
+    lo, hi = outline.min(axis=0), outline.max(axis=0)
+    margin = 0.08 * float((hi - lo).max())
+    return rrb.Spatial2DView(
+        origin="/", contents=f"+ /{PLANE}/**", name=f"{domain.name} plane",
+        visual_bounds=rrb.VisualBounds2D(x_range=[lo[0] - margin, hi[0] + margin],
+                                         y_range=[-hi[1] - margin, -lo[1] + margin]))
+
+
+def _embedding_view() -> rrb.Spatial3DView:
+    return rrb.Spatial3DView(origin=f"/{EMBEDDING}", name="embedding (fixed 3-D projection)")

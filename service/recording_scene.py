@@ -1,0 +1,177 @@
+"""What a recording draws, one function per piece, each logging onto a given stream.
+
+Entity tree (the blueprint in ``service.recording_layout`` shows one view per subtree):
+
+- ``plane/...``: the domain's plane in its units (reacher fingertip in metres, nav2d arena units).
+  ``plane`` carries a y-flip transform, because Rerun's 2D view draws y downwards and ignores
+  ViewCoordinates (rerun issue #1387); the logged values stay in physical coordinates, y up.
+  ``plane/<name>/path`` is a path (static), ``plane/<name>/position`` the current position per step and
+  ``plane/<name>/arm`` the reacher's links (shoulder -> elbow -> fingertip) per step, on the time lines
+  ``step`` (state index) and ``time`` (seconds, step x layout.dt).
+- ``embedding/...``: the 3-D view of the embedding (``EmbeddingContext``): the validation points, the
+  points before and after, the feedback as an arrow.
+- ``text/...`` and ``words/...``: documents, logs and per-group bar charts.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+import numpy as np
+import rerun as rr
+
+from nudge.domains import Domain
+from nudge.domains import reacher as reacher_domain
+from nudge.errors import InvalidInput
+
+from service.recording_context import EmbeddingContext
+
+STEP, TIME, LAMBDA = "step", "time", "lambda_index"
+"""Time line names: state index, seconds, index into an Extrapolate call's λ values."""
+
+COLORS = {
+    "original": (150, 150, 150),
+    "adjusted": (40, 120, 230),
+    "realized": (240, 140, 30),
+    "before": (150, 150, 150),
+    "after": (40, 120, 230),
+    "extrapolated": (40, 120, 230),
+    "feedback": (220, 40, 60),
+    "context": (120, 120, 120, 90),
+    "workspace": (90, 90, 90),
+}
+
+PLANE, EMBEDDING, TEXT, WORDS = "plane", "embedding", "text", "words"
+
+
+# --- the plane -----------------------------------------------------------------------------------------
+
+def workspace(domain: Domain) -> np.ndarray:
+    """(k, 2) closed outline of where the plane point can be: the reacher's reach, nav2d's arena."""
+    if domain.name == reacher_domain.REACHER.name:
+        a = np.linspace(0.0, 2 * np.pi, 97)
+        return (reacher_domain.LINK0 + reacher_domain.LINK1) * np.stack([np.cos(a), np.sin(a)], axis=1)
+    # a domain whose plane is two bounded state fields (nav2d: x, y)
+    fx, fy = (domain.layout.fields[domain.layout.column(n)] for n in ("x", "y"))
+    return np.array([[fx.low, fy.low], [fx.high, fy.low], [fx.high, fy.high], [fx.low, fy.high], [fx.low, fy.low]])
+
+
+def arm(domain: Domain, trajectory: np.ndarray) -> np.ndarray | None:
+    """(T, 3, 2) shoulder, elbow and fingertip per state for the reacher; None for a domain with no arm."""
+    if domain.name != reacher_domain.REACHER.name:
+        return None
+    theta1 = np.asarray(trajectory, np.float64)[:, domain.layout.column("theta1")]
+    elbow = reacher_domain.LINK0 * np.stack([np.cos(theta1), np.sin(theta1)], axis=1)  # (T, 2)
+    tip = domain.plane_path(trajectory)  # (T, 2)
+    return np.stack([np.zeros_like(elbow), elbow, tip], axis=1)  # (T, 3, 2)
+
+
+def log_plane_frame(rec: rr.RecordingStream, domain: Domain) -> None:
+    rec.log(PLANE, rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
+    rec.log(f"{PLANE}/workspace", rr.LineStrips2D([workspace(domain)], colors=[COLORS["workspace"]],
+                                                  radii=[-0.5]), static=True)
+
+
+def log_path(rec: rr.RecordingStream, domain: Domain, name: str, trajectory: np.ndarray, *,
+             color=None, label: str | None = None) -> None:
+    """One trajectory on the plane: its whole path (static) and, per step, its position and arm."""
+    color = color or COLORS[name]
+    path = domain.plane_path(trajectory)  # (T, 2)
+    rec.log(f"{PLANE}/{name}/path", rr.LineStrips2D([path], colors=[color], radii=[-1.5],
+                                                    labels=[label or name]), static=True)
+    steps = np.arange(len(path))
+    times = [rr.TimeColumn(STEP, sequence=steps), rr.TimeColumn(TIME, duration=steps * domain.layout.dt)]
+    rec.send_columns(f"{PLANE}/{name}/position", indexes=times,
+                     columns=rr.Points2D.columns(positions=path, colors=[color] * len(path),
+                                                 radii=[-5.0] * len(path)))
+    links = arm(domain, trajectory)
+    if links is not None:
+        rec.send_columns(f"{PLANE}/{name}/arm", indexes=times,
+                         columns=rr.LineStrips2D.columns(strips=links, colors=[color] * len(path),
+                                                         radii=[-3.0] * len(path)))
+
+
+def log_plane_arrow(rec: rr.RecordingStream, name: str, origin, vector, label: str) -> None:
+    rec.log(f"{PLANE}/{name}", rr.Arrows2D(origins=[origin], vectors=[vector], colors=[COLORS["feedback"]],
+                                           labels=[label], radii=[-2.0]), static=True)
+
+
+def requested_change(domain: Domain, words: Mapping[str, str]) -> np.ndarray:
+    """The (x, y) displacement on the plane the parsed words ask for."""
+    label = tuple(g.words.index(words[g.name]) for g in domain.vocab.groups)
+    return domain.direction_of(label)
+
+
+# --- the embedding -------------------------------------------------------------------------------------
+
+def log_embedding_context(rec: rr.RecordingStream, ctx: EmbeddingContext) -> None:
+    rec.log(f"{EMBEDDING}/validation", rr.Points3D(ctx.points, colors=[COLORS["context"]], radii=[-1.5]),
+            static=True)
+
+
+def log_point(rec: rr.RecordingStream, ctx: EmbeddingContext, name: str, z, label: str) -> None:
+    rec.log(f"{EMBEDDING}/{name}", rr.Points3D(ctx.project(z)[None], colors=[COLORS[name]], radii=[-6.0],
+                                               labels=[label], show_labels=True), static=True)
+
+
+def log_embedding_arrow(rec: rr.RecordingStream, ctx: EmbeddingContext, name: str, z, v, label: str) -> None:
+    """The vector ``v`` applied at ``z``, as seen through the projection: project(z+v) - project(z)."""
+    rec.log(f"{EMBEDDING}/{name}", rr.Arrows3D(origins=ctx.project(z)[None], vectors=ctx.project_vector(z, v)[None],
+                                               colors=[COLORS["feedback"]], labels=[label]), static=True)
+
+
+# --- text ----------------------------------------------------------------------------------------------
+
+def words_by_group(domain: Domain, words: Sequence) -> dict[str, str]:
+    """The parsed words as {group: word}; ``words`` holds one word per group, or (group, word) pairs."""
+    groups = [g.name for g in domain.vocab.groups]
+    if len(words) != len(groups):
+        raise InvalidInput(f"words {tuple(words)} give {len(words)} entries; expected one per group {groups}")
+    out = {}
+    for g, w in zip(domain.vocab.groups, words):
+        if not isinstance(w, str):
+            group, w = w
+            if group != g.name:
+                raise InvalidInput(f"words {tuple(words)} name group {group!r} where {g.name!r} was expected")
+        if w not in g.words:
+            raise InvalidInput(f"word {w!r} is not in group {g.name!r} ({', '.join(g.words)})")
+        out[g.name] = w
+    return out
+
+
+def markdown_summary(summary) -> str:
+    """The verification summary as markdown: a line, a table of fields, or a note that there was none."""
+    if summary is None or summary == "":
+        return "_not verified_"
+    if isinstance(summary, Mapping):
+        rows = "\n".join(f"| {k} | {v} |" for k, v in summary.items())
+        return f"| field | value |\n|---|---|\n{rows}"
+    return str(summary)
+
+
+def log_document(rec: rr.RecordingStream, name: str, markdown: str) -> None:
+    rec.log(f"{TEXT}/{name}", rr.TextDocument(markdown, media_type=rr.MediaType.MARKDOWN), static=True)
+
+
+def words_table(words: Mapping[str, str]) -> str:
+    return "| group | word |\n|---|---|\n" + "\n".join(f"| {g} | {w} |" for g, w in words.items())
+
+
+def log_distributions(rec: rr.RecordingStream, domain: Domain, distributions: Mapping[str, np.ndarray]) -> str:
+    """A bar chart per word group (bar k = word k of the group); returns the same as a markdown table."""
+    lines = []
+    for g in domain.vocab.groups:
+        if g.name not in distributions:
+            raise InvalidInput(f"distributions name groups {sorted(distributions)}; expected every group "
+                               f"{[x.name for x in domain.vocab.groups]}")
+        p = np.asarray(distributions[g.name], np.float32)
+        if p.shape != (len(g.words),):
+            raise InvalidInput(f"the distribution of group {g.name!r} has shape {p.shape}; expected ({len(g.words)},)")
+        rec.log(f"{WORDS}/{g.name}", rr.BarChart(p, color=COLORS["adjusted"]), static=True)
+        top = np.argsort(p)[::-1][:5]
+        lines.append(f"**{g.name}**: " + ", ".join(f"{g.words[k]} {p[k]:.2f}" for k in top))
+    return "\n\n".join(lines)
+
+
+def fmt_point(p) -> str:
+    return "(" + ", ".join(f"{float(v):.3f}" for v in p) + ")"
