@@ -34,14 +34,17 @@ def to_tensor(array, encoding: str = "data") -> pb.Tensor:
     if encoding == "data":
         t.data = arr.tobytes()
     else:
-        t.values.extend(arr.ravel())
+        # tolist() hands protobuf Python floats in one go; extending with numpy scalars is ~20x slower
+        t.values.extend(arr.ravel().tolist())
     return t
 
 
 def from_tensor(t: pb.Tensor) -> np.ndarray:
     """A float32 Tensor -> a read-only float32 array of its stated shape."""
     if t.dtype not in (pb.DTYPE_FLOAT32, pb.DTYPE_UNSPECIFIED):
-        raise TensorError(f"tensor has dtype {pb.DType.Name(t.dtype)}; this client reads DTYPE_FLOAT32")
+        # a newer server may send a dtype this build has no name for
+        name = {v.number: v.name for v in pb.DType.DESCRIPTOR.values}.get(t.dtype, str(t.dtype))
+        raise TensorError(f"tensor has dtype {name}; this client reads DTYPE_FLOAT32")
     shape = tuple(int(d) for d in t.shape)
     count = int(np.prod(shape, dtype=np.int64))
     if t.data and len(t.values):

@@ -1,0 +1,282 @@
+"""Benchmark of the nudge service, side by side in one run (prints figures; not a test).
+
+    python clients/bench.py                       # artifacts/, 2000 calls, 8 in flight (~20 s)
+    python clients/bench.py --calls 200 --starts 1 --json
+
+Starts its own server (``python -m service``, default flags) on a free loopback port, then measures from
+this process over loopback:
+
+1. cold start: seconds from spawning the server process to health SERVING (median of --starts starts);
+2. Echo (empty payload) vs Adjust (reacher, no verification, no recording): p50/p90/p99 of sequential
+   calls, interleaved call by call, and throughput with --in-flight calls outstanding (median of
+   --rounds interleaved rounds), each as a ratio to Echo;
+3. verified Adjust p50 (MuJoCo tracking, no recording);
+4. server-side compute + (de)serialization of one Adjust, in this process with the service's own modules:
+   bytes -> AdjustRequest -> servicer (core: parse, E_tau, D_tau) -> AdjustResponse -> bytes;
+5. the tensor wire encodings: raw little-endian float32 ``data`` vs packed ``repeated float values``,
+   encode+decode time and message size, for one trajectory and for a full Extrapolate's worth.
+
+Latencies are medians of many calls on a noisy 2-core machine: compare the ratios, measured side by side.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+if __package__ in (None, ""):  # run as a script: find the repository, and its .venv if this python lacks deps
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from clients.bootstrap import prepare
+    prepare(__file__)
+
+import argparse
+import json
+import statistics
+import tempfile
+import time
+from dataclasses import dataclass, fields
+
+import grpc
+import numpy as np
+
+from clients import timing
+from clients.client import NudgeClient
+from clients.examples import example_trajectory
+from clients.serverproc import ServerProcess
+from clients.tensors import from_tensor, to_tensor
+from nudge.v1 import nudge_pb2 as pb
+from nudge.v1 import nudge_pb2_grpc
+
+TARGETS = {
+    "adjust_echo_p50_ratio": ("<=", 1.15),
+    "adjust_echo_throughput_ratio": (">=", 0.90),
+    "server_adjust_us": ("<=", 50.0),
+    "verified_adjust_p50_ms": ("<=", 2.0),
+    "cold_start_s": ("<=", 1.0),
+}
+"""Figure -> (comparison, bound), from issue 3's Speed section."""
+FEEDBACK = "reach higher"
+DOMAIN = "reacher"
+
+
+@dataclass
+class BenchConfig:
+    artifacts: Path = Path("artifacts")
+    # the exported models the server loads (the training pipeline's --out)
+    calls: int = 2000
+    # sequential calls per method, and calls per throughput round; verified and in-process counts scale from it
+    in_flight: int = 8
+    # calls outstanding at once in the throughput runs
+    rounds: int = 3
+    # throughput rounds per method, interleaved Echo/Adjust; the median is quoted
+    starts: int = 3
+    # server starts timed for the cold start; the median is quoted
+    json: bool = False
+    # print the figures as one JSON object instead of the table
+
+    def validate(self) -> "BenchConfig":
+        problems = []
+        if self.calls < 10:
+            problems.append(f"calls is {self.calls}; expected >= 10")
+        if not 1 <= self.in_flight <= 256:
+            problems.append(f"in_flight is {self.in_flight}; expected 1..256")
+        if self.rounds < 1:
+            problems.append(f"rounds is {self.rounds}; expected >= 1")
+        if self.starts < 1:
+            problems.append(f"starts is {self.starts}; expected >= 1")
+        if not (Path(self.artifacts) / DOMAIN / "manifest.json").is_file():
+            problems.append(f"artifacts is {str(self.artifacts)!r}, which has no {DOMAIN}/manifest.json; "
+                            f"train first (bash deploy/up.sh or python -m training all --out DIR)")
+        if problems:
+            raise ValueError("; ".join(problems))
+        self.artifacts = Path(self.artifacts)
+        return self
+
+    @property
+    def verified_calls(self) -> int:
+        return max(10, self.calls // 10)
+
+
+class _InProcessContext:
+    """The part of grpc.ServicerContext the servicer uses, for calling it without a server."""
+
+    def is_active(self) -> bool:
+        return True
+
+    def time_remaining(self):
+        return None
+
+    def abort(self, code, details):
+        raise RuntimeError(f"{code.name}: {details}")
+
+
+# ---- phases ----------------------------------------------------------------------------------------------
+
+def cold_starts(cfg: BenchConfig, recordings: Path) -> tuple[list[float], ServerProcess]:
+    """Start the server ``starts`` times; all but the last are stopped, the last one is returned running."""
+    seconds = []
+    for i in range(cfg.starts):
+        server = ServerProcess(cfg.artifacts, recordings)
+        seconds.append(server.start())
+        if i < cfg.starts - 1:
+            server.close()
+    return seconds, server
+
+
+def grpc_phase(cfg: BenchConfig, target: str) -> dict:
+    traj = example_trajectory(DOMAIN)
+    echo_req = pb.EchoRequest()
+    adjust_req = pb.AdjustRequest(domain=DOMAIN, trajectory=to_tensor(traj), feedback=FEEDBACK)
+    verified_req = pb.AdjustRequest(domain=DOMAIN, trajectory=to_tensor(traj), feedback=FEEDBACK, verify=True)
+    out = {}
+    with grpc.insecure_channel(target) as channel:
+        stub = nudge_pb2_grpc.NudgeStub(channel)
+        calls = {"echo": lambda: stub.Echo(echo_req, timeout=10),
+                 "adjust": lambda: stub.Adjust(adjust_req, timeout=10)}
+        lat = timing.sequential(calls, cfg.calls, warmup=min(200, cfg.calls))
+        for name, samples in lat.items():
+            out[f"{name}_latency_s"] = timing.percentiles(samples)
+        futures = {"echo": lambda: stub.Echo.future(echo_req, timeout=10),
+                   "adjust": lambda: stub.Adjust.future(adjust_req, timeout=10)}
+        rates = {name: [] for name in futures}
+        for _ in range(cfg.rounds):
+            for name, start in futures.items():
+                rates[name].append(timing.throughput(start, cfg.calls, cfg.in_flight))
+        for name, r in rates.items():
+            out[f"{name}_throughput"] = statistics.median(r)
+            out[f"{name}_throughput_rounds"] = r
+        verified = timing.per_call(lambda: stub.Adjust(verified_req, timeout=10), cfg.verified_calls, warmup=5)
+        out["verified_adjust_latency_s"] = timing.percentiles(verified)
+    # the typed client on top (numpy in, dataclasses out): what a Python caller sees, for information
+    with NudgeClient(target) as client:
+        typed = timing.per_call(lambda: client.adjust(traj, FEEDBACK), cfg.verified_calls, warmup=5)
+    out["typed_client_adjust_latency_s"] = timing.percentiles(typed)
+    return out
+
+
+def in_process_adjust(cfg: BenchConfig) -> np.ndarray:
+    """Seconds per Adjust through the service's own servicer, without gRPC: (de)serialization + core."""
+    from service import models
+    from service.core import Core
+    from service.servicer import NudgeServicer
+
+    servicer = NudgeServicer(max_message_bytes=4 * 1024 * 1024)
+    servicer.ready(Core(models.load_all(cfg.artifacts)))
+    raw = pb.AdjustRequest(domain=DOMAIN, trajectory=to_tensor(example_trajectory(DOMAIN)),
+                           feedback=FEEDBACK).SerializeToString()
+    ctx = _InProcessContext()
+    parse, handle = pb.AdjustRequest.FromString, servicer.Adjust
+
+    def one() -> bytes:
+        return handle(parse(raw), ctx).SerializeToString()
+
+    return timing.per_call(one, cfg.calls, warmup=min(200, cfg.calls))
+
+
+def wire_encodings(cfg: BenchConfig) -> dict:
+    """Per encoding and shape: encode (array -> Tensor -> bytes) and decode (bytes -> Tensor -> array) time,
+    medians of many calls, and the serialized size."""
+    rng = np.random.default_rng(0)
+    traj = example_trajectory(DOMAIN)
+    shapes = {"trajectory": traj, "64_trajectories": rng.normal(size=(64,) + traj.shape).astype(np.float32)}
+    n = max(50, cfg.calls // 4)
+    out = {}
+    for what, arr in shapes.items():
+        for enc in ("data", "values"):
+            raw = to_tensor(arr, enc).SerializeToString()
+            assert np.array_equal(from_tensor(pb.Tensor.FromString(raw)), arr)
+            t_enc = timing.per_call(lambda: to_tensor(arr, enc).SerializeToString(), n, warmup=10)
+            t_dec = timing.per_call(lambda: from_tensor(pb.Tensor.FromString(raw)), n, warmup=10)
+            out[f"{what}/{enc}"] = {"shape": list(arr.shape), "bytes": len(raw),
+                                    "encode_s": float(np.median(t_enc)), "decode_s": float(np.median(t_dec))}
+    return out
+
+
+def run(cfg: BenchConfig) -> dict:
+    t0 = time.monotonic()
+    with tempfile.TemporaryDirectory(prefix="nudge-bench-") as tmp:
+        starts, server = cold_starts(cfg, Path(tmp))
+        try:
+            figures = {"cold_start_runs_s": starts, "cold_start_s": statistics.median(starts)}
+            figures.update(grpc_phase(cfg, server.target))
+        finally:
+            server.close()
+    figures["server_adjust_latency_s"] = timing.percentiles(in_process_adjust(cfg))
+    figures["wire"] = wire_encodings(cfg)
+    e, a = figures["echo_latency_s"], figures["adjust_latency_s"]
+    figures["adjust_echo_p50_ratio"] = a["p50"] / e["p50"]
+    figures["adjust_echo_throughput_ratio"] = figures["adjust_throughput"] / figures["echo_throughput"]
+    figures["server_adjust_us"] = figures["server_adjust_latency_s"]["p50"] * 1e6
+    figures["verified_adjust_p50_ms"] = figures["verified_adjust_latency_s"]["p50"] * 1e3
+    figures["checks"] = {k: verdict(figures[k], *TARGETS[k]) for k in TARGETS}
+    figures["config"] = {f.name: str(getattr(cfg, f.name)) for f in fields(cfg)}
+    figures["wall_s"] = time.monotonic() - t0
+    return figures
+
+
+def verdict(value: float, op: str, bound: float) -> bool:
+    return value <= bound if op == "<=" else value >= bound
+
+
+# ---- report ----------------------------------------------------------------------------------------------
+
+def table(f: dict, cfg: BenchConfig) -> str:
+    def us(p: dict) -> str:
+        return f"{p['p50'] * 1e6:7.0f} / {p['p90'] * 1e6:7.0f} / {p['p99'] * 1e6:7.0f}"
+
+    def check(key: str, shown: str) -> tuple[str, str, str, str]:
+        op, bound = TARGETS[key]
+        return (shown, f"{f[key]:.3g}", f"{op} {bound:g}", "PASS" if f["checks"][key] else "FAIL")
+
+    rows = [
+        ("Echo latency p50/p90/p99 (us)", us(f["echo_latency_s"]), "", ""),
+        ("Adjust latency p50/p90/p99 (us)", us(f["adjust_latency_s"]), "", ""),
+        check("adjust_echo_p50_ratio", "Adjust / Echo p50 (x)"),
+        (f"Echo throughput, {cfg.in_flight} in flight (calls/s)", f"{f['echo_throughput']:.0f}", "", ""),
+        (f"Adjust throughput, {cfg.in_flight} in flight (calls/s)", f"{f['adjust_throughput']:.0f}", "", ""),
+        check("adjust_echo_throughput_ratio", "Adjust / Echo throughput (x)"),
+        check("server_adjust_us", "server compute + (de)serialization per Adjust (us, p50)"),
+        check("verified_adjust_p50_ms", "verified Adjust p50 (ms)"),
+        check("cold_start_s", f"cold start to SERVING (s, median of {cfg.starts})"),
+        ("typed client Adjust p50/p90/p99 (us), for information", us(f["typed_client_adjust_latency_s"]), "", ""),
+    ]
+    w = max(len(r[0]) for r in rows)
+    lines = [f"{'figure'.ljust(w)}  {'value':>27}  {'target':>8}  result", "-" * (w + 49)]
+    lines += [f"{a.ljust(w)}  {b:>27}  {c:>8}  {d}" for a, b, c, d in rows]
+    lines += ["", f"cold starts (s): {', '.join(f'{s:.3f}' for s in f['cold_start_runs_s'])}; throughput rounds "
+              f"echo {', '.join(f'{r:.0f}' for r in f['echo_throughput_rounds'])}, adjust "
+              f"{', '.join(f'{r:.0f}' for r in f['adjust_throughput_rounds'])} calls/s", "",
+              "tensor wire encoding (medians)      bytes   encode us   decode us"]
+    for key, v in f["wire"].items():
+        lines.append(f"  {key:<32} {v['bytes']:>7}   {v['encode_s'] * 1e6:9.1f}   {v['decode_s'] * 1e6:9.1f}")
+    lines += ["", f"{sum(f['checks'].values())}/{len(f['checks'])} targets met; {cfg.calls} calls per figure; "
+              f"wall {f['wall_s']:.1f} s"]
+    return "\n".join(lines)
+
+
+def parse_args(argv=None) -> BenchConfig:
+    d = BenchConfig()
+    ap = argparse.ArgumentParser(prog="bench.py", description=__doc__.split("\n\n")[0],
+                                 epilog=__doc__.split("\n\n", 1)[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--artifacts", default=str(d.artifacts), help="exported models (default %(default)s)")
+    ap.add_argument("--calls", type=int, default=d.calls, help="calls per figure (default %(default)s)")
+    ap.add_argument("--in-flight", type=int, default=d.in_flight, help="calls outstanding (default %(default)s)")
+    ap.add_argument("--rounds", type=int, default=d.rounds, help="throughput rounds (default %(default)s)")
+    ap.add_argument("--starts", type=int, default=d.starts, help="timed server starts (default %(default)s)")
+    ap.add_argument("--json", action="store_true", help="print the figures as JSON")
+    a = ap.parse_args(argv)
+    try:
+        return BenchConfig(**{f.name: getattr(a, f.name) for f in fields(BenchConfig)}).validate()
+    except ValueError as e:
+        ap.error(str(e))
+
+
+def main(argv=None) -> int:
+    cfg = parse_args(argv)
+    figures = run(cfg)
+    print(json.dumps(figures, indent=2) if cfg.json else table(figures, cfg))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

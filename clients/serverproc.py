@@ -1,0 +1,128 @@
+"""Run ``python -m service`` as a child process on a free loopback port and wait until it is SERVING.
+
+Used by ``clients/bench.py`` (which times the start) and usable by tests and scripts:
+
+    with ServerProcess(artifacts="artifacts", recordings=tmp) as server:
+        NudgeClient(server.target).info()
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import grpc
+from grpc_health.v1 import health_pb2, health_pb2_grpc
+
+ROOT = Path(__file__).resolve().parents[1]
+SERVING = health_pb2.HealthCheckResponse.SERVING
+
+
+class ServerStartError(RuntimeError):
+    """The server exited, or did not become SERVING in time; the message ends with its log."""
+
+
+def free_port(host: str = "127.0.0.1") -> int:
+    """A port nobody listens on right now (the OS picks it; tiny race until the server binds it)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind((host, 0))
+        return s.getsockname()[1]
+
+
+def wait_serving(target: str, timeout: float = 30.0, poll: float = 0.002, proc: subprocess.Popen | None = None,
+                 log: Path | None = None) -> float:
+    """Poll grpc.health.v1 at ``target`` until SERVING; returns the monotonic time it was first seen."""
+    # redial quickly: the default reconnect backoff (1 s) would dominate a sub-second start
+    options = [("grpc.initial_reconnect_backoff_ms", 5), ("grpc.min_reconnect_backoff_ms", 5),
+               ("grpc.max_reconnect_backoff_ms", 20)]
+    deadline = time.monotonic() + timeout
+    with grpc.insecure_channel(target, options=options) as channel:
+        stub = health_pb2_grpc.HealthStub(channel)
+        while True:
+            try:
+                if stub.Check(health_pb2.HealthCheckRequest(), timeout=0.25).status == SERVING:
+                    return time.monotonic()
+            except grpc.RpcError:
+                pass  # not listening yet (UNAVAILABLE) or slow to answer: poll again
+            if proc is not None and proc.poll() is not None:
+                raise ServerStartError(f"the server exited with status {proc.returncode} before SERVING"
+                                       + _tail(log))
+            if time.monotonic() > deadline:
+                raise ServerStartError(f"the server at {target} was not SERVING after {timeout:.0f} s" + _tail(log))
+            time.sleep(poll)
+
+
+def _tail(log: Path | None, lines: int = 15) -> str:
+    if log is None or not log.is_file():
+        return ""
+    return "; its log ends:\n" + "\n".join(log.read_text(errors="replace").splitlines()[-lines:])
+
+
+class ServerProcess:
+    """One ``python -m service`` child. ``start()`` returns the seconds from spawn to SERVING."""
+
+    def __init__(self, artifacts: str | Path = "artifacts", recordings: str | Path | None = None, *,
+                 python: str = sys.executable, extra_args: tuple[str, ...] = (), start_timeout: float = 60.0):
+        self.artifacts = Path(artifacts).resolve()
+        self._tmp = None if recordings is not None else tempfile.TemporaryDirectory(prefix="nudge-rec-")
+        self.recordings = Path(recordings if recordings is not None else self._tmp.name).resolve()
+        self.python = python
+        self.extra_args = tuple(extra_args)
+        self.start_timeout = start_timeout
+        self.port = 0
+        self.proc: subprocess.Popen | None = None
+        fd, log = tempfile.mkstemp(prefix="nudge-server-", suffix=".log")
+        os.close(fd)
+        # the child's stdout and stderr, read back when it fails to start
+        self.log = Path(log)
+
+    @property
+    def target(self) -> str:
+        return f"127.0.0.1:{self.port}"
+
+    def start(self) -> float:
+        self.port = free_port()
+        cmd = [self.python, "-m", "service", "--port", str(self.port), "--artifacts", str(self.artifacts),
+               "--recordings", str(self.recordings), *self.extra_args]
+        with open(self.log, "wb") as out:
+            t0 = time.monotonic()
+            self.proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        try:
+            t1 = wait_serving(self.target, self.start_timeout, proc=self.proc, log=self.log)
+        except BaseException:
+            self.stop()
+            raise
+        return t1 - t0
+
+    def stop(self, timeout: float = 10.0) -> int | None:
+        """SIGTERM (graceful: calls in flight finish), SIGKILL if it lingers; returns the exit status."""
+        p, self.proc = self.proc, None
+        if p is None:
+            return None
+        if p.poll() is None:
+            p.send_signal(signal.SIGTERM)
+            try:
+                p.wait(timeout)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+        return p.returncode
+
+    def close(self) -> None:
+        self.stop()
+        self.log.unlink(missing_ok=True)
+        if self._tmp is not None:
+            self._tmp.cleanup()
+
+    def __enter__(self) -> "ServerProcess":
+        self.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

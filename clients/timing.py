@@ -1,0 +1,76 @@
+"""Timing helpers for ``clients/bench.py``: interleaved sequential latencies, throughput with a fixed number
+of calls in flight, and per-call timing of an in-process function. All return seconds."""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+
+def percentiles(samples: np.ndarray, qs=(50, 90, 99)) -> dict[str, float]:
+    """Seconds -> {"p50": ..., ...} in seconds."""
+    return {f"p{q}": float(np.percentile(samples, q)) for q in qs}
+
+
+def sequential(calls: dict[str, Callable[[], object]], n: int, warmup: int = 0) -> dict[str, np.ndarray]:
+    """Latency of each call, one at a time, interleaved call by call (the order alternating each round) so
+    that a noisy moment of the machine hits every call alike. Returns {name: (n,) seconds}."""
+    names = list(calls)
+    for _ in range(warmup):
+        for name in names:
+            calls[name]()
+    out = {name: np.empty(n) for name in names}
+    clock = time.perf_counter
+    for i in range(n):
+        for name in (names if i % 2 == 0 else names[::-1]):
+            fn = calls[name]
+            t0 = clock()
+            fn()
+            out[name][i] = clock() - t0
+    return out
+
+
+def throughput(start: Callable[[], object], n: int, in_flight: int, timeout: float = 60.0) -> float:
+    """Calls per second for ``n`` calls with ``in_flight`` outstanding at any time. ``start`` begins one
+    call and returns a future with ``add_done_callback`` and ``exception`` (a gRPC future)."""
+    slots = threading.Semaphore(in_flight)
+    finished = threading.Event()
+    lock = threading.Lock()
+    state = {"done": 0, "error": None}
+
+    def on_done(f) -> None:
+        error = f.exception()
+        with lock:
+            state["done"] += 1
+            if error is not None and state["error"] is None:
+                state["error"] = error
+            if state["done"] == n:
+                finished.set()
+        slots.release()
+
+    t0 = time.perf_counter()
+    for _ in range(n):
+        slots.acquire()
+        start().add_done_callback(on_done)
+    if not finished.wait(timeout):
+        raise TimeoutError(f"{n - state['done']} of {n} calls still unfinished after {timeout} s")
+    elapsed = time.perf_counter() - t0
+    if state["error"] is not None:
+        raise RuntimeError(f"a call failed during the throughput run: {state['error']}")
+    return n / elapsed
+
+
+def per_call(fn: Callable[[], object], n: int, warmup: int = 0) -> np.ndarray:
+    """(n,) seconds, one sample per call of ``fn``."""
+    for _ in range(warmup):
+        fn()
+    out = np.empty(n)
+    clock = time.perf_counter
+    for i in range(n):
+        t0 = clock()
+        fn()
+        out[i] = clock() - t0
+    return out

@@ -1,0 +1,110 @@
+"""clients/cli.py as a user runs it: a script in a subprocess, from another directory, against a real server."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from clients.examples import example_trajectory
+from clients.serverproc import free_port
+from nudge.domains import REACHER
+
+CLI = Path(__file__).resolve().parents[2] / "clients" / "cli.py"
+
+
+def cli(*args: str, cwd: Path, timeout: float = 60.0) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(CLI), *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def test_info(target, tmp_path):
+    r = cli("info", "--target", target, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "reacher:" in r.stdout and "nav2d:" in r.stdout and "theta1 (rad)" in r.stdout
+
+
+def test_health_before_and_after_the_subcommand(target, tmp_path):
+    for args in (("--target", target, "health"), ("health", "--target", target)):
+        r = cli(*args, cwd=tmp_path)
+        assert r.returncode == 0 and r.stdout.strip() == "SERVING", r.stderr
+
+
+def test_adjust_with_only_feedback_verifies_records_and_summarizes(target, server, tmp_path):
+    r = cli("adjust", "--feedback", "reach higher", "--target", target, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    lines = dict(line.split(None, 1) for line in r.stdout.strip().splitlines())
+    assert lines["parsed"].startswith("'reach higher' (x=none, y=up)")
+    assert " cm " in lines["decoded"] and " cm " in lines["realized"]
+    assert lines["verified"].split(":")[0] in ("PASSED", "FAILED")
+    rrd = Path(lines["recording"])
+    assert rrd.suffix == ".rrd" and rrd.is_file() and rrd.resolve().parent == Path(server.recordings).resolve()
+
+
+def test_adjust_json_is_the_result(target, tmp_path):
+    r = cli("adjust", "--feedback", "move right", "--no-record", "--json", "--target", target, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert np.asarray(d["trajectory"]).shape == REACHER.layout.shape
+    assert d["feedback"]["text"] == "move right" and d["recording"] is None
+    assert np.asarray(d["verification"]["realized"]).shape == REACHER.layout.shape
+
+
+def test_trajectory_files_and_out(target, tmp_path):
+    tau = example_trajectory("reacher")
+    (tmp_path / "tau.json").write_text(json.dumps({"trajectory": tau.tolist()}))
+    np.save(tmp_path / "tau.npy", tau)
+    outs = []
+    for f in ("tau.json", "tau.npy"):
+        out = tmp_path / f"out_{f}.npy"
+        r = cli("adjust", "--feedback", "move left", "--trajectory", f, "--no-verify", "--no-record",
+                "--out", str(out), "--target", target, cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        assert "verified   not asked" in r.stdout
+        outs.append(np.load(out))
+    np.testing.assert_allclose(outs[0], outs[1], atol=1e-6)
+    assert outs[0].shape == REACHER.layout.shape
+
+
+def test_describe_encode_extrapolate(target, tmp_path):
+    r = cli("describe", "--no-record", "--json", "--target", target, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert [d["group"] for d in json.loads(r.stdout)["distributions"]] == ["x", "y"]
+    r = cli("encode", "--feedback", "move down and to the left", "--json", "--target", target, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["feedback"]["words"] == [["x", "left"], ["y", "down"]]
+    r = cli("extrapolate", "--feedback", "move right", "--range", "0", "2", "3", "--no-record", "--target", target,
+            cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert [line.split()[1] for line in r.stdout.splitlines() if line.startswith("lambda")] == ["+0.00", "+1.00", "+2.00"]
+    r = cli("--domain", "nav2d", "adjust", "--feedback", "move 7 right and 3 down", "--no-record", "--target", target,
+            cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert " cells " in r.stdout
+
+
+def test_a_bad_word_exits_nonzero_with_one_line(target, tmp_path):
+    r = cli("adjust", "--feedback", "reach hihger", "--target", target, cwd=tmp_path)
+    assert r.returncode == 1 and r.stdout == ""
+    assert r.stderr.startswith("INVALID_ARGUMENT: unknown word 'hihger'; did you mean 'higher'?")
+    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+
+
+def test_an_unreachable_server_is_named(tmp_path):
+    target = f"127.0.0.1:{free_port()}"
+    r = cli("info", "--target", target, "--retries", "1", cwd=tmp_path)
+    assert r.returncode == 1
+    assert r.stderr.strip() == f"cannot reach the nudge server at {target} — start it with `python -m service`"
+
+
+@pytest.mark.parametrize("args, message", [
+    (("adjust", "--feedback", "move right", "--trajectory", "nope.npy"), "does not exist"),
+    (("extrapolate", "--feedback", "move right", "--lambdas", "1,x"), "comma-separated numbers"),
+    (("extrapolate", "--feedback", "move right", "--range", "0", "1", "2.5"), "whole number"),
+])
+def test_bad_command_lines_exit_2(args, message, tmp_path):
+    r = cli(*args, "--target", f"127.0.0.1:{free_port()}", cwd=tmp_path)
+    assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr
