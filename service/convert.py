@@ -23,7 +23,8 @@ def to_array(t: pb.Tensor, what: str, expected: tuple) -> np.ndarray:
     want = (f"expected shape {list(expected)} float32, as little-endian bytes in `data` (dtype DTYPE_FLOAT32) "
             f"or as `values`")
     shape = tuple(t.shape)
-    n_data, n_values = len(t.data), len(t.values)
+    data = t.data  # read once: each read of a bytes field makes a new bytes object
+    n_data, n_values = len(data), len(t.values)
     if n_data and n_values:
         raise InvalidInput(f"{what} sets both `data` and `values`; set exactly one: {want}")
     if not shape:
@@ -40,7 +41,7 @@ def to_array(t: pb.Tensor, what: str, expected: tuple) -> np.ndarray:
         if n_data != 4 * size:
             raise InvalidInput(f"{what} declares shape {list(shape)} ({size} floats, {4 * size} bytes) but `data` "
                                f"holds {n_data} bytes; {want}")
-        return np.frombuffer(t.data, FLOAT32).reshape(shape)
+        return np.frombuffer(data, FLOAT32).reshape(shape)
     if n_values != size:
         raise InvalidInput(f"{what} declares shape {list(shape)} ({size} floats) but holds {n_values} values; {want}")
     return np.array(t.values, np.float32).reshape(shape)
@@ -50,11 +51,21 @@ def uses_values(t: pb.Tensor) -> bool:
     return len(t.values) > 0
 
 
-def to_tensor(a: np.ndarray, values: bool = False) -> pb.Tensor:
-    """Array -> Tensor, as `values` when ``values`` else as raw bytes."""
+def fill(t: pb.Tensor, a: np.ndarray, values: bool = False) -> pb.Tensor:
+    """Write array ``a`` into the (empty) Tensor field ``t`` in place, as `values` when ``values`` else as
+    raw bytes; in place because building a Tensor and assigning it would copy it once more."""
+    t.shape.extend(a.shape)
+    t.dtype = pb.DTYPE_FLOAT32
     if values:
-        return pb.Tensor(shape=a.shape, dtype=pb.DTYPE_FLOAT32, values=np.asarray(a, np.float32).ravel().tolist())
-    return pb.Tensor(shape=a.shape, dtype=pb.DTYPE_FLOAT32, data=np.asarray(a, FLOAT32).tobytes())
+        t.values.extend(np.asarray(a, np.float32).ravel().tolist())
+    else:
+        t.data = np.asarray(a, FLOAT32).tobytes()
+    return t
+
+
+def to_tensor(a: np.ndarray, values: bool = False) -> pb.Tensor:
+    """Array -> a new Tensor (see :func:`fill`)."""
+    return fill(pb.Tensor(), a, values)
 
 
 def point2(xy) -> pb.Point2:
@@ -66,18 +77,21 @@ def parsed(fb) -> pb.ParsedFeedback:
     return pb.ParsedFeedback(text=fb.text, words=[pb.GroupWord(group=g, word=w) for g, w in fb.words])
 
 
-def verification(v, values: bool = False) -> pb.Verification:
-    """service.verify.Verification -> the wire message; fields the check does not produce stay unset."""
-    out = pb.Verification(passed=bool(v.passed), summary=v.summary, realized=to_tensor(v.realized, values),
-                          direction_ok=bool(v.direction_ok),
-                          illegal_steps=[int(i) for i in v.illegal_steps or ()],
-                          off_grid_states=[int(i) for i in v.off_grid_states or ()])
+def fill_verification(out: pb.Verification, v, values: bool = False) -> pb.Verification:
+    """service.verify.Verification -> the (empty) wire message ``out``, in place; fields the check does not
+    produce stay unset."""
+    out.passed, out.summary, out.direction_ok = bool(v.passed), v.summary, bool(v.direction_ok)
+    out.illegal_steps.extend(int(i) for i in v.illegal_steps or ())
+    out.off_grid_states.extend(int(i) for i in v.off_grid_states or ())
+    fill(out.realized, v.realized, values)
     if v.actions is not None:
-        out.actions.CopyFrom(to_tensor(v.actions, values))
+        fill(out.actions, v.actions, values)
     for name in ("tracking_rmse", "angle_deg", "angle_threshold_deg"):
         if getattr(v, name) is not None:
             setattr(out, name, float(getattr(v, name)))
     for name in ("decoded_final", "realized_final", "original_final", "realized_change", "requested_direction"):
         if getattr(v, name) is not None:
-            getattr(out, name).CopyFrom(point2(getattr(v, name)))
+            xy = getattr(v, name)
+            point = getattr(out, name)
+            point.x, point.y = float(xy[0]), float(xy[1])
     return out

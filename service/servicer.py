@@ -23,6 +23,8 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         self.core: Core | None = None
         self.info: pb.InfoResponse | None = None
         self.max_message_bytes = max_message_bytes
+        self._parsed: dict[tuple, pb.ParsedFeedback] = {}
+        # (domain, label) -> its ParsedFeedback, built once (a racing double build is harmless)
 
     def ready(self, core: Core) -> None:
         """Start answering: called once the models are loaded."""
@@ -34,6 +36,13 @@ class NudgeServicer(pb_grpc.NudgeServicer):
             raise NotReady("the server is still loading its models; retry shortly")
         return self.core
 
+    def _fill_parsed(self, out: pb.ParsedFeedback, domain: str, fb) -> None:
+        key = (domain, fb.label)
+        cached = self._parsed.get(key)
+        if cached is None:
+            cached = self._parsed[key] = convert.parsed(fb)
+        out.CopyFrom(cached)
+
     @status_handler
     def Info(self, request, context):
         self._core()
@@ -44,32 +53,36 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         core = self._core()
         s = core.get(request.domain)
         which = request.WhichOneof("input")
+        out = pb.EncodeResponse(domain=s.domain.name)
         if which == "trajectory":
             x = convert.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
-            point = core.encode_trajectory(request.domain, x)
-            return pb.EncodeResponse(domain=s.domain.name,
-                                     embedding=convert.to_tensor(point, convert.uses_values(request.trajectory)))
-        if which == "feedback":
+            convert.fill(out.embedding, core.encode_trajectory(request.domain, x), convert.uses_values(request.trajectory))
+        elif which == "feedback":
             fb = core.encode_feedback(request.domain, request.feedback)
             # no trajectory to copy the encoding from: 32 readable floats cost next to nothing
-            return pb.EncodeResponse(domain=s.domain.name, embedding=convert.to_tensor(fb.vector, True),
-                                     feedback=convert.parsed(fb))
-        raise InvalidInput(f"set `trajectory` (shape {list(s.domain.layout.shape)}) or `feedback` "
-                           f"(e.g. {s.domain.examples[0]!r})")
+            convert.fill(out.embedding, fb.vector, True)
+            self._fill_parsed(out.feedback, s.domain.name, fb)
+        else:
+            raise InvalidInput(f"set `trajectory` (shape {list(s.domain.layout.shape)}) or `feedback` "
+                               f"(e.g. {s.domain.examples[0]!r})")
+        return out
 
     @status_handler
     def Adjust(self, request, context):
         core = self._core()
         s = core.get(request.domain)
         x = convert.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
-        out = core.adjust(request.domain, x, request.feedback, verify=request.verify, record=request.record,
-                          alive=context.is_active)
+        r = core.adjust(request.domain, x, request.feedback, verify=request.verify, record=request.record,
+                        alive=context.is_active)
         v = convert.uses_values(request.trajectory)
-        return pb.AdjustResponse(
-            domain=out.domain, trajectory=convert.to_tensor(out.trajectory, v), feedback=convert.parsed(out.feedback),
-            point_before=convert.to_tensor(out.point_before, v), point_after=convert.to_tensor(out.point_after, v),
-            verification=None if out.verification is None else convert.verification(out.verification, v),
-            recording=out.recording)
+        out = pb.AdjustResponse(domain=r.domain, recording=r.recording)
+        convert.fill(out.trajectory, r.trajectory, v)
+        self._fill_parsed(out.feedback, r.domain, r.feedback)
+        convert.fill(out.point_before, r.point_before, v)
+        convert.fill(out.point_after, r.point_after, v)
+        if r.verification is not None:
+            convert.fill_verification(out.verification, r.verification, v)
+        return out
 
     @status_handler
     def Describe(self, request, context):
@@ -78,37 +91,39 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         shape = s.domain.layout.shape
         before = convert.to_array(request.before, "before", shape)
         after = convert.to_array(request.after, "after", shape)
-        out = core.describe(request.domain, before, after, record=request.record, alive=context.is_active)
+        r = core.describe(request.domain, before, after, record=request.record, alive=context.is_active)
         v = convert.uses_values(request.before)
         groups = {g.name: g for g in s.domain.vocab.groups}
-        return pb.DescribeResponse(
-            domain=out.domain, text=out.feedback.text, feedback=convert.parsed(out.feedback),
+        out = pb.DescribeResponse(
+            domain=r.domain, text=r.feedback.text, confidence=r.confidence, recording=r.recording,
             distributions=[pb.GroupDistribution(group=name, words=groups[name].words, probabilities=p.tolist())
-                           for name, p in out.distributions.items()],
-            confidence=out.confidence, point_before=convert.to_tensor(out.point_before, v),
-            point_after=convert.to_tensor(out.point_after, v), recording=out.recording)
+                           for name, p in r.distributions.items()])
+        self._fill_parsed(out.feedback, r.domain, r.feedback)
+        convert.fill(out.point_before, r.point_before, v)
+        convert.fill(out.point_after, r.point_after, v)
+        return out
 
     @status_handler
     def Extrapolate(self, request, context):
         core = self._core()
         s = core.get(request.domain)
         x = convert.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
-        r = request.range if request.HasField("range") else None
-        out = core.extrapolate(request.domain, x, request.feedback, lambdas=list(request.lambdas),
-                               lambda_range=None if r is None else (r.start, r.stop, r.count),
-                               verify=request.verify, record=request.record, alive=context.is_active)
+        lr = request.range if request.HasField("range") else None
+        r = core.extrapolate(request.domain, x, request.feedback, lambdas=list(request.lambdas),
+                             lambda_range=None if lr is None else (lr.start, lr.stop, lr.count),
+                             verify=request.verify, record=request.record, alive=context.is_active)
         v = convert.uses_values(request.trajectory)
-        steps = []
-        for k, lam in enumerate(out.lambdas):
-            # `lambda` is a Python keyword, hence the dict
-            step = pb.ExtrapolationStep(**{"lambda": float(lam)}, trajectory=convert.to_tensor(out.trajectories[k], v),
-                                        point=convert.to_tensor(out.points[k], v),
-                                        final_position=convert.point2(out.final_positions[k]))
-            if out.verifications:
-                step.verification.CopyFrom(convert.verification(out.verifications[k], v))
-            steps.append(step)
-        return pb.ExtrapolateResponse(domain=out.domain, feedback=convert.parsed(out.feedback), steps=steps,
-                                      recording=out.recording)
+        out = pb.ExtrapolateResponse(domain=r.domain, recording=r.recording)
+        self._fill_parsed(out.feedback, r.domain, r.feedback)
+        for k, lam in enumerate(r.lambdas):
+            step = out.steps.add()
+            setattr(step, "lambda", float(lam))  # `lambda` is a Python keyword
+            convert.fill(step.trajectory, r.trajectories[k], v)
+            convert.fill(step.point, r.points[k], v)
+            step.final_position.x, step.final_position.y = (float(c) for c in r.final_positions[k])
+            if r.verifications:
+                convert.fill_verification(step.verification, r.verifications[k], v)
+        return out
 
     def Echo(self, request, context):
         return pb.EchoResponse(payload=request.payload)
