@@ -35,9 +35,12 @@ def free_port(host: str = "127.0.0.1") -> int:
         return s.getsockname()[1]
 
 
-def wait_serving(target: str, timeout: float = 30.0, poll: float = 0.002, proc: subprocess.Popen | None = None,
+def wait_serving(target: str, timeout: float = 30.0, poll: float = 0.01, proc: subprocess.Popen | None = None,
                  log: Path | None = None) -> float:
-    """Poll grpc.health.v1 at ``target`` until SERVING; returns the monotonic time it was first seen."""
+    """Poll grpc.health.v1 at ``target`` until SERVING; returns the monotonic time it was first seen.
+
+    Every ``poll`` seconds: often enough to time a sub-second start to about 1%, rarely enough not to take
+    the CPU from a server that is loading on a 2-core machine."""
     # redial quickly: the default reconnect backoff (1 s) would dominate a sub-second start
     options = [("grpc.initial_reconnect_backoff_ms", 5), ("grpc.min_reconnect_backoff_ms", 5),
                ("grpc.max_reconnect_backoff_ms", 20)]
