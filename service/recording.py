@@ -27,7 +27,7 @@ from nudge.errors import InvalidInput, UnknownDomain
 from service import recording_scene as scene
 from service.recording_context import EmbeddingContext
 from service.recording_layout import application_id, blueprint
-from service.recording_streams import Streams
+from service import recording_streams
 
 __all__ = ["EmbeddingContext", "Recorder"]
 
@@ -37,7 +37,8 @@ class Recorder:
         self.directory = Path(directory).resolve()
         self.directory.mkdir(parents=True, exist_ok=True)
         self.contexts = dict(contexts)
-        self._streams = Streams()
+        self._open = recording_streams.open_file
+        # opens one file's stream (an attribute so that the soak script can swap in the leaking pattern)
         self._blueprints: dict[tuple[str, str], object] = {}
         self._lock = threading.Lock()
         # guards the counter, the blueprint cache and the closed flag
@@ -138,10 +139,10 @@ class Recorder:
         return path
 
     def close(self) -> None:
-        """Stop recording and free the rerun streams this recorder holds; later calls raise."""
+        """Stop recording: later calls raise. Each file's stream is already freed when its call returns."""
         with self._lock:
             self._closed = True
-        self._streams.close()
+        recording_streams.release_orphans()
 
     # --- helpers -------------------------------------------------------------------------------------
 
@@ -200,7 +201,7 @@ class Recorder:
         path = self._reserve(d, kind)
         done = False
         try:
-            with self._streams.open(path, application_id=application_id(d, kind), blueprint=self._blueprint(d, kind),
+            with self._open(path, application_id=application_id(d, kind), blueprint=self._blueprint(d, kind),
                                     name=path.stem) as rec:
                 yield rec, path
             done = True

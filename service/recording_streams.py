@@ -1,16 +1,17 @@
 """Opening and closing one `.rrd` file per call without leaking rerun-sdk threads (rerun-sdk 0.41).
 
 Measured with ``python -m service.recording_soak --naive`` (see that script): a ``RecordingStream`` per
-call, saved with ``save(path, default_blueprint=...)``, flushed, disconnected and deleted, keeps 2 OS
-threads and about 0.5 MB alive per call for the life of the process (rerun issue #2116). Two causes:
+call, saved with ``save(path, default_blueprint=...)``, flushed, disconnected and deleted, keeps 4 OS
+threads and about 1.6 MB alive per file for the life of the process (rerun issue #2116). Two causes,
+2 threads each:
 
 1. The data stream is only torn down by ``flush_and_cleanup_orphaned_recordings()``; the
    ``disconnect_orphaned_recordings()`` that ``RecordingStream.__del__`` runs leaves its threads.
 2. ``save(default_blueprint=...)`` and ``send_blueprint`` each build a fresh *blueprint* stream that no
    cleanup call ever frees.
 
-So a :class:`Streams` keeps **one blueprint stream per application id** for its whole life and, for
-each file, logs the blueprint into a fresh in-memory sink of that stream (a sink is drained by the
+So :func:`open_file` keeps **one blueprint stream per application id** for the life of the process
+and, for each file, logs the blueprint into a fresh in-memory sink of that stream (a sink is drained by the
 file that takes it, so it cannot be reused). The **data stream is new per file**, so every file is its
 own recording with its own recording id (files written by one re-pointed stream would share an id and
 merge when opened together in one viewer), and it is freed right after the file is finalized.
@@ -30,56 +31,49 @@ import rerun.blueprint as rrb
 import rerun_bindings
 from rerun.recording_stream import RecordingStream
 
+_lock = threading.Lock()
+# guards the blueprint streams: creating one, and logging a blueprint into its sink
+_blueprint_streams: dict[str, RecordingStream] = {}
+# application id -> its one blueprint stream, for the life of the process. rerun-sdk 0.41 frees no
+# blueprint stream (not even through release_orphans), so they are shared process-wide: 2 threads per
+# application id, however many Recorders come and go.
 
-class Streams:
-    """Hands out data streams bound to a file, with a default blueprint; thread-safe."""
 
-    def __init__(self):
-        self._lock = threading.Lock()
-        # guards the blueprint streams: creating one, and logging a blueprint into its sink
-        self._blueprint_streams: dict[str, RecordingStream] = {}
-        # application id -> its one long-lived blueprint stream
-
-    @contextlib.contextmanager
-    def open(self, path: Path, *, application_id: str, blueprint: rrb.Blueprint,
-             name: str) -> Iterator[rr.RecordingStream]:
-        """A fresh stream writing to ``path``; on exit the file is complete (footer written) and the
-        stream's threads are gone."""
-        rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
-        try:
-            with self._lock:
-                sink = self._blueprint_sink(application_id, blueprint)
-                rerun_bindings.save(path=str(path), default_blueprint=sink.storage, recording=rec.to_native())
-            del sink
-            rec.send_recording_name(name)
-            # the wall clock would add a `log_time` time line to every entity logged with set_time
-            rec.set_log_time_enabled(False)
-            yield rec
-            rec.flush()
-        finally:
-            # disconnect() finalizes the file (footer) before we return its path to a client
-            rec.disconnect()
-            del rec
-            release_orphans()
-
-    def close(self) -> None:
-        """Drop the blueprint streams (their threads go with them)."""
-        with self._lock:
-            self._blueprint_streams.clear()
+@contextlib.contextmanager
+def open_file(path: Path, *, application_id: str, blueprint: rrb.Blueprint,
+              name: str) -> Iterator[rr.RecordingStream]:
+    """A fresh stream writing to ``path`` with ``blueprint`` as the default layout; on exit the file is
+    complete (footer written) and the stream's threads are gone. Thread-safe."""
+    rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
+    try:
+        with _lock:
+            sink = _blueprint_sink(application_id, blueprint)
+            rerun_bindings.save(path=str(path), default_blueprint=sink.storage, recording=rec.to_native())
+        del sink
+        rec.send_recording_name(name)
+        # the wall clock would add a `log_time` time line to every entity logged with set_time
+        rec.set_log_time_enabled(False)
+        yield rec
+        rec.flush()
+    finally:
+        # disconnect() finalizes the file (footer) before its path goes to a client
+        rec.disconnect()
+        del rec
         release_orphans()
 
-    def _blueprint_sink(self, application_id: str, blueprint: rrb.Blueprint) -> rr.MemoryRecording:
-        stream = self._blueprint_streams.get(application_id)
-        if stream is None:
-            stream = RecordingStream._from_native(rerun_bindings.new_blueprint(
-                application_id=application_id, make_default=False, make_thread_default=False,
-                default_enabled=True))
-            self._blueprint_streams[application_id] = stream
-        sink = stream.memory_recording()
-        # what rerun.blueprint.api.create_in_memory_blueprint does, on our long-lived stream
-        stream.set_time("blueprint", sequence=0)
-        blueprint.to_blueprint()._log_to_stream(stream)
-        return sink
+
+def _blueprint_sink(application_id: str, blueprint: rrb.Blueprint) -> rr.MemoryRecording:
+    """``blueprint`` logged into a fresh in-memory sink of the application's long-lived blueprint stream
+    (what rerun.blueprint.api.create_in_memory_blueprint does, minus the new stream). Call under _lock."""
+    stream = _blueprint_streams.get(application_id)
+    if stream is None:
+        stream = RecordingStream._from_native(rerun_bindings.new_blueprint(
+            application_id=application_id, make_default=False, make_thread_default=False, default_enabled=True))
+        _blueprint_streams[application_id] = stream
+    sink = stream.memory_recording()
+    stream.set_time("blueprint", sequence=0)
+    blueprint.to_blueprint()._log_to_stream(stream)
+    return sink
 
 
 def release_orphans() -> None:

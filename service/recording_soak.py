@@ -1,0 +1,154 @@
+"""Soak test of the recordings: threads and memory before and after writing many `.rrd` files.
+
+    python -m service.recording_soak                 # 500 recordings through service.recording.Recorder
+    python -m service.recording_soak --naive -n 200  # the same scene, a RecordingStream + rr.save per file
+
+Inputs are synthetic (random trajectories of each domain's layout, a random EmbeddingContext), cycling
+through Adjust, Describe and Extrapolate on both domains. Prints OS threads (/proc/self/status, rerun's
+threads are native), Python threads and RSS at start, after one warm-up round (each (domain, kind)
+once: the Recorder's blueprint streams exist from then on) and after N more files, plus the median
+wall time of one recording per kind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import statistics
+import tempfile
+import threading
+import time
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from nudge.domains import DOMAINS, Domain
+from service.recording import EmbeddingContext, Recorder
+from service.recording_layout import KINDS
+from service.recording_streams import os_threads, release_orphans, rss_kib
+
+
+@dataclass
+class SoakConfig:
+    recordings: int = 500
+    # files to write after the warm-up round
+    embedding_dim: int = 32
+    # D of the random EmbeddingContext
+    naive: bool = False
+    # write each file with a fresh RecordingStream and rr's own save(default_blueprint=...) instead
+    directory: str = ""
+    # where files go; empty: a temporary directory, removed afterwards
+
+    def __post_init__(self):
+        if self.recordings < 1:
+            raise ValueError(f"recordings is {self.recordings}; expected >= 1")
+        if self.embedding_dim < 1:
+            raise ValueError(f"embedding_dim is {self.embedding_dim}; expected >= 1")
+
+
+def random_context(rng: np.random.Generator, dim: int) -> EmbeddingContext:
+    return EmbeddingContext(mean=rng.normal(size=dim), components=rng.normal(size=(3, dim)),
+                            points=rng.normal(size=(300, 3)))
+
+
+def random_trajectory(rng: np.random.Generator, d: Domain, *lead: int) -> np.ndarray:
+    """Random states inside each field's range (clipped to ±π for unbounded angles)."""
+    lows = np.array([max(f.low, -np.pi) for f in d.layout.fields])
+    highs = np.array([min(f.high, np.pi) for f in d.layout.fields])
+    return rng.uniform(lows, highs, size=(*lead, *d.layout.shape)).astype(np.float32)
+
+
+def call(recorder: Recorder, kind: str, d: Domain, rng: np.random.Generator, dim: int) -> Path:
+    """One recording of ``kind`` with synthetic inputs."""
+    z = lambda *s: rng.normal(size=(*s, dim)).astype(np.float32)  # noqa: E731
+    words = tuple(g.words[rng.integers(len(g.words))] for g in d.vocab.groups)
+    if kind == "adjust":
+        return recorder.adjust(domain=d, original=random_trajectory(rng, d), adjusted=random_trajectory(rng, d),
+                               realized=random_trajectory(rng, d), point_before=z(), point_after=z(),
+                               feedback_vector=z(), feedback_text="move left", words=words,
+                               summary="fingertip moved 4.8 cm at 3° (≤ 45°): passed")
+    if kind == "describe":
+        return recorder.describe(domain=d, before=random_trajectory(rng, d), after=random_trajectory(rng, d),
+                                 point_before=z(), point_after=z(), text="move left",
+                                 distributions={g.name: rng.dirichlet(np.ones(len(g.words))) for g in d.vocab.groups},
+                                 confidence=0.5)
+    lam = np.linspace(0.0, 2.0, 5)
+    return recorder.extrapolate(domain=d, original=random_trajectory(rng, d), lambdas=lam,
+                                trajectories=random_trajectory(rng, d, len(lam)), realized=random_trajectory(rng, d, len(lam)),
+                                points=z(len(lam)), point_before=z(), feedback_vector=z(), feedback_text="move left",
+                                words=words)
+
+
+class NaiveRecorder:
+    """The per-call pattern that leaks: a new RecordingStream, rr's save(default_blueprint=...), disconnect,
+    del. Writes the same scene through Recorder's drawing code by swapping in this stream factory."""
+
+    def __init__(self, recorder: Recorder):
+        import contextlib
+
+        import rerun as rr
+
+        @contextlib.contextmanager
+        def open_(path, *, application_id, blueprint, name):
+            rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
+            rec.save(path, default_blueprint=blueprint)
+            yield rec
+            rec.flush()
+            rec.disconnect()
+            del rec
+
+        recorder._open = open_
+
+
+def status() -> str:
+    return f"os threads {os_threads():4d}  python threads {threading.active_count():3d}  rss {rss_kib() / 1024:7.1f} MiB"
+
+
+def run(cfg: SoakConfig) -> dict:
+    rng = np.random.default_rng(0)
+    directory = Path(cfg.directory) if cfg.directory else Path(tempfile.mkdtemp(prefix="nudge-soak-"))
+    recorder = Recorder(directory, {name: random_context(rng, cfg.embedding_dim) for name in DOMAINS})
+    if cfg.naive:
+        NaiveRecorder(recorder)
+    jobs = [(kind, d) for d in DOMAINS.values() for kind in KINDS]
+    print(f"{'naive RecordingStream per file' if cfg.naive else 'service.recording.Recorder'}, files in {directory}")
+    print(f"start           {status()}")
+    for kind, d in jobs:
+        call(recorder, kind, d, rng, cfg.embedding_dim)
+    before = (os_threads(), rss_kib())
+    print(f"after warm-up   {status()}")
+    times: dict[str, list[float]] = {k: [] for k in KINDS}
+    for i in range(cfg.recordings):
+        kind, d = jobs[i % len(jobs)]
+        t0 = time.perf_counter()
+        call(recorder, kind, d, rng, cfg.embedding_dim)
+        times[kind].append(time.perf_counter() - t0)
+    after = (os_threads(), rss_kib())
+    print(f"after {cfg.recordings:4d} more {status()}")
+    recorder.close()
+    release_orphans()
+    print(f"after close     {status()}")
+    for kind, t in times.items():
+        if t:
+            print(f"median {kind:11s} {statistics.median(t) * 1e3:7.2f} ms  (n={len(t)})")
+    print(f"growth over {cfg.recordings} files: {after[0] - before[0]:+d} threads, "
+          f"{(after[1] - before[1]) / 1024:+.1f} MiB rss")
+    if not cfg.directory:
+        shutil.rmtree(directory, ignore_errors=True)
+    return {"threads": after[0] - before[0], "rss_kib": after[1] - before[1], "times": times}
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("-n", "--recordings", type=int, default=SoakConfig.recordings)
+    p.add_argument("--embedding-dim", type=int, default=SoakConfig.embedding_dim)
+    p.add_argument("--naive", action="store_true", help="a RecordingStream per file, as the rerun docs suggest")
+    p.add_argument("--directory", default="", help="keep the files here (default: a temporary directory)")
+    a = p.parse_args(argv)
+    run(SoakConfig(recordings=a.recordings, embedding_dim=a.embedding_dim, naive=a.naive, directory=a.directory))
+
+
+if __name__ == "__main__":
+    main()
