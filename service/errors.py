@@ -29,6 +29,8 @@ CODES: tuple[tuple[type[BaseException], grpc.StatusCode], ...] = (
     (NotReady, grpc.StatusCode.UNAVAILABLE),
 )
 
+DEADLINE_SLACK_S = 0.05
+"""A call that ends this close to its deadline ended by the deadline (else: the client cancelled it)."""
 INTERNAL_MESSAGE = "internal error (id {id}); the server log has the details"
 
 
@@ -50,7 +52,10 @@ def status_handler(method):
             context.abort(code_of(e), str(e))
         except CallEnded:
             # nobody is listening any more; the code only shows up in our own log line
-            code = grpc.StatusCode.DEADLINE_EXCEEDED if (context.time_remaining() or 1) <= 0 else grpc.StatusCode.CANCELLED
+            # the client cancels at its own deadline, a moment before the server's clock gets there
+            remaining = context.time_remaining()
+            code = (grpc.StatusCode.DEADLINE_EXCEEDED if remaining is not None and remaining < DEADLINE_SLACK_S
+                    else grpc.StatusCode.CANCELLED)
             context.abort(code, "the call ended before the server finished")
         except Exception:
             error_id = uuid.uuid4().hex[:12]

@@ -1,0 +1,241 @@
+"""Every RPC against a real server process: Info, Encode, Adjust (verified or not, recorded), Describe,
+Extrapolate, Echo; reflection; the per-call log line."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import grpc
+import numpy as np
+import pytest
+from grpc_reflection.v1alpha import reflection_pb2, reflection_pb2_grpc
+
+from nudge.domains import get_domain
+from nudge.v1 import nudge_pb2 as pb
+from nudge_wire import TIMEOUT, array, example, stub, tensor
+
+DOMAINS = ("reacher", "nav2d")
+
+
+def test_info_describes_every_served_domain(server, artifacts):
+    info = stub(server).Info(pb.InfoRequest(), timeout=TIMEOUT)
+    assert info.default_domain == "reacher"
+    assert sorted(d.name for d in info.domains) == sorted(DOMAINS)
+    assert info.limits.max_lambdas == 64 and info.limits.max_abs_lambda == 10.0
+    assert info.limits.max_message_bytes == 4 * 1024 * 1024
+    for d in info.domains:
+        dom = get_domain(d.name)
+        manifest = json.loads((artifacts / d.name / "manifest.json").read_text())
+        assert d.trajectory_length == dom.layout.length and d.dt == pytest.approx(dom.layout.dt)
+        assert [(f.name, f.unit) for f in d.state_fields] == [(f.name, f.unit) for f in dom.layout.fields]
+        assert [(g.name, tuple(g.words)) for g in d.word_groups] == [(g.name, g.words) for g in dom.vocab.groups]
+        assert list(d.example_feedback) == manifest["examples"] and d.example_feedback
+        assert d.model_version == manifest["model_version"]
+        import hashlib
+        assert d.model_sha256 == hashlib.sha256((artifacts / d.name / "manifest.json").read_bytes()).hexdigest()
+        assert d.embedding_dim == manifest["embedding_dim"]
+        assert set(d.metrics) == {k for k, v in manifest["metrics"].items() if isinstance(v, (int, float))}
+
+
+@pytest.mark.parametrize("domain", DOMAINS)
+@pytest.mark.parametrize("values", [False, True], ids=["data", "values"])
+def test_encode_trajectory_answers_a_point_in_the_request_encoding(server, domain, values):
+    r = stub(server).Encode(pb.EncodeRequest(domain=domain, trajectory=tensor(example(domain), values)),
+                            timeout=TIMEOUT)
+    assert r.domain == domain
+    assert bool(r.embedding.values) == values
+    point = array(r.embedding)
+    assert point.shape == (32,) and np.isfinite(point).all()
+
+
+def test_encode_is_deterministic_and_encoding_independent(server):
+    s = stub(server)
+    a = array(s.Encode(pb.EncodeRequest(trajectory=tensor(example())), timeout=TIMEOUT).embedding)
+    b = array(s.Encode(pb.EncodeRequest(trajectory=tensor(example(), values=True)), timeout=TIMEOUT).embedding)
+    np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("domain,text,words", [
+    ("reacher", "reach higher", [("x", "none"), ("y", "up")]),
+    ("reacher", "move down and to the left", [("x", "left"), ("y", "down")]),
+    ("nav2d", "move 7 right and 3 down", [("x", "right_7"), ("y", "down_3")]),
+])
+def test_encode_feedback_answers_its_vector_and_words(server, domain, text, words):
+    r = stub(server).Encode(pb.EncodeRequest(domain=domain, feedback=text), timeout=TIMEOUT)
+    assert [(w.group, w.word) for w in r.feedback.words] == words
+    assert r.feedback.text == get_domain(domain).render(get_domain(domain).parse(text))
+    vector = array(r.embedding)
+    assert vector.shape == (32,) and np.abs(vector).sum() > 0
+
+
+@pytest.mark.parametrize("domain", DOMAINS)
+def test_adjust_is_the_decoded_sum_of_point_and_feedback_vector(server, domain):
+    s = stub(server)
+    x, text = example(domain), get_domain(domain).examples[0]
+    r = s.Adjust(pb.AdjustRequest(domain=domain, trajectory=tensor(x), feedback=text), timeout=TIMEOUT)
+    assert r.domain == domain and not r.HasField("verification") and r.recording == ""
+    adjusted = array(r.trajectory)
+    assert adjusted.shape == get_domain(domain).layout.shape and np.isfinite(adjusted).all()
+    point = array(s.Encode(pb.EncodeRequest(domain=domain, trajectory=tensor(x)), timeout=TIMEOUT).embedding)
+    vector = array(s.Encode(pb.EncodeRequest(domain=domain, feedback=text), timeout=TIMEOUT).embedding)
+    np.testing.assert_allclose(array(r.point_before), point, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(array(r.point_after), point + vector, rtol=1e-5, atol=1e-5)
+    # D_tau(point_after): Extrapolate at lambda = 1 decodes the same point
+    e = s.Extrapolate(pb.ExtrapolateRequest(domain=domain, trajectory=tensor(x), feedback=text, lambdas=[1.0]),
+                      timeout=TIMEOUT)
+    np.testing.assert_allclose(array(e.steps[0].trajectory), adjusted, rtol=1e-5, atol=1e-5)
+
+
+def test_reacher_is_the_default_domain(server):
+    r = stub(server).Adjust(pb.AdjustRequest(trajectory=tensor(example()), feedback="move right"), timeout=TIMEOUT)
+    assert r.domain == "reacher"
+
+
+def test_adjust_answers_values_when_asked_in_values(server):
+    r = stub(server).Adjust(pb.AdjustRequest(trajectory=tensor(example(), values=True), feedback="move right"),
+                            timeout=TIMEOUT)
+    assert r.trajectory.values and not r.trajectory.data and r.point_after.values
+
+
+def test_verified_reacher_adjust_reports_the_tracking_in_mujoco(server):
+    x = example()
+    r = stub(server).Adjust(pb.AdjustRequest(trajectory=tensor(x), feedback="reach higher", verify=True),
+                            timeout=TIMEOUT)
+    v = r.verification
+    assert r.HasField("verification") and v.summary
+    assert array(v.realized).shape == (51, 4) and array(v.actions).shape == (50, 2)
+    assert np.abs(array(v.actions)).max() <= 1.0 + 1e-6
+    assert v.tracking_rmse >= 0 and v.angle_threshold_deg == 45.0
+    assert v.requested_direction.y == pytest.approx(1.0) and v.requested_direction.x == pytest.approx(0.0)
+    final = get_domain("reacher").final_position(x)
+    assert (v.original_final.x, v.original_final.y) == pytest.approx(tuple(final), abs=1e-6)
+    change = (v.realized_final.x - v.original_final.x, v.realized_final.y - v.original_final.y)
+    assert (v.realized_change.x, v.realized_change.y) == pytest.approx(change, abs=1e-9)
+    assert v.passed == (v.direction_ok and v.tracking_rmse <= 0.05)
+
+
+def test_verified_nav2d_adjust_checks_legal_moves(server):
+    r = stub(server).Adjust(pb.AdjustRequest(domain="nav2d", trajectory=tensor(example("nav2d")),
+                                             feedback="move 3 left", verify=True), timeout=TIMEOUT)
+    v = r.verification
+    assert r.HasField("verification") and v.summary and not v.HasField("actions")
+    assert array(v.realized).shape == (61, 2)
+    assert v.passed == (v.direction_ok and not v.illegal_steps and not v.off_grid_states)
+    assert all(0 <= i < 60 for i in v.illegal_steps) and all(0 <= i < 61 for i in v.off_grid_states)
+
+
+@pytest.mark.parametrize("domain", DOMAINS)
+def test_describe_answers_text_distributions_and_confidence(server, domain):
+    d = get_domain(domain)
+    r = stub(server).Describe(pb.DescribeRequest(domain=domain, before=tensor(example(domain)),
+                                                 after=tensor(example(domain, "after"))), timeout=TIMEOUT)
+    assert d.render(d.parse(r.text)) == r.text
+    assert [g.group for g in r.distributions] == [g.name for g in d.vocab.groups]
+    chosen = 1.0
+    for g, word in zip(r.distributions, r.feedback.words):
+        p = np.array(g.probabilities)
+        assert list(g.words) == list(d.vocab.groups[[x.name for x in d.vocab.groups].index(g.group)].words)
+        assert p.sum() == pytest.approx(1.0, abs=1e-4) and (p >= 0).all()
+        assert word.word == g.words[int(p.argmax())]
+        chosen *= p.max()
+    assert r.confidence == pytest.approx(chosen, rel=1e-5)
+    assert array(r.point_before).shape == array(r.point_after).shape == (32,)
+
+
+def test_extrapolate_list_and_range(server):
+    s = stub(server)
+    x = example()
+    by_list = s.Extrapolate(pb.ExtrapolateRequest(trajectory=tensor(x), feedback="move right",
+                                                  lambdas=[0.0, 0.5, 1.0, 2.0]), timeout=TIMEOUT)
+    by_range = s.Extrapolate(pb.ExtrapolateRequest(trajectory=tensor(x), feedback="move right",
+                                                   range=pb.LambdaRange(start=0, stop=2, count=5)), timeout=TIMEOUT)
+    assert [getattr(st, "lambda") for st in by_list.steps] == [0.0, 0.5, 1.0, 2.0]
+    assert [getattr(st, "lambda") for st in by_range.steps] == pytest.approx([0, 0.5, 1, 1.5, 2])
+    point = array(s.Encode(pb.EncodeRequest(trajectory=tensor(x)), timeout=TIMEOUT).embedding)
+    vector = array(s.Encode(pb.EncodeRequest(feedback="move right"), timeout=TIMEOUT).embedding)
+    for st in by_list.steps:
+        lam = getattr(st, "lambda")
+        np.testing.assert_allclose(array(st.point), point + lam * vector, rtol=1e-5, atol=1e-5)
+        final = get_domain("reacher").final_position(array(st.trajectory))
+        assert (st.final_position.x, st.final_position.y) == pytest.approx(tuple(final), abs=1e-5)
+        assert not st.HasField("verification")
+    np.testing.assert_allclose(array(by_list.steps[2].trajectory), array(by_range.steps[2].trajectory), atol=1e-6)
+
+
+def test_extrapolate_verifies_each_lambda(server):
+    r = stub(server).Extrapolate(pb.ExtrapolateRequest(trajectory=tensor(example()), feedback="move left",
+                                                       lambdas=[-1.0, 1.0, 2.0], verify=True), timeout=TIMEOUT)
+    assert len(r.steps) == 3 and all(st.HasField("verification") for st in r.steps)
+    # a negative lambda asks for the opposite of the feedback's direction
+    assert r.steps[0].verification.requested_direction.x == pytest.approx(1.0)
+    assert r.steps[1].verification.requested_direction.x == pytest.approx(-1.0)
+
+
+@pytest.mark.parametrize("rpc", ["Adjust", "Describe", "Extrapolate"])
+def test_record_flag_writes_a_file_in_the_servers_directory(server, rpc):
+    x = tensor(example())
+    request = {
+        "Adjust": pb.AdjustRequest(trajectory=x, feedback="reach higher", verify=True, record=True),
+        "Describe": pb.DescribeRequest(before=x, after=tensor(example("reacher", "after")), record=True),
+        "Extrapolate": pb.ExtrapolateRequest(trajectory=x, feedback="move right", lambdas=[0, 1, 2], record=True),
+    }[rpc]
+    r = getattr(stub(server), rpc)(request, timeout=TIMEOUT)
+    path = server.recordings.resolve() / r.recording.rsplit("/", 1)[-1]
+    assert r.recording.endswith(".rrd") and r.recording == str(path)
+    assert path.is_file() and path.stat().st_size > 0
+
+
+def test_unrecorded_calls_name_no_file(server):
+    r = stub(server).Describe(pb.DescribeRequest(before=tensor(example()), after=tensor(example())), timeout=TIMEOUT)
+    assert r.recording == ""
+
+
+def test_echo_returns_its_payload(server):
+    assert stub(server).Echo(pb.EchoRequest(payload=b"\x00abc"), timeout=TIMEOUT).payload == b"\x00abc"
+
+
+def test_a_deadline_ends_a_long_call_and_the_server_keeps_serving(server):
+    s = stub(server)
+    request = pb.ExtrapolateRequest(trajectory=tensor(example()), feedback="move right",
+                                    range=pb.LambdaRange(start=-3, stop=3, count=64), verify=True)
+    t0 = time.monotonic()
+    s.Extrapolate(request, timeout=TIMEOUT)
+    full = time.monotonic() - t0  # 64 MuJoCo trackings
+    with pytest.raises(grpc.RpcError) as info:
+        s.Extrapolate(request, timeout=full / 4)
+    assert info.value.code() == grpc.StatusCode.DEADLINE_EXCEEDED
+    # the server notices between simulations and stops working on it (its log line says so)
+    deadline = time.monotonic() + 10
+    while "Extrapolate domain=- code=DEADLINE_EXCEEDED" not in server.stderr and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert "Extrapolate domain=- code=DEADLINE_EXCEEDED" in server.stderr
+    assert s.Echo(pb.EchoRequest(), timeout=TIMEOUT) is not None
+    assert server.health() == "SERVING"
+
+
+def test_reflection_lists_the_services(server):
+    refl = reflection_pb2_grpc.ServerReflectionStub(server.channel())
+    responses = list(refl.ServerReflectionInfo(iter([reflection_pb2.ServerReflectionRequest(list_services="")]),
+                                               timeout=TIMEOUT))
+    names = {s.name for s in responses[0].list_services_response.service}
+    assert {"nudge.v1.Nudge", "grpc.health.v1.Health", "grpc.reflection.v1alpha.ServerReflection"} <= names
+    files = list(refl.ServerReflectionInfo(iter([reflection_pb2.ServerReflectionRequest(
+        file_containing_symbol="nudge.v1.Nudge")]), timeout=TIMEOUT))
+    assert files[0].file_descriptor_response.file_descriptor_proto
+
+
+def test_health_knows_the_service_by_name(server):
+    assert server.health("") == "SERVING"
+    assert server.health("nudge.v1.Nudge") == "SERVING"
+
+
+def test_one_log_line_per_call(server):
+    stub(server).Adjust(pb.AdjustRequest(domain="nav2d", trajectory=tensor(example("nav2d")), feedback="stay"),
+                        timeout=TIMEOUT)
+    with pytest.raises(grpc.RpcError):
+        stub(server).Adjust(pb.AdjustRequest(domain="nav2d", trajectory=tensor(example("nav2d")), feedback="fly"),
+                            timeout=TIMEOUT)
+    lines = server.stderr.splitlines()
+    assert any("Adjust domain=nav2d code=OK" in line and line.endswith(" ms") for line in lines)
+    assert any("Adjust domain=nav2d code=INVALID_ARGUMENT" in line for line in lines)
