@@ -31,6 +31,7 @@ if __package__ in (None, ""):  # run as a script: find the repository, and its .
 
 import argparse
 import json
+import re
 import statistics
 import tempfile
 import time
@@ -123,7 +124,21 @@ def cold_starts(cfg: BenchConfig, recordings: Path) -> tuple[list[float], Server
     return seconds, server
 
 
-def grpc_phase(cfg: BenchConfig, target: str) -> dict:
+CALL_LOG_LINE = re.compile(rb"\bAdjust domain=\S+ code=OK ([0-9.]+) ms")
+"""The server's per-call log line for a successful Adjust, with its handler time (service/calllog.py)."""
+IDLE_GAP_S = 0.0005
+"""Pause before each call of the in-process "after idle" figure: about the time between two RPCs."""
+
+
+def handler_times(server: ServerProcess, since: int) -> np.ndarray:
+    """Seconds the server's Adjust handler took per call, read from its call log after byte ``since``."""
+    with open(server.log, "rb") as f:
+        f.seek(since)
+        return np.array([float(m.group(1)) * 1e-3 for m in CALL_LOG_LINE.finditer(f.read())])
+
+
+def grpc_phase(cfg: BenchConfig, server: ServerProcess) -> dict:
+    target = server.target
     traj = example_trajectory(DOMAIN)
     echo_req = pb.EchoRequest()
     adjust_req = pb.AdjustRequest(domain=DOMAIN, trajectory=to_tensor(traj), feedback=FEEDBACK)
@@ -133,9 +148,14 @@ def grpc_phase(cfg: BenchConfig, target: str) -> dict:
         stub = nudge_pb2_grpc.NudgeStub(channel)
         calls = {"echo": lambda: stub.Echo(echo_req, timeout=10),
                  "adjust": lambda: stub.Adjust(adjust_req, timeout=10)}
-        lat = timing.sequential(calls, cfg.calls, warmup=min(200, cfg.calls))
+        timing.sequential(calls, min(200, cfg.calls))  # warm-up
+        log_start = server.log.stat().st_size
+        lat = timing.sequential(calls, cfg.calls)
         for name, samples in lat.items():
             out[f"{name}_latency_s"] = timing.percentiles(samples)
+        # the same calls as the server saw them: handler time in situ, between real RPCs
+        in_situ = handler_times(server, log_start)
+        out["server_handler_in_situ_s"] = timing.percentiles(in_situ) if len(in_situ) else None
         futures = {"echo": lambda: stub.Echo.future(echo_req, timeout=10),
                    "adjust": lambda: stub.Adjust.future(adjust_req, timeout=10)}
         rates = {name: [] for name in futures}
@@ -154,8 +174,11 @@ def grpc_phase(cfg: BenchConfig, target: str) -> dict:
     return out
 
 
-def in_process_adjust(cfg: BenchConfig) -> np.ndarray:
-    """Seconds per Adjust through the service's own servicer, without gRPC: (de)serialization + core."""
+def in_process_adjust(cfg: BenchConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Seconds per Adjust through the service's own servicer, without gRPC: (de)serialization + core.
+
+    Twice: back to back (the figure the target is about), and each call after an idle pause of
+    IDLE_GAP_S, as calls arrive in a server (caches and CPU have cooled a little by then)."""
     from service import models
     from service.core import Core
     from service.servicer import NudgeServicer
@@ -170,7 +193,9 @@ def in_process_adjust(cfg: BenchConfig) -> np.ndarray:
     def one() -> bytes:
         return handle(parse(raw), ctx).SerializeToString()
 
-    return timing.per_call(one, cfg.calls, warmup=min(200, cfg.calls))
+    hot = timing.per_call(one, cfg.calls, warmup=min(200, cfg.calls))
+    idle = timing.per_call(one, cfg.calls, gap=IDLE_GAP_S)
+    return hot, idle
 
 
 def wire_encodings(cfg: BenchConfig) -> dict:
@@ -198,10 +223,14 @@ def run(cfg: BenchConfig) -> dict:
         starts, server = cold_starts(cfg, Path(tmp))
         try:
             figures = {"cold_start_runs_s": starts, "cold_start_s": statistics.median(starts)}
-            figures.update(grpc_phase(cfg, server.target))
+            figures.update(grpc_phase(cfg, server))
         finally:
             server.close()
-    figures["server_adjust_latency_s"] = timing.percentiles(in_process_adjust(cfg))
+    hot, idle = in_process_adjust(cfg)
+    figures["server_adjust_latency_s"] = timing.percentiles(hot)
+    figures["server_adjust_after_idle_s"] = timing.percentiles(idle)
+    # the service must serve without torch; the in-process phase just loaded everything Adjust needs
+    figures["torch_imported"] = "torch" in sys.modules
     figures["wire"] = wire_encodings(cfg)
     e, a = figures["echo_latency_s"], figures["adjust_latency_s"]
     figures["adjust_echo_p50_ratio"] = a["p50"] / e["p50"]
@@ -238,6 +267,9 @@ def table(f: dict, cfg: BenchConfig) -> str:
         check("server_adjust_us", "server compute + (de)serialization per Adjust (us, p50)"),
         check("verified_adjust_p50_ms", "verified Adjust p50 (ms)"),
         check("cold_start_s", f"cold start to SERVING (s, median of {cfg.starts})"),
+        ("  same, each call after a 0.5 ms idle pause (us)", us(f["server_adjust_after_idle_s"]), "", ""),
+        ("  Adjust handler in the server, from its call log (us)",
+         us(f["server_handler_in_situ_s"]) if f["server_handler_in_situ_s"] else "n/a", "", ""),
         ("typed client Adjust p50/p90/p99 (us), for information", us(f["typed_client_adjust_latency_s"]), "", ""),
     ]
     w = max(len(r[0]) for r in rows)
@@ -249,9 +281,18 @@ def table(f: dict, cfg: BenchConfig) -> str:
               "tensor wire encoding (medians)      bytes   encode us   decode us"]
     for key, v in f["wire"].items():
         lines.append(f"  {key:<32} {v['bytes']:>7}   {v['encode_s'] * 1e6:9.1f}   {v['decode_s'] * 1e6:9.1f}")
+    speedups = ", ".join(f"{what} {wire_speedup(f['wire'], what):.1f}x" for what in ("trajectory", "64_trajectories"))
+    lines.append(f"  raw `data` bytes are the default: same size, encode+decode faster by {speedups}")
+    lines.append(f"  torch imported by the in-process service modules: {'YES' if f['torch_imported'] else 'no'}")
     lines += ["", f"{sum(f['checks'].values())}/{len(f['checks'])} targets met; {cfg.calls} calls per figure; "
               f"wall {f['wall_s']:.1f} s"]
     return "\n".join(lines)
+
+
+def wire_speedup(wire: dict, what: str) -> float:
+    """(encode + decode time of `values`) / (that of `data`) for one shape."""
+    cost = {enc: wire[f"{what}/{enc}"]["encode_s"] + wire[f"{what}/{enc}"]["decode_s"] for enc in ("data", "values")}
+    return cost["values"] / cost["data"]
 
 
 def parse_args(argv=None) -> BenchConfig:

@@ -61,6 +61,19 @@ def _lambdas(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers like 0,1,2; got {text!r}") from None
 
 
+def _positive(kind):
+    def parse(text: str):
+        try:
+            v = kind(text)
+        except ValueError:
+            v = None
+        if v is None or v < 0 or (kind is float and v == 0):
+            raise argparse.ArgumentTypeError(f"expected a {'positive number' if kind is float else 'whole number >= 0'}, "
+                                             f"got {text!r}")
+        return v
+    return parse
+
+
 def _save(path: str | None, trajectory: np.ndarray) -> None:
     if not path:
         return
@@ -125,8 +138,9 @@ def _common(p: argparse.ArgumentParser, defaults: bool) -> None:
     p.add_argument("--target", default=d(DEFAULT_TARGET), help=f"server address (default {DEFAULT_TARGET})")
     p.add_argument("--domain", default=d("reacher"), help="reacher or nav2d (default reacher)")
     p.add_argument("--json", action="store_true", default=d(False), help="print machine-readable JSON")
-    p.add_argument("--timeout", type=float, default=d(10.0), help="seconds per call (default 10)")
-    p.add_argument("--retries", type=int, default=d(3), help="retries while the server is unavailable (default 3)")
+    p.add_argument("--timeout", type=_positive(float), default=d(10.0), help="seconds per call (default 10)")
+    p.add_argument("--retries", type=_positive(int), default=d(3),
+                   help="retries while the server is unavailable (default 3)")
 
 
 def _run_flags(p: argparse.ArgumentParser, verify: bool = True) -> None:

@@ -95,12 +95,12 @@ class NudgeClient:
         """The server's do-nothing call, the baseline of benchmarks."""
         return self._call("Echo", self._stub.Echo, pb.EchoRequest(payload=payload)).payload
 
-    def encode_trajectory(self, trajectory, *, domain: str = "") -> R.EncodeResult:
+    def encode_trajectory(self, trajectory, *, domain: str = "reacher") -> R.EncodeResult:
         """A trajectory (length, state_dim) -> its point E_tau(tau)."""
         req = pb.EncodeRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"))
         return R.encode_of(self._call("Encode", self._stub.Encode, req))
 
-    def encode_feedback(self, text: str, *, domain: str = "") -> R.EncodeResult:
+    def encode_feedback(self, text: str, *, domain: str = "reacher") -> R.EncodeResult:
         """A feedback text -> its vector E_l(f) and the words it parsed to."""
         return R.encode_of(self._call("Encode", self._stub.Encode, pb.EncodeRequest(domain=domain, feedback=text)))
 

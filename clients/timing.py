@@ -63,13 +63,15 @@ def throughput(start: Callable[[], object], n: int, in_flight: int, timeout: flo
     return n / elapsed
 
 
-def per_call(fn: Callable[[], object], n: int, warmup: int = 0) -> np.ndarray:
-    """(n,) seconds, one sample per call of ``fn``."""
+def per_call(fn: Callable[[], object], n: int, warmup: int = 0, gap: float = 0.0) -> np.ndarray:
+    """(n,) seconds, one sample per call of ``fn``; with ``gap``, each call follows a sleep of that long."""
     for _ in range(warmup):
         fn()
     out = np.empty(n)
     clock = time.perf_counter
     for i in range(n):
+        if gap:
+            time.sleep(gap)
         t0 = clock()
         fn()
         out[i] = clock() - t0
