@@ -84,7 +84,7 @@ class NudgeClient:
 
     def info(self) -> R.Info:
         """The served domains, their layouts, vocabularies and models, and the request limits."""
-        return R.info_of(self._call("Info", self._stub.Info, pb.InfoRequest()))
+        return self._call("Info", self._stub.Info, pb.InfoRequest(), R.info_of)
 
     def health(self, service: str = "") -> str:
         """The grpc.health.v1 status name: "SERVING", "NOT_SERVING", ... ("" = the whole server)."""
@@ -98,24 +98,24 @@ class NudgeClient:
     def encode_trajectory(self, trajectory, *, domain: str = "reacher") -> R.EncodeResult:
         """A trajectory (length, state_dim) -> its point E_tau(tau)."""
         req = pb.EncodeRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"))
-        return R.encode_of(self._call("Encode", self._stub.Encode, req))
+        return self._call("Encode", self._stub.Encode, req, R.encode_of)
 
     def encode_feedback(self, text: str, *, domain: str = "reacher") -> R.EncodeResult:
         """A feedback text -> its vector E_l(f) and the words it parsed to."""
-        return R.encode_of(self._call("Encode", self._stub.Encode, pb.EncodeRequest(domain=domain, feedback=text)))
+        return self._call("Encode", self._stub.Encode, pb.EncodeRequest(domain=domain, feedback=text), R.encode_of)
 
     def adjust(self, trajectory, feedback: str, *, domain: str = "reacher", verify: bool = False,
                record: bool = False) -> R.AdjustResult:
         """D_tau(E_tau(tau) + E_l(f)); ``verify`` executes it (MuJoCo / grid check), ``record`` writes a .rrd."""
         req = pb.AdjustRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"),
                                feedback=feedback, verify=verify, record=record)
-        return R.adjust_of(self._call("Adjust", self._stub.Adjust, req))
+        return self._call("Adjust", self._stub.Adjust, req, R.adjust_of)
 
     def describe(self, before, after, *, domain: str = "reacher", record: bool = False) -> R.DescribeResult:
         """The feedback that takes ``before`` to ``after``: D_l(E_tau(after) - E_tau(before))."""
         req = pb.DescribeRequest(domain=domain, before=self._tensor(before, "before"),
                                  after=self._tensor(after, "after"), record=record)
-        return R.describe_of(self._call("Describe", self._stub.Describe, req))
+        return self._call("Describe", self._stub.Describe, req, R.describe_of)
 
     def extrapolate(self, trajectory, feedback: str, *, lambdas: Sequence[float] | None = None,
                     range: tuple[float, float, int] | None = None, domain: str = "reacher",
@@ -130,7 +130,7 @@ class NudgeClient:
         else:
             start, stop, count = range
             req.range.CopyFrom(pb.LambdaRange(start=float(start), stop=float(stop), count=int(count)))
-        return R.extrapolate_of(self._call("Extrapolate", self._stub.Extrapolate, req))
+        return self._call("Extrapolate", self._stub.Extrapolate, req, R.extrapolate_of)
 
     # ---- plumbing ----------------------------------------------------------------------------------------
 
@@ -140,8 +140,9 @@ class NudgeClient:
         except TensorError as e:
             raise NudgeClientError(grpc.StatusCode.INVALID_ARGUMENT, f"{what}: {e}", target=self.target) from None
 
-    def _call(self, method: str, rpc, request):
-        """One RPC under a deadline, retried with backoff while the server is UNAVAILABLE."""
+    def _call(self, method: str, rpc, request, convert=lambda response: response):
+        """One RPC under a deadline, retried with backoff while the server is UNAVAILABLE; the response goes
+        through ``convert`` (wire message -> result)."""
         attempts = self.retries + 1
         for attempt in range(1, attempts + 1):
             try:
@@ -149,10 +150,14 @@ class NudgeClient:
             except grpc.RpcError as e:
                 code, details = e.code(), e.details() or ""
                 if code == grpc.StatusCode.UNAVAILABLE and attempt < attempts:
-                    # full jitter keeps many clients from retrying in lockstep
+                    # jitter (each pause is 50-100% of its step) keeps many clients from retrying in lockstep
                     pause = min(self.max_backoff, self.backoff * 2 ** (attempt - 1))
                     time.sleep(pause * (0.5 + 0.5 * random.random()))
                     continue
                 raise NudgeClientError(code, details, method=method, target=self.target, attempts=attempt) from None
-            return response
+            try:
+                return convert(response)
+            except TensorError as e:
+                raise NudgeClientError(grpc.StatusCode.INTERNAL, f"the server's {method} answer is malformed: {e}",
+                                       method=method, target=self.target, attempts=attempt) from None
         raise AssertionError("unreachable: the last attempt returns or raises")
