@@ -28,7 +28,7 @@ if __package__ in (None, ""):  # run as a script: find the repository, and its .
 
 import argparse
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import grpc
 import numpy as np
@@ -37,6 +37,34 @@ from clients import summary
 from clients.client import DEFAULT_TARGET, NudgeClient, NudgeClientError
 from clients.examples import TrajectoryFileError, example_trajectory, load_trajectory
 from clients.results import as_json
+
+
+@dataclass(frozen=True)
+class CliConfig:
+    """The options every subcommand shares."""
+
+    target: str = DEFAULT_TARGET
+    # server address, host:port
+    domain: str = "reacher"
+    # the domain requests name (reacher or nav2d); also picks the built-in example trajectory
+    json: bool = False
+    # print machine-readable JSON on stdout instead of the readable summary
+    timeout: float = 10.0
+    # seconds each call may take (its gRPC deadline)
+    retries: int = 3
+    # extra attempts while the server is UNAVAILABLE, with exponential backoff
+
+    def validate(self) -> "CliConfig":
+        problems = []
+        if ":" not in self.target:
+            problems.append(f"--target is {self.target!r}; expected host:port such as {DEFAULT_TARGET}")
+        if not self.timeout > 0:
+            problems.append(f"--timeout is {self.timeout:g}; expected seconds > 0")
+        if self.retries < 0:
+            problems.append(f"--retries is {self.retries}; expected 0 or more")
+        if problems:
+            raise ValueError("; ".join(problems))
+        return self
 
 
 @dataclass(frozen=True)
@@ -59,19 +87,6 @@ def _lambdas(text: str) -> list[float]:
         return [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers like 0,1,2; got {text!r}") from None
-
-
-def _positive(kind):
-    def parse(text: str):
-        try:
-            v = kind(text)
-        except ValueError:
-            v = None
-        if v is None or v < 0 or (kind is float and v == 0):
-            raise argparse.ArgumentTypeError(f"expected a {'positive number' if kind is float else 'whole number >= 0'}, "
-                                             f"got {text!r}")
-        return v
-    return parse
 
 
 def _save(path: str | None, trajectory: np.ndarray) -> None:
@@ -134,13 +149,14 @@ def cmd_extrapolate(c: NudgeClient, args) -> Output:
 def _common(p: argparse.ArgumentParser, defaults: bool) -> None:
     """Options accepted before and after the subcommand; only the top level holds the defaults, so a value
     given on either side wins."""
+    c = CliConfig()
     d = (lambda v: v) if defaults else (lambda v: argparse.SUPPRESS)
-    p.add_argument("--target", default=d(DEFAULT_TARGET), help=f"server address (default {DEFAULT_TARGET})")
-    p.add_argument("--domain", default=d("reacher"), help="reacher or nav2d (default reacher)")
-    p.add_argument("--json", action="store_true", default=d(False), help="print machine-readable JSON")
-    p.add_argument("--timeout", type=_positive(float), default=d(10.0), help="seconds per call (default 10)")
-    p.add_argument("--retries", type=_positive(int), default=d(3),
-                   help="retries while the server is unavailable (default 3)")
+    p.add_argument("--target", default=d(c.target), help=f"server address (default {c.target})")
+    p.add_argument("--domain", default=d(c.domain), help=f"reacher or nav2d (default {c.domain})")
+    p.add_argument("--json", action="store_true", default=d(c.json), help="print machine-readable JSON")
+    p.add_argument("--timeout", type=float, default=d(c.timeout), help=f"seconds per call (default {c.timeout:g})")
+    p.add_argument("--retries", type=int, default=d(c.retries),
+                   help=f"retries while the server is unavailable (default {c.retries})")
 
 
 def _run_flags(p: argparse.ArgumentParser, verify: bool = True) -> None:
@@ -199,15 +215,19 @@ def main(argv=None) -> int:
     ap = parser()
     args = ap.parse_args(argv)
     try:
-        with NudgeClient(args.target, timeout=args.timeout, retries=args.retries) as c:
+        cfg = CliConfig(**{f.name: getattr(args, f.name) for f in fields(CliConfig)}).validate()
+    except ValueError as e:
+        ap.error(str(e))
+    try:
+        with NudgeClient(cfg.target, timeout=cfg.timeout, retries=cfg.retries) as c:
             out = args.fn(c, args)
     except NudgeClientError as e:
-        print(error_line(e, args.target), file=sys.stderr)
+        print(error_line(e, cfg.target), file=sys.stderr)
         return 1
-    except (TrajectoryFileError, argparse.ArgumentTypeError) as e:
+    except (TrajectoryFileError, argparse.ArgumentTypeError, OSError) as e:
         print(f"cli.py {args.command}: {e}", file=sys.stderr)
         return 2
-    print(json.dumps(out.data) if args.json else out.text)
+    print(json.dumps(out.data) if cfg.json else out.text)
     return 0 if out.ok else 1
 
 

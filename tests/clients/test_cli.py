@@ -104,7 +104,14 @@ def test_an_unreachable_server_is_named(tmp_path):
     (("adjust", "--feedback", "move right", "--trajectory", "nope.npy"), "does not exist"),
     (("extrapolate", "--feedback", "move right", "--lambdas", "1,x"), "comma-separated numbers"),
     (("extrapolate", "--feedback", "move right", "--range", "0", "1", "2.5"), "whole number"),
+    (("info", "--timeout", "0"), "--timeout is 0; expected seconds > 0"),
 ])
 def test_bad_command_lines_exit_2(args, message, tmp_path):
     r = cli(*args, "--target", f"127.0.0.1:{free_port()}", cwd=tmp_path)
     assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr
+
+
+def test_an_unwritable_out_file_exits_2(target, tmp_path):
+    r = cli("adjust", "--feedback", "move right", "--no-verify", "--no-record", "--out", "no-such-dir/out.npy",
+            "--target", target, cwd=tmp_path)
+    assert r.returncode == 2 and "No such file" in r.stderr and "Traceback" not in r.stderr
