@@ -69,7 +69,15 @@ class Server:
 
     def start(self) -> "Server":
         """Listen, load the models, then serve. Raises ArtifactError (after stopping) on bad model files."""
+        return self.listen().load()
+
+    def listen(self) -> "Server":
+        """Accept calls: health answers NOT_SERVING and the Nudge calls UNAVAILABLE until :meth:`load`."""
         self.grpc.start()
+        return self
+
+    def load(self) -> "Server":
+        """Load and check every model, then answer: health SERVING."""
         try:
             core = self._load()
         except BaseException:

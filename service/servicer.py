@@ -6,9 +6,8 @@ Echo answers UNAVAILABLE.
 
 from __future__ import annotations
 
-import grpc
+from importlib.metadata import version
 
-import nudge
 from nudge.domains import DEFAULT_DOMAIN
 from nudge.errors import InvalidInput
 from nudge.v1 import nudge_pb2 as pb
@@ -142,6 +141,6 @@ def info_response(core: Core, max_message_bytes: int) -> pb.InfoResponse:
             model_sha256=s.model.manifest_sha256, embedding_dim=m.embedding_dim,
             metrics={k: float(v) for k, v in m.metrics.items() if isinstance(v, (int, float))}))
     return pb.InfoResponse(
-        domains=domains, default_domain=DEFAULT_DOMAIN, server_version=nudge.__version__,
+        domains=domains, default_domain=DEFAULT_DOMAIN, server_version=version("nudge"),
         limits=pb.Limits(max_lambdas=core.limits.max_lambdas, max_abs_lambda=core.limits.max_abs_lambda,
                          max_message_bytes=max_message_bytes))
