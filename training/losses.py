@@ -50,19 +50,24 @@ class Outputs:
     # (b, dim) E_l(f)
     predicted: torch.Tensor
     # (b, length, S) D_tau(E_tau(tau_1) + E_l(f)), standardised
+    reconstructed: torch.Tensor
+    # (2b, length, S) D_tau(E_tau(tau)) for tau_1 then tau_2, standardised
     target: torch.Tensor
-    # (b, length, S) tau_2, standardised
+    # (2b, length, S) tau_1 then tau_2, standardised
     logits: torch.Tensor
     # (b, V) D_l(E_tau(tau_2) - E_tau(tau_1)) before the per-group softmax
 
 
 def forward(model: JointModel, tau1: torch.Tensor, tau2: torch.Tensor, words: torch.Tensor) -> Outputs:
-    point1, point2 = model.trajectory_encoder(tau1), model.trajectory_encoder(tau2)
+    b = len(tau1)
+    # one pass of each network over the whole batch: the step's cost is mostly per-call overhead
+    both = torch.cat([tau1, tau2])  # (2b, length, S)
+    points = model.trajectory_encoder(both)  # (2b, dim)
+    point1, point2 = points[:b], points[b:]
     vector = model.feedback_encoder(words)
-    predicted = model.trajectory_decoder.standardized(point1 + vector)
-    target = model.standardizer.normalize(tau2)
+    decoded = model.trajectory_decoder.standardized(torch.cat([point1 + vector, points]))  # (3b, length, S)
     logits = model.feedback_decoder.logits(point2 - point1)
-    return Outputs(point1, point2, vector, predicted, target, logits)
+    return Outputs(point1, point2, vector, decoded[:b], decoded[b:], model.standardizer.normalize(both), logits)
 
 
 def description_ce(model: JointModel, logits: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
@@ -72,15 +77,14 @@ def description_ce(model: JointModel, logits: torch.Tensor, labels: torch.Tensor
 
 
 def joint_loss(model: JointModel, tau1: torch.Tensor, tau2: torch.Tensor, words: torch.Tensor,
-               labels: torch.Tensor, weights: LossWeights) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+               labels: torch.Tensor, weights: LossWeights, out: Outputs | None = None
+               ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """Returns (total, terms): the weighted total and each unweighted term by name."""
-    out = forward(model, tau1, tau2, words)
-    both = torch.cat([tau1, tau2])  # (2b, length, S)
-    reconstructed = model.trajectory_decoder.standardized(model.trajectory_encoder(both))
+    out = forward(model, tau1, tau2, words) if out is None else out
     terms = {
         "align": ((out.vector - (out.point2 - out.point1)) ** 2).sum(dim=1).mean(),
-        "pred": F.mse_loss(out.predicted, out.target),
-        "tau": F.mse_loss(reconstructed, model.standardizer.normalize(both)),
+        "pred": F.mse_loss(out.predicted, out.target[len(tau1):]),
+        "tau": F.mse_loss(out.reconstructed, out.target),
         "desc": description_ce(model, out.logits, labels).mean(),
     }
     total = (weights.align * terms["align"] + weights.pred * terms["pred"] + weights.tau * terms["tau"]

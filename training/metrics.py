@@ -26,8 +26,9 @@ def evaluate(model: JointModel, data: PairTensors, weights: LossWeights) -> tupl
     """Returns (val_loss, metrics by name)."""
     model.eval()
     tau1, tau2, words, labels = data.batch(slice(None))
-    total, terms = joint_loss(model, tau1, tau2, words, labels, weights)
     out = forward(model, tau1, tau2, words)
+    total, terms = joint_loss(model, tau1, tau2, words, labels, weights, out)
+    target = out.target[len(tau1):]  # tau_2, standardised
     predicted = model.standardizer.denormalize(out.predicted)  # (n, length, S) physical units
     right = torch.stack([out.logits[:, s].argmax(dim=1) == labels[:, j]
                          for j, s in enumerate(model.vocab.slices)], dim=1).all(dim=1)
@@ -35,7 +36,7 @@ def evaluate(model: JointModel, data: PairTensors, weights: LossWeights) -> tupl
         "val_loss": float(total),
         **{f"val_{k}": float(v) for k, v in terms.items()},
         "val_pred_mse": float(((predicted - tau2) ** 2).mean()),
-        "val_pred_mse_std": float(((out.predicted - out.target) ** 2).mean()),
+        "val_pred_mse_std": float(((out.predicted - target) ** 2).mean()),
         "val_desc_ce": float(description_ce(model, out.logits, labels).mean()),
         "val_desc_accuracy": float(right.float().mean()),
     }

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+import time
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -48,3 +51,143 @@ def build_artifacts(out_dir: Path, domains=("reacher", "nav2d"), preset: str = "
         train_and_export(cfg, out_dir / domain)
         paths[domain] = out_dir / domain
     return paths
+
+
+def _slug(name: str) -> str:
+    return name.lower().replace(" ", "_")
+
+
+def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, workers: int = 2,
+            progress: bool = True) -> dict:
+    """The default pipeline: data for both domains, the better protocol trained and exported to
+    ``out_dir/<domain>/``, the paper protocol on both domains, the nav2d ablation, figures and
+    ``docs_dir/results.md``. Returns the summary it also writes to ``out_dir/summary.json``."""
+    from training import ablation, evaluation, figures, jobs, report
+
+    out_dir, docs_dir = Path(out_dir), Path(docs_dir)
+    stages: dict[str, float] = {}
+    clock = time.perf_counter()
+
+    def stage(name: str) -> None:
+        nonlocal clock
+        now = time.perf_counter()
+        stages[name] = round(now - clock, 2)
+        clock = now
+
+    main = {(d, p): presets.config(preset, d, p, seed=seed, progress=progress)
+            for d in ("nav2d", "reacher") for p in ("grouped", "paper")}
+    rows = ablation.configs(preset, seed, progress)
+    # the ablation's full row is exactly the nav2d paper-protocol run: train it once
+    assert rows["Full model"] == main[("nav2d", "paper")]
+
+    keys = list(main)
+    datasets = dict(zip(keys, [r for r, _ in jobs.run([(data_for, (main[k],)) for k in keys], workers)]))
+    stage("data")
+
+    runs: dict[str, tuple[TrainConfig, tuple[Pairs, Pairs], Path]] = {
+        "nav2d/grouped": (main[("nav2d", "grouped")], datasets[("nav2d", "grouped")], out_dir / "nav2d"),
+        "reacher/grouped": (main[("reacher", "grouped")], datasets[("reacher", "grouped")], out_dir / "reacher"),
+        "nav2d/paper": (main[("nav2d", "paper")], datasets[("nav2d", "paper")], out_dir / "paper" / "nav2d"),
+        "reacher/paper": (main[("reacher", "paper")], datasets[("reacher", "paper")], out_dir / "paper" / "reacher"),
+    }
+    for name, cfg in rows.items():
+        if name != "Full model":
+            runs[f"ablation/{_slug(name)}"] = (cfg, datasets[("nav2d", "paper")], out_dir / "ablation" / _slug(name))
+    results = dict(zip(runs, [r for r, _ in jobs.run(
+        [(train, (cfg, tr, va, d / RECORDING, name)) for name, (cfg, (tr, va), d) in runs.items()], workers)]))
+    stage("training")
+
+    extra: dict[str, dict] = {}
+    extrapolation = {}
+    for key in ("nav2d/grouped", "nav2d/paper"):
+        extra[key] = {"val_mean_path_mse": evaluation.nav2d_mean_path_mse(runs[key][1][1])}
+    for key in ("reacher/grouped", "reacher/paper"):
+        ex = evaluation.reacher_extrapolation(results[key].model, runs[key][1][1])
+        extrapolation[key] = ex
+        extra[key] = {"extrapolation_right_final_x": ex["final_x"], "extrapolation_right_monotonic": ex["monotonic"]}
+    for key in ("nav2d/grouped", "reacher/grouped", "nav2d/paper", "reacher/paper"):
+        cfg, (_, va), directory = runs[key]
+        r = results[key]
+        export(r.model, directory, domain_name=cfg.domain,
+               training={"config": cfg.to_json(), "best_step": r.best_step, **r.pairs, "seconds": round(r.seconds, 2)},
+               metrics={**r.metrics, **extra[key]},
+               validation_trajectories=va.trajectories[va.used_trajectories()])
+    stage("evaluate+export")
+
+    table = [ablation.row("Full model", results["nav2d/paper"].history)]
+    table += [ablation.row(n, results[f"ablation/{_slug(n)}"].history) for n in rows if n != "Full model"]
+    fig_dir = docs_dir / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    nav = {k: (results[k].model, runs[k][1][1]) for k in ("nav2d/grouped", "nav2d/paper")}
+    figs = [
+        figures.nav2d_predictions({"grouped": nav["nav2d/grouped"], "paper": nav["nav2d/paper"]},
+                                  fig_dir / "fig3_nav2d_predictions.png"),
+        figures.nav2d_descriptions(*nav["nav2d/grouped"], fig_dir / "fig4_nav2d_descriptions_grouped.png"),
+        figures.nav2d_descriptions(*nav["nav2d/paper"], fig_dir / "fig4_nav2d_descriptions_paper.png"),
+        figures.nav2d_generalization(*nav["nav2d/grouped"], fig_dir / "fig5_nav2d_generalization.png"),
+        figures.reacher_extrapolation({"grouped": extrapolation["reacher/grouped"],
+                                       "paper": extrapolation["reacher/paper"]},
+                                      fig_dir / "fig6_reacher_extrapolation.png"),
+        figures.ablation_curves({"Full model": results["nav2d/paper"].history,
+                                 **{n: results[f"ablation/{_slug(n)}"].history for n in rows if n != "Full model"}},
+                                fig_dir / "ablation_curves.png"),
+    ]
+    stage("figures")
+
+    summary = {
+        "preset": preset, "seed": seed, "workers": workers,
+        "runs": {k: {"config": r.config.to_json(), "metrics": {**r.metrics, **extra.get(k, {})},
+                     "best_step": r.best_step, "seconds": round(r.seconds, 2), **r.pairs}
+                 for k, r in results.items()},
+        "ablation": [asdict(r) for r in table],
+        "extrapolation": {k: {kk: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v) for kk, v in ex.items()}
+                          for k, ex in extrapolation.items()},
+        "figures": [str(f.relative_to(docs_dir)) for f in figs],
+        "stages": stages,
+    }
+    report.write(docs_dir / "results.md", summary)
+    stage("report")
+    summary["stages"] = stages
+    summary["total_seconds"] = round(sum(stages.values()), 2)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def run_one(cfg: TrainConfig, out_dir: Path) -> tuple[RunResult, Path]:
+    """One training run (``python -m training train``), exported to ``out_dir/<domain>/``."""
+    directory = Path(out_dir) / cfg.domain
+    if cfg.protocol == "paper":
+        directory = Path(out_dir) / "paper" / cfg.domain
+    return train_and_export(cfg, directory), directory
+
+
+def run_ablation(out_dir: Path, preset: str = "full", seed: int = 0, workers: int = 2, progress: bool = True) -> str:
+    """Table 1 alone (``python -m training ablation``): six runs, the table written to
+    ``out_dir/ablation/ablation.md`` and returned."""
+    from training import ablation, jobs
+
+    rows = ablation.configs(preset, seed, progress)
+    data = data_for(rows["Full model"])  # every row reads the same data: data depends only on the seed
+    base = Path(out_dir) / "ablation"
+    results = jobs.run([(train, (cfg, *data, base / _slug(n) / RECORDING, n)) for n, cfg in rows.items()], workers)
+    table = ablation.markdown([ablation.row(n, r.history) for n, (r, _) in zip(rows, results)], groups=2)
+    base.mkdir(parents=True, exist_ok=True)
+    (base / "ablation.md").write_text(table)
+    return table
+
+
+def show(out_dir: Path) -> str:
+    """The metrics of the exported models in ``out_dir`` (``python -m training show``)."""
+    from nudge.domains import DOMAINS
+    from nudge.manifest import load
+
+    lines = []
+    for name in DOMAINS:
+        m = load(Path(out_dir) / name)
+        shown = {k: v for k, v in m.metrics.items() if k in
+                 ("val_pred_mse", "val_desc_ce", "val_desc_accuracy", "val_mean_path_mse",
+                  "extrapolation_right_monotonic")}
+        lines.append(f"{name} ({m.model_version}): " + ", ".join(
+            f"{k}={v:.5g}" if isinstance(v, float) else f"{k}={v}" for k, v in shown.items()))
+    return "\n".join(lines)

@@ -60,7 +60,8 @@ def train(cfg: TrainConfig, train_pairs: Pairs, val_pairs: Pairs, recording: Pat
     model = build_model(cfg, train_pairs)
     weights = LossWeights.of(cfg)
     tr, va = PairTensors.of(train_pairs, domain.vocab), PairTensors.of(val_pairs, domain.vocab)
-    opt = torch.optim.Adam(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    # foreach: one fused update over all parameters instead of a Python loop (the step is overhead-bound)
+    opt = torch.optim.Adam(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay, foreach=True)
     steps_per_epoch = math.ceil(len(tr) / cfg.batch_size)
     total_steps = cfg.epochs * steps_per_epoch
     eval_every = max(1, total_steps // cfg.evals)

@@ -1,0 +1,63 @@
+"""Pairs: labels from actual final positions, round trips through each domain's grammar, the split."""
+
+import numpy as np
+import pytest
+
+from nudge.domains import get_domain
+from nudge.domains.reacher import DIRECTIONS
+from training.data import make_pairs, split
+
+
+@pytest.fixture(scope="module", params=[("nav2d", "paper"), ("nav2d", "grouped"), ("reacher", "paper"),
+                                        ("reacher", "grouped")], ids=lambda p: "-".join(p))
+def pairs(request):
+    domain, protocol = request.param
+    return domain, protocol, make_pairs(domain, protocol, 60, np.random.default_rng(0), group_size=5, progress=False)
+
+
+def test_labels_round_trip_through_the_grammar(pairs):
+    name, _, p = pairs
+    domain = get_domain(name)
+    for label in {tuple(int(k) for k in row) for row in p.labels}:
+        assert domain.parse(domain.render(label)) == label
+
+
+def test_labels_describe_the_actual_final_positions(pairs):
+    name, _, p = pairs
+    domain = get_domain(name)
+    final = domain.final_position(p.trajectories)
+    for i in range(len(p)):
+        moved = final[p.second[i]] - final[p.first[i]]
+        assert tuple(p.labels[i]) == domain.label_of_displacement(moved)
+
+
+def test_pairs_share_their_start(pairs):
+    _, _, p = pairs
+    np.testing.assert_allclose(p.trajectories[p.first, 0], p.trajectories[p.second, 0], atol=1e-6)
+
+
+def test_pair_counts(pairs):
+    name, protocol, p = pairs
+    if protocol == "paper":
+        assert len(p) == 30 and len(np.unique(p.group)) == 30
+    elif name == "nav2d":
+        assert len(p) == 12 * 5 * 4  # 12 groups of 5, every ordered pair of distinct trajectories
+    else:
+        assert len(p) == (60 // (DIRECTIONS + 1)) * 2 * DIRECTIONS  # 16 fixed-step pairs per group of 9
+
+
+def test_reacher_grouped_moves_are_the_eight_directions():
+    p = make_pairs("reacher", "grouped", 27, np.random.default_rng(1), progress=False)
+    # centre -> neighbour pairs are the even ones; each group's 8 must name 8 different changes
+    for g in np.unique(p.group):
+        labels = {tuple(row) for row in p.labels[(p.group == g)][::2]}
+        assert len(labels) >= 6  # a neighbour past the arm's reach may end where another one does
+
+
+def test_split_is_by_group_and_seeded(pairs):
+    _, _, p = pairs
+    train, val = split(p, 0.25, np.random.default_rng(3))
+    assert len(train) + len(val) == len(p)
+    assert not set(train.group) & set(val.group)
+    again, _ = split(p, 0.25, np.random.default_rng(3))
+    np.testing.assert_array_equal(train.first, again.first)

@@ -1,0 +1,69 @@
+"""The joint loss: its named terms, their definitions and the weighting of the total."""
+
+import numpy as np
+import pytest
+import torch
+
+from nudge.domains import get_domain
+from training.config import TrainConfig
+from training.losses import LossWeights, forward, joint_loss
+from training.model import JointModel, Standardizer
+
+
+@pytest.fixture
+def batch():
+    domain = get_domain("reacher")
+    torch.manual_seed(0)
+    tau1 = torch.randn(5, *domain.layout.shape)
+    tau2 = torch.randn(5, *domain.layout.shape)
+    labels = torch.tensor([[0, 1], [2, 2], [1, 0], [1, 1], [2, 0]])
+    words = torch.from_numpy(domain.vocab.bag_of_words(labels.numpy()))
+    model = JointModel(domain.layout, domain.vocab, 32, Standardizer(np.zeros(4), np.full(4, 2.0)))
+    return model, tau1, tau2, words, labels
+
+
+def test_terms_by_name_and_weighted_total(batch):
+    model, *data = batch
+    w = LossWeights(align=1.0, pred=0.5, tau=0.25, desc=2.0)
+    total, terms = joint_loss(model, *data, w)
+    assert set(terms) == {"align", "pred", "tau", "desc"}
+    expected = terms["align"] + 0.5 * terms["pred"] + 0.25 * terms["tau"] + 2.0 * terms["desc"]
+    assert torch.allclose(total, expected)
+    assert all(float(v.detach()) > 0 for v in terms.values())
+
+
+def test_term_definitions(batch):
+    model, tau1, tau2, words, labels = batch
+    _, terms = joint_loss(model, tau1, tau2, words, labels, LossWeights(1, 1, 1, 1))
+    with torch.no_grad():
+        p1, p2 = model.trajectory_encoder(tau1), model.trajectory_encoder(tau2)
+        v = model.feedback_encoder(words)
+        align = ((v - (p2 - p1)) ** 2).sum(1).mean()
+        pred = ((model.trajectory_decoder(p1 + v) - tau2) / 2.0).pow(2).mean()  # std 2 -> standardised
+        rec = torch.cat([model.trajectory_decoder(p1) - tau1, model.trajectory_decoder(p2) - tau2]) / 2.0
+        logp = torch.log(model.feedback_decoder(p2 - p1))  # (b, V) per-group probabilities
+        desc = -(logp[torch.arange(5), labels[:, 0]] + logp[torch.arange(5), 3 + labels[:, 1]]).mean()
+    assert torch.allclose(terms["align"], align, atol=1e-5)
+    assert torch.allclose(terms["pred"], pred, atol=1e-5)
+    assert torch.allclose(terms["tau"], rec.pow(2).mean(), atol=1e-5)
+    assert torch.allclose(terms["desc"], desc, atol=1e-5)
+
+
+def test_ablation_switches_terms_off():
+    cfg = TrainConfig(domain="nav2d", losses=("align", "desc"), lambda1=3.0, lambda2=0.5)
+    assert LossWeights.of(cfg) == LossWeights(align=1.0, pred=0.0, tau=0.0, desc=0.5)
+    assert LossWeights.of(TrainConfig(lambda1=2.0)) == LossWeights(1.0, 2.0, 2.0, 1.0)
+
+
+def test_outputs_shapes(batch):
+    model, tau1, tau2, words, _ = batch
+    out = forward(model, tau1, tau2, words)
+    assert out.predicted.shape == (5, 51, 4) and out.reconstructed.shape == (10, 51, 4)
+    assert out.logits.shape == (5, 6)
+
+
+def test_feedback_decoder_softmax_per_group(batch):
+    model, tau1, *_ = batch
+    probs = model.feedback_decoder(torch.randn(7, 32))
+    for s in model.vocab.slices:
+        assert torch.allclose(probs[:, s].sum(1), torch.ones(7), atol=1e-6)

@@ -1,0 +1,71 @@
+"""``python -m training [all|train|ablation|show]``: parses arguments and calls :mod:`training.pipeline`.
+
+    python -m training                       # = all: the whole pipeline, artifacts/ and docs/results.md
+    python -m training all --preset tiny --out /tmp/a --docs /tmp/d    # smoke run
+    python -m training train --domain reacher --protocol grouped --lr 3e-3
+    python -m training ablation              # Table 1 alone
+    python -m training show                  # metrics of the exported models
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from training import pipeline, presets
+from training.config import PROTOCOLS, TrainConfig
+from training.report import printed
+
+
+def parse(argv: list[str]) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="python -m training", description=__doc__.split("\n")[0])
+    sub = p.add_subparsers(dest="command")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--out", type=Path, default=Path("artifacts"), help="artifact directory (default: artifacts)")
+    common.add_argument("--preset", choices=presets.PRESETS, default="full")
+    common.add_argument("--seed", type=int, default=0)
+    common.add_argument("--workers", type=int, default=2, help="processes for independent jobs")
+    common.add_argument("--no-progress", action="store_true", help="hide progress bars")
+    a = sub.add_parser("all", parents=[common], help="the whole pipeline (default)")
+    a.add_argument("--docs", type=Path, default=Path("docs"), help="where results.md and figures/ go")
+    sub.add_parser("ablation", parents=[common], help="Table 1 alone")
+    t = sub.add_parser("train", parents=[common], help="one training run, exported to OUT/<domain>/")
+    t.add_argument("--domain", choices=("nav2d", "reacher"), default="nav2d")
+    t.add_argument("--protocol", choices=PROTOCOLS, default="grouped")
+    for field in ("lr", "lambda1", "lambda2", "weight_decay"):
+        t.add_argument(f"--{field.replace('_', '-')}", type=float)
+    for field in ("epochs", "batch_size", "group_size", "trajectories"):
+        t.add_argument(f"--{field.replace('_', '-')}", type=int)
+    sh = sub.add_parser("show", help="metrics of the exported models")
+    sh.add_argument("--out", type=Path, default=Path("artifacts"))
+    args = p.parse_args(argv)
+    if args.command is None:
+        args = p.parse_args(["all", *argv])
+    return args
+
+
+def main(argv: list[str]) -> int:
+    args = parse(argv)
+    if args.command == "show":
+        print(pipeline.show(args.out))
+        return 0
+    progress = not args.no_progress
+    if args.command == "all":
+        summary = pipeline.run_all(args.out, args.docs, args.preset, args.seed, args.workers, progress)
+        print(printed(summary))
+        print(f"total {summary['total_seconds']:.1f} s; results in {args.docs / 'results.md'}, models in {args.out}/")
+    elif args.command == "ablation":
+        print(pipeline.run_ablation(args.out, args.preset, args.seed, args.workers, progress))
+    else:
+        overrides = {k: getattr(args, k) for k in ("lr", "lambda1", "lambda2", "weight_decay", "epochs",
+                                                   "batch_size", "group_size", "trajectories")
+                     if getattr(args, k) is not None}
+        cfg: TrainConfig = presets.config(args.preset, args.domain, args.protocol, seed=args.seed,
+                                          progress=progress, **overrides)
+        result, directory = pipeline.run_one(cfg, args.out)
+        print(json.dumps({"exported": str(directory), "best_step": result.best_step, **result.metrics}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
