@@ -124,17 +124,18 @@ def cold_starts(cfg: BenchConfig, recordings: Path) -> tuple[list[float], Server
     return seconds, server
 
 
-CALL_LOG_LINE = re.compile(rb"\bAdjust domain=\S+ code=OK ([0-9.]+) ms")
-"""The server's per-call log line for a successful Adjust, with its handler time (service/calllog.py)."""
+CALL_LOG_LINE = rb"\b%s domain=\S+ code=OK ([0-9.]+) ms"
+"""The server's per-call log line of a successful call, with its handler time (service/calllog.py)."""
 IDLE_GAP_S = 0.0005
 """Pause before each call of the in-process "after idle" figure: about the time between two RPCs."""
 
 
-def handler_times(server: ServerProcess, since: int) -> np.ndarray:
-    """Seconds the server's Adjust handler took per call, read from its call log after byte ``since``."""
+def handler_times(server: ServerProcess, since: int, method: str) -> np.ndarray:
+    """Seconds the server's ``method`` handler took per call, read from its call log after byte ``since``."""
+    line = re.compile(CALL_LOG_LINE % method.encode())
     with open(server.log, "rb") as f:
         f.seek(since)
-        return np.array([float(m.group(1)) * 1e-3 for m in CALL_LOG_LINE.finditer(f.read())])
+        return np.array([float(m.group(1)) * 1e-3 for m in line.finditer(f.read())])
 
 
 def grpc_phase(cfg: BenchConfig, server: ServerProcess) -> dict:
@@ -154,8 +155,9 @@ def grpc_phase(cfg: BenchConfig, server: ServerProcess) -> dict:
         for name, samples in lat.items():
             out[f"{name}_latency_s"] = timing.percentiles(samples)
         # the same calls as the server saw them: handler time in situ, between real RPCs
-        in_situ = handler_times(server, log_start)
-        out["server_handler_in_situ_s"] = timing.percentiles(in_situ) if len(in_situ) else None
+        for name, method in (("adjust", "Adjust"), ("echo", "Echo")):
+            in_situ = handler_times(server, log_start, method)
+            out[f"{name}_handler_in_situ_s"] = timing.percentiles(in_situ) if len(in_situ) else None
         futures = {"echo": lambda: stub.Echo.future(echo_req, timeout=10),
                    "adjust": lambda: stub.Adjust.future(adjust_req, timeout=10)}
         rates = {name: [] for name in futures}
@@ -250,7 +252,9 @@ def verdict(value: float, op: str, bound: float) -> bool:
 # ---- report ----------------------------------------------------------------------------------------------
 
 def table(f: dict, cfg: BenchConfig) -> str:
-    def us(p: dict) -> str:
+    def us(p: dict | None) -> str:
+        if p is None:  # e.g. the server's call log is off or its format changed
+            return "n/a"
         return f"{p['p50'] * 1e6:7.0f} / {p['p90'] * 1e6:7.0f} / {p['p99'] * 1e6:7.0f}"
 
     def check(key: str, shown: str) -> tuple[str, str, str, str]:
@@ -268,8 +272,8 @@ def table(f: dict, cfg: BenchConfig) -> str:
         check("verified_adjust_p50_ms", "verified Adjust p50 (ms)"),
         check("cold_start_s", f"cold start to SERVING (s, median of {cfg.starts})"),
         ("  same, each call after a 0.5 ms idle pause (us)", us(f["server_adjust_after_idle_s"]), "", ""),
-        ("  Adjust handler in the server, from its call log (us)",
-         us(f["server_handler_in_situ_s"]) if f["server_handler_in_situ_s"] else "n/a", "", ""),
+        ("  Adjust handler in the server, from its call log (us)", us(f["adjust_handler_in_situ_s"]), "", ""),
+        ("  Echo handler in the server, from its call log (us)", us(f["echo_handler_in_situ_s"]), "", ""),
         ("typed client Adjust p50/p90/p99 (us), for information", us(f["typed_client_adjust_latency_s"]), "", ""),
     ]
     w = max(len(r[0]) for r in rows)
