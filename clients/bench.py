@@ -2,6 +2,7 @@
 
     python clients/bench.py                       # artifacts/, 2000 calls, 8 in flight (~20 s)
     python clients/bench.py --calls 200 --starts 1 --json
+    python clients/bench.py --server-arg=--workers --server-arg=4
 
 Starts its own server (``python -m service``, default flags) on a free loopback port, then measures from
 this process over loopback:
@@ -72,6 +73,8 @@ class BenchConfig:
     # throughput rounds per method, interleaved Echo/Adjust; the median is quoted
     starts: int = 3
     # server starts timed for the cold start; the median is quoted
+    server_args: tuple[str, ...] = ()
+    # extra flags for `python -m service` (e.g. --workers 4); none = the server's defaults
     json: bool = False
     # print the figures as one JSON object instead of the table
 
@@ -117,7 +120,7 @@ def cold_starts(cfg: BenchConfig, recordings: Path) -> tuple[list[float], Server
     """Start the server ``starts`` times; all but the last are stopped, the last one is returned running."""
     seconds = []
     for i in range(cfg.starts):
-        server = ServerProcess(cfg.artifacts, recordings)
+        server = ServerProcess(cfg.artifacts, recordings, extra_args=cfg.server_args)
         seconds.append(server.start())
         if i < cfg.starts - 1:
             server.close()
@@ -308,8 +311,11 @@ def parse_args(argv=None) -> BenchConfig:
     ap.add_argument("--in-flight", type=int, default=d.in_flight, help="calls outstanding (default %(default)s)")
     ap.add_argument("--rounds", type=int, default=d.rounds, help="throughput rounds (default %(default)s)")
     ap.add_argument("--starts", type=int, default=d.starts, help="timed server starts (default %(default)s)")
+    ap.add_argument("--server-arg", action="append", default=[], dest="server_args", metavar="FLAG",
+                    help="pass FLAG to `python -m service` (repeat it; e.g. --server-arg=--no-call-log)")
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
     a = ap.parse_args(argv)
+    a.server_args = tuple(a.server_args)
     try:
         return BenchConfig(**{f.name: getattr(a, f.name) for f in fields(BenchConfig)}).validate()
     except ValueError as e:
