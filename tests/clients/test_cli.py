@@ -17,6 +17,12 @@ from nudge.domains import REACHER
 CLI = Path(__file__).resolve().parents[2] / "clients" / "cli.py"
 
 
+@pytest.fixture(scope="module")
+def target(server) -> str:
+    """Address of the session's real server process (tests/conftest.py)."""
+    return server.address
+
+
 def cli(*args: str, cwd: Path, timeout: float = 60.0) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, str(CLI), *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
 

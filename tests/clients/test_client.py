@@ -16,6 +16,18 @@ from clients.examples import example_trajectory
 from nudge.domains import DOMAINS, NAV2D, REACHER
 
 
+@pytest.fixture(scope="module")
+def target(server) -> str:
+    """Address of the session's real server process (tests/conftest.py)."""
+    return server.address
+
+
+@pytest.fixture(scope="module")
+def client(target):
+    with NudgeClient(target, timeout=30.0) as c:
+        yield c
+
+
 def no_protobuf(value, where="result"):
     """Walk a result: only dataclasses, tuples, dicts, numpy arrays and plain values, never a message."""
     assert not isinstance(value, Message), f"{where} is a protobuf {type(value).__name__}"
