@@ -31,6 +31,10 @@ SERVICE_NAME = nudge_pb2.DESCRIPTOR.services_by_name["Nudge"].full_name
 """nudge.v1.Nudge: the name health and reflection know the service by."""
 
 
+FLUSH_S = 0.25
+"""Seconds the last answers get to leave at shutdown before open streams are cut."""
+
+
 class StartError(NudgeError):
     """The server cannot start as configured (port taken, bad address)."""
 
@@ -42,10 +46,11 @@ class Server:
         self.servicer = NudgeServicer(config.max_message_bytes)
         self.recorder: Recorder | None = None
         self.stopped = threading.Event()
+        self.calls = CallLog(config.log_calls)
         limit = config.max_message_bytes
         self.grpc = grpc.server(
             futures.ThreadPoolExecutor(max_workers=config.workers, thread_name_prefix="nudge"),
-            interceptors=[CallLog()] if config.log_calls else [],
+            interceptors=[self.calls],
             options=[("grpc.max_receive_message_length", limit), ("grpc.max_send_message_length", limit),
                      ("grpc.so_reuseport", 0)])
         nudge_pb2_grpc.add_NudgeServicer_to_server(self.servicer, self.grpc)
@@ -102,8 +107,15 @@ class Server:
         """Health NOT_SERVING, let calls in flight finish (up to ``grace`` seconds), close the recorder."""
         if self.stopped.is_set():
             return
-        self.health.enter_graceful_shutdown()
-        self.grpc.stop(self.config.grace_s if grace is None else grace).wait()
+        grace = self.config.grace_s if grace is None else grace
+        self.health.enter_graceful_shutdown()  # watchers hear NOT_SERVING now
+        done = self.grpc.stop(grace)  # new calls are refused from here on
+        # unary calls in flight get the grace period; open streams (health Watch) would hold all of it, so once
+        # the calls are done and their answers had a moment to go out, the streams are cut
+        self.calls.wait_idle(grace)
+        if not done.wait(FLUSH_S):
+            self.grpc.stop(0)
+            done.wait()
         if self.recorder is not None:
             self.recorder.close()
         self.stopped.set()
