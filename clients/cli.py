@@ -30,7 +30,6 @@ import argparse
 import json
 from dataclasses import dataclass, fields
 
-import grpc
 import numpy as np
 
 from clients import summary
@@ -206,7 +205,7 @@ def parser() -> argparse.ArgumentParser:
 
 
 def error_line(e: NudgeClientError, target: str) -> str:
-    if e.code == grpc.StatusCode.UNAVAILABLE:
+    if e.unreachable:
         return f"cannot reach the nudge server at {target} — start it with `python -m service`"
     return f"{e.code.name}: {e.details}"
 

@@ -26,6 +26,11 @@ from nudge.v1 import nudge_pb2_grpc
 DEFAULT_TARGET = "127.0.0.1:50051"
 
 
+_TRANSPORT_WORDS = ("connect", "resolv", "socket", "dns")
+# words of gRPC's own UNAVAILABLE messages ("failed to connect to all addresses", "errors resolving", "Socket
+# closed"); the server's own UNAVAILABLE ("still loading its models") has none of them
+
+
 class NudgeClientError(Exception):
     """A call failed: ``code`` is the gRPC status code, ``details`` the server's message."""
 
@@ -36,6 +41,13 @@ class NudgeClientError(Exception):
         self.target = target
         self.attempts = attempts
         super().__init__(f"{code.name}: {details}")
+
+    @property
+    def unreachable(self) -> bool:
+        """No server answered at all (nothing listening, unknown host, connection lost), as opposed to a
+        server that answered UNAVAILABLE itself (e.g. while it loads its models)."""
+        text = self.details.lower()
+        return self.code == grpc.StatusCode.UNAVAILABLE and (not text or any(w in text for w in _TRANSPORT_WORDS))
 
 
 class NudgeClient:

@@ -106,6 +106,18 @@ def test_an_unreachable_server_is_named(tmp_path):
     assert r.stderr.strip() == f"cannot reach the nudge server at {target} — start it with `python -m service`"
 
 
+def test_error_lines():
+    import grpc
+
+    from clients.cli import error_line
+    from clients.client import NudgeClientError
+
+    loading = NudgeClientError(grpc.StatusCode.UNAVAILABLE, "the server is still loading its models; retry shortly")
+    assert error_line(loading, "h:1") == "UNAVAILABLE: the server is still loading its models; retry shortly"
+    refused = NudgeClientError(grpc.StatusCode.UNAVAILABLE, "failed to connect to all addresses; last error: ...")
+    assert error_line(refused, "h:1") == "cannot reach the nudge server at h:1 — start it with `python -m service`"
+
+
 @pytest.mark.parametrize("args, message", [
     (("adjust", "--feedback", "move right", "--trajectory", "nope.npy"), "does not exist"),
     (("extrapolate", "--feedback", "move right", "--lambdas", "1,x"), "comma-separated numbers"),

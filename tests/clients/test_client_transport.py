@@ -70,6 +70,24 @@ def test_other_errors_are_not_retried():
     assert e.value.code == grpc.StatusCode.UNIMPLEMENTED and e.value.attempts == 1
 
 
+class _Loading(nudge_pb2_grpc.NudgeServicer):
+    def Info(self, request, context):
+        context.abort(grpc.StatusCode.UNAVAILABLE, "the server is still loading its models; retry shortly")
+
+
+def test_a_server_that_answers_unavailable_is_retried_and_not_called_unreachable():
+    with tiny_server(nudge=_Loading()) as target:
+        with NudgeClient(target, retries=1, backoff=0.01) as c:
+            with pytest.raises(NudgeClientError) as e:
+                c.info()
+    assert e.value.code == grpc.StatusCode.UNAVAILABLE and e.value.attempts == 2
+    assert not e.value.unreachable and "still loading" in e.value.details
+    with NudgeClient(f"127.0.0.1:{free_port()}", retries=0) as c:
+        with pytest.raises(NudgeClientError) as e:
+            c.info()
+    assert e.value.unreachable
+
+
 class _Malformed(nudge_pb2_grpc.NudgeServicer):
     def Adjust(self, request, context):
         # a shape that the data does not fill
