@@ -4,7 +4,7 @@ The server makes one :class:`Recorder` with its recordings directory and the per
 :class:`EmbeddingContext`; each call method writes a complete file (footer included, ``rerun rrd
 verify`` passes) and returns its path. Names are chosen here (``adjust-reacher-20261212T231501-000042.rrd``)
 and reserved with an exclusive create, so concurrent calls and servers sharing a directory never
-collide. Thread-safe; writing any number of files leaves threads and memory flat (see
+collide. Thread-safe (files are written one at a time, see ``service.recording_streams``); writing any number of files leaves threads and memory flat (see
 ``service.recording_streams`` for how, ``python -m service.recording_soak`` for the figures).
 
 What a file shows is in ``service.recording_scene``, its default layout in ``service.recording_layout``.
@@ -16,10 +16,7 @@ import contextlib
 import threading
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Sequence
-
 import numpy as np
-import rerun as rr
 
 from nudge.domains import Domain, get_domain
 from nudge.errors import InvalidInput, UnknownDomain
@@ -105,9 +102,8 @@ class Recorder:
         original = _trajectory(d, original, "original")
         lambdas = np.asarray(lambdas, np.float64).reshape(-1)
         n = len(lambdas)
-        trajectories = [_trajectory(d, t, f"trajectories[{k}]") for k, t in enumerate(_per_lambda(trajectories, n, "trajectories"))]
-        realized = [None] * n if realized is None else [
-            None if r is None else _trajectory(d, r, f"realized[{k}]") for k, r in enumerate(_per_lambda(realized, n, "realized"))]
+        trajectories = _per_lambda(d, trajectories, n, "trajectories")
+        realized = [None] * n if realized is None else _per_lambda(d, realized, n, "realized")
         points = np.asarray(points, np.float32)
         if points.shape != (n, ctx.dim):
             raise InvalidInput(f"points have shape {points.shape}; expected ({n}, {ctx.dim}), one per lambda")
@@ -120,15 +116,10 @@ class Recorder:
             scene.log_embedding_context(rec, ctx)
             scene.log_point(rec, ctx, "before", point_before, "z before")
             scene.log_embedding_arrow(rec, ctx, "feedback", point_before, feedback_vector, feedback_text)
-            rec.log(f"{scene.EMBEDDING}/lambda_line", rr.LineStrips3D([ctx.project(points)],
-                                                                     colors=[scene.COLORS["extrapolated"]]), static=True)
+            scene.log_lambda_line(rec, ctx, points)
             for k, lam in enumerate(lambdas):
                 rec.set_time(scene.LAMBDA, sequence=k)
-                label = f"λ = {lam:.3g}"
-                self._log_lambda(rec, d, ctx, trajectories[k], realized[k], points[k], label)
-                final = d.final_position(trajectories[k])
-                rec.log(f"{scene.TEXT}/lambda", rr.TextLog(
-                    f"{label}: decoded final position {scene.fmt_point(final)}, moved {scene.fmt_point(final - start)}"))
+                scene.log_lambda(rec, d, ctx, lam, trajectories[k], realized[k], points[k], start)
             scene.log_document(rec, "request", "\n\n".join([
                 f"## Extrapolate · {d.name}",
                 f"**feedback**: {feedback_text}",
@@ -145,23 +136,6 @@ class Recorder:
         recording_streams.release_orphans()
 
     # --- helpers -------------------------------------------------------------------------------------
-
-    @staticmethod
-    def _log_lambda(rec, d: Domain, ctx: EmbeddingContext, trajectory, realized, point, label: str) -> None:
-        """One λ on the `lambda_index` time line: the decoded (and realized) path, its end, its point."""
-        color = scene.COLORS["extrapolated"]
-        rec.log(f"{scene.PLANE}/extrapolated/path", rr.LineStrips2D([d.plane_path(trajectory)], colors=[color],
-                                                                    radii=[-1.5], labels=[label]))
-        rec.log(f"{scene.PLANE}/extrapolated/position", rr.Points2D(d.final_position(trajectory)[None],
-                                                                    colors=[color], radii=[-5.0]))
-        links = scene.arm(d, trajectory[-1:])
-        if links is not None:
-            rec.log(f"{scene.PLANE}/extrapolated/arm", rr.LineStrips2D(links, colors=[color], radii=[-3.0]))
-        if realized is not None:
-            rec.log(f"{scene.PLANE}/realized/path", rr.LineStrips2D([d.plane_path(realized)], radii=[-1.5],
-                                                                    colors=[scene.COLORS["realized"]]))
-        rec.log(f"{scene.EMBEDDING}/extrapolated", rr.Points3D(ctx.project(point)[None], colors=[color],
-                                                               radii=[-6.0], labels=[label], show_labels=True))
 
     def _domain(self, domain) -> tuple[Domain, EmbeddingContext]:
         """A Domain or its name -> (Domain, its context)."""
@@ -218,8 +192,8 @@ def _trajectory(d: Domain, x, what: str) -> np.ndarray:
     return arr
 
 
-def _per_lambda(items, n: int, what: str) -> Sequence:
-    """A list per λ, or an array stacked along the first axis (the server stacks them)."""
+def _per_lambda(d: Domain, items, n: int, what: str) -> list:
+    """A list per λ (entries may be None: not verified), or an array stacked along the first axis."""
     if len(items) != n:
         raise InvalidInput(f"{what} holds {len(items)} entries; expected {n}, one per lambda")
-    return items
+    return [None if x is None else _trajectory(d, x, f"{what}[{k}]") for k, x in enumerate(items)]

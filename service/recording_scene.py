@@ -120,6 +120,34 @@ def log_embedding_arrow(rec: rr.RecordingStream, ctx: EmbeddingContext, name: st
                                                colors=[COLORS["feedback"]], labels=[label]), static=True)
 
 
+def log_lambda_line(rec: rr.RecordingStream, ctx: EmbeddingContext, points) -> None:
+    """The line z_before + λ·v through every λ's point (static)."""
+    rec.log(f"{EMBEDDING}/lambda_line", rr.LineStrips3D([ctx.project(points)], colors=[COLORS["extrapolated"]]),
+            static=True)
+
+
+# --- one λ of an Extrapolate call, at the current `lambda_index` ----------------------------------------
+
+def log_lambda(rec: rr.RecordingStream, domain: Domain, ctx: EmbeddingContext, lam: float, trajectory,
+               realized, point, start) -> None:
+    """The decoded (and realized) path, its end and arm pose, its point in the embedding, a log line."""
+    color, label = COLORS["extrapolated"], f"λ = {lam:.3g}"
+    final = domain.final_position(trajectory)
+    rec.log(f"{PLANE}/extrapolated/path", rr.LineStrips2D([domain.plane_path(trajectory)], colors=[color],
+                                                          radii=[-1.5], labels=[label]))
+    rec.log(f"{PLANE}/extrapolated/position", rr.Points2D(final[None], colors=[color], radii=[-5.0]))
+    links = arm(domain, trajectory[-1:])
+    if links is not None:
+        rec.log(f"{PLANE}/extrapolated/arm", rr.LineStrips2D(links, colors=[color], radii=[-3.0]))
+    if realized is not None:
+        rec.log(f"{PLANE}/realized/path", rr.LineStrips2D([domain.plane_path(realized)], radii=[-1.5],
+                                                          colors=[COLORS["realized"]]))
+    rec.log(f"{EMBEDDING}/extrapolated", rr.Points3D(ctx.project(point)[None], colors=[color], radii=[-6.0],
+                                                     labels=[label], show_labels=True))
+    rec.log(f"{TEXT}/lambda", rr.TextLog(f"{label}: decoded final position {fmt_point(final)}, "
+                                         f"moved {fmt_point(final - start)}"))
+
+
 # --- text ----------------------------------------------------------------------------------------------
 
 def words_by_group(domain: Domain, words: Sequence) -> dict[str, str]:

@@ -16,6 +16,9 @@ file that takes it, so it cannot be reused). The **data stream is new per file**
 own recording with its own recording id (files written by one re-pointed stream would share an id and
 merge when opened together in one viewer), and it is freed right after the file is finalized.
 Threads then stay flat at the blueprint streams' count, whatever the number of files.
+
+Files are written one at a time, process-wide (``_lock``): freeing streams while another file is being
+written deadlocks rerun-sdk 0.41 (see ``_lock``).
 """
 
 from __future__ import annotations
@@ -31,8 +34,12 @@ import rerun.blueprint as rrb
 import rerun_bindings
 from rerun.recording_stream import RecordingStream
 
-_lock = threading.Lock()
-# guards the blueprint streams: creating one, and logging a blueprint into its sink
+_lock = threading.RLock()
+# one file is written at a time, process-wide. release_orphans() blocks in a flush while holding the GIL,
+# and a file sink's writer thread needs the GIL to drop the numpy-backed arrays it has written: with a
+# second file being written at the same time the two wait on each other for ever (seen in
+# test_concurrent_recordings with 4 threads; gdb: `flush_and_cleanup_orphaned_recordings` ->
+# `flush_blocking` against `file_writer` -> `arrow::py::NumPyBuffer::~NumPyBuffer` -> `PyGILState_Ensure`).
 _blueprint_streams: dict[str, RecordingStream] = {}
 # application id -> its one blueprint stream, for the life of the process. rerun-sdk 0.41 frees no
 # blueprint stream (not even through release_orphans), so they are shared process-wide: 2 threads per
@@ -43,28 +50,28 @@ _blueprint_streams: dict[str, RecordingStream] = {}
 def open_file(path: Path, *, application_id: str, blueprint: rrb.Blueprint,
               name: str) -> Iterator[rr.RecordingStream]:
     """A fresh stream writing to ``path`` with ``blueprint`` as the default layout; on exit the file is
-    complete (footer written) and the stream's threads are gone. Thread-safe."""
-    rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
-    try:
-        with _lock:
+    complete (footer written) and the stream's threads are gone. Thread-safe: callers take turns."""
+    with _lock:
+        rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
+        try:
             sink = _blueprint_sink(application_id, blueprint)
             rerun_bindings.save(path=str(path), default_blueprint=sink.storage, recording=rec.to_native())
-        del sink
-        rec.send_recording_name(name)
-        # the wall clock would add a `log_time` time line to every entity logged with set_time
-        rec.set_log_time_enabled(False)
-        yield rec
-        rec.flush()
-    finally:
-        # disconnect() finalizes the file (footer) before its path goes to a client
-        rec.disconnect()
-        del rec
-        release_orphans()
+            del sink
+            rec.send_recording_name(name)
+            # the wall clock would add a `log_time` time line to every entity logged with set_time
+            rec.set_log_time_enabled(False)
+            yield rec
+            rec.flush()
+        finally:
+            # disconnect() finalizes the file (footer) before its path goes to a client
+            rec.disconnect()
+            del rec
+            release_orphans()
 
 
 def _blueprint_sink(application_id: str, blueprint: rrb.Blueprint) -> rr.MemoryRecording:
     """``blueprint`` logged into a fresh in-memory sink of the application's long-lived blueprint stream
-    (what rerun.blueprint.api.create_in_memory_blueprint does, minus the new stream). Call under _lock."""
+    (what rerun.blueprint.api.create_in_memory_blueprint does, minus the new stream). Called under _lock."""
     stream = _blueprint_streams.get(application_id)
     if stream is None:
         stream = RecordingStream._from_native(rerun_bindings.new_blueprint(
@@ -77,8 +84,10 @@ def _blueprint_sink(application_id: str, blueprint: rrb.Blueprint) -> rr.MemoryR
 
 
 def release_orphans() -> None:
-    """Free every stream no Python object refers to any more (process-wide, cheap when there are none)."""
-    rerun_bindings.flush_and_cleanup_orphaned_recordings()
+    """Free every stream no Python object refers to any more (process-wide, cheap when there are none).
+    Only while no file is being written: see _lock."""
+    with _lock:
+        rerun_bindings.flush_and_cleanup_orphaned_recordings()
 
 
 def os_threads() -> int:

@@ -223,7 +223,10 @@ def test_threads_stay_bounded_over_many_recordings(recorder, rng):
     verify(*paths[:6])
 
 
+@pytest.mark.timeout(60)
 def test_concurrent_recordings(recorder, rng):
+    """Server pool threads recording at once: no deadlock (rerun's orphan cleanup against another file's
+    writer thread), unique names, every file complete."""
     errors, paths = [], []
     lock = threading.Lock()
 
@@ -237,13 +240,13 @@ def test_concurrent_recordings(recorder, rng):
         except Exception as e:  # noqa: BLE001 - reported below
             errors.append(e)
 
-    threads = [threading.Thread(target=work, args=(s,)) for s in range(4)]
+    threads = [threading.Thread(target=work, args=(s,)) for s in range(6)]
     for t in threads:
         t.start()
     for t in threads:
         t.join(60)
     assert not errors, errors
-    assert len(paths) == len(set(paths)) == 24
+    assert len(paths) == len(set(paths)) == 36
     verify(*paths)
     for p in paths[:4]:
         rows, _, _ = read(p)
