@@ -4,8 +4,8 @@ The server makes one :class:`Recorder` with its recordings directory and the per
 :class:`EmbeddingContext`; each call method writes a complete file (footer included, ``rerun rrd
 verify`` passes) and returns its path. Names are chosen here (``adjust-reacher-20261212T231501-000042.rrd``)
 and reserved with an exclusive create, so concurrent calls and servers sharing a directory never
-collide. Thread-safe (files are written one at a time, see ``service.recording_streams``); writing any number of files leaves threads and memory flat (see
-``service.recording_streams`` for how, ``python -m service.recording_soak`` for the figures).
+collide. Thread-safe: files are written one at a time, and any number of them leaves threads and
+memory flat (``service.recording_streams`` says how, ``python -m service.recording_soak`` measures it).
 
 What a file shows is in ``service.recording_scene``, its default layout in ``service.recording_layout``.
 """

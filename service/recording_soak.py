@@ -76,7 +76,8 @@ def call(recorder: Recorder, kind: str, d: Domain, rng: np.random.Generator, dim
                                  confidence=0.5)
     lam = np.linspace(0.0, 2.0, 5)
     return recorder.extrapolate(domain=d, original=random_trajectory(rng, d), lambdas=lam,
-                                trajectories=random_trajectory(rng, d, len(lam)), realized=random_trajectory(rng, d, len(lam)),
+                                trajectories=random_trajectory(rng, d, len(lam)),
+                                realized=random_trajectory(rng, d, len(lam)),
                                 points=z(len(lam)), point_before=z(), feedback_vector=z(), feedback_text="move left",
                                 words=words)
 
@@ -103,7 +104,8 @@ class NaiveRecorder:
 
 
 def status() -> str:
-    return f"os threads {os_threads():4d}  python threads {threading.active_count():3d}  rss {rss_kib() / 1024:7.1f} MiB"
+    return (f"os threads {os_threads():4d}  python threads {threading.active_count():3d}  "
+            f"rss {rss_kib() / 1024:7.1f} MiB")
 
 
 def run(cfg: SoakConfig) -> dict:
