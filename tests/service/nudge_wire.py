@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import socket
+from pathlib import Path
+
 import grpc
 import numpy as np
 import pytest
@@ -10,6 +13,7 @@ from clients.examples import example_trajectory
 from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc as pb_grpc
 
+REPO = Path(__file__).resolve().parents[2]
 TIMEOUT = 30.0
 """Per-call deadline of the tests: generous on a busy 2-core machine."""
 
@@ -46,3 +50,9 @@ def rpc_error(call, request) -> grpc.RpcError:
     with pytest.raises(grpc.RpcError) as info:
         call(request, timeout=TIMEOUT)
     return info.value
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]

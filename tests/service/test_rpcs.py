@@ -239,3 +239,10 @@ def test_one_log_line_per_call(server):
     lines = server.stderr.splitlines()
     assert any("Adjust domain=nav2d code=OK" in line and line.endswith(" ms") for line in lines)
     assert any("Adjust domain=nav2d code=INVALID_ARGUMENT" in line for line in lines)
+
+
+def test_record_all_records_calls_that_did_not_ask(artifacts, start_server):
+    server = start_server(artifacts, "--record-all")
+    r = stub(server).Adjust(pb.AdjustRequest(trajectory=tensor(example()), feedback="move left"), timeout=TIMEOUT)
+    assert r.recording.endswith(".rrd") and (server.recordings.resolve() / r.recording.rsplit("/", 1)[-1]).is_file()
+    assert stub(server).Echo(pb.EchoRequest(), timeout=TIMEOUT) is not None

@@ -17,10 +17,9 @@ import numpy as np
 import pytest
 from grpc_health.v1 import health_pb2, health_pb2_grpc
 
-from conftest import REPO, ServerProcess, free_port
 from nudge import manifest as mf
 from nudge.v1 import nudge_pb2 as pb
-from nudge_wire import TIMEOUT, example, stub, tensor
+from nudge_wire import REPO, TIMEOUT, example, free_port, stub, tensor
 
 
 def run_service(*args: str, timeout: float = 60) -> subprocess.CompletedProcess:
@@ -166,8 +165,8 @@ def test_health_is_not_serving_until_the_models_are_loaded(artifacts, tmp_path):
         server.stop(0)
 
 
-def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifacts, tmp_path):
-    server = ServerProcess(artifacts, tmp_path / "server", "--grace", "20").wait_serving()
+def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifacts, start_server):
+    server = start_server(artifacts, "--grace", "20")
     assert "serving on " + server.address in server.stdout
     s = stub(server)
     watch = health_pb2_grpc.HealthStub(server.channel()).Watch(health_pb2.HealthCheckRequest(service=""))
