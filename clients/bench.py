@@ -32,6 +32,7 @@ if __package__ in (None, ""):  # run as a script: find the repository, and its .
 
 import argparse
 import json
+import os
 import re
 import statistics
 import tempfile
@@ -224,6 +225,8 @@ def wire_encodings(cfg: BenchConfig) -> dict:
 
 def run(cfg: BenchConfig) -> dict:
     t0 = time.monotonic()
+    # other work on the machine skews every figure; the load average says how busy it was
+    load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory(prefix="nudge-bench-") as tmp:
         starts, server = cold_starts(cfg, Path(tmp))
         try:
@@ -245,6 +248,7 @@ def run(cfg: BenchConfig) -> dict:
     figures["checks"] = {k: verdict(figures[k], *TARGETS[k]) for k in TARGETS}
     figures["config"] = {f.name: str(getattr(cfg, f.name)) for f in fields(cfg)}
     figures["wall_s"] = time.monotonic() - t0
+    figures["load_average_1min"] = [load_before, os.getloadavg()[0]]
     return figures
 
 
@@ -292,7 +296,8 @@ def table(f: dict, cfg: BenchConfig) -> str:
     lines.append(f"  raw `data` bytes are the default: same size, encode+decode faster by {speedups}")
     lines.append(f"  torch imported by the in-process service modules: {'YES' if f['torch_imported'] else 'no'}")
     lines += ["", f"{sum(f['checks'].values())}/{len(f['checks'])} targets met; {cfg.calls} calls per figure; "
-              f"wall {f['wall_s']:.1f} s"]
+              f"wall {f['wall_s']:.1f} s; 1-min load average {f['load_average_1min'][0]:.2f} before, "
+              f"{f['load_average_1min'][1]:.2f} after, on {os.cpu_count()} CPUs"]
     return "\n".join(lines)
 
 
