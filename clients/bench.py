@@ -276,11 +276,11 @@ def table(f: dict, cfg: BenchConfig) -> str:
         (f"Adjust throughput, {cfg.in_flight} in flight (calls/s)", f"{f['adjust_throughput']:.0f}", "", ""),
         check("adjust_echo_throughput_ratio", "Adjust / Echo throughput (x)"),
         check("server_adjust_us", "server compute + (de)serialization per Adjust (us, p50)"),
+        ("  same, each call after a 0.5 ms idle pause p50/p90/p99 (us)", us(f["server_adjust_after_idle_s"]), "", ""),
+        ("  Adjust handler in the server, from its call log p50/p90/p99 (us)", us(f["adjust_handler_in_situ_s"]), "", ""),
+        ("  Echo handler in the server, from its call log p50/p90/p99 (us)", us(f["echo_handler_in_situ_s"]), "", ""),
         check("verified_adjust_p50_ms", "verified Adjust p50 (ms)"),
         check("cold_start_s", f"cold start to SERVING (s, median of {cfg.starts})"),
-        ("  same, each call after a 0.5 ms idle pause (us)", us(f["server_adjust_after_idle_s"]), "", ""),
-        ("  Adjust handler in the server, from its call log (us)", us(f["adjust_handler_in_situ_s"]), "", ""),
-        ("  Echo handler in the server, from its call log (us)", us(f["echo_handler_in_situ_s"]), "", ""),
         ("typed client Adjust p50/p90/p99 (us), for information", us(f["typed_client_adjust_latency_s"]), "", ""),
     ]
     w = max(len(r[0]) for r in rows)
