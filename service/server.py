@@ -31,8 +31,16 @@ SERVICE_NAME = nudge_pb2.DESCRIPTOR.services_by_name["Nudge"].full_name
 """nudge.v1.Nudge: the name health and reflection know the service by."""
 
 
-FLUSH_S = 0.25
-"""Seconds the last answers get to leave at shutdown before open streams are cut."""
+class Health(health.HealthServicer):
+    """The standard health service, able to end its Watch streams at shutdown (grpc's stop(grace) waits for
+    every open call, and a Watch never ends by itself). Reads the base class's registry of watchers
+    (grpcio-health-checking 1.85.1, pinned); the SIGTERM test covers it."""
+
+    def end_watches(self) -> None:
+        with self._lock:
+            callbacks = [cb for cbs in self._send_response_callbacks.values() for cb in cbs]
+        for callback in callbacks:
+            callback(None)  # None ends the stream with OK
 
 
 class StartError(NudgeError):
@@ -42,15 +50,14 @@ class StartError(NudgeError):
 class Server:
     def __init__(self, config: ServerConfig):
         self.config = config.validate()
-        self.health = health.HealthServicer()
+        self.health = Health()
         self.servicer = NudgeServicer(config.max_message_bytes)
         self.recorder: Recorder | None = None
         self.stopped = threading.Event()
-        self.calls = CallLog(config.log_calls)
         limit = config.max_message_bytes
         self.grpc = grpc.server(
             futures.ThreadPoolExecutor(max_workers=config.workers, thread_name_prefix="nudge"),
-            interceptors=[self.calls],
+            interceptors=[CallLog()] if config.log_calls else [],
             options=[("grpc.max_receive_message_length", limit), ("grpc.max_send_message_length", limit),
                      ("grpc.so_reuseport", 0)])
         nudge_pb2_grpc.add_NudgeServicer_to_server(self.servicer, self.grpc)
@@ -110,12 +117,8 @@ class Server:
         grace = self.config.grace_s if grace is None else grace
         self.health.enter_graceful_shutdown()  # watchers hear NOT_SERVING now
         done = self.grpc.stop(grace)  # new calls are refused from here on
-        # unary calls in flight get the grace period; open streams (health Watch) would hold all of it, so once
-        # the calls are done and their answers had a moment to go out, the streams are cut
-        self.calls.wait_idle(grace)
-        if not done.wait(FLUSH_S):
-            self.grpc.stop(0)
-            done.wait()
+        self.health.end_watches()  # open Watch streams would otherwise hold the whole grace period
+        done.wait()
         if self.recorder is not None:
             self.recorder.close()
         self.stopped.set()

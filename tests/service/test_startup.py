@@ -198,6 +198,8 @@ def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifac
     sent = time.monotonic()
     server.proc.send_signal(signal.SIGTERM)
     assert server.proc.wait(60) == 0
+    # the open Watch stream did not hold the server for its 20 s grace
+    assert time.monotonic() - sent < 10
     stop.set()
     thread.join(60)
     watcher.join(10)
