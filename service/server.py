@@ -21,7 +21,8 @@ from service import models
 from service.calllog import CallLog
 from service.config import ServerConfig
 from service.core import Core
-from service.recording import EmbeddingContext, Recorder
+from service.deferred_recorder import DeferredRecorder
+from service.recording_context import EmbeddingContext
 from service.servicer import NudgeServicer
 from service.verify import verify
 
@@ -52,7 +53,7 @@ class Server:
         self.config = config.validate()
         self.health = Health()
         self.servicer = NudgeServicer(config.max_message_bytes)
-        self.recorder: Recorder | None = None
+        self.recorder: DeferredRecorder | None = None
         self.stopped = threading.Event()
         limit = config.max_message_bytes
         self.grpc = grpc.server(
@@ -107,7 +108,7 @@ class Server:
                                            components=m.manifest.projection["components"],
                                            points=m.context_points)
                     for name, m in served.items()}
-        self.recorder = Recorder(self.config.recordings, contexts)
+        self.recorder = DeferredRecorder(self.config.recordings, contexts)
         return Core(served, verify=verify, recorder=self.recorder, record_all=self.config.record_all)
 
     def stop(self, grace: float | None = None) -> None:

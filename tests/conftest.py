@@ -65,7 +65,10 @@ class ServerProcess:
         import grpc
 
         if self._channel is None:
-            self._channel = grpc.insecure_channel(self.address)
+            # redial quickly while the server starts: the default reconnect backoff is a whole second
+            self._channel = grpc.insecure_channel(self.address, options=[
+                ("grpc.initial_reconnect_backoff_ms", 10), ("grpc.min_reconnect_backoff_ms", 10),
+                ("grpc.max_reconnect_backoff_ms", 50)])
         return self._channel
 
     def health(self, service: str = "", timeout: float = 2.0) -> str:
