@@ -20,11 +20,14 @@ DTYPE_NAMES = {v.number: v.name for v in pb.DType.DESCRIPTOR.values}
 
 def to_array(t: pb.Tensor, what: str, expected: tuple) -> np.ndarray:
     """Tensor -> float32 array of the shape it declares. ``expected`` only words the errors."""
-    want = (f"expected shape {list(expected)} float32, as little-endian bytes in `data` (dtype DTYPE_FLOAT32) "
-            f"or as `values`")
     shape = tuple(t.shape)
     data = t.data  # read once: each read of a bytes field makes a new bytes object
-    n_data, n_values = len(data), len(t.values)
+    n_data = len(data)
+    if n_data and shape and t.dtype == pb.DTYPE_FLOAT32 and n_data == 4 * math.prod(shape) and not t.values:
+        return np.frombuffer(data, FLOAT32).reshape(shape)  # the fast path; everything else is checked below
+    n_values = len(t.values)
+    want = (f"expected shape {list(expected)} float32, as little-endian bytes in `data` (dtype DTYPE_FLOAT32) "
+            f"or as `values`")
     if n_data and n_values:
         raise InvalidInput(f"{what} sets both `data` and `values`; set exactly one: {want}")
     if not shape:
@@ -38,10 +41,8 @@ def to_array(t: pb.Tensor, what: str, expected: tuple) -> np.ndarray:
     if size == 0:
         raise InvalidInput(f"{what} is empty (shape {list(shape)}); {want}")
     if n_data:
-        if n_data != 4 * size:
-            raise InvalidInput(f"{what} declares shape {list(shape)} ({size} floats, {4 * size} bytes) but `data` "
-                               f"holds {n_data} bytes; {want}")
-        return np.frombuffer(data, FLOAT32).reshape(shape)
+        raise InvalidInput(f"{what} declares shape {list(shape)} ({size} floats, {4 * size} bytes) but `data` "
+                           f"holds {n_data} bytes; {want}")
     if n_values != size:
         raise InvalidInput(f"{what} declares shape {list(shape)} ({size} floats) but holds {n_values} values; {want}")
     return np.array(t.values, np.float32).reshape(shape)

@@ -70,10 +70,11 @@ class NudgeServicer(pb_grpc.NudgeServicer):
     def Adjust(self, request, context):
         core = self._core()
         s = core.get(request.domain)
-        x = convert.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
+        t = request.trajectory
+        x = convert.to_array(t, "trajectory", s.domain.layout.shape)
         r = core.adjust(request.domain, x, request.feedback, verify=request.verify, record=request.record,
                         alive=context.is_active)
-        v = convert.uses_values(request.trajectory)
+        v = convert.uses_values(t)
         out = pb.AdjustResponse(domain=r.domain, recording=r.recording)
         convert.fill(out.trajectory, r.trajectory, v)
         self._fill_parsed(out.feedback, r.domain, r.feedback)
