@@ -22,7 +22,7 @@ def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, grou
     per_group = 2 if protocol == "paper" else group_size
     n_groups = trajectories // per_group
     states, first, second, group = [], [], [], []
-    for g in tqdm(range(n_groups), desc=f"nav2d {protocol} data", unit="group", disable=not progress, leave=False):
+    for g in tqdm(range(n_groups), desc=f"nav2d {protocol} data", unit="group", disable=None if progress else True, leave=False):
         start = _cell(rng)
         base = len(states)
         states.extend(walk(start, _cell(rng), rng) for _ in range(per_group))

@@ -27,6 +27,16 @@ def data_for(cfg: TrainConfig) -> tuple[Pairs, Pairs]:
     return split(pairs, cfg.val_fraction, np.random.default_rng([cfg.seed, 1]))
 
 
+def data_and_train(cfg: TrainConfig, recording: Path, run_name: str) -> tuple[RunResult, Pairs, Pairs]:
+    """One pipeline job: make the config's data, train on it. The data time goes into ``result.pairs``."""
+    t = time.perf_counter()
+    train_pairs, val_pairs = data_for(cfg)
+    data_seconds = time.perf_counter() - t
+    result = train(cfg, train_pairs, val_pairs, recording=recording, run_name=run_name)
+    result.pairs["data_seconds"] = round(data_seconds, 2)
+    return result, train_pairs, val_pairs
+
+
 def train_and_export(cfg: TrainConfig, directory: Path, data: tuple[Pairs, Pairs] | None = None,
                      extra_metrics: dict | None = None) -> RunResult:
     """Train ``cfg``, record the run to ``directory/training.rrd`` and export the best checkpoint there."""
@@ -80,33 +90,34 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
     # the ablation's full row is exactly the nav2d paper-protocol run: train it once
     assert rows["Full model"] == main[("nav2d", "paper")]
 
-    keys = list(main)
-    datasets = dict(zip(keys, [r for r, _ in jobs.run([(data_for, (main[k],)) for k in keys], workers)]))
-    stage("data")
-
-    runs: dict[str, tuple[TrainConfig, tuple[Pairs, Pairs], Path]] = {
-        "nav2d/grouped": (main[("nav2d", "grouped")], datasets[("nav2d", "grouped")], out_dir / "nav2d"),
-        "reacher/grouped": (main[("reacher", "grouped")], datasets[("reacher", "grouped")], out_dir / "reacher"),
-        "nav2d/paper": (main[("nav2d", "paper")], datasets[("nav2d", "paper")], out_dir / "paper" / "nav2d"),
-        "reacher/paper": (main[("reacher", "paper")], datasets[("reacher", "paper")], out_dir / "paper" / "reacher"),
+    runs: dict[str, tuple[TrainConfig, Path]] = {
+        "nav2d/grouped": (main[("nav2d", "grouped")], out_dir / "nav2d"),
+        "reacher/grouped": (main[("reacher", "grouped")], out_dir / "reacher"),
+        "nav2d/paper": (main[("nav2d", "paper")], out_dir / "paper" / "nav2d"),
+        "reacher/paper": (main[("reacher", "paper")], out_dir / "paper" / "reacher"),
     }
     for name, cfg in rows.items():
         if name != "Full model":
-            runs[f"ablation/{_slug(name)}"] = (cfg, datasets[("nav2d", "paper")], out_dir / "ablation" / _slug(name))
-    results = dict(zip(runs, [r for r, _ in jobs.run(
-        [(train, (cfg, tr, va, d / RECORDING, name)) for name, (cfg, (tr, va), d) in runs.items()], workers)]))
-    stage("training")
+            runs[f"ablation/{_slug(name)}"] = (cfg, out_dir / "ablation" / _slug(name))
+    # each job makes its own data (seeded by its config alone, so runs that share a protocol share data)
+    # and trains on it: no stage waits for all data sets, and the longest run starts first
+    done = jobs.run([(data_and_train, (cfg, d / RECORDING, name)) for name, (cfg, d) in runs.items()], workers)
+    results = {name: r for name, ((r, _, _), _) in zip(runs, done)}
+    data = {name: (tr, va) for name, ((_, tr, va), _) in zip(runs, done)}
+    job_times = {name: {"data": round(dt, 2), "train": round(r.seconds, 2)}
+                 for name, ((r, _, _), _) in zip(runs, done) for dt in [r.pairs["data_seconds"]]}
+    stage("data+training")
 
     extra: dict[str, dict] = {}
     extrapolation = {}
     for key in ("nav2d/grouped", "nav2d/paper"):
-        extra[key] = {"val_mean_path_mse": evaluation.nav2d_mean_path_mse(runs[key][1][1])}
+        extra[key] = {"val_mean_path_mse": evaluation.nav2d_mean_path_mse(data[key][1])}
     for key in ("reacher/grouped", "reacher/paper"):
-        ex = evaluation.reacher_extrapolation(results[key].model, runs[key][1][1])
+        ex = evaluation.reacher_extrapolation(results[key].model, data[key][1])
         extrapolation[key] = ex
         extra[key] = {"extrapolation_right_final_x": ex["final_x"], "extrapolation_right_monotonic": ex["monotonic"]}
     for key in ("nav2d/grouped", "reacher/grouped", "nav2d/paper", "reacher/paper"):
-        cfg, (_, va), directory = runs[key]
+        (cfg, directory), (_, va) = runs[key], data[key]
         r = results[key]
         export(r.model, directory, domain_name=cfg.domain,
                training={"config": cfg.to_json(), "best_step": r.best_step, **r.pairs, "seconds": round(r.seconds, 2)},
@@ -118,7 +129,7 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
     table += [ablation.row(n, results[f"ablation/{_slug(n)}"].history) for n in rows if n != "Full model"]
     fig_dir = docs_dir / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
-    nav = {k: (results[k].model, runs[k][1][1]) for k in ("nav2d/grouped", "nav2d/paper")}
+    nav = {k: (results[k].model, data[k][1]) for k in ("nav2d/grouped", "nav2d/paper")}
     figs = [
         figures.nav2d_predictions({"grouped": nav["nav2d/grouped"], "paper": nav["nav2d/paper"]},
                                   fig_dir / "fig3_nav2d_predictions.png"),
@@ -144,6 +155,7 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
                           for k, ex in extrapolation.items()},
         "figures": [str(f.relative_to(docs_dir)) for f in figs],
         "stages": stages,
+        "jobs": job_times,
     }
     report.write(docs_dir / "results.md", summary)
     stage("report")

@@ -22,9 +22,9 @@ ABLATIONS: dict[str, tuple[str, ...]] = {
 """Table 1's rows: the loss terms each keeps."""
 
 _FULL = {
-    # the paper's settings; 200 epochs (4800 steps): past its validation optimum, within the time budget
-    ("nav2d", "paper"): dict(trajectories=2000, epochs=200, batch_size=32, lr=1e-4, evals=80),
-    ("reacher", "paper"): dict(trajectories=2000, epochs=200, batch_size=32, lr=1e-4, evals=80),
+    # the paper's settings (it does not give a step count); 150 epochs = 3600 steps fit the time budget
+    ("nav2d", "paper"): dict(trajectories=2000, epochs=150, batch_size=32, lr=1e-4, evals=60),
+    ("reacher", "paper"): dict(trajectories=2000, epochs=150, batch_size=32, lr=1e-4, evals=60),
     # tuned: L_desc needs large, sharp logits over 60 ordered bins, which only many steps at a high rate
     # reach; lambda2 = 3 weighs it against L_align, cosine decay settles the rate at the end
     ("nav2d", "grouped"): dict(trajectories=2000, group_size=10, epochs=120, batch_size=64, lr=1e-2,

@@ -51,6 +51,8 @@ def stage_table(summary: dict) -> str:
     lines = ["| stage | seconds |", "|---|---|"]
     lines += [f"| {k} | {v:.1f} |" for k, v in summary["stages"].items()]
     lines.append(f"| total | {sum(summary['stages'].values()):.1f} |")
+    lines += ["", "Inside data+training, per job (on its worker):", "", "| job | data s | train s |", "|---|---|---|"]
+    lines += [f"| {k} | {v['data']:.1f} | {v['train']:.1f} |" for k, v in summary.get("jobs", {}).items()]
     return "\n".join(lines) + "\n"
 
 
@@ -87,7 +89,9 @@ the machine that ran it; the paper's numbers are quoted beside ours.
 - **paper**: the paper's protocol. 1000 pairs per domain from 2000 trajectories, 750 train / 250 validation
   pairs. nav2d pairs share a random start and go to independent random targets; a reacher pair shares its
   start and tau_2 reaches tau_1's target moved `STEP` = 0.05 m along one of 8 directions. Adam, lr 1e-4,
-  lambda1 = lambda2 = 1, as in the paper.
+  lambda1 = lambda2 = 1, as in the paper. The paper gives no step count; these runs take the epochs in the
+  config table (the pipeline's time budget), and where "best step" equals the run's last step below, the
+  validation loss was still falling when the run stopped.
 - **grouped** (the exported models): the same budget of 2000 trajectories, grouped by a shared start. nav2d:
   groups of `group_size` trajectories from one start, every ordered pair of two of them is a labelled pair.
   reacher: a start, a centre target and its 8 STEP-moved neighbours (9 episodes), giving 16 fixed-step pairs
