@@ -60,8 +60,12 @@ def main(argv: list[str]) -> int:
         overrides = {k: getattr(args, k) for k in ("lr", "lambda1", "lambda2", "weight_decay", "epochs",
                                                    "batch_size", "group_size", "trajectories")
                      if getattr(args, k) is not None}
-        cfg: TrainConfig = presets.config(args.preset, args.domain, args.protocol, seed=args.seed,
-                                          progress=progress, **overrides)
+        try:
+            cfg: TrainConfig = presets.config(args.preset, args.domain, args.protocol, seed=args.seed,
+                                              progress=progress, **overrides)
+        except ValueError as e:
+            print(f"python -m training train: {e}", file=sys.stderr)
+            return 2
         result, directory = pipeline.run_one(cfg, args.out)
         print(json.dumps({"exported": str(directory), "best_step": result.best_step, **result.metrics}, indent=2))
     return 0

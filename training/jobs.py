@@ -29,8 +29,11 @@ def run(jobs: list[tuple[Callable, tuple]], workers: int) -> list[tuple[Any, flo
     try:
         # chunksize 1: a free worker takes the next job, so the long jobs listed first do not queue
         out = list(pool.imap(_timed, jobs, chunksize=1))
-        pool.close()
-        return out
-    finally:
+    except BaseException:
         pool.terminate()
+        raise
+    finally:
+        # close + join lets workers exit on their own (terminate would leak their semaphores)
+        pool.close()
         pool.join()
+    return out

@@ -22,7 +22,9 @@ def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, grou
     per_group = 2 if protocol == "paper" else group_size
     n_groups = trajectories // per_group
     states, first, second, group = [], [], [], []
-    for g in tqdm(range(n_groups), desc=f"nav2d {protocol} data", unit="group", disable=None if progress else True, leave=False):
+    bar = tqdm(range(n_groups), desc=f"nav2d {protocol} data", unit="group", leave=False,
+               disable=None if progress else True)  # None: shown on terminals only
+    for g in bar:
         start = _cell(rng)
         base = len(states)
         states.extend(walk(start, _cell(rng), rng) for _ in range(per_group))
@@ -32,7 +34,8 @@ def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, grou
                     first.append(base + i)
                     second.append(base + j)
                     group.append(g)
-    return (np.stack(states), np.asarray(first, np.int64), np.asarray(second, np.int64), np.asarray(group, np.int64))
+    return (np.stack(states), np.asarray(first, np.int64), np.asarray(second, np.int64),
+            np.asarray(group, np.int64))
 
 
 def mean_path(start: np.ndarray, final: np.ndarray) -> np.ndarray:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -52,7 +53,8 @@ def train_and_export(cfg: TrainConfig, directory: Path, data: tuple[Pairs, Pairs
     return result
 
 
-def build_artifacts(out_dir: Path, domains=("reacher", "nav2d"), preset: str = "tiny", seed: int = 0) -> dict[str, Path]:
+def build_artifacts(out_dir: Path, domains=("reacher", "nav2d"), preset: str = "tiny",
+                    seed: int = 0) -> dict[str, Path]:
     """Generate data, train (better protocol) and export each domain into ``out_dir/<domain>/``."""
     out_dir = Path(out_dir)
     paths = {}
@@ -75,6 +77,8 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
     from training import ablation, evaluation, figures, jobs, report
 
     out_dir, docs_dir = Path(out_dir), Path(docs_dir)
+    # the machine is shared: the 1-minute load average at the start says how busy it was
+    load_at_start = round(os.getloadavg()[0], 2)
     stages: dict[str, float] = {}
     clock = time.perf_counter()
 
@@ -146,7 +150,7 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
     stage("figures")
 
     summary = {
-        "preset": preset, "seed": seed, "workers": workers,
+        "preset": preset, "seed": seed, "workers": workers, "load_at_start": load_at_start,
         "runs": {k: {"config": r.config.to_json(), "metrics": {**r.metrics, **extra.get(k, {})},
                      "best_step": r.best_step, "seconds": round(r.seconds, 2), **r.pairs}
                  for k, r in results.items()},

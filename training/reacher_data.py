@@ -21,7 +21,9 @@ def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, prog
     per_group = 2 if protocol == "paper" else DIRECTIONS + 1
     n_groups = trajectories // per_group
     states, first, second, group = [], [], [], []
-    for g in tqdm(range(n_groups), desc=f"reacher {protocol} data", unit="group", disable=None if progress else True, leave=False):
+    bar = tqdm(range(n_groups), desc=f"reacher {protocol} data", unit="group", leave=False,
+               disable=None if progress else True)  # None: shown on terminals only
+    for g in bar:
         theta0, theta_dot0 = initial_state(rng)
         centre = sample_target(rng)
         if protocol == "paper":

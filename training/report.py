@@ -146,7 +146,8 @@ evaluation; "Best CE" the lowest val_desc_ce and "MSE" the val_pred_mse there.
 {config_table(summary)}
 ## Time
 
-`python -m training all` on this machine ({summary['workers']} worker processes, one torch thread each):
+`python -m training all` on this machine ({summary['workers']} worker processes, one torch thread each; 1-minute
+load average when it started: {summary.get('load_at_start', '?')}, on 2 cores):
 
 {stage_table(summary)}"""
     path = Path(path)

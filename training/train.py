@@ -79,7 +79,8 @@ def train(cfg: TrainConfig, train_pairs: Pairs, val_pairs: Pairs, recording: Pat
     running: dict[str, float] = {}
     seen = 0
     step = 0
-    bar = tqdm(total=total_steps, desc=f"train {run_name}", unit="step", disable=None if cfg.progress else True, leave=False)
+    bar = tqdm(total=total_steps, desc=f"train {run_name}", unit="step", leave=False,
+               disable=None if cfg.progress else True)  # None: shown on terminals only
     for _ in range(cfg.epochs):
         order = torch.randperm(len(tr), generator=gen)
         for b in range(steps_per_epoch):
