@@ -167,6 +167,9 @@ def test_health_is_not_serving_until_the_models_are_loaded(artifacts, tmp_path):
 
 def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifacts, start_server):
     server = start_server(artifacts, "--grace", "20")
+    deadline = time.monotonic() + 10  # the line follows health SERVING by a moment
+    while "serving on " + server.address not in server.stdout and time.monotonic() < deadline:
+        time.sleep(0.01)
     assert "serving on " + server.address in server.stdout
     s = stub(server)
     watch = health_pb2_grpc.HealthStub(server.channel()).Watch(health_pb2.HealthCheckRequest(service=""))
