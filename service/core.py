@@ -13,14 +13,16 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
 from nudge.domains import DEFAULT_DOMAIN, Domain, get_domain
 from nudge.errors import InvalidInput, NudgeError, UnknownDomain
 from nudge.vocab import Label
-from service.models import DomainModel
+
+if TYPE_CHECKING:  # the core takes loaded models; it needs no onnxruntime itself
+    from service.models import DomainModel
 
 MAX_LAMBDAS = 64
 """Most λ values one Extrapolate call may ask for (each one is a decode, and a simulation when verified)."""

@@ -7,7 +7,6 @@ stops the start with an :class:`ArtifactError`), then flip health to SERVING and
 
 from __future__ import annotations
 
-import logging
 import threading
 from concurrent import futures
 
@@ -25,8 +24,6 @@ from service.deferred_recorder import DeferredRecorder
 from service.recording_context import EmbeddingContext
 from service.servicer import NudgeServicer
 from service.verify import verify
-
-log = logging.getLogger("service")
 
 SERVICE_NAME = nudge_pb2.DESCRIPTOR.services_by_name["Nudge"].full_name
 """nudge.v1.Nudge: the name health and reflection know the service by."""

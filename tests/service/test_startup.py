@@ -13,7 +13,6 @@ import threading
 import time
 
 import grpc
-import numpy as np
 import pytest
 from grpc_health.v1 import health_pb2, health_pb2_grpc
 
@@ -220,3 +219,10 @@ def _until_ended(stream):
         yield from stream
     except grpc.RpcError:
         return
+
+
+def test_the_core_imports_no_grpc():
+    r = subprocess.run([sys.executable, "-c", "import sys, service.core, service.models; "
+                        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('grpc', 'torch', 'rerun')))"],
+                       cwd=REPO, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and r.stdout.strip() == "[]", r.stdout + r.stderr
