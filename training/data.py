@@ -58,7 +58,7 @@ def make_pairs(domain_name: str, protocol: str, trajectories: int, rng: np.rando
         from training import reacher_data as gen
         states, first, second, group = gen.generate(protocol, trajectories, rng, progress=progress)
     # MuJoCo joint limits are soft: the elbow may overshoot its ±3 rad limit by a few mrad
-    domain.layout.validate(states, batched=True, what=f"generated {domain.name} trajectories", tolerance=1e-3)
+    domain.layout.validate(states, batched=True, what=f"generated {domain.name} trajectories")
     return Pairs(states, first, second, label_pairs(domain, states, first, second), group)
 
 

@@ -10,7 +10,7 @@ states s_0..s_50 of one 50-step episode (dt = 0.02 s):
  col   name        unit     meaning
 =====  ==========  =======  ==========================================================
  0     theta1      rad      angle of joint0 (qpos[0] in Reacher-v5), 0 = link along +x
- 1     theta2      rad      angle of joint1 relative to link 0 (qpos[1]), in [-3, 3]
+ 1     theta2      rad      angle of joint1 relative to link 0 (qpos[1]), range ±3 (soft)
  2     theta1_dot  rad/s    angular velocity of joint0 (qvel[0])
  3     theta2_dot  rad/s    angular velocity of joint1 (qvel[1])
 =====  ==========  =======  ==========================================================
@@ -44,6 +44,10 @@ STEP = 0.05
 """Metres a feedback moves the target."""
 THRESHOLD = 0.35 * STEP
 """A final-fingertip change counts along an axis past this many metres (between 0 and STEP·sin 45°)."""
+JOINT1_RANGE = 3.0
+"""joint1's range (rad), as in Reacher-v5."""
+JOINT1_ACCEPT = 3.1
+"""Largest |theta2| (rad) a trajectory may hold: the range plus the overshoot of MuJoCo's soft limit."""
 DIRECTIONS = 8
 """Directions of feedback, spread uniformly: angle k·45°, k = 0..7, 0 = +x."""
 
@@ -73,7 +77,10 @@ class Reacher(Domain):
     layout = TrajectoryLayout(
         fields=(
             StateField("theta1", "rad", "angle of joint0 (shoulder), unlimited"),
-            StateField("theta2", "rad", "angle of joint1 (elbow) relative to link 0", -3.0, 3.0),
+            # the joint range is ±3.0 rad, but MuJoCo's limits are soft: recorded states overshoot it by a
+            # few mrad (the expert by up to ~2 mrad, a policy slamming the limit by more), and must be accepted
+            StateField("theta2", "rad", "angle of joint1 (elbow) relative to link 0; joint range ±3.0, "
+                       "soft", -JOINT1_ACCEPT, JOINT1_ACCEPT),
             StateField("theta1_dot", "rad/s", "angular velocity of joint0"),
             StateField("theta2_dot", "rad/s", "angular velocity of joint1"),
         ),

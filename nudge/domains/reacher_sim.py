@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from nudge.domains.reacher import DT, EPISODE_STEPS, LINK0, LINK1, REACHER, TARGET_RADIUS
+from nudge.domains.reacher import DT, EPISODE_STEPS, JOINT1_RANGE, LINK0, LINK1, REACHER, TARGET_RADIUS
 
 TIMESTEP = 0.01
 """MuJoCo timestep (s), RK4."""
@@ -49,8 +49,6 @@ FRAME_SKIP = 2
 """Substeps per control step; TIMESTEP x FRAME_SKIP = DT."""
 GEAR = 200.0
 """Motor gear: N·m of joint torque per unit of action."""
-JOINT1_RANGE = 3.0
-"""joint1 is limited to [-JOINT1_RANGE, JOINT1_RANGE] rad."""
 MIN_TARGET_RADIUS = 0.05
 """sample_target rejects targets closer than this to the base (m): there the elbow nears its ±3 rad limit
 (the fingertip cannot come closer than about 0.018 m) and tiny fingertip moves need large joint moves."""

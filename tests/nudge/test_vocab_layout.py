@@ -82,6 +82,8 @@ def test_layout_validation_names_what_was_expected(domain):
 def test_layout_range():
     layout = get_domain("reacher").layout
     t = np.zeros(layout.shape, np.float32)
+    t[5, layout.column("theta2")] = 3.005  # a soft-limit overshoot, as MuJoCo records it
+    layout.validate(t)
     t[5, layout.column("theta2")] = 3.5
-    with pytest.raises(InvalidInput, match=r"'theta2' is 3.5 rad at state 5; expected within \[-3.0, 3.0\]"):
+    with pytest.raises(InvalidInput, match=r"'theta2' is 3.5 rad at state 5; expected within \[-3.1, 3.1\]"):
         layout.validate(t)
