@@ -45,9 +45,11 @@ class Graph:
         check_interface(path, "output", self.session.get_outputs(), spec.outputs)
         self.input = spec.inputs[0].name
         self.outputs = [spec.outputs[0].name]
+        # made once: without it onnxruntime builds default run options on every call (~7 µs of a ~17 µs run)
+        self.run_options = ort.RunOptions()
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        return self.session.run(self.outputs, {self.input: x})[0]
+        return self.session.run(self.outputs, {self.input: x}, self.run_options)[0]
 
 
 def check_interface(path: Path, kind: str, actual, expected: tuple[mf.TensorSpec, ...]) -> None:

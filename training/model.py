@@ -73,7 +73,9 @@ class TrajectoryDecoder(nn.Module):
 
     def standardized(self, point: torch.Tensor) -> torch.Tensor:
         """(b, dim) -> (b, length, S) in standardised units: what the losses compare."""
-        return self.net(point).unflatten(1, self.shape)  # (b, length*S) -> (b, length, S)
+        # (b, length*S) -> (b, length, S); reshape(-1, ...) exports as one Reshape with a constant shape,
+        # where unflatten exports a Shape/Slice/Concat chain that costs the served graph microseconds
+        return self.net(point).reshape(-1, *self.shape)
 
     def forward(self, point: torch.Tensor) -> torch.Tensor:
         return self.standardizer.denormalize(self.standardized(point))
