@@ -4,6 +4,7 @@
     python -m training all --preset tiny --out /tmp/a --docs /tmp/d    # smoke run
     python -m training train --domain reacher --protocol grouped --lr 3e-3
     python -m training ablation              # Table 1 alone
+    python -m training ablation --preset long --docs docs   # Table 1 with 10x the steps (~4 min)
     python -m training show                  # metrics of the exported models
 """
 
@@ -28,7 +29,8 @@ def parse(argv: list[str]) -> argparse.Namespace:
     common.add_argument("--no-progress", action="store_true", help="hide progress bars")
     a = sub.add_parser("all", parents=[common], help="the whole pipeline (default)")
     a.add_argument("--docs", type=Path, default=Path("docs"), help="where results.md and figures/ go")
-    sub.add_parser("ablation", parents=[common], help="Table 1 alone")
+    ab = sub.add_parser("ablation", parents=[common], help="Table 1 alone")
+    ab.add_argument("--docs", type=Path, help="also write DOCS/ablation_<preset>.md")
     t = sub.add_parser("train", parents=[common], help="one training run, exported to OUT/<domain>/")
     t.add_argument("--domain", choices=("nav2d", "reacher"), default="nav2d")
     t.add_argument("--protocol", choices=PROTOCOLS, default="grouped")
@@ -55,7 +57,7 @@ def main(argv: list[str]) -> int:
         print(printed(summary))
         print(f"total {summary['total_seconds']:.1f} s; results in {args.docs / 'results.md'}, models in {args.out}/")
     elif args.command == "ablation":
-        print(pipeline.run_ablation(args.out, args.preset, args.seed, args.workers, progress))
+        print(pipeline.run_ablation(args.out, args.preset, args.seed, args.workers, progress, args.docs))
     else:
         overrides = {k: getattr(args, k) for k in ("lr", "lambda1", "lambda2", "weight_decay", "epochs",
                                                    "batch_size", "group_size", "trajectories")

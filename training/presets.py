@@ -2,6 +2,8 @@
 
 - ``full``: the pipeline's settings. "paper" follows the paper (1000 pairs, 750/250, Adam 1e-4, lambdas
   1); "grouped" is the better protocol on the same 2000-trajectory budget, tuned.
+- ``long``: ``full`` with ten times the steps for the paper protocol (36000 steps at lr 1e-4), which the
+  pipeline's 3-minute budget cannot hold; run it alone: ``python -m training ablation --preset long``.
 - ``tiny``: seconds-long smoke runs for tests; its numbers mean nothing.
 """
 
@@ -9,7 +11,9 @@ from __future__ import annotations
 
 from training.config import LOSS_TERMS, TrainConfig
 
-PRESETS = ("tiny", "full")
+PRESETS = ("tiny", "full", "long")
+LONG_PAPER_EPOCHS = 1500
+"""Epochs of the paper protocol in the ``long`` preset: 36000 steps of batch 32."""
 
 ABLATIONS: dict[str, tuple[str, ...]] = {
     "Full model": LOSS_TERMS,
@@ -44,5 +48,7 @@ def config(preset: str, domain: str, protocol: str, *, seed: int = 0, progress: 
     if preset not in PRESETS:
         raise ValueError(f"preset is {preset!r}; expected one of {PRESETS}")
     base = _TINY[protocol] if preset == "tiny" else _FULL[(domain, protocol)]
+    if preset == "long" and protocol == "paper":
+        base = {**base, "epochs": LONG_PAPER_EPOCHS}
     return TrainConfig(domain=domain, protocol=protocol, seed=seed, progress=progress, losses=losses,
                        **{**base, **overrides})

@@ -129,6 +129,10 @@ evaluation; "Best CE" the lowest val_desc_ce and "MSE" the val_pred_mse there.
 {markdown([AblationRow(**r) for r in summary['ablation']], groups)}
 ![ablation curves](figures/ablation_curves.png)
 
+The pipeline's 3-minute budget holds 3600 steps per paper-protocol run, and at lr 1e-4 the runs are still
+improving when they stop. The same table with ten times the steps (36000, about 4 minutes with 2 workers):
+`python -m training ablation --preset long --docs docs` writes [ablation_long.md](ablation_long.md).
+
 ## Figures
 
 - Fig. 3 equivalent, predicted vs true trajectories on validation pairs (top: grouped, bottom: paper):
