@@ -4,9 +4,9 @@
   D_tau(E_tau(tau_1) + E_l(f)) against tau_2, in the layout's units (nav2d: the normalised arena, [0, 1],
   the units the paper reports; reacher: rad and rad/s).
 - ``val_pred_mse_std``: the same in standardised units (each field divided by its training-set std): the
-  L_pred the model optimises.
+  L_pred the model optimises, i.e. ``val_pred``.
 - ``val_desc_ce``: per pair, the sum over word groups of the cross-entropy (nats) of
-  D_l(E_tau(tau_2) - E_tau(tau_1)) against f; averaged over pairs.
+  D_l(E_tau(tau_2) - E_tau(tau_1)) against f; averaged over pairs: L_desc, i.e. ``val_desc``.
 - ``val_desc_accuracy``: share of pairs whose every group's argmax is f's word.
 - ``val_loss``: the weighted training objective on the validation pairs (chooses the best checkpoint),
   and ``val_align`` / ``val_pred`` / ``val_tau`` / ``val_desc``: its unweighted terms.
@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import torch
 
-from training.losses import LossWeights, description_ce, forward, joint_loss
+from training.losses import LossWeights, forward, joint_loss
 from training.model import JointModel
 from training.tensors import PairTensors
 
@@ -28,7 +28,6 @@ def evaluate(model: JointModel, data: PairTensors, weights: LossWeights) -> tupl
     tau1, tau2, words, labels = data.batch(slice(None))
     out = forward(model, tau1, tau2, words)
     total, terms = joint_loss(model, tau1, tau2, words, labels, weights, out)
-    target = out.target[len(tau1):]  # tau_2, standardised
     predicted = model.standardizer.denormalize(out.predicted)  # (n, length, S) physical units
     right = torch.stack([out.logits[:, s].argmax(dim=1) == labels[:, j]
                          for j, s in enumerate(model.vocab.slices)], dim=1).all(dim=1)
@@ -36,8 +35,9 @@ def evaluate(model: JointModel, data: PairTensors, weights: LossWeights) -> tupl
         "val_loss": float(total),
         **{f"val_{k}": float(v) for k, v in terms.items()},
         "val_pred_mse": float(((predicted - tau2) ** 2).mean()),
-        "val_pred_mse_std": float(((out.predicted - target) ** 2).mean()),
-        "val_desc_ce": float(description_ce(model, out.logits, labels).mean()),
+        # L_pred and L_desc are these metrics' definitions: read them, don't compute them again
+        "val_pred_mse_std": float(terms["pred"]),
+        "val_desc_ce": float(terms["desc"]),
         "val_desc_accuracy": float(right.float().mean()),
     }
     model.train()
