@@ -31,7 +31,7 @@ def _predict(model: JointModel, pairs: Pairs, idx: np.ndarray):
     tau1, tau2, words, labels = t.batch(slice(None))
     out = forward(model, tau1, tau2, words)
     predicted = model.standardizer.denormalize(out.predicted).numpy()
-    probs = torch.cat([torch.softmax(out.logits[:, s], 1) for s in model.vocab.slices], 1).numpy()
+    probs = model.feedback_decoder.probabilities(out.logits).numpy()
     return tau1.numpy(), tau2.numpy(), predicted, probs, labels.numpy()
 
 
@@ -41,12 +41,13 @@ def nav2d_predictions(models: dict[str, tuple[JointModel, Pairs]], path: Path, k
     for r, (name, (model, pairs)) in enumerate(models.items()):
         idx = _pick(len(pairs), k)
         tau1, tau2, pred, _, labels = _predict(model, pairs, idx)
+        path1, path2, path_pred = (NAV2D.plane_path(t) for t in (tau1, tau2, pred))  # (k, length, 2) each
         for c in range(len(idx)):
             ax = axes[r, c]
-            ax.plot(tau1[c, :, 0], tau1[c, :, 1], color="0.6", lw=1.5, label="τ1")
-            ax.plot(tau2[c, :, 0], tau2[c, :, 1], color="tab:blue", lw=2, label="τ2 (true)")
-            ax.plot(pred[c, :, 0], pred[c, :, 1], color="tab:red", lw=1.5, ls="--", label="predicted")
-            ax.plot(*tau1[c, 0], "ko", ms=4)
+            ax.plot(*path1[c].T, color="0.6", lw=1.5, label="τ1")
+            ax.plot(*path2[c].T, color="tab:blue", lw=2, label="τ2 (true)")
+            ax.plot(*path_pred[c].T, color="tab:red", lw=1.5, ls="--", label="predicted")
+            ax.plot(*path1[c, 0], "ko", ms=4)
             mse = float(((pred[c] - tau2[c]) ** 2).mean())
             ax.set_title(f"{name}\n\"{NAV2D.render(tuple(labels[c]))}\"\nMSE {mse:.5f}", fontsize=8)
             ax.set_xlim(-0.05, 1.05), ax.set_ylim(-0.05, 1.05), ax.set_aspect("equal")
@@ -93,12 +94,13 @@ def nav2d_generalization(model: JointModel, pairs: Pairs, path: Path,
     tau0 = pairs.trajectories[pairs.first[_pick(len(pairs), 1, seed=2)[0]]]
     z0 = model.trajectory_encoder(torch.from_numpy(tau0[None]))
     words = torch.from_numpy(NAV2D.vocab.bag_of_words([NAV2D.parse(t) for t in texts]))
-    decoded = model.trajectory_decoder(z0 + model.feedback_encoder(words)).numpy()
+    decoded = NAV2D.plane_path(model.trajectory_decoder(z0 + model.feedback_encoder(words)).numpy())
+    path0 = NAV2D.plane_path(tau0)  # (length, 2)
     fig, ax = plt.subplots(figsize=(5, 5))
-    ax.plot(tau0[:, 0], tau0[:, 1], color="0.4", lw=2.5, label="τ0 (validation)")
+    ax.plot(*path0.T, color="0.4", lw=2.5, label="τ0 (validation)")
     for t, d in zip(texts, decoded):
-        ax.plot(d[:, 0], d[:, 1], lw=1.5, ls="--", label=f"D(E(τ0) + E_l(\"{t}\"))")
-    ax.plot(*tau0[0], "ko")
+        ax.plot(*d.T, lw=1.5, ls="--", label=f"D(E(τ0) + E_l(\"{t}\"))")
+    ax.plot(*path0[0], "ko")
     ax.set_xlim(-0.05, 1.05), ax.set_ylim(-0.05, 1.05), ax.set_aspect("equal")
     ax.legend(fontsize=7)
     fig.tight_layout()

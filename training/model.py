@@ -100,10 +100,12 @@ class FeedbackDecoder(nn.Module):
     def logits(self, vector: torch.Tensor) -> torch.Tensor:
         return self.net(vector)
 
-    def forward(self, vector: torch.Tensor) -> torch.Tensor:
-        """(b, dim) -> (b, V): each word group's softmax, concatenated in vocabulary order."""
-        logits = self.net(vector)
+    def probabilities(self, logits: torch.Tensor) -> torch.Tensor:
+        """(b, V) logits -> (b, V): each word group's softmax, concatenated in vocabulary order."""
         return torch.cat([torch.softmax(logits[:, s], dim=1) for s in self.slices], dim=1)
+
+    def forward(self, vector: torch.Tensor) -> torch.Tensor:
+        return self.probabilities(self.net(vector))
 
 
 class JointModel(nn.Module):
