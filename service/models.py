@@ -17,6 +17,7 @@ import onnxruntime as ort
 from nudge import manifest as mf
 from nudge.domains import DOMAINS, Domain, get_domain
 from nudge.errors import ArtifactError
+from service.recording_context import EmbeddingContext
 
 
 def session_options() -> ort.SessionOptions:
@@ -84,8 +85,8 @@ class DomainModel:
     trajectory_decoder: Graph
     feedback_encoder: Graph
     feedback_decoder: Graph
-    context_points: np.ndarray
-    # validation-set points projected to 3-D, (n, 3): static context for recordings
+    context: EmbeddingContext
+    # the manifest's 3-D projection and the validation points, checked against embedding_dim: for recordings
 
 
 def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> DomainModel:
@@ -93,14 +94,9 @@ def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> D
     m = mf.load(directory)
     options = options or session_options()
     graphs = {name: Graph(directory / spec.file, spec, options) for name, spec in m.graphs.items()}
-    try:
-        points = np.load(directory / mf.CONTEXT_POINTS, allow_pickle=False).astype(np.float32)
-    except Exception as e:
-        raise ArtifactError(f"{directory / mf.CONTEXT_POINTS} is not a readable .npy array: {e}") from None
-    if points.ndim != 2 or points.shape[1] != 3:
-        raise ArtifactError(f"{directory / mf.CONTEXT_POINTS} has shape {points.shape}; expected (n, 3)")
     return DomainModel(domain=get_domain(m.domain), manifest=m, directory=directory,
-                       manifest_sha256=mf.sha256(directory / mf.MANIFEST), context_points=points, **graphs)
+                       manifest_sha256=mf.sha256(directory / mf.MANIFEST),
+                       context=EmbeddingContext.from_artifacts(m, directory), **graphs)
 
 
 def load_all(artifacts: Path) -> dict[str, DomainModel]:

@@ -61,7 +61,12 @@ class EmbeddingContext:
         except (KeyError, TypeError):
             raise ArtifactError(f"the {manifest.domain} manifest's projection is {manifest.projection!r}; "
                                 "expected {'mean': [D], 'components': [[D] x 3]}") from None
-        ctx = cls(mean=mean, components=components, points=points)
+        try:
+            ctx = cls(mean=mean, components=components, points=points)
+        except ArtifactError as e:
+            raise ArtifactError(f"{directory}: {e}") from None
+        except (TypeError, ValueError) as e:  # np.asarray of non-numbers or ragged lists
+            raise ArtifactError(f"the {manifest.domain} manifest's projection is not numeric: {e}") from None
         if ctx.dim != manifest.embedding_dim:
             raise ArtifactError(f"the {manifest.domain} projection reads {ctx.dim}-d points; the manifest's "
                                 f"embedding_dim is {manifest.embedding_dim}")

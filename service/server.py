@@ -21,7 +21,6 @@ from service.calllog import CallLog
 from service.config import ServerConfig
 from service.core import Core
 from service.deferred_recorder import DeferredRecorder
-from service.recording_context import EmbeddingContext
 from service.servicer import NudgeServicer
 from service.verify import verify
 
@@ -101,11 +100,7 @@ class Server:
     def _load(self) -> Core:
         served = models.load_all(self.config.artifacts)
         self.config.recordings.mkdir(parents=True, exist_ok=True)
-        contexts = {name: EmbeddingContext(mean=m.manifest.projection["mean"],
-                                           components=m.manifest.projection["components"],
-                                           points=m.context_points)
-                    for name, m in served.items()}
-        self.recorder = DeferredRecorder(self.config.recordings, contexts)
+        self.recorder = DeferredRecorder(self.config.recordings, {name: m.context for name, m in served.items()})
         return Core(served, verify=verify, recorder=self.recorder, record_all=self.config.record_all)
 
     def stop(self, grace: float | None = None) -> None:

@@ -103,6 +103,20 @@ def test_graph_input_name_mismatch(copy_of):
                           "the manifest expects [('trajectory', ('batch', 51, 4)")
 
 
+@pytest.mark.parametrize("projection, needle", [
+    ([1, 2], "manifest's projection is [1, 2]"),
+    ({"mean": [0.0] * 5, "components": [[0.0] * 5] * 3}, "projection reads 5-d points"),
+    ({"mean": ["a"] * 32, "components": [[0.0] * 32] * 3}, "projection is not numeric"),
+])
+def test_bad_projection_stops_the_start(copy_of, projection, needle):
+    # the manifest itself carries no hash: a hand-edited projection must still stop the start, not a recording
+    path = copy_of / "reacher" / mf.MANIFEST
+    d = json.loads(path.read_text())
+    d["projection"] = projection
+    path.write_text(json.dumps(d))
+    assert_fails_at_start(run_service("--artifacts", str(copy_of)), needle)
+
+
 def test_bad_flags_are_named(tmp_path):
     r = run_service("--workers", "0", "--max-message-bytes", "10")
     assert r.returncode == 2 and "workers is 0; expected 1..256" in r.stderr
