@@ -6,8 +6,10 @@ the run with the val_desc_ce at that evaluation, and the best val_desc_ce with t
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+from nudge.domains import get_domain
 from training import presets
 from training.config import TrainConfig
 
@@ -20,6 +22,12 @@ PAPER_TABLE1 = {
     "Only L_desc": (1.62, 4.09, 1.63, 3.22),
 }
 """(best MSE, CE there, MSE there, best CE) as the paper reports them."""
+
+GROUPS = get_domain("nav2d").vocab.groups
+"""The word groups of the ablation's domain: val_desc_ce sums its CE over them."""
+UNIFORM_CE = sum(math.log(len(g.words)) for g in GROUPS)
+"""val_desc_ce of a uniform guess (nats, summed over the groups); per group ln 60 = 4.09, the paper's
+"Without L_desc" CE."""
 
 
 @dataclass(frozen=True)
@@ -53,9 +61,10 @@ def row(name: str, history: list[dict]) -> AblationRow:
                        at_ce["val_desc_ce"], at_mse["step"], at_ce["step"])
 
 
-def markdown(rows: list[AblationRow], groups: int) -> str:
+def markdown(rows: list[AblationRow]) -> str:
     """The table, ours beside the paper's. CE is our val_desc_ce (sum over the word groups); the paper's
     "Without L_desc" CE of 4.09 = ln 60 suggests it reports the mean over groups, so CE / group is shown too."""
+    groups = len(GROUPS)
     head = ("| Ablation | Best MSE | CE at best MSE (sum / per group) | MSE at best CE | Best CE (sum / per group) "
             "| paper: Best MSE | CE | MSE | Best CE |\n|---|---|---|---|---|---|---|---|---|\n")
     lines = []

@@ -188,7 +188,7 @@ def run_ablation(out_dir: Path, preset: str = "full", seed: int = 0, workers: in
     data = data_for(rows["Full model"])  # every row reads the same data: data depends only on the seed
     base = Path(out_dir) / "ablation"
     results = jobs.run([(train, (cfg, *data, base / _slug(n) / RECORDING, n)) for n, cfg in rows.items()], workers)
-    table = ablation.markdown([ablation.row(n, r.history) for n, (r, _) in zip(rows, results)], groups=2)
+    table = ablation.markdown([ablation.row(n, r.history) for n, (r, _) in zip(rows, results)])
     base.mkdir(parents=True, exist_ok=True)
     (base / "ablation.md").write_text(table)
     if docs_dir is not None:
