@@ -45,12 +45,18 @@ def train_and_export(cfg: TrainConfig, directory: Path, data: tuple[Pairs, Pairs
     train_pairs, val_pairs = data if data is not None else data_for(cfg)
     result = train(cfg, train_pairs, val_pairs, recording=directory / RECORDING,
                    run_name=f"{cfg.domain}-{cfg.protocol}")
-    export(result.model, directory, domain_name=cfg.domain,
-           training={"config": cfg.to_json(), "best_step": result.best_step, **result.pairs,
-                     "seconds": round(result.seconds, 2)},
-           metrics={**result.metrics, **(extra_metrics or {})},
-           validation_trajectories=val_pairs.trajectories[val_pairs.used_trajectories()])
+    export_run(result, directory, val_pairs, extra_metrics)
     return result
+
+
+def export_run(result: RunResult, directory: Path, val_pairs: Pairs, extra_metrics: dict | None = None) -> Path:
+    """Export a run's best checkpoint with its config, pair counts, time and metrics in the manifest."""
+    cfg = result.config
+    return export(result.model, directory, domain_name=cfg.domain,
+                  training={"config": cfg.to_json(), "best_step": result.best_step, **result.pairs,
+                            "seconds": round(result.seconds, 2)},
+                  metrics={**result.metrics, **(extra_metrics or {})},
+                  validation_trajectories=val_pairs.trajectories[val_pairs.used_trajectories()])
 
 
 def build_artifacts(out_dir: Path, domains=("reacher", "nav2d"), preset: str = "tiny",
@@ -121,12 +127,7 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
         extrapolation[key] = ex
         extra[key] = {"extrapolation_right_final_x": ex["final_x"], "extrapolation_right_monotonic": ex["monotonic"]}
     for key in ("nav2d/grouped", "reacher/grouped", "nav2d/paper", "reacher/paper"):
-        (cfg, directory), (_, va) = runs[key], data[key]
-        r = results[key]
-        export(r.model, directory, domain_name=cfg.domain,
-               training={"config": cfg.to_json(), "best_step": r.best_step, **r.pairs, "seconds": round(r.seconds, 2)},
-               metrics={**r.metrics, **extra[key]},
-               validation_trajectories=va.trajectories[va.used_trajectories()])
+        export_run(results[key], runs[key][1], data[key][1], extra[key])
     stage("evaluate+export")
 
     table = [ablation.row("Full model", results["nav2d/paper"].history)]
