@@ -32,6 +32,11 @@ CODES: tuple[tuple[type[BaseException], grpc.StatusCode], ...] = (
 DEADLINE_SLACK_S = 0.05
 """A call that ends this close to its deadline ended by the deadline (else: the client cancelled it)."""
 INTERNAL_MESSAGE = "internal error (id {id}); the server log has the details"
+MAX_DETAILS_BYTES = 1536
+"""Longest status message sent (UTF-8 bytes). gRPC clients drop trailing metadata over 8 KiB by default
+(RESOURCE_EXHAUSTED "received metadata size exceeds soft limit"), and the message travels percent-encoded,
+up to 3x longer; so a message that echoes a huge word or text is cut in its middle, keeping its start and
+its end (which names what was expected). Every message the service words itself is well below this."""
 
 
 def code_of(error: BaseException) -> grpc.StatusCode:
@@ -39,6 +44,17 @@ def code_of(error: BaseException) -> grpc.StatusCode:
         if isinstance(error, cls):
             return code
     return grpc.StatusCode.INTERNAL
+
+
+def details(error: BaseException) -> str:
+    """``str(error)``, cut in the middle to at most MAX_DETAILS_BYTES."""
+    text = str(error)
+    raw = text.encode()
+    if len(raw) <= MAX_DETAILS_BYTES:
+        return text
+    keep = (MAX_DETAILS_BYTES - 48) // 2
+    return (raw[:keep].decode(errors="ignore") + f" ... [{len(raw) - 2 * keep} bytes left out] ... "
+            + raw[-keep:].decode(errors="ignore"))
 
 
 def status_handler(method):
@@ -49,7 +65,7 @@ def status_handler(method):
         try:
             return method(self, request, context)
         except (NudgeError, NotReady) as e:
-            context.abort(code_of(e), str(e))
+            context.abort(code_of(e), details(e))
         except CallEnded:
             # nobody is listening any more; the code only shows up in our own log line
             # the client cancels at its own deadline, a moment before the server's clock gets there

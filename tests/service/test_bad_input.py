@@ -59,6 +59,11 @@ CASES = {
     "unknown word": ("Adjust", adjust(feedback="reach hihger"), INVALID, ["'hihger'", "did you mean 'higher'",
                                                                          "known words:", "left", "up"]),
     "unknown word without neighbour": ("Adjust", adjust(feedback="xyzzy"), INVALID, ["'xyzzy'", "known words:"]),
+    # a message echoing a huge text is cut in its middle: over 8 KiB the client would drop it (RESOURCE_EXHAUSTED)
+    "huge unknown word": ("Adjust", adjust(feedback="x" * 100_000), INVALID,
+                          ["unknown word 'xxx", "bytes left out", "known words:", "left", "up"]),
+    "huge feedback": ("Adjust", adjust(feedback="move " * 100_000), INVALID,
+                      ["feedback 'move move", "bytes left out", "names no direction", "reach higher"]),
     "no direction": ("Adjust", adjust(feedback="please"), INVALID, ["names no direction", "reach higher"]),
     "contradiction": ("Adjust", adjust(feedback="move left and right"), INVALID, ["left", "right"]),
     "size on the reacher": ("Adjust", adjust(feedback="move 3 right"), INVALID, ["no sizes", "'3'"]),
