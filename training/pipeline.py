@@ -114,8 +114,7 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
     done = jobs.run([(data_and_train, (cfg, d / RECORDING, name)) for name, (cfg, d) in runs.items()], workers)
     results = {name: r for name, ((r, _, _), _) in zip(runs, done)}
     data = {name: (tr, va) for name, ((_, tr, va), _) in zip(runs, done)}
-    job_times = {name: {"data": round(dt, 2), "train": round(r.seconds, 2)}
-                 for name, ((r, _, _), _) in zip(runs, done) for dt in [r.pairs["data_seconds"]]}
+    job_times = {name: {"data": r.pairs["data_seconds"], "train": round(r.seconds, 2)} for name, r in results.items()}
     stage("data+training")
 
     extra: dict[str, dict] = {}

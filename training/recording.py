@@ -37,10 +37,9 @@ class Recorder:
         for name, v in values.items():
             self.stream.log(f"{prefix}/{name}", rr.Scalars(float(v)))
 
-    def points(self, step: int, points3: np.ndarray, labels: list[str] | None = None) -> None:
+    def points(self, step: int, points3: np.ndarray) -> None:
         self.stream.set_time(STEP, sequence=step)
-        self.stream.log("embedding/validation", rr.Points3D(np.asarray(points3, np.float32), radii=0.02,
-                                                            labels=labels))
+        self.stream.log("embedding/validation", rr.Points3D(np.asarray(points3, np.float32), radii=0.02))
 
     def close(self) -> None:
         self.stream.flush()
