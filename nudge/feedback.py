@@ -30,7 +30,7 @@ SYNONYMS = {
 
 FILLER = frozenset(
     "move go reach a bit little tiny slightly to the and please more further farther then it your arm hand "
-    "tip fingertip toward towards direction side of by cell cells step steps just somewhat tad bit "
+    "tip fingertip toward towards direction side of by cell cells step steps just somewhat tad "
     "also now try over".split()
 )
 """Words that carry no label: they are read and dropped."""

@@ -38,6 +38,8 @@ CELL = 1.0 / (GRID - 1)
 """One cell in normalized arena units."""
 LOWEST = -(GRID - 1)
 """The cell difference of the first bin."""
+AXES = (("x", "left", "right"), ("y", "down", "up"))
+"""Each word group: its name, then the direction of negative and of positive cell differences."""
 
 
 def _group(name: str, neg: str, pos: str) -> WordGroup:
@@ -57,7 +59,7 @@ class Nav2D(Domain):
         length=STEPS + 1,
         dt=1.0,
     )
-    vocab = Vocabulary((_group("x", "left", "right"), _group("y", "down", "up")))
+    vocab = Vocabulary(tuple(_group(*axis) for axis in AXES))
     examples = ("move 7 right and 3 down", "move 2 left", "go up 5", "stay")
 
     def parse(self, text: str) -> Label:
@@ -72,7 +74,7 @@ class Nav2D(Domain):
     def render(self, label: Label) -> str:
         label = self.vocab.check(label)
         parts = []
-        for k, (neg, pos) in zip(label, (("left", "right"), ("down", "up"))):
+        for k, (_, neg, pos) in zip(label, AXES):
             d = k + LOWEST
             if d:
                 parts.append(f"{abs(d)} {pos if d > 0 else neg}")
