@@ -20,7 +20,9 @@ class CallLog(grpc.ServerInterceptor):
         handler = self._wrapped.get(details.method)
         if handler is None:
             handler = continuation(details)
-            if handler is not None and handler.unary_unary is not None:
+            if handler is None:  # an unknown method: not cached, or any client could grow the cache without end
+                return None
+            if handler.unary_unary is not None:
                 handler = self._wrap(details.method.rsplit("/", 1)[-1], handler)
             self._wrapped[details.method] = handler  # the registered handler never changes per method
         return handler

@@ -74,14 +74,17 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         x = convert.to_array(t, "trajectory", s.domain.layout.shape)
         r = core.adjust(request.domain, x, request.feedback, verify=request.verify, record=request.record,
                         alive=context.is_active)
-        v = convert.uses_values(t)
+        return self.adjust_response(r, convert.uses_values(t))
+
+    def adjust_response(self, r, values: bool) -> pb.AdjustResponse:
+        """core.Adjusted -> AdjustResponse, tensors as `values` when ``values`` else as bytes."""
         out = pb.AdjustResponse(domain=r.domain, recording=r.recording)
-        convert.fill(out.trajectory, r.trajectory, v)
+        convert.fill(out.trajectory, r.trajectory, values)
         self._fill_parsed(out.feedback, r.domain, r.feedback)
-        convert.fill(out.point_before, r.point_before, v)
-        convert.fill(out.point_after, r.point_after, v)
+        convert.fill(out.point_before, r.point_before, values)
+        convert.fill(out.point_after, r.point_after, values)
         if r.verification is not None:
-            convert.fill_verification(out.verification, r.verification, v)
+            convert.fill_verification(out.verification, r.verification, values)
         return out
 
     @status_handler

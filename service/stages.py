@@ -95,7 +95,7 @@ def run(cfg: StagesConfig) -> dict[str, float]:
         "E_tau graph (onnxruntime)": median_us(lambda: s.model.trajectory_encoder(x[None]), n),
         "D_tau graph (onnxruntime)": median_us(lambda: s.model.trajectory_decoder(point + fb.vector), n),
         "core.adjust (all of the above but parsing)": median_us(lambda: core.adjust("reacher", x, cfg.feedback), n),
-        "AdjustResponse build": median_us(lambda: _response(servicer, adjusted), n),
+        "AdjustResponse build": median_us(lambda: servicer.adjust_response(adjusted, False), n),
         "AdjustResponse -> bytes": median_us(response.SerializeToString, n),
         "servicer.Adjust (request object -> response object)": median_us(lambda: servicer.Adjust(request, Alive()), n),
         "whole path bytes -> bytes": median_us(
@@ -106,15 +106,6 @@ def run(cfg: StagesConfig) -> dict[str, float]:
             lambda: core.adjust("reacher", x, cfg.feedback, verify=True), max(10, n // 50)),
     }
     return figures
-
-
-def _response(servicer: NudgeServicer, r) -> pb.AdjustResponse:
-    out = pb.AdjustResponse(domain=r.domain, recording=r.recording)
-    convert.fill(out.trajectory, r.trajectory)
-    servicer._fill_parsed(out.feedback, r.domain, r.feedback)
-    convert.fill(out.point_before, r.point_before)
-    convert.fill(out.point_after, r.point_after)
-    return out
 
 
 def main(argv=None) -> None:

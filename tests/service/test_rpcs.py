@@ -246,3 +246,20 @@ def test_record_all_records_calls_that_did_not_ask(artifacts, start_server):
     r = stub(server).Adjust(pb.AdjustRequest(trajectory=tensor(example()), feedback="move left"), timeout=TIMEOUT)
     assert r.recording.endswith(".rrd") and (server.recordings.resolve() / r.recording.rsplit("/", 1)[-1]).is_file()
     assert stub(server).Echo(pb.EchoRequest(), timeout=TIMEOUT) is not None
+
+
+def test_unknown_methods_answer_unimplemented_and_are_not_cached(server):
+    from types import SimpleNamespace
+
+    from service.calllog import CallLog
+
+    for k in range(3):
+        call = server.channel().unary_unary(f"/nudge.v1.Nudge/NoSuchMethod{k}")
+        with pytest.raises(grpc.RpcError) as e:
+            call(b"", timeout=TIMEOUT)
+        assert e.value.code() == grpc.StatusCode.UNIMPLEMENTED
+    assert server.health() == "SERVING"
+    # in process: a client naming ever new methods must not grow the interceptor's cache
+    log = CallLog()
+    assert log.intercept_service(lambda details: None, SimpleNamespace(method="/x.Y/Z")) is None
+    assert log._wrapped == {}
