@@ -1,9 +1,12 @@
 """The feedback grammar: every label renders to text and parses back; people's words parse; bad text
 fails with an error that says what was expected."""
 
+import math
+
 import pytest
 
 from nudge.domains import DOMAINS, get_domain
+from nudge.domains.nav2d import CELL
 from nudge.errors import InvalidInput, UnknownDomain, UnknownWord
 
 
@@ -11,7 +14,7 @@ from nudge.errors import InvalidInput, UnknownDomain, UnknownWord
 def test_every_label_round_trips(name):
     d = DOMAINS[name]
     labels = d.all_labels()
-    assert len(labels) == __import__("math").prod(len(g.words) for g in d.vocab.groups)
+    assert len(labels) == math.prod(len(g.words) for g in d.vocab.groups)
     for label in labels:
         assert d.parse(d.render(label)) == label, d.render(label)
 
@@ -40,7 +43,7 @@ def test_reacher_synonyms(text, words):
 ])
 def test_nav2d_counts(text, cells):
     d = get_domain("nav2d")
-    got = d.direction_of(d.parse(text)) * 30
+    got = d.direction_of(d.parse(text)) / CELL
     assert tuple(round(v) for v in got) == cells
 
 

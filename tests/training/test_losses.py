@@ -42,7 +42,8 @@ def test_term_definitions(batch):
         pred = ((model.trajectory_decoder(p1 + v) - tau2) / 2.0).pow(2).mean()  # std 2 -> standardised
         rec = torch.cat([model.trajectory_decoder(p1) - tau1, model.trajectory_decoder(p2) - tau2]) / 2.0
         logp = torch.log(model.feedback_decoder(p2 - p1))  # (b, V) per-group probabilities
-        desc = -(logp[torch.arange(5), labels[:, 0]] + logp[torch.arange(5), 3 + labels[:, 1]]).mean()
+        x, y = model.vocab.slices
+        desc = -(logp[torch.arange(5), x.start + labels[:, 0]] + logp[torch.arange(5), y.start + labels[:, 1]]).mean()
     assert torch.allclose(terms["align"], align, atol=1e-5)
     assert torch.allclose(terms["pred"], pred, atol=1e-5)
     assert torch.allclose(terms["tau"], rec.pow(2).mean(), atol=1e-5)
