@@ -47,6 +47,7 @@ from clients.client import NudgeClient
 from clients.examples import example_trajectory
 from clients.serverproc import ServerProcess
 from clients.tensors import from_tensor, to_tensor
+from nudge.manifest import MANIFEST
 from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc
 
@@ -89,8 +90,8 @@ class BenchConfig:
             problems.append(f"rounds is {self.rounds}; expected >= 1")
         if self.starts < 1:
             problems.append(f"starts is {self.starts}; expected >= 1")
-        if not (Path(self.artifacts) / DOMAIN / "manifest.json").is_file():
-            problems.append(f"artifacts is {str(self.artifacts)!r}, which has no {DOMAIN}/manifest.json; "
+        if not (Path(self.artifacts) / DOMAIN / MANIFEST).is_file():
+            problems.append(f"artifacts is {str(self.artifacts)!r}, which has no {DOMAIN}/{MANIFEST}; "
                             f"train first (bash deploy/up.sh or python -m training all --out DIR)")
         if problems:
             raise ValueError("; ".join(problems))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import socket
 from pathlib import Path
 
 import grpc
@@ -10,6 +9,7 @@ import numpy as np
 import pytest
 
 from clients.examples import example_trajectory
+from clients.serverproc import free_port  # noqa: F401 - re-exported for the service tests
 from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc as pb_grpc
 
@@ -50,9 +50,3 @@ def rpc_error(call, request) -> grpc.RpcError:
     with pytest.raises(grpc.RpcError) as info:
         call(request, timeout=TIMEOUT)
     return info.value
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
