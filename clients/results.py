@@ -111,13 +111,14 @@ class VerificationResult:
     realized_change: Point2 | None
     # realized_final - original_final
     requested_direction: Point2 | None
-    # unit vector of the direction the feedback asks for
+    # unit vector of the direction the feedback asks for, times sign(lambda); (0, 0) for "stay" or lambda 0
     angle_deg: float
-    # angle between realized_change and requested_direction
+    # angle between realized_change and requested_direction; 0.0 (unset on the wire) when no direction is asked
     angle_threshold_deg: float
     # the largest angle that passes
     direction_ok: bool
-    # angle_deg within the threshold
+    # the change is the one asked for: within the angle threshold and long enough along the direction (the
+    # server's summary says by how much), or for "stay" small enough to count as no change
     illegal_steps: tuple[int, ...]
     # nav2d: steps that are not a legal one-cell move
     off_grid_states: tuple[int, ...]
