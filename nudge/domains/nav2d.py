@@ -115,12 +115,14 @@ def walk(start: tuple[int, int], target: tuple[int, int], rng: np.random.Generat
 def check_moves(trajectory: np.ndarray, tolerance: float = 0.25) -> dict:
     """Is a (decoded) trajectory a sequence of legal moves?
 
-    Each state is snapped to its nearest cell; a state further than ``tolerance`` cells from its cell is
-    off the grid, and a step whose snapped cells differ by more than one cell (Manhattan) is illegal.
-    Returns the snapped path (normalized), the indices of off-grid states and of illegal steps.
+    Each state is snapped to its nearest cell; a state further than ``tolerance`` cells from its cell, or
+    whose cell lies outside the arena, is off the grid, and a step whose snapped (and clipped to the arena)
+    cells differ by more than one cell (Manhattan) is illegal. Returns the snapped path (normalized), the
+    indices of off-grid states and of illegal steps.
     """
     cells = np.rint(np.asarray(trajectory, dtype=np.float64) / CELL)
     off = np.abs(np.asarray(trajectory) / CELL - cells).max(axis=1) > tolerance
+    off |= ((cells < 0) | (cells > GRID - 1)).any(axis=1)  # a whole cell beyond a wall is no cell at all
     cells = np.clip(cells, 0, GRID - 1)
     jumps = np.abs(np.diff(cells, axis=0)).sum(axis=1) > 1
     return {

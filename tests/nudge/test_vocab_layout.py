@@ -57,6 +57,12 @@ def test_walk_is_legal_and_reaches_target():
     off = jump.copy()
     off[5, 1] += 0.4 * CELL
     assert 5 in check_moves(off)["off_grid_states"]
+    # a path held exactly on cells beyond the right wall is off the grid, though clipping makes it still
+    layout = get_domain("nav2d").layout
+    beyond = np.full(layout.shape, 0.5, np.float32)
+    beyond[:, layout.column("x")] = (GRID + 2) * CELL
+    moves = check_moves(beyond)
+    assert moves["off_grid_states"] == list(range(len(beyond))) and not moves["legal"]
 
 
 @pytest.mark.parametrize("domain", ["reacher", "nav2d"])
