@@ -88,7 +88,7 @@ class Manifest:
     examples: list[str] = field(default_factory=list)
     # feedback a person might send
     files: dict[str, str] = field(default_factory=dict)
-    # sha256 of every other file in the directory
+    # sha256 of every file the service reads: the four graphs and CONTEXT_POINTS (not the training .rrd)
     schema_version: int = SCHEMA_VERSION
     # manifest format version
     normalization: str = "inside the graphs: trajectories enter and leave in the layout's physical units"
