@@ -58,5 +58,9 @@ def from_tensor(t: pb.Tensor) -> np.ndarray:
             raise TensorError(f"tensor of shape {shape} needs {count} values, got {len(t.values)}")
         arr = np.asarray(t.values, dtype=_LE_FLOAT32)
         arr.setflags(write=False)
-    # (count,) -> shape; astype keeps native byte order for callers on big-endian hosts
-    return arr.reshape(shape).astype(np.float32, copy=False)
+    try:
+        arr = arr.reshape(shape)  # (count,) -> shape
+    except ValueError as e:  # more dimensions than numpy allows (64)
+        raise TensorError(f"tensor of shape {shape} cannot be read: {e}") from None
+    # astype keeps native byte order for callers on big-endian hosts
+    return arr.astype(np.float32, copy=False)

@@ -15,6 +15,8 @@ from nudge.errors import InvalidInput
 from nudge.v1 import nudge_pb2 as pb
 
 FLOAT32 = np.dtype("<f4")
+MAX_DIMS = 8
+"""Most dimensions a request Tensor may declare: far above any served shape, and numpy refuses more than 64."""
 DTYPE_NAMES = {v.number: v.name for v in pb.DType.DESCRIPTOR.values}
 
 
@@ -23,7 +25,8 @@ def to_array(t: pb.Tensor, what: str, expected: tuple) -> np.ndarray:
     shape = tuple(t.shape)
     data = t.data  # read once: each read of a bytes field makes a new bytes object
     n_data = len(data)
-    if n_data and shape and t.dtype == pb.DTYPE_FLOAT32 and n_data == 4 * math.prod(shape) and not t.values:
+    if (n_data and shape and len(shape) <= MAX_DIMS and t.dtype == pb.DTYPE_FLOAT32 and n_data == 4 * math.prod(shape)
+            and not t.values):
         return np.frombuffer(data, FLOAT32).reshape(shape)  # the fast path; everything else is checked below
     n_values = len(t.values)
     want = (f"expected shape {list(expected)} float32, as little-endian bytes in `data` (dtype DTYPE_FLOAT32) "
@@ -32,6 +35,8 @@ def to_array(t: pb.Tensor, what: str, expected: tuple) -> np.ndarray:
         raise InvalidInput(f"{what} sets both `data` and `values`; set exactly one: {want}")
     if not shape:
         raise InvalidInput(f"{what} is empty or has no shape; {want}")
+    if len(shape) > MAX_DIMS:
+        raise InvalidInput(f"{what} declares {len(shape)} dimensions; at most {MAX_DIMS}, {want}")
     if min(shape) < 0:
         raise InvalidInput(f"{what} has negative dimensions {list(shape)}; {want}")
     dtype = t.dtype

@@ -33,6 +33,7 @@ def test_results_are_read_only():
     (pb.Tensor(shape=[3], dtype=pb.DTYPE_FLOAT32, values=[1.0]), "needs 3 values"),
     (pb.Tensor(shape=[1], dtype=pb.DTYPE_FLOAT32, data=b"\0" * 4, values=[1.0]), "both data and values"),
     (pb.Tensor(shape=[1], dtype=7, data=b"\0" * 4), "dtype"),
+    (pb.Tensor(shape=[1] * 70, dtype=pb.DTYPE_FLOAT32, data=b"\0" * 4), "cannot be read"),
 ])
 def test_malformed_tensors_are_named(bad, message):
     with pytest.raises(TensorError, match=message):
