@@ -20,6 +20,12 @@ RECORDING = "training.rrd"
 """The run's Rerun recording, written beside its exported artifacts."""
 
 
+def export_dir(out_dir: Path, cfg: TrainConfig) -> Path:
+    """Where a run is exported: ``out_dir/<domain>/`` for the better protocol (what the service serves),
+    ``out_dir/paper/<domain>/`` for the paper's."""
+    return Path(out_dir) / ("paper" if cfg.protocol == "paper" else "") / cfg.domain
+
+
 def data_for(cfg: TrainConfig) -> tuple[Pairs, Pairs]:
     """Generate a config's pairs and split them; seeded by ``cfg.seed`` and nothing else."""
     rng = np.random.default_rng([cfg.seed, 0])
@@ -66,8 +72,8 @@ def build_artifacts(out_dir: Path, domains=("reacher", "nav2d"), preset: str = "
     paths = {}
     for domain in domains:
         cfg = presets.config(preset, domain, "grouped", seed=seed, progress=False)
-        train_and_export(cfg, out_dir / domain)
-        paths[domain] = out_dir / domain
+        paths[domain] = export_dir(out_dir, cfg)
+        train_and_export(cfg, paths[domain])
     return paths
 
 
@@ -101,11 +107,8 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
     assert rows["Full model"] == main[("nav2d", "paper")]
 
     runs: dict[str, tuple[TrainConfig, Path]] = {
-        "nav2d/grouped": (main[("nav2d", "grouped")], out_dir / "nav2d"),
-        "reacher/grouped": (main[("reacher", "grouped")], out_dir / "reacher"),
-        "nav2d/paper": (main[("nav2d", "paper")], out_dir / "paper" / "nav2d"),
-        "reacher/paper": (main[("reacher", "paper")], out_dir / "paper" / "reacher"),
-    }
+        f"{d}/{p}": (main[(d, p)], export_dir(out_dir, main[(d, p)]))
+        for p in ("grouped", "paper") for d in ("nav2d", "reacher")}
     for name, cfg in rows.items():
         if name != "Full model":
             runs[f"ablation/{_slug(name)}"] = (cfg, out_dir / "ablation" / _slug(name))
@@ -172,9 +175,7 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
 
 def run_one(cfg: TrainConfig, out_dir: Path) -> tuple[RunResult, Path]:
     """One training run (``python -m training train``), exported to ``out_dir/<domain>/``."""
-    directory = Path(out_dir) / cfg.domain
-    if cfg.protocol == "paper":
-        directory = Path(out_dir) / "paper" / cfg.domain
+    directory = export_dir(out_dir, cfg)
     return train_and_export(cfg, directory), directory
 
 
