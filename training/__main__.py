@@ -13,9 +13,14 @@ import json
 import sys
 from pathlib import Path
 
+from nudge.domains import DOMAINS
 from training import pipeline, presets
 from training.config import PROTOCOLS, TrainConfig
 from training.report import printed
+
+FLOAT_OVERRIDES = ("lr", "lambda1", "lambda2", "weight_decay")
+INT_OVERRIDES = ("epochs", "batch_size", "group_size", "trajectories")
+"""TrainConfig fields ``train`` may set from the command line, over its preset."""
 
 
 def parse(argv: list[str]) -> argparse.Namespace:
@@ -32,11 +37,11 @@ def parse(argv: list[str]) -> argparse.Namespace:
     ab = sub.add_parser("ablation", parents=[common], help="Table 1 alone")
     ab.add_argument("--docs", type=Path, help="also write DOCS/ablation_<preset>.md")
     t = sub.add_parser("train", parents=[common], help="one training run, exported to OUT/<domain>/")
-    t.add_argument("--domain", choices=("nav2d", "reacher"), default="nav2d")
+    t.add_argument("--domain", choices=sorted(DOMAINS), default="nav2d")
     t.add_argument("--protocol", choices=PROTOCOLS, default="grouped")
-    for field in ("lr", "lambda1", "lambda2", "weight_decay"):
+    for field in FLOAT_OVERRIDES:
         t.add_argument(f"--{field.replace('_', '-')}", type=float)
-    for field in ("epochs", "batch_size", "group_size", "trajectories"):
+    for field in INT_OVERRIDES:
         t.add_argument(f"--{field.replace('_', '-')}", type=int)
     sh = sub.add_parser("show", help="metrics of the exported models")
     sh.add_argument("--out", type=Path, default=Path("artifacts"))
@@ -59,9 +64,7 @@ def main(argv: list[str]) -> int:
     elif args.command == "ablation":
         print(pipeline.run_ablation(args.out, args.preset, args.seed, args.workers, progress, args.docs))
     else:
-        overrides = {k: getattr(args, k) for k in ("lr", "lambda1", "lambda2", "weight_decay", "epochs",
-                                                   "batch_size", "group_size", "trajectories")
-                     if getattr(args, k) is not None}
+        overrides = {k: getattr(args, k) for k in FLOAT_OVERRIDES + INT_OVERRIDES if getattr(args, k) is not None}
         try:
             cfg: TrainConfig = presets.config(args.preset, args.domain, args.protocol, seed=args.seed,
                                               progress=progress, **overrides)
