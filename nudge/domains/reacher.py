@@ -39,7 +39,8 @@ EPISODE_STEPS = 50
 DT = 0.02
 """Seconds per control step (timestep 0.01 x frame_skip 2)."""
 TARGET_RADIUS = 0.2
-"""Targets are drawn uniformly in the disk of this radius (metres)."""
+"""Targets are drawn uniformly in the disk of this radius (metres), as in Reacher-v5; the data's expert
+skips the inner disk of ``reacher_sim.MIN_TARGET_RADIUS`` (see :func:`reacher_sim.sample_target`)."""
 STEP = 0.05
 """Metres a feedback moves the target."""
 THRESHOLD = 0.35 * STEP
