@@ -7,28 +7,15 @@ import time
 
 import grpc
 
+from service.interceptors import UnaryInterceptor
+
 log = logging.getLogger("service.calls")
 
 
-class CallLog(grpc.ServerInterceptor):
+class CallLog(UnaryInterceptor):
     """Wraps every unary-unary handler; streaming ones (health Watch, reflection) pass through unlogged."""
 
-    def __init__(self):
-        self._wrapped: dict[str, grpc.RpcMethodHandler] = {}
-
-    def intercept_service(self, continuation, details):
-        handler = self._wrapped.get(details.method)
-        if handler is None:
-            handler = continuation(details)
-            if handler is None:  # an unknown method: not cached, or any client could grow the cache without end
-                return None
-            if handler.unary_unary is not None:
-                handler = self._wrap(details.method.rsplit("/", 1)[-1], handler)
-            self._wrapped[details.method] = handler  # the registered handler never changes per method
-        return handler
-
-    @staticmethod
-    def _wrap(method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
+    def wrap(self, method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
         inner = handler.unary_unary
 
         def logged(request, context):

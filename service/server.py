@@ -21,6 +21,7 @@ from service.calllog import CallLog
 from service.config import ServerConfig
 from service.core import Core
 from service.deferred_recorder import DeferredRecorder
+from service.errors import UndecodableRequests
 from service.servicer import NudgeServicer
 from service.verify import verify
 
@@ -54,7 +55,8 @@ class Server:
         limit = config.max_message_bytes
         self.grpc = grpc.server(
             futures.ThreadPoolExecutor(max_workers=config.workers, thread_name_prefix="nudge"),
-            interceptors=[CallLog()] if config.log_calls else [],
+            # CallLog outermost, so that its line shows the code UndecodableRequests answered
+            interceptors=([CallLog()] if config.log_calls else []) + [UndecodableRequests()],
             options=[("grpc.max_receive_message_length", limit), ("grpc.max_send_message_length", limit),
                      ("grpc.so_reuseport", 0)])
         nudge_pb2_grpc.add_NudgeServicer_to_server(self.servicer, self.grpc)

@@ -119,3 +119,14 @@ def test_the_server_still_serves_after_all_bad_input(server):
     r = stub(server).Adjust(adjust(), timeout=TIMEOUT)
     assert r.domain == "reacher" and len(r.trajectory.data) == 51 * 4 * 4
     assert "INTERNAL" not in server.stderr and "Traceback" not in server.stderr
+
+
+def test_request_bytes_that_are_no_message_are_invalid_argument(server):
+    feedback = pb.AdjustRequest.DESCRIPTOR.fields_by_name["feedback"].number
+    not_utf8 = bytes([feedback << 3 | 2, 2, 0xFF, 0xFE])  # a string field holding invalid UTF-8
+    for method, raw in (("Adjust", b"\xff\xff\xff"), ("Adjust", not_utf8), ("Describe", b"\x0a\x05ab")):
+        error = rpc_error(server.channel().unary_unary(f"/nudge.v1.Nudge/{method}"), raw)
+        assert error.code() == INVALID, error.details()
+        assert f"expected a serialized nudge.v1.{method}Request message" in error.details()
+    assert server.health() == "SERVING"
+    assert "Exception deserializing" not in server.stderr and "Traceback" not in server.stderr
