@@ -55,12 +55,11 @@ class TrajectoryLayout:
                 return i
         raise KeyError(f"no state field {name!r}; fields are {[f.name for f in self.fields]}")
 
-    def validate(self, trajectory, *, batched: bool = False, what: str = "trajectory",
-                 tolerance: float = 0.0) -> np.ndarray:
+    def validate(self, trajectory, *, batched: bool = False, what: str = "trajectory") -> np.ndarray:
         """Return ``trajectory`` as float32 of shape (length, S), or (n, length, S) if ``batched``.
 
         Raises :class:`InvalidInput` naming the expected shape, the first non-finite entry, or the first
-        value outside its field's range (widened by ``tolerance`` times the range width).
+        value outside its field's range.
         """
         arr = np.asarray(trajectory, dtype=np.float32)
         expected = ("n",) + self.shape if batched else self.shape
@@ -74,9 +73,8 @@ class TrajectoryLayout:
             raise InvalidInput(f"{what} holds a non-finite value ({arr[idx]}) at index {idx}; "
                                f"field {self.fields[idx[-1]].name!r}")
         for j, f in enumerate(self.fields):
-            slack = tolerance * (f.high - f.low)
             col = arr[..., j]
-            out = (col < f.low - slack) | (col > f.high + slack)
+            out = (col < f.low) | (col > f.high)
             if out.any():
                 idx = tuple(int(i) for i in np.argwhere(out)[0])
                 raise InvalidInput(f"{what} field {f.name!r} is {float(col[idx]):.4g} {f.unit} at state "

@@ -50,11 +50,6 @@ class Vocabulary:
             start += len(g.words)
         return tuple(out)
 
-    @property
-    def tokens(self) -> list[str]:
-        """Every word as ``group:word``, in vector order."""
-        return [f"{g.name}:{w}" for g in self.groups for w in g.words]
-
     def check(self, label: Label) -> Label:
         if len(label) != len(self.groups):
             raise InvalidInput(f"a label needs one word per group {[g.name for g in self.groups]}, got {label}")
