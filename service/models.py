@@ -2,7 +2,9 @@
 
 Loading verifies the manifest and every file's sha256 (:func:`nudge.manifest.load`), then opens the four
 graphs and checks each one's real ONNX input and output names, shapes and element types against the
-manifest's interface: a mismatch is an :class:`ArtifactError` at start, never a wrong answer later.
+manifest's interface: a mismatch is an :class:`ArtifactError` at start, never a wrong answer later. The
+recordings' embedding context (the manifest's projection and the validation points) is read and checked
+here too, so a bad one stops the start rather than a recording.
 Sessions are opened once and shared by all threads (``InferenceSession.run`` is thread-safe).
 """
 
