@@ -51,12 +51,3 @@ class Domain(ABC):
     def all_labels(self) -> list[Label]:
         import itertools
         return [tuple(c) for c in itertools.product(*(range(len(g.words)) for g in self.vocab.groups))]
-
-    def to_json(self) -> dict:
-        return {
-            "name": self.name,
-            "description": self.description,
-            "layout": self.layout.to_json(),
-            "vocabulary": self.vocab.to_json(),
-            "examples": list(self.examples),
-        }
