@@ -112,9 +112,9 @@ class UndecodableRequests(UnaryInterceptor):
 
         def behaviour(request, context):
             if isinstance(request, _Undecodable):
-                context.abort(grpc.StatusCode.INVALID_ARGUMENT,
-                              f"the request bytes are not a valid {request.message_type} ({request.error}); "
-                              f"expected a serialized {request.message_type} message")
+                e = InvalidInput(f"the request bytes are not a valid {request.message_type} ({request.error}); "
+                                 f"expected a serialized {request.message_type} message")
+                context.abort(code_of(e), details(e))
             return inner(request, context)
 
         return grpc.unary_unary_rpc_method_handler(behaviour, request_deserializer=deserialize,
