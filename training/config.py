@@ -6,7 +6,7 @@ Every program in this package (one training, the ablation, the whole pipeline) b
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 
 from nudge.domains import DOMAINS
 
@@ -80,9 +80,6 @@ class TrainConfig:
         for name in ("epochs", "batch_size", "evals", "threads"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} is {getattr(self, name)}; expected >= 1")
-
-    def with_(self, **changes) -> "TrainConfig":
-        return replace(self, **changes)
 
     def to_json(self) -> dict:
         d = asdict(self)
