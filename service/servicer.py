@@ -96,11 +96,11 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         after = convert.to_array(request.after, "after", shape)
         r = core.describe(request.domain, before, after, record=request.record, alive=context.is_active)
         v = convert.uses_values(request.before)
-        groups = {g.name: g for g in s.domain.vocab.groups}
         out = pb.DescribeResponse(
             domain=r.domain, text=r.feedback.text, confidence=r.confidence, recording=r.recording,
-            distributions=[pb.GroupDistribution(group=name, words=groups[name].words, probabilities=p.tolist())
-                           for name, p in r.distributions.items()])
+            distributions=[pb.GroupDistribution(group=g.name, words=g.words,
+                                                probabilities=r.distributions[g.name].tolist())
+                           for g in s.domain.vocab.groups])
         self._fill_parsed(out.feedback, r.domain, r.feedback)
         convert.fill(out.point_before, r.point_before, v)
         convert.fill(out.point_after, r.point_after, v)
