@@ -89,13 +89,15 @@ def test_corrupt_or_missing_files_are_caught(exported, tmp_path):
     copy = tmp_path / "copy"
     shutil.copytree(out, copy)
     onnx_file = copy / "trajectory_decoder.onnx"
-    data = bytearray(onnx_file.read_bytes())
+    original = onnx_file.read_bytes()
+    data = bytearray(original)
     data[len(data) // 2] ^= 0xFF
     onnx_file.write_bytes(bytes(data))
-    with pytest.raises(ArtifactError, match="sha256"):
+    with pytest.raises(ArtifactError, match="trajectory_decoder.onnx does not match its sha256"):
         load(copy)
+    onnx_file.write_bytes(original)  # else the corrupt graph, checked first, would raise for the missing file too
     (copy / CONTEXT_POINTS).unlink()
-    with pytest.raises(ArtifactError):
+    with pytest.raises(ArtifactError, match=f"{CONTEXT_POINTS} is listed in the manifest but missing"):
         load(copy)
     manifest = json.loads((copy / MANIFEST).read_text())
     manifest["schema_version"] = 99
