@@ -54,6 +54,15 @@ def export_graph(module: nn.Module, spec: GraphSpec, path: Path) -> None:
 
 
 @torch.no_grad()
+def context_points(model: JointModel, trajectories: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """E_tau of (n, length, S) validation trajectories -> the fixed 3-D view fitted to them (mean (dim,),
+    components (3, dim)) and the points projected with it (n, 3), all float32."""
+    points = model.trajectory_encoder(torch.from_numpy(np.asarray(trajectories, np.float32))).numpy()
+    mean, comps = projection.fit(points)
+    return mean, comps, projection.apply(points, mean, comps)
+
+
+@torch.no_grad()
 def export(model: JointModel, directory: Path, *, domain_name: str, training: dict, metrics: dict,
            validation_trajectories: np.ndarray) -> Path:
     """Write the four graphs, validation_points.npy and manifest.json into ``directory``; returns it."""
@@ -64,9 +73,8 @@ def export(model: JointModel, directory: Path, *, domain_name: str, training: di
     graphs = expected_graphs(domain.layout, domain.vocab, model.dim)
     for name, module in graph_modules(model).items():
         export_graph(module, graphs[name], directory / graphs[name].file)
-    points = model.trajectory_encoder(torch.from_numpy(np.asarray(validation_trajectories, np.float32))).numpy()
-    mean, comps = projection.fit(points)
-    np.save(directory / CONTEXT_POINTS, projection.apply(points, mean, comps))
+    mean, comps, points3 = context_points(model, validation_trajectories)
+    np.save(directory / CONTEXT_POINTS, points3)
     Manifest(
         domain=domain.name, layout=domain.layout, vocab=domain.vocab, embedding_dim=model.dim, graphs=graphs,
         projection={"mean": mean.tolist(), "components": comps.tolist()},

@@ -12,14 +12,13 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 import torch
 from tqdm import tqdm
 
 from nudge.domains import get_domain
-from training import projection
 from training.config import TrainConfig
 from training.data import Pairs
+from training.export import context_points
 from training.losses import LossWeights, joint_loss
 from training.metrics import evaluate
 from training.model import JointModel, Standardizer
@@ -114,18 +113,11 @@ def train(cfg: TrainConfig, train_pairs: Pairs, val_pairs: Pairs, recording: Pat
     model.load_state_dict(best_state)
     model.eval()
     if recorder is not None:
-        points = validation_points(model, val_pairs)
-        mean, comps = projection.fit(points)
-        recorder.points(best_step, projection.apply(points, mean, comps))
+        # the same view the export fixes in the manifest
+        _, _, points3 = context_points(model, val_pairs.trajectories[val_pairs.used_trajectories()])
+        recorder.points(best_step, points3)
         recorder.close()
     return RunResult(cfg, model, best_step, best_metrics, history, time.perf_counter() - started,
                      {"train_pairs": len(train_pairs), "val_pairs": len(val_pairs),
                       "train_trajectories": int(len(train_pairs.used_trajectories())),
                       "val_trajectories": int(len(val_pairs.used_trajectories()))})
-
-
-@torch.no_grad()
-def validation_points(model: JointModel, val_pairs: Pairs) -> np.ndarray:
-    """E_tau of every validation trajectory, (n, dim) float32."""
-    trajectories = torch.from_numpy(val_pairs.trajectories[val_pairs.used_trajectories()])
-    return model.trajectory_encoder(trajectories).numpy().astype(np.float32)
