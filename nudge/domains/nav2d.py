@@ -14,8 +14,8 @@ target it stays. A trajectory is ``STEPS + 1`` states:
 Feedback describes the difference of final positions of two trajectories that share a start, in cells,
 as two mutually exclusive word groups of ``BINS`` words each: group ``x`` holds ``left_30 .. left_1,
 none, right_1 .. right_29`` and group ``y`` the same with ``down`` / ``up``. The 61 possible differences
--30..30 fall into 60 bins: +30 shares the top bin with +29 (it needs a start on one wall and a target on
-the other, about 0.2% of pairs). Text reads "move 7 right and 3 down"; "stay" is the empty move.
+-30..30 fall into 60 bins: +30 shares the top bin with +29 (it needs tau_1's target on one wall and
+tau_2's on the other: 2 / 31² of pairs with uniform targets, about 0.2%). Text reads "move 7 right and 3 down"; "stay" is the empty move.
 """
 
 from __future__ import annotations
