@@ -64,7 +64,7 @@ def test_batch_dimension_is_dynamic(exported):
     spec = manifest.graphs["feedback_encoder"]
     session = ort.InferenceSession(str(out / spec.file), providers=["CPUExecutionProvider"])
     for b in (1, 3, 64):
-        (y,) = session.run(None, {"words": np.zeros((b, manifest.vocab.size), np.float32)})
+        (y,) = session.run(None, {spec.inputs[0].name: np.zeros((b, manifest.vocab.size), np.float32)})
         assert y.shape == (b, manifest.embedding_dim)
 
 
