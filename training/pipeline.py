@@ -186,7 +186,7 @@ def run_ablation(out_dir: Path, preset: str = "full", seed: int = 0, workers: in
     from training import ablation, jobs
 
     rows = ablation.configs(preset, seed, progress)
-    data = data_for(rows["Full model"])  # every row reads the same data: data depends only on the seed
+    data = data_for(rows["Full model"])  # every row reads the same data: rows differ only in their loss terms
     base = Path(out_dir) / "ablation"
     results = jobs.run([(train, (cfg, *data, base / _slug(n) / RECORDING, n)) for n, cfg in rows.items()], workers)
     table = ablation.markdown([ablation.row(n, r.history) for n, (r, _) in zip(rows, results)])
