@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
+
+from clients.serverproc import free_port
 
 REPO = Path(__file__).resolve().parents[1]
 START_TIMEOUT_S = 60.0
@@ -29,12 +30,6 @@ def artifacts(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("artifacts")
     build_artifacts(out, domains=("reacher", "nav2d"), preset="tiny", seed=0)
     return out
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class ServerProcess:
