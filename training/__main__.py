@@ -16,7 +16,7 @@ from pathlib import Path
 from nudge.domains import DOMAINS
 from training import pipeline, presets
 from training.config import PROTOCOLS, TrainConfig
-from training.report import printed
+from training.report.results import printed
 
 FLOAT_OVERRIDES = ("lr", "lambda1", "lambda2", "weight_decay")
 INT_OVERRIDES = ("epochs", "batch_size", "group_size", "trajectories")

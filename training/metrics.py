@@ -18,7 +18,7 @@ import torch
 
 from training.losses import LossWeights, forward, joint_loss
 from training.model import JointModel
-from training.tensors import PairTensors
+from training.data.tensors import PairTensors
 
 
 @torch.no_grad()

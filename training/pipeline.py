@@ -86,7 +86,9 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
     """The default pipeline: data for both domains, the better protocol trained and exported to
     ``out_dir/<domain>/``, the paper protocol on both domains, the nav2d ablation, figures and
     ``docs_dir/results.md``. Returns the summary it also writes to ``out_dir/summary.json``."""
-    from training import ablation, evaluation, figures, jobs, report
+    from training import ablation, jobs
+    from training.evaluate import paper as evaluation
+    from training.report import figures, results as report
 
     out_dir, docs_dir = Path(out_dir), Path(docs_dir)
     # the machine is shared: the 1-minute load average at the start says how busy it was

@@ -17,13 +17,13 @@ from tqdm import tqdm
 
 from nudge.domains import get_domain
 from training.config import TrainConfig
-from training.data import Pairs
+from training.data.pairs import Pairs
 from training.export import context_points
 from training.losses import LossWeights, joint_loss
 from training.metrics import evaluate
 from training.model import JointModel, Standardizer
 from training.recording import Recorder
-from training.tensors import PairTensors
+from training.data.tensors import PairTensors
 
 
 @dataclass

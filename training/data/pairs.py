@@ -51,11 +51,11 @@ def make_pairs(domain_name: str, protocol: str, trajectories: int, rng: np.rando
     """Generate ``trajectories`` expert trajectories of a domain and pair them by ``protocol``."""
     domain = get_domain(domain_name)
     if domain.name == "nav2d":
-        from training import nav2d_data as gen
+        from training.data import nav2d as gen
         states, first, second, group = gen.generate(protocol, trajectories, rng, group_size=group_size,
                                                     progress=progress)
     else:
-        from training import reacher_data as gen
+        from training.data import reacher as gen
         states, first, second, group = gen.generate(protocol, trajectories, rng, progress=progress)
     # MuJoCo joint limits are soft: the elbow may overshoot its ±3 rad limit by a few mrad
     domain.layout.validate(states, batched=True, what=f"generated {domain.name} trajectories")

@@ -13,10 +13,10 @@ import torch  # noqa: E402
 
 from nudge.domains import get_domain  # noqa: E402
 from nudge.domains.reacher import LINK0, LINK1  # noqa: E402
-from training.data import Pairs  # noqa: E402
+from training.data.pairs import Pairs  # noqa: E402
 from training.losses import forward  # noqa: E402
 from training.model import JointModel  # noqa: E402
-from training.tensors import PairTensors  # noqa: E402
+from training.data.tensors import PairTensors  # noqa: E402
 
 NAV2D = get_domain("nav2d")
 

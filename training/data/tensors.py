@@ -8,7 +8,7 @@ import numpy as np
 import torch
 
 from nudge.vocab import Vocabulary
-from training.data import Pairs
+from training.data.pairs import Pairs
 
 
 @dataclass(frozen=True)

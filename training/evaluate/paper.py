@@ -6,7 +6,7 @@ import numpy as np
 import torch
 
 from nudge.domains import get_domain
-from training.data import Pairs
+from training.data.pairs import Pairs
 from training.model import JointModel
 
 EXTRAPOLATION_FEEDBACK = "move right"
@@ -23,9 +23,9 @@ def nav2d_mean_path_mse(pairs: Pairs) -> float:
     """MSE (arena units) of predicting each tau_2 by the expected walk from its start to its end.
 
     The best any model can do knowing only where tau_2 starts and ends: the rest is the random order of
-    the x and y moves (see :func:`training.nav2d_data.mean_path`).
+    the x and y moves (see :func:`training.data.nav2d.mean_path`).
     """
-    from training.nav2d_data import mean_path
+    from training.data.nav2d import mean_path
     domain = get_domain("nav2d")
     tau2 = pairs.trajectories[pairs.second]  # (n, length, 2)
     plane = domain.plane_path(tau2)  # (n, length, 2)

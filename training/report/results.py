@@ -112,7 +112,7 @@ Labels always come from the trajectories' actual final positions on the plane.
 {METRICS_DOC.split(chr(10), 1)[1]}
 nav2d's x/y interleaving is random, so part of val_pred_mse is irreducible: the row "nav2d irreducible
 MSE" is the MSE of predicting every tau_2 by the expected walk between its true start and end
-(`training.evaluation.nav2d_mean_path_mse`). A model that knows nothing of the interleaving cannot beat it.
+(`training.evaluate.paper.nav2d_mean_path_mse`). A model that knows nothing of the interleaving cannot beat it.
 
 ## Both protocols, side by side
 

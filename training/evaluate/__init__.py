@@ -1,0 +1,1 @@
+"""Evaluations beyond the validation metrics: the paper's (:mod:`training.evaluate.paper`)."""
