@@ -25,6 +25,9 @@ class TrainConfig:
     # trajectory budget (paper: 1000 pairs = 2000 trajectories)
     group_size: int = 10
     # nav2d "grouped": trajectories that share one start (reacher groups are a centre target + its 8 neighbours)
+    behaviours: tuple[str, ...] = ()
+    # the behaviours in the data (reacher: controller families, nav2d: walk styles); () = the protocol's
+    # default (training.data.pairs.default_behaviours); the leave-one-out evaluation drops one
     val_fraction: float = 0.25
     # share of pairs ("paper") or start groups ("grouped") held out for validation (paper: 250 of 1000)
     embedding_dim: int = 32
@@ -67,6 +70,9 @@ class TrainConfig:
             raise ValueError(f"val_fraction is {self.val_fraction}; expected strictly between 0 and 1")
         if self.embedding_dim < 3:
             raise ValueError(f"embedding_dim is {self.embedding_dim}; expected at least 3 (the 3-D projection)")
+        known = _known_behaviours(self.domain)
+        if [b for b in self.behaviours if b not in known]:
+            raise ValueError(f"behaviours is {self.behaviours!r}; expected a subset of {known} for {self.domain}")
         unknown = [t for t in self.losses if t not in LOSS_TERMS]
         if unknown or not self.losses:
             raise ValueError(f"losses is {self.losses!r}; expected a non-empty subset of {LOSS_TERMS}")
@@ -84,4 +90,10 @@ class TrainConfig:
     def to_json(self) -> dict:
         d = asdict(self)
         d["losses"] = list(self.losses)
+        d["behaviours"] = list(self.behaviours)
         return d
+
+
+def _known_behaviours(domain: str) -> tuple[str, ...]:
+    from training.data.pairs import generators
+    return tuple(generators()[domain].KNOWN)

@@ -30,7 +30,7 @@ def data_for(cfg: TrainConfig) -> tuple[Pairs, Pairs]:
     """Generate a config's pairs and split them; seeded by ``cfg.seed`` and nothing else."""
     rng = np.random.default_rng([cfg.seed, 0])
     pairs = make_pairs(cfg.domain, cfg.protocol, cfg.trajectories, rng, group_size=cfg.group_size,
-                       progress=cfg.progress)
+                       behaviours=cfg.behaviours, progress=cfg.progress)
     return split(pairs, cfg.val_fraction, np.random.default_rng([cfg.seed, 1]))
 
 

@@ -47,8 +47,10 @@ THRESHOLD = 0.35 * STEP
 """A final-fingertip change counts along an axis past this many metres (between 0 and STEP·sin 45°)."""
 JOINT1_RANGE = 3.0
 """joint1's range (rad), as in Reacher-v5."""
-JOINT1_ACCEPT = 3.1
-"""Largest |theta2| (rad) a trajectory may hold: the range plus the overshoot of MuJoCo's soft limit."""
+JOINT1_ACCEPT = 3.3
+"""Largest |theta2| (rad) a trajectory may hold: the range plus the overshoot of MuJoCo's soft limit. Full
+torque into the limit for a whole episode reaches 3.24 rad, random actions 3.19 rad: any Reacher-v5
+episode fits."""
 DIRECTIONS = 8
 """Directions of feedback, spread uniformly: angle k·45°, k = 0..7, 0 = +x."""
 
@@ -78,8 +80,8 @@ class Reacher(Domain):
     layout = TrajectoryLayout(
         fields=(
             StateField("theta1", "rad", "angle of joint0 (shoulder), unlimited"),
-            # the joint range is ±3.0 rad, but MuJoCo's limits are soft: recorded states overshoot it by a
-            # few mrad (the expert by up to ~2 mrad, a policy slamming the limit by more), and must be accepted
+            # the joint range is ±3.0 rad, but MuJoCo's limits are soft: recorded states overshoot it (the
+            # expert by ~2 mrad, a policy slamming the limit by up to 0.24 rad), and must be accepted
             StateField("theta2", "rad", "angle of joint1 (elbow) relative to link 0; joint range ±3.0, "
                        "soft", -JOINT1_ACCEPT, JOINT1_ACCEPT),
             StateField("theta1_dot", "rad/s", "angular velocity of joint0"),

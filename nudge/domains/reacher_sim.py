@@ -263,12 +263,16 @@ def minimum_jerk(q0, v0, q1, steps: int = REACH_STEPS) -> np.ndarray:
     return out
 
 
-def track(sim: ReacherSim, desired) -> Tracking:
+def track(sim: ReacherSim, desired, action_noise=None) -> Tracking:
     """Start at desired[0] and follow ``desired`` (51, 4) with the torque-limited computed-torque
-    controller described in the module docstring."""
+    controller described in the module docstring. ``action_noise`` (50, 2), when given, is added to each
+    step's action before the control range clips it: a noisy or perturbed executor of the same plan."""
     desired = np.asarray(desired, np.float64)
     if desired.shape != REACHER.layout.shape:
         raise ValueError(f"desired has shape {desired.shape}; expected {REACHER.layout.shape}")
+    steps = REACHER.layout.length - 1
+    noise = ([(0.0, 0.0)] * steps if action_noise is None
+             else np.asarray(action_noise, np.float64).reshape(steps, 2).tolist())
     m, d = sim.model, sim.data
     qs, vs = sim._sq, sim._sv
     q_d, v_d = desired[:, qs], desired[:, vs]  # (51, 2) each
@@ -282,7 +286,7 @@ def track(sim: ReacherSim, desired) -> Tracking:
     g0, g1 = (1.0 / sim._gear).tolist()
     d.qacc[:] = 0.0  # the target's slide joints: no force wanted
     angles, rates, raw = [], [], []
-    for b0, b1 in base:
+    for (b0, b1), (n0, n1) in zip(base, noise):
         q0, q1 = qpos.tolist()
         v0, v1 = qvel.tolist()
         angles.append((q0, q1))
@@ -291,7 +295,7 @@ def track(sim: ReacherSim, desired) -> Tracking:
         qacc[1] = b1 - KP * q1 - KD * v1
         mujoco.mj_inverse(m, d)  # joint torques that produce qacc at this state
         f0, f1 = frc.tolist()
-        u = (f0 * g0, f1 * g1)
+        u = (f0 * g0 + n0, f1 * g1 + n1)
         ctrl[:] = u  # MuJoCo clamps ctrl to ctrlrange (ctrllimited), exactly as Reacher-v5 does
         raw.append(u)
         mujoco.mj_step(m, d, FRAME_SKIP)

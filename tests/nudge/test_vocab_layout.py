@@ -90,6 +90,8 @@ def test_layout_range():
     t = np.zeros(layout.shape, np.float32)
     t[5, layout.column("theta2")] = 3.005  # a soft-limit overshoot, as MuJoCo records it
     layout.validate(t)
+    t[5, layout.column("theta2")] = 3.24  # full torque into the limit for a whole episode
+    layout.validate(t)
     t[5, layout.column("theta2")] = 3.5
-    with pytest.raises(InvalidInput, match=r"'theta2' is 3.5 rad at state 5; expected within \[-3.1, 3.1\]"):
+    with pytest.raises(InvalidInput, match=r"'theta2' is 3.5 rad at state 5; expected within \[-3.3, 3.3\]"):
         layout.validate(t)

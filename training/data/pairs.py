@@ -27,12 +27,21 @@ class Pairs:
     # (n, groups) int64: the feedback f that takes tau_1 to tau_2, one word per group
     group: np.ndarray
     # (n,) int64: the start group of each pair; the split never cuts a group
+    kind: np.ndarray
+    # (n,) int64: the behaviour (reacher: controller family, nav2d: walk style) of each pair, into kinds
+    kinds: tuple[str, ...]
+    # the behaviours' names
 
     def __len__(self) -> int:
         return len(self.first)
 
     def subset(self, mask: np.ndarray) -> "Pairs":
-        return Pairs(self.trajectories, self.first[mask], self.second[mask], self.labels[mask], self.group[mask])
+        return Pairs(self.trajectories, self.first[mask], self.second[mask], self.labels[mask], self.group[mask],
+                     self.kind[mask], self.kinds)
+
+    def of_kind(self, name: str) -> "Pairs":
+        """The pairs of one behaviour."""
+        return self.subset(self.kind == self.kinds.index(name))
 
     def used_trajectories(self) -> np.ndarray:
         """Indices of the trajectories some pair uses, sorted."""
@@ -46,20 +55,29 @@ def label_pairs(domain: Domain, trajectories: np.ndarray, first: np.ndarray, sec
     return np.array([domain.label_of_displacement(d) for d in moved], dtype=np.int64).reshape(len(first), -1)
 
 
+def generators() -> dict:
+    """Domain name -> its data module (``generate``, ``DEFAULT`` behaviours); imported on demand, the
+    reacher's needs MuJoCo."""
+    from training.data import nav2d, reacher
+    return {"nav2d": nav2d, "reacher": reacher}
+
+
+def default_behaviours(domain_name: str, protocol: str) -> tuple[str, ...]:
+    gen = generators()[domain_name]
+    return getattr(gen, "PAPER", gen.DEFAULT) if protocol == "paper" else gen.DEFAULT
+
+
 def make_pairs(domain_name: str, protocol: str, trajectories: int, rng: np.random.Generator, *,
-               group_size: int = 10, progress: bool = True) -> Pairs:
-    """Generate ``trajectories`` expert trajectories of a domain and pair them by ``protocol``."""
+               group_size: int = 10, behaviours: tuple[str, ...] = (), progress: bool = True) -> Pairs:
+    """Generate ``trajectories`` trajectories of a domain's ``behaviours`` (default: the protocol's) and
+    pair them by ``protocol``."""
     domain = get_domain(domain_name)
-    if domain.name == "nav2d":
-        from training.data import nav2d as gen
-        states, first, second, group = gen.generate(protocol, trajectories, rng, group_size=group_size,
-                                                    progress=progress)
-    else:
-        from training.data import reacher as gen
-        states, first, second, group = gen.generate(protocol, trajectories, rng, progress=progress)
+    behaviours = tuple(behaviours) or default_behaviours(domain.name, protocol)
+    states, first, second, group, kind = generators()[domain.name].generate(
+        protocol, trajectories, rng, group_size=group_size, behaviours=behaviours, progress=progress)
     # MuJoCo joint limits are soft: the elbow may overshoot its ±3 rad limit by a few mrad
     domain.layout.validate(states, batched=True, what=f"generated {domain.name} trajectories")
-    return Pairs(states, first, second, label_pairs(domain, states, first, second), group)
+    return Pairs(states, first, second, label_pairs(domain, states, first, second), group, kind, behaviours)
 
 
 def split(pairs: Pairs, val_fraction: float, rng: np.random.Generator) -> tuple[Pairs, Pairs]:

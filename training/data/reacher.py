@@ -1,9 +1,13 @@
-"""reacher data (paper §4): the MuJoCo expert of :mod:`nudge.domains.reacher_sim` reaching targets.
+"""reacher data (paper §4): MuJoCo episodes of the behaviour families of :mod:`training.data.reacher_families`.
 
 - "paper": each pair draws a start and a target; tau_1 reaches the target, tau_2 the target moved STEP
-  along one of the 8 directions (drawn uniformly): 2 episodes per pair, both from the same start.
-- "grouped": each group draws a start and a centre target; 9 episodes reach the centre and its 8
-  STEP-moved neighbours, and the 16 fixed-step pairs (centre -> neighbour, neighbour -> centre) are labelled.
+  along one of the 8 directions (drawn uniformly): 2 episodes per pair, both from the same start and
+  controller.
+- "grouped": each group draws a start, a controller and a centre target; 9 episodes reach the centre and
+  its 8 STEP-moved neighbours, and the 16 fixed-step pairs (centre -> neighbour, neighbour -> centre) are
+  labelled.
+
+Groups take the requested families in turn, so every family gets the same share of the data.
 """
 
 from __future__ import annotations
@@ -12,30 +16,48 @@ import numpy as np
 from tqdm import tqdm
 
 from nudge.domains.reacher import DIRECTIONS, STEP, direction_vector
-from nudge.domains.reacher_sim import ReacherSim, expert, initial_state, sample_target
+from nudge.domains.reacher_sim import ReacherSim, sample_target
+from training.data.reacher_families import EXPERT, FAMILIES
+
+DEFAULT = tuple(FAMILIES)
+"""The families the exported model is trained on: all of them."""
+KNOWN = {**FAMILIES, EXPERT.name: EXPERT}
+"""Every behaviour a config may name."""
+PAPER = (EXPERT.name,)
+"""The paper protocol's single behaviour: the fixed expert."""
 
 
-def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, progress: bool):
-    """Returns states (N, 51, 4), first (n,), second (n,), group (n,)."""
+def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, group_size: int,
+             behaviours: tuple[str, ...], progress: bool):
+    """Returns states (N, 51, 4), first (n,), second (n,), group (n,), kind (n,) index into ``behaviours``.
+    ``group_size`` does not apply: a reacher group is always a centre target and its 8 neighbours."""
+    unknown = [b for b in behaviours if b not in KNOWN]
+    if unknown or not behaviours:
+        raise ValueError(f"reacher behaviours {behaviours!r}; expected a non-empty subset of {tuple(KNOWN)}")
     sim = ReacherSim()
     per_group = 2 if protocol == "paper" else DIRECTIONS + 1
     n_groups = trajectories // per_group
-    states, first, second, group = [], [], [], []
+    states, first, second, group, kind = [], [], [], [], []
     bar = tqdm(range(n_groups), desc=f"reacher {protocol} data", unit="group", leave=False,
                disable=None if progress else True)  # None: shown on terminals only
     for g in bar:
-        theta0, theta_dot0 = initial_state(rng)
+        k = g % len(behaviours)
+        family = KNOWN[behaviours[k]]
+        start = family.draw(rng, sim)
         centre = sample_target(rng)
         if protocol == "paper":
             moved = [centre + STEP * direction_vector(int(rng.integers(DIRECTIONS)))]
         else:
-            moved = [centre + STEP * direction_vector(k) for k in range(DIRECTIONS)]
+            moved = [centre + STEP * direction_vector(d) for d in range(DIRECTIONS)]
         base = len(states)
         for target in [centre] + moved:
-            states.append(expert(sim, theta0, theta_dot0, target).states)
-        for k in range(1, len(moved) + 1):
-            first += [base, base + k] if protocol == "grouped" else [base]
-            second += [base + k, base] if protocol == "grouped" else [base + k]
-            group += [g, g] if protocol == "grouped" else [g]
+            states.append(family.run(sim, start, target))
+        for j in range(1, len(moved) + 1):
+            pairs = [(base, base + j), (base + j, base)] if protocol == "grouped" else [(base, base + j)]
+            for a, b in pairs:
+                first.append(a)
+                second.append(b)
+                group.append(g)
+                kind.append(k)
     return (np.stack(states).astype(np.float32), np.asarray(first, np.int64), np.asarray(second, np.int64),
-            np.asarray(group, np.int64))
+            np.asarray(group, np.int64), np.asarray(kind, np.int64))
