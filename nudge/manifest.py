@@ -15,10 +15,12 @@ from pathlib import Path
 
 from nudge.domains import Domain, get_domain
 from nudge.errors import ArtifactError
+from nudge.familiarity import FAMILIARITY
 from nudge.layout import TrajectoryLayout
 from nudge.vocab import Vocabulary
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+"""2: adds ``familiarity`` (and its file, ``nudge.familiarity.FAMILIARITY``)."""
 MANIFEST = "manifest.json"
 CONTEXT_POINTS = "validation_points.npy"
 """Validation-set embedding points projected to 3-D, float32 (n, 3): static context for recordings."""
@@ -87,8 +89,12 @@ class Manifest:
     # validation metrics of the exported checkpoint
     examples: list[str] = field(default_factory=list)
     # feedback a person might send
+    familiarity: dict = field(default_factory=dict)
+    # how unfamiliar inputs are flagged (nudge.familiarity): threshold, the raw thresholds and the measured
+    # flag rates on held-out validation and on foreign behaviour
     files: dict[str, str] = field(default_factory=dict)
-    # sha256 of every file the service reads: the four graphs and CONTEXT_POINTS (not the training .rrd)
+    # sha256 of every file the service reads: the four graphs, CONTEXT_POINTS and FAMILIARITY (not the
+    # training .rrd)
     schema_version: int = SCHEMA_VERSION
     # manifest format version
     normalization: str = "inside the graphs: trajectories enter and leave in the layout's physical units"
@@ -114,13 +120,14 @@ class Manifest:
             "projection": self.projection,
             "training": self.training,
             "metrics": self.metrics,
+            "familiarity": self.familiarity,
             "files": self.files,
         }
 
     def write(self, directory: Path) -> Path:
         """Hash every file the manifest names and write ``manifest.json``."""
         directory = Path(directory)
-        names = [g.file for g in self.graphs.values()] + [CONTEXT_POINTS]
+        names = [g.file for g in self.graphs.values()] + [CONTEXT_POINTS, FAMILIARITY]
         self.files = {n: sha256(directory / n) for n in names}
         path = directory / MANIFEST
         path.write_text(json.dumps(self.to_json(), indent=2) + "\n")
@@ -156,6 +163,7 @@ def load(directory: Path, *, verify_files: bool = True) -> Manifest:
             training=d.get("training", {}),
             metrics=d.get("metrics", {}),
             examples=d.get("examples", []),
+            familiarity=d["familiarity"],
             files=d["files"],
         )
     except (KeyError, TypeError, ValueError) as e:

@@ -12,6 +12,10 @@ from nudge.domains import DOMAINS
 
 PROTOCOLS = ("paper", "grouped")
 LOSS_TERMS = ("align", "pred", "tau", "desc")
+"""The paper's four loss terms (§3.2)."""
+EXTRA_TERMS = ("anchored", "final")
+"""Terms beyond the paper's (training.losses): ``anchored`` trains the anchored decoding the service returns,
+``final`` the final position on the plane that feedback speaks of."""
 SCHEDULES = ("constant", "cosine")
 
 
@@ -32,12 +36,19 @@ class TrainConfig:
     # share of pairs ("paper") or start groups ("grouped") held out for validation (paper: 250 of 1000)
     embedding_dim: int = 32
     # dimension of behaviour points and feedback vectors (paper: 32)
+    hidden: int = 0
+    # units of the trajectory networks' wider hidden layer (the other has half); 0 = the paper's sizes
+    plane_features: bool = False
+    # E_tau also reads the path on the plane the feedback speaks of (reacher: the fingertip, by forward
+    # kinematics inside the graph), beside the raw state fields
     losses: tuple[str, ...] = LOSS_TERMS
     # which loss terms are on (the ablation switches them off)
     lambda1: float = 1.0
     # weight of L_pred + L_tau in the total loss
     lambda2: float = 1.0
     # weight of L_desc in the total loss
+    lambda3: float = 1.0
+    # weight of L_final in the total loss (when "final" is among the losses)
     lr: float = 1e-4
     # Adam learning rate (paper: 1e-4)
     lr_schedule: str = "constant"
@@ -73,10 +84,12 @@ class TrainConfig:
         known = _known_behaviours(self.domain)
         if [b for b in self.behaviours if b not in known]:
             raise ValueError(f"behaviours is {self.behaviours!r}; expected a subset of {known} for {self.domain}")
-        unknown = [t for t in self.losses if t not in LOSS_TERMS]
+        unknown = [t for t in self.losses if t not in LOSS_TERMS + EXTRA_TERMS]
         if unknown or not self.losses:
-            raise ValueError(f"losses is {self.losses!r}; expected a non-empty subset of {LOSS_TERMS}")
-        for name in ("lambda1", "lambda2", "weight_decay"):
+            raise ValueError(f"losses is {self.losses!r}; expected a non-empty subset of {LOSS_TERMS + EXTRA_TERMS}")
+        if self.hidden < 0:
+            raise ValueError(f"hidden is {self.hidden}; expected >= 0 (0 = the paper's sizes)")
+        for name in ("lambda1", "lambda2", "lambda3", "weight_decay"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} is {getattr(self, name)}; expected >= 0")
         if not 0.0 < self.lr < 1.0:

@@ -18,7 +18,9 @@ from torch import nn
 from nudge.domains import get_domain
 from nudge.manifest import (BATCH, CONTEXT_POINTS, FEEDBACK_DECODER, FEEDBACK_ENCODER, TRAJECTORY_DECODER,
                             TRAJECTORY_ENCODER, GraphSpec, Manifest, expected_graphs)
+from nudge.familiarity import FAMILIARITY
 from training import projection
+from training.evaluate.familiarity import calibrate
 from training.model import JointModel
 
 EXAMPLE_BATCH = 2
@@ -64,8 +66,9 @@ def context_points(model: JointModel, trajectories: np.ndarray) -> tuple[np.ndar
 
 @torch.no_grad()
 def export(model: JointModel, directory: Path, *, domain_name: str, training: dict, metrics: dict,
-           validation_trajectories: np.ndarray) -> Path:
-    """Write the four graphs, validation_points.npy and manifest.json into ``directory``; returns it."""
+           train_trajectories: np.ndarray, validation_trajectories: np.ndarray, seed: int = 0) -> Path:
+    """Write the four graphs, validation_points.npy, the familiarity calibration and manifest.json into
+    ``directory``; returns it."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     domain = get_domain(domain_name)
@@ -75,9 +78,11 @@ def export(model: JointModel, directory: Path, *, domain_name: str, training: di
         export_graph(module, graphs[name], directory / graphs[name].file)
     mean, comps, points3 = context_points(model, validation_trajectories)
     np.save(directory / CONTEXT_POINTS, points3)
+    calibration, familiarity = calibrate(model, domain.name, train_trajectories, validation_trajectories, seed)
+    calibration.save(directory / FAMILIARITY)
     Manifest(
         domain=domain.name, layout=domain.layout, vocab=domain.vocab, embedding_dim=model.dim, graphs=graphs,
         projection={"mean": mean.tolist(), "components": comps.tolist()},
-        training=training, metrics=metrics, examples=list(domain.examples),
+        training=training, metrics=metrics, examples=list(domain.examples), familiarity=familiarity,
     ).write(directory)
     return directory

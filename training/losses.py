@@ -4,10 +4,17 @@
     L_pred  = mean over elements of (D_tau(E_tau(tau_1) + E_l(f)) - tau_2)^2   in standardised units
     L_tau   = mean over elements of (D_tau(E_tau(tau)) - tau)^2 for tau in {tau_1, tau_2}, standardised
     L_desc  = sum over word groups of CE(f_group, D_l(E_tau(tau_2) - E_tau(tau_1))_group), mean over pairs
-    total   = w_align L_align + w_pred L_pred + w_tau L_tau + w_desc L_desc
+    L_anchored = mean over elements of (tau_1 + D_tau(E_tau(tau_1) + E_l(f)) - D_tau(E_tau(tau_1)) - tau_2)^2,
+              standardised: the anchored decoding the service returns (nudge.anchoring), trained directly
+    L_final = mean of || P(final state of tau-hat) - P(final state of tau_2) ||^2 over the predicted and the
+              anchored tau-hat, P the plane path (training.plane) in standardised plane units: what
+              feedback speaks of, two numbers a trajectory that the element-wise losses weigh as 2 of T*S
+    total   = w_align L_align + w_pred L_pred + w_tau L_tau + w_desc L_desc + w_anchored L_anchored
+              + w_final L_final
 
-with the paper's weights (1, lambda1, lambda1, lambda2); a term switched off by the ablation weighs 0 and
-is still computed and logged.
+with the paper's weights (1, lambda1, lambda1, lambda2), lambda1 for L_anchored and lambda3 for L_final
+(not paper terms; off unless a config names them); a term switched off weighs 0 and is still computed and
+logged, except L_final, which needs the model's plane path (``plane_features``) and is 0 without it.
 """
 
 from __future__ import annotations
@@ -31,12 +38,17 @@ class LossWeights:
     # weight of L_tau (paper: lambda1)
     desc: float
     # weight of L_desc (paper: lambda2)
+    anchored: float = 0.0
+    # weight of L_anchored (lambda1 when on; not in the paper)
+    final: float = 0.0
+    # weight of L_final (lambda3 when on; not in the paper)
 
     @classmethod
     def of(cls, cfg: TrainConfig) -> "LossWeights":
         on = set(cfg.losses)
         return cls(1.0 * ("align" in on), cfg.lambda1 * ("pred" in on), cfg.lambda1 * ("tau" in on),
-                   cfg.lambda2 * ("desc" in on))
+                   cfg.lambda2 * ("desc" in on), cfg.lambda1 * ("anchored" in on),
+                   cfg.lambda3 * ("final" in on))
 
 
 @dataclass
@@ -76,17 +88,34 @@ def description_ce(model: JointModel, logits: torch.Tensor, labels: torch.Tensor
                for j, s in enumerate(model.vocab.slices))
 
 
+def final_position_loss(model: JointModel, standardized: torch.Tensor, physical: torch.Tensor) -> torch.Tensor:
+    """Squared distance of final plane positions, standardised-units prediction vs physical target."""
+    enc = model.trajectory_encoder
+    if enc.plane is None:
+        return standardized.new_zeros(())
+    final = model.standardizer.denormalize(standardized[:, -1:])  # (b, 1, S) physical
+    p_hat = enc.plane_standardizer.normalize(enc.plane(final))  # (b, 1, 2)
+    p = enc.plane_standardizer.normalize(enc.plane(physical[:, -1:]))
+    return ((p_hat - p) ** 2).sum(dim=-1).mean()
+
+
 def joint_loss(model: JointModel, tau1: torch.Tensor, tau2: torch.Tensor, words: torch.Tensor,
                labels: torch.Tensor, weights: LossWeights, out: Outputs | None = None
                ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """Returns (total, terms): the weighted total and each unweighted term by name."""
     out = forward(model, tau1, tau2, words) if out is None else out
+    b = len(tau1)
+    # tau_1 + (D(z_1 + v) - D(z_1)), standardised: the affine standardisation keeps differences as they are
+    anchored = out.target[:b] + out.predicted - out.reconstructed[:b]
     terms = {
         "align": ((out.vector - (out.point2 - out.point1)) ** 2).sum(dim=1).mean(),
         "pred": F.mse_loss(out.predicted, out.target[len(tau1):]),
         "tau": F.mse_loss(out.reconstructed, out.target),
         "desc": description_ce(model, out.logits, labels).mean(),
+        "anchored": F.mse_loss(anchored[:, 1:], out.target[b:, 1:]),  # s_0 is the caller's: never changed
+        "final": final_position_loss(model, torch.cat([out.predicted, anchored]), torch.cat([tau2, tau2])),
     }
     total = (weights.align * terms["align"] + weights.pred * terms["pred"] + weights.tau * terms["tau"]
-             + weights.desc * terms["desc"])
+             + weights.desc * terms["desc"] + weights.anchored * terms["anchored"]
+             + weights.final * terms["final"])
     return total, terms

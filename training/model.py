@@ -6,6 +6,8 @@ baked into the exported graphs and stated nowhere else. Flattening happens insid
 
 - E_tau: flattened trajectory D -> D/2 -> D/4 -> 32
 - D_tau: 32 -> D/4 -> D/2 -> D (the mirror)
+  (``hidden`` > 0 replaces D/2 and D/4 by hidden and hidden/2; with a plane path, E_tau's input also holds
+  the standardised path on the plane, (length, 2) more inputs)
 - E_l:   bag of words V -> V/2 -> V/2 -> 32
 - D_l:   32 -> 32 -> V, a softmax per word group (training reads the logits)
 Leaky-ReLU between layers, none after the last.
@@ -51,25 +53,38 @@ class Standardizer(nn.Module):
         return z * self.std + self.mean
 
 
+def hidden_sizes(flat_dim: int, hidden: int) -> tuple[int, int]:
+    """The trajectory networks' two hidden layers: the paper's (D/2, D/4), or (hidden, hidden/2)."""
+    return (flat_dim // 2, flat_dim // 4) if hidden == 0 else (hidden, hidden // 2)
+
+
 class TrajectoryEncoder(nn.Module):
-    def __init__(self, layout: TrajectoryLayout, dim: int, standardizer: Standardizer):
+    def __init__(self, layout: TrajectoryLayout, dim: int, standardizer: Standardizer, hidden: int = 0,
+                 plane: nn.Module | None = None, plane_standardizer: Standardizer | None = None):
         super().__init__()
         d = layout.flat_dim
         self.standardizer = standardizer
-        self.net = mlp(d, d // 2, d // 4, dim)
+        self.plane, self.plane_standardizer = plane, plane_standardizer
+        d_in = d + (2 * layout.length if plane is not None else 0)
+        h1, h2 = hidden_sizes(d, hidden)
+        self.net = mlp(d_in, h1, h2, dim)
 
     def forward(self, trajectory: torch.Tensor) -> torch.Tensor:
-        z = self.standardizer.normalize(trajectory)  # (b, length, S)
-        return self.net(z.flatten(1))  # (b, length*S) -> (b, dim)
+        z = self.standardizer.normalize(trajectory).flatten(1)  # (b, length, S) -> (b, length*S)
+        if self.plane is not None:
+            path = self.plane_standardizer.normalize(self.plane(trajectory))  # (b, length, 2)
+            z = torch.cat([z, path.flatten(1)], dim=1)  # (b, length*(S+2))
+        return self.net(z)  # -> (b, dim)
 
 
 class TrajectoryDecoder(nn.Module):
-    def __init__(self, layout: TrajectoryLayout, dim: int, standardizer: Standardizer):
+    def __init__(self, layout: TrajectoryLayout, dim: int, standardizer: Standardizer, hidden: int = 0):
         super().__init__()
         d = layout.flat_dim
         self.shape = layout.shape
         self.standardizer = standardizer
-        self.net = mlp(dim, d // 4, d // 2, d)
+        h1, h2 = hidden_sizes(d, hidden)
+        self.net = mlp(dim, h2, h1, d)
 
     def standardized(self, point: torch.Tensor) -> torch.Tensor:
         """(b, dim) -> (b, length, S) in standardised units: what the losses compare."""
@@ -109,11 +124,12 @@ class FeedbackDecoder(nn.Module):
 
 
 class JointModel(nn.Module):
-    def __init__(self, layout: TrajectoryLayout, vocab: Vocabulary, dim: int, standardizer: Standardizer):
+    def __init__(self, layout: TrajectoryLayout, vocab: Vocabulary, dim: int, standardizer: Standardizer,
+                 hidden: int = 0, plane: nn.Module | None = None, plane_standardizer: Standardizer | None = None):
         super().__init__()
         self.layout, self.vocab, self.dim = layout, vocab, dim
         self.standardizer = standardizer
-        self.trajectory_encoder = TrajectoryEncoder(layout, dim, standardizer)
-        self.trajectory_decoder = TrajectoryDecoder(layout, dim, standardizer)
+        self.trajectory_encoder = TrajectoryEncoder(layout, dim, standardizer, hidden, plane, plane_standardizer)
+        self.trajectory_decoder = TrajectoryDecoder(layout, dim, standardizer, hidden)
         self.feedback_encoder = FeedbackEncoder(vocab, dim)
         self.feedback_decoder = FeedbackDecoder(vocab, dim)

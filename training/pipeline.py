@@ -48,21 +48,23 @@ def train_and_export(cfg: TrainConfig, directory: Path, data: tuple[Pairs, Pairs
                      extra_metrics: dict | None = None) -> RunResult:
     """Train ``cfg``, record the run to ``directory/training.rrd`` and export the best checkpoint there."""
     directory = Path(directory)
-    train_pairs, val_pairs = data if data is not None else data_for(cfg)
-    result = train(cfg, train_pairs, val_pairs, recording=directory / RECORDING,
-                   run_name=f"{cfg.domain}-{cfg.protocol}")
-    export_run(result, directory, val_pairs, extra_metrics)
+    data = data if data is not None else data_for(cfg)
+    result = train(cfg, *data, recording=directory / RECORDING, run_name=f"{cfg.domain}-{cfg.protocol}")
+    export_run(result, directory, data, extra_metrics)
     return result
 
 
-def export_run(result: RunResult, directory: Path, val_pairs: Pairs, extra_metrics: dict | None = None) -> Path:
+def export_run(result: RunResult, directory: Path, data: tuple[Pairs, Pairs], extra_metrics: dict | None = None
+               ) -> Path:
     """Export a run's best checkpoint with its config, pair counts, time and metrics in the manifest."""
     cfg = result.config
+    train_pairs, val_pairs = data
     return export(result.model, directory, domain_name=cfg.domain,
                   training={"config": cfg.to_json(), "best_step": result.best_step, **result.pairs,
                             "seconds": round(result.seconds, 2)},
                   metrics={**result.metrics, **(extra_metrics or {})},
-                  validation_trajectories=val_pairs.trajectories[val_pairs.used_trajectories()])
+                  train_trajectories=train_pairs.trajectories[train_pairs.used_trajectories()],
+                  validation_trajectories=val_pairs.trajectories[val_pairs.used_trajectories()], seed=cfg.seed)
 
 
 def build_artifacts(out_dir: Path, domains=("reacher", "nav2d"), preset: str = "tiny",
@@ -131,7 +133,7 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
         extrapolation[key] = ex
         extra[key] = {"extrapolation_right_final_x": ex["final_x"], "extrapolation_right_monotonic": ex["monotonic"]}
     for key in ("nav2d/grouped", "reacher/grouped", "nav2d/paper", "reacher/paper"):
-        export_run(results[key], runs[key][1], data[key][1], extra[key])
+        export_run(results[key], runs[key][1], data[key], extra[key])
     stage("evaluate+export")
 
     table = [ablation.row("Full model", results["nav2d/paper"].history)]

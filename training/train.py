@@ -22,6 +22,7 @@ from training.export import context_points
 from training.losses import LossWeights, joint_loss
 from training.metrics import evaluate
 from training.model import JointModel, Standardizer
+from training.plane import plane_path
 from training.recording import Recorder
 from training.data.tensors import PairTensors
 
@@ -47,8 +48,12 @@ class RunResult:
 def build_model(cfg: TrainConfig, train: Pairs) -> JointModel:
     domain = get_domain(cfg.domain)
     torch.manual_seed(cfg.seed)
-    std = Standardizer.fit(train.trajectories[train.used_trajectories()])
-    return JointModel(domain.layout, domain.vocab, cfg.embedding_dim, std)
+    used = train.trajectories[train.used_trajectories()]
+    std = Standardizer.fit(used)
+    plane = plane_std = None
+    if cfg.plane_features:
+        plane, plane_std = plane_path(cfg.domain), Standardizer.fit(domain.plane_path(used))
+    return JointModel(domain.layout, domain.vocab, cfg.embedding_dim, std, cfg.hidden, plane, plane_std)
 
 
 def train(cfg: TrainConfig, train_pairs: Pairs, val_pairs: Pairs, recording: Path | None = None,

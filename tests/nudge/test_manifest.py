@@ -16,6 +16,7 @@ def _export(tmp_path, domain="reacher"):
     for g in graphs.values():
         (tmp_path / g.file).write_bytes(b"not really onnx " + g.file.encode())
     np.save(tmp_path / M.CONTEXT_POINTS, np.zeros((4, 3), np.float32))
+    (tmp_path / M.FAMILIARITY).write_bytes(b"not really an npz")
     m = M.Manifest(domain=d.name, layout=d.layout, vocab=d.vocab, embedding_dim=32, graphs=graphs,
                    projection={"mean": [0.0] * 32, "components": [[0.0] * 32] * 3},
                    training={"seed": 0}, metrics={"val_pred_mse": 0.1}, examples=list(d.examples))
@@ -28,7 +29,7 @@ def test_round_trip(tmp_path):
     back = M.load(tmp_path)
     assert back.graphs == m.graphs and back.vocab == m.vocab and back.layout == m.layout
     assert back.model_version == m.model_version and back.model_version.startswith("reacher-")
-    assert set(back.files) == {g.file for g in m.graphs.values()} | {M.CONTEXT_POINTS}
+    assert set(back.files) == {g.file for g in m.graphs.values()} | {M.CONTEXT_POINTS, M.FAMILIARITY}
 
 
 def test_missing_manifest(tmp_path):

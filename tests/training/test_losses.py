@@ -8,6 +8,7 @@ from nudge.domains import get_domain
 from training.config import TrainConfig
 from training.losses import LossWeights, forward, joint_loss
 from training.model import JointModel, Standardizer
+from training.plane import plane_path
 
 
 @pytest.fixture
@@ -24,12 +25,35 @@ def batch():
 
 def test_terms_by_name_and_weighted_total(batch):
     model, *data = batch
-    w = LossWeights(align=1.0, pred=0.5, tau=0.25, desc=2.0)
+    w = LossWeights(align=1.0, pred=0.5, tau=0.25, desc=2.0, anchored=0.75)
     total, terms = joint_loss(model, *data, w)
-    assert set(terms) == {"align", "pred", "tau", "desc"}
-    expected = terms["align"] + 0.5 * terms["pred"] + 0.25 * terms["tau"] + 2.0 * terms["desc"]
+    assert set(terms) == {"align", "pred", "tau", "desc", "anchored", "final"}
+    expected = (terms["align"] + 0.5 * terms["pred"] + 0.25 * terms["tau"] + 2.0 * terms["desc"]
+                + 0.75 * terms["anchored"])
     assert torch.allclose(total, expected)
-    assert all(float(v.detach()) > 0 for v in terms.values())
+    assert all(float(terms[k].detach()) > 0 for k in ("align", "pred", "tau", "desc", "anchored"))
+    # L_final reads the model's plane path; this model has none
+    assert float(terms["final"]) == 0.0
+
+
+def test_anchored_and_final_definitions(batch):
+    _, tau1, tau2, words, labels = batch
+    domain = get_domain("reacher")
+    std = Standardizer(np.zeros(4), np.full(4, 2.0))
+    plane_std = Standardizer(np.zeros(2), np.full(2, 0.1))
+    model = JointModel(domain.layout, domain.vocab, 32, std, 64, plane_path("reacher"), plane_std)
+    _, terms = joint_loss(model, tau1, tau2, words, labels, LossWeights(1, 1, 1, 1, 1, 1))
+    with torch.no_grad():
+        p1 = model.trajectory_encoder(tau1)
+        v = model.feedback_encoder(words)
+        anchored = tau1 + model.trajectory_decoder(p1 + v) - model.trajectory_decoder(p1)
+        want = ((anchored - tau2)[:, 1:] / 2.0).pow(2).mean()  # s_0 is never changed
+        finals = torch.cat([model.trajectory_decoder(p1 + v), anchored])[:, -1]  # (2b, S)
+        tip = torch.from_numpy(domain.plane_path(finals.numpy().astype(np.float64))).float()
+        goal = torch.from_numpy(domain.plane_path(torch.cat([tau2, tau2])[:, -1].numpy().astype(np.float64))).float()
+        final = (((tip - goal) / 0.1) ** 2).sum(1).mean()
+    assert torch.allclose(terms["anchored"], want, atol=1e-5)
+    assert torch.allclose(terms["final"], final, rtol=1e-4)
 
 
 def test_term_definitions(batch):
@@ -54,6 +78,8 @@ def test_ablation_switches_terms_off():
     cfg = TrainConfig(domain="nav2d", losses=("align", "desc"), lambda1=3.0, lambda2=0.5)
     assert LossWeights.of(cfg) == LossWeights(align=1.0, pred=0.0, tau=0.0, desc=0.5)
     assert LossWeights.of(TrainConfig(lambda1=2.0)) == LossWeights(1.0, 2.0, 2.0, 1.0)
+    extra = TrainConfig(losses=("align", "anchored", "final"), lambda1=2.0, lambda3=4.0)
+    assert LossWeights.of(extra) == LossWeights(1.0, 0.0, 0.0, 0.0, anchored=2.0, final=4.0)
 
 
 def test_outputs_shapes(batch):

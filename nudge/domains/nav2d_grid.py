@@ -1,0 +1,38 @@
+"""nav2d's executor: an agent on the grid that follows a desired path with legal one-cell moves.
+
+The decoder's paths are smooth (the mean of the walks it was trained on moves diagonally, a fraction of a
+cell per axis per step), so they are no sequence of grid moves themselves. Executing one means what the
+agent would do given the path as a plan: start in the cell of the path's first state, and at each step
+make the one legal move (one cell along x or y, or none) that brings it closest to the cell the plan holds
+for the next state; ties go to the axis with the larger remaining error, then x. Moves never leave the
+arena. The realized path is a legal walk by construction; its final cell is what verification judges.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nudge.domains.nav2d import CELL, GRID
+
+_MOVES = ((1, 0), (-1, 0), (0, 1), (0, -1))
+
+
+def cells_of(path: np.ndarray) -> np.ndarray:
+    """(T, 2) normalized states -> (T, 2) int64 nearest cells, clipped to the arena."""
+    return np.clip(np.rint(np.asarray(path, np.float64) / CELL), 0, GRID - 1).astype(np.int64)
+
+
+def follow(desired: np.ndarray) -> np.ndarray:
+    """(T, 2) desired path (normalized) -> (T, 2) float32 realized legal walk (normalized)."""
+    plan = cells_of(desired)  # (T, 2)
+    out = np.empty_like(plan)
+    out[0] = cur = plan[0]
+    for t in range(1, len(plan)):
+        err = plan[t] - cur
+        if err.any():
+            axis = 0 if abs(err[0]) >= abs(err[1]) else 1
+            step = np.zeros(2, np.int64)
+            step[axis] = np.sign(err[axis])
+            cur = cur + step
+        out[t] = cur
+    return (out * CELL).astype(np.float32)

@@ -1,0 +1,117 @@
+"""How familiar a behaviour is to a model: is it like anything the model was trained on?
+
+Two measures, each read against the model's own validation behaviour (never trained on):
+
+- **reconstruction**: the mean over states and fields of ((D_tau(E_tau(tau)) - tau) / scale)^2, with
+  ``scale`` the validation trajectories' per-field standard deviation. A behaviour the autoencoder cannot
+  reproduce is one it has no words for.
+- **nearest**: the distance from E_tau(tau) to the nearest point of a sample of training behaviour.
+
+Each is turned into a percentile of the *reference* half of the validation set; an input is flagged
+unfamiliar when either percentile exceeds ``threshold_percentile``. Export splits the validation
+behaviour in two: the reference half defines the percentiles, the other half (and behaviour that is
+clearly foreign: random actions, a trajectory in the wrong layout) measures how often the flag fires; the
+threshold and those rates are written into the manifest (``familiarity``), the arrays into
+``FAMILIARITY`` beside it. Training computes the numbers, the service reads them; both call :func:`score`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from nudge.errors import ArtifactError
+
+FAMILIARITY = "familiarity.npz"
+"""The arrays of a domain's calibration, beside its manifest."""
+THRESHOLD_PERCENTILE = 97.5
+"""Either measure above this percentile of the validation reference flags an input: two measures at 2.5%
+each flag at most about 5% of validation behaviour."""
+
+
+@dataclass(frozen=True, eq=False)
+class Familiarity:
+    """One input's familiarity."""
+    # mean squared standardised reconstruction error
+    reconstruction_error: float
+    # its percentile among the validation reference (0..100; 100 = beyond all of them)
+    reconstruction_percentile: float
+    # distance from the input's point to the nearest training point
+    nearest_distance: float
+    # its percentile among the validation reference
+    nearest_percentile: float
+    # both percentiles within the threshold
+    familiar: bool
+
+
+@dataclass(frozen=True, eq=False)
+class Calibration:
+    """What scoring needs, loaded from ``FAMILIARITY``."""
+    # (S,) per-field scale of the reconstruction error
+    scale: np.ndarray
+    # (n,) sorted reconstruction errors of the validation reference
+    reconstruction: np.ndarray
+    # (n,) sorted nearest-training-point distances of the validation reference
+    nearest: np.ndarray
+    # (m, D) training points the nearest distance is measured to
+    points: np.ndarray
+    # percentile above which an input is unfamiliar
+    threshold_percentile: float = THRESHOLD_PERCENTILE
+
+    def save(self, path: Path) -> None:
+        np.savez(path, scale=self.scale, reconstruction=self.reconstruction, nearest=self.nearest,
+                 points=self.points, threshold_percentile=np.float64(self.threshold_percentile))
+
+    @classmethod
+    def load(cls, path: Path, *, state_dim: int, embedding_dim: int) -> "Calibration":
+        try:
+            with np.load(path, allow_pickle=False) as f:
+                c = cls(f["scale"].astype(np.float32), np.sort(f["reconstruction"]).astype(np.float64),
+                        np.sort(f["nearest"]).astype(np.float64), f["points"].astype(np.float32),
+                        float(f["threshold_percentile"]))
+        except Exception as e:  # a missing key, a truncated file, not an npz at all
+            raise ArtifactError(f"{path} is not a readable familiarity calibration: {e}") from None
+        if c.scale.shape != (state_dim,) or not (c.scale > 0).all():
+            raise ArtifactError(f"{path}: scale has shape {c.scale.shape}; expected ({state_dim},), all > 0")
+        if c.points.ndim != 2 or c.points.shape[1] != embedding_dim or len(c.points) == 0:
+            raise ArtifactError(f"{path}: points have shape {c.points.shape}; expected (m, {embedding_dim})")
+        if len(c.reconstruction) == 0 or len(c.nearest) == 0:
+            raise ArtifactError(f"{path}: the validation reference is empty")
+        return c
+
+    def threshold(self, which: str) -> float:
+        """The raw value of a measure ("reconstruction" or "nearest") at the threshold percentile."""
+        return float(np.percentile(getattr(self, which), self.threshold_percentile))
+
+
+def reconstruction_errors(trajectories: np.ndarray, reconstructed: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """(n, T, S) inputs and D_tau(E_tau(.)) of them -> (n,) mean squared standardised error."""
+    d = (np.asarray(reconstructed, np.float64) - np.asarray(trajectories, np.float64)) / scale
+    return (d ** 2).mean(axis=(-2, -1))
+
+
+def nearest_distances(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """(n, D) points -> (n,) distance to the nearest of (m, D) reference points."""
+    p = np.asarray(points, np.float32)
+    r = np.asarray(reference, np.float32)
+    # |p - r|^2 = |p|^2 - 2 p.r + |r|^2, one matrix product instead of an (n, m, D) difference
+    d2 = (p * p).sum(1)[:, None] - 2 * p @ r.T + (r * r).sum(1)[None, :]  # (n, m)
+    return np.sqrt(np.maximum(d2.min(axis=1), 0.0)).astype(np.float64)
+
+
+def percentile_of(sorted_reference: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Share (0..100) of the reference at or below each value."""
+    return 100.0 * np.searchsorted(sorted_reference, values, side="right") / len(sorted_reference)
+
+
+def score(c: Calibration, trajectories: np.ndarray, reconstructed: np.ndarray, points: np.ndarray
+          ) -> list[Familiarity]:
+    """(n, T, S) inputs, their reconstructions and their points (n, D) -> one Familiarity each."""
+    rec = reconstruction_errors(trajectories, reconstructed, c.scale)
+    near = nearest_distances(points, c.points)
+    rp, npct = percentile_of(c.reconstruction, rec), percentile_of(c.nearest, near)
+    return [Familiarity(float(a), float(b), float(x), float(y),
+                        bool(b <= c.threshold_percentile and y <= c.threshold_percentile))
+            for a, b, x, y in zip(rec, rp, near, npct)]
