@@ -26,6 +26,8 @@ class StateField:
     # smallest accepted value (inclusive); the default only rejects absurd inputs
     high: float = 1e3
     # largest accepted value (inclusive)
+    rate_of: str = ""
+    # the field this one is the time derivative of (e.g. "theta1" for "theta1_dot"); "" for none
 
 
 @dataclass(frozen=True)
@@ -89,7 +91,7 @@ class TrajectoryLayout:
             "length": self.length,
             "dt": self.dt,
             "fields": [{"name": f.name, "unit": f.unit, "description": f.description,
-                        "low": f.low, "high": f.high} for f in self.fields],
+                        "low": f.low, "high": f.high, "rate_of": f.rate_of} for f in self.fields],
         }
 
     @classmethod

@@ -5,6 +5,7 @@
     python -m training train --domain reacher --protocol grouped --lr 3e-3
     python -m training ablation              # Table 1 alone
     python -m training ablation --preset long --docs docs   # Table 1 with 10x the steps (~4 min)
+    python -m training generalization        # leave-one-family-out matrix (7 reacher runs)
     python -m training show                  # metrics of the exported models
 """
 
@@ -43,6 +44,8 @@ def parse(argv: list[str]) -> argparse.Namespace:
         t.add_argument(f"--{field.replace('_', '-')}", type=float)
     for field in INT_OVERRIDES:
         t.add_argument(f"--{field.replace('_', '-')}", type=int)
+    g = sub.add_parser("generalization", parents=[common], help="leave-one-family-out matrix (reacher)")
+    g.add_argument("--docs", type=Path, default=Path("docs"), help="where generalization.json goes")
     sh = sub.add_parser("show", help="metrics of the exported models")
     sh.add_argument("--out", type=Path, default=Path("artifacts"))
     args = p.parse_args(argv)
@@ -61,6 +64,11 @@ def main(argv: list[str]) -> int:
         summary = pipeline.run_all(args.out, args.docs, args.preset, args.seed, args.workers, progress)
         print(printed(summary))
         print(f"total {summary['total_seconds']:.1f} s; results in {args.docs / 'results.md'}, models in {args.out}/")
+    elif args.command == "generalization":
+        from training.evaluate.generalization import markdown
+        summary = pipeline.run_generalization(args.docs, args.preset, args.seed, args.workers, progress)
+        print(markdown(summary))
+        print(f"{summary['seconds']:.1f} s; written to {args.docs / pipeline.GENERALIZATION}")
     elif args.command == "ablation":
         print(pipeline.run_ablation(args.out, args.preset, args.seed, args.workers, progress, args.docs))
     else:

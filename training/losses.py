@@ -4,8 +4,9 @@
     L_pred  = mean over elements of (D_tau(E_tau(tau_1) + E_l(f)) - tau_2)^2   in standardised units
     L_tau   = mean over elements of (D_tau(E_tau(tau)) - tau)^2 for tau in {tau_1, tau_2}, standardised
     L_desc  = sum over word groups of CE(f_group, D_l(E_tau(tau_2) - E_tau(tau_1))_group), mean over pairs
-    L_anchored = mean over elements of (tau_1 + D_tau(E_tau(tau_1) + E_l(f)) - D_tau(E_tau(tau_1)) - tau_2)^2,
-              standardised: the anchored decoding the service returns (nudge.anchoring), trained directly
+    L_anchored = mean over elements of (tau_1 + A(D_tau(E_tau(tau_1) + E_l(f)) - D_tau(E_tau(tau_1))) - tau_2)^2,
+              standardised, s_0 left out: the anchored decoding the service returns (nudge.anchoring, A its
+              linear smoothing operator), trained directly
     L_final = mean of || P(final state of tau-hat) - P(final state of tau_2) ||^2 over the predicted and the
               anchored tau-hat, P the plane path (training.plane) in standardised plane units: what
               feedback speaks of, two numbers a trajectory that the element-wise losses weigh as 2 of T*S
@@ -24,6 +25,7 @@ from dataclasses import dataclass
 import torch
 import torch.nn.functional as F
 
+from nudge import anchoring
 from training.config import TrainConfig
 from training.model import JointModel
 
@@ -88,6 +90,17 @@ def description_ce(model: JointModel, logits: torch.Tensor, labels: torch.Tensor
                for j, s in enumerate(model.vocab.slices))
 
 
+def anchored_standardised(model: JointModel, start: torch.Tensor, change: torch.Tensor) -> torch.Tensor:
+    """tau_1 + A(change) in standardised units, A applied in physical units as the service applies it."""
+    op = anchoring.operator(model.layout)
+    position, rate = (torch.from_numpy(m) for m in (op.position, op.rate))  # (T, T) each
+    std = model.standardizer.std  # (S,)
+    src = (change * std)[..., list(op.source)]  # (b, T, S) physical change of each column's source
+    moved = torch.where(torch.tensor(op.is_rate), torch.einsum("ts,bsc->btc", rate, src),
+                        torch.einsum("ts,bsc->btc", position, src))
+    return start + moved / std
+
+
 def final_position_loss(model: JointModel, standardized: torch.Tensor, physical: torch.Tensor) -> torch.Tensor:
     """Squared distance of final plane positions, standardised-units prediction vs physical target."""
     enc = model.trajectory_encoder
@@ -105,8 +118,7 @@ def joint_loss(model: JointModel, tau1: torch.Tensor, tau2: torch.Tensor, words:
     """Returns (total, terms): the weighted total and each unweighted term by name."""
     out = forward(model, tau1, tau2, words) if out is None else out
     b = len(tau1)
-    # tau_1 + (D(z_1 + v) - D(z_1)), standardised: the affine standardisation keeps differences as they are
-    anchored = out.target[:b] + out.predicted - out.reconstructed[:b]
+    anchored = anchored_standardised(model, out.target[:b], out.predicted - out.reconstructed[:b])
     terms = {
         "align": ((out.vector - (out.point2 - out.point1)) ** 2).sum(dim=1).mean(),
         "pred": F.mse_loss(out.predicted, out.target[len(tau1):]),

@@ -13,11 +13,14 @@ import numpy as np
 from training import presets
 from training.config import TrainConfig
 from training.data import Pairs, make_pairs, split
+from nudge.manifest import load as load_manifest
 from training.export import export
 from training.train import RunResult, train
 
 RECORDING = "training.rrd"
 """The run's Rerun recording, written beside its exported artifacts."""
+GENERALIZATION = "generalization.json"
+"""The leave-one-family-out summary, beside docs/results.md (results.md embeds it when present)."""
 
 
 def export_dir(out_dir: Path, cfg: TrainConfig) -> Path:
@@ -132,9 +135,22 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
         ex = evaluation.reacher_extrapolation(results[key].model, data[key][1])
         extrapolation[key] = ex
         extra[key] = {"extrapolation_right_final_x": ex["final_x"], "extrapolation_right_monotonic": ex["monotonic"]}
+    familiarity = {}
     for key in ("nav2d/grouped", "reacher/grouped", "nav2d/paper", "reacher/paper"):
-        export_run(results[key], runs[key][1], data[key], extra[key])
+        directory = export_run(results[key], runs[key][1], data[key], extra[key])
+        familiarity[key] = load_manifest(directory, verify_files=False).familiarity
     stage("evaluate+export")
+
+    # the exported models on behaviour they were not trained on (the leave-one-family-out matrix, which
+    # trains a model per family, is `python -m training generalization`)
+    from training.evaluate import generalization as gen
+    behaviour = {"all_families": gen.all_family_scores(results["reacher/grouped"].model, seed),
+                 "gymnasium": gen.gymnasium_scores(results["reacher/grouped"].model, seed),
+                 "walk_styles": gen.walk_style_scores(results["nav2d/grouped"].model, seed)}
+    lofo = Path(docs_dir) / GENERALIZATION
+    if lofo.is_file():
+        behaviour["leave_one_out_file"] = json.loads(lofo.read_text())
+    stage("generalization")
 
     table = [ablation.row("Full model", results["nav2d/paper"].history)]
     table += [ablation.row(n, results[f"ablation/{_slug(n)}"].history) for n in rows if n != "Full model"]
@@ -165,6 +181,8 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
         "extrapolation": {k: {kk: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v) for kk, v in ex.items()}
                           for k, ex in extrapolation.items()},
         "figures": [str(f.relative_to(docs_dir)) for f in figs],
+        "behaviour": behaviour,
+        "familiarity": familiarity,
         "stages": stages,
         "jobs": job_times,
     }
@@ -181,6 +199,24 @@ def run_one(cfg: TrainConfig, out_dir: Path) -> tuple[RunResult, Path]:
     """One training run (``python -m training train``), exported to ``out_dir/<domain>/``."""
     directory = export_dir(out_dir, cfg)
     return train_and_export(cfg, directory), directory
+
+
+def run_generalization(docs_dir: Path, preset: str = "full", seed: int = 0, workers: int = 2,
+                       progress: bool = True) -> dict:
+    """The leave-one-family-out matrix (``python -m training generalization``): one reacher run per family,
+    trained without it; written to ``docs_dir/generalization.json`` and returned."""
+    from training import jobs
+    from training.data.reacher import DEFAULT
+    from training.evaluate import generalization as gen
+
+    t = time.perf_counter()
+    rows = jobs.run([(gen.leave_one_out_job, (gen.held_out_config(preset, f, seed, progress), f)) for f in DEFAULT],
+                    workers)
+    summary = {"preset": preset, "seed": seed, "workers": workers, "leave_one_out": [r for r, _ in rows],
+               "seconds": round(time.perf_counter() - t, 1)}
+    Path(docs_dir).mkdir(parents=True, exist_ok=True)
+    (Path(docs_dir) / GENERALIZATION).write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
 
 
 def run_ablation(out_dir: Path, preset: str = "full", seed: int = 0, workers: int = 2, progress: bool = True,

@@ -84,8 +84,8 @@ class Reacher(Domain):
             # expert by ~2 mrad, a policy slamming the limit by up to 0.24 rad), and must be accepted
             StateField("theta2", "rad", "angle of joint1 (elbow) relative to link 0; joint range ±3.0, "
                        "soft", -JOINT1_ACCEPT, JOINT1_ACCEPT),
-            StateField("theta1_dot", "rad/s", "angular velocity of joint0"),
-            StateField("theta2_dot", "rad/s", "angular velocity of joint1"),
+            StateField("theta1_dot", "rad/s", "angular velocity of joint0", rate_of="theta1"),
+            StateField("theta2_dot", "rad/s", "angular velocity of joint1", rate_of="theta2"),
         ),
         length=EPISODE_STEPS + 1,
         dt=DT,

@@ -41,17 +41,33 @@ def test_pair_counts(pairs):
     if protocol == "paper":
         assert len(p) == 30 and len(np.unique(p.group)) == 30
     elif name == "nav2d":
-        assert len(p) == 12 * 5 * 4  # 12 groups of 5, every ordered pair of distinct trajectories
+        assert len(p) == 12 * (5 * 4 + 1)  # 12 groups of 5, every ordered pair of distinct ones, one self pair
     else:
-        assert len(p) == (60 // (DIRECTIONS + 1)) * 2 * DIRECTIONS  # 16 fixed-step pairs per group of 9
+        assert len(p) == (60 // (DIRECTIONS + 1)) * (2 * DIRECTIONS + 1)  # 16 fixed-step pairs + 1 self pair
 
 
 def test_reacher_grouped_moves_are_the_eight_directions():
     p = make_pairs("reacher", "grouped", 27, np.random.default_rng(1), progress=False)
-    # centre -> neighbour pairs are the even ones; each group's 8 must name 8 different changes
+    # centre -> neighbour pairs are the ones leaving the centre for another episode; each group's 8 must
+    # name 8 different changes
     for g in np.unique(p.group):
-        labels = {tuple(row) for row in p.labels[(p.group == g)][::2]}
+        mine = p.group == g
+        centre = p.first[mine].min()
+        out = mine & (p.first == centre) & (p.second != centre)
+        assert out.sum() == DIRECTIONS
+        labels = {tuple(row) for row in p.labels[out]}
         assert len(labels) >= 6  # a neighbour past the arm's reach may end where another one does
+
+
+def test_each_group_compares_one_behaviour_with_itself(pairs):
+    name, protocol, p = pairs
+    same = p.first == p.second
+    if protocol == "paper":
+        assert not same.any()
+        return
+    assert same.sum() == len(np.unique(p.group))
+    stay = get_domain(name).label_of_displacement(np.zeros(2))
+    assert {tuple(row) for row in p.labels[same]} == {stay}
 
 
 def test_split_is_by_group_and_seeded(pairs):

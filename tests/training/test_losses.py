@@ -9,6 +9,7 @@ from training.config import TrainConfig
 from training.losses import LossWeights, forward, joint_loss
 from training.model import JointModel, Standardizer
 from training.plane import plane_path
+from nudge.anchoring import anchor
 
 
 @pytest.fixture
@@ -46,7 +47,8 @@ def test_anchored_and_final_definitions(batch):
     with torch.no_grad():
         p1 = model.trajectory_encoder(tau1)
         v = model.feedback_encoder(words)
-        anchored = tau1 + model.trajectory_decoder(p1 + v) - model.trajectory_decoder(p1)
+        raw = model.trajectory_decoder(p1 + v) - model.trajectory_decoder(p1)
+        anchored = torch.from_numpy(anchor(domain.layout, tau1.numpy(), np.zeros_like(raw.numpy()), raw.numpy()))
         want = ((anchored - tau2)[:, 1:] / 2.0).pow(2).mean()  # s_0 is never changed
         finals = torch.cat([model.trajectory_decoder(p1 + v), anchored])[:, -1]  # (2b, S)
         tip = torch.from_numpy(domain.plane_path(finals.numpy().astype(np.float64))).float()

@@ -2,7 +2,8 @@
 
 - "paper": each pair draws one start and two independent targets: 2 trajectories per pair.
 - "grouped": each group draws one start and ``group_size`` targets, and every ordered pair of distinct
-  trajectories in the group is a labelled pair: ``group_size * (group_size - 1)`` pairs per group.
+  trajectories in the group is a labelled pair, plus the first paired with itself ("stay"):
+  ``group_size * (group_size - 1) + 1`` pairs per group.
 
 Walk styles (a group walks all its trajectories in one style; the models are trained on ``random``, the
 paper's, and evaluated on the others as behaviour they never saw):
@@ -104,7 +105,7 @@ def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, grou
         states.extend(style(start, _cell(rng), rng) for _ in range(per_group))
         for i in range(per_group):
             for j in range(per_group):
-                if i != j and (protocol == "grouped" or i == 0):
+                if (i != j or (i == j == 0 and protocol == "grouped")) and (protocol == "grouped" or i == 0):
                     first.append(base + i)
                     second.append(base + j)
                     group.append(g)

@@ -5,7 +5,8 @@
   controller.
 - "grouped": each group draws a start, a controller and a centre target; 9 episodes reach the centre and
   its 8 STEP-moved neighbours, and the 16 fixed-step pairs (centre -> neighbour, neighbour -> centre) are
-  labelled.
+  labelled, plus the centre paired with itself ("stay": a behaviour compared with itself has not changed,
+  which the data otherwise shows only where two neighbours end in the same place).
 
 Groups take the requested families in turn, so every family gets the same share of the data.
 """
@@ -54,6 +55,8 @@ def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, grou
             states.append(family.run(sim, start, target))
         for j in range(1, len(moved) + 1):
             pairs = [(base, base + j), (base + j, base)] if protocol == "grouped" else [(base, base + j)]
+            if protocol == "grouped" and j == 1:
+                pairs.append((base, base))
             for a, b in pairs:
                 first.append(a)
                 second.append(b)

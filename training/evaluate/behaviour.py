@@ -102,7 +102,7 @@ def score(model: JointModel, domain_name: str, pairs: Pairs, *, limit: int = 600
     out = {}
     for mode in ("anchored", "plain"):
         if mode == "anchored":
-            returned, kept = anchor(tau1, recon, adjusted), anchor(tau1, recon, stayed)
+            returned, kept = anchor(domain.layout, tau1, recon, adjusted), anchor(domain.layout, tau1, recon, stayed)
         else:
             returned, kept = adjusted, stayed
         passed, angles, ratios, stay_err = [], [], [], []

@@ -71,6 +71,40 @@ def config_table(summary: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def generalization_section(summary: dict) -> str:
+    """Behaviour the models were not trained on: the leave-one-family-out matrix (when its file exists),
+    the exported models per family, on Gymnasium episodes and on nav2d walk styles."""
+    from training.evaluate.generalization import markdown as behaviour_markdown
+
+    b = summary.get("behaviour", {})
+    lofo = b.get("leave_one_out_file")
+    head = ["Scores of anchored decoding (what the service returns; `plain` is the paper's D_tau(E_tau(tau)+E_l(f)),"
+            " in `artifacts/summary.json`). Describe: all word groups right. Adjust pass: executed (reacher: MuJoCo "
+            "tracking from the caller's start; nav2d: the grid follower) and judged by the service's rule "
+            "(`nudge/judging.py`). stay error: final position moved by Adjust \"stay\". D(E(τ)) final error: the "
+            "bare reconstruction's.\n"]
+    if lofo is None:
+        head.append("\nThe leave-one-family-out matrix is made by `python -m training generalization` (writes "
+                    "`docs/generalization.json`, which this report embeds); it has not been run for this file.\n\n")
+    else:
+        head.append(f"\nThe leave-one-family-out matrix comes from `python -m training generalization --preset "
+                    f"{lofo['preset']} --seed {lofo['seed']}` ({lofo['seconds']:.0f} s with {lofo['workers']} "
+                    f"workers), embedded from `docs/generalization.json`.\n\n")
+    return "".join(head) + behaviour_markdown({**({"leave_one_out": lofo["leave_one_out"]} if lofo else {}),
+                                               **{k: v for k, v in b.items() if k != "leave_one_out_file"}})
+
+
+def familiarity_section(summary: dict) -> str:
+    lines = ["| model | threshold percentile | flagged: validation (held-out half) | random actions | wrong layout |",
+             "|---|---|---|---|---|"]
+    for key, f in summary.get("familiarity", {}).items():
+        r = f["flag_rates"]
+        cell = lambda k: "–" if r[k]["flagged"] is None else f"{r[k]['flagged']:.3f} (n={r[k]['n']})"
+        lines.append(f"| {key} | {f['threshold_percentile']} | {cell('validation_held_out')} | "
+                     f"{cell('random_actions')} | {cell('wrong_layout')} |")
+    return "\n".join(lines) + "\n"
+
+
 def printed(summary: dict) -> str:
     """The plain-text results the CLI prints."""
     out = ["Results (validation sets):", protocol_table(summary),
@@ -141,6 +175,18 @@ The pipeline's 3-minute budget holds {paper_steps} steps per paper-protocol run,
 still improving when they stop. The same table with {long_steps} steps (about 4 minutes with 2 workers):
 `python -m training ablation --preset long --docs docs` writes [ablation_long.md](ablation_long.md).
 
+## Behaviour the models never saw
+
+{generalization_section(summary)}
+## Familiarity
+
+Every response says how familiar its input is (`nudge/familiarity.py`): the reconstruction error of
+D_tau(E_tau(tau)) and the distance to the nearest training point, each as a percentile of half the validation
+behaviour; above the threshold percentile in either, the input is flagged. The other half of the validation
+behaviour, and clearly foreign behaviour (random actions; a trajectory written in the wrong layout with the right
+shape), measure the flag:
+
+{familiarity_section(summary)}
 ## Figures
 
 - Fig. 3 equivalent, predicted vs true trajectories on validation pairs (top: grouped, bottom: paper):

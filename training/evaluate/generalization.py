@@ -1,0 +1,133 @@
+"""Generalization to behaviour the model never saw (``python -m training generalization``).
+
+- **Leave one family out** (reacher): for each controller family k of
+  :mod:`training.data.reacher_families`, train the exported model's config on every family but k, then
+  score (:mod:`training.evaluate.behaviour`) on fresh groups of family k alone, and on the run's own
+  validation pairs (the families it saw, starts it did not). Plus the model trained on all families,
+  scored on fresh groups of each family.
+- **Gymnasium** (reacher): pairs recorded through ``gymnasium.make("Reacher-v5")`` by a controller none of
+  the families is (:mod:`training.evaluate.gymnasium_episodes`), scored with the all-family model.
+- **Walk styles** (nav2d): the nav2d model, trained on the paper's random walk only, scored on fresh groups
+  of every walk style of :mod:`training.data.nav2d`.
+
+Every test set is drawn from seeds no training run uses.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nudge.domains.reacher import DIRECTIONS
+from training import presets
+from training.config import TrainConfig
+from training.data.pairs import Pairs, make_pairs
+from training.evaluate.behaviour import Scores, score
+
+TEST_GROUPS = 60
+"""Fresh groups per held-out family or walk style."""
+TEST_SEED = 1_000_003
+"""Seeds of the test sets: far from any training seed."""
+GYM_PAIRS = 200
+"""Gymnasium pairs attempted (those not reaching within 5 mm are dropped)."""
+
+
+def test_pairs(domain: str, behaviour: str, seed: int, group_size: int = 10) -> Pairs:
+    per_group = DIRECTIONS + 1 if domain == "reacher" else group_size
+    rng = np.random.default_rng([TEST_SEED, seed, sum(map(ord, behaviour))])
+    return make_pairs(domain, "grouped", TEST_GROUPS * per_group, rng, group_size=group_size,
+                      behaviours=(behaviour,), progress=False)
+
+
+def held_out_config(preset: str, family: str, seed: int, progress: bool) -> TrainConfig:
+    """The exported reacher config, trained without ``family``."""
+    from training.data.reacher import DEFAULT
+    cfg = presets.config(preset, "reacher", "grouped", seed=seed, progress=progress)
+    return TrainConfig(**{**cfg.to_json(), "losses": tuple(cfg.losses),
+                          "behaviours": tuple(f for f in DEFAULT if f != family)})
+
+
+def leave_one_out_job(cfg: TrainConfig, family: str) -> dict:
+    """One row of the matrix: train ``cfg`` (without ``family``), score held out and in distribution."""
+    from training.pipeline import data_for
+    from training.train import train
+
+    train_pairs, val_pairs = data_for(cfg)
+    result = train(cfg, train_pairs, val_pairs)
+    held = score(result.model, "reacher", test_pairs("reacher", family, cfg.seed))
+    seen = score(result.model, "reacher", val_pairs)
+    return {"family": family, "held_out": {k: v.to_json() for k, v in held.items()},
+            "validation": {k: v.to_json() for k, v in seen.items()},
+            "val_desc_accuracy": result.metrics["val_desc_accuracy"], "seconds": round(result.seconds, 1)}
+
+
+def gymnasium_scores(model, seed: int) -> dict:
+    """The all-family reacher model on Reacher-v5 episodes recorded through Gymnasium."""
+    from nudge.domains import get_domain
+    from training.data.pairs import label_pairs
+    from training.evaluate.gymnasium_episodes import record
+
+    g = record(GYM_PAIRS, seed=TEST_SEED + seed)
+    domain = get_domain("reacher")
+    n = len(g.first)
+    trajectories = np.concatenate([g.first, g.second])  # (2n, T, S)
+    first, second = np.arange(n), np.arange(n, 2 * n)
+    labels = label_pairs(domain, trajectories, first, second)
+    pairs = Pairs(trajectories, first, second, labels, first.copy(), np.zeros(n, np.int64), ("gymnasium",))
+    return {"recorded": g.attempted, "kept": n,
+            **{k: v.to_json() for k, v in score(model, "reacher", pairs, limit=n).items()}}
+
+
+def walk_style_scores(model, seed: int) -> dict[str, dict]:
+    from training.data.nav2d import WALKS
+    return {style: {k: v.to_json() for k, v in score(model, "nav2d", test_pairs("nav2d", style, seed)).items()}
+            for style in WALKS}
+
+
+def all_family_scores(model, seed: int, limit: int = 300) -> dict[str, dict]:
+    from training.data.reacher import DEFAULT
+    return {f: {k: v.to_json() for k, v in score(model, "reacher", test_pairs("reacher", f, seed),
+                                                  limit=limit).items()}
+            for f in DEFAULT}
+
+
+def _row(name: str, s: dict, extra: str = "") -> str:
+    sc = Scores(**s)
+    return (f"| {name} | {sc.describe_accuracy:.3f} | {sc.adjust_pass:.3f} | {sc.median_angle_deg:.1f} "
+            f"| {sc.median_change_ratio:.2f} | {sc.stay_median_error * 1e3:.1f} | "
+            f"{sc.reconstruction_median_error * 1e3:.1f} |{extra}")
+
+
+HEAD = ("| {what} | Describe acc. | Adjust pass | median angle ° | median change / STEP | stay error mm "
+        "| D(E(τ)) final error mm |{extra}\n|---|---|---|---|---|---|---|{extra_sep}\n")
+
+
+def markdown(summary: dict) -> str:
+    """The report's section: the matrix, the all-family model per family, Gymnasium, nav2d styles."""
+    mode = "anchored"
+    out = ["### Leave one family out (reacher)\n",
+           "Each row: trained on every family but this one, scored on 60 fresh groups of it (held out), "
+           "and on its own validation pairs (families seen, starts unseen). Anchored decoding, as served.\n",
+           HEAD.format(what="held-out family", extra=" validation: Describe / Adjust pass |", extra_sep="---|")]
+    for row in summary.get("leave_one_out", []):
+        v = Scores(**row["validation"][mode])
+        out.append(_row(row["family"], row["held_out"][mode],
+                        f" {v.describe_accuracy:.3f} / {v.adjust_pass:.3f} |") + "\n")
+    if "all_families" in summary:
+        out += ["\n### The exported model (all families) on fresh groups of each family\n\n",
+                HEAD.format(what="family", extra="", extra_sep="")]
+        out += [_row(f, s[mode]) + "\n" for f, s in summary["all_families"].items()]
+    if "gymnasium" in summary:
+        g = summary["gymnasium"]
+        out += [f"\n### Reacher-v5 episodes recorded through Gymnasium ({g['kept']} clean pairs of "
+                f"{g['recorded']} recorded)\n\n", HEAD.format(what="decoding", extra="", extra_sep="")]
+        out += [_row(m, g[m]) + "\n" for m in ("anchored", "plain")]
+    if "walk_styles" in summary:
+        out += ["\n### nav2d walk styles (trained on `random` only)\n\n",
+                "| style | Describe acc. | Describe within one cell | Adjust pass (grid-executed) | "
+                "stay error cells |\n|---|---|---|---|---|\n"]
+        from nudge.domains.nav2d import CELL
+        for style, s in summary["walk_styles"].items():
+            sc = Scores(**s[mode])
+            out.append(f"| {style} | {sc.describe_accuracy:.3f} | {sc.describe_within_one:.3f} | "
+                       f"{sc.adjust_pass:.3f} | {sc.stay_median_error / CELL:.2f} |\n")
+    return "".join(out)
