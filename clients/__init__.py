@@ -3,7 +3,7 @@
 - :class:`clients.client.NudgeClient`: the typed Python client (numpy in, frozen dataclasses out; see
   :mod:`clients.results`), with deadlines and bounded retry on UNAVAILABLE.
 - ``python clients/cli.py``: the command line (info, health, encode, adjust, describe, extrapolate).
-- ``python clients/bench.py``: the service benchmark.
+- ``python tools/bench.py``: the service benchmark.
 
 Importing this package loads nothing heavy; ``from clients import NudgeClient`` loads grpc and numpy.
 """

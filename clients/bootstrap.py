@@ -1,6 +1,6 @@
 """Lets the client scripts run from any directory and under any python (standard library only).
 
-``clients/cli.py`` and ``clients/bench.py`` are run as scripts. :func:`prepare` puts the repository root on
+``clients/cli.py`` and ``tools/bench.py`` are run as scripts. :func:`prepare` puts the repository root on
 ``sys.path`` (so ``import clients`` works without an install) and, when this python lacks the client's
 dependencies but the README's setup made ``<repo>/.venv``, re-executes the script under ``.venv/bin/python``.
 """

@@ -19,7 +19,7 @@ import grpc
 from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from clients import results as R
-from clients.tensors import TensorError, to_tensor
+from clients.arrays import TensorError, to_tensor
 from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc
 

@@ -1,4 +1,4 @@
-"""The example trajectories shipped with the client (written by ``clients/make_examples.py``), and reading
+"""The example trajectories shipped with the client (written by ``tools/make_examples.py``), and reading
 trajectories from files.
 
 A trajectory file is ``.npy`` (a float array of shape (length, state_dim)) or ``.json``: a list of states

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from clients.tensors import from_tensor
+from clients.arrays import from_tensor
 from nudge.layout import StateField
 from nudge.v1 import nudge_pb2 as pb
 from nudge.vocab import WordGroup

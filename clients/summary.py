@@ -1,6 +1,8 @@
 """Readable text for people at the CLI: each result as a few aligned lines.
 
-Changes on the plane are told in the domain's natural unit (reacher: cm of fingertip travel, nav2d: grid
+Units are the domain's own facts (``Domain.display_unit``, ``rmse_unit``...: the client ships the contract
+package ``nudge``, and Info carries no display units); a domain this build does not know (a newer server)
+is shown in its raw plane units. Changes on the plane are told in the domain's natural unit (reacher: cm of fingertip travel, nav2d: grid
 cells) and as a compass word, with +y as north and +x as east.
 """
 
@@ -9,12 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 from clients import results as R
-from nudge.domains import get_domain, nav2d
+from nudge.domains import DOMAINS, get_domain
 
-PLANE_UNITS = {"reacher": (100.0, "cm"), "nav2d": (1.0 / nav2d.CELL, "cells")}
-# domain -> (factor from plane units, unit name) for the distances shown
-RMSE_UNITS = {"reacher": (1.0, "rad"), "nav2d": (1.0 / nav2d.CELL, "cells")}
-# domain -> (factor, unit) of Verification.tracking_rmse (reacher: joint angles; nav2d: arena units)
 COMPASS = ("east", "north-east", "north", "north-west", "west", "south-west", "south", "south-east")
 # 8 compass words, counter-clockwise from +x, each covering 45 degrees
 
@@ -29,7 +27,8 @@ def compass(vector) -> str:
 
 def movement(vector, domain: str) -> str:
     """(dx, dy) in plane units -> e.g. "4.9 cm north (dx +0.2, dy +4.9)"."""
-    factor, unit = PLANE_UNITS.get(domain, (1.0, "units"))
+    d = DOMAINS.get(domain)
+    factor, unit = (1.0, "units") if d is None else (d.display_scale, d.display_unit)
     raw = np.asarray(vector, np.float64) * factor
     # rounding first, then + 0.0, shows -0.04 as +0.0 rather than -0.0
     v = np.round(raw, 1) + 0.0
@@ -78,8 +77,8 @@ def verification_rows(v: R.VerificationResult | None, domain: str) -> list[tuple
         return [("verified", "not asked (--no-verify)")]
     rows = []
     if v.realized_change is not None:
-        how = "tracked in MuJoCo" if domain == "reacher" else "snapped to the grid"
-        factor, unit = RMSE_UNITS.get(domain, (1.0, ""))
+        d = DOMAINS.get(domain)
+        how, factor, unit = ("executed", 1.0, "") if d is None else (d.executed_as, d.rmse_scale, d.rmse_unit)
         rows.append(("realized", f"{movement(v.realized_change, domain)} {how}, "
                                  f"tracking RMSE {v.tracking_rmse * factor:.4f} {unit}"))
     rows.append(("verified", f"{'PASSED' if v.passed else 'FAILED'}: {v.summary}"))
@@ -89,9 +88,8 @@ def verification_rows(v: R.VerificationResult | None, domain: str) -> list[tuple
 def adjust_text(r: R.AdjustResult, original: np.ndarray) -> str:
     domain = get_domain(r.domain)
     change = domain.final_position(r.trajectory) - domain.final_position(original)
-    what = "fingertip" if r.domain == "reacher" else "agent"
     rows = [("parsed", f"{r.text!r} ({words(r.feedback)})"),
-            ("decoded", f"final {what} moves {movement(change, r.domain)}")]
+            ("decoded", f"final {domain.plane_point} moves {movement(change, r.domain)}")]
     rows += verification_rows(r.verification, r.domain)
     rows.append(("recording", r.recording or "not asked (--no-record)"))
     return _rows(rows)

@@ -1,7 +1,7 @@
 """The error tree shared by training, serving and clients.
 
 Every error a caller can cause or fix is a :class:`NudgeError`. The service maps each class to one gRPC
-status code in exactly one place (``service/errors.py``); anything else is a bug and becomes INTERNAL.
+status code in exactly one place (``service/transport/status.py``); anything else is a bug and becomes INTERNAL.
 """
 
 

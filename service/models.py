@@ -19,7 +19,7 @@ import onnxruntime as ort
 from nudge import manifest as mf
 from nudge.domains import DOMAINS, Domain, get_domain
 from nudge.errors import ArtifactError
-from service.recording_context import EmbeddingContext
+from service.recording.context import EmbeddingContext
 
 
 def session_options() -> ort.SessionOptions:

@@ -17,12 +17,12 @@ from grpc_reflection.v1alpha import reflection
 from nudge.errors import NudgeError
 from nudge.v1 import nudge_pb2, nudge_pb2_grpc
 from service import models
-from service.calllog import CallLog
 from service.config import ServerConfig
-from service.core import Core
-from service.deferred_recorder import DeferredRecorder
-from service.errors import UndecodableRequests
-from service.servicer import NudgeServicer
+from service.engine import Engine
+from service.recording.deferred import DeferredRecorder
+from service.transport.call_log import CallLog
+from service.transport.interceptors import UndecodableRequests
+from service.transport.servicer import NudgeServicer
 from service.verify import verify
 
 SERVICE_NAME = nudge_pb2.DESCRIPTOR.services_by_name["Nudge"].full_name
@@ -90,20 +90,20 @@ class Server:
     def load(self) -> "Server":
         """Load and check every model, then answer: health SERVING."""
         try:
-            core = self._load()
+            engine = self._load()
         except BaseException:
             self.grpc.stop(None)
             raise
-        self.servicer.ready(core)
+        self.servicer.ready(engine)
         for name in ("", SERVICE_NAME):
             self.health.set(name, health_pb2.HealthCheckResponse.SERVING)
         return self
 
-    def _load(self) -> Core:
+    def _load(self) -> Engine:
         served = models.load_all(self.config.artifacts)
         self.config.recordings.mkdir(parents=True, exist_ok=True)
         self.recorder = DeferredRecorder(self.config.recordings, {name: m.context for name, m in served.items()})
-        return Core(served, verify=verify, recorder=self.recorder, record_all=self.config.record_all)
+        return Engine(served, verify=verify, recorder=self.recorder, record_all=self.config.record_all)
 
     def stop(self, grace: float | None = None) -> None:
         """Health NOT_SERVING, let calls in flight finish (up to ``grace`` seconds), close the recorder."""

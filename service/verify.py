@@ -2,11 +2,10 @@
 
 Pure core (numpy, nudge, the MuJoCo reacher); the gRPC layer converts :class:`Verification` to the wire.
 
-Reacher: the decoded trajectory is tracked in MuJoCo (the Reacher-v5 model training used) by the
-torque-limited computed-torque controller of :func:`nudge.domains.reacher_sim.track`. nav2d: the decoded
-trajectory is snapped to the grid and checked for legal one-cell moves
-(:func:`nudge.domains.nav2d.check_moves`). Both then ask the same question of the realized final position:
-how did it change against the original trajectory's final position, and is that the change asked for?
+The domain executes the decoded trajectory (:meth:`nudge.domains.Domain.execute`: the reacher tracks it in
+MuJoCo, nav2d snaps it to the grid and checks its moves); then every domain gets the same question of the
+realized final position: how did it change against the original trajectory's final position
+(:meth:`~nudge.domains.Domain.reference_final`), and is that the change asked for?
 
 * The requested direction is ``domain.direction_of(label)`` normalized, times sign(scale) (scale is λ of
   Extrapolate; Adjust uses 1).
@@ -21,32 +20,26 @@ how did it change against the original trajectory's final position, and is that 
   proportionally less, λ > 1 for no more than λ = 1 (the arm's reach and the grid's walls bound the move).
 * "stay" (or λ = 0) passes when the change gets the domain's own "none, none" label: within THRESHOLD per
   axis on the reacher, no cell on nav2d.
-* Reacher also fails when the tracking RMSE of the joint angles exceeds ``TRACKING_RMSE_MAX`` = 0.05 rad:
-  the fingertip error that causes is about 0.05·(0.21 + 0.11) m ≈ 1.6 cm, below THRESHOLD (1.75 cm), so
-  a passing change is not an artefact of poor tracking; the expert's own trajectories track to ~2e-4 rad.
-* nav2d also fails when a state is off the grid or a step is not a legal one-cell move.
+* A domain with a ``tracking_rmse_max`` (reacher: 0.05 rad of joint angle) also fails when the execution's
+  RMSE exceeds it; one with move rules (nav2d) fails when a state is off the grid or a step is no legal move.
 """
 
 from __future__ import annotations
 
 import math
-import threading
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from nudge.domains import nav2d, reacher
+from nudge.domains import reacher
 from nudge.domains.base import Domain
-from nudge.domains.reacher_sim import ReacherSim, track
-from nudge.errors import InvalidInput, UnknownDomain
+from nudge.errors import InvalidInput
 from nudge.vocab import Label
 
 ANGLE_THRESHOLD_DEG = 45.0
 """Largest angle between realized change and requested direction that passes (see module docstring)."""
 MIN_MOVE_FRACTION = reacher.THRESHOLD / reacher.STEP
 """Least component along the request, as a fraction of the requested length at λ = 1 (0.35)."""
-TRACKING_RMSE_MAX = 0.05
-"""Largest tracking RMSE of the reacher's joint angles (rad) that passes."""
 
 
 @dataclass
@@ -83,17 +76,6 @@ class Verification:
     # nav2d: states further than the tolerance from their cell
 
 
-_local = threading.local()
-
-
-def reacher_sim() -> ReacherSim:
-    """This thread's simulator (one MjData per thread over the shared model; the server runs a pool)."""
-    sim = getattr(_local, "sim", None)
-    if sim is None:
-        sim = _local.sim = ReacherSim()
-    return sim
-
-
 @dataclass
 class _Change:
     requested_direction: np.ndarray
@@ -103,12 +85,12 @@ class _Change:
     # e.g. "moved 4.8 cm at 3° from 'reach higher' (≤ 45°)"
 
 
-def _judge(domain: Domain, change: np.ndarray, label: Label, scale: float, unit: float, unit_name: str) -> _Change:
-    """The direction check shared by both domains; ``unit`` converts plane units to ``unit_name``."""
+def _judge(domain: Domain, change: np.ndarray, label: Label, scale: float) -> _Change:
+    """The direction check every domain shares; distances are told in the domain's display unit."""
     asked = domain.direction_of(label)
     asked_len = float(np.linalg.norm(asked))
     size = float(np.linalg.norm(change))
-    moved = f"moved {size / unit:.1f} {unit_name}"
+    moved = f"moved {domain.display(size)}"
     lam = "" if scale == 1.0 else f" at λ = {scale:g}"
     name = f"'{domain.render(label)}'{lam}"
     if asked_len == 0.0 or scale == 0.0:
@@ -123,14 +105,16 @@ def _judge(domain: Domain, change: np.ndarray, label: Label, scale: float, unit:
     ok = aimed and along >= least
     text = f"{moved} at {angle:.0f}° from {name} ({'≤' if aimed else '>'} {ANGLE_THRESHOLD_DEG:.0f}°)"
     if aimed and not ok:
-        text += f", only {along / unit:.1f} of the {least / unit:.1f} {unit_name} wanted along it"
+        text += (f", only {along * domain.display_scale:.1f} of the {domain.display(least)} wanted along it")
     return _Change(direction, angle, ok, text)
 
 
 def _check_shapes(domain: Domain, original, decoded) -> tuple[np.ndarray, np.ndarray]:
+    """Shape and finiteness of both trajectories, as float32 (no copy of the float32 arrays the engine
+    hands in: it has validated the original against the layout already)."""
     out = []
     for what, t in (("original", original), ("decoded", decoded)):
-        a = np.asarray(t, np.float64)
+        a = np.asarray(t, np.float32)
         if a.shape != domain.layout.shape:
             raise InvalidInput(f"{what} trajectory has shape {a.shape}; expected {domain.layout.shape}")
         if not np.isfinite(a).all():
@@ -139,53 +123,28 @@ def _check_shapes(domain: Domain, original, decoded) -> tuple[np.ndarray, np.nda
     return out[0], out[1]
 
 
-def _verify_reacher(domain: Domain, original, decoded, label, scale) -> Verification:
-    tr = track(reacher_sim(), decoded)
-    original_final = domain.final_position(original)
-    change = tr.final_fingertip - original_final
-    c = _judge(domain, change, label, scale, 0.01, "cm")
-    tracked = tr.rmse <= TRACKING_RMSE_MAX
-    passed = c.ok and tracked
-    rmse = f"tracking RMSE {tr.rmse:.4f} rad" + ("" if tracked else f" > {TRACKING_RMSE_MAX} rad")
-    return Verification(
-        passed=passed, summary=f"fingertip {c.text}: {'passed' if passed else 'failed'}; {rmse}",
-        realized=tr.states, actions=tr.actions, tracking_rmse=tr.rmse,
-        decoded_final=domain.final_position(decoded), realized_final=tr.final_fingertip,
-        original_final=original_final, realized_change=change, requested_direction=c.requested_direction,
-        angle_deg=c.angle_deg, angle_threshold_deg=ANGLE_THRESHOLD_DEG, direction_ok=c.ok)
-
-
-def _verify_nav2d(domain: Domain, original, decoded, label, scale) -> Verification:
-    moves = nav2d.check_moves(decoded)
-    snapped = moves["snapped"]
-    original_final = domain.final_position(nav2d.check_moves(original)["snapped"])
-    realized_final = domain.final_position(snapped).astype(np.float64)
-    change = realized_final - original_final
-    c = _judge(domain, change, label, scale, nav2d.CELL, "cells")
-    passed = c.ok and moves["legal"]
-    legal = (f"all {domain.layout.length - 1} moves legal" if moves["legal"] else
-             f"{len(moves['illegal_steps'])} illegal steps, {len(moves['off_grid_states'])} states off the grid")
-    rmse = float(np.sqrt(np.mean((decoded - snapped) ** 2)))
-    return Verification(
-        passed=passed, summary=f"agent {c.text}, {legal}: {'passed' if passed else 'failed'}",
-        realized=snapped, actions=None, tracking_rmse=rmse,
-        decoded_final=domain.final_position(decoded), realized_final=realized_final,
-        original_final=original_final, realized_change=change, requested_direction=c.requested_direction,
-        angle_deg=c.angle_deg, angle_threshold_deg=ANGLE_THRESHOLD_DEG, direction_ok=c.ok,
-        illegal_steps=moves["illegal_steps"], off_grid_states=moves["off_grid_states"])
-
-
-_CHECKS = {reacher.REACHER.name: _verify_reacher, nav2d.NAV2D.name: _verify_nav2d}
-
-
 def verify(domain: Domain, original, decoded, label: Label, scale: float = 1.0) -> Verification:
     """Execute ``decoded`` (T, S) and check its final position changed from ``original``'s (T, S) the way
     ``label`` asks, scaled by ``scale`` (λ; 0 asks for no change). See the module docstring."""
-    check = _CHECKS.get(domain.name)
-    if check is None:
-        raise UnknownDomain(f"no verification for domain {domain.name!r}; verified domains are {sorted(_CHECKS)}")
     label = domain.vocab.check(label)
     original, decoded = _check_shapes(domain, original, decoded)
     if not math.isfinite(scale):
         raise InvalidInput(f"scale must be a finite number, got {scale}")
-    return check(domain, original, decoded, label, float(scale))
+    ex = domain.execute(decoded)
+    original_final = domain.reference_final(original)
+    change = ex.final - original_final
+    c = _judge(domain, change, label, float(scale))
+    rmse_max = domain.tracking_rmse_max
+    tracked = rmse_max is None or ex.rmse <= rmse_max
+    passed = c.ok and tracked and ex.legal
+    summary = f"{domain.plane_point} {c.text}" + (f", {ex.moves}" if ex.moves else "")
+    summary += f": {'passed' if passed else 'failed'}"
+    if rmse_max is not None:
+        summary += (f"; tracking RMSE {ex.rmse * domain.rmse_scale:.4f} {domain.rmse_unit}"
+                    + ("" if tracked else f" > {rmse_max} {domain.rmse_unit}"))
+    return Verification(
+        passed=passed, summary=summary, realized=ex.states, actions=ex.actions, tracking_rmse=ex.rmse,
+        decoded_final=domain.final_position(decoded), realized_final=ex.final, original_final=original_final,
+        realized_change=change, requested_direction=c.requested_direction, angle_deg=c.angle_deg,
+        angle_threshold_deg=ANGLE_THRESHOLD_DEG, direction_ok=c.ok, illegal_steps=list(ex.illegal_steps),
+        off_grid_states=list(ex.off_grid_states))

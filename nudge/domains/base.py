@@ -1,9 +1,14 @@
-"""What every domain provides: its trajectory layout, its feedback vocabulary and the grammar between
-labels and text."""
+"""What every domain provides: its trajectory layout, its feedback vocabulary, the grammar between
+labels and text, the units of its plane, and how one of its trajectories is executed.
+
+A service or client that needs a fact about a domain reads it here, never from the domain's name: a new
+domain is one new subclass.
+"""
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -11,17 +16,58 @@ from nudge.layout import TrajectoryLayout
 from nudge.vocab import Label, Vocabulary
 
 
+@dataclass
+class Execution:
+    """What came of running a desired trajectory in the domain (simulated, or snapped to its grid)."""
+
+    # (T, S) float32 states actually reached
+    states: np.ndarray
+    # (T-1, A) float32 actions applied, replayable in the domain's simulator; None where there are none
+    actions: np.ndarray | None
+    # (2,) final position reached on the plane, in plane units
+    final: np.ndarray
+    # RMSE between desired and realized states, in the domain's ``rmse_unit``
+    rmse: float
+    # indices of steps that are no legal move (domains with move rules; else empty)
+    illegal_steps: list[int] = field(default_factory=list)
+    # indices of states that are off the domain's grid (domains with a grid; else empty)
+    off_grid_states: list[int] = field(default_factory=list)
+    # one clause about the moves for people, e.g. "all 60 moves legal"; "" where the domain has no rules
+    moves: str = ""
+
+    @property
+    def legal(self) -> bool:
+        """No illegal step and no state off the grid."""
+        return not self.illegal_steps and not self.off_grid_states
+
+
 class Domain(ABC):
-    name: str
     # the name requests use, e.g. "reacher"
-    description: str
+    name: str
     # one line for people
-    layout: TrajectoryLayout
+    description: str
     # what a trajectory is
-    vocab: Vocabulary
+    layout: TrajectoryLayout
     # the feedback word groups
-    examples: tuple[str, ...]
+    vocab: Vocabulary
     # feedback texts a person might send
+    examples: tuple[str, ...]
+    # what the plane point is, for people: "fingertip", "agent"
+    plane_point: str
+    # the plane's own unit, e.g. "m"
+    plane_unit: str
+    # the unit distances on the plane are shown in, e.g. "cm"
+    display_unit: str
+    # display units per plane unit, e.g. 100 (m -> cm)
+    display_scale: float
+    # how execute() runs a trajectory, for people: "tracked in MuJoCo"
+    executed_as: str
+    # the unit of Execution.rmse, as shown, e.g. "rad"
+    rmse_unit: str
+    # shown units per unit of Execution.rmse
+    rmse_scale: float
+    # largest Execution.rmse that still verifies; None where tracking cannot fail (a snapped grid path)
+    tracking_rmse_max: float | None = None
 
     @abstractmethod
     def parse(self, text: str) -> Label:
@@ -43,6 +89,28 @@ class Domain(ABC):
     def plane_path(self, trajectories: np.ndarray) -> np.ndarray:
         """(..., length, S) trajectories -> (..., length, 2): the point that feedback speaks of (nav2d: the
         agent, reacher: the fingertip) on the plane, in plane units."""
+
+    @abstractmethod
+    def workspace(self) -> np.ndarray:
+        """(k, 2) closed outline, in plane units, of where the plane point can be: drawn by recordings."""
+
+    @abstractmethod
+    def execute(self, desired: np.ndarray) -> Execution:
+        """Run the (T, S) float32 ``desired`` trajectory in the domain and report what it realized."""
+
+    def reference_final(self, trajectory: np.ndarray) -> np.ndarray:
+        """(2,) where a reference trajectory (the one feedback was given on) ends, as execution would
+        count it (a grid domain snaps it to its cell); by default its final position."""
+        return self.final_position(trajectory)
+
+    def links(self, trajectories: np.ndarray) -> np.ndarray | None:
+        """(T, k, 2) points of the body per state, joined by lines in recordings (an arm's links); None
+        for a domain whose body is just the plane point."""
+        return None
+
+    def display(self, distance: float) -> str:
+        """A plane distance for people, e.g. "4.8 cm"."""
+        return f"{distance * self.display_scale:.1f} {self.display_unit}"
 
     def final_position(self, trajectories: np.ndarray) -> np.ndarray:
         """(..., length, S) trajectories -> (..., 2) final position on the plane."""

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nudge.domains.base import Domain
+from nudge.domains.base import Domain, Execution
 from nudge.errors import InvalidInput
 from nudge.feedback import AXIS_OF, SIGN_OF, read_moves
 from nudge.layout import StateField, TrajectoryLayout
@@ -61,6 +61,14 @@ class Nav2D(Domain):
     )
     vocab = Vocabulary(tuple(_group(*axis) for axis in AXES))
     examples = ("move 7 right and 3 down", "move 2 left", "go up 5", "stay")
+    plane_point = "agent"
+    plane_unit = "arena"
+    display_unit = "cells"
+    display_scale = 1.0 / CELL
+    executed_as = "snapped to the grid"
+    rmse_unit = "cells"
+    rmse_scale = 1.0 / CELL
+    tracking_rmse_max = None
 
     def parse(self, text: str) -> Label:
         cells = {"x": 0, "y": 0}
@@ -91,6 +99,25 @@ class Nav2D(Domain):
     def plane_path(self, trajectories: np.ndarray) -> np.ndarray:
         t = np.asarray(trajectories, dtype=np.float64)
         return np.stack([t[..., self.layout.column("x")], t[..., self.layout.column("y")]], axis=-1)
+
+    def workspace(self) -> np.ndarray:
+        """The arena: the box the x and y fields are bounded by."""
+        fx, fy = (self.layout.fields[self.layout.column(n)] for n in ("x", "y"))
+        return np.array([[fx.low, fy.low], [fx.high, fy.low], [fx.high, fy.high], [fx.low, fy.high], [fx.low, fy.low]])
+
+    def reference_final(self, trajectory: np.ndarray) -> np.ndarray:
+        """The final state's cell (the agent can only end on one)."""
+        return self.final_position(check_moves(trajectory)["snapped"])
+
+    def execute(self, desired: np.ndarray) -> Execution:
+        """Snap ``desired`` to the grid (:func:`check_moves`): the snapped path is what is realized."""
+        moves = check_moves(desired)
+        snapped = moves["snapped"]
+        legal = (f"all {self.layout.length - 1} moves legal" if moves["legal"] else
+                 f"{len(moves['illegal_steps'])} illegal steps, {len(moves['off_grid_states'])} states off the grid")
+        return Execution(states=snapped, actions=None, final=self.final_position(snapped).astype(np.float64),
+                         rmse=float(np.sqrt(np.mean((np.asarray(desired, np.float64) - snapped) ** 2))),
+                         illegal_steps=moves["illegal_steps"], off_grid_states=moves["off_grid_states"], moves=legal)
 
     @staticmethod
     def _bin(cells: int) -> int:

@@ -23,9 +23,11 @@ spread uniformly on the plane; a component counts when it exceeds ``THRESHOLD``.
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
-from nudge.domains.base import Domain
+from nudge.domains.base import Domain, Execution
 from nudge.feedback import AXIS_OF, read_moves
 from nudge.layout import StateField, TrajectoryLayout
 from nudge.vocab import Label, Vocabulary, WordGroup
@@ -90,6 +92,16 @@ class Reacher(Domain):
     )
     vocab = Vocabulary((WordGroup("x", ("left", "none", "right")), WordGroup("y", ("down", "none", "up"))))
     examples = ("reach higher", "move right", "move down and to the left", "move a bit to the left")
+    plane_point = "fingertip"
+    plane_unit = "m"
+    display_unit = "cm"
+    display_scale = 100.0
+    executed_as = "tracked in MuJoCo"
+    rmse_unit = "rad"
+    rmse_scale = 1.0
+    # the fingertip error a 0.05 rad joint RMSE causes is about 0.05·(LINK0 + LINK1) ≈ 1.6 cm, below THRESHOLD
+    # (1.75 cm), so a passing change is no artefact of poor tracking; the expert tracks to ~2e-4 rad
+    tracking_rmse_max = 0.05
 
     def parse(self, text: str) -> Label:
         words = {"x": "none", "y": "none"}
@@ -114,11 +126,45 @@ class Reacher(Domain):
         t = np.asarray(trajectories)
         return fingertip(t[..., self.layout.column("theta1")], t[..., self.layout.column("theta2")])
 
+    def workspace(self) -> np.ndarray:
+        """The disk the fingertip can reach: radius LINK0 + LINK1 around the shoulder."""
+        a = np.linspace(0.0, 2 * np.pi, 97)
+        return (LINK0 + LINK1) * np.stack([np.cos(a), np.sin(a)], axis=1)
+
+    def links(self, trajectories: np.ndarray) -> np.ndarray:
+        """(T, 3, 2) shoulder, elbow and fingertip per state."""
+        theta1 = np.asarray(trajectories, np.float64)[:, self.layout.column("theta1")]
+        elbow = LINK0 * np.stack([np.cos(theta1), np.sin(theta1)], axis=1)  # (T, 2)
+        return np.stack([np.zeros_like(elbow), elbow, self.plane_path(trajectories)], axis=1)
+
+    def execute(self, desired: np.ndarray) -> Execution:
+        """Track ``desired`` in MuJoCo (Reacher-v5's model) with the computed-torque controller of
+        :func:`nudge.domains.reacher_sim.track`, on this thread's simulator."""
+        from nudge.domains.reacher_sim import track
+
+        tr = track(thread_sim(), desired)
+        return Execution(states=tr.states, actions=tr.actions, final=tr.final_fingertip, rmse=tr.rmse)
+
 
 def direction_vector(k: int) -> np.ndarray:
     """Unit vector of feedback direction k (angle k·45°)."""
     a = 2 * np.pi * k / DIRECTIONS
     return np.array([np.cos(a), np.sin(a)])
+
+
+_local = threading.local()
+
+
+def thread_sim():
+    """This thread's :class:`nudge.domains.reacher_sim.ReacherSim` (one MjData per thread over the shared
+    model; the server runs a pool). Imported here, not at the top: MuJoCo loads only where a trajectory is
+    executed, and reacher_sim itself imports this module."""
+    sim = getattr(_local, "sim", None)
+    if sim is None:
+        from nudge.domains.reacher_sim import ReacherSim
+
+        sim = _local.sim = ReacherSim()
+    return sim
 
 
 REACHER = Reacher()

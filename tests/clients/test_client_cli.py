@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from clients.examples import example_trajectory
-from clients.serverproc import free_port
+from tools.server_process import free_port
 from nudge.domains import REACHER
 
 CLI = Path(__file__).resolve().parents[2] / "clients" / "cli.py"

@@ -1,9 +1,7 @@
-"""The built-in example trajectories: valid for their domain, up to date with the expert, and files read
-back as written."""
+"""The built-in example trajectories: valid for their domain, and files read back as written (that they are
+up to date with the expert is tests/tools/test_make_examples.py)."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,8 +9,6 @@ import pytest
 
 from clients.examples import TrajectoryFileError, example_trajectory, load_trajectory
 from nudge.domains import DOMAINS
-
-REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.parametrize("name", sorted(DOMAINS))
@@ -23,11 +19,6 @@ def test_examples_fit_their_domain_and_differ_by_the_first_example(name):
     domain.layout.validate(after)
     change = domain.final_position(after) - domain.final_position(before)
     assert domain.label_of_displacement(change) == domain.parse(domain.examples[0])
-
-
-def test_committed_examples_match_a_fresh_build():
-    r = subprocess.run([sys.executable, "clients/make_examples.py", "--check"], cwd=REPO, capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
 
 
 def test_trajectory_files(tmp_path):

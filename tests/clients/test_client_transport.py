@@ -13,7 +13,7 @@ import pytest
 from grpc_health.v1 import health, health_pb2, health_pb2_grpc
 
 from clients.client import NudgeClient, NudgeClientError
-from clients.serverproc import free_port
+from tools.server_process import free_port
 from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc
 
@@ -101,7 +101,7 @@ def test_a_malformed_answer_is_a_client_error():
             with pytest.raises(NudgeClientError) as e:
                 c.adjust([[0.0] * 4] * 51, "reach higher")
     assert e.value.code == grpc.StatusCode.INTERNAL and "malformed" in e.value.details
-    assert "816 data bytes" in e.value.details
+    assert "816 bytes) but `data` holds 8 bytes" in e.value.details
 
 
 def test_bad_settings_are_refused():

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from nudge.v1 import nudge_pb2 as pb
-from nudge_wire import TIMEOUT, example, rpc_error, stub, tensor
+from tests.support.rpc import TIMEOUT, example, rpc_error, stub, tensor
 
 INVALID = grpc.StatusCode.INVALID_ARGUMENT
 SHAPE = "expected (51, 4)"
@@ -118,7 +118,7 @@ def test_the_server_still_serves_after_all_bad_input(server):
     assert server.health() == "SERVING"
     r = stub(server).Adjust(adjust(), timeout=TIMEOUT)
     assert r.domain == "reacher" and len(r.trajectory.data) == 51 * 4 * 4
-    assert "INTERNAL" not in server.stderr and "Traceback" not in server.stderr
+    assert "INTERNAL" not in server.output and "Traceback" not in server.output
 
 
 def test_request_bytes_that_are_no_message_are_invalid_argument(server):
@@ -129,4 +129,4 @@ def test_request_bytes_that_are_no_message_are_invalid_argument(server):
         assert error.code() == INVALID, error.details()
         assert f"expected a serialized nudge.v1.{method}Request message" in error.details()
     assert server.health() == "SERVING"
-    assert "Exception deserializing" not in server.stderr and "Traceback" not in server.stderr
+    assert "Exception deserializing" not in server.output and "Traceback" not in server.output

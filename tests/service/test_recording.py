@@ -16,9 +16,9 @@ from rerun.chunk import RrdReader
 from nudge import manifest as mf
 from nudge.domains import NAV2D, REACHER
 from nudge.errors import ArtifactError, InvalidInput, UnknownDomain
-from service.recording import EmbeddingContext, Recorder
-from service.recording_soak import call, random_trajectory
-from service.recording_streams import os_threads
+from service.recording.recorder import EmbeddingContext, Recorder
+from tools.recording_soak import call, random_trajectory
+from service.recording.streams import os_threads
 
 D = 8
 

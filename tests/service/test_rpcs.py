@@ -13,7 +13,7 @@ from grpc_reflection.v1alpha import reflection_pb2, reflection_pb2_grpc
 
 from nudge.domains import get_domain
 from nudge.v1 import nudge_pb2 as pb
-from nudge_wire import TIMEOUT, array, example, stub, tensor
+from tests.support.rpc import TIMEOUT, array, example, stub, tensor
 
 DOMAINS = ("reacher", "nav2d")
 
@@ -207,9 +207,9 @@ def test_a_deadline_ends_a_long_call_and_the_server_keeps_serving(server):
     assert info.value.code() == grpc.StatusCode.DEADLINE_EXCEEDED
     # the server notices between simulations and stops working on it (its log line says so)
     deadline = time.monotonic() + 10
-    while "Extrapolate domain=- code=DEADLINE_EXCEEDED" not in server.stderr and time.monotonic() < deadline:
+    while "Extrapolate domain=- code=DEADLINE_EXCEEDED" not in server.output and time.monotonic() < deadline:
         time.sleep(0.01)
-    assert "Extrapolate domain=- code=DEADLINE_EXCEEDED" in server.stderr
+    assert "Extrapolate domain=- code=DEADLINE_EXCEEDED" in server.output
     assert s.Echo(pb.EchoRequest(), timeout=TIMEOUT) is not None
     assert server.health() == "SERVING"
 
@@ -236,7 +236,7 @@ def test_one_log_line_per_call(server):
     with pytest.raises(grpc.RpcError):
         stub(server).Adjust(pb.AdjustRequest(domain="nav2d", trajectory=tensor(example("nav2d")), feedback="fly"),
                             timeout=TIMEOUT)
-    lines = server.stderr.splitlines()
+    lines = server.output.splitlines()
     assert any("Adjust domain=nav2d code=OK" in line and line.endswith(" ms") for line in lines)
     assert any("Adjust domain=nav2d code=INVALID_ARGUMENT" in line for line in lines)
 
@@ -251,7 +251,7 @@ def test_record_all_records_calls_that_did_not_ask(artifacts, start_server):
 def test_unknown_methods_answer_unimplemented_and_are_not_cached(server):
     from types import SimpleNamespace
 
-    from service.calllog import CallLog
+    from service.transport.call_log import CallLog
 
     for k in range(3):
         call = server.channel().unary_unary(f"/nudge.v1.Nudge/NoSuchMethod{k}")

@@ -18,7 +18,8 @@ from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from nudge import manifest as mf
 from nudge.v1 import nudge_pb2 as pb
-from nudge_wire import REPO, TIMEOUT, example, free_port, stub, tensor
+from tests.support.rpc import REPO, TIMEOUT, example, stub, tensor
+from tools.server_process import free_port
 
 
 def run_service(*args: str, timeout: float = 60) -> subprocess.CompletedProcess:
@@ -181,9 +182,9 @@ def test_health_is_not_serving_until_the_models_are_loaded(artifacts, tmp_path):
 def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifacts, start_server):
     server = start_server(artifacts, "--grace", "20")
     deadline = time.monotonic() + 10  # the line follows health SERVING by a moment
-    while "serving on " + server.address not in server.stdout and time.monotonic() < deadline:
+    while "serving on " + server.address not in server.output and time.monotonic() < deadline:
         time.sleep(0.01)
-    assert "serving on " + server.address in server.stdout
+    assert "serving on " + server.address in server.output
     s = stub(server)
     watch = health_pb2_grpc.HealthStub(server.channel()).Watch(health_pb2.HealthCheckRequest(service=""))
     seen: list[int] = []
@@ -224,8 +225,8 @@ def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifac
     assert {code for _, _, code in results} <= {"OK", "UNAVAILABLE"}, results
     assert seen[0] == health_pb2.HealthCheckResponse.SERVING
     assert health_pb2.HealthCheckResponse.NOT_SERVING in seen[1:], seen
-    assert "shutting down" in server.stderr and "stopped" in server.stderr
-    assert "Traceback" not in server.stderr
+    assert "shutting down" in server.output and "stopped" in server.output
+    assert "Traceback" not in server.output
 
 
 def _until_ended(stream):
@@ -236,7 +237,7 @@ def _until_ended(stream):
 
 
 def test_the_core_imports_no_grpc():
-    r = subprocess.run([sys.executable, "-c", "import sys, service.core, service.models; "
+    r = subprocess.run([sys.executable, "-c", "import sys, service.engine, service.models; "
                         "print(sorted(m for m in sys.modules if m.split('.')[0] in ('grpc', 'torch', 'rerun')))"],
                        cwd=REPO, capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and r.stdout.strip() == "[]", r.stdout + r.stderr

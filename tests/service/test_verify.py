@@ -9,7 +9,10 @@ import pytest
 from nudge.domains import nav2d, reacher
 from nudge.domains import reacher_sim as rs
 from nudge.errors import InvalidInput
-from service.verify import ANGLE_THRESHOLD_DEG, TRACKING_RMSE_MAX, reacher_sim, verify
+from nudge.domains.reacher import REACHER, thread_sim
+from service.verify import ANGLE_THRESHOLD_DEG, verify
+
+TRACKING_RMSE_MAX = REACHER.tracking_rmse_max
 
 R, N = reacher.REACHER, nav2d.NAV2D
 STAY = R.label_of_displacement(np.zeros(2))
@@ -119,7 +122,7 @@ def test_one_simulator_per_thread():
     seen = {}
 
     def grab(i):
-        seen[i] = (reacher_sim(), reacher_sim())
+        seen[i] = (thread_sim(), thread_sim())
 
     threads = [threading.Thread(target=grab, args=(i,)) for i in range(3)]
     for t in threads:

@@ -1,7 +1,7 @@
 """Writes the example trajectories the CLI uses when no --trajectory is given (clients/examples/*.npy).
 
-    python clients/make_examples.py            # rewrite them
-    python clients/make_examples.py --check    # exit 1 if the committed files differ from a fresh build
+    python tools/make_examples.py            # rewrite them
+    python tools/make_examples.py --check    # exit 1 if the committed files differ from a fresh build
 
 Each domain gets a ``before`` behaviour and an ``after`` behaviour that differs from it by the domain's
 first example feedback, so ``cli.py describe`` has a pair to describe:
@@ -63,7 +63,7 @@ def main(argv=None) -> int:
             np.save(path, traj)
             print(f"wrote {path} {traj.shape}")
     if stale:
-        print(f"stale examples {stale}: run python clients/make_examples.py", file=sys.stderr)
+        print(f"stale examples {stale}: run python tools/make_examples.py", file=sys.stderr)
         return 1
     return 0
 

@@ -1,11 +1,11 @@
 """Where one Adjust's server-side time goes, stage by stage, in this process (prints figures; not a test).
 
-    python -m service.stages                    # artifacts/, 20000 calls per stage
-    python -m service.stages --artifacts DIR --calls 5000
+    python -m tools.profile_stages                    # artifacts/, 20000 calls per stage
+    python -m tools.profile_stages --artifacts DIR --calls 5000
 
 Each stage is timed alone, call by call (medians, microseconds), then the whole path bytes -> request ->
 servicer -> response -> bytes, as the server runs it minus gRPC's own transport. The network stages of the
-real server are measured from another process by ``clients/bench.py``. Numbers from a busy machine are
+real server are measured from another process by ``tools/bench.py``. Numbers from a busy machine are
 inflated alike; compare them with each other.
 """
 
@@ -20,22 +20,25 @@ from pathlib import Path
 
 import numpy as np
 
+from nudge import wire
 from nudge.domains import get_domain
 from nudge.v1 import nudge_pb2 as pb
-from service import convert, models
-from service.core import Core
-from service.servicer import NudgeServicer
+from service import models
+from service.engine import Engine
+from service.transport import messages
+from service.transport.servicer import NudgeServicer
 from service.verify import verify
+from tools.timing import InProcessContext, in_process_adjust
 
 
 @dataclass
 class StagesConfig:
-    artifacts: Path = Path("artifacts")
     # the exported models, one directory per domain
-    calls: int = 20000
+    artifacts: Path = Path("artifacts")
     # timed calls per stage (after 1000 untimed ones)
-    feedback: str = "reach higher"
+    calls: int = 20000
     # the reacher feedback of every Adjust
+    feedback: str = "reach higher"
 
     def validate(self) -> "StagesConfig":
         if self.calls < 10:
@@ -43,14 +46,6 @@ class StagesConfig:
         get_domain("reacher").parse(self.feedback)
         self.artifacts = Path(self.artifacts)
         return self
-
-
-class Alive:
-    """Stands in for the gRPC context: the servicer asks it whether the call is still wanted."""
-
-    @staticmethod
-    def is_active() -> bool:
-        return True
 
 
 def median_us(fn, calls: int) -> float:
@@ -75,42 +70,43 @@ def trajectory(domain) -> np.ndarray:
 
 def run(cfg: StagesConfig) -> dict[str, float]:
     served = models.load_all(cfg.artifacts)
-    core = Core(served, verify=verify)
+    engine = Engine(served, verify=verify)
     servicer = NudgeServicer(4 << 20)
-    servicer.ready(core)
-    s = core.get("reacher")
+    servicer.ready(engine)
+    s = engine.served_for("reacher")
     x = trajectory(s.domain)
-    request = pb.AdjustRequest(trajectory=convert.to_tensor(x), feedback=cfg.feedback)
-    wire = request.SerializeToString()
+    request = pb.AdjustRequest(trajectory=wire.to_tensor(x), feedback=cfg.feedback)
+    wire_bytes = request.SerializeToString()
     point = s.model.trajectory_encoder(x[None])
-    fb = s.feedback_of(cfg.feedback)
-    adjusted = core.adjust("reacher", x, cfg.feedback)
-    response = servicer.Adjust(request, Alive())
+    fb = s.feedback(cfg.feedback)
+    adjusted = engine.adjust(s, x, cfg.feedback)
+    ctx = InProcessContext()
+    response = servicer.Adjust(request, ctx)
     n = cfg.calls
     figures = {
-        "request bytes -> AdjustRequest": median_us(lambda: pb.AdjustRequest.FromString(wire), n),
-        "Tensor -> array (convert.to_array)": median_us(lambda: convert.to_array(request.trajectory, "t", s.domain.layout.shape), n),
+        "request bytes -> AdjustRequest": median_us(lambda: pb.AdjustRequest.FromString(wire_bytes), n),
+        "Tensor -> array (nudge.wire.to_array)": median_us(
+            lambda: wire.to_array(request.trajectory, "t", s.domain.layout.shape), n),
         "trajectory check (layout bounds, NaN)": median_us(lambda: s.trajectory(x), n),
-        "feedback text -> label + vector (cached)": median_us(lambda: s.feedback_of(cfg.feedback), n),
+        "feedback text -> label + vector (cached)": median_us(lambda: s.feedback(cfg.feedback), n),
         "E_tau graph (onnxruntime)": median_us(lambda: s.model.trajectory_encoder(x[None]), n),
         "D_tau graph (onnxruntime)": median_us(lambda: s.model.trajectory_decoder(point + fb.vector), n),
-        "core.adjust (all of the above but parsing)": median_us(lambda: core.adjust("reacher", x, cfg.feedback), n),
-        "AdjustResponse build": median_us(lambda: servicer.adjust_response(adjusted, False), n),
+        "engine.adjust (all of the above but parsing)": median_us(lambda: engine.adjust(s, x, cfg.feedback), n),
+        "AdjustResponse build": median_us(lambda: messages.adjust_response(adjusted, False), n),
         "AdjustResponse -> bytes": median_us(response.SerializeToString, n),
-        "servicer.Adjust (request object -> response object)": median_us(lambda: servicer.Adjust(request, Alive()), n),
-        "whole path bytes -> bytes": median_us(
-            lambda: servicer.Adjust(pb.AdjustRequest.FromString(wire), Alive()).SerializeToString(), n),
+        "servicer.Adjust (request object -> response object)": median_us(lambda: servicer.Adjust(request, ctx), n),
+        "whole path bytes -> bytes": median_us(in_process_adjust(servicer, request), n),
         "Echo bytes -> bytes, for reference": median_us(
-            lambda: servicer.Echo(pb.EchoRequest.FromString(b""), Alive()).SerializeToString(), n),
-        "verified core.adjust (MuJoCo tracking)": median_us(
-            lambda: core.adjust("reacher", x, cfg.feedback, verify=True), max(10, n // 50)),
+            lambda: servicer.Echo(pb.EchoRequest.FromString(b""), ctx).SerializeToString(), n),
+        "verified engine.adjust (MuJoCo tracking)": median_us(
+            lambda: engine.adjust(s, x, cfg.feedback, verify=True), max(10, n // 50)),
     }
     return figures
 
 
 def main(argv=None) -> None:
     d = StagesConfig()
-    p = argparse.ArgumentParser(prog="python -m service.stages", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m tools.profile_stages", description=__doc__.splitlines()[0])
     p.add_argument("--artifacts", default=str(d.artifacts), help="exported models (default %(default)s)")
     p.add_argument("--calls", type=int, default=d.calls, help="timed calls per stage (default %(default)s)")
     p.add_argument("--feedback", default=d.feedback, help="reacher feedback (default %(default)r)")

@@ -1,5 +1,6 @@
-"""Timing helpers for ``clients/bench.py``: interleaved sequential latencies, throughput with a fixed number
-of calls in flight, and per-call timing of an in-process function. All return seconds."""
+"""Timing helpers for ``tools/bench.py`` and ``tools/profile_stages.py``: interleaved sequential latencies,
+throughput with a fixed number of calls in flight, per-call timing of an in-process function (all in
+seconds), and the service's Adjust run in process, bytes to bytes, without gRPC."""
 
 from __future__ import annotations
 
@@ -8,6 +9,8 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+
+from nudge.v1 import nudge_pb2 as pb
 
 
 def percentiles(samples: np.ndarray, qs=(50, 90, 99)) -> dict[str, float]:
@@ -76,3 +79,29 @@ def per_call(fn: Callable[[], object], n: int, warmup: int = 0, gap: float = 0.0
         fn()
         out[i] = clock() - t0
     return out
+
+
+class InProcessContext:
+    """The part of grpc.ServicerContext the servicer uses, for calling it without a server."""
+
+    def is_active(self) -> bool:
+        return True
+
+    def time_remaining(self):
+        return None
+
+    def abort(self, code, details):
+        raise RuntimeError(f"{code.name}: {details}")
+
+
+def in_process_adjust(servicer, request: pb.AdjustRequest) -> Callable[[], bytes]:
+    """One Adjust through ``servicer`` as the server runs it minus gRPC's transport: request bytes ->
+    AdjustRequest -> servicer (engine: parse, E_tau, D_tau) -> AdjustResponse -> bytes."""
+    raw = request.SerializeToString()
+    ctx = InProcessContext()
+    parse, handle = pb.AdjustRequest.FromString, servicer.Adjust
+
+    def one() -> bytes:
+        return handle(parse(raw), ctx).SerializeToString()
+
+    return one

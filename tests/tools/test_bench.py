@@ -1,4 +1,4 @@
-"""clients/bench.py runs end to end on a tiny budget and reports every figure (its numbers are not judged
+"""tools/bench.py runs end to end on a tiny budget and reports every figure (its numbers are not judged
 here: speed is measured by running the script, never in a timed test)."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-BENCH = Path(__file__).resolve().parents[2] / "clients" / "bench.py"
+BENCH = Path(__file__).resolve().parents[2] / "tools" / "bench.py"
 
 
 def test_bench_smoke(artifacts, tmp_path):
@@ -23,7 +23,7 @@ def test_bench_smoke(artifacts, tmp_path):
     assert f["echo_throughput"] > 0 and f["adjust_throughput"] > 0 and 0 < f["cold_start_s"] < 60
     assert set(f["wire"]) == {"trajectory/data", "trajectory/values", "64_trajectories/data", "64_trajectories/values"}
     # the readable table shows every target with its verdict
-    from clients.bench import TARGETS, BenchConfig, table
+    from tools.bench import TARGETS, BenchConfig, table
 
     text = table(f, BenchConfig(artifacts=artifacts, calls=20, rounds=1, starts=1))
     verdicts = [line.rsplit(None, 1)[-1] for line in text.splitlines() if line.endswith(("PASS", "FAIL"))]

@@ -1,6 +1,7 @@
 """Run ``python -m service`` as a child process on a free loopback port and wait until it is SERVING.
 
-Used by ``clients/bench.py`` (which times the start) and usable by tests and scripts:
+The one server process of the repository: ``tools/bench.py`` times its start, the tests' fixtures
+(``tests/conftest.py``) serve from it, and scripts can use it:
 
     with ServerProcess(artifacts="artifacts", recordings=tmp) as server:
         NudgeClient(server.target).info()
@@ -22,6 +23,9 @@ from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 ROOT = Path(__file__).resolve().parents[1]
 SERVING = health_pb2.HealthCheckResponse.SERVING
+FAST_REDIAL = [("grpc.initial_reconnect_backoff_ms", 5), ("grpc.min_reconnect_backoff_ms", 5),
+               ("grpc.max_reconnect_backoff_ms", 20)]
+"""Channel options: the default reconnect backoff (1 s) would dominate a sub-second start."""
 
 
 class ServerStartError(RuntimeError):
@@ -41,11 +45,8 @@ def wait_serving(target: str, timeout: float = 30.0, poll: float = 0.01, proc: s
 
     Every ``poll`` seconds: often enough to time a sub-second start to about 1%, rarely enough not to take
     the CPU from a server that is loading on a 2-core machine."""
-    # redial quickly: the default reconnect backoff (1 s) would dominate a sub-second start
-    options = [("grpc.initial_reconnect_backoff_ms", 5), ("grpc.min_reconnect_backoff_ms", 5),
-               ("grpc.max_reconnect_backoff_ms", 20)]
     deadline = time.monotonic() + timeout
-    with grpc.insecure_channel(target, options=options) as channel:
+    with grpc.insecure_channel(target, options=FAST_REDIAL) as channel:
         stub = health_pb2_grpc.HealthStub(channel)
         while True:
             try:
@@ -72,6 +73,7 @@ class ServerProcess:
 
     def __init__(self, artifacts: str | Path = "artifacts", recordings: str | Path | None = None, *,
                  python: str = sys.executable, extra_args: tuple[str, ...] = (), start_timeout: float = 60.0):
+        """``recordings`` None: a temporary directory, removed by :meth:`close`."""
         self.artifacts = Path(artifacts).resolve()
         self._tmp = None if recordings is not None else tempfile.TemporaryDirectory(prefix="nudge-rec-")
         self.recordings = Path(recordings if recordings is not None else self._tmp.name).resolve()
@@ -80,6 +82,7 @@ class ServerProcess:
         self.start_timeout = start_timeout
         self.port = 0
         self.proc: subprocess.Popen | None = None
+        self._channel: grpc.Channel | None = None
         fd, log = tempfile.mkstemp(prefix="nudge-server-", suffix=".log")
         os.close(fd)
         # the child's stdout and stderr, read back when it fails to start
@@ -89,13 +92,37 @@ class ServerProcess:
     def target(self) -> str:
         return f"127.0.0.1:{self.port}"
 
+    address = target
+
+    @property
+    def output(self) -> str:
+        """What the child has printed so far (stdout and stderr together)."""
+        return self.log.read_text(errors="replace")
+
+    def channel(self) -> grpc.Channel:
+        """One channel to the server, kept until :meth:`stop`; it redials quickly while the server starts."""
+        if self._channel is None:
+            self._channel = grpc.insecure_channel(self.target, options=FAST_REDIAL)
+        return self._channel
+
+    def health(self, service: str = "", timeout: float = 2.0) -> str:
+        """The health status name (SERVING, NOT_SERVING, ...), or the error code's name when none answers."""
+        try:
+            r = health_pb2_grpc.HealthStub(self.channel()).Check(health_pb2.HealthCheckRequest(service=service),
+                                                                 timeout=timeout)
+        except grpc.RpcError as e:
+            return e.code().name
+        return health_pb2.HealthCheckResponse.ServingStatus.Name(r.status)
+
     def start(self) -> float:
         self.port = free_port()
         cmd = [self.python, "-m", "service", "--port", str(self.port), "--artifacts", str(self.artifacts),
                "--recordings", str(self.recordings), *self.extra_args]
+        env = dict(os.environ, PYTHONUNBUFFERED="1")
         with open(self.log, "wb") as out:
             t0 = time.monotonic()
-            self.proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+            self.proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                         env=env)
         try:
             t1 = wait_serving(self.target, self.start_timeout, proc=self.proc, log=self.log)
         except BaseException:
@@ -103,13 +130,16 @@ class ServerProcess:
             raise
         return t1 - t0
 
-    def stop(self, timeout: float = 10.0) -> int | None:
-        """SIGTERM (graceful: calls in flight finish), SIGKILL if it lingers; returns the exit status."""
+    def stop(self, sig: int = signal.SIGTERM, timeout: float = 30.0) -> int | None:
+        """``sig`` (SIGTERM: graceful, calls in flight finish), SIGKILL if it lingers; returns the exit status."""
+        if self._channel is not None:
+            self._channel.close()
+            self._channel = None
         p, self.proc = self.proc, None
         if p is None:
             return None
         if p.poll() is None:
-            p.send_signal(signal.SIGTERM)
+            p.send_signal(sig)
             try:
                 p.wait(timeout)
             except subprocess.TimeoutExpired:

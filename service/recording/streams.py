@@ -1,6 +1,6 @@
 """Opening and closing one `.rrd` file per call without leaking rerun-sdk threads (rerun-sdk 0.41).
 
-Measured with ``python -m service.recording_soak --naive`` (see that script): a ``RecordingStream`` per
+Measured with ``python -m tools.recording_soak --naive`` (see that script): a ``RecordingStream`` per
 call, saved with ``save(path, default_blueprint=...)``, flushed, disconnected and deleted, keeps 4 OS
 threads and about 1.6 MB alive per file for the life of the process (rerun issue #2116). Two causes,
 2 threads each:

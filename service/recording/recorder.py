@@ -5,9 +5,10 @@ The server makes one :class:`Recorder` with its recordings directory and the per
 verify`` passes) and returns its path. Names are chosen here (``adjust-reacher-20261212T231501-000042.rrd``)
 and reserved with an exclusive create, so concurrent calls and servers sharing a directory never
 collide. Thread-safe: files are written one at a time, and any number of them leaves threads and
-memory flat (``service.recording_streams`` says how, ``python -m service.recording_soak`` measures it).
+memory flat (``service.recording.streams`` says how, ``python -m tools.recording_soak`` measures it).
 
-What a file shows is in ``service.recording_scene``, its default layout in ``service.recording_layout``.
+What a file shows is in ``service.recording.scene``, its default layout in ``service.recording.blueprint``.
+Every call takes the :class:`Domain` itself (the engine has it); a name is looked up for scripts.
 """
 
 from __future__ import annotations
@@ -16,15 +17,16 @@ import contextlib
 import threading
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Sequence
+
 import numpy as np
 
 from nudge.domains import Domain, get_domain
 from nudge.errors import InvalidInput, UnknownDomain
 
-from service import recording_scene as scene
-from service.recording_context import EmbeddingContext
-from service.recording_layout import application_id, blueprint
-from service import recording_streams
+from service.recording import scene, streams
+from service.recording.blueprint import application_id, blueprint
+from service.recording.context import EmbeddingContext
 
 __all__ = ["EmbeddingContext", "Recorder"]
 
@@ -34,18 +36,19 @@ class Recorder:
         self.directory = Path(directory).resolve()
         self.directory.mkdir(parents=True, exist_ok=True)
         self.contexts = dict(contexts)
-        self._open = recording_streams.open_file
         # opens one file's stream (an attribute so that the soak script can swap in the leaking pattern)
+        self._open = streams.open_file
         self._blueprints: dict[tuple[str, str], object] = {}
-        self._lock = threading.Lock()
         # guards the counter, the blueprint cache and the closed flag
+        self._lock = threading.Lock()
         self._counter = 0
         self._closed = False
 
     # --- the three calls -----------------------------------------------------------------------------
 
-    def adjust(self, *, domain, original, adjusted, realized, point_before, point_after, feedback_vector,
-               feedback_text, words, summary) -> Path:
+    def adjust(self, *, domain: Domain | str, original: np.ndarray, adjusted: np.ndarray,
+               realized: np.ndarray | None, point_before: np.ndarray, point_after: np.ndarray,
+               feedback_vector: np.ndarray, feedback_text: str, words: Sequence, summary: str) -> Path:
         d, ctx = self._domain(domain)
         original, adjusted = _trajectory(d, original, "original"), _trajectory(d, adjusted, "adjusted")
         realized = None if realized is None else _trajectory(d, realized, "realized")
@@ -72,8 +75,9 @@ class Recorder:
             ]))
         return path
 
-    def describe(self, *, domain, before, after, point_before, point_after, text,
-                 distributions: dict[str, np.ndarray], confidence) -> Path:
+    def describe(self, *, domain: Domain | str, before: np.ndarray, after: np.ndarray, point_before: np.ndarray,
+                 point_after: np.ndarray, text: str, distributions: dict[str, np.ndarray],
+                 confidence: float) -> Path:
         d, ctx = self._domain(domain)
         before, after = _trajectory(d, before, "before"), _trajectory(d, after, "after")
         with self._file(d, "describe") as (rec, path):
@@ -96,8 +100,10 @@ class Recorder:
             ]))
         return path
 
-    def extrapolate(self, *, domain, original, lambdas, trajectories, realized, points, point_before,
-                    feedback_vector, feedback_text, words) -> Path:
+    def extrapolate(self, *, domain: Domain | str, original: np.ndarray, lambdas: np.ndarray,
+                    trajectories: np.ndarray, realized: np.ndarray | None, points: np.ndarray,
+                    point_before: np.ndarray, feedback_vector: np.ndarray, feedback_text: str,
+                    words: Sequence) -> Path:
         d, ctx = self._domain(domain)
         original = _trajectory(d, original, "original")
         lambdas = np.asarray(lambdas, np.float64).reshape(-1)
@@ -133,7 +139,7 @@ class Recorder:
         """Stop recording: later calls raise. Each file's stream is already freed when its call returns."""
         with self._lock:
             self._closed = True
-        recording_streams.release_orphans()
+        streams.release_orphans()
 
     # --- helpers -------------------------------------------------------------------------------------
 

@@ -10,7 +10,7 @@ import rerun.blueprint as rrb
 
 from nudge.domains import Domain
 
-from service.recording_scene import EMBEDDING, LAMBDA, PLANE, STEP, TEXT, WORDS, workspace
+from service.recording.scene import EMBEDDING, LAMBDA, PLANE, STEP, TEXT, WORDS, workspace
 
 KINDS = ("adjust", "describe", "extrapolate")
 

@@ -1,11 +1,14 @@
-"""The service's pure core: numpy in, numpy out; no gRPC here.
+"""The service's pure engine: numpy in, numpy out; no gRPC here.
 
 Encode, Adjust, Describe and Extrapolate of the paper (§3-4) over the served :class:`DomainModel` s, with
 optional verification (``service.verify``) and recording (``service.recording``) handed in by the server.
+The transport resolves a request's domain once (:meth:`Engine.served_for`) and hands the :class:`Served`
+to every call; each call checks its trajectories once, against the domain's layout.
 
-Speed: each feedback label's vector E_l(f) is computed once at start for every label of the domain (the
-vocabulary is small: 9 labels for reacher, 3600 for nav2d), and parsed texts are cached, so Adjust runs two
-graphs per call (E_tau, then D_tau) and Describe two (E_tau on both trajectories in one batch, then D_l).
+Speed: each feedback label's :class:`Feedback` (its text, words and vector E_l(f)) is built once at start
+for every label of the domain (the vocabulary is small: 9 labels for reacher, 3600 for nav2d), and parsed
+texts are cached, so Adjust runs two graphs per call (E_tau, then D_tau) and Describe two (E_tau on both
+trajectories in one batch, then D_l).
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Callable, Protocol
 
 import numpy as np
 
@@ -21,8 +24,10 @@ from nudge.domains import DEFAULT_DOMAIN, Domain, get_domain
 from nudge.errors import InvalidInput, NudgeError, UnknownDomain
 from nudge.vocab import Label
 
-if TYPE_CHECKING:  # the core takes loaded models; it needs no onnxruntime itself
+if TYPE_CHECKING:  # the engine takes loaded models and a recorder; it needs neither onnxruntime nor rerun
     from service.models import DomainModel
+    from service.recording.deferred import DeferredRecorder
+    from service.verify import Verification
 
 MAX_LAMBDAS = 64
 """Most λ values one Extrapolate call may ask for (each one is a decode, and a simulation when verified)."""
@@ -45,76 +50,91 @@ Alive = Callable[[], bool]
 """Asked between expensive steps; False stops the call with :class:`CallEnded`."""
 
 
+class Verify(Protocol):
+    """``service.verify.verify``: executes ``decoded`` and judges its change from ``original``."""
+
+    def __call__(self, domain: Domain, original: np.ndarray, decoded: np.ndarray, label: Label,
+                 scale: float = 1.0) -> Verification: ...
+
+
 @dataclass(frozen=True)
 class Feedback:
-    label: Label
     # one word index per group
-    text: str
+    label: Label
     # canonical text of the label, e.g. "reach higher"
-    words: tuple[tuple[str, str], ...]
+    text: str
     # (group, word) per group
-    vector: np.ndarray
+    words: tuple[tuple[str, str], ...]
     # E_l(f), (D,) float32
+    vector: np.ndarray
 
 
 @dataclass
 class Adjusted:
+    # the domain's name, as answers carry it
     domain: str
     feedback: Feedback
-    trajectory: np.ndarray
     # D_tau(E_tau(tau) + E_l(f)), (T, S)
-    point_before: np.ndarray
+    trajectory: np.ndarray
     # E_tau(tau), (D,)
-    point_after: np.ndarray
+    point_before: np.ndarray
     # E_tau(tau) + E_l(f), (D,)
-    verification: Any = None
-    # service.verify.Verification or None
-    recording: str = ""
+    point_after: np.ndarray
+    # None when not asked for
+    verification: Verification | None = None
     # path of the .rrd written, "" when none
+    recording: str = ""
 
 
 @dataclass
 class Described:
+    # the domain's name, as answers carry it
     domain: str
-    feedback: Feedback
     # the most likely label (its vector is E_l of that label)
-    distributions: dict[str, np.ndarray]
+    feedback: Feedback
     # group name -> probabilities over the group's words
-    confidence: float
+    distributions: dict[str, np.ndarray]
     # product over groups of the chosen word's probability
+    confidence: float
+    # E_tau(before), (D,)
     point_before: np.ndarray
+    # E_tau(after), (D,)
     point_after: np.ndarray
+    # path of the .rrd written, "" when none
     recording: str = ""
 
 
 @dataclass
 class Extrapolated:
+    # the domain's name, as answers carry it
     domain: str
     feedback: Feedback
-    lambdas: np.ndarray
     # (n,) float64
-    trajectories: np.ndarray
+    lambdas: np.ndarray
     # (n, T, S)
-    points: np.ndarray
+    trajectories: np.ndarray
     # (n, D): E_tau(tau) + lambda E_l(f)
-    final_positions: np.ndarray
+    points: np.ndarray
     # (n, 2) on the domain's plane
-    verifications: list
+    final_positions: np.ndarray
     # one Verification per lambda, or [] when not verified
+    verifications: list[Verification]
+    # E_tau(tau), (D,)
     point_before: np.ndarray
+    # path of the .rrd written, "" when none
     recording: str = ""
 
 
 @dataclass(frozen=True)
 class Limits:
-    max_lambdas: int = MAX_LAMBDAS
     # see MAX_LAMBDAS
-    max_abs_lambda: float = MAX_ABS_LAMBDA
+    max_lambdas: int = MAX_LAMBDAS
     # see MAX_ABS_LAMBDA
+    max_abs_lambda: float = MAX_ABS_LAMBDA
 
 
 class Served:
-    """One domain's model plus what the core precomputes for it."""
+    """One domain's model plus what the engine precomputes for it."""
 
     def __init__(self, model: DomainModel):
         self.model = model
@@ -124,42 +144,41 @@ class Served:
         self.low = np.array([f.low for f in layout.fields], np.float32)
         self.high = np.array([f.high for f in layout.fields], np.float32)
         labels = self.domain.all_labels()
-        vectors = model.feedback_encoder(self.domain.vocab.bag_of_words(labels))  # (n_labels, D)
-        self.vectors = {label: vectors[i] for i, label in enumerate(labels)}
-        self.feedback_of = functools.lru_cache(maxsize=PARSE_CACHE)(self._feedback_of)
-
-    def _feedback_of(self, text: str) -> Feedback:
-        label = self.domain.parse(text)
         vocab = self.domain.vocab
-        words = tuple((g.name, g.words[k]) for g, k in zip(vocab.groups, label))
-        return Feedback(label, self.domain.render(label), words, self.vectors[label])
+        vectors = model.feedback_encoder(vocab.bag_of_words(labels))  # (n_labels, D)
+        # every label's Feedback, built once: Describe reads it by label, parsing by the text's label
+        self.by_label: dict[Label, Feedback] = {
+            label: Feedback(label, self.domain.render(label),
+                            tuple((g.name, g.words[k]) for g, k in zip(vocab.groups, label)), vectors[i])
+            for i, label in enumerate(labels)}
+        # the one cache of parsed texts (bounded; texts that fail to parse raise and are not cached)
+        self.feedback = functools.lru_cache(maxsize=PARSE_CACHE)(self._parse)
 
-    def feedback_of_label(self, label: Label) -> Feedback:
-        return self._feedback_of(self.domain.render(label))
+    def _parse(self, text: str) -> Feedback:
+        return self.by_label[self.domain.parse(text)]
 
     def trajectory(self, x: np.ndarray, what: str = "trajectory") -> np.ndarray:
-        """Fast check of a (T, S) trajectory; on any failure the layout's own check words the error."""
+        """The one check of a (T, S) float32 trajectory; on any failure the layout's own check words the error."""
         if x.shape != self.domain.layout.shape or not ((x >= self.low) & (x <= self.high)).all():
             self.domain.layout.validate(x, what=what)
         return x
 
 
-class Core:
-    def __init__(self, models: dict[str, DomainModel], *, verify: Callable | None = None,
-                 recorder: Any = None, record_all: bool = False, limits: Limits = Limits()):
+class Engine:
+    def __init__(self, models: dict[str, DomainModel], *, verify: Verify | None = None,
+                 recorder: DeferredRecorder | None = None, record_all: bool = False, limits: Limits = Limits()):
         if not models:
-            raise ValueError("the core needs at least one domain model")
+            raise ValueError("the engine needs at least one domain model")
         self.served = {name: Served(m) for name, m in models.items()}
+        # service.verify.verify, or None when this server does not verify
         self.verify_fn = verify
-        # service.verify.verify(domain, original, decoded, label, scale) -> Verification
+        # writes the .rrd files, or None when recordings are off
         self.recorder = recorder
-        # service.recording.Recorder, or None when recordings are off
         self.record_all = record_all
         self.limits = limits
 
-    # --- lookup -------------------------------------------------------------------------------------
-
-    def get(self, name: str) -> Served:
+    def served_for(self, name: str) -> Served:
+        """The served domain a request names ("" = the default); the transport asks once per call."""
         served = self.served.get(name or DEFAULT_DOMAIN)
         if served is None:
             get_domain(name)  # raises UnknownDomain, naming this build's domains, for names it does not know
@@ -169,18 +188,16 @@ class Core:
 
     # --- the four calls -----------------------------------------------------------------------------
 
-    def encode_trajectory(self, domain: str, trajectory: np.ndarray) -> np.ndarray:
-        s = self.get(domain)
+    def encode_trajectory(self, s: Served, trajectory: np.ndarray) -> np.ndarray:
         return s.model.trajectory_encoder(s.trajectory(trajectory)[None])[0]
 
-    def encode_feedback(self, domain: str, text: str) -> Feedback:
-        return self.get(domain).feedback_of(text)
+    def encode_feedback(self, s: Served, text: str) -> Feedback:
+        return s.feedback(text)
 
-    def adjust(self, domain: str, trajectory: np.ndarray, text: str, *, verify: bool = False,
+    def adjust(self, s: Served, trajectory: np.ndarray, text: str, *, verify: bool = False,
                record: bool = False, alive: Alive | None = None) -> Adjusted:
-        s = self.get(domain)
         tau = s.trajectory(trajectory)
-        fb = s.feedback_of(text)
+        fb = s.feedback(text)
         before = s.model.trajectory_encoder(tau[None])  # (1, D)
         after = before + fb.vector
         out = Adjusted(s.domain.name, fb, s.model.trajectory_decoder(after)[0], before[0], after[0])
@@ -189,17 +206,15 @@ class Core:
             out.verification = self._verify(s, tau, out.trajectory, fb.label, 1.0)
         if self._recording(record):
             check_alive(alive)
+            v = out.verification
             out.recording = str(self.recorder.adjust(
-                domain=s.domain.name, original=tau, adjusted=out.trajectory,
-                realized=None if out.verification is None else out.verification.realized,
+                domain=s.domain, original=tau, adjusted=out.trajectory, realized=None if v is None else v.realized,
                 point_before=out.point_before, point_after=out.point_after, feedback_vector=fb.vector,
-                feedback_text=fb.text, words=fb.words,
-                summary="" if out.verification is None else out.verification.summary))
+                feedback_text=fb.text, words=fb.words, summary="" if v is None else v.summary))
         return out
 
-    def describe(self, domain: str, before: np.ndarray, after: np.ndarray, *, record: bool = False,
+    def describe(self, s: Served, before: np.ndarray, after: np.ndarray, *, record: bool = False,
                  alive: Alive | None = None) -> Described:
-        s = self.get(domain)
         pair = np.stack([s.trajectory(before, "before"), s.trajectory(after, "after")])  # (2, T, S)
         points = s.model.trajectory_encoder(pair)  # (2, D)
         probs = s.model.feedback_decoder(points[1:] - points[:1])[0]  # (V,)
@@ -207,20 +222,19 @@ class Core:
         label = tuple(int(k) for k in vocab.argmax(probs)[0])
         distributions = {g.name: probs[sl] for g, sl in zip(vocab.groups, vocab.slices)}
         confidence = math.prod(float(probs[sl][k]) for sl, k in zip(vocab.slices, label))
-        out = Described(s.domain.name, s.feedback_of_label(label), distributions, confidence, points[0], points[1])
+        out = Described(s.domain.name, s.by_label[label], distributions, confidence, points[0], points[1])
         if self._recording(record):
             check_alive(alive)
             out.recording = str(self.recorder.describe(
-                domain=s.domain.name, before=pair[0], after=pair[1], point_before=points[0],
+                domain=s.domain, before=pair[0], after=pair[1], point_before=points[0],
                 point_after=points[1], text=out.feedback.text, distributions=distributions,
                 confidence=confidence))
         return out
 
-    def extrapolate(self, domain: str, trajectory: np.ndarray, text: str, *, lambdas=None, lambda_range=None,
+    def extrapolate(self, s: Served, trajectory: np.ndarray, text: str, *, lambdas=None, lambda_range=None,
                     verify: bool = False, record: bool = False, alive: Alive | None = None) -> Extrapolated:
-        s = self.get(domain)
         tau = s.trajectory(trajectory)
-        fb = s.feedback_of(text)
+        fb = s.feedback(text)
         lam = self.resolve_lambdas(lambdas, lambda_range)
         before = s.model.trajectory_encoder(tau[None])  # (1, D)
         points = (before + lam[:, None].astype(np.float32) * fb.vector).astype(np.float32)  # (n, D)
@@ -235,7 +249,7 @@ class Core:
             check_alive(alive)
             realized = np.stack([v.realized for v in out.verifications]) if out.verifications else None
             out.recording = str(self.recorder.extrapolate(
-                domain=s.domain.name, original=tau, lambdas=lam, trajectories=trajectories, realized=realized,
+                domain=s.domain, original=tau, lambdas=lam, trajectories=trajectories, realized=realized,
                 points=points, point_before=before[0], feedback_vector=fb.vector, feedback_text=fb.text,
                 words=fb.words))
         return out

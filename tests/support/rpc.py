@@ -1,4 +1,4 @@
-"""Helpers of the service tests: wire tensors, stubs, and the example trajectories."""
+"""Making calls in tests: wire tensors through the shared codec, stubs, expected failures, examples."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from clients.examples import example_trajectory
-from clients.serverproc import free_port  # noqa: F401 - re-exported for the service tests
+from nudge import wire
 from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc as pb_grpc
 
@@ -19,22 +19,16 @@ TIMEOUT = 30.0
 
 
 def tensor(a, values: bool = False, **override) -> pb.Tensor:
-    a = np.asarray(a, np.float32)
-    t = pb.Tensor(shape=a.shape, dtype=pb.DTYPE_FLOAT32)
-    if values:
-        t.values.extend(a.ravel().tolist())
-    else:
-        t.data = a.astype("<f4").tobytes()
+    """``a`` as a Tensor (shared codec), then with the fields in ``override`` set as given (to break it)."""
+    t = wire.to_tensor(a, values)
     for k, v in override.items():
         setattr(t, k, v)
     return t
 
 
 def array(t: pb.Tensor) -> np.ndarray:
-    assert t.dtype == pb.DTYPE_FLOAT32
     assert bool(t.data) != bool(t.values), "exactly one payload"
-    a = np.frombuffer(t.data, "<f4") if t.data else np.array(t.values, np.float32)
-    return a.reshape(tuple(t.shape))
+    return wire.to_array(t)
 
 
 def stub(server) -> pb_grpc.NudgeStub:

@@ -1,6 +1,6 @@
 """The fixed 3-D view of one domain's embedding that every recording uses.
 
-Training saves a projection (a mean and three principal directions of the validation points) in the
+The math is :mod:`nudge.projection` (numpy only, importable by training). Training saves a projection (a mean and three principal directions of the validation points) in the
 manifest and the validation points, already projected, in ``validation_points.npy``. Recordings draw
 every point and vector through the same projection, so two recordings of one model share their axes.
 """
@@ -13,17 +13,18 @@ from pathlib import Path
 import numpy as np
 
 from nudge import manifest as mf
+from nudge import projection
 from nudge.errors import ArtifactError, InvalidInput
 
 
 @dataclass(frozen=True, eq=False)
 class EmbeddingContext:
-    mean: np.ndarray
     # (D,) subtracted before projecting, from manifest.projection["mean"]
-    components: np.ndarray
+    mean: np.ndarray
     # (3, D) the projection's rows, from manifest.projection["components"]
-    points: np.ndarray
+    components: np.ndarray
     # (n, 3) the validation set's points, already projected: static context in every recording
+    points: np.ndarray
 
     def __post_init__(self):
         # The server may hand in the manifest's JSON lists; store float32 arrays and check them once here.
@@ -77,9 +78,10 @@ class EmbeddingContext:
         z = np.asarray(z, np.float32)
         if z.shape[-1:] != (self.dim,):
             raise InvalidInput(f"a point to project has shape {z.shape}; expected (..., {self.dim})")
-        return (z - self.mean) @ self.components.T  # (..., D) @ (D, 3) -> (..., 3)
+        return projection.project(z, self.mean, self.components)
 
     def project_vector(self, z, v) -> np.ndarray:
         """Where the feedback vector ``v`` applied at ``z`` points in the view: project(z+v) - project(z)."""
         z = np.asarray(z, np.float32)
-        return self.project(z + np.asarray(v, np.float32)) - self.project(z)
+        self.project(z)  # checks the shape
+        return projection.project_vector(z, v, self.mean, self.components)

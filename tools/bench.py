@@ -1,8 +1,8 @@
 """Benchmark of the nudge service, side by side in one run (prints figures; not a test).
 
-    python clients/bench.py                       # artifacts/, 2000 calls, 8 in flight (~20 s)
-    python clients/bench.py --calls 200 --starts 1 --json
-    python clients/bench.py --server-arg=--workers --server-arg=4
+    python tools/bench.py                       # artifacts/, 2000 calls, 8 in flight (~20 s)
+    python tools/bench.py --calls 200 --starts 1 --json
+    python tools/bench.py --server-arg=--workers --server-arg=4
 
 Starts its own server (``python -m service``, default flags) on a free loopback port, then measures from
 this process over loopback:
@@ -13,7 +13,7 @@ this process over loopback:
    --rounds interleaved rounds), each as a ratio to Echo;
 3. verified Adjust p50 (MuJoCo tracking, no recording);
 4. server-side compute + (de)serialization of one Adjust, in this process with the service's own modules:
-   bytes -> AdjustRequest -> servicer (core: parse, E_tau, D_tau) -> AdjustResponse -> bytes;
+   bytes -> AdjustRequest -> servicer (engine: parse, E_tau, D_tau) -> AdjustResponse -> bytes;
 5. the tensor wire encodings: raw little-endian float32 ``data`` vs packed ``repeated float values``,
    encode+decode time and message size, for one trajectory and for a full Extrapolate's worth.
 
@@ -42,14 +42,14 @@ from dataclasses import dataclass, fields
 import grpc
 import numpy as np
 
-from clients import timing
+from clients.arrays import from_tensor, to_tensor
 from clients.client import NudgeClient
 from clients.examples import example_trajectory
-from clients.serverproc import ServerProcess
-from clients.tensors import from_tensor, to_tensor
 from nudge.manifest import MANIFEST
 from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc
+from tools import timing
+from tools.server_process import ServerProcess
 
 TARGETS = {
     "adjust_echo_p50_ratio": ("<=", 1.15),
@@ -103,19 +103,6 @@ class BenchConfig:
         return max(10, self.calls // 10)
 
 
-class _InProcessContext:
-    """The part of grpc.ServicerContext the servicer uses, for calling it without a server."""
-
-    def is_active(self) -> bool:
-        return True
-
-    def time_remaining(self):
-        return None
-
-    def abort(self, code, details):
-        raise RuntimeError(f"{code.name}: {details}")
-
-
 # ---- phases ----------------------------------------------------------------------------------------------
 
 def cold_starts(cfg: BenchConfig, recordings: Path) -> tuple[list[float], ServerProcess]:
@@ -130,7 +117,7 @@ def cold_starts(cfg: BenchConfig, recordings: Path) -> tuple[list[float], Server
 
 
 CALL_LOG_LINE = rb"\b%s domain=\S+ code=OK ([0-9.]+) ms"
-"""The server's per-call log line of a successful call, with its handler time (service/calllog.py)."""
+"""The server's per-call log line of a successful call, with its handler time (service/transport/call_log.py)."""
 IDLE_GAP_S = 0.0005
 """Pause before each call of the in-process "after idle" figure: about the time between two RPCs."""
 
@@ -182,23 +169,18 @@ def grpc_phase(cfg: BenchConfig, server: ServerProcess) -> dict:
 
 
 def in_process_adjust(cfg: BenchConfig) -> tuple[np.ndarray, np.ndarray]:
-    """Seconds per Adjust through the service's own servicer, without gRPC: (de)serialization + core.
+    """Seconds per Adjust through the service's own servicer, without gRPC: (de)serialization + engine.
 
     Twice: back to back (the figure the target is about), and each call after an idle pause of
     IDLE_GAP_S, as calls arrive in a server (caches and CPU have cooled a little by then)."""
     from service import models
-    from service.core import Core
-    from service.servicer import NudgeServicer
+    from service.engine import Engine
+    from service.transport.servicer import NudgeServicer
 
     servicer = NudgeServicer(max_message_bytes=4 * 1024 * 1024)
-    servicer.ready(Core(models.load_all(cfg.artifacts)))
-    raw = pb.AdjustRequest(domain=DOMAIN, trajectory=to_tensor(example_trajectory(DOMAIN)),
-                           feedback=FEEDBACK).SerializeToString()
-    ctx = _InProcessContext()
-    parse, handle = pb.AdjustRequest.FromString, servicer.Adjust
-
-    def one() -> bytes:
-        return handle(parse(raw), ctx).SerializeToString()
+    servicer.ready(Engine(models.load_all(cfg.artifacts)))
+    one = timing.in_process_adjust(servicer, pb.AdjustRequest(
+        domain=DOMAIN, trajectory=to_tensor(example_trajectory(DOMAIN)), feedback=FEEDBACK))
 
     hot = timing.per_call(one, cfg.calls, warmup=min(200, cfg.calls))
     idle = timing.per_call(one, cfg.calls, gap=IDLE_GAP_S)

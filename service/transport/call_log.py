@@ -7,7 +7,7 @@ import time
 
 import grpc
 
-from service.interceptors import UnaryInterceptor
+from service.transport.interceptors import UnaryInterceptor
 
 log = logging.getLogger("service.calls")
 

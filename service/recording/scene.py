@@ -1,12 +1,12 @@
 """What a recording draws, one function per piece, each logging onto a given stream.
 
-Entity tree (the blueprint in ``service.recording_layout`` shows one view per subtree):
+Entity tree (the blueprint in ``service.recording.blueprint`` shows one view per subtree):
 
-- ``plane/...``: the domain's plane in its units (reacher fingertip in metres, nav2d arena units).
+- ``plane/...``: the domain's plane in its units (``Domain.plane_unit``: reacher metres, nav2d arena units).
   ``plane`` carries a y-flip transform, because Rerun's 2D view draws y downwards and ignores
   ViewCoordinates (rerun issue #1387); the logged values stay in physical coordinates, y up.
   ``plane/<name>/path`` is a path (static), ``plane/<name>/position`` the current position per step and
-  ``plane/<name>/arm`` the reacher's links (shoulder -> elbow -> fingertip) per step, on the time lines
+  ``plane/<name>/arm`` the body's links (``Domain.links``: the reacher's arm) (shoulder -> elbow -> fingertip) per step, on the time lines
   ``step`` (state index) and ``time`` (seconds, step x layout.dt).
 - ``embedding/...``: the 3-D view of the embedding (``EmbeddingContext``): the validation points, the
   points before and after, the feedback as an arrow.
@@ -21,10 +21,9 @@ import numpy as np
 import rerun as rr
 
 from nudge.domains import Domain
-from nudge.domains import reacher as reacher_domain
 from nudge.errors import InvalidInput
 
-from service.recording_context import EmbeddingContext
+from service.recording.context import EmbeddingContext
 
 STEP, TIME, LAMBDA = "step", "time", "lambda_index"
 """Time line names: state index, seconds, index into an Extrapolate call's λ values."""
@@ -47,23 +46,8 @@ PLANE, EMBEDDING, TEXT, WORDS = "plane", "embedding", "text", "words"
 # --- the plane -----------------------------------------------------------------------------------------
 
 def workspace(domain: Domain) -> np.ndarray:
-    """(k, 2) closed outline of where the plane point can be: the reacher's reach, nav2d's arena."""
-    if domain.name == reacher_domain.REACHER.name:
-        a = np.linspace(0.0, 2 * np.pi, 97)
-        return (reacher_domain.LINK0 + reacher_domain.LINK1) * np.stack([np.cos(a), np.sin(a)], axis=1)
-    # a domain whose plane is two bounded state fields (nav2d: x, y)
-    fx, fy = (domain.layout.fields[domain.layout.column(n)] for n in ("x", "y"))
-    return np.array([[fx.low, fy.low], [fx.high, fy.low], [fx.high, fy.high], [fx.low, fy.high], [fx.low, fy.low]])
-
-
-def arm(domain: Domain, trajectory: np.ndarray) -> np.ndarray | None:
-    """(T, 3, 2) shoulder, elbow and fingertip per state for the reacher; None for a domain with no arm."""
-    if domain.name != reacher_domain.REACHER.name:
-        return None
-    theta1 = np.asarray(trajectory, np.float64)[:, domain.layout.column("theta1")]
-    elbow = reacher_domain.LINK0 * np.stack([np.cos(theta1), np.sin(theta1)], axis=1)  # (T, 2)
-    tip = domain.plane_path(trajectory)  # (T, 2)
-    return np.stack([np.zeros_like(elbow), elbow, tip], axis=1)  # (T, 3, 2)
+    """(k, 2) closed outline of where the plane point can be (the domain's own drawing hint)."""
+    return domain.workspace()
 
 
 def log_plane_frame(rec: rr.RecordingStream, domain: Domain) -> None:
@@ -84,7 +68,7 @@ def log_path(rec: rr.RecordingStream, domain: Domain, name: str, trajectory: np.
     rec.send_columns(f"{PLANE}/{name}/position", indexes=times,
                      columns=rr.Points2D.columns(positions=path, colors=[color] * len(path),
                                                  radii=[-5.0] * len(path)))
-    links = arm(domain, trajectory)
+    links = domain.links(trajectory)
     if links is not None:
         rec.send_columns(f"{PLANE}/{name}/arm", indexes=times,
                          columns=rr.LineStrips2D.columns(strips=links, colors=[color] * len(path),
@@ -136,7 +120,7 @@ def log_lambda(rec: rr.RecordingStream, domain: Domain, ctx: EmbeddingContext, l
     rec.log(f"{PLANE}/extrapolated/path", rr.LineStrips2D([domain.plane_path(trajectory)], colors=[color],
                                                           radii=[-1.5], labels=[label]))
     rec.log(f"{PLANE}/extrapolated/position", rr.Points2D(final[None], colors=[color], radii=[-5.0]))
-    links = arm(domain, trajectory[-1:])
+    links = domain.links(trajectory[-1:])
     if links is not None:
         rec.log(f"{PLANE}/extrapolated/arm", rr.LineStrips2D(links, colors=[color], radii=[-3.0]))
     if realized is not None:

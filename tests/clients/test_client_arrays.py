@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from clients.tensors import TensorError, from_tensor, to_tensor
+from clients.arrays import TensorError, from_tensor, to_tensor
 from nudge.v1 import nudge_pb2 as pb
 
 
@@ -29,11 +29,11 @@ def test_results_are_read_only():
 
 
 @pytest.mark.parametrize("bad, message", [
-    (pb.Tensor(shape=[2, 2], dtype=pb.DTYPE_FLOAT32, data=b"\0" * 12), "needs 16 data bytes"),
-    (pb.Tensor(shape=[3], dtype=pb.DTYPE_FLOAT32, values=[1.0]), "needs 3 values"),
-    (pb.Tensor(shape=[1], dtype=pb.DTYPE_FLOAT32, data=b"\0" * 4, values=[1.0]), "both data and values"),
+    (pb.Tensor(shape=[2, 2], dtype=pb.DTYPE_FLOAT32, data=b"\0" * 12), "but `data` holds 12 bytes"),
+    (pb.Tensor(shape=[3], dtype=pb.DTYPE_FLOAT32, values=[1.0]), "but holds 1 values"),
+    (pb.Tensor(shape=[1], dtype=pb.DTYPE_FLOAT32, data=b"\0" * 4, values=[1.0]), "both `data` and `values`"),
     (pb.Tensor(shape=[1], dtype=7, data=b"\0" * 4), "dtype"),
-    (pb.Tensor(shape=[1] * 70, dtype=pb.DTYPE_FLOAT32, data=b"\0" * 4), "cannot be read"),
+    (pb.Tensor(shape=[1] * 70, dtype=pb.DTYPE_FLOAT32, data=b"\0" * 4), "declares 70 dimensions"),
 ])
 def test_malformed_tensors_are_named(bad, message):
     with pytest.raises(TensorError, match=message):

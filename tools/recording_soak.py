@@ -1,7 +1,7 @@
 """Soak test of the recordings: threads and memory before and after writing many `.rrd` files.
 
-    python -m service.recording_soak                 # 500 recordings through service.recording.Recorder
-    python -m service.recording_soak --naive -n 200  # the same scene, a RecordingStream + rr.save per file
+    python -m tools.recording_soak                 # 500 recordings through service.recording.recorder.Recorder
+    python -m tools.recording_soak --naive -n 200  # the same scene, a RecordingStream + rr.save per file
 
 Inputs are synthetic (random trajectories of each domain's layout, a random EmbeddingContext), cycling
 through Adjust, Describe and Extrapolate on both domains. Prints OS threads (/proc/self/status, rerun's
@@ -25,9 +25,9 @@ from pathlib import Path
 import numpy as np
 
 from nudge.domains import DOMAINS, Domain
-from service.recording import EmbeddingContext, Recorder
-from service.recording_layout import KINDS
-from service.recording_streams import os_threads, release_orphans, rss_kib
+from service.recording.recorder import EmbeddingContext, Recorder
+from service.recording.blueprint import KINDS
+from service.recording.streams import os_threads, release_orphans, rss_kib
 
 
 @dataclass
@@ -115,7 +115,7 @@ def run(cfg: SoakConfig) -> dict:
     if cfg.naive:
         NaiveRecorder(recorder)
     jobs = [(kind, d) for d in DOMAINS.values() for kind in KINDS]
-    print(f"{'naive RecordingStream per file' if cfg.naive else 'service.recording.Recorder'}, files in {directory}")
+    print(f"{'naive RecordingStream per file' if cfg.naive else 'service.recording.recorder.Recorder'}, files in {directory}")
     print(f"start           {status()}")
     for kind, d in jobs:
         call(recorder, kind, d, rng, cfg.embedding_dim)

@@ -2,9 +2,8 @@
 
 Every :class:`nudge.errors.NudgeError` is the caller's to fix and maps to a code by its class; a call the
 client gave up on (deadline, cancellation) ends quietly; anything else is a bug: the client gets INTERNAL
-with a fixed message and an id, the traceback goes to the server log only. Bytes that are no request
-message at all never reach a handler: :class:`UndecodableRequests` answers them INVALID_ARGUMENT (grpc's
-own answer would be INTERNAL "Exception deserializing request!", with a traceback in the log).
+with a fixed message and an id, the traceback goes to the server log only. Request bytes that do not
+parse are answered through :func:`code_of` too, by ``service.transport.interceptors.UndecodableRequests``.
 """
 
 from __future__ import annotations
@@ -14,11 +13,8 @@ import logging
 import uuid
 
 import grpc
-from google.protobuf.message import DecodeError
-
 from nudge.errors import ArtifactError, InvalidInput, NudgeError, UnknownDomain, UnknownWord
-from service.core import CallEnded, NotReady
-from service.interceptors import UnaryInterceptor
+from service.engine import CallEnded, NotReady
 
 log = logging.getLogger("service")
 
@@ -83,39 +79,3 @@ def status_handler(method):
             context.abort(grpc.StatusCode.INTERNAL, INTERNAL_MESSAGE.format(id=error_id))
 
     return wrapper
-
-
-class _Undecodable:
-    """Stands in for a request whose bytes did not parse, so that the handler can answer for it."""
-
-    def __init__(self, message_type: str, error: DecodeError):
-        self.message_type, self.error = message_type, error
-
-
-class UndecodableRequests(UnaryInterceptor):
-    """Wraps every unary-unary handler: request bytes that do not parse get INVALID_ARGUMENT naming the
-    message type expected."""
-
-    def wrap(self, method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
-        if handler.request_deserializer is None:
-            return handler
-        parse, inner = handler.request_deserializer, handler.unary_unary
-        # the generated stubs pass MessageClass.FromString
-        cls = getattr(parse, "__self__", None)
-        message_type = cls.DESCRIPTOR.full_name if hasattr(cls, "DESCRIPTOR") else "request"
-
-        def deserialize(raw: bytes):
-            try:
-                return parse(raw)
-            except DecodeError as e:
-                return _Undecodable(message_type, e)
-
-        def behaviour(request, context):
-            if isinstance(request, _Undecodable):
-                e = InvalidInput(f"the request bytes are not a valid {request.message_type} ({request.error}); "
-                                 f"expected a serialized {request.message_type} message")
-                context.abort(code_of(e), details(e))
-            return inner(request, context)
-
-        return grpc.unary_unary_rpc_method_handler(behaviour, request_deserializer=deserialize,
-                                                   response_serializer=handler.response_serializer)

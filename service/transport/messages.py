@@ -1,0 +1,79 @@
+"""Engine results <-> ``nudge.v1`` messages: the transport's converters (tensors go through :mod:`nudge.wire`).
+
+Answers use the encoding of the request: ``values`` when the request's tensors travelled as `values`.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from nudge import wire
+from nudge.v1 import nudge_pb2 as pb
+
+if TYPE_CHECKING:
+    from service.engine import Adjusted, Described, Extrapolated, Feedback, Served
+    from service.verify import Verification
+
+
+def fill_parsed(out: pb.ParsedFeedback, fb: Feedback) -> pb.ParsedFeedback:
+    """engine.Feedback -> the (empty) ParsedFeedback ``out``, in place."""
+    out.text = fb.text
+    for group, word in fb.words:
+        out.words.add(group=group, word=word)
+    return out
+
+
+def fill_verification(out: pb.Verification, v: Verification, values: bool = False) -> pb.Verification:
+    """service.verify.Verification -> the (empty) wire message ``out``, in place; fields the check does not
+    produce stay unset."""
+    out.passed, out.summary, out.direction_ok = bool(v.passed), v.summary, bool(v.direction_ok)
+    out.illegal_steps.extend(int(i) for i in v.illegal_steps)
+    out.off_grid_states.extend(int(i) for i in v.off_grid_states)
+    wire.fill(out.realized, v.realized, values)
+    if v.actions is not None:
+        wire.fill(out.actions, v.actions, values)
+    for name in ("tracking_rmse", "angle_deg", "angle_threshold_deg"):
+        if getattr(v, name) is not None:
+            setattr(out, name, float(getattr(v, name)))
+    for name in ("decoded_final", "realized_final", "original_final", "realized_change", "requested_direction"):
+        xy = getattr(v, name)
+        if xy is not None:
+            point = getattr(out, name)
+            point.x, point.y = float(xy[0]), float(xy[1])
+    return out
+
+
+def adjust_response(r: Adjusted, values: bool) -> pb.AdjustResponse:
+    out = pb.AdjustResponse(domain=r.domain, recording=r.recording)
+    wire.fill(out.trajectory, r.trajectory, values)
+    fill_parsed(out.feedback, r.feedback)
+    wire.fill(out.point_before, r.point_before, values)
+    wire.fill(out.point_after, r.point_after, values)
+    if r.verification is not None:
+        fill_verification(out.verification, r.verification, values)
+    return out
+
+
+def describe_response(s: Served, r: Described, values: bool) -> pb.DescribeResponse:
+    out = pb.DescribeResponse(
+        domain=r.domain, text=r.feedback.text, confidence=r.confidence, recording=r.recording,
+        distributions=[pb.GroupDistribution(group=g.name, words=g.words, probabilities=r.distributions[g.name].tolist())
+                       for g in s.domain.vocab.groups])
+    fill_parsed(out.feedback, r.feedback)
+    wire.fill(out.point_before, r.point_before, values)
+    wire.fill(out.point_after, r.point_after, values)
+    return out
+
+
+def extrapolate_response(r: Extrapolated, values: bool) -> pb.ExtrapolateResponse:
+    out = pb.ExtrapolateResponse(domain=r.domain, recording=r.recording)
+    fill_parsed(out.feedback, r.feedback)
+    for k, lam in enumerate(r.lambdas):
+        step = out.steps.add()
+        setattr(step, "lambda", float(lam))  # `lambda` is a Python keyword
+        wire.fill(step.trajectory, r.trajectories[k], values)
+        wire.fill(step.point, r.points[k], values)
+        step.final_position.x, step.final_position.y = (float(c) for c in r.final_positions[k])
+        if r.verifications:
+            fill_verification(step.verification, r.verifications[k], values)
+    return out

@@ -1,0 +1,112 @@
+"""The gRPC servicer: protobuf -> domain types -> :mod:`service.engine` -> protobuf, nothing more.
+
+Each handler resolves the request's domain once and decodes its tensors with the shared codec
+(:mod:`nudge.wire`); the engine checks the trajectories against the layout. Errors leave through
+:func:`service.transport.status.status_handler`; until the models are loaded every call but Echo answers
+UNAVAILABLE.
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import version
+
+from nudge import wire
+from nudge.domains import DEFAULT_DOMAIN
+from nudge.errors import InvalidInput
+from nudge.v1 import nudge_pb2 as pb
+from nudge.v1 import nudge_pb2_grpc as pb_grpc
+from service.engine import Engine, NotReady
+from service.transport import messages
+from service.transport.status import status_handler
+
+
+class NudgeServicer(pb_grpc.NudgeServicer):
+    def __init__(self, max_message_bytes: int):
+        self.engine: Engine | None = None
+        self.info: pb.InfoResponse | None = None
+        self.max_message_bytes = max_message_bytes
+
+    def ready(self, engine: Engine) -> None:
+        """Start answering: called once the models are loaded."""
+        self.info = info_response(engine, self.max_message_bytes)
+        self.engine = engine
+
+    def _engine(self) -> Engine:
+        if self.engine is None:
+            raise NotReady("the server is still loading its models; retry shortly")
+        return self.engine
+
+    @status_handler
+    def Info(self, request, context):
+        self._engine()
+        return self.info
+
+    @status_handler
+    def Encode(self, request, context):
+        engine = self._engine()
+        s = engine.served_for(request.domain)
+        which = request.WhichOneof("input")
+        out = pb.EncodeResponse(domain=s.domain.name)
+        if which == "trajectory":
+            x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
+            wire.fill(out.embedding, engine.encode_trajectory(s, x), wire.uses_values(request.trajectory))
+        elif which == "feedback":
+            fb = engine.encode_feedback(s, request.feedback)
+            # no trajectory to copy the encoding from: 32 readable floats cost next to nothing
+            wire.fill(out.embedding, fb.vector, True)
+            messages.fill_parsed(out.feedback, fb)
+        else:
+            raise InvalidInput(f"set `trajectory` (shape {list(s.domain.layout.shape)}) or `feedback` "
+                               f"(e.g. {s.domain.examples[0]!r})")
+        return out
+
+    @status_handler
+    def Adjust(self, request, context):
+        engine = self._engine()
+        s = engine.served_for(request.domain)
+        x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
+        r = engine.adjust(s, x, request.feedback, verify=request.verify, record=request.record,
+                          alive=context.is_active)
+        return messages.adjust_response(r, wire.uses_values(request.trajectory))
+
+    @status_handler
+    def Describe(self, request, context):
+        engine = self._engine()
+        s = engine.served_for(request.domain)
+        shape = s.domain.layout.shape
+        before = wire.to_array(request.before, "before", shape)
+        after = wire.to_array(request.after, "after", shape)
+        r = engine.describe(s, before, after, record=request.record, alive=context.is_active)
+        return messages.describe_response(s, r, wire.uses_values(request.before))
+
+    @status_handler
+    def Extrapolate(self, request, context):
+        engine = self._engine()
+        s = engine.served_for(request.domain)
+        x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
+        lr = request.range if request.HasField("range") else None
+        r = engine.extrapolate(s, x, request.feedback, lambdas=list(request.lambdas),
+                               lambda_range=None if lr is None else (lr.start, lr.stop, lr.count),
+                               verify=request.verify, record=request.record, alive=context.is_active)
+        return messages.extrapolate_response(r, wire.uses_values(request.trajectory))
+
+    def Echo(self, request, context):
+        return pb.EchoResponse(payload=request.payload)
+
+
+def info_response(engine: Engine, max_message_bytes: int) -> pb.InfoResponse:
+    domains = []
+    for name, s in engine.served.items():
+        m, d = s.model.manifest, s.domain
+        domains.append(pb.DomainInfo(
+            name=name, description=d.description, trajectory_length=d.layout.length, dt=d.layout.dt,
+            state_fields=[pb.StateField(name=f.name, unit=f.unit, description=f.description, low=f.low, high=f.high)
+                          for f in d.layout.fields],
+            word_groups=[pb.WordGroup(name=g.name, words=g.words) for g in d.vocab.groups],
+            example_feedback=list(m.examples or d.examples), model_version=m.model_version,
+            model_sha256=s.model.manifest_sha256, embedding_dim=m.embedding_dim,
+            metrics={k: float(v) for k, v in m.metrics.items() if isinstance(v, (int, float))}))
+    return pb.InfoResponse(
+        domains=domains, default_domain=DEFAULT_DOMAIN, server_version=version("nudge"),
+        limits=pb.Limits(max_lambdas=engine.limits.max_lambdas, max_abs_lambda=engine.limits.max_abs_lambda,
+                         max_message_bytes=max_message_bytes))

@@ -1,0 +1,18 @@
+"""tools/profile_stages.py runs on a tiny budget and times every stage (the numbers are not judged here)."""
+
+import pytest
+
+from tools import profile_stages
+
+
+def test_profile_stages_smoke(artifacts, capsys):
+    profile_stages.main(["--artifacts", str(artifacts), "--calls", "10"])
+    lines = capsys.readouterr().out.splitlines()
+    timed = [line for line in lines if line.endswith(" us")]
+    assert len(timed) == 13 and all(float(line.split()[-2]) > 0 for line in timed)
+    assert "whole path bytes -> bytes" in "\n".join(timed)
+
+
+def test_profile_stages_refuses_a_tiny_budget():
+    with pytest.raises(ValueError, match="calls is 3; expected at least 10"):
+        profile_stages.StagesConfig(calls=3).validate()
