@@ -14,6 +14,7 @@ from clients import results as R
 from clients.client import NudgeClient, NudgeClientError
 from clients.examples import example_trajectory
 from nudge.domains import DOMAINS, NAV2D, REACHER
+from service.verify import verify
 
 
 @pytest.fixture(scope="module")
@@ -99,7 +100,10 @@ def test_adjust_verified_and_recorded(client, server):
     assert v.actions.shape == (REACHER.layout.length - 1, 2) and np.abs(v.actions).max() <= 1.0
     assert v.requested_direction is not None and v.realized_change is not None
     np.testing.assert_allclose(np.subtract(v.realized_final, v.original_final), v.realized_change, atol=1e-6)
-    assert v.direction_ok == (v.angle_deg <= v.angle_threshold_deg)
+    # the service's verifier, run here on the same decoded trajectory (MuJoCo is deterministic)
+    want = verify(REACHER, example_trajectory("reacher"), r.trajectory, REACHER.parse("reach higher"))
+    assert (v.passed, v.direction_ok, v.summary) == (want.passed, want.direction_ok, want.summary)
+    assert v.angle_deg == pytest.approx(want.angle_deg)
     assert r.recording and Path(r.recording).is_file()
     assert Path(r.recording).resolve().parent == Path(server.recordings).resolve()
 
@@ -108,7 +112,10 @@ def test_nav2d_adjust_verified(client):
     r = client.adjust(example_trajectory("nav2d"), "move 2 left", domain="nav2d", verify=True)
     assert r.domain == "nav2d" and r.trajectory.shape == NAV2D.layout.shape
     assert r.verification.actions is None and r.verification.realized.shape == NAV2D.layout.shape
-    assert all(0 <= i < NAV2D.layout.length - 1 for i in r.verification.illegal_steps)
+    executed = NAV2D.execute(r.trajectory)
+    assert list(r.verification.illegal_steps) == executed.illegal_steps
+    assert list(r.verification.off_grid_states) == executed.off_grid_states
+    np.testing.assert_array_equal(r.verification.realized, executed.states)
 
 
 def test_values_encoding_gives_the_same_answer(target, client):

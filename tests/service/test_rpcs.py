@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 from grpc_reflection.v1alpha import reflection_pb2, reflection_pb2_grpc
 
-from nudge.domains import get_domain
+from nudge.domains import NAV2D, REACHER, get_domain
 from nudge.v1 import nudge_pb2 as pb
+from service.verify import verify
+from tests.support.in_process import serving
 from tests.support.rpc import TIMEOUT, array, example, stub, tensor
 
 DOMAINS = ("reacher", "nav2d")
@@ -112,17 +114,22 @@ def test_verified_reacher_adjust_reports_the_tracking_in_mujoco(server):
     assert (v.original_final.x, v.original_final.y) == pytest.approx(tuple(final), abs=1e-6)
     change = (v.realized_final.x - v.original_final.x, v.realized_final.y - v.original_final.y)
     assert (v.realized_change.x, v.realized_change.y) == pytest.approx(change, abs=1e-9)
-    assert v.passed == (v.direction_ok and v.tracking_rmse <= 0.05)
+    # what the verifier itself says of this decoded trajectory (MuJoCo is deterministic): the wire carries it
+    want = verify(REACHER, x, array(r.trajectory), REACHER.parse("reach higher"))
+    assert (v.passed, v.direction_ok, v.summary) == (want.passed, want.direction_ok, want.summary)
+    assert v.tracking_rmse == pytest.approx(want.tracking_rmse, rel=1e-6)
 
 
 def test_verified_nav2d_adjust_checks_legal_moves(server):
-    r = stub(server).Adjust(pb.AdjustRequest(domain="nav2d", trajectory=tensor(example("nav2d")),
-                                             feedback="move 3 left", verify=True), timeout=TIMEOUT)
+    x = example("nav2d")
+    r = stub(server).Adjust(pb.AdjustRequest(domain="nav2d", trajectory=tensor(x), feedback="move 3 left",
+                                             verify=True), timeout=TIMEOUT)
     v = r.verification
     assert r.HasField("verification") and v.summary and not v.HasField("actions")
-    assert array(v.realized).shape == (61, 2)
-    assert v.passed == (v.direction_ok and not v.illegal_steps and not v.off_grid_states)
-    assert all(0 <= i < 60 for i in v.illegal_steps) and all(0 <= i < 61 for i in v.off_grid_states)
+    want = verify(NAV2D, x, array(r.trajectory), NAV2D.parse("move 3 left"))
+    np.testing.assert_array_equal(array(v.realized), want.realized)
+    assert (v.passed, v.direction_ok, v.summary) == (want.passed, want.direction_ok, want.summary)
+    assert (list(v.illegal_steps), list(v.off_grid_states)) == (want.illegal_steps, want.off_grid_states)
 
 
 @pytest.mark.parametrize("domain", DOMAINS)
@@ -210,7 +217,7 @@ def test_a_deadline_ends_a_long_call_and_the_server_keeps_serving(server):
     while "Extrapolate domain=- code=DEADLINE_EXCEEDED" not in server.output and time.monotonic() < deadline:
         time.sleep(0.01)
     assert "Extrapolate domain=- code=DEADLINE_EXCEEDED" in server.output
-    assert s.Echo(pb.EchoRequest(), timeout=TIMEOUT) is not None
+    assert s.Echo(pb.EchoRequest(payload=b"still here"), timeout=TIMEOUT).payload == b"still here"
     assert server.health() == "SERVING"
 
 
@@ -241,11 +248,15 @@ def test_one_log_line_per_call(server):
     assert any("Adjust domain=nav2d code=INVALID_ARGUMENT" in line for line in lines)
 
 
-def test_record_all_records_calls_that_did_not_ask(artifacts, start_server):
-    server = start_server(artifacts, "--record-all")
-    r = stub(server).Adjust(pb.AdjustRequest(trajectory=tensor(example()), feedback="move left"), timeout=TIMEOUT)
-    assert r.recording.endswith(".rrd") and (server.recordings.resolve() / r.recording.rsplit("/", 1)[-1]).is_file()
-    assert stub(server).Echo(pb.EchoRequest(), timeout=TIMEOUT) is not None
+def test_record_all_records_calls_that_did_not_ask(artifacts, tmp_path):
+    with serving(artifacts, tmp_path, record_all=True) as server:
+        nudge = stub(server)
+        adjusted = nudge.Adjust(pb.AdjustRequest(trajectory=tensor(example()), feedback="move left"), timeout=TIMEOUT)
+        described = nudge.Describe(pb.DescribeRequest(before=tensor(example()), after=tensor(example("reacher", "after"))),
+                                   timeout=TIMEOUT)
+    for r in (adjusted, described):
+        assert r.recording.endswith(".rrd") and (tmp_path.resolve() / r.recording.rsplit("/", 1)[-1]).is_file()
+    assert len(list(tmp_path.glob("*.rrd"))) == 2
 
 
 def test_unknown_methods_answer_unimplemented_and_are_not_cached(server):
@@ -259,7 +270,15 @@ def test_unknown_methods_answer_unimplemented_and_are_not_cached(server):
             call(b"", timeout=TIMEOUT)
         assert e.value.code() == grpc.StatusCode.UNIMPLEMENTED
     assert server.health() == "SERVING"
-    # in process: a client naming ever new methods must not grow the interceptor's cache
-    log = CallLog()
-    assert log.intercept_service(lambda details: None, SimpleNamespace(method="/x.Y/Z")) is None
-    assert log._wrapped == {}
+    # in process: an unknown method is looked up again each time (a client naming ever new methods must not
+    # grow a cache), a known one only once
+    log, asked = CallLog(), []
+    unknown = lambda details: asked.append(details.method)  # noqa: E731 - grpc's continuation: None = unknown
+    for _ in range(2):
+        assert log.intercept_service(unknown, SimpleNamespace(method="/x.Y/Z")) is None
+    assert asked == ["/x.Y/Z", "/x.Y/Z"]
+    handler = grpc.unary_unary_rpc_method_handler(lambda request, context: request)
+    known = lambda details: asked.append(details.method) or handler  # noqa: E731
+    first = log.intercept_service(known, SimpleNamespace(method="/x.Y/Known"))
+    assert log.intercept_service(known, SimpleNamespace(method="/x.Y/Known")) is first
+    assert asked.count("/x.Y/Known") == 1
