@@ -4,6 +4,8 @@ never imported at serve time."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import shutil
 import signal
@@ -18,13 +20,26 @@ from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from nudge import manifest as mf
 from nudge.v1 import nudge_pb2 as pb
+from service.__main__ import main as service_main
 from tests.support.rpc import REPO, TIMEOUT, example, stub, tensor
 from tools.server_process import free_port
 
 
-def run_service(*args: str, timeout: float = 60) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "service", "--port", str(free_port()), *args], cwd=REPO,
-                          capture_output=True, text=True, timeout=timeout)
+def run_service(*args: str, real_process: bool = False) -> subprocess.CompletedProcess:
+    """``python -m service ARGS`` on a free port. In this process (its ``main``, output captured) unless
+    ``real_process``: what these tests check is the start's checks and messages, not the interpreter; a
+    few keep a real process for the exit status and the stream the message goes to."""
+    argv = [*args] if "--port" in args else ["--port", str(free_port()), *args]
+    if real_process:
+        return subprocess.run([sys.executable, "-m", "service", *argv], cwd=REPO, capture_output=True, text=True,
+                              timeout=60)
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = service_main(argv)
+        except SystemExit as e:  # argparse
+            code = e.code
+    return subprocess.CompletedProcess(["python", "-m", "service", *argv], code, out.getvalue(), err.getvalue())
 
 
 def assert_fails_at_start(result: subprocess.CompletedProcess, *needles: str) -> None:
@@ -52,7 +67,7 @@ def rehash(directory, name):
 
 
 def test_missing_artifacts_directory(tmp_path):
-    assert_fails_at_start(run_service("--artifacts", str(tmp_path / "nowhere")), "does not exist",
+    assert_fails_at_start(run_service("--artifacts", str(tmp_path / "nowhere"), real_process=True), "does not exist",
                           "training pipeline")
 
 
@@ -119,14 +134,13 @@ def test_bad_projection_stops_the_start(copy_of, projection, needle):
 
 
 def test_bad_flags_are_named(tmp_path):
-    r = run_service("--workers", "0", "--max-message-bytes", "10")
+    r = run_service("--workers", "0", "--max-message-bytes", "10", real_process=True)
     assert r.returncode == 2 and "workers is 0; expected 1..256" in r.stderr
     assert "max_message_bytes is 10; expected 1024.." in r.stderr
 
 
 def test_a_taken_port_is_a_clear_error(server, artifacts):
-    r = subprocess.run([sys.executable, "-m", "service", "--port", str(server.port), "--artifacts", str(artifacts)],
-                       cwd=REPO, capture_output=True, text=True, timeout=60)
+    r = run_service("--port", str(server.port), "--artifacts", str(artifacts))
     assert_fails_at_start(r, f"cannot listen on 127.0.0.1:{server.port}")
 
 
