@@ -1,8 +1,13 @@
-"""clients/cli.py as a user runs it: a script in a subprocess, from another directory, against a real server."""
+"""clients/cli.py against a real server, from another directory: a few runs as a user runs it (the script in a
+subprocess), the others through its ``main`` in this process (argument handling, output and exit codes are
+the same code; only the interpreter start is left out)."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -23,12 +28,27 @@ def target(server) -> str:
     return server.address
 
 
-def cli(*args: str, cwd: Path, timeout: float = 60.0) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, str(CLI), *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
+def cli(*args: str, cwd: Path, real_process: bool = False) -> subprocess.CompletedProcess:
+    if real_process:
+        return subprocess.run([sys.executable, str(CLI), *args], cwd=cwd, capture_output=True, text=True, timeout=60)
+    from clients.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    here = os.getcwd()
+    os.chdir(cwd)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main(list(args))
+            except SystemExit as e:  # argparse
+                code = e.code
+    finally:
+        os.chdir(here)
+    return subprocess.CompletedProcess([str(CLI), *args], code, out.getvalue(), err.getvalue())
 
 
 def test_info(target, tmp_path):
-    r = cli("info", "--target", target, cwd=tmp_path)
+    r = cli("info", "--target", target, cwd=tmp_path, real_process=True)
     assert r.returncode == 0, r.stderr
     assert "reacher:" in r.stdout and "nav2d:" in r.stdout and "theta1 (rad)" in r.stdout
 
@@ -40,7 +60,7 @@ def test_health_before_and_after_the_subcommand(target, tmp_path):
 
 
 def test_adjust_with_only_feedback_verifies_records_and_summarizes(target, server, tmp_path):
-    r = cli("adjust", "--feedback", "reach higher", "--target", target, cwd=tmp_path)
+    r = cli("adjust", "--feedback", "reach higher", "--target", target, cwd=tmp_path, real_process=True)
     assert r.returncode == 0, r.stderr
     lines = dict(line.split(None, 1) for line in r.stdout.strip().splitlines())
     assert lines["parsed"].startswith("'reach higher' (x=none, y=up)")
@@ -93,7 +113,7 @@ def test_describe_encode_extrapolate(target, tmp_path):
 
 
 def test_a_bad_word_exits_nonzero_with_one_line(target, tmp_path):
-    r = cli("adjust", "--feedback", "reach hihger", "--target", target, cwd=tmp_path)
+    r = cli("adjust", "--feedback", "reach hihger", "--target", target, cwd=tmp_path, real_process=True)
     assert r.returncode == 1 and r.stdout == ""
     assert r.stderr.startswith("INVALID_ARGUMENT: unknown word 'hihger'; did you mean 'higher'?")
     assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
