@@ -42,16 +42,16 @@ from clients.results import as_json
 class CliConfig:
     """The options every subcommand shares."""
 
-    target: str = DEFAULT_TARGET
     # server address, host:port
-    domain: str = "reacher"
+    target: str = DEFAULT_TARGET
     # the domain requests name (reacher or nav2d); also picks the built-in example trajectory
-    json: bool = False
+    domain: str = "reacher"
     # print machine-readable JSON on stdout instead of the readable summary
-    timeout: float = 10.0
+    json: bool = False
     # seconds each call may take (its gRPC deadline)
-    retries: int = 3
+    timeout: float = 10.0
     # extra attempts while the server is UNAVAILABLE, with exponential backoff
+    retries: int = 3
 
     def validate(self) -> "CliConfig":
         problems = []
@@ -68,12 +68,12 @@ class CliConfig:
 
 @dataclass(frozen=True)
 class Output:
-    data: object
     # what --json prints
-    text: str
+    data: object
     # what a person reads
-    ok: bool = True
+    text: str
     # False: exit 1 after printing (health not SERVING)
+    ok: bool = True
 
 
 def _trajectory(args, flag: str = "trajectory", which: str = "before") -> np.ndarray:

@@ -23,28 +23,28 @@ Point2 = tuple[float, float]
 
 @dataclass(frozen=True, eq=False)
 class DomainInfo:
-    name: str
     # the name requests use, e.g. "reacher"
-    description: str
+    name: str
     # one line for people
-    trajectory_length: int
+    description: str
     # states per trajectory
-    dt: float
+    trajectory_length: int
     # seconds between states
-    state_fields: tuple[StateField, ...]
+    dt: float
     # the columns of a state, in order, with units and accepted ranges
-    word_groups: tuple[WordGroup, ...]
+    state_fields: tuple[StateField, ...]
     # the feedback vocabulary, one group per axis
-    example_feedback: tuple[str, ...]
+    word_groups: tuple[WordGroup, ...]
     # feedback texts the server reads
-    model_version: str
+    example_feedback: tuple[str, ...]
     # content-derived id of the served export
-    model_sha256: str
+    model_version: str
     # sha256 of the export's manifest.json
-    embedding_dim: int
+    model_sha256: str
     # dimension of points and feedback vectors
-    metrics: dict
+    embedding_dim: int
     # validation metrics of the served model
+    metrics: dict
 
     @property
     def state_shape(self) -> tuple[int, int]:
@@ -53,24 +53,24 @@ class DomainInfo:
 
 @dataclass(frozen=True, eq=False)
 class Limits:
-    max_lambdas: int
     # most lambda values one Extrapolate may ask for
-    max_abs_lambda: float
+    max_lambdas: int
     # largest |lambda| accepted
-    max_message_bytes: int
+    max_abs_lambda: float
     # largest request the server accepts
+    max_message_bytes: int
 
 
 @dataclass(frozen=True, eq=False)
 class Info:
-    domains: tuple[DomainInfo, ...]
     # every served domain
-    default_domain: str
+    domains: tuple[DomainInfo, ...]
     # the domain of a request that names none
-    server_version: str
+    default_domain: str
     # the server build
-    limits: Limits
+    server_version: str
     # request limits
+    limits: Limits
 
     def domain(self, name: str) -> DomainInfo:
         for d in self.domains:
@@ -81,10 +81,10 @@ class Info:
 
 @dataclass(frozen=True, eq=False)
 class ParsedFeedback:
-    text: str
     # the canonical text of the parsed label, e.g. "reach higher"
-    words: tuple[tuple[str, str], ...]
+    text: str
     # (group, word) per group, e.g. (("x", "none"), ("y", "up"))
+    words: tuple[tuple[str, str], ...]
 
     def as_dict(self) -> dict[str, str]:
         return dict(self.words)
@@ -92,65 +92,65 @@ class ParsedFeedback:
 
 @dataclass(frozen=True, eq=False)
 class VerificationResult:
-    passed: bool
     # the server's verdict
-    summary: str
+    passed: bool
     # one line for people, written by the server
-    realized: np.ndarray
+    summary: str
     # states actually reached, (length, state_dim)
-    actions: np.ndarray | None
+    realized: np.ndarray
     # reacher: controls applied, (length - 1, 2) in [-1, 1]; None for nav2d
-    tracking_rmse: float
+    actions: np.ndarray | None
     # reacher: rad between decoded and realized joint angles; nav2d: to the snapped path
-    decoded_final: Point2 | None
+    tracking_rmse: float
     # final plane position of the decoded trajectory
-    realized_final: Point2 | None
+    decoded_final: Point2 | None
     # final plane position actually reached
-    original_final: Point2 | None
+    realized_final: Point2 | None
     # final plane position of the trajectory sent
-    realized_change: Point2 | None
+    original_final: Point2 | None
     # realized_final - original_final
-    requested_direction: Point2 | None
+    realized_change: Point2 | None
     # unit vector of the direction the feedback asks for, times sign(lambda); (0, 0) for "stay" or lambda 0
-    angle_deg: float
+    requested_direction: Point2 | None
     # angle between realized_change and requested_direction; 0.0 (unset on the wire) when no direction is asked
-    angle_threshold_deg: float
+    angle_deg: float
     # the largest angle that passes
-    direction_ok: bool
+    angle_threshold_deg: float
     # the change is the one asked for: within the angle threshold and long enough along the direction (the
     # server's summary says by how much), or for "stay" small enough to count as no change
-    illegal_steps: tuple[int, ...]
+    direction_ok: bool
     # nav2d: steps that are not a legal one-cell move
-    off_grid_states: tuple[int, ...]
+    illegal_steps: tuple[int, ...]
     # nav2d: states off the grid
+    off_grid_states: tuple[int, ...]
 
 
 @dataclass(frozen=True, eq=False)
 class EncodeResult:
-    domain: str
     # the domain that answered
-    embedding: np.ndarray
+    domain: str
     # the trajectory's point or the feedback's vector, (embedding_dim,)
-    feedback: ParsedFeedback | None
+    embedding: np.ndarray
     # what the feedback parsed to; None when a trajectory was encoded
+    feedback: ParsedFeedback | None
 
 
 @dataclass(frozen=True, eq=False)
 class AdjustResult:
-    domain: str
     # the domain that answered
-    trajectory: np.ndarray
+    domain: str
     # D_tau(E_tau(tau) + E_l(f)), (length, state_dim)
-    feedback: ParsedFeedback
+    trajectory: np.ndarray
     # what the feedback parsed to
-    point_before: np.ndarray
+    feedback: ParsedFeedback
     # E_tau(tau), (embedding_dim,)
-    point_after: np.ndarray
+    point_before: np.ndarray
     # E_tau(tau) + E_l(f)
-    verification: VerificationResult | None
+    point_after: np.ndarray
     # None unless verification was asked for
-    recording: str | None
+    verification: VerificationResult | None
     # path of the .rrd on the server; None unless recorded
+    recording: str | None
 
     @property
     def words(self) -> tuple[tuple[str, str], ...]:
@@ -163,58 +163,58 @@ class AdjustResult:
 
 @dataclass(frozen=True, eq=False)
 class GroupDistribution:
-    group: str
     # the word group
-    words: tuple[str, ...]
+    group: str
     # its words, in bin order
-    probabilities: np.ndarray
+    words: tuple[str, ...]
     # one probability per word, (len(words),)
+    probabilities: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
 class DescribeResult:
-    domain: str
     # the domain that answered
-    text: str
+    domain: str
     # the most likely description, e.g. "move up and to the right"
-    feedback: ParsedFeedback
+    text: str
     # the words chosen, one per group
-    distributions: tuple[GroupDistribution, ...]
+    feedback: ParsedFeedback
     # every group's distribution
-    confidence: float
+    distributions: tuple[GroupDistribution, ...]
     # product over groups of the chosen word's probability
-    point_before: np.ndarray
+    confidence: float
     # E_tau(before)
-    point_after: np.ndarray
+    point_before: np.ndarray
     # E_tau(after)
-    recording: str | None
+    point_after: np.ndarray
     # path of the .rrd on the server; None unless recorded
+    recording: str | None
 
 
 @dataclass(frozen=True, eq=False)
 class ExtrapolationStep:
-    lam: float
     # the lambda of this step
-    trajectory: np.ndarray
+    lam: float
     # D_tau(E_tau(tau) + lam * E_l(f)), (length, state_dim)
-    point: np.ndarray
+    trajectory: np.ndarray
     # E_tau(tau) + lam * E_l(f)
-    final_position: Point2 | None
+    point: np.ndarray
     # final plane position of the decoded trajectory
-    verification: VerificationResult | None
+    final_position: Point2 | None
     # None unless verification was asked for
+    verification: VerificationResult | None
 
 
 @dataclass(frozen=True, eq=False)
 class ExtrapolateResult:
-    domain: str
     # the domain that answered
-    feedback: ParsedFeedback
+    domain: str
     # what the feedback parsed to
-    steps: tuple[ExtrapolationStep, ...]
+    feedback: ParsedFeedback
     # one per lambda, in request order
-    recording: str | None
+    steps: tuple[ExtrapolationStep, ...]
     # path of the .rrd on the server; None unless recorded
+    recording: str | None
 
     @property
     def lambdas(self) -> tuple[float, ...]:

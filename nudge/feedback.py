@@ -48,10 +48,10 @@ STAY = frozenset({"stay", "same", "nothing", "unchanged", "still"})
 
 @dataclass(frozen=True)
 class Move:
-    direction: str
     # one of DIRECTIONS
-    count: int | None
+    direction: str
     # how many cells, or None where the text gave no number
+    count: int | None
 
 
 def known_words(with_numbers: bool) -> list[str]:

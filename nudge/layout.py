@@ -16,26 +16,26 @@ from nudge.errors import InvalidInput
 
 @dataclass(frozen=True)
 class StateField:
-    name: str
     # column name, e.g. "theta1"
-    unit: str
+    name: str
     # physical unit, e.g. "rad"
-    description: str
+    unit: str
     # what the column is, for people and for the discovery RPC
-    low: float = -1e3
+    description: str
     # smallest accepted value (inclusive); the default only rejects absurd inputs
-    high: float = 1e3
+    low: float = -1e3
     # largest accepted value (inclusive)
+    high: float = 1e3
 
 
 @dataclass(frozen=True)
 class TrajectoryLayout:
-    fields: tuple[StateField, ...]
     # the columns of one state, in order
-    length: int
+    fields: tuple[StateField, ...]
     # number of states, s_0..s_{length-1}
-    dt: float
+    length: int
     # seconds between consecutive states
+    dt: float
 
     @property
     def state_dim(self) -> int:

@@ -34,22 +34,22 @@ GRAPH_NAMES = (TRAJECTORY_ENCODER, TRAJECTORY_DECODER, FEEDBACK_ENCODER, FEEDBAC
 
 @dataclass(frozen=True)
 class TensorSpec:
-    name: str
     # the ONNX input or output name
-    shape: tuple
+    name: str
     # dimensions; BATCH marks the dynamic one
-    dtype: str = "float32"
+    shape: tuple
     # element type
+    dtype: str = "float32"
 
 
 @dataclass(frozen=True)
 class GraphSpec:
-    file: str
     # file name inside the artifact directory
-    inputs: tuple[TensorSpec, ...]
+    file: str
     # the graph's one input
-    outputs: tuple[TensorSpec, ...]
+    inputs: tuple[TensorSpec, ...]
     # the graph's one output
+    outputs: tuple[TensorSpec, ...]
 
 
 def expected_graphs(layout: TrajectoryLayout, vocab: Vocabulary, embedding_dim: int) -> dict[str, GraphSpec]:
@@ -69,30 +69,30 @@ def expected_graphs(layout: TrajectoryLayout, vocab: Vocabulary, embedding_dim: 
 
 @dataclass
 class Manifest:
-    domain: str
     # domain name, one of nudge.domains.DOMAINS
-    layout: TrajectoryLayout
+    domain: str
     # the trajectory layout the graphs were trained on
-    vocab: Vocabulary
+    layout: TrajectoryLayout
     # the feedback vocabulary the graphs were trained on
-    embedding_dim: int
+    vocab: Vocabulary
     # dimension of points and feedback vectors
-    graphs: dict[str, GraphSpec]
+    embedding_dim: int
     # the four graphs by name
-    projection: dict
+    graphs: dict[str, GraphSpec]
     # {"mean": [D], "components": [[D] x 3]}: fixed 3-D view of the embedding for recordings
-    training: dict
+    projection: dict
     # the training config, as run
-    metrics: dict
+    training: dict
     # validation metrics of the exported checkpoint
-    examples: list[str] = field(default_factory=list)
+    metrics: dict
     # feedback a person might send
-    files: dict[str, str] = field(default_factory=dict)
+    examples: list[str] = field(default_factory=list)
     # sha256 of every file the service reads: the four graphs and CONTEXT_POINTS (not the training .rrd)
-    schema_version: int = SCHEMA_VERSION
+    files: dict[str, str] = field(default_factory=dict)
     # manifest format version
-    normalization: str = "inside the graphs: trajectories enter and leave in the layout's physical units"
+    schema_version: int = SCHEMA_VERSION
     # where normalization lives (here only to say so)
+    normalization: str = "inside the graphs: trajectories enter and leave in the layout's physical units"
 
     @property
     def model_version(self) -> str:

@@ -21,10 +21,10 @@ Label = tuple[int, ...]
 
 @dataclass(frozen=True)
 class WordGroup:
-    name: str
     # the group's name, e.g. "x"
-    words: tuple[str, ...]
+    name: str
     # the group's mutually exclusive words, in bin order
+    words: tuple[str, ...]
 
     def __post_init__(self):
         if len(set(self.words)) != len(self.words):
@@ -33,8 +33,8 @@ class WordGroup:
 
 @dataclass(frozen=True)
 class Vocabulary:
-    groups: tuple[WordGroup, ...]
     # the word groups, in the order their one-hot blocks are concatenated
+    groups: tuple[WordGroup, ...]
 
     @property
     def size(self) -> int:

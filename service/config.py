@@ -9,24 +9,24 @@ from pathlib import Path
 
 @dataclass
 class ServerConfig:
-    host: str = "127.0.0.1"
     # interface to listen on; loopback by default, nothing else can reach it
-    port: int = 50051
+    host: str = "127.0.0.1"
     # TCP port; 0 picks a free one (the "serving on HOST:PORT" line names it)
-    artifacts: Path = Path("artifacts")
+    port: int = 50051
     # the training pipeline's output: one directory per domain holding manifest.json and the ONNX graphs
-    recordings: Path = Path("recordings")
+    artifacts: Path = Path("artifacts")
     # where Rerun .rrd files are written (clients never choose a path); created when missing
-    record_all: bool = False
+    recordings: Path = Path("recordings")
     # record every Adjust, Describe and Extrapolate call, not only those that ask for it
-    workers: int = max(2, os.cpu_count() or 1)
+    record_all: bool = False
     # threads answering calls; the graphs are tiny and hold the GIL briefly, so about one per core suffices
-    max_message_bytes: int = 4 * 1024 * 1024
+    workers: int = max(2, os.cpu_count() or 1)
     # largest request or response accepted; bigger ones fail with RESOURCE_EXHAUSTED
-    grace_s: float = 5.0
+    max_message_bytes: int = 4 * 1024 * 1024
     # on SIGTERM/SIGINT, seconds that calls in flight get to finish before they are cancelled
-    log_calls: bool = True
+    grace_s: float = 5.0
     # one log line per call (method, domain, status code, latency)
+    log_calls: bool = True
 
     def validate(self) -> "ServerConfig":
         problems = []

@@ -75,20 +75,20 @@ def _dim_ok(actual, expected) -> bool:
 
 @dataclass
 class DomainModel:
-    domain: Domain
     # the domain's contract (layout, vocabulary, grammar)
-    manifest: mf.Manifest
+    domain: Domain
     # the verified manifest
-    directory: Path
+    manifest: mf.Manifest
     # where the artifact files are
-    manifest_sha256: str
+    directory: Path
     # sha256 of manifest.json, reported by Info
+    manifest_sha256: str
     trajectory_encoder: Graph
     trajectory_decoder: Graph
     feedback_encoder: Graph
     feedback_decoder: Graph
-    context: EmbeddingContext
     # the manifest's 3-D projection and the validation points, checked against embedding_dim: for recordings
+    context: EmbeddingContext
 
 
 def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> DomainModel:

@@ -44,36 +44,36 @@ MIN_MOVE_FRACTION = reacher.THRESHOLD / reacher.STEP
 
 @dataclass
 class Verification:
-    passed: bool
     # every check below passed
-    summary: str
+    passed: bool
     # one line for people, e.g. "fingertip moved 4.8 cm at 3° from 'reach higher' (≤ 45°): passed; ..."
-    realized: np.ndarray
+    summary: str
     # (T, S) states actually reached: reacher simulated, nav2d snapped to the grid
-    actions: np.ndarray | None
+    realized: np.ndarray
     # reacher: (T-1, 2) Reacher-v5 actions applied (replayable with env.step); nav2d: None
-    tracking_rmse: float
+    actions: np.ndarray | None
     # reacher: RMSE of decoded vs realized joint angles (rad); nav2d: RMSE to the snapped path (arena units)
-    decoded_final: np.ndarray
+    tracking_rmse: float
     # (2,) final position of the decoded trajectory on the plane (reacher: FK fingertip, m)
-    realized_final: np.ndarray
+    decoded_final: np.ndarray
     # (2,) final position reached (reacher: MuJoCo fingertip, m; nav2d: snapped cell, arena units)
-    original_final: np.ndarray
+    realized_final: np.ndarray
     # (2,) final position of the original trajectory
-    realized_change: np.ndarray
+    original_final: np.ndarray
     # (2,) realized_final - original_final
-    requested_direction: np.ndarray
+    realized_change: np.ndarray
     # (2,) unit vector the feedback asks for, times sign(λ); zero for "stay" or λ = 0
-    angle_deg: float | None
+    requested_direction: np.ndarray
     # angle between realized_change and requested_direction; None when no direction is asked for
-    angle_threshold_deg: float
+    angle_deg: float | None
     # largest angle that passes
-    direction_ok: bool
+    angle_threshold_deg: float
     # the change is the one asked for (direction and size, or "small" for stay)
-    illegal_steps: list[int] = field(default_factory=list)
+    direction_ok: bool
     # nav2d: steps whose snapped cells are more than one cell apart
-    off_grid_states: list[int] = field(default_factory=list)
+    illegal_steps: list[int] = field(default_factory=list)
     # nav2d: states further than the tolerance from their cell
+    off_grid_states: list[int] = field(default_factory=list)
 
 
 @dataclass
@@ -81,8 +81,8 @@ class _Change:
     requested_direction: np.ndarray
     angle_deg: float | None
     ok: bool
-    text: str
     # e.g. "moved 4.8 cm at 3° from 'reach higher' (≤ 45°)"
+    text: str
 
 
 def _judge(domain: Domain, change: np.ndarray, label: Label, scale: float) -> _Change:

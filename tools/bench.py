@@ -65,20 +65,20 @@ DOMAIN = "reacher"
 
 @dataclass
 class BenchConfig:
-    artifacts: Path = Path("artifacts")
     # the exported models the server loads (the training pipeline's --out)
-    calls: int = 2000
+    artifacts: Path = Path("artifacts")
     # sequential calls per method, and calls per throughput round; verified and in-process counts scale from it
-    in_flight: int = 8
+    calls: int = 2000
     # calls outstanding at once in the throughput runs
-    rounds: int = 3
+    in_flight: int = 8
     # throughput rounds per method, interleaved Echo/Adjust; the median is quoted
-    starts: int = 3
+    rounds: int = 3
     # server starts timed for the cold start; the median is quoted
-    server_args: tuple[str, ...] = ()
+    starts: int = 3
     # extra flags for `python -m service` (e.g. --workers 4); none = the server's defaults
-    json: bool = False
+    server_args: tuple[str, ...] = ()
     # print the figures as one JSON object instead of the table
+    json: bool = False
 
     def validate(self) -> "BenchConfig":
         problems = []

@@ -32,14 +32,14 @@ from service.recording.streams import os_threads, release_orphans, rss_kib
 
 @dataclass
 class SoakConfig:
-    recordings: int = 500
     # files to write after the warm-up round
-    embedding_dim: int = 32
+    recordings: int = 500
     # D of the random EmbeddingContext
-    naive: bool = False
+    embedding_dim: int = 32
     # write each file with a fresh RecordingStream and rr's own save(default_blueprint=...) instead
-    directory: str = ""
+    naive: bool = False
     # where files go; empty: a temporary directory, removed afterwards
+    directory: str = ""
 
     def __post_init__(self):
         if self.recordings < 1:
