@@ -1,6 +1,6 @@
 """Verification: does a decoded trajectory do what the feedback asked, when executed?
 
-Pure core (numpy, nudge, the MuJoCo reacher); the gRPC layer converts :class:`Verification` to the wire.
+Pure (numpy and nudge; the domains execute); the transport converts :class:`Verification` to the wire.
 
 The domain executes the decoded trajectory (:meth:`nudge.domains.Domain.execute`: the reacher tracks it in
 MuJoCo, nav2d snaps it to the grid and checks its moves); then every domain gets the same question of the

@@ -250,7 +250,7 @@ def _until_ended(stream):
         return
 
 
-def test_the_core_imports_no_grpc():
+def test_the_engine_imports_no_grpc():
     r = subprocess.run([sys.executable, "-c", "import sys, service.engine, service.models; "
                         "print(sorted(m for m in sys.modules if m.split('.')[0] in ('grpc', 'torch', 'rerun')))"],
                        cwd=REPO, capture_output=True, text=True, timeout=60)
