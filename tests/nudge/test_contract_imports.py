@@ -7,8 +7,8 @@ import sys
 
 def test_shared_package_imports_no_heavy_frameworks():
     code = (
-        "import sys, nudge, nudge.domains, nudge.vocab, nudge.feedback, nudge.layout, nudge.manifest, nudge.errors\n"
-        "heavy = [m for m in ('torch', 'grpc', 'onnxruntime', 'rerun') if m in sys.modules]\n"
+        "import sys, nudge, nudge.domains, nudge.vocab, nudge.feedback, nudge.layout, nudge.manifest, nudge.errors, nudge.wire, nudge.projection\n"
+        "heavy = [m for m in ('torch', 'grpc', 'onnxruntime', 'rerun', 'mujoco') if m in sys.modules]\n"
         "print(heavy); sys.exit(1 if heavy else 0)\n"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)

@@ -185,3 +185,18 @@ def test_nav2d_jump_is_illegal():
     v = verify(N, a, off, N.label_of_displacement(b[-1] - a[-1]))
     assert 10 in v.off_grid_states and not v.passed
     assert v.tracking_rmse > 0
+
+
+def test_verification_needs_no_domain_table():
+    from nudge.domains.nav2d import NAV2D, Nav2D, walk
+
+    # a domain the service has never heard of verifies through its own facts
+    class Grid(Nav2D):
+        name = "grid"
+
+    before = walk((3, 4), (10, 10), np.random.default_rng(1))
+    after = walk((3, 4), (7, 10), np.random.default_rng(1))
+    label = NAV2D.parse("move 3 left")
+    got, want = verify(Grid(), before, after, label), verify(NAV2D, before, after, label)
+    assert got.passed and (got.summary, got.direction_ok) == (want.summary, want.direction_ok)
+    assert got.summary.startswith("agent moved 3.0 cells")

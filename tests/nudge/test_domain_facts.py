@@ -1,0 +1,62 @@
+"""The facts a service reads from a Domain instead of its name: units, workspace, links, execution."""
+
+import numpy as np
+import pytest
+
+from nudge.domains import DOMAINS, NAV2D, REACHER
+from nudge.domains import reacher as R
+from nudge.domains.base import Execution
+from nudge.domains.nav2d import CELL, walk
+
+
+def test_display_units():
+    assert REACHER.display(0.048) == "4.8 cm"
+    assert NAV2D.display(3 * CELL) == "3.0 cells"
+    assert (REACHER.tracking_rmse_max, NAV2D.tracking_rmse_max) == (0.05, None)
+
+
+def test_workspaces_outline_where_the_plane_point_can_be():
+    disk = REACHER.workspace()
+    np.testing.assert_allclose(np.hypot(disk[:, 0], disk[:, 1]), R.LINK0 + R.LINK1)
+    np.testing.assert_allclose(disk[0], disk[-1], atol=1e-12)  # closed
+    box = NAV2D.workspace()
+    assert box.min() == 0.0 and box.max() == 1.0 and (box[0] == box[-1]).all()
+
+
+def test_links_are_the_reacher_arm_and_nothing_for_nav2d():
+    tau = np.zeros(REACHER.layout.shape, np.float32)  # arm stretched along +x
+    links = REACHER.links(tau)
+    assert links.shape == (REACHER.layout.length, 3, 2)
+    np.testing.assert_allclose(links[0], [[0, 0], [R.LINK0, 0], [R.LINK0 + R.LINK1, 0]], atol=1e-12)
+    assert NAV2D.links(np.zeros(NAV2D.layout.shape)) is None
+
+
+def test_reacher_execution_tracks_the_expert_closely():
+    from nudge.domains import reacher_sim as rs
+
+    sim = R.thread_sim()
+    episode = rs.expert(sim, np.array([0.02, -0.03]), np.zeros(2), np.array([0.10, 0.05]))
+    ex = REACHER.execute(episode.states.astype(np.float32))
+    assert isinstance(ex, Execution) and ex.states.shape == REACHER.layout.shape
+    assert ex.actions.shape == (REACHER.layout.length - 1, 2) and ex.legal and ex.moves == ""
+    assert ex.rmse < 1e-3
+    np.testing.assert_allclose(ex.final, REACHER.final_position(episode.states), atol=2e-3)
+
+
+def test_nav2d_execution_snaps_and_names_illegal_steps():
+    legal = NAV2D.execute(walk((3, 4), (10, 2), np.random.default_rng(0)))
+    assert legal.legal and legal.moves == "all 60 moves legal" and legal.actions is None and legal.rmse < 1e-6
+    np.testing.assert_allclose(legal.final, (10 * CELL, 2 * CELL), atol=1e-6)
+    jump = walk((3, 4), (3, 4), np.random.default_rng(0))
+    jump[30:] = (20 * CELL, 4 * CELL)  # 17 cells in one step
+    ex = NAV2D.execute(jump)
+    assert ex.illegal_steps == [29] and ex.off_grid_states == [] and not ex.legal
+    assert ex.moves == "1 illegal steps, 0 states off the grid"
+
+
+@pytest.mark.parametrize("name", sorted(DOMAINS))
+def test_every_domain_states_its_facts(name):
+    d = DOMAINS[name]
+    for attr in ("plane_point", "plane_unit", "display_unit", "executed_as", "rmse_unit"):
+        assert isinstance(getattr(d, attr), str) and getattr(d, attr)
+    assert d.display_scale > 0 and d.rmse_scale > 0
