@@ -109,25 +109,25 @@ def _judge(domain: Domain, change: np.ndarray, label: Label, scale: float) -> _C
     return _Change(direction, angle, ok, text)
 
 
-def _check_shapes(domain: Domain, original, decoded) -> tuple[np.ndarray, np.ndarray]:
-    """Shape and finiteness of both trajectories, as float32 (no copy of the float32 arrays the engine
-    hands in: it has validated the original against the layout already)."""
-    out = []
-    for what, t in (("original", original), ("decoded", decoded)):
-        a = np.asarray(t, np.float32)
-        if a.shape != domain.layout.shape:
-            raise InvalidInput(f"{what} trajectory has shape {a.shape}; expected {domain.layout.shape}")
-        if not np.isfinite(a).all():
-            raise InvalidInput(f"{what} trajectory holds a non-finite value at {tuple(np.argwhere(~np.isfinite(a))[0])}")
-        out.append(a)
-    return out[0], out[1]
+def _check_decoded(domain: Domain, decoded) -> np.ndarray:
+    """The decoded trajectory is the model's output, which nothing else has checked: its shape, and that it
+    is finite (a NaN would reach the simulator). The original is the caller's: the engine has validated it
+    against the layout already."""
+    a = np.asarray(decoded, np.float32)
+    if a.shape != domain.layout.shape:
+        raise InvalidInput(f"decoded trajectory has shape {a.shape}; expected {domain.layout.shape}")
+    if not np.isfinite(a).all():
+        raise InvalidInput(f"decoded trajectory holds a non-finite value at {tuple(np.argwhere(~np.isfinite(a))[0])}")
+    return a
 
 
 def verify(domain: Domain, original, decoded, label: Label, scale: float = 1.0) -> Verification:
     """Execute ``decoded`` (T, S) and check its final position changed from ``original``'s (T, S) the way
-    ``label`` asks, scaled by ``scale`` (λ; 0 asks for no change). See the module docstring."""
+    ``label`` asks, scaled by ``scale`` (λ; 0 asks for no change). See the module docstring.
+
+    ``original`` must be a valid trajectory of the domain (the engine passes the request's, checked once)."""
     label = domain.vocab.check(label)
-    original, decoded = _check_shapes(domain, original, decoded)
+    original, decoded = np.asarray(original, np.float32), _check_decoded(domain, decoded)
     if not math.isfinite(scale):
         raise InvalidInput(f"scale must be a finite number, got {scale}")
     ex = domain.execute(decoded)
