@@ -3,7 +3,9 @@
 - :class:`clients.client.NudgeClient`: the typed Python client (numpy in, frozen dataclasses out; see
   :mod:`clients.results`), with deadlines and bounded retry on UNAVAILABLE.
 - ``python clients/cli.py``: the command line (info, health, encode, adjust, describe, extrapolate).
-- ``python tools/bench.py``: the service benchmark.
+- :mod:`clients.arrays`: numpy <-> Tensor through the shared codec :mod:`nudge.wire`.
+
+The service benchmark, which drives this client, is ``python tools/bench.py`` (not part of the package).
 
 Importing this package loads nothing heavy; ``from clients import NudgeClient`` loads grpc and numpy.
 """
