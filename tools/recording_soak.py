@@ -24,10 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from nudge.domains import DOMAINS, Domain
-from service.recording.recorder import EmbeddingContext, Recorder
+from nudge.domains import DOMAINS
+from service.recording.recorder import Recorder
 from service.recording.blueprint import KINDS
 from service.recording.streams import os_threads, release_orphans, rss_kib
+from tools.synthetic_recordings import call, random_context
 
 
 @dataclass
@@ -46,40 +47,6 @@ class SoakConfig:
             raise ValueError(f"recordings is {self.recordings}; expected >= 1")
         if self.embedding_dim < 1:
             raise ValueError(f"embedding_dim is {self.embedding_dim}; expected >= 1")
-
-
-def random_context(rng: np.random.Generator, dim: int) -> EmbeddingContext:
-    return EmbeddingContext(mean=rng.normal(size=dim), components=rng.normal(size=(3, dim)),
-                            points=rng.normal(size=(300, 3)))
-
-
-def random_trajectory(rng: np.random.Generator, d: Domain, *lead: int) -> np.ndarray:
-    """Random states inside each field's range (clipped to ±π for unbounded angles)."""
-    lows = np.array([max(f.low, -np.pi) for f in d.layout.fields])
-    highs = np.array([min(f.high, np.pi) for f in d.layout.fields])
-    return rng.uniform(lows, highs, size=(*lead, *d.layout.shape)).astype(np.float32)
-
-
-def call(recorder: Recorder, kind: str, d: Domain, rng: np.random.Generator, dim: int) -> Path:
-    """One recording of ``kind`` with synthetic inputs."""
-    z = lambda *s: rng.normal(size=(*s, dim)).astype(np.float32)  # noqa: E731
-    words = tuple(g.words[rng.integers(len(g.words))] for g in d.vocab.groups)
-    if kind == "adjust":
-        return recorder.adjust(domain=d, original=random_trajectory(rng, d), adjusted=random_trajectory(rng, d),
-                               realized=random_trajectory(rng, d), point_before=z(), point_after=z(),
-                               feedback_vector=z(), feedback_text="move left", words=words,
-                               summary="fingertip moved 4.8 cm at 3° (≤ 45°): passed")
-    if kind == "describe":
-        return recorder.describe(domain=d, before=random_trajectory(rng, d), after=random_trajectory(rng, d),
-                                 point_before=z(), point_after=z(), text="move left",
-                                 distributions={g.name: rng.dirichlet(np.ones(len(g.words))) for g in d.vocab.groups},
-                                 confidence=0.5)
-    lam = np.linspace(0.0, 2.0, 5)
-    return recorder.extrapolate(domain=d, original=random_trajectory(rng, d), lambdas=lam,
-                                trajectories=random_trajectory(rng, d, len(lam)),
-                                realized=random_trajectory(rng, d, len(lam)),
-                                points=z(len(lam)), point_before=z(), feedback_vector=z(), feedback_text="move left",
-                                words=words)
 
 
 class NaiveRecorder:

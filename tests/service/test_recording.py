@@ -17,7 +17,7 @@ from nudge import manifest as mf
 from nudge.domains import NAV2D, REACHER
 from nudge.errors import ArtifactError, InvalidInput, UnknownDomain
 from service.recording.recorder import EmbeddingContext, Recorder
-from tools.recording_soak import call, random_trajectory
+from tools.synthetic_recordings import call, random_trajectory
 from service.recording.streams import os_threads
 
 D = 8
