@@ -215,11 +215,12 @@ def test_threads_stay_bounded_over_many_recordings(recorder, rng):
     for kind, d in kinds:  # warm-up: one blueprint stream per (domain, kind) lives for the process
         call(recorder, kind, d, rng, D)
     before = os_threads()
-    paths = [call(recorder, *kinds[i % len(kinds)], rng, D) for i in range(50)]
+    paths = [call(recorder, *kinds[i % len(kinds)], rng, D) for i in range(20)]
     grown = os_threads() - before
-    # a RecordingStream per file without the workaround keeps 4 threads per file: +200 here
-    assert grown <= 2, f"{grown} OS threads more after 50 recordings"
-    assert len(set(paths)) == 50
+    # a RecordingStream per file without the workaround keeps 4 threads per file: +80 here (the soak,
+    # tools/recording_soak.py, runs hundreds)
+    assert grown <= 2, f"{grown} OS threads more after 20 recordings"
+    assert len(set(paths)) == 20
     verify(*paths[:6])
 
 

@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 BENCH = Path(__file__).resolve().parents[2] / "tools" / "bench.py"
 
 
@@ -30,7 +32,9 @@ def test_bench_smoke(artifacts, tmp_path):
     assert len(verdicts) == len(TARGETS)
 
 
-def test_bench_refuses_artifacts_without_models(tmp_path):
-    r = subprocess.run([sys.executable, str(BENCH), "--artifacts", str(tmp_path), "--calls", "20"],
-                       cwd=tmp_path, capture_output=True, text=True, timeout=60)
-    assert r.returncode == 2 and "manifest.json" in r.stderr
+def test_bench_refuses_artifacts_without_models(tmp_path, capsys):
+    from tools.bench import parse_args
+
+    with pytest.raises(SystemExit) as e:
+        parse_args(["--artifacts", str(tmp_path), "--calls", "20"])
+    assert e.value.code == 2 and f"artifacts is {str(tmp_path)!r}, which has no reacher/manifest.json" in capsys.readouterr().err
