@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from nudge.domains import Domain
-from service.recording.recorder import EmbeddingContext, Recorder
+from service.recording.context import EmbeddingContext
+from service.recording.recorder import Recorder
 
 
 def random_context(rng: np.random.Generator, dim: int) -> EmbeddingContext:

@@ -28,8 +28,6 @@ from service.recording import scene, streams
 from service.recording.blueprint import application_id, blueprint
 from service.recording.context import EmbeddingContext
 
-__all__ = ["EmbeddingContext", "Recorder"]
-
 
 class Recorder:
     def __init__(self, directory: Path, contexts: dict[str, EmbeddingContext]):

@@ -16,7 +16,8 @@ from rerun.chunk import RrdReader
 from nudge import manifest as mf
 from nudge.domains import NAV2D, REACHER
 from nudge.errors import ArtifactError, InvalidInput, UnknownDomain
-from service.recording.recorder import EmbeddingContext, Recorder
+from service.recording.context import EmbeddingContext
+from service.recording.recorder import Recorder
 from tools.synthetic_recordings import call, random_trajectory
 from service.recording.streams import os_threads
 
