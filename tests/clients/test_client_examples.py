@@ -2,7 +2,6 @@
 up to date with the expert is tests/tools/test_make_examples.py)."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
