@@ -10,7 +10,7 @@ import rerun.blueprint as rrb
 
 from nudge.domains import Domain
 
-from service.recording.scene import EMBEDDING, LAMBDA, PLANE, STEP, TEXT, WORDS, workspace
+from service.recording.scene import EMBEDDING, LAMBDA, PLANE, STEP, TEXT, WORDS
 
 KINDS = ("adjust", "describe", "extrapolate")
 
@@ -44,7 +44,7 @@ def blueprint(domain: Domain, kind: str) -> rrb.Blueprint:
 def _plane_view(domain: Domain) -> rrb.Spatial2DView:
     # The view sits at the root so that the y-flip transform logged on `plane` applies; bounds are in the
     # view's (flipped) frame, a margin around the domain's workspace.
-    outline = workspace(domain)
+    outline = domain.workspace()
     lo, hi = outline.min(axis=0), outline.max(axis=0)
     margin = 0.08 * float((hi - lo).max())
     return rrb.Spatial2DView(

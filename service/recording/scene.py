@@ -45,14 +45,9 @@ PLANE, EMBEDDING, TEXT, WORDS = "plane", "embedding", "text", "words"
 
 # --- the plane -----------------------------------------------------------------------------------------
 
-def workspace(domain: Domain) -> np.ndarray:
-    """(k, 2) closed outline of where the plane point can be (the domain's own drawing hint)."""
-    return domain.workspace()
-
-
 def log_plane_frame(rec: rr.RecordingStream, domain: Domain) -> None:
     rec.log(PLANE, rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
-    rec.log(f"{PLANE}/workspace", rr.LineStrips2D([workspace(domain)], colors=[COLORS["workspace"]],
+    rec.log(f"{PLANE}/workspace", rr.LineStrips2D([domain.workspace()], colors=[COLORS["workspace"]],
                                                   radii=[-0.5]), static=True)
 
 
