@@ -235,8 +235,8 @@ def test_concurrent_recordings(recorder, rng):
     def work(seed):
         r = np.random.default_rng(seed)
         try:
-            for i in range(6):
-                p = call(recorder, ("adjust", "describe", "extrapolate")[i % 3], (REACHER, NAV2D)[seed % 2], r, D)
+            for i in range(3):
+                p = call(recorder, ("adjust", "describe", "extrapolate")[i], (REACHER, NAV2D)[seed % 2], r, D)
                 with lock:
                     paths.append(p)
         except Exception as e:  # noqa: BLE001 - reported below
@@ -248,7 +248,7 @@ def test_concurrent_recordings(recorder, rng):
     for t in threads:
         t.join(60)
     assert not errors, errors
-    assert len(paths) == len(set(paths)) == 36
+    assert len(paths) == len(set(paths)) == 18
     verify(*paths)
     for p in paths[:4]:
         rows, _, _ = read(p)

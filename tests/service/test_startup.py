@@ -144,9 +144,13 @@ def test_a_taken_port_is_a_clear_error(server, artifacts):
     assert_fails_at_start(r, f"cannot listen on 127.0.0.1:{server.port}")
 
 
-def test_torch_is_never_imported_at_serve_time(artifacts, tmp_path):
+def test_torch_is_never_imported_at_serve_time_and_the_engine_needs_no_grpc(artifacts, tmp_path):
+    # one interpreter for both checks: first what the engine and the model loading import by themselves
     script = f"""
-import sys, numpy as np
+import sys
+import service.engine, service.models, service.verify
+print("ENGINE", sorted(m for m in sys.modules if m.split(".")[0] in ("grpc", "torch", "rerun")))
+import numpy as np
 from service.config import ServerConfig
 from service.server import Server
 from nudge.v1 import nudge_pb2 as pb
@@ -166,7 +170,7 @@ print("HEAVY", heavy)
 """
     r = subprocess.run([sys.executable, "-c", script], cwd=REPO, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
-    assert "HEAVY []" in r.stdout, r.stdout
+    assert "ENGINE []" in r.stdout and "HEAVY []" in r.stdout, r.stdout
 
 
 def test_health_is_not_serving_until_the_models_are_loaded(artifacts, tmp_path):
@@ -248,10 +252,3 @@ def _until_ended(stream):
         yield from stream
     except grpc.RpcError:
         return
-
-
-def test_the_engine_imports_no_grpc():
-    r = subprocess.run([sys.executable, "-c", "import sys, service.engine, service.models; "
-                        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('grpc', 'torch', 'rerun')))"],
-                       cwd=REPO, capture_output=True, text=True, timeout=60)
-    assert r.returncode == 0 and r.stdout.strip() == "[]", r.stdout + r.stderr
