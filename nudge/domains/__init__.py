@@ -1,6 +1,7 @@
-"""The served domains, by name."""
+"""The served domains, by name. A service reads what it needs of a domain from its :class:`Domain` (units,
+workspace, execution), never from its name."""
 
-from nudge.domains.base import Domain
+from nudge.domains.base import Domain, Execution
 from nudge.domains.nav2d import NAV2D
 from nudge.domains.reacher import REACHER
 from nudge.errors import UnknownDomain
@@ -16,4 +17,4 @@ def get_domain(name: str) -> Domain:
         raise UnknownDomain(f"unknown domain {name!r}; served domains are {sorted(DOMAINS)}") from None
 
 
-__all__ = ["DOMAINS", "DEFAULT_DOMAIN", "Domain", "get_domain"]
+__all__ = ["DOMAINS", "DEFAULT_DOMAIN", "Domain", "Execution", "get_domain"]
