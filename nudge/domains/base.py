@@ -26,7 +26,8 @@ class Execution:
     actions: np.ndarray | None
     # (2,) final position reached on the plane, in plane units
     final: np.ndarray
-    # RMSE between desired and realized states, in the domain's ``rmse_unit``
+    # RMSE between desired and realized (reacher: joint angles, rad; nav2d: arena units); shown to people as
+    # rmse * Domain.rmse_scale in Domain.rmse_unit
     rmse: float
     # indices of steps that are no legal move (domains with move rules; else empty)
     illegal_steps: list[int] = field(default_factory=list)
