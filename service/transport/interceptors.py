@@ -12,7 +12,7 @@ import grpc
 from google.protobuf.message import DecodeError
 
 from nudge.errors import InvalidInput
-from service.transport.status import code_of, details
+from service.transport import status
 
 
 class UnaryInterceptor(grpc.ServerInterceptor):
@@ -67,7 +67,7 @@ class UndecodableRequests(UnaryInterceptor):
             if isinstance(request, _Undecodable):
                 e = InvalidInput(f"the request bytes are not a valid {request.message_type} ({request.error}); "
                                  f"expected a serialized {request.message_type} message")
-                context.abort(code_of(e), details(e))
+                context.abort(status.code_of(e), status.details(e))
             return inner(request, context)
 
         return grpc.unary_unary_rpc_method_handler(behaviour, request_deserializer=deserialize,

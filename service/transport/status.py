@@ -13,6 +13,7 @@ import logging
 import uuid
 
 import grpc
+
 from nudge.errors import ArtifactError, InvalidInput, NudgeError, UnknownDomain, UnknownWord
 from service.engine import CallEnded, NotReady
 
