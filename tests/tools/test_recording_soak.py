@@ -6,10 +6,11 @@ from tools import recording_soak
 
 
 def test_recording_soak_smoke(tmp_path, capsys):
-    out = recording_soak.run(recording_soak.SoakConfig(recordings=6, embedding_dim=8, directory=str(tmp_path)))
+    recording_soak.main(["-n", "6", "--embedding-dim", "8", "--directory", str(tmp_path)])
     assert len(list(tmp_path.glob("*.rrd"))) == 6 + 6  # one warm-up file per (domain, kind), then 6 more
-    assert set(out["times"]) == {"adjust", "describe", "extrapolate"}
-    assert "growth over 6 files" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "growth over 6 files" in out
+    assert all(f"median {kind}" in out for kind in ("adjust", "describe", "extrapolate"))
 
 
 def test_recording_soak_refuses_no_recordings():
