@@ -107,16 +107,17 @@ class Nav2D(Domain):
 
     def reference_final(self, trajectory: np.ndarray) -> np.ndarray:
         """The final state's cell (the agent can only end on one)."""
-        return self.final_position(check_moves(trajectory)["snapped"])
+        return self.final_position(check_moves(np.asarray(trajectory, np.float64))["snapped"])
 
     def execute(self, desired: np.ndarray) -> Execution:
         """Snap ``desired`` to the grid (:func:`check_moves`): the snapped path is what is realized."""
+        desired = np.asarray(desired, np.float64)  # the grid tolerance is judged in float64 whatever comes in
         moves = check_moves(desired)
         snapped = moves["snapped"]
         legal = (f"all {self.layout.length - 1} moves legal" if moves["legal"] else
                  f"{len(moves['illegal_steps'])} illegal steps, {len(moves['off_grid_states'])} states off the grid")
         return Execution(states=snapped, actions=None, final=self.final_position(snapped).astype(np.float64),
-                         rmse=float(np.sqrt(np.mean((np.asarray(desired, np.float64) - snapped) ** 2))),
+                         rmse=float(np.sqrt(np.mean((desired - snapped) ** 2))),
                          illegal_steps=moves["illegal_steps"], off_grid_states=moves["off_grid_states"], moves=legal)
 
     @staticmethod
