@@ -110,7 +110,7 @@ def run(cfg: SoakConfig) -> dict:
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m tools.recording_soak", description=__doc__.splitlines()[0])
     p.add_argument("-n", "--recordings", type=int, default=SoakConfig.recordings)
     p.add_argument("--embedding-dim", type=int, default=SoakConfig.embedding_dim)
     p.add_argument("--naive", action="store_true", help="a RecordingStream per file, as the rerun docs suggest")
