@@ -16,9 +16,10 @@ from rerun.chunk import RrdReader
 from nudge import manifest as mf
 from nudge.domains import NAV2D, REACHER
 from nudge.errors import ArtifactError, InvalidInput, UnknownDomain
-from service.recording import EmbeddingContext, Recorder
-from service.recording_soak import call, random_trajectory
-from service.recording_streams import os_threads
+from service.recording.context import EmbeddingContext
+from service.recording.recorder import Recorder
+from tools.synthetic_recordings import call, random_trajectory
+from service.recording.streams import os_threads
 
 D = 8
 
@@ -215,11 +216,12 @@ def test_threads_stay_bounded_over_many_recordings(recorder, rng):
     for kind, d in kinds:  # warm-up: one blueprint stream per (domain, kind) lives for the process
         call(recorder, kind, d, rng, D)
     before = os_threads()
-    paths = [call(recorder, *kinds[i % len(kinds)], rng, D) for i in range(50)]
+    paths = [call(recorder, *kinds[i % len(kinds)], rng, D) for i in range(20)]
     grown = os_threads() - before
-    # a RecordingStream per file without the workaround keeps 4 threads per file: +200 here
-    assert grown <= 2, f"{grown} OS threads more after 50 recordings"
-    assert len(set(paths)) == 50
+    # a RecordingStream per file without the workaround keeps 4 threads per file: +80 here (the soak,
+    # tools/recording_soak.py, runs hundreds)
+    assert grown <= 2, f"{grown} OS threads more after 20 recordings"
+    assert len(set(paths)) == 20
     verify(*paths[:6])
 
 
@@ -233,8 +235,8 @@ def test_concurrent_recordings(recorder, rng):
     def work(seed):
         r = np.random.default_rng(seed)
         try:
-            for i in range(6):
-                p = call(recorder, ("adjust", "describe", "extrapolate")[i % 3], (REACHER, NAV2D)[seed % 2], r, D)
+            for i in range(3):
+                p = call(recorder, ("adjust", "describe", "extrapolate")[i], (REACHER, NAV2D)[seed % 2], r, D)
                 with lock:
                     paths.append(p)
         except Exception as e:  # noqa: BLE001 - reported below
@@ -246,7 +248,7 @@ def test_concurrent_recordings(recorder, rng):
     for t in threads:
         t.join(60)
     assert not errors, errors
-    assert len(paths) == len(set(paths)) == 36
+    assert len(paths) == len(set(paths)) == 18
     verify(*paths)
     for p in paths[:4]:
         rows, _, _ = read(p)

@@ -4,6 +4,8 @@ never imported at serve time."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import shutil
 import signal
@@ -18,12 +20,26 @@ from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from nudge import manifest as mf
 from nudge.v1 import nudge_pb2 as pb
-from nudge_wire import REPO, TIMEOUT, example, free_port, stub, tensor
+from service.__main__ import main as service_main
+from tests.support.rpc import REPO, TIMEOUT, example, stub, tensor
+from tools.server_process import free_port
 
 
-def run_service(*args: str, timeout: float = 60) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "service", "--port", str(free_port()), *args], cwd=REPO,
-                          capture_output=True, text=True, timeout=timeout)
+def run_service(*args: str, real_process: bool = False) -> subprocess.CompletedProcess:
+    """``python -m service ARGS`` on a free port. In this process (its ``main``, output captured) unless
+    ``real_process``: what these tests check is the start's checks and messages, not the interpreter; a
+    few keep a real process for the exit status and the stream the message goes to."""
+    argv = [*args] if "--port" in args else ["--port", str(free_port()), *args]
+    if real_process:
+        return subprocess.run([sys.executable, "-m", "service", *argv], cwd=REPO, capture_output=True, text=True,
+                              timeout=60)
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = service_main(argv)
+        except SystemExit as e:  # argparse
+            code = e.code
+    return subprocess.CompletedProcess(["python", "-m", "service", *argv], code, out.getvalue(), err.getvalue())
 
 
 def assert_fails_at_start(result: subprocess.CompletedProcess, *needles: str) -> None:
@@ -51,7 +67,7 @@ def rehash(directory, name):
 
 
 def test_missing_artifacts_directory(tmp_path):
-    assert_fails_at_start(run_service("--artifacts", str(tmp_path / "nowhere")), "does not exist",
+    assert_fails_at_start(run_service("--artifacts", str(tmp_path / "nowhere"), real_process=True), "does not exist",
                           "training pipeline")
 
 
@@ -118,20 +134,23 @@ def test_bad_projection_stops_the_start(copy_of, projection, needle):
 
 
 def test_bad_flags_are_named(tmp_path):
-    r = run_service("--workers", "0", "--max-message-bytes", "10")
+    r = run_service("--workers", "0", "--max-message-bytes", "10", real_process=True)
     assert r.returncode == 2 and "workers is 0; expected 1..256" in r.stderr
     assert "max_message_bytes is 10; expected 1024.." in r.stderr
 
 
 def test_a_taken_port_is_a_clear_error(server, artifacts):
-    r = subprocess.run([sys.executable, "-m", "service", "--port", str(server.port), "--artifacts", str(artifacts)],
-                       cwd=REPO, capture_output=True, text=True, timeout=60)
+    r = run_service("--port", str(server.port), "--artifacts", str(artifacts))
     assert_fails_at_start(r, f"cannot listen on 127.0.0.1:{server.port}")
 
 
-def test_torch_is_never_imported_at_serve_time(artifacts, tmp_path):
+def test_torch_is_never_imported_at_serve_time_and_the_engine_needs_no_grpc(artifacts, tmp_path):
+    # one interpreter for both checks: first what the engine and the model loading import by themselves
     script = f"""
-import sys, numpy as np
+import sys
+import service.engine, service.models, service.verify
+print("ENGINE", sorted(m for m in sys.modules if m.split(".")[0] in ("grpc", "torch", "rerun")))
+import numpy as np
 from service.config import ServerConfig
 from service.server import Server
 from nudge.v1 import nudge_pb2 as pb
@@ -151,7 +170,7 @@ print("HEAVY", heavy)
 """
     r = subprocess.run([sys.executable, "-c", script], cwd=REPO, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
-    assert "HEAVY []" in r.stdout, r.stdout
+    assert "ENGINE []" in r.stdout and "HEAVY []" in r.stdout, r.stdout
 
 
 def test_health_is_not_serving_until_the_models_are_loaded(artifacts, tmp_path):
@@ -181,9 +200,9 @@ def test_health_is_not_serving_until_the_models_are_loaded(artifacts, tmp_path):
 def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifacts, start_server):
     server = start_server(artifacts, "--grace", "20")
     deadline = time.monotonic() + 10  # the line follows health SERVING by a moment
-    while "serving on " + server.address not in server.stdout and time.monotonic() < deadline:
+    while "serving on " + server.address not in server.output and time.monotonic() < deadline:
         time.sleep(0.01)
-    assert "serving on " + server.address in server.stdout
+    assert "serving on " + server.address in server.output
     s = stub(server)
     watch = health_pb2_grpc.HealthStub(server.channel()).Watch(health_pb2.HealthCheckRequest(service=""))
     seen: list[int] = []
@@ -224,8 +243,8 @@ def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifac
     assert {code for _, _, code in results} <= {"OK", "UNAVAILABLE"}, results
     assert seen[0] == health_pb2.HealthCheckResponse.SERVING
     assert health_pb2.HealthCheckResponse.NOT_SERVING in seen[1:], seen
-    assert "shutting down" in server.stderr and "stopped" in server.stderr
-    assert "Traceback" not in server.stderr
+    assert "shutting down" in server.output and "stopped" in server.output
+    assert "Traceback" not in server.output
 
 
 def _until_ended(stream):
@@ -233,10 +252,3 @@ def _until_ended(stream):
         yield from stream
     except grpc.RpcError:
         return
-
-
-def test_the_core_imports_no_grpc():
-    r = subprocess.run([sys.executable, "-c", "import sys, service.core, service.models; "
-                        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('grpc', 'torch', 'rerun')))"],
-                       cwd=REPO, capture_output=True, text=True, timeout=60)
-    assert r.returncode == 0 and r.stdout.strip() == "[]", r.stdout + r.stderr

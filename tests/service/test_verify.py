@@ -9,7 +9,10 @@ import pytest
 from nudge.domains import nav2d, reacher
 from nudge.domains import reacher_sim as rs
 from nudge.errors import InvalidInput
-from service.verify import ANGLE_THRESHOLD_DEG, TRACKING_RMSE_MAX, reacher_sim, verify
+from nudge.domains.reacher import REACHER, thread_sim
+from service.verify import ANGLE_THRESHOLD_DEG, verify
+
+TRACKING_RMSE_MAX = REACHER.tracking_rmse_max
 
 R, N = reacher.REACHER, nav2d.NAV2D
 STAY = R.label_of_displacement(np.zeros(2))
@@ -119,7 +122,7 @@ def test_one_simulator_per_thread():
     seen = {}
 
     def grab(i):
-        seen[i] = (reacher_sim(), reacher_sim())
+        seen[i] = (thread_sim(), thread_sim())
 
     threads = [threading.Thread(target=grab, args=(i,)) for i in range(3)]
     for t in threads:
@@ -182,3 +185,18 @@ def test_nav2d_jump_is_illegal():
     v = verify(N, a, off, N.label_of_displacement(b[-1] - a[-1]))
     assert 10 in v.off_grid_states and not v.passed
     assert v.tracking_rmse > 0
+
+
+def test_verification_needs_no_domain_table():
+    from nudge.domains.nav2d import NAV2D, Nav2D, walk
+
+    # a domain the service has never heard of verifies through its own facts
+    class Grid(Nav2D):
+        name = "grid"
+
+    before = walk((3, 4), (10, 10), np.random.default_rng(1))
+    after = walk((3, 4), (7, 10), np.random.default_rng(1))
+    label = NAV2D.parse("move 3 left")
+    got, want = verify(Grid(), before, after, label), verify(NAV2D, before, after, label)
+    assert got.passed and (got.summary, got.direction_ok) == (want.summary, want.direction_ok)
+    assert got.summary.startswith("agent moved 3.0 cells")

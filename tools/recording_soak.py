@@ -1,7 +1,7 @@
 """Soak test of the recordings: threads and memory before and after writing many `.rrd` files.
 
-    python -m service.recording_soak                 # 500 recordings through service.recording.Recorder
-    python -m service.recording_soak --naive -n 200  # the same scene, a RecordingStream + rr.save per file
+    python -m tools.recording_soak                 # 500 recordings through service.recording.recorder.Recorder
+    python -m tools.recording_soak --naive -n 200  # the same scene, a RecordingStream + rr.save per file
 
 Inputs are synthetic (random trajectories of each domain's layout, a random EmbeddingContext), cycling
 through Adjust, Describe and Extrapolate on both domains. Prints OS threads (/proc/self/status, rerun's
@@ -24,62 +24,29 @@ from pathlib import Path
 
 import numpy as np
 
-from nudge.domains import DOMAINS, Domain
-from service.recording import EmbeddingContext, Recorder
-from service.recording_layout import KINDS
-from service.recording_streams import os_threads, release_orphans, rss_kib
+from nudge.domains import DOMAINS
+from service.recording.recorder import Recorder
+from service.recording.blueprint import KINDS
+from service.recording.streams import os_threads, release_orphans, rss_kib
+from tools.synthetic_recordings import call, random_context
 
 
 @dataclass
 class SoakConfig:
-    recordings: int = 500
     # files to write after the warm-up round
-    embedding_dim: int = 32
+    recordings: int = 500
     # D of the random EmbeddingContext
-    naive: bool = False
+    embedding_dim: int = 32
     # write each file with a fresh RecordingStream and rr's own save(default_blueprint=...) instead
-    directory: str = ""
+    naive: bool = False
     # where files go; empty: a temporary directory, removed afterwards
+    directory: str = ""
 
     def __post_init__(self):
         if self.recordings < 1:
             raise ValueError(f"recordings is {self.recordings}; expected >= 1")
         if self.embedding_dim < 1:
             raise ValueError(f"embedding_dim is {self.embedding_dim}; expected >= 1")
-
-
-def random_context(rng: np.random.Generator, dim: int) -> EmbeddingContext:
-    return EmbeddingContext(mean=rng.normal(size=dim), components=rng.normal(size=(3, dim)),
-                            points=rng.normal(size=(300, 3)))
-
-
-def random_trajectory(rng: np.random.Generator, d: Domain, *lead: int) -> np.ndarray:
-    """Random states inside each field's range (clipped to ±π for unbounded angles)."""
-    lows = np.array([max(f.low, -np.pi) for f in d.layout.fields])
-    highs = np.array([min(f.high, np.pi) for f in d.layout.fields])
-    return rng.uniform(lows, highs, size=(*lead, *d.layout.shape)).astype(np.float32)
-
-
-def call(recorder: Recorder, kind: str, d: Domain, rng: np.random.Generator, dim: int) -> Path:
-    """One recording of ``kind`` with synthetic inputs."""
-    z = lambda *s: rng.normal(size=(*s, dim)).astype(np.float32)  # noqa: E731
-    words = tuple(g.words[rng.integers(len(g.words))] for g in d.vocab.groups)
-    if kind == "adjust":
-        return recorder.adjust(domain=d, original=random_trajectory(rng, d), adjusted=random_trajectory(rng, d),
-                               realized=random_trajectory(rng, d), point_before=z(), point_after=z(),
-                               feedback_vector=z(), feedback_text="move left", words=words,
-                               summary="fingertip moved 4.8 cm at 3° (≤ 45°): passed")
-    if kind == "describe":
-        return recorder.describe(domain=d, before=random_trajectory(rng, d), after=random_trajectory(rng, d),
-                                 point_before=z(), point_after=z(), text="move left",
-                                 distributions={g.name: rng.dirichlet(np.ones(len(g.words))) for g in d.vocab.groups},
-                                 confidence=0.5)
-    lam = np.linspace(0.0, 2.0, 5)
-    return recorder.extrapolate(domain=d, original=random_trajectory(rng, d), lambdas=lam,
-                                trajectories=random_trajectory(rng, d, len(lam)),
-                                realized=random_trajectory(rng, d, len(lam)),
-                                points=z(len(lam)), point_before=z(), feedback_vector=z(), feedback_text="move left",
-                                words=words)
 
 
 class NaiveRecorder:
@@ -115,7 +82,7 @@ def run(cfg: SoakConfig) -> dict:
     if cfg.naive:
         NaiveRecorder(recorder)
     jobs = [(kind, d) for d in DOMAINS.values() for kind in KINDS]
-    print(f"{'naive RecordingStream per file' if cfg.naive else 'service.recording.Recorder'}, files in {directory}")
+    print(f"{'naive RecordingStream per file' if cfg.naive else 'service.recording.recorder.Recorder'}, files in {directory}")
     print(f"start           {status()}")
     for kind, d in jobs:
         call(recorder, kind, d, rng, cfg.embedding_dim)
@@ -143,7 +110,7 @@ def run(cfg: SoakConfig) -> dict:
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m tools.recording_soak", description=__doc__.splitlines()[0])
     p.add_argument("-n", "--recordings", type=int, default=SoakConfig.recordings)
     p.add_argument("--embedding-dim", type=int, default=SoakConfig.embedding_dim)
     p.add_argument("--naive", action="store_true", help="a RecordingStream per file, as the rerun docs suggest")

@@ -1,0 +1,18 @@
+"""tools/recording_soak.py writes its files through the Recorder on a tiny budget and reports the growth."""
+
+import pytest
+
+from tools import recording_soak
+
+
+def test_recording_soak_smoke(tmp_path, capsys):
+    recording_soak.main(["-n", "6", "--embedding-dim", "8", "--directory", str(tmp_path)])
+    assert len(list(tmp_path.glob("*.rrd"))) == 6 + 6  # one warm-up file per (domain, kind), then 6 more
+    out = capsys.readouterr().out
+    assert "growth over 6 files" in out
+    assert all(f"median {kind}" in out for kind in ("adjust", "describe", "extrapolate"))
+
+
+def test_recording_soak_refuses_no_recordings():
+    with pytest.raises(ValueError, match="recordings is 0; expected >= 1"):
+        recording_soak.SoakConfig(recordings=0)
