@@ -119,7 +119,8 @@ def cmd_encode(c: NudgeClient, args) -> Output:
 
 def cmd_adjust(c: NudgeClient, args) -> Output:
     original = _trajectory(args)
-    r = c.adjust(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record)
+    r = c.adjust(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record,
+                 decoding=args.decoding)
     _save(args.out, r.trajectory)
     return Output(as_json(r), summary.adjust_text(r, original))
 
@@ -139,7 +140,8 @@ def cmd_extrapolate(c: NudgeClient, args) -> Output:
         kw = {"range": (start, stop, int(count))}
     else:
         kw = {"lambdas": args.lambdas}
-    r = c.extrapolate(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record, **kw)
+    r = c.extrapolate(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record,
+                      decoding=args.decoding, **kw)
     return Output(as_json(r), summary.extrapolate_text(r, original))
 
 
@@ -161,6 +163,8 @@ def _common(p: argparse.ArgumentParser, defaults: bool) -> None:
 def _run_flags(p: argparse.ArgumentParser, verify: bool = True) -> None:
     if verify:
         p.add_argument("--no-verify", dest="verify", action="store_false", help="skip verification")
+        p.add_argument("--decoding", choices=("anchored", "plain"), default="anchored",
+                       help="anchored (default): start where the trajectory starts; plain: the paper's D(z + v)")
     p.add_argument("--no-record", dest="record", action="store_false", help="write no Rerun recording")
 
 

@@ -117,10 +117,12 @@ class NudgeClient:
         return self._call("Encode", self._stub.Encode, pb.EncodeRequest(domain=domain, feedback=text), R.encode_of)
 
     def adjust(self, trajectory, feedback: str, *, domain: str = "reacher", verify: bool = False,
-               record: bool = False) -> R.AdjustResult:
-        """D_tau(E_tau(tau) + E_l(f)); ``verify`` executes it (MuJoCo / grid check), ``record`` writes a .rrd."""
+               record: bool = False, decoding: str = "anchored") -> R.AdjustResult:
+        """``trajectory`` changed as ``feedback`` says: anchored at its first state (``decoding="plain"``: the
+        paper's D_tau(E_tau(tau) + E_l(f))); ``verify`` executes it from that state (MuJoCo / the grid),
+        ``record`` writes a .rrd."""
         req = pb.AdjustRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"),
-                               feedback=feedback, verify=verify, record=record)
+                               feedback=feedback, verify=verify, record=record, decoding=_decoding(decoding))
         return self._call("Adjust", self._stub.Adjust, req, R.adjust_of)
 
     def describe(self, before, after, *, domain: str = "reacher", record: bool = False) -> R.DescribeResult:
@@ -131,12 +133,13 @@ class NudgeClient:
 
     def extrapolate(self, trajectory, feedback: str, *, lambdas: Sequence[float] | None = None,
                     range: tuple[float, float, int] | None = None, domain: str = "reacher",
-                    verify: bool = False, record: bool = False) -> R.ExtrapolateResult:
-        """D_tau(E_tau(tau) + lambda E_l(f)) for each lambda: a list, or ``range=(start, stop, count)``."""
+                    verify: bool = False, record: bool = False, decoding: str = "anchored") -> R.ExtrapolateResult:
+        """The feedback applied lambda times for each lambda (a list, or ``range=(start, stop, count)``),
+        decoded as in :meth:`adjust`."""
         if (lambdas is None) == (range is None):
             raise ValueError("pass exactly one of lambdas=[...] or range=(start, stop, count)")
         req = pb.ExtrapolateRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"),
-                                    feedback=feedback, verify=verify, record=record)
+                                    feedback=feedback, verify=verify, record=record, decoding=_decoding(decoding))
         if lambdas is not None:
             req.lambdas.extend(float(v) for v in lambdas)
         else:
@@ -173,3 +176,10 @@ class NudgeClient:
                 raise NudgeClientError(grpc.StatusCode.INTERNAL, f"the server's {method} answer is malformed: {e}",
                                        method=method, target=self.target, attempts=attempt) from None
         raise AssertionError("unreachable: the last attempt returns or raises")
+
+
+def _decoding(name: str) -> int:
+    try:
+        return R.DECODING_OF_NAME[name]
+    except KeyError:
+        raise ValueError(f"decoding {name!r}; expected one of {sorted(R.DECODING_OF_NAME)}") from None

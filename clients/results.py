@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from clients.arrays import from_tensor
+from nudge.familiarity import Familiarity
 from nudge.layout import StateField
 from nudge.v1 import nudge_pb2 as pb
 from nudge.vocab import WordGroup
@@ -45,10 +46,28 @@ class DomainInfo:
     embedding_dim: int
     # validation metrics of the served model
     metrics: dict
+    # how its responses flag unfamiliar input; None from a server that does not say
+    familiarity: FamiliarityCalibration | None
 
     @property
     def state_shape(self) -> tuple[int, int]:
         return (self.trajectory_length, len(self.state_fields))
+
+
+@dataclass(frozen=True, eq=False)
+class FamiliarityCalibration:
+    # an input is unfamiliar above this percentile of the validation behaviour, in either measure
+    threshold_percentile: float
+    # the reconstruction error at that percentile
+    reconstruction_threshold: float
+    # the nearest-training-point distance at that percentile
+    nearest_threshold: float
+    # share flagged at calibration: held-out validation behaviour (should be small)
+    validation_flag_rate: float
+    # ... behaviour under random actions (should be near 1)
+    random_actions_flag_rate: float
+    # ... trajectories in the wrong layout with the right shape (should be near 1)
+    wrong_layout_flag_rate: float
 
 
 @dataclass(frozen=True, eq=False)
@@ -119,9 +138,10 @@ class VerificationResult:
     # the change is the one asked for: within the angle threshold and long enough along the direction (the
     # server's summary says by how much), or for "stay" small enough to count as no change
     direction_ok: bool
-    # nav2d: steps that are not a legal one-cell move
+    # always empty from servers whose nav2d check walks the grid (legal by construction); older servers
+    # listed the decoded path's steps that were no legal move
     illegal_steps: tuple[int, ...]
-    # nav2d: states off the grid
+    # always empty likewise; older servers listed the decoded path's states off the grid
     off_grid_states: tuple[int, ...]
 
 
@@ -133,13 +153,15 @@ class EncodeResult:
     embedding: np.ndarray
     # what the feedback parsed to; None when a trajectory was encoded
     feedback: ParsedFeedback | None
+    # how familiar the trajectory is to the model; None when feedback was encoded
+    familiarity: Familiarity | None = None
 
 
 @dataclass(frozen=True, eq=False)
 class AdjustResult:
     # the domain that answered
     domain: str
-    # D_tau(E_tau(tau) + E_l(f)), (length, state_dim)
+    # the adjusted behaviour, (length, state_dim): anchored at tau's first state unless decoding is "plain"
     trajectory: np.ndarray
     # what the feedback parsed to
     feedback: ParsedFeedback
@@ -151,6 +173,10 @@ class AdjustResult:
     verification: VerificationResult | None
     # path of the .rrd on the server; None unless recorded
     recording: str | None
+    # how familiar tau is to the model; None from a server that does not say
+    familiarity: Familiarity | None = None
+    # "anchored" or "plain"
+    decoding: str = "plain"
 
     @property
     def words(self) -> tuple[tuple[str, str], ...]:
@@ -189,6 +215,9 @@ class DescribeResult:
     point_after: np.ndarray
     # path of the .rrd on the server; None unless recorded
     recording: str | None
+    # how familiar each trajectory is to the model; None from a server that does not say
+    familiarity_before: Familiarity | None = None
+    familiarity_after: Familiarity | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -215,6 +244,10 @@ class ExtrapolateResult:
     steps: tuple[ExtrapolationStep, ...]
     # path of the .rrd on the server; None unless recorded
     recording: str | None
+    # how familiar tau is to the model; None from a server that does not say
+    familiarity: Familiarity | None = None
+    # "anchored" or "plain"
+    decoding: str = "plain"
 
     @property
     def lambdas(self) -> tuple[float, ...]:
@@ -234,14 +267,37 @@ def _tensor(msg, field: str) -> np.ndarray | None:
     return from_tensor(getattr(msg, field)) if msg.HasField(field) else None
 
 
+DECODINGS = {pb.DECODING_ANCHORED: "anchored", pb.DECODING_PLAIN: "plain"}
+"""Wire Decoding -> name; a server that does not say (UNSPECIFIED) decoded plainly."""
+DECODING_OF_NAME = {"anchored": pb.DECODING_ANCHORED, "plain": pb.DECODING_PLAIN}
+
+
+def _familiarity(msg, field: str) -> Familiarity | None:
+    if not msg.HasField(field):
+        return None
+    f = getattr(msg, field)
+    return Familiarity(f.reconstruction_error, f.reconstruction_percentile, f.nearest_distance,
+                       f.nearest_percentile, f.familiar)
+
+
+def _calibration(d) -> FamiliarityCalibration | None:
+    if not d.HasField("familiarity"):
+        return None
+    f = d.familiarity
+    return FamiliarityCalibration(f.threshold_percentile, f.reconstruction_threshold, f.nearest_threshold,
+                                  f.validation_flag_rate, f.random_actions_flag_rate, f.wrong_layout_flag_rate)
+
+
 def info_of(r: pb.InfoResponse) -> Info:
     domains = tuple(
         DomainInfo(
             name=d.name, description=d.description, trajectory_length=d.trajectory_length, dt=d.dt,
-            state_fields=tuple(StateField(f.name, f.unit, f.description, f.low, f.high) for f in d.state_fields),
+            state_fields=tuple(StateField(f.name, f.unit, f.description, f.low, f.high, f.rate_of)
+                               for f in d.state_fields),
             word_groups=tuple(WordGroup(g.name, tuple(g.words)) for g in d.word_groups),
             example_feedback=tuple(d.example_feedback), model_version=d.model_version,
             model_sha256=d.model_sha256, embedding_dim=d.embedding_dim, metrics=dict(d.metrics),
+            familiarity=_calibration(d),
         )
         for d in r.domains
     )
@@ -269,7 +325,8 @@ def _verification(msg) -> VerificationResult | None:
 
 
 def encode_of(r: pb.EncodeResponse) -> EncodeResult:
-    return EncodeResult(r.domain, from_tensor(r.embedding), feedback_of(r.feedback) if r.HasField("feedback") else None)
+    return EncodeResult(r.domain, from_tensor(r.embedding), feedback_of(r.feedback) if r.HasField("feedback") else None,
+                        _familiarity(r, "familiarity"))
 
 
 def adjust_of(r: pb.AdjustResponse) -> AdjustResult:
@@ -277,6 +334,7 @@ def adjust_of(r: pb.AdjustResponse) -> AdjustResult:
         domain=r.domain, trajectory=from_tensor(r.trajectory), feedback=feedback_of(r.feedback),
         point_before=from_tensor(r.point_before), point_after=from_tensor(r.point_after),
         verification=_verification(r), recording=r.recording or None,
+        familiarity=_familiarity(r, "familiarity"), decoding=DECODINGS.get(r.decoding, "plain"),
     )
 
 
@@ -286,7 +344,8 @@ def describe_of(r: pb.DescribeResponse) -> DescribeResult:
         distributions=tuple(GroupDistribution(d.group, tuple(d.words), np.asarray(d.probabilities, np.float32))
                             for d in r.distributions),
         confidence=r.confidence, point_before=from_tensor(r.point_before), point_after=from_tensor(r.point_after),
-        recording=r.recording or None,
+        recording=r.recording or None, familiarity_before=_familiarity(r, "familiarity_before"),
+        familiarity_after=_familiarity(r, "familiarity_after"),
     )
 
 
@@ -298,7 +357,8 @@ def extrapolate_of(r: pb.ExtrapolateResponse) -> ExtrapolateResult:
                           verification=_verification(s))
         for s in r.steps
     )
-    return ExtrapolateResult(r.domain, feedback_of(r.feedback), steps, r.recording or None)
+    return ExtrapolateResult(r.domain, feedback_of(r.feedback), steps, r.recording or None,
+                             _familiarity(r, "familiarity"), DECODINGS.get(r.decoding, "plain"))
 
 
 # ---- results -> JSON -------------------------------------------------------------------------------------

@@ -59,6 +59,10 @@ def info_text(info: R.Info) -> str:
             ("examples", " | ".join(d.example_feedback)),
             ("model", f"{d.model_version} (manifest sha256 {d.model_sha256[:12]}), embedding dim {d.embedding_dim}"),
             ("metrics", metrics or "(none)"),
+            ("familiarity", "not stated" if d.familiarity is None else
+             f"unfamiliar above the {d.familiarity.threshold_percentile:g}th percentile; at calibration flagged "
+             f"{d.familiarity.validation_flag_rate:.1%} of validation, {d.familiarity.random_actions_flag_rate:.1%} "
+             f"of random-action and {d.familiarity.wrong_layout_flag_rate:.1%} of wrong-layout behaviour"),
         ])]
     return "\n".join(out)
 
@@ -69,7 +73,20 @@ def encode_text(r: R.EncodeResult) -> str:
         rows.append(("parsed", f"{r.feedback.text!r} ({words(r.feedback)})"))
     rows.append(("vector" if r.feedback is not None else "point", np.array2string(r.embedding, precision=3, max_line_width=100)))
     rows.append(("norm", f"{np.linalg.norm(r.embedding):.4f}"))
+    rows += familiarity_row(r.familiarity, "trajectory")
     return _rows(rows)
+
+
+def familiarity_row(f, what: str = "input") -> list[tuple[str, str]]:
+    """One row saying how familiar a trajectory is; loud when it is not."""
+    if f is None:
+        return []
+    line = (f"reconstruction at the {f.reconstruction_percentile:.0f}th percentile of validation behaviour, "
+            f"nearest training behaviour at the {f.nearest_percentile:.0f}th")
+    if f.familiar:
+        return [("familiarity", f"familiar {what} ({line})")]
+    return [("WARNING", f"the {what} is unlike the behaviour this model was trained on ({line}): "
+                        "treat the answer as a guess")]
 
 
 def verification_rows(v: R.VerificationResult | None, domain: str) -> list[tuple[str, str]]:
@@ -89,7 +106,8 @@ def adjust_text(r: R.AdjustResult, original: np.ndarray) -> str:
     domain = get_domain(r.domain)
     change = domain.final_position(r.trajectory) - domain.final_position(original)
     rows = [("parsed", f"{r.text!r} ({words(r.feedback)})"),
-            ("decoded", f"final {domain.plane_point} moves {movement(change, r.domain)}")]
+            ("decoded", f"final {domain.plane_point} moves {movement(change, r.domain)} ({r.decoding})")]
+    rows += familiarity_row(r.familiarity, "trajectory")
     rows += verification_rows(r.verification, r.domain)
     rows.append(("recording", r.recording or "not asked (--no-record)"))
     return _rows(rows)
@@ -97,6 +115,8 @@ def adjust_text(r: R.AdjustResult, original: np.ndarray) -> str:
 
 def describe_text(r: R.DescribeResult) -> str:
     rows = [("description", f"{r.text!r} ({words(r.feedback)}), confidence {r.confidence:.3f}")]
+    rows += familiarity_row(r.familiarity_before, "before trajectory")
+    rows += familiarity_row(r.familiarity_after, "after trajectory")
     for d in r.distributions:
         top = np.argsort(d.probabilities)[::-1][:3]
         rows.append((f"group {d.group}", ", ".join(f"{d.words[i]} {d.probabilities[i]:.3f}" for i in top)))
@@ -107,7 +127,8 @@ def describe_text(r: R.DescribeResult) -> str:
 def extrapolate_text(r: R.ExtrapolateResult, original: np.ndarray) -> str:
     domain = get_domain(r.domain)
     start = domain.final_position(original)
-    lines = [f"parsed {r.feedback.text!r} ({words(r.feedback)})"]
+    lines = [f"parsed {r.feedback.text!r} ({words(r.feedback)}), decoding {r.decoding}"]
+    lines += [f"{k}: {v}" for k, v in familiarity_row(r.familiarity, "trajectory")]
     for s in r.steps:
         change = domain.final_position(s.trajectory) - start
         line = f"lambda {s.lam:+6.2f}  decoded {movement(change, r.domain)}"

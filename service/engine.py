@@ -5,10 +5,15 @@ optional verification (``service.verify``) and recording (``service.recording``)
 The transport resolves a request's domain once (:meth:`Engine.served_for`) and hands the :class:`Served`
 to every call; each call checks its trajectories once, against the domain's layout.
 
+Adjust and Extrapolate answer with anchored decoding by default (:mod:`nudge.anchoring`): the returned
+trajectories start at the request's first state, so verification executes them from where the caller's
+robot is. Every trajectory a call reads gets a :class:`nudge.familiarity.Familiarity`.
+
 Speed: each feedback label's :class:`Feedback` (its text, words and vector E_l(f)) is built once at start
 for every label of the domain (the vocabulary is small: 9 labels for reacher, 3600 for nav2d), and parsed
-texts are cached, so Adjust runs two graphs per call (E_tau, then D_tau) and Describe two (E_tau on both
-trajectories in one batch, then D_l).
+texts are cached, so Adjust runs two graphs per call (E_tau, then D_tau on z and z + v in one batch: the
+reconstruction D_tau(z) serves both anchoring and familiarity) and Describe three (E_tau on both
+trajectories in one batch, D_tau on both points, D_l).
 """
 
 from __future__ import annotations
@@ -20,6 +25,8 @@ from typing import TYPE_CHECKING, Callable, Protocol
 
 import numpy as np
 
+from nudge import familiarity as fam
+from nudge.anchoring import anchor
 from nudge.domains import DEFAULT_DOMAIN, Domain, get_domain
 from nudge.errors import InvalidInput, NudgeError, UnknownDomain
 from nudge.vocab import Label
@@ -36,6 +43,8 @@ MAX_ABS_LAMBDA = 10.0
 feedback steps of 5 cm already cross the 20 cm target disk)."""
 PARSE_CACHE = 4096
 """Distinct feedback texts remembered per process (only texts that parsed; errors are never cached)."""
+DECODINGS = ("anchored", "plain")
+"""How Adjust and Extrapolate decode: anchored at the request's start (the default), or the paper's."""
 
 
 class NotReady(Exception):
@@ -74,12 +83,16 @@ class Adjusted:
     # the domain's name, as answers carry it
     domain: str
     feedback: Feedback
-    # D_tau(E_tau(tau) + E_l(f)), (T, S)
+    # the adjusted behaviour, (T, S): anchored, tau + A(D_tau(z + v) - D_tau(z)), or plain, D_tau(z + v)
     trajectory: np.ndarray
     # E_tau(tau), (D,)
     point_before: np.ndarray
     # E_tau(tau) + E_l(f), (D,)
     point_after: np.ndarray
+    # how familiar tau is to the model
+    familiarity: fam.Familiarity
+    # "anchored" or "plain"
+    decoding: str
     # None when not asked for
     verification: Verification | None = None
     # path of the .rrd written, "" when none
@@ -100,6 +113,9 @@ class Described:
     point_before: np.ndarray
     # E_tau(after), (D,)
     point_after: np.ndarray
+    # how familiar each trajectory is to the model
+    familiarity_before: fam.Familiarity
+    familiarity_after: fam.Familiarity
     # path of the .rrd written, "" when none
     recording: str = ""
 
@@ -111,7 +127,7 @@ class Extrapolated:
     feedback: Feedback
     # (n,) float64
     lambdas: np.ndarray
-    # (n, T, S)
+    # (n, T, S), decoded as ``decoding`` says
     trajectories: np.ndarray
     # (n, D): E_tau(tau) + lambda E_l(f)
     points: np.ndarray
@@ -121,6 +137,10 @@ class Extrapolated:
     verifications: list[Verification]
     # E_tau(tau), (D,)
     point_before: np.ndarray
+    # how familiar tau is to the model
+    familiarity: fam.Familiarity
+    # "anchored" or "plain"
+    decoding: str
     # path of the .rrd written, "" when none
     recording: str = ""
 
@@ -163,6 +183,23 @@ class Served:
             self.domain.layout.validate(x, what=what)
         return x
 
+    def familiarity(self, trajectories: np.ndarray, reconstructed: np.ndarray, points: np.ndarray
+                    ) -> list[fam.Familiarity]:
+        """(n, T, S) inputs, D_tau of their points (n, T, S), the points (n, D) -> one Familiarity each."""
+        return fam.score(self.model.familiarity, trajectories, reconstructed, points)
+
+    def decode(self, tau: np.ndarray, before: np.ndarray, points: np.ndarray, decoding: str
+               ) -> tuple[np.ndarray, fam.Familiarity]:
+        """tau (T, S), its point (1, D), target points (n, D) -> the n decoded behaviours (n, T, S) and tau's
+        familiarity; one decoder call for D_tau(z) and every target point."""
+        if decoding not in DECODINGS:
+            raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
+        decoded = self.model.trajectory_decoder(np.concatenate([before, points]).astype(np.float32))  # (1+n, T, S)
+        familiarity = self.familiarity(tau[None], decoded[:1], before)[0]
+        if decoding == "plain":
+            return decoded[1:], familiarity
+        return anchor(self.domain.layout, tau, decoded[0], decoded[1:]), familiarity
+
 
 class Engine:
     def __init__(self, models: dict[str, DomainModel], *, verify: Verify | None = None,
@@ -188,19 +225,23 @@ class Engine:
 
     # --- the four calls -----------------------------------------------------------------------------
 
-    def encode_trajectory(self, s: Served, trajectory: np.ndarray) -> np.ndarray:
-        return s.model.trajectory_encoder(s.trajectory(trajectory)[None])[0]
+    def encode_trajectory(self, s: Served, trajectory: np.ndarray) -> tuple[np.ndarray, fam.Familiarity]:
+        """-> E_tau(tau) (D,) and how familiar tau is."""
+        tau = s.trajectory(trajectory)
+        point = s.model.trajectory_encoder(tau[None])  # (1, D)
+        return point[0], s.familiarity(tau[None], s.model.trajectory_decoder(point), point)[0]
 
     def encode_feedback(self, s: Served, text: str) -> Feedback:
         return s.feedback(text)
 
-    def adjust(self, s: Served, trajectory: np.ndarray, text: str, *, verify: bool = False,
-               record: bool = False, alive: Alive | None = None) -> Adjusted:
+    def adjust(self, s: Served, trajectory: np.ndarray, text: str, *, decoding: str = "anchored",
+               verify: bool = False, record: bool = False, alive: Alive | None = None) -> Adjusted:
         tau = s.trajectory(trajectory)
         fb = s.feedback(text)
         before = s.model.trajectory_encoder(tau[None])  # (1, D)
         after = before + fb.vector
-        out = Adjusted(s.domain.name, fb, s.model.trajectory_decoder(after)[0], before[0], after[0])
+        adjusted, familiarity = s.decode(tau, before, after, decoding)
+        out = Adjusted(s.domain.name, fb, adjusted[0], before[0], after[0], familiarity, decoding)
         if verify:
             check_alive(alive)
             out.verification = self._verify(s, tau, out.trajectory, fb.label, 1.0)
@@ -217,12 +258,14 @@ class Engine:
                  alive: Alive | None = None) -> Described:
         pair = np.stack([s.trajectory(before, "before"), s.trajectory(after, "after")])  # (2, T, S)
         points = s.model.trajectory_encoder(pair)  # (2, D)
+        familiarity = s.familiarity(pair, s.model.trajectory_decoder(points), points)
         probs = s.model.feedback_decoder(points[1:] - points[:1])[0]  # (V,)
         vocab = s.domain.vocab
         label = tuple(int(k) for k in vocab.argmax(probs)[0])
         distributions = {g.name: probs[sl] for g, sl in zip(vocab.groups, vocab.slices)}
         confidence = math.prod(float(probs[sl][k]) for sl, k in zip(vocab.slices, label))
-        out = Described(s.domain.name, s.by_label[label], distributions, confidence, points[0], points[1])
+        out = Described(s.domain.name, s.by_label[label], distributions, confidence, points[0], points[1],
+                        *familiarity)
         if self._recording(record):
             check_alive(alive)
             out.recording = str(self.recorder.describe(
@@ -232,15 +275,16 @@ class Engine:
         return out
 
     def extrapolate(self, s: Served, trajectory: np.ndarray, text: str, *, lambdas=None, lambda_range=None,
-                    verify: bool = False, record: bool = False, alive: Alive | None = None) -> Extrapolated:
+                    decoding: str = "anchored", verify: bool = False, record: bool = False,
+                    alive: Alive | None = None) -> Extrapolated:
         tau = s.trajectory(trajectory)
         fb = s.feedback(text)
         lam = self.resolve_lambdas(lambdas, lambda_range)
         before = s.model.trajectory_encoder(tau[None])  # (1, D)
         points = (before + lam[:, None].astype(np.float32) * fb.vector).astype(np.float32)  # (n, D)
-        trajectories = s.model.trajectory_decoder(points)  # (n, T, S)
+        trajectories, familiarity = s.decode(tau, before, points, decoding)  # (n, T, S)
         out = Extrapolated(s.domain.name, fb, lam, trajectories, points, s.domain.final_position(trajectories),
-                           [], before[0])
+                           [], before[0], familiarity, decoding)
         if verify:
             for k in range(len(lam)):
                 check_alive(alive)

@@ -4,7 +4,7 @@ Loading verifies the manifest and every file's sha256 (:func:`nudge.manifest.loa
 graphs and checks each one's real ONNX input and output names, shapes and element types against the
 manifest's interface: a mismatch is an :class:`ArtifactError` at start, never a wrong answer later. The
 recordings' embedding context (the manifest's projection and the validation points) is read and checked
-here too, so a bad one stops the start rather than a recording.
+here too, so a bad one stops the start rather than a recording, and so is the familiarity calibration.
 Sessions are opened once and shared by all threads (``InferenceSession.run`` is thread-safe).
 """
 
@@ -17,6 +17,7 @@ import numpy as np
 import onnxruntime as ort
 
 from nudge import manifest as mf
+from nudge.familiarity import FAMILIARITY, Calibration
 from nudge.domains import DOMAINS, Domain, get_domain
 from nudge.errors import ArtifactError
 from service.recording.context import EmbeddingContext
@@ -89,6 +90,8 @@ class DomainModel:
     feedback_decoder: Graph
     # the manifest's 3-D projection and the validation points, checked against embedding_dim: for recordings
     context: EmbeddingContext
+    # how familiar an input is (nudge.familiarity), checked against the layout and embedding_dim
+    familiarity: Calibration
 
 
 def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> DomainModel:
@@ -98,7 +101,9 @@ def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> D
     graphs = {name: Graph(directory / spec.file, spec, options) for name, spec in m.graphs.items()}
     return DomainModel(domain=get_domain(m.domain), manifest=m, directory=directory,
                        manifest_sha256=mf.sha256(directory / mf.MANIFEST),
-                       context=EmbeddingContext.from_artifacts(m, directory), **graphs)
+                       context=EmbeddingContext.from_artifacts(m, directory),
+                       familiarity=Calibration.load(directory / FAMILIARITY, state_dim=m.layout.state_dim,
+                                                    embedding_dim=m.embedding_dim), **graphs)
 
 
 def load_all(artifacts: Path) -> dict[str, DomainModel]:

@@ -18,7 +18,7 @@ from nudge.vocab import Label, Vocabulary
 
 @dataclass
 class Execution:
-    """What came of running a desired trajectory in the domain (simulated, or snapped to its grid)."""
+    """What came of running a desired trajectory in the domain (simulated, or walked on its grid)."""
 
     # (T, S) float32 states actually reached
     states: np.ndarray
@@ -29,17 +29,8 @@ class Execution:
     # RMSE between desired and realized (reacher: joint angles, rad; nav2d: arena units); shown to people as
     # rmse * Domain.rmse_scale in Domain.rmse_unit
     rmse: float
-    # indices of steps that are no legal move (domains with move rules; else empty)
-    illegal_steps: list[int] = field(default_factory=list)
-    # indices of states that are off the domain's grid (domains with a grid; else empty)
-    off_grid_states: list[int] = field(default_factory=list)
-    # one clause about the moves for people, e.g. "all 60 moves legal"; "" where the domain has no rules
+    # one clause about the moves for people, e.g. "followed in 17 legal moves"; "" where there is none
     moves: str = ""
-
-    @property
-    def legal(self) -> bool:
-        """No illegal step and no state off the grid."""
-        return not self.illegal_steps and not self.off_grid_states
 
 
 class Domain(ABC):
@@ -67,7 +58,7 @@ class Domain(ABC):
     rmse_unit: str
     # shown units per unit of Execution.rmse
     rmse_scale: float
-    # largest Execution.rmse that still verifies; None where tracking cannot fail (a snapped grid path)
+    # largest Execution.rmse that still verifies; None where following cannot fail (a walk on the grid)
     tracking_rmse_max: float | None = None
 
     @abstractmethod

@@ -65,7 +65,7 @@ class Nav2D(Domain):
     plane_unit = "arena"
     display_unit = "cells"
     display_scale = 1.0 / CELL
-    executed_as = "snapped to the grid"
+    executed_as = "walked on the grid"
     rmse_unit = "cells"
     rmse_scale = 1.0 / CELL
     tracking_rmse_max = None
@@ -107,18 +107,20 @@ class Nav2D(Domain):
 
     def reference_final(self, trajectory: np.ndarray) -> np.ndarray:
         """The final state's cell (the agent can only end on one)."""
-        return self.final_position(check_moves(np.asarray(trajectory, np.float64))["snapped"])
+        from nudge.domains.nav2d_grid import cells_of
+        return (cells_of(np.asarray(trajectory)[-1:])[0] * CELL).astype(np.float64)
 
     def execute(self, desired: np.ndarray) -> Execution:
-        """Snap ``desired`` to the grid (:func:`check_moves`): the snapped path is what is realized."""
-        desired = np.asarray(desired, np.float64)  # the grid tolerance is judged in float64 whatever comes in
-        moves = check_moves(desired)
-        snapped = moves["snapped"]
-        legal = (f"all {self.layout.length - 1} moves legal" if moves["legal"] else
-                 f"{len(moves['illegal_steps'])} illegal steps, {len(moves['off_grid_states'])} states off the grid")
-        return Execution(states=snapped, actions=None, final=self.final_position(snapped).astype(np.float64),
-                         rmse=float(np.sqrt(np.mean((desired - snapped) ** 2))),
-                         illegal_steps=moves["illegal_steps"], off_grid_states=moves["off_grid_states"], moves=legal)
+        """An agent follows ``desired`` with legal one-cell moves (:func:`nudge.domains.nav2d_grid.follow`):
+        its walk is what is realized; the desired path itself may be smooth."""
+        from nudge.domains.nav2d_grid import follow
+
+        desired = np.asarray(desired, np.float32)
+        realized = follow(desired)
+        moves = int((np.abs(np.diff(realized, axis=0)).sum(axis=1) > CELL / 2).sum())
+        return Execution(states=realized, actions=None, final=self.final_position(realized).astype(np.float64),
+                         rmse=float(np.sqrt(np.mean((desired - realized) ** 2))),
+                         moves=f"followed in {moves} legal moves")
 
     @staticmethod
     def _bin(cells: int) -> int:
@@ -138,27 +140,6 @@ def walk(start: tuple[int, int], target: tuple[int, int], rng: np.random.Generat
     cells[1:len(moves) + 1] = np.asarray(start) + np.cumsum(moves, axis=0)
     cells[len(moves) + 1:] = target
     return (cells * CELL).astype(np.float32)
-
-
-def check_moves(trajectory: np.ndarray, tolerance: float = 0.25) -> dict:
-    """Is a (decoded) trajectory a sequence of legal moves?
-
-    Each state is snapped to its nearest cell; a state further than ``tolerance`` cells from its cell, or
-    whose cell lies outside the arena, is off the grid, and a step whose snapped (and clipped to the arena)
-    cells differ by more than one cell (Manhattan) is illegal. Returns the snapped path (normalized), the
-    indices of off-grid states and of illegal steps.
-    """
-    cells = np.rint(np.asarray(trajectory, dtype=np.float64) / CELL)
-    off = np.abs(np.asarray(trajectory) / CELL - cells).max(axis=1) > tolerance
-    off |= ((cells < 0) | (cells > GRID - 1)).any(axis=1)  # a whole cell beyond a wall is no cell at all
-    cells = np.clip(cells, 0, GRID - 1)
-    jumps = np.abs(np.diff(cells, axis=0)).sum(axis=1) > 1
-    return {
-        "snapped": (cells * CELL).astype(np.float32),
-        "off_grid_states": np.flatnonzero(off).tolist(),
-        "illegal_steps": np.flatnonzero(jumps).tolist(),
-        "legal": not off.any() and not jumps.any(),
-    }
 
 
 NAV2D = Nav2D()

@@ -11,8 +11,17 @@ class DType(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
     __slots__ = ()
     DTYPE_UNSPECIFIED: _ClassVar[DType]
     DTYPE_FLOAT32: _ClassVar[DType]
+
+class Decoding(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
+    __slots__ = ()
+    DECODING_UNSPECIFIED: _ClassVar[Decoding]
+    DECODING_ANCHORED: _ClassVar[Decoding]
+    DECODING_PLAIN: _ClassVar[Decoding]
 DTYPE_UNSPECIFIED: DType
 DTYPE_FLOAT32: DType
+DECODING_UNSPECIFIED: Decoding
+DECODING_ANCHORED: Decoding
+DECODING_PLAIN: Decoding
 
 class Tensor(_message.Message):
     __slots__ = ("shape", "dtype", "data", "values")
@@ -39,18 +48,20 @@ class InfoRequest(_message.Message):
     def __init__(self) -> None: ...
 
 class StateField(_message.Message):
-    __slots__ = ("name", "unit", "description", "low", "high")
+    __slots__ = ("name", "unit", "description", "low", "high", "rate_of")
     NAME_FIELD_NUMBER: _ClassVar[int]
     UNIT_FIELD_NUMBER: _ClassVar[int]
     DESCRIPTION_FIELD_NUMBER: _ClassVar[int]
     LOW_FIELD_NUMBER: _ClassVar[int]
     HIGH_FIELD_NUMBER: _ClassVar[int]
+    RATE_OF_FIELD_NUMBER: _ClassVar[int]
     name: str
     unit: str
     description: str
     low: float
     high: float
-    def __init__(self, name: _Optional[str] = ..., unit: _Optional[str] = ..., description: _Optional[str] = ..., low: _Optional[float] = ..., high: _Optional[float] = ...) -> None: ...
+    rate_of: str
+    def __init__(self, name: _Optional[str] = ..., unit: _Optional[str] = ..., description: _Optional[str] = ..., low: _Optional[float] = ..., high: _Optional[float] = ..., rate_of: _Optional[str] = ...) -> None: ...
 
 class WordGroup(_message.Message):
     __slots__ = ("name", "words")
@@ -61,7 +72,7 @@ class WordGroup(_message.Message):
     def __init__(self, name: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class DomainInfo(_message.Message):
-    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics")
+    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics", "familiarity")
     class MetricsEntry(_message.Message):
         __slots__ = ("key", "value")
         KEY_FIELD_NUMBER: _ClassVar[int]
@@ -80,6 +91,7 @@ class DomainInfo(_message.Message):
     MODEL_SHA256_FIELD_NUMBER: _ClassVar[int]
     EMBEDDING_DIM_FIELD_NUMBER: _ClassVar[int]
     METRICS_FIELD_NUMBER: _ClassVar[int]
+    FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
     name: str
     description: str
     trajectory_length: int
@@ -91,7 +103,38 @@ class DomainInfo(_message.Message):
     model_sha256: str
     embedding_dim: int
     metrics: _containers.ScalarMap[str, float]
-    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ...) -> None: ...
+    familiarity: FamiliarityCalibration
+    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ..., familiarity: _Optional[_Union[FamiliarityCalibration, _Mapping]] = ...) -> None: ...
+
+class Familiarity(_message.Message):
+    __slots__ = ("reconstruction_error", "reconstruction_percentile", "nearest_distance", "nearest_percentile", "familiar")
+    RECONSTRUCTION_ERROR_FIELD_NUMBER: _ClassVar[int]
+    RECONSTRUCTION_PERCENTILE_FIELD_NUMBER: _ClassVar[int]
+    NEAREST_DISTANCE_FIELD_NUMBER: _ClassVar[int]
+    NEAREST_PERCENTILE_FIELD_NUMBER: _ClassVar[int]
+    FAMILIAR_FIELD_NUMBER: _ClassVar[int]
+    reconstruction_error: float
+    reconstruction_percentile: float
+    nearest_distance: float
+    nearest_percentile: float
+    familiar: bool
+    def __init__(self, reconstruction_error: _Optional[float] = ..., reconstruction_percentile: _Optional[float] = ..., nearest_distance: _Optional[float] = ..., nearest_percentile: _Optional[float] = ..., familiar: _Optional[bool] = ...) -> None: ...
+
+class FamiliarityCalibration(_message.Message):
+    __slots__ = ("threshold_percentile", "reconstruction_threshold", "nearest_threshold", "validation_flag_rate", "random_actions_flag_rate", "wrong_layout_flag_rate")
+    THRESHOLD_PERCENTILE_FIELD_NUMBER: _ClassVar[int]
+    RECONSTRUCTION_THRESHOLD_FIELD_NUMBER: _ClassVar[int]
+    NEAREST_THRESHOLD_FIELD_NUMBER: _ClassVar[int]
+    VALIDATION_FLAG_RATE_FIELD_NUMBER: _ClassVar[int]
+    RANDOM_ACTIONS_FLAG_RATE_FIELD_NUMBER: _ClassVar[int]
+    WRONG_LAYOUT_FLAG_RATE_FIELD_NUMBER: _ClassVar[int]
+    threshold_percentile: float
+    reconstruction_threshold: float
+    nearest_threshold: float
+    validation_flag_rate: float
+    random_actions_flag_rate: float
+    wrong_layout_flag_rate: float
+    def __init__(self, threshold_percentile: _Optional[float] = ..., reconstruction_threshold: _Optional[float] = ..., nearest_threshold: _Optional[float] = ..., validation_flag_rate: _Optional[float] = ..., random_actions_flag_rate: _Optional[float] = ..., wrong_layout_flag_rate: _Optional[float] = ...) -> None: ...
 
 class Limits(_message.Message):
     __slots__ = ("max_lambdas", "max_abs_lambda", "max_message_bytes")
@@ -142,14 +185,16 @@ class EncodeRequest(_message.Message):
     def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ...) -> None: ...
 
 class EncodeResponse(_message.Message):
-    __slots__ = ("domain", "embedding", "feedback")
+    __slots__ = ("domain", "embedding", "feedback", "familiarity")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     EMBEDDING_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
+    FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
     domain: str
     embedding: Tensor
     feedback: ParsedFeedback
-    def __init__(self, domain: _Optional[str] = ..., embedding: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ...) -> None: ...
+    familiarity: Familiarity
+    def __init__(self, domain: _Optional[str] = ..., embedding: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ...) -> None: ...
 
 class Verification(_message.Message):
     __slots__ = ("passed", "summary", "realized", "actions", "tracking_rmse", "decoded_final", "realized_final", "original_final", "realized_change", "requested_direction", "angle_deg", "angle_threshold_deg", "direction_ok", "illegal_steps", "off_grid_states")
@@ -186,21 +231,23 @@ class Verification(_message.Message):
     def __init__(self, passed: _Optional[bool] = ..., summary: _Optional[str] = ..., realized: _Optional[_Union[Tensor, _Mapping]] = ..., actions: _Optional[_Union[Tensor, _Mapping]] = ..., tracking_rmse: _Optional[float] = ..., decoded_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_final: _Optional[_Union[Point2, _Mapping]] = ..., original_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_change: _Optional[_Union[Point2, _Mapping]] = ..., requested_direction: _Optional[_Union[Point2, _Mapping]] = ..., angle_deg: _Optional[float] = ..., angle_threshold_deg: _Optional[float] = ..., direction_ok: _Optional[bool] = ..., illegal_steps: _Optional[_Iterable[int]] = ..., off_grid_states: _Optional[_Iterable[int]] = ...) -> None: ...
 
 class AdjustRequest(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "verify", "record")
+    __slots__ = ("domain", "trajectory", "feedback", "verify", "record", "decoding")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
     VERIFY_FIELD_NUMBER: _ClassVar[int]
     RECORD_FIELD_NUMBER: _ClassVar[int]
+    DECODING_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: str
     verify: bool
     record: bool
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ...) -> None: ...
+    decoding: Decoding
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ...) -> None: ...
 
 class AdjustResponse(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording")
+    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording", "familiarity", "decoding")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -208,6 +255,8 @@ class AdjustResponse(_message.Message):
     POINT_AFTER_FIELD_NUMBER: _ClassVar[int]
     VERIFICATION_FIELD_NUMBER: _ClassVar[int]
     RECORDING_FIELD_NUMBER: _ClassVar[int]
+    FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
+    DECODING_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: ParsedFeedback
@@ -215,7 +264,9 @@ class AdjustResponse(_message.Message):
     point_after: Tensor
     verification: Verification
     recording: str
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ...) -> None: ...
+    familiarity: Familiarity
+    decoding: Decoding
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ...) -> None: ...
 
 class DescribeRequest(_message.Message):
     __slots__ = ("domain", "before", "after", "record")
@@ -240,7 +291,7 @@ class GroupDistribution(_message.Message):
     def __init__(self, group: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ..., probabilities: _Optional[_Iterable[float]] = ...) -> None: ...
 
 class DescribeResponse(_message.Message):
-    __slots__ = ("domain", "text", "feedback", "distributions", "confidence", "point_before", "point_after", "recording")
+    __slots__ = ("domain", "text", "feedback", "distributions", "confidence", "point_before", "point_after", "recording", "familiarity_before", "familiarity_after")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TEXT_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -249,6 +300,8 @@ class DescribeResponse(_message.Message):
     POINT_BEFORE_FIELD_NUMBER: _ClassVar[int]
     POINT_AFTER_FIELD_NUMBER: _ClassVar[int]
     RECORDING_FIELD_NUMBER: _ClassVar[int]
+    FAMILIARITY_BEFORE_FIELD_NUMBER: _ClassVar[int]
+    FAMILIARITY_AFTER_FIELD_NUMBER: _ClassVar[int]
     domain: str
     text: str
     feedback: ParsedFeedback
@@ -257,7 +310,9 @@ class DescribeResponse(_message.Message):
     point_before: Tensor
     point_after: Tensor
     recording: str
-    def __init__(self, domain: _Optional[str] = ..., text: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., distributions: _Optional[_Iterable[_Union[GroupDistribution, _Mapping]]] = ..., confidence: _Optional[float] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., recording: _Optional[str] = ...) -> None: ...
+    familiarity_before: Familiarity
+    familiarity_after: Familiarity
+    def __init__(self, domain: _Optional[str] = ..., text: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., distributions: _Optional[_Iterable[_Union[GroupDistribution, _Mapping]]] = ..., confidence: _Optional[float] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity_before: _Optional[_Union[Familiarity, _Mapping]] = ..., familiarity_after: _Optional[_Union[Familiarity, _Mapping]] = ...) -> None: ...
 
 class LambdaRange(_message.Message):
     __slots__ = ("start", "stop", "count")
@@ -270,7 +325,7 @@ class LambdaRange(_message.Message):
     def __init__(self, start: _Optional[float] = ..., stop: _Optional[float] = ..., count: _Optional[int] = ...) -> None: ...
 
 class ExtrapolateRequest(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "lambdas", "range", "verify", "record")
+    __slots__ = ("domain", "trajectory", "feedback", "lambdas", "range", "verify", "record", "decoding")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -278,6 +333,7 @@ class ExtrapolateRequest(_message.Message):
     RANGE_FIELD_NUMBER: _ClassVar[int]
     VERIFY_FIELD_NUMBER: _ClassVar[int]
     RECORD_FIELD_NUMBER: _ClassVar[int]
+    DECODING_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: str
@@ -285,7 +341,8 @@ class ExtrapolateRequest(_message.Message):
     range: LambdaRange
     verify: bool
     record: bool
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., lambdas: _Optional[_Iterable[float]] = ..., range: _Optional[_Union[LambdaRange, _Mapping]] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ...) -> None: ...
+    decoding: Decoding
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., lambdas: _Optional[_Iterable[float]] = ..., range: _Optional[_Union[LambdaRange, _Mapping]] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ...) -> None: ...
 
 class ExtrapolationStep(_message.Message):
     __slots__ = ("trajectory", "point", "final_position", "verification")
@@ -301,16 +358,20 @@ class ExtrapolationStep(_message.Message):
     def __init__(self, trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., point: _Optional[_Union[Tensor, _Mapping]] = ..., final_position: _Optional[_Union[Point2, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., **kwargs) -> None: ...
 
 class ExtrapolateResponse(_message.Message):
-    __slots__ = ("domain", "feedback", "steps", "recording")
+    __slots__ = ("domain", "feedback", "steps", "recording", "familiarity", "decoding")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
     STEPS_FIELD_NUMBER: _ClassVar[int]
     RECORDING_FIELD_NUMBER: _ClassVar[int]
+    FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
+    DECODING_FIELD_NUMBER: _ClassVar[int]
     domain: str
     feedback: ParsedFeedback
     steps: _containers.RepeatedCompositeFieldContainer[ExtrapolationStep]
     recording: str
-    def __init__(self, domain: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., steps: _Optional[_Iterable[_Union[ExtrapolationStep, _Mapping]]] = ..., recording: _Optional[str] = ...) -> None: ...
+    familiarity: Familiarity
+    decoding: Decoding
+    def __init__(self, domain: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., steps: _Optional[_Iterable[_Union[ExtrapolationStep, _Mapping]]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ...) -> None: ...
 
 class EchoRequest(_message.Message):
     __slots__ = ("payload",)

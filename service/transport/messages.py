@@ -8,11 +8,33 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from nudge import wire
+from nudge.errors import InvalidInput
 from nudge.v1 import nudge_pb2 as pb
 
 if TYPE_CHECKING:
+    from nudge.familiarity import Familiarity
     from service.engine import Adjusted, Described, Extrapolated, Feedback, Served
     from service.verify import Verification
+
+
+DECODING = {"anchored": pb.DECODING_ANCHORED, "plain": pb.DECODING_PLAIN}
+"""The engine's decodings by wire enum, and back (UNSPECIFIED reads as anchored, the default)."""
+DECODING_OF = {pb.DECODING_UNSPECIFIED: "anchored", pb.DECODING_ANCHORED: "anchored", pb.DECODING_PLAIN: "plain"}
+
+
+def decoding_of(value: int) -> str:
+    """A request's Decoding -> the engine's name; an enum value this build does not know is the caller's error."""
+    try:
+        return DECODING_OF[value]
+    except KeyError:
+        raise InvalidInput(f"decoding {value} is not a known Decoding; expected DECODING_ANCHORED (1) or "
+                           f"DECODING_PLAIN (2)") from None
+
+
+def fill_familiarity(out: pb.Familiarity, f: Familiarity) -> pb.Familiarity:
+    out.reconstruction_error, out.reconstruction_percentile = f.reconstruction_error, f.reconstruction_percentile
+    out.nearest_distance, out.nearest_percentile, out.familiar = f.nearest_distance, f.nearest_percentile, f.familiar
+    return out
 
 
 def fill_parsed(out: pb.ParsedFeedback, fb: Feedback) -> pb.ParsedFeedback:
@@ -27,8 +49,6 @@ def fill_verification(out: pb.Verification, v: Verification, values: bool = Fals
     """service.verify.Verification -> the (empty) wire message ``out``, in place; fields the check does not
     produce stay unset."""
     out.passed, out.summary, out.direction_ok = bool(v.passed), v.summary, bool(v.direction_ok)
-    out.illegal_steps.extend(int(i) for i in v.illegal_steps)
-    out.off_grid_states.extend(int(i) for i in v.off_grid_states)
     wire.fill(out.realized, v.realized, values)
     if v.actions is not None:
         wire.fill(out.actions, v.actions, values)
@@ -44,7 +64,8 @@ def fill_verification(out: pb.Verification, v: Verification, values: bool = Fals
 
 
 def adjust_response(r: Adjusted, values: bool) -> pb.AdjustResponse:
-    out = pb.AdjustResponse(domain=r.domain, recording=r.recording)
+    out = pb.AdjustResponse(domain=r.domain, recording=r.recording, decoding=DECODING[r.decoding])
+    fill_familiarity(out.familiarity, r.familiarity)
     wire.fill(out.trajectory, r.trajectory, values)
     fill_parsed(out.feedback, r.feedback)
     wire.fill(out.point_before, r.point_before, values)
@@ -62,12 +83,15 @@ def describe_response(s: Served, r: Described, values: bool) -> pb.DescribeRespo
     fill_parsed(out.feedback, r.feedback)
     wire.fill(out.point_before, r.point_before, values)
     wire.fill(out.point_after, r.point_after, values)
+    fill_familiarity(out.familiarity_before, r.familiarity_before)
+    fill_familiarity(out.familiarity_after, r.familiarity_after)
     return out
 
 
 def extrapolate_response(r: Extrapolated, values: bool) -> pb.ExtrapolateResponse:
-    out = pb.ExtrapolateResponse(domain=r.domain, recording=r.recording)
+    out = pb.ExtrapolateResponse(domain=r.domain, recording=r.recording, decoding=DECODING[r.decoding])
     fill_parsed(out.feedback, r.feedback)
+    fill_familiarity(out.familiarity, r.familiarity)
     for k, lam in enumerate(r.lambdas):
         step = out.steps.add()
         setattr(step, "lambda", float(lam))  # `lambda` is a Python keyword

@@ -49,7 +49,9 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         out = pb.EncodeResponse(domain=s.domain.name)
         if which == "trajectory":
             x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
-            wire.fill(out.embedding, engine.encode_trajectory(s, x), wire.uses_values(request.trajectory))
+            point, familiarity = engine.encode_trajectory(s, x)
+            wire.fill(out.embedding, point, wire.uses_values(request.trajectory))
+            messages.fill_familiarity(out.familiarity, familiarity)
         elif which == "feedback":
             fb = engine.encode_feedback(s, request.feedback)
             # no trajectory to copy the encoding from: 32 readable floats cost next to nothing
@@ -65,8 +67,8 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         engine = self._engine()
         s = engine.served_for(request.domain)
         x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
-        r = engine.adjust(s, x, request.feedback, verify=request.verify, record=request.record,
-                          alive=context.is_active)
+        r = engine.adjust(s, x, request.feedback, decoding=messages.decoding_of(request.decoding),
+                          verify=request.verify, record=request.record, alive=context.is_active)
         return messages.adjust_response(r, wire.uses_values(request.trajectory))
 
     @status_handler
@@ -87,11 +89,29 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         lr = request.range if request.HasField("range") else None
         r = engine.extrapolate(s, x, request.feedback, lambdas=list(request.lambdas),
                                lambda_range=None if lr is None else (lr.start, lr.stop, lr.count),
-                               verify=request.verify, record=request.record, alive=context.is_active)
+                               decoding=messages.decoding_of(request.decoding), verify=request.verify,
+                               record=request.record, alive=context.is_active)
         return messages.extrapolate_response(r, wire.uses_values(request.trajectory))
 
     def Echo(self, request, context):
         return pb.EchoResponse(payload=request.payload)
+
+
+def familiarity_calibration(entry: dict) -> pb.FamiliarityCalibration:
+    """The manifest's ``familiarity`` entry -> its wire summary (a rate the calibration could not measure is
+    NaN)."""
+    rates = entry.get("flag_rates", {})
+
+    def rate(name: str) -> float:
+        r = rates.get(name, {}).get("flagged")
+        return float("nan") if r is None else float(r)
+
+    return pb.FamiliarityCalibration(
+        threshold_percentile=float(entry["threshold_percentile"]),
+        reconstruction_threshold=float(entry["reconstruction_threshold"]),
+        nearest_threshold=float(entry["nearest_threshold"]),
+        validation_flag_rate=rate("validation_held_out"), random_actions_flag_rate=rate("random_actions"),
+        wrong_layout_flag_rate=rate("wrong_layout"))
 
 
 def info_response(engine: Engine, max_message_bytes: int) -> pb.InfoResponse:
@@ -100,8 +120,9 @@ def info_response(engine: Engine, max_message_bytes: int) -> pb.InfoResponse:
         m, d = s.model.manifest, s.domain
         domains.append(pb.DomainInfo(
             name=name, description=d.description, trajectory_length=d.layout.length, dt=d.layout.dt,
-            state_fields=[pb.StateField(name=f.name, unit=f.unit, description=f.description, low=f.low, high=f.high)
-                          for f in d.layout.fields],
+            state_fields=[pb.StateField(name=f.name, unit=f.unit, description=f.description, low=f.low, high=f.high,
+                                        rate_of=f.rate_of) for f in d.layout.fields],
+            familiarity=familiarity_calibration(m.familiarity),
             word_groups=[pb.WordGroup(name=g.name, words=g.words) for g in d.vocab.groups],
             example_feedback=list(m.examples or d.examples), model_version=m.model_version,
             model_sha256=s.model.manifest_sha256, embedding_dim=m.embedding_dim,

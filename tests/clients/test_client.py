@@ -113,8 +113,6 @@ def test_nav2d_adjust_verified(client):
     assert r.domain == "nav2d" and r.trajectory.shape == NAV2D.layout.shape
     assert r.verification.actions is None and r.verification.realized.shape == NAV2D.layout.shape
     executed = NAV2D.execute(r.trajectory)
-    assert list(r.verification.illegal_steps) == executed.illegal_steps
-    assert list(r.verification.off_grid_states) == executed.off_grid_states
     np.testing.assert_array_equal(r.verification.realized, executed.states)
 
 

@@ -4,6 +4,7 @@ the same code; only the interpreter start is left out)."""
 
 from __future__ import annotations
 
+import re
 import contextlib
 import io
 import json
@@ -89,7 +90,7 @@ def test_trajectory_files_and_out(target, tmp_path):
         r = cli("adjust", "--feedback", "move left", "--trajectory", f, "--no-verify", "--no-record",
                 "--out", str(out), "--target", target, cwd=tmp_path)
         assert r.returncode == 0, r.stderr
-        assert "verified   not asked" in r.stdout
+        assert re.search(r"^verified +not asked", r.stdout, re.M)
         outs.append(np.load(out))
     np.testing.assert_allclose(outs[0], outs[1], atol=1e-6)
     assert outs[0].shape == REACHER.layout.shape

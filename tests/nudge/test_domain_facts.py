@@ -38,20 +38,22 @@ def test_reacher_execution_tracks_the_expert_closely():
     episode = rs.expert(sim, np.array([0.02, -0.03]), np.zeros(2), np.array([0.10, 0.05]))
     ex = REACHER.execute(episode.states.astype(np.float32))
     assert isinstance(ex, Execution) and ex.states.shape == REACHER.layout.shape
-    assert ex.actions.shape == (REACHER.layout.length - 1, 2) and ex.legal and ex.moves == ""
+    assert ex.actions.shape == (REACHER.layout.length - 1, 2) and ex.moves == ""
     assert ex.rmse < 1e-3
     np.testing.assert_allclose(ex.final, REACHER.final_position(episode.states), atol=2e-3)
 
 
-def test_nav2d_execution_snaps_and_names_illegal_steps():
+def test_nav2d_execution_walks_the_path_with_legal_moves():
     legal = NAV2D.execute(walk((3, 4), (10, 2), np.random.default_rng(0)))
-    assert legal.legal and legal.moves == "all 60 moves legal" and legal.actions is None and legal.rmse < 1e-6
+    assert legal.moves == "followed in 9 legal moves" and legal.actions is None and legal.rmse < 1e-6
     np.testing.assert_allclose(legal.final, (10 * CELL, 2 * CELL), atol=1e-6)
     jump = walk((3, 4), (3, 4), np.random.default_rng(0))
-    jump[30:] = (20 * CELL, 4 * CELL)  # 17 cells in one step
+    jump[30:] = (20 * CELL, 4 * CELL)  # 17 cells in one step: followed one cell per step
     ex = NAV2D.execute(jump)
-    assert ex.illegal_steps == [29] and ex.off_grid_states == [] and not ex.legal
-    assert ex.moves == "1 illegal steps, 0 states off the grid"
+    np.testing.assert_allclose(ex.states[29], (3 * CELL, 4 * CELL), atol=1e-6)
+    np.testing.assert_allclose(ex.states[30], (4 * CELL, 4 * CELL), atol=1e-6)
+    np.testing.assert_allclose(ex.states[29 + 17], (20 * CELL, 4 * CELL), atol=1e-6)
+    assert ex.moves == "followed in 17 legal moves"
 
 
 @pytest.mark.parametrize("name", sorted(DOMAINS))

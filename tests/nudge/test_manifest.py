@@ -19,7 +19,9 @@ def _export(tmp_path, domain="reacher"):
     (tmp_path / M.FAMILIARITY).write_bytes(b"not really an npz")
     m = M.Manifest(domain=d.name, layout=d.layout, vocab=d.vocab, embedding_dim=32, graphs=graphs,
                    projection={"mean": [0.0] * 32, "components": [[0.0] * 32] * 3},
-                   training={"seed": 0}, metrics={"val_pred_mse": 0.1}, examples=list(d.examples))
+                   training={"seed": 0}, metrics={"val_pred_mse": 0.1}, examples=list(d.examples),
+                   familiarity={"threshold_percentile": 97.5, "reconstruction_threshold": 0.1,
+                                "nearest_threshold": 0.5})
     m.write(tmp_path)
     return m
 
@@ -30,6 +32,16 @@ def test_round_trip(tmp_path):
     assert back.graphs == m.graphs and back.vocab == m.vocab and back.layout == m.layout
     assert back.model_version == m.model_version and back.model_version.startswith("reacher-")
     assert set(back.files) == {g.file for g in m.graphs.values()} | {M.CONTEXT_POINTS, M.FAMILIARITY}
+
+
+def test_familiarity_thresholds_are_required(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    del d["familiarity"]["nearest_threshold"]
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match="familiarity .* nearest_threshold"):
+        M.load(tmp_path, verify_files=False)
 
 
 def test_missing_manifest(tmp_path):

@@ -43,26 +43,14 @@ def test_reacher_displacement_bins():
 
 
 def test_walk_is_legal_and_reaches_target():
-    from nudge.domains.nav2d import check_moves
+    from nudge.domains.nav2d_grid import cells_of
     rng = np.random.default_rng(0)
     for _ in range(50):
         start, target = rng.integers(0, GRID, 2), rng.integers(0, GRID, 2)
         t = walk(tuple(start), tuple(target), rng)
         assert t.shape == get_domain("nav2d").layout.shape
         assert np.allclose(t[-1], target * CELL) and np.allclose(t[0], start * CELL)
-        assert check_moves(t)["legal"]
-    jump = walk((0, 0), (20, 20), rng)
-    jump[10:, 0] = np.minimum(jump[10:, 0] + 2 * CELL, 1.0)
-    assert check_moves(jump)["illegal_steps"] == [9]
-    off = jump.copy()
-    off[5, 1] += 0.4 * CELL
-    assert 5 in check_moves(off)["off_grid_states"]
-    # a path held exactly on cells beyond the right wall is off the grid, though clipping makes it still
-    layout = get_domain("nav2d").layout
-    beyond = np.full(layout.shape, 0.5, np.float32)
-    beyond[:, layout.column("x")] = (GRID + 2) * CELL
-    moves = check_moves(beyond)
-    assert moves["off_grid_states"] == list(range(len(beyond))) and not moves["legal"]
+        assert (np.abs(np.diff(cells_of(t), axis=0)).sum(axis=1) <= 1).all()
 
 
 @pytest.mark.parametrize("domain", ["reacher", "nav2d"])

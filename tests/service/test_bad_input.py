@@ -42,7 +42,7 @@ CASES = {
     "inf": ("Adjust", adjust(with_value((7, 2), np.inf)), INVALID, ["non-finite", "(7, 2)", "theta1_dot"]),
     "minus inf in values": ("Adjust", adjust(tensor(np.where(np.arange(204).reshape(51, 4) == 9, -np.inf, example()),
                                                     values=True)), INVALID, ["non-finite", "(2, 1)"]),
-    "out of range": ("Adjust", adjust(with_value((5, 1), 5.0)), INVALID, ["theta2", "[-3.1, 3.1] rad"]),
+    "out of range": ("Adjust", adjust(with_value((5, 1), 5.0)), INVALID, ["theta2", "[-3.3, 3.3] rad"]),
     "missing trajectory": ("Adjust", pb.AdjustRequest(feedback="reach higher"), INVALID, ["empty", "[51, 4]"]),
     "empty trajectory": ("Adjust", adjust(pb.Tensor(shape=[0, 4], dtype=pb.DTYPE_FLOAT32)), INVALID,
                          ["empty", "[51, 4]"]),

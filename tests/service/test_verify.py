@@ -10,7 +10,8 @@ from nudge.domains import nav2d, reacher
 from nudge.domains import reacher_sim as rs
 from nudge.errors import InvalidInput
 from nudge.domains.reacher import REACHER, thread_sim
-from service.verify import ANGLE_THRESHOLD_DEG, verify
+from nudge.judging import ANGLE_THRESHOLD_DEG
+from service.verify import verify
 
 TRACKING_RMSE_MAX = REACHER.tracking_rmse_max
 
@@ -161,30 +162,35 @@ def test_nav2d_walk_is_legal_and_its_change_passes():
     a, b = _nav_pair(np.random.default_rng(1))
     label = N.label_of_displacement(b[-1] - a[-1])
     v = verify(N, a, b, label)
-    assert v.passed and v.direction_ok and v.illegal_steps == [] and v.off_grid_states == [], v.summary
+    assert v.passed and v.direction_ok, v.summary
     assert v.actions is None and v.tracking_rmse < 1e-6 and v.angle_deg < 1.0
+    np.testing.assert_allclose(v.realized, b, atol=1e-6)  # a legal walk is followed exactly
     np.testing.assert_allclose(v.realized_change / nav2d.CELL, [7, -3], atol=1e-5)
     np.testing.assert_allclose(v.requested_direction, np.array([7, -3]) / np.hypot(7, -3))
-    assert "legal" in v.summary and "passed" in v.summary
+    assert "legal moves" in v.summary and "passed" in v.summary
     opposite = verify(N, a, b, N.label_of_displacement(a[-1] - b[-1]))
     assert not opposite.passed and not opposite.direction_ok
     stay = N.label_of_displacement(np.zeros(2))
     assert verify(N, a, a, stay).passed and not verify(N, a, b, stay).passed
 
 
-def test_nav2d_jump_is_illegal():
+def test_nav2d_executes_a_smooth_path_as_a_walk():
+    # the decoder's kind of output: the mean of the walks, a diagonal a fraction of a cell per axis per step
     a, b = _nav_pair(np.random.default_rng(2))
+    start, end = b[0].astype(np.float64), b[-1].astype(np.float64)
+    t = np.minimum(np.arange(N.layout.length) / 10, 1.0)[:, None]
+    smooth = (start + t * (end - start)).astype(np.float32)
+    v = verify(N, a, smooth, N.label_of_displacement(b[-1] - a[-1]))
+    assert v.passed, v.summary
+    steps = np.abs(np.diff(np.rint(v.realized / nav2d.CELL), axis=0)).sum(axis=1)
+    assert steps.max() == 1 and np.allclose(v.realized / nav2d.CELL, np.rint(v.realized / nav2d.CELL))
+    np.testing.assert_allclose(v.realized_final, b[-1], atol=1e-6)
+    assert v.tracking_rmse > 0  # the walk is not the diagonal it followed
+    # a jump is followed as far as one move per step allows: still a legal walk
     jumped = b.copy()
     jumped[30:, N.layout.column("x")] = np.clip(jumped[30:, N.layout.column("x")] + 2 * nav2d.CELL, 0, 1)
     v = verify(N, a, jumped, N.label_of_displacement(jumped[-1] - a[-1]))
-    assert v.illegal_steps == [29] and not v.passed, v.summary
-    assert v.direction_ok  # the change itself is the requested one: only the jump fails
-    assert "1 illegal steps" in v.summary
-    off = b.copy()
-    off[10, N.layout.column("y")] += 0.5 * nav2d.CELL
-    v = verify(N, a, off, N.label_of_displacement(b[-1] - a[-1]))
-    assert 10 in v.off_grid_states and not v.passed
-    assert v.tracking_rmse > 0
+    assert v.passed and np.abs(np.diff(np.rint(v.realized / nav2d.CELL), axis=0)).sum(axis=1).max() == 1
 
 
 def test_verification_needs_no_domain_table():
