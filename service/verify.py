@@ -95,7 +95,7 @@ def verify(domain: Domain, original, decoded, label: Label, scale: float = 1.0) 
     change = ex.final - original_final
     j = judge(domain, change, label, float(scale))
     rmse_max = domain.tracking_rmse_max
-    tracked = rmse_max is None or ex.rmse <= rmse_max
+    tracked = domain.tracked(ex)
     passed = j.ok and tracked
     summary = f"{domain.plane_point} {_describe(domain, change, label, float(scale), j)}" + (f", {ex.moves}" if ex.moves else "")
     summary += f": {'passed' if passed else 'failed'}"

@@ -9,7 +9,7 @@
 
 from __future__ import annotations
 
-from training.config import LOSS_TERMS, TrainConfig
+from training.config import EXTRA_TERMS, LOSS_TERMS, TrainConfig
 
 PRESETS = ("tiny", "full", "long")
 LONG_PAPER_EPOCHS = 1500
@@ -33,22 +33,31 @@ _FULL = {
     # reach; lambda2 = 3 weighs it against L_align, cosine decay settles the rate at the end
     ("nav2d", "grouped"): dict(trajectories=2000, group_size=10, epochs=120, batch_size=64, lr=1e-2,
                                lambda2=3.0, lr_schedule="cosine", evals=80),
-    ("reacher", "grouped"): dict(trajectories=2000, epochs=100, batch_size=64, lr=3e-3, lr_schedule="cosine",
-                                 evals=80),
+    # the reacher's exported model: seven controller families (training.data.reacher_families) need more
+    # data, wider trajectory networks and the fingertip path as input; L_anchored trains the anchored
+    # decoding the service returns and L_final the final fingertip feedback speaks of
+    ("reacher", "grouped"): dict(trajectories=6300, epochs=200, batch_size=128, lr=3e-3, lr_schedule="cosine",
+                                 evals=80, hidden=256, plane_features=True, losses=LOSS_TERMS + EXTRA_TERMS),
 }
 
 _TINY = {
     "paper": dict(trajectories=120, epochs=4, batch_size=32, lr=1e-3, evals=4),
-    "grouped": dict(trajectories=120, group_size=6, epochs=3, batch_size=64, lr=1e-3, evals=3),
+    "grouped": dict(trajectories=120, group_size=6, epochs=3, batch_size=64, lr=1e-3, evals=3,
+                    losses=LOSS_TERMS + EXTRA_TERMS),
 }
+_TINY_DOMAIN = {"reacher": dict(hidden=64, plane_features=True), "nav2d": {}}
+"""What the tiny runs share with their domain's full grouped model, so tests exercise the same graphs."""
 
 
 def config(preset: str, domain: str, protocol: str, *, seed: int = 0, progress: bool = True,
-           losses: tuple[str, ...] = LOSS_TERMS, **overrides) -> TrainConfig:
+           **overrides) -> TrainConfig:
+    """The preset's config of (domain, protocol); ``overrides`` (e.g. ``losses=``) replace its fields."""
     if preset not in PRESETS:
         raise ValueError(f"preset is {preset!r}; expected one of {PRESETS}")
-    base = _TINY[protocol] if preset == "tiny" else _FULL[(domain, protocol)]
+    if preset == "tiny":
+        base = {**_TINY[protocol], **(_TINY_DOMAIN[domain] if protocol == "grouped" else {})}
+    else:
+        base = _FULL[(domain, protocol)]
     if preset == "long" and protocol == "paper":
         base = {**base, "epochs": LONG_PAPER_EPOCHS}
-    return TrainConfig(domain=domain, protocol=protocol, seed=seed, progress=progress, losses=losses,
-                       **{**base, **overrides})
+    return TrainConfig(domain=domain, protocol=protocol, seed=seed, progress=progress, **{**base, **overrides})

@@ -61,6 +61,11 @@ class Domain(ABC):
     # largest Execution.rmse that still verifies; None where following cannot fail (a walk on the grid)
     tracking_rmse_max: float | None = None
 
+    def tracked(self, execution: Execution) -> bool:
+        """Did the execution follow the desired trajectory closely enough to judge it (within
+        ``tracking_rmse_max``, where the domain has one)?"""
+        return self.tracking_rmse_max is None or execution.rmse <= self.tracking_rmse_max
+
     @abstractmethod
     def parse(self, text: str) -> Label:
         """Feedback text -> label; raises InvalidInput / UnknownWord."""

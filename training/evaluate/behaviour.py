@@ -3,9 +3,10 @@
 For each pair (tau_1, tau_2, f) of a behaviour (typically one the model never saw):
 
 - **Describe** is right when D_l(E_tau(tau_2) - E_tau(tau_1)) names f in every word group.
-- **Adjust** executes the adjusted tau_1 the way the service's verification does (reacher: MuJoCo
-  tracking from tau_1's own start) and judges the realized change of the final position against f with the
-  service's rule (:func:`nudge.judging.judge`). Both decodings are scored: ``anchored`` (what the service
+- **Adjust** executes the adjusted tau_1 the way the service's verification does
+  (:meth:`nudge.domains.base.Domain.execute`: reacher MuJoCo tracking, nav2d a grid walk) and judges the
+  realized change of the final position against f with the service's rule (:func:`nudge.judging.judge`)
+  and its tracking bound. Both decodings are scored: ``anchored`` (what the service
   returns, :func:`nudge.anchoring.anchor`) and ``plain`` (the paper's D_tau(E_tau(tau_1) + E_l(f))).
 - **stay** runs Adjust with the "stay" label on each tau_1: the final-position error it leaves (metres on
   the reacher), and the same for the bare reconstruction D_tau(E_tau(tau_1)).
@@ -23,25 +24,6 @@ from nudge.domains import get_domain
 from nudge.judging import judge
 from training.data.pairs import Pairs
 from training.model import JointModel
-
-
-@dataclass(frozen=True)
-class _Executed:
-    final: np.ndarray
-    ok: bool
-
-
-def execute(domain, desired: np.ndarray) -> _Executed:
-    """Run a desired trajectory as the service's verification does. TEMPORARY until Domain.execute lands."""
-    if domain.name == "reacher":
-        from nudge.domains.reacher_sim import ReacherSim, track
-        global _SIM
-        if "_SIM" not in globals():
-            _SIM = ReacherSim()
-        tr = track(_SIM, desired)
-        return _Executed(tr.final_fingertip, tr.rmse <= 0.05)
-    from nudge.domains.nav2d_grid import follow
-    return _Executed(domain.final_position(follow(desired)).astype(np.float64), True)
 
 
 @dataclass(frozen=True)
@@ -108,14 +90,14 @@ def score(model: JointModel, domain_name: str, pairs: Pairs, *, limit: int = 600
         passed, angles, ratios, stay_err = [], [], [], []
         for k in range(len(p)):
             label = tuple(int(x) for x in p.labels[k])
-            original_final = domain.final_position(tau1[k])
+            original_final = domain.reference_final(tau1[k])
             if label != stay:
-                ex = execute(domain, returned[k])
+                ex = domain.execute(returned[k])
                 j = judge(domain, ex.final - original_final, label, 1.0)
-                passed.append(j.ok and ex.ok)
+                passed.append(j.ok and domain.tracked(ex))
                 angles.append(j.angle_deg)
                 ratios.append(float(np.linalg.norm(ex.final - original_final) / np.linalg.norm(domain.direction_of(label))))
-            ex = execute(domain, kept[k])
+            ex = domain.execute(kept[k])
             stay_err.append(float(np.linalg.norm(ex.final - original_final)))
         start_err = np.linalg.norm(domain.plane_path(returned[:, 0]) - domain.plane_path(tau1[:, 0]), axis=-1)
         out[mode] = Scores(

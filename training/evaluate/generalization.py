@@ -41,9 +41,8 @@ def test_pairs(domain: str, behaviour: str, seed: int, group_size: int = 10) -> 
 def held_out_config(preset: str, family: str, seed: int, progress: bool) -> TrainConfig:
     """The exported reacher config, trained without ``family``."""
     from training.data.reacher import DEFAULT
-    cfg = presets.config(preset, "reacher", "grouped", seed=seed, progress=progress)
-    return TrainConfig(**{**cfg.to_json(), "losses": tuple(cfg.losses),
-                          "behaviours": tuple(f for f in DEFAULT if f != family)})
+    return presets.config(preset, "reacher", "grouped", seed=seed, progress=progress,
+                          behaviours=tuple(f for f in DEFAULT if f != family))
 
 
 def leave_one_out_job(cfg: TrainConfig, family: str) -> dict:
