@@ -32,20 +32,20 @@ UNIFORM_CE = sum(math.log(len(g.words)) for g in GROUPS)
 
 @dataclass(frozen=True)
 class AblationRow:
-    name: str
     # Table 1's row name
-    best_mse: float
+    name: str
     # lowest val_pred_mse over the run's evaluations
-    ce_at_best_mse: float
+    best_mse: float
     # val_desc_ce at that evaluation
-    mse_at_best_ce: float
+    ce_at_best_mse: float
     # val_pred_mse at the evaluation of lowest val_desc_ce
-    best_ce: float
+    mse_at_best_ce: float
     # lowest val_desc_ce over the run
-    best_mse_step: int
+    best_ce: float
     # step of best_mse
-    best_ce_step: int
+    best_mse_step: int
     # step of best_ce
+    best_ce_step: int
 
 
 def configs(preset: str, seed: int, progress: bool) -> dict[str, TrainConfig]:

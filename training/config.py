@@ -21,52 +21,52 @@ SCHEDULES = ("constant", "cosine")
 
 @dataclass(frozen=True)
 class TrainConfig:
-    domain: str = "nav2d"
     # which domain's data to train on, one of nudge.domains.DOMAINS
-    protocol: str = "grouped"
+    domain: str = "nav2d"
     # "paper": independent pairs, split by pair; "grouped": all labelled pairs within start groups, split by group
-    trajectories: int = 2000
+    protocol: str = "grouped"
     # trajectory budget (paper: 1000 pairs = 2000 trajectories)
-    group_size: int = 10
+    trajectories: int = 2000
     # nav2d "grouped": trajectories that share one start (reacher groups are a centre target + its 8 neighbours)
-    behaviours: tuple[str, ...] = ()
+    group_size: int = 10
     # the behaviours in the data (reacher: controller families, nav2d: walk styles); () = the protocol's
     # default (training.data.pairs.default_behaviours); the leave-one-out evaluation drops one
-    val_fraction: float = 0.25
+    behaviours: tuple[str, ...] = ()
     # share of pairs ("paper") or start groups ("grouped") held out for validation (paper: 250 of 1000)
-    embedding_dim: int = 32
+    val_fraction: float = 0.25
     # dimension of behaviour points and feedback vectors (paper: 32)
-    hidden: int = 0
+    embedding_dim: int = 32
     # units of the trajectory networks' wider hidden layer (the other has half); 0 = the paper's sizes
-    plane_features: bool = False
+    hidden: int = 0
     # E_tau also reads the path on the plane the feedback speaks of (reacher: the fingertip, by forward
     # kinematics inside the graph), beside the raw state fields
-    losses: tuple[str, ...] = LOSS_TERMS
+    plane_features: bool = False
     # which loss terms are on (the ablation switches them off)
-    lambda1: float = 1.0
+    losses: tuple[str, ...] = LOSS_TERMS
     # weight of L_pred + L_tau in the total loss
-    lambda2: float = 1.0
+    lambda1: float = 1.0
     # weight of L_desc in the total loss
-    lambda3: float = 1.0
+    lambda2: float = 1.0
     # weight of L_final in the total loss (when "final" is among the losses)
-    lr: float = 1e-4
+    lambda3: float = 1.0
     # Adam learning rate (paper: 1e-4)
-    lr_schedule: str = "constant"
+    lr: float = 1e-4
     # "constant", or "cosine" decay to lr/20 over the run
-    weight_decay: float = 0.0
+    lr_schedule: str = "constant"
     # L2 penalty passed to Adam
-    epochs: int = 300
+    weight_decay: float = 0.0
     # passes over the training pairs
-    batch_size: int = 32
+    epochs: int = 300
     # pairs per optimisation step
-    evals: int = 60
+    batch_size: int = 32
     # validation evaluations over the run (the best checkpoint is chosen among them)
-    seed: int = 0
+    evals: int = 60
     # seeds data generation, initialisation and batching
-    threads: int = 1
+    seed: int = 0
     # torch intra-op threads for this run
-    progress: bool = True
+    threads: int = 1
     # show tqdm progress bars
+    progress: bool = True
 
     def __post_init__(self):
         if self.domain not in DOMAINS:

@@ -32,18 +32,18 @@ from training.model import JointModel
 
 @dataclass(frozen=True)
 class LossWeights:
-    align: float
     # weight of L_align (paper: 1)
-    pred: float
+    align: float
     # weight of L_pred (paper: lambda1)
-    tau: float
+    pred: float
     # weight of L_tau (paper: lambda1)
-    desc: float
+    tau: float
     # weight of L_desc (paper: lambda2)
-    anchored: float = 0.0
+    desc: float
     # weight of L_anchored (lambda1 when on; not in the paper)
-    final: float = 0.0
+    anchored: float = 0.0
     # weight of L_final (lambda3 when on; not in the paper)
+    final: float = 0.0
 
     @classmethod
     def of(cls, cfg: TrainConfig) -> "LossWeights":
@@ -56,20 +56,20 @@ class LossWeights:
 @dataclass
 class Outputs:
     """What one forward pass over a batch computes; losses and metrics both read it."""
-    point1: torch.Tensor
     # (b, dim) E_tau(tau_1)
-    point2: torch.Tensor
+    point1: torch.Tensor
     # (b, dim) E_tau(tau_2)
-    vector: torch.Tensor
+    point2: torch.Tensor
     # (b, dim) E_l(f)
-    predicted: torch.Tensor
+    vector: torch.Tensor
     # (b, length, S) D_tau(E_tau(tau_1) + E_l(f)), standardised
-    reconstructed: torch.Tensor
+    predicted: torch.Tensor
     # (2b, length, S) D_tau(E_tau(tau)) for tau_1 then tau_2, standardised
-    target: torch.Tensor
+    reconstructed: torch.Tensor
     # (2b, length, S) tau_1 then tau_2, standardised
-    logits: torch.Tensor
+    target: torch.Tensor
     # (b, V) D_l(E_tau(tau_2) - E_tau(tau_1)) before the per-group softmax
+    logits: torch.Tensor
 
 
 def forward(model: JointModel, tau1: torch.Tensor, tau2: torch.Tensor, words: torch.Tensor) -> Outputs:

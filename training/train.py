@@ -29,20 +29,20 @@ from training.data.tensors import PairTensors
 
 @dataclass
 class RunResult:
-    config: TrainConfig
     # the config as run
-    model: JointModel
+    config: TrainConfig
     # the best checkpoint (lowest validation loss), in eval mode
-    best_step: int
+    model: JointModel
     # optimisation step of the best checkpoint
-    metrics: dict[str, float]
+    best_step: int
     # validation metrics of the best checkpoint
-    history: list[dict] = field(default_factory=list)
+    metrics: dict[str, float]
     # one row per evaluation: step, lr, train_* (mean since the last evaluation) and val_* metrics
-    seconds: float = 0.0
+    history: list[dict] = field(default_factory=list)
     # wall time of the run
-    pairs: dict[str, int] = field(default_factory=dict)
+    seconds: float = 0.0
     # how many train / validation pairs and trajectories the run saw
+    pairs: dict[str, int] = field(default_factory=dict)
 
 
 def build_model(cfg: TrainConfig, train: Pairs) -> JointModel:

@@ -17,20 +17,20 @@ from nudge.domains import Domain, get_domain
 
 @dataclass(frozen=True)
 class Pairs:
-    trajectories: np.ndarray
     # (N, length, state_dim) float32, physical units
-    first: np.ndarray
+    trajectories: np.ndarray
     # (n,) int64: index of tau_1 of each pair
-    second: np.ndarray
+    first: np.ndarray
     # (n,) int64: index of tau_2 of each pair
-    labels: np.ndarray
+    second: np.ndarray
     # (n, groups) int64: the feedback f that takes tau_1 to tau_2, one word per group
-    group: np.ndarray
+    labels: np.ndarray
     # (n,) int64: the start group of each pair; the split never cuts a group
-    kind: np.ndarray
+    group: np.ndarray
     # (n,) int64: the behaviour (reacher: controller family, nav2d: walk style) of each pair, into kinds
-    kinds: tuple[str, ...]
+    kind: np.ndarray
     # the behaviours' names
+    kinds: tuple[str, ...]
 
     def __len__(self) -> int:
         return len(self.first)

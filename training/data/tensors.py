@@ -13,16 +13,16 @@ from training.data.pairs import Pairs
 
 @dataclass(frozen=True)
 class PairTensors:
-    trajectories: torch.Tensor
     # (N, length, S) float32, physical units
+    trajectories: torch.Tensor
+    # (n,) int64
     first: torch.Tensor
     # (n,) int64
     second: torch.Tensor
-    # (n,) int64
-    words: torch.Tensor
     # (n, V) float32 bag of words of each pair's feedback
-    labels: torch.Tensor
+    words: torch.Tensor
     # (n, groups) int64
+    labels: torch.Tensor
 
     @classmethod
     def of(cls, pairs: Pairs, vocab: Vocabulary) -> "PairTensors":
