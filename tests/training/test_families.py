@@ -45,11 +45,7 @@ def test_family_episodes_are_valid_and_share_their_start(name, sim):
     assert np.ptp(finals[:, Q], axis=0).max() > 0.05, f"{name}: the targets did not change where the arm went"
 
 
-@pytest.mark.parametrize("name", [
-    pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=(
-        "overshoot's reference velocity at t=0 is dh(0)*e0 = 0, so track() starts the arm at rest and the "
-        "drawn Reacher-v5 reset velocity Start.theta_dot is dropped: s_0 is not the group's drawn start")))
-    if n == "overshoot" else n for n in ALL])
+@pytest.mark.parametrize("name", list(ALL))
 def test_family_episodes_start_at_the_drawn_start_state(name, sim):
     start, _, episodes = _group(ALL[name], 11, sim)
     np.testing.assert_allclose(episodes[0][0, Q], start.theta, atol=1e-6)

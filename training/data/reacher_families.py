@@ -197,16 +197,16 @@ def _draw_overshoot(rng, sim):
 def _run_overshoot(sim, start, target):
     goal = _goal(start, target)
     zeta, omega = start.params["zeta"], start.params["omega"]
-    wd = omega * math.sqrt(1 - zeta ** 2)
-    t = np.arange(EPISODE_STEPS + 1) * DT
-    decay = np.exp(-zeta * omega * t)
-    h = decay * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta ** 2) * np.sin(wd * t))  # step response, 1 -> 0
-    dh = -omega / math.sqrt(1 - zeta ** 2) * decay * np.sin(wd * t)
-    e0 = np.asarray(start.theta) - goal  # (2,)
+    a, wd = zeta * omega, omega * math.sqrt(1 - zeta ** 2)
+    t = (np.arange(EPISODE_STEPS + 1) * DT)[:, None]  # (51, 1)
+    # the damped response from the start's angles AND velocities: q = goal + e^{-at} (A cos wd t + B sin wd t)
+    A = np.asarray(start.theta) - goal  # (2,)
+    B = (np.asarray(start.theta_dot) + a * A) / wd
+    decay, c, s = np.exp(-a * t), np.cos(wd * t), np.sin(wd * t)
     ref = np.empty(L.shape)
-    ref[:, _Q] = goal + h[:, None] * e0
+    ref[:, _Q] = goal + decay * (A * c + B * s)
     ref[:, 1] = np.clip(ref[:, 1], -ELBOW_LIMIT, ELBOW_LIMIT)
-    ref[:, _V] = dh[:, None] * e0
+    ref[:, _V] = decay * ((wd * B - a * A) * c - (a * B + wd * A) * s)
     return _track(sim, ref)
 
 
