@@ -68,6 +68,8 @@ class FamiliarityCalibration:
     random_actions_flag_rate: float
     # ... trajectories in the wrong layout with the right shape (should be near 1)
     wrong_layout_flag_rate: float
+    # the distance from the domain's dynamics at that percentile
+    consistency_threshold: float = float("nan")
 
 
 @dataclass(frozen=True, eq=False)
@@ -277,7 +279,7 @@ def _familiarity(msg, field: str) -> Familiarity | None:
         return None
     f = getattr(msg, field)
     return Familiarity(f.reconstruction_error, f.reconstruction_percentile, f.nearest_distance,
-                       f.nearest_percentile, f.familiar)
+                       f.nearest_percentile, f.familiar, f.consistency_error, f.consistency_percentile)
 
 
 def _calibration(d) -> FamiliarityCalibration | None:
@@ -285,7 +287,8 @@ def _calibration(d) -> FamiliarityCalibration | None:
         return None
     f = d.familiarity
     return FamiliarityCalibration(f.threshold_percentile, f.reconstruction_threshold, f.nearest_threshold,
-                                  f.validation_flag_rate, f.random_actions_flag_rate, f.wrong_layout_flag_rate)
+                                  f.validation_flag_rate, f.random_actions_flag_rate, f.wrong_layout_flag_rate,
+                                  f.consistency_threshold)
 
 
 def info_of(r: pb.InfoResponse) -> Info:

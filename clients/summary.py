@@ -82,7 +82,8 @@ def familiarity_row(f, what: str = "input") -> list[tuple[str, str]]:
     if f is None:
         return []
     line = (f"reconstruction at the {f.reconstruction_percentile:.0f}th percentile of validation behaviour, "
-            f"nearest training behaviour at the {f.nearest_percentile:.0f}th")
+            f"nearest training behaviour at the {f.nearest_percentile:.0f}th, dynamics at the "
+            f"{f.consistency_percentile:.0f}th")
     if f.familiar:
         return [("familiarity", f"familiar {what} ({line})")]
     return [("WARNING", f"the {what} is unlike the behaviour this model was trained on ({line}): "

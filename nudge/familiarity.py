@@ -1,14 +1,17 @@
 """How familiar a behaviour is to a model: is it like anything the model was trained on?
 
-Two measures, each read against the model's own validation behaviour (never trained on):
+Three measures, each read against the model's own validation behaviour (never trained on):
 
 - **reconstruction**: the mean over states and fields of ((D_tau(E_tau(tau)) - tau) / scale)^2, with
   ``scale`` the validation trajectories' per-field standard deviation. A behaviour the autoencoder cannot
   reproduce is one it has no words for.
 - **nearest**: the distance from E_tau(tau) to the nearest point of a sample of training behaviour.
+- **consistency**: how far tau is from obeying the domain's own dynamics
+  (:meth:`nudge.domains.base.Domain.consistency`: the reacher's velocities against its angles' changes,
+  nav2d's one-cell moves), which no network output can vouch for.
 
-Each is turned into a percentile of the *reference* half of the validation set; an input is flagged
-unfamiliar when either percentile exceeds ``threshold_percentile``. Export splits the validation
+Each is reported as a percentile of the *reference* half of the validation set; an input is flagged
+unfamiliar when any measure exceeds its value at ``threshold_percentile`` of the reference. Export splits the validation
 behaviour in two: the reference half defines the percentiles, the other half (and behaviour that is
 clearly foreign: random actions, a trajectory in the wrong layout) measures how often the flag fires; the
 threshold and those rates are written into the manifest (``familiarity``), the arrays into
@@ -26,9 +29,10 @@ from nudge.errors import ArtifactError
 
 FAMILIARITY = "familiarity.npz"
 """The arrays of a domain's calibration, beside its manifest."""
-THRESHOLD_PERCENTILE = 97.5
-"""Either measure above this percentile of the validation reference flags an input: two measures at 2.5%
-each flag at most about 5% of validation behaviour."""
+THRESHOLD_PERCENTILE = 98.5
+"""Any measure above this percentile of the validation reference flags an input: three measures at 1.5%
+each flag at most about 4.5% of validation behaviour."""
+MEASURES = ("reconstruction", "nearest", "consistency")
 
 
 @dataclass(frozen=True, eq=False)
@@ -42,8 +46,12 @@ class Familiarity:
     nearest_distance: float
     # its percentile among the validation reference
     nearest_percentile: float
-    # both percentiles within the threshold
+    # every measure within its threshold
     familiar: bool
+    # how far the input is from the domain's dynamics (Domain.consistency)
+    consistency_error: float = 0.0
+    # its percentile among the validation reference
+    consistency_percentile: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,12 +65,15 @@ class Calibration:
     nearest: np.ndarray
     # (m, D) training points the nearest distance is measured to
     points: np.ndarray
+    # (n,) sorted Domain.consistency of the validation reference
+    consistency: np.ndarray
     # percentile above which an input is unfamiliar
     threshold_percentile: float = THRESHOLD_PERCENTILE
 
     def save(self, path: Path) -> None:
         np.savez(path, scale=self.scale, reconstruction=self.reconstruction, nearest=self.nearest,
-                 points=self.points, threshold_percentile=np.float64(self.threshold_percentile))
+                 points=self.points, consistency=self.consistency,
+                 threshold_percentile=np.float64(self.threshold_percentile))
 
     @classmethod
     def load(cls, path: Path, *, state_dim: int, embedding_dim: int) -> "Calibration":
@@ -70,19 +81,21 @@ class Calibration:
             with np.load(path, allow_pickle=False) as f:
                 c = cls(f["scale"].astype(np.float32), np.sort(f["reconstruction"]).astype(np.float64),
                         np.sort(f["nearest"]).astype(np.float64), f["points"].astype(np.float32),
-                        float(f["threshold_percentile"]))
+                        np.sort(f["consistency"]).astype(np.float64), float(f["threshold_percentile"]))
         except Exception as e:  # a missing key, a truncated file, not an npz at all
             raise ArtifactError(f"{path} is not a readable familiarity calibration: {e}") from None
         if c.scale.shape != (state_dim,) or not (c.scale > 0).all():
             raise ArtifactError(f"{path}: scale has shape {c.scale.shape}; expected ({state_dim},), all > 0")
         if c.points.ndim != 2 or c.points.shape[1] != embedding_dim or len(c.points) == 0:
             raise ArtifactError(f"{path}: points have shape {c.points.shape}; expected (m, {embedding_dim})")
-        if len(c.reconstruction) == 0 or len(c.nearest) == 0:
+        if len(c.reconstruction) == 0 or len(c.nearest) == 0 or len(c.consistency) == 0:
             raise ArtifactError(f"{path}: the validation reference is empty")
         return c
 
     def threshold(self, which: str) -> float:
-        """The raw value of a measure ("reconstruction" or "nearest") at the threshold percentile."""
+        """The raw value of a measure (one of MEASURES) at the threshold percentile: above it, unfamiliar."""
+        if which not in MEASURES:
+            raise ValueError(f"no familiarity measure {which!r}; measures are {MEASURES}")
         return float(np.percentile(getattr(self, which), self.threshold_percentile))
 
 
@@ -106,12 +119,16 @@ def percentile_of(sorted_reference: np.ndarray, values: np.ndarray) -> np.ndarra
     return 100.0 * np.searchsorted(sorted_reference, values, side="right") / len(sorted_reference)
 
 
-def score(c: Calibration, trajectories: np.ndarray, reconstructed: np.ndarray, points: np.ndarray
-          ) -> list[Familiarity]:
-    """(n, T, S) inputs, their reconstructions and their points (n, D) -> one Familiarity each."""
-    rec = reconstruction_errors(trajectories, reconstructed, c.scale)
-    near = nearest_distances(points, c.points)
-    rp, npct = percentile_of(c.reconstruction, rec), percentile_of(c.nearest, near)
-    return [Familiarity(float(a), float(b), float(x), float(y),
-                        bool(b <= c.threshold_percentile and y <= c.threshold_percentile))
-            for a, b, x, y in zip(rec, rp, near, npct)]
+def score(c: Calibration, trajectories: np.ndarray, reconstructed: np.ndarray, points: np.ndarray,
+          consistency: np.ndarray) -> list[Familiarity]:
+    """(n, T, S) inputs, their reconstructions, their points (n, D) and Domain.consistency of them (n,)
+    -> one Familiarity each."""
+    measured = {"reconstruction": reconstruction_errors(trajectories, reconstructed, c.scale),
+                "nearest": nearest_distances(points, c.points),
+                "consistency": np.asarray(consistency, np.float64)}
+    pct = {k: percentile_of(getattr(c, k), v) for k, v in measured.items()}
+    familiar = np.all([measured[k] <= c.threshold(k) for k in MEASURES], axis=0)
+    return [Familiarity(float(measured["reconstruction"][i]), float(pct["reconstruction"][i]),
+                        float(measured["nearest"][i]), float(pct["nearest"][i]), bool(familiar[i]),
+                        float(measured["consistency"][i]), float(pct["consistency"][i]))
+            for i in range(len(familiar))]

@@ -169,10 +169,10 @@ def load(directory: Path, *, verify_files: bool = True) -> Manifest:
     except (KeyError, TypeError, ValueError) as e:
         raise ArtifactError(f"{path} is missing or has a malformed field: {e!r}") from None
     f = m.familiarity
-    if not isinstance(f, dict) or not all(isinstance(f.get(k), (int, float)) for k in
-                                          ("threshold_percentile", "reconstruction_threshold", "nearest_threshold")):
-        raise ArtifactError(f"{path}: familiarity is {f!r}; expected an object with numeric threshold_percentile, "
-                            "reconstruction_threshold and nearest_threshold; re-export the model")
+    need = ("threshold_percentile", "reconstruction_threshold", "nearest_threshold", "consistency_threshold")
+    if not isinstance(f, dict) or not all(isinstance(f.get(k), (int, float)) for k in need):
+        raise ArtifactError(f"{path}: familiarity is {f!r}; expected an object with numeric {', '.join(need)}; "
+                            "re-export the model")
     check_against_domain(m, get_domain_or_fail(m.domain, path))
     if verify_files:
         for name, digest in m.files.items():

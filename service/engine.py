@@ -186,7 +186,8 @@ class Served:
     def familiarity(self, trajectories: np.ndarray, reconstructed: np.ndarray, points: np.ndarray
                     ) -> list[fam.Familiarity]:
         """(n, T, S) inputs, D_tau of their points (n, T, S), the points (n, D) -> one Familiarity each."""
-        return fam.score(self.model.familiarity, trajectories, reconstructed, points)
+        return fam.score(self.model.familiarity, trajectories, reconstructed, points,
+                         self.domain.consistency(trajectories))
 
     def decode(self, tau: np.ndarray, before: np.ndarray, points: np.ndarray, decoding: str
                ) -> tuple[np.ndarray, fam.Familiarity]:

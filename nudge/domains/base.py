@@ -61,6 +61,12 @@ class Domain(ABC):
     # largest Execution.rmse that still verifies; None where following cannot fail (a walk on the grid)
     tracking_rmse_max: float | None = None
 
+    @abstractmethod
+    def consistency(self, trajectories: np.ndarray) -> np.ndarray:
+        """(n, T, S) -> (n,): how far each trajectory is from obeying the domain's own dynamics (0 = it
+        could have been recorded here). Familiarity reads it: a trajectory in the wrong layout, or one no
+        controller of this robot could produce, scores high whatever the networks make of it."""
+
     def tracked(self, execution: Execution) -> bool:
         """Did the execution follow the desired trajectory closely enough to judge it (within
         ``tracking_rmse_max``, where the domain has one)?"""

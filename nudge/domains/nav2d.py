@@ -96,6 +96,14 @@ class Nav2D(Domain):
         label = self.vocab.check(label)
         return np.array([(k + LOWEST) * CELL for k in label], dtype=np.float64)
 
+    def consistency(self, trajectories: np.ndarray) -> np.ndarray:
+        """RMS (cells) of what no walk does: being more than a tenth of a cell off a cell, and moving more
+        than one cell in a step. 0 for every recorded walk."""
+        cells = np.asarray(trajectories, np.float64) / CELL  # (..., T, 2)
+        off = np.maximum(np.abs(cells - np.rint(cells)).max(-1) - 0.1, 0.0)  # (..., T)
+        jump = np.maximum(np.abs(np.diff(np.rint(cells), axis=-2)).sum(-1) - 1.0, 0.0)  # (..., T-1)
+        return np.sqrt((off ** 2).mean(-1) + (jump ** 2).mean(-1))
+
     def plane_path(self, trajectories: np.ndarray) -> np.ndarray:
         t = np.asarray(trajectories, dtype=np.float64)
         return np.stack([t[..., self.layout.column("x")], t[..., self.layout.column("y")]], axis=-1)

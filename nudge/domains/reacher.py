@@ -124,6 +124,18 @@ class Reacher(Domain):
         n = np.linalg.norm(v)
         return v / n * STEP if n else v
 
+    def consistency(self, trajectories: np.ndarray) -> np.ndarray:
+        """RMS (rad/s) of each angle's change per step against the mean of its recorded velocities at both
+        ends (the trapezoid rule): near 0 for a MuJoCo episode, large for columns in the wrong order or
+        velocities that do not belong to the angles."""
+        t = np.asarray(trajectories, np.float64)
+        out = np.zeros(t.shape[:-2])
+        for f in self.layout.fields:
+            if f.rate_of:
+                x, v = t[..., self.layout.column(f.rate_of)], t[..., self.layout.column(f.name)]
+                out += (((x[..., 1:] - x[..., :-1]) / self.layout.dt - (v[..., 1:] + v[..., :-1]) / 2) ** 2).mean(-1)
+        return np.sqrt(out / sum(1 for f in self.layout.fields if f.rate_of))
+
     def plane_path(self, trajectories: np.ndarray) -> np.ndarray:
         t = np.asarray(trajectories)
         return fingertip(t[..., self.layout.column("theta1")], t[..., self.layout.column("theta2")])

@@ -107,34 +107,40 @@ class DomainInfo(_message.Message):
     def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ..., familiarity: _Optional[_Union[FamiliarityCalibration, _Mapping]] = ...) -> None: ...
 
 class Familiarity(_message.Message):
-    __slots__ = ("reconstruction_error", "reconstruction_percentile", "nearest_distance", "nearest_percentile", "familiar")
+    __slots__ = ("reconstruction_error", "reconstruction_percentile", "nearest_distance", "nearest_percentile", "familiar", "consistency_error", "consistency_percentile")
     RECONSTRUCTION_ERROR_FIELD_NUMBER: _ClassVar[int]
     RECONSTRUCTION_PERCENTILE_FIELD_NUMBER: _ClassVar[int]
     NEAREST_DISTANCE_FIELD_NUMBER: _ClassVar[int]
     NEAREST_PERCENTILE_FIELD_NUMBER: _ClassVar[int]
     FAMILIAR_FIELD_NUMBER: _ClassVar[int]
+    CONSISTENCY_ERROR_FIELD_NUMBER: _ClassVar[int]
+    CONSISTENCY_PERCENTILE_FIELD_NUMBER: _ClassVar[int]
     reconstruction_error: float
     reconstruction_percentile: float
     nearest_distance: float
     nearest_percentile: float
     familiar: bool
-    def __init__(self, reconstruction_error: _Optional[float] = ..., reconstruction_percentile: _Optional[float] = ..., nearest_distance: _Optional[float] = ..., nearest_percentile: _Optional[float] = ..., familiar: _Optional[bool] = ...) -> None: ...
+    consistency_error: float
+    consistency_percentile: float
+    def __init__(self, reconstruction_error: _Optional[float] = ..., reconstruction_percentile: _Optional[float] = ..., nearest_distance: _Optional[float] = ..., nearest_percentile: _Optional[float] = ..., familiar: _Optional[bool] = ..., consistency_error: _Optional[float] = ..., consistency_percentile: _Optional[float] = ...) -> None: ...
 
 class FamiliarityCalibration(_message.Message):
-    __slots__ = ("threshold_percentile", "reconstruction_threshold", "nearest_threshold", "validation_flag_rate", "random_actions_flag_rate", "wrong_layout_flag_rate")
+    __slots__ = ("threshold_percentile", "reconstruction_threshold", "nearest_threshold", "validation_flag_rate", "random_actions_flag_rate", "wrong_layout_flag_rate", "consistency_threshold")
     THRESHOLD_PERCENTILE_FIELD_NUMBER: _ClassVar[int]
     RECONSTRUCTION_THRESHOLD_FIELD_NUMBER: _ClassVar[int]
     NEAREST_THRESHOLD_FIELD_NUMBER: _ClassVar[int]
     VALIDATION_FLAG_RATE_FIELD_NUMBER: _ClassVar[int]
     RANDOM_ACTIONS_FLAG_RATE_FIELD_NUMBER: _ClassVar[int]
     WRONG_LAYOUT_FLAG_RATE_FIELD_NUMBER: _ClassVar[int]
+    CONSISTENCY_THRESHOLD_FIELD_NUMBER: _ClassVar[int]
     threshold_percentile: float
     reconstruction_threshold: float
     nearest_threshold: float
     validation_flag_rate: float
     random_actions_flag_rate: float
     wrong_layout_flag_rate: float
-    def __init__(self, threshold_percentile: _Optional[float] = ..., reconstruction_threshold: _Optional[float] = ..., nearest_threshold: _Optional[float] = ..., validation_flag_rate: _Optional[float] = ..., random_actions_flag_rate: _Optional[float] = ..., wrong_layout_flag_rate: _Optional[float] = ...) -> None: ...
+    consistency_threshold: float
+    def __init__(self, threshold_percentile: _Optional[float] = ..., reconstruction_threshold: _Optional[float] = ..., nearest_threshold: _Optional[float] = ..., validation_flag_rate: _Optional[float] = ..., random_actions_flag_rate: _Optional[float] = ..., wrong_layout_flag_rate: _Optional[float] = ..., consistency_threshold: _Optional[float] = ...) -> None: ...
 
 class Limits(_message.Message):
     __slots__ = ("max_lambdas", "max_abs_lambda", "max_message_bytes")

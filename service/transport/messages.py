@@ -34,6 +34,7 @@ def decoding_of(value: int) -> str:
 def fill_familiarity(out: pb.Familiarity, f: Familiarity) -> pb.Familiarity:
     out.reconstruction_error, out.reconstruction_percentile = f.reconstruction_error, f.reconstruction_percentile
     out.nearest_distance, out.nearest_percentile, out.familiar = f.nearest_distance, f.nearest_percentile, f.familiar
+    out.consistency_error, out.consistency_percentile = f.consistency_error, f.consistency_percentile
     return out
 
 

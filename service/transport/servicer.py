@@ -110,6 +110,7 @@ def familiarity_calibration(entry: dict) -> pb.FamiliarityCalibration:
         threshold_percentile=float(entry["threshold_percentile"]),
         reconstruction_threshold=float(entry["reconstruction_threshold"]),
         nearest_threshold=float(entry["nearest_threshold"]),
+        consistency_threshold=float(entry["consistency_threshold"]),
         validation_flag_rate=rate("validation_held_out"), random_actions_flag_rate=rate("random_actions"),
         wrong_layout_flag_rate=rate("wrong_layout"))
 

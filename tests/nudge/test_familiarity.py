@@ -44,31 +44,36 @@ def test_reconstruction_errors_are_mean_squared_standardised():
     assert (reconstruction_errors(x, x, scale) == 0).all()
 
 
-def _calibration(n=40, threshold=THRESHOLD_PERCENTILE) -> Calibration:
-    return Calibration(scale=np.ones(1, np.float32), reconstruction=np.arange(1, n + 1, dtype=np.float64),
-                       nearest=np.arange(1, n + 1, dtype=np.float64),
-                       points=np.zeros((1, 2), np.float32), threshold_percentile=threshold)
+def _calibration(n=40, threshold=97.5) -> Calibration:
+    ref = np.arange(1, n + 1, dtype=np.float64)
+    return Calibration(scale=np.ones(1, np.float32), reconstruction=ref, nearest=ref.copy(),
+                       points=np.zeros((1, 2), np.float32), consistency=ref.copy(), threshold_percentile=threshold)
 
 
-def test_score_flags_exactly_above_the_threshold_percentile():
-    c = _calibration()  # reference 1..40: value k is at percentile 2.5 k; 97.5 is k = 39
+def test_score_flags_exactly_above_the_threshold_value():
+    c = _calibration()  # reference 1..40: value k is at percentile 2.5 k; the 97.5th percentile is 39.025
+    assert c.threshold("reconstruction") == pytest.approx(39.025)
     T = 4
-    tau = np.zeros((4, T, 1))
-    # reconstruction errors 39, 39.5 (still 97.5th), 40 (100th), and 1
-    rec = np.sqrt(np.array([39.0, 39.5, 40.0, 1.0]))[:, None, None] * np.ones((4, T, 1))
-    points = np.array([[1.0, 0], [1.0, 0], [1.0, 0], [40.0, 0]], np.float32)  # nearest 1 (2.5th) or 40 (100th)
-    f = score(c, tau, rec, points)
-    assert [x.reconstruction_percentile for x in f] == pytest.approx([97.5, 97.5, 100.0, 2.5])
-    assert [x.nearest_percentile for x in f] == pytest.approx([2.5, 2.5, 2.5, 100.0])
-    assert [x.familiar for x in f] == [True, True, False, False]
+    tau = np.zeros((5, T, 1))
+    # reconstruction errors 39 (familiar), 39.5 (above 39.025), 40 (100th), and 1, 1
+    rec = np.sqrt(np.array([39.0, 39.5, 40.0, 1.0, 1.0]))[:, None, None] * np.ones((5, T, 1))
+    points = np.array([[1.0, 0]] * 3 + [[40.0, 0], [1.0, 0]], np.float32)  # nearest 1 (2.5th) or 40 (100th)
+    consistency = np.array([1.0, 1.0, 1.0, 1.0, 39.5])
+    f = score(c, tau, rec, points, consistency)
+    assert [x.reconstruction_percentile for x in f] == pytest.approx([97.5, 97.5, 100.0, 2.5, 2.5])
+    assert [x.nearest_percentile for x in f] == pytest.approx([2.5, 2.5, 2.5, 100.0, 2.5])
+    assert [x.consistency_percentile for x in f] == pytest.approx([2.5, 2.5, 2.5, 2.5, 97.5])
+    assert [x.familiar for x in f] == [True, False, False, False, False]
     assert f[0].reconstruction_error == pytest.approx(39.0)
     assert f[3].nearest_distance == pytest.approx(40.0)
+    assert f[4].consistency_error == pytest.approx(39.5)
+    assert THRESHOLD_PERCENTILE == 98.5  # three measures at 1.5% each: at most 4.5% of validation flagged
 
 
 def test_calibration_save_load_round_trip(tmp_path):
     rng = np.random.default_rng(3)
     c = Calibration(rng.uniform(0.1, 2, size=4).astype(np.float32), rng.uniform(size=30),
-                    rng.uniform(size=30), rng.normal(size=(12, 6)).astype(np.float32), 90.0)
+                    rng.uniform(size=30), rng.normal(size=(12, 6)).astype(np.float32), rng.uniform(size=30), 90.0)
     path = tmp_path / "f.npz"
     c.save(path)
     d = Calibration.load(path, state_dim=4, embedding_dim=6)
@@ -82,7 +87,8 @@ def test_calibration_save_load_round_trip(tmp_path):
 
 def _save(path, **over):
     base = dict(scale=np.ones(4, np.float32), reconstruction=np.arange(5.0), nearest=np.arange(5.0),
-                points=np.zeros((3, 6), np.float32), threshold_percentile=np.float64(97.5))
+                points=np.zeros((3, 6), np.float32), consistency=np.arange(5.0),
+                threshold_percentile=np.float64(97.5))
     np.savez(path, **{**base, **over})
 
 
@@ -95,6 +101,7 @@ def _save(path, **over):
     ("no points", lambda p: _save(p, points=np.zeros((0, 6), np.float32)), "points have shape"),
     ("empty reference", lambda p: _save(p, reconstruction=np.zeros(0)), "reference is empty"),
     ("empty nearest", lambda p: _save(p, nearest=np.zeros(0)), "reference is empty"),
+    ("empty consistency", lambda p: _save(p, consistency=np.zeros(0)), "reference is empty"),
 ])
 def test_load_refuses_bad_files_naming_the_problem(tmp_path, what, make, words):
     path = tmp_path / "familiarity.npz"

@@ -21,7 +21,7 @@ def _export(tmp_path, domain="reacher"):
                    projection={"mean": [0.0] * 32, "components": [[0.0] * 32] * 3},
                    training={"seed": 0}, metrics={"val_pred_mse": 0.1}, examples=list(d.examples),
                    familiarity={"threshold_percentile": 97.5, "reconstruction_threshold": 0.1,
-                                "nearest_threshold": 0.5})
+                                "nearest_threshold": 0.5, "consistency_threshold": 0.01})
     m.write(tmp_path)
     return m
 

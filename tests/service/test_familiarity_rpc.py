@@ -35,7 +35,8 @@ def calibrations(artifacts, models):
 def expected(models, calibrations, domain, tau) -> fam.Familiarity:
     m = models[domain]
     z = m.trajectory_encoder(np.asarray(tau, np.float32)[None])
-    return fam.score(calibrations[domain], np.asarray(tau, np.float32)[None], m.trajectory_decoder(z), z)[0]
+    tau = np.asarray(tau, np.float32)[None]
+    return fam.score(calibrations[domain], tau, m.trajectory_decoder(z), z, get_domain(domain).consistency(tau))[0]
 
 
 def assert_same(got, want: fam.Familiarity):

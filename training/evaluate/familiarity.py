@@ -83,9 +83,11 @@ def calibrate(model, domain_name: str, train_trajectories: np.ndarray, val_traje
     keep = rng.choice(len(train), size=min(REFERENCE_POINTS, len(train)), replace=False)
     _, train_points = _measure(model, train[np.sort(keep)])
     scale = np.maximum(val.reshape(-1, val.shape[-1]).std(axis=0), 1e-6).astype(np.float32)
+    domain = get_domain(domain_name)
     recon, points = _measure(model, reference)
     c = Calibration(scale, np.sort(reconstruction_errors(reference, recon, scale)),
-                    np.sort(nearest_distances(points, train_points)), train_points)
+                    np.sort(nearest_distances(points, train_points)), train_points,
+                    np.sort(domain.consistency(reference)))
     sets = {"validation_held_out": held,
             "random_actions": random_actions(domain_name, FOREIGN, rng),
             "wrong_layout": wrong_layout(domain_name, val[rng.choice(len(val), size=min(FOREIGN, len(val)),
@@ -95,10 +97,12 @@ def calibrate(model, domain_name: str, train_trajectories: np.ndarray, val_traje
         if len(trajectories) == 0:
             rates[name] = {"n": 0, "flagged": None}
             continue
-        flags = [not f.familiar for f in score(c, trajectories, *_measure(model, trajectories))]
+        flags = [not f.familiar for f in score(c, trajectories, *_measure(model, trajectories),
+                                               domain.consistency(trajectories))]
         rates[name] = {"n": len(trajectories), "flagged": float(np.mean(flags))}
     entry = {"threshold_percentile": c.threshold_percentile,
              "reconstruction_threshold": c.threshold("reconstruction"),
              "nearest_threshold": c.threshold("nearest"),
+             "consistency_threshold": c.threshold("consistency"),
              "reference_size": len(reference), "training_points": len(train_points), "flag_rates": rates}
     return c, entry
