@@ -66,7 +66,7 @@ def main(argv: list[str]) -> int:
         print(f"total {summary['total_seconds']:.1f} s; results in {args.docs / 'results.md'}, models in {args.out}/")
     elif args.command == "generalization":
         from training.evaluate.generalization import markdown
-        summary = pipeline.run_generalization(args.docs, args.preset, args.seed, args.workers, progress)
+        summary = pipeline.run_generalization(args.out, args.docs, args.preset, args.seed, args.workers, progress)
         print(markdown(summary))
         print(f"{summary['seconds']:.1f} s; written to {args.docs / pipeline.GENERALIZATION}")
     elif args.command == "ablation":

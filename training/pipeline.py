@@ -144,9 +144,11 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
     # the exported models on behaviour they were not trained on (the leave-one-family-out matrix, which
     # trains a model per family, is `python -m training generalization`)
     from training.evaluate import generalization as gen
-    behaviour = {"all_families": gen.all_family_scores(results["reacher/grouped"].model, seed),
-                 "gymnasium": gen.gymnasium_scores(results["reacher/grouped"].model, seed),
-                 "walk_styles": gen.walk_style_scores(results["nav2d/grouped"].model, seed)}
+    budget = gen.BUDGETS["tiny" if preset == "tiny" else "pipeline"]
+    behaviour = {"all_families": gen.all_family_scores(results["reacher/grouped"].model, seed, budget),
+                 "gymnasium": gen.gymnasium_scores(results["reacher/grouped"].model, seed, budget),
+                 "walk_styles": gen.walk_style_scores(results["nav2d/grouped"].model, seed, budget),
+                 "budget": asdict(budget)}
     lofo = Path(docs_dir) / GENERALIZATION
     if lofo.is_file():
         behaviour["leave_one_out_file"] = json.loads(lofo.read_text())
@@ -201,21 +203,30 @@ def run_one(cfg: TrainConfig, out_dir: Path) -> tuple[RunResult, Path]:
     return train_and_export(cfg, directory), directory
 
 
-def run_generalization(docs_dir: Path, preset: str = "full", seed: int = 0, workers: int = 2,
+def run_generalization(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, workers: int = 2,
                        progress: bool = True) -> dict:
     """The leave-one-family-out matrix (``python -m training generalization``): one reacher run per family,
-    trained without it; written to ``docs_dir/generalization.json`` and returned."""
+    trained without it; written to ``docs_dir/generalization.json`` (and into ``docs_dir/results.md`` when
+    ``out_dir`` holds the main run's summary) and returned."""
     from training import jobs
     from training.data.reacher import DEFAULT
     from training.evaluate import generalization as gen
 
     t = time.perf_counter()
-    rows = jobs.run([(gen.leave_one_out_job, (gen.held_out_config(preset, f, seed, progress), f)) for f in DEFAULT],
-                    workers)
-    summary = {"preset": preset, "seed": seed, "workers": workers, "leave_one_out": [r for r, _ in rows],
-               "seconds": round(time.perf_counter() - t, 1)}
+    budget = gen.BUDGETS["tiny" if preset == "tiny" else "matrix"]
+    rows = jobs.run([(gen.leave_one_out_job, (gen.held_out_config(preset, f, seed, progress), f, budget))
+                     for f in DEFAULT], workers)
+    summary = {"preset": preset, "seed": seed, "workers": workers, "budget": asdict(budget),
+               "leave_one_out": [r for r, _ in rows], "seconds": round(time.perf_counter() - t, 1)}
     Path(docs_dir).mkdir(parents=True, exist_ok=True)
     (Path(docs_dir) / GENERALIZATION).write_text(json.dumps(summary, indent=2) + "\n")
+    # results.md embeds the matrix: write it again from the main run's summary, when there is one
+    main_run = Path(out_dir) / "summary.json"
+    if main_run.is_file():
+        from training.report import results as report
+        run = json.loads(main_run.read_text())
+        run.setdefault("behaviour", {})["leave_one_out_file"] = summary
+        report.write(Path(docs_dir) / "results.md", run)
     return summary
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from training.data.reacher import DEFAULT
+from training.evaluate.generalization import BUDGETS
 
 REPO = Path(__file__).resolve().parents[2]
 SCORE_FIELDS = ("describe_accuracy", "describe_within_one", "adjust_pass", "max_start_error", "pairs")
@@ -46,8 +47,8 @@ def test_generalization_program(tmp_path):
                 _check_scores(row[side][mode], f"{row['family']} {side} {mode}")
             assert row[side]["anchored"]["max_start_error"] == 0.0, f"{row['family']} {side}"
             assert row[side]["plain"]["max_start_error"] > 0.0, f"{row['family']} {side}"
-        # the held-out test set holds the held-out family only: 60 groups of 17 pairs, scored up to 600
-        assert row["held_out"]["anchored"]["pairs"] == 600
+        # the held-out test set holds the held-out family only, scored up to the tiny budget's limit
+        assert row["held_out"]["anchored"]["pairs"] == BUDGETS["tiny"].limit
 
 
 @pytest.fixture(scope="module")

@@ -15,6 +15,8 @@ Every test set is drawn from seeds no training run uses.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from nudge.domains.reacher import DIRECTIONS
@@ -23,18 +25,29 @@ from training.config import TrainConfig
 from training.data.pairs import Pairs, make_pairs
 from training.evaluate.behaviour import Scores, score
 
-TEST_GROUPS = 60
-"""Fresh groups per held-out family or walk style."""
 TEST_SEED = 1_000_003
 """Seeds of the test sets: far from any training seed."""
-GYM_PAIRS = 200
-"""Gymnasium pairs attempted (those not reaching within 5 mm are dropped)."""
 
 
-def test_pairs(domain: str, behaviour: str, seed: int, group_size: int = 10) -> Pairs:
+@dataclass(frozen=True)
+class Budget:
+    """How much each evaluation scores (the pipeline's 3-minute budget holds the smaller one)."""
+    # fresh groups per held-out family or walk style
+    test_groups: int
+    # most pairs scored per test set
+    limit: int
+    # Gymnasium pairs attempted (those not reaching within 5 mm are dropped)
+    gym_pairs: int
+
+
+BUDGETS = {"tiny": Budget(4, 24, 12), "pipeline": Budget(40, 150, 120), "matrix": Budget(60, 600, 200)}
+"""``tiny`` for smoke runs, ``pipeline`` for ``python -m training all``, ``matrix`` for the leave-one-out."""
+
+
+def test_pairs(domain: str, behaviour: str, seed: int, groups: int = 60, group_size: int = 10) -> Pairs:
     per_group = DIRECTIONS + 1 if domain == "reacher" else group_size
     rng = np.random.default_rng([TEST_SEED, seed, sum(map(ord, behaviour))])
-    return make_pairs(domain, "grouped", TEST_GROUPS * per_group, rng, group_size=group_size,
+    return make_pairs(domain, "grouped", groups * per_group, rng, group_size=group_size,
                       behaviours=(behaviour,), progress=False)
 
 
@@ -45,27 +58,27 @@ def held_out_config(preset: str, family: str, seed: int, progress: bool) -> Trai
                           behaviours=tuple(f for f in DEFAULT if f != family))
 
 
-def leave_one_out_job(cfg: TrainConfig, family: str) -> dict:
+def leave_one_out_job(cfg: TrainConfig, family: str, budget: Budget) -> dict:
     """One row of the matrix: train ``cfg`` (without ``family``), score held out and in distribution."""
     from training.pipeline import data_for
     from training.train import train
 
     train_pairs, val_pairs = data_for(cfg)
     result = train(cfg, train_pairs, val_pairs)
-    held = score(result.model, "reacher", test_pairs("reacher", family, cfg.seed))
-    seen = score(result.model, "reacher", val_pairs)
-    return {"family": family, "held_out": {k: v.to_json() for k, v in held.items()},
-            "validation": {k: v.to_json() for k, v in seen.items()},
+    return {"family": family,
+            "held_out": _scores(result.model, "reacher", test_pairs("reacher", family, cfg.seed, budget.test_groups),
+                                budget),
+            "validation": _scores(result.model, "reacher", val_pairs, budget),
             "val_desc_accuracy": result.metrics["val_desc_accuracy"], "seconds": round(result.seconds, 1)}
 
 
-def gymnasium_scores(model, seed: int) -> dict:
+def gymnasium_scores(model, seed: int, budget: Budget) -> dict:
     """The all-family reacher model on Reacher-v5 episodes recorded through Gymnasium."""
     from nudge.domains import get_domain
     from training.data.pairs import label_pairs
     from training.evaluate.gymnasium_episodes import record
 
-    g = record(GYM_PAIRS, seed=TEST_SEED + seed)
+    g = record(budget.gym_pairs, seed=TEST_SEED + seed)
     domain = get_domain("reacher")
     n = len(g.first)
     trajectories = np.concatenate([g.first, g.second])  # (2n, T, S)
@@ -76,17 +89,20 @@ def gymnasium_scores(model, seed: int) -> dict:
             **{k: v.to_json() for k, v in score(model, "reacher", pairs, limit=n).items()}}
 
 
-def walk_style_scores(model, seed: int) -> dict[str, dict]:
+def walk_style_scores(model, seed: int, budget: Budget) -> dict[str, dict]:
     from training.data.nav2d import WALKS
-    return {style: {k: v.to_json() for k, v in score(model, "nav2d", test_pairs("nav2d", style, seed)).items()}
+    return {style: _scores(model, "nav2d", test_pairs("nav2d", style, seed, budget.test_groups), budget)
             for style in WALKS}
 
 
-def all_family_scores(model, seed: int, limit: int = 300) -> dict[str, dict]:
+def all_family_scores(model, seed: int, budget: Budget) -> dict[str, dict]:
     from training.data.reacher import DEFAULT
-    return {f: {k: v.to_json() for k, v in score(model, "reacher", test_pairs("reacher", f, seed),
-                                                  limit=limit).items()}
+    return {f: _scores(model, "reacher", test_pairs("reacher", f, seed, budget.test_groups), budget)
             for f in DEFAULT}
+
+
+def _scores(model, domain: str, pairs: Pairs, budget: Budget) -> dict:
+    return {k: v.to_json() for k, v in score(model, domain, pairs, limit=budget.limit).items()}
 
 
 def _row(name: str, s: dict, extra: str = "") -> str:
@@ -104,7 +120,7 @@ def markdown(summary: dict) -> str:
     """The report's section: the matrix, the all-family model per family, Gymnasium, nav2d styles."""
     mode = "anchored"
     out = ["### Leave one family out (reacher)\n",
-           "Each row: trained on every family but this one, scored on 60 fresh groups of it (held out), "
+           "Each row: trained on every family but this one, scored on fresh groups of it (held out), "
            "and on its own validation pairs (families seen, starts unseen). Anchored decoding, as served.\n",
            HEAD.format(what="held-out family", extra=" validation: Describe / Adjust pass |", extra_sep="---|")]
     for row in summary.get("leave_one_out", []):
