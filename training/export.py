@@ -19,6 +19,7 @@ from nudge.domains import get_domain
 from nudge.manifest import (BATCH, CONTEXT_POINTS, FEEDBACK_DECODER, FEEDBACK_ENCODER, TRAJECTORY_DECODER,
                             TRAJECTORY_ENCODER, GraphSpec, Manifest, expected_graphs)
 from nudge.familiarity import FAMILIARITY
+from nudge.projection import project
 from training import projection
 from training.evaluate.familiarity import calibrate
 from training.model import JointModel
@@ -61,7 +62,7 @@ def context_points(model: JointModel, trajectories: np.ndarray) -> tuple[np.ndar
     components (3, dim)) and the points projected with it (n, 3), all float32."""
     points = model.trajectory_encoder(torch.from_numpy(np.asarray(trajectories, np.float32))).numpy()
     mean, comps = projection.fit(points)
-    return mean, comps, projection.apply(points, mean, comps)
+    return mean, comps, project(points, mean, comps).astype(np.float32)
 
 
 @torch.no_grad()

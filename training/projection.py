@@ -1,4 +1,5 @@
-"""A fixed 3-D view of the embedding: PCA of validation behaviour points, computed once at export."""
+"""Fitting the fixed 3-D view of the embedding: PCA of validation behaviour points, once at export. The
+view itself is applied by :func:`nudge.projection.project`, the same function recordings use."""
 
 from __future__ import annotations
 
@@ -17,8 +18,3 @@ def fit(points: np.ndarray, k: int = 3) -> tuple[np.ndarray, np.ndarray]:
     comps = vt[:k]
     signs = np.sign(comps[np.arange(len(comps)), np.abs(comps).argmax(axis=1)])
     return mean.astype(np.float32), (comps * signs[:, None]).astype(np.float32)
-
-
-def apply(points: np.ndarray, mean: np.ndarray, components: np.ndarray) -> np.ndarray:
-    """(n, dim) -> (n, k) float32."""
-    return ((np.asarray(points, np.float32) - mean) @ components.T).astype(np.float32)

@@ -43,11 +43,20 @@ def test_data_is_seeded():
 
 
 def test_best_checkpoint_is_the_lowest_validation_loss(nav2d_data):
-    # lr far too high: the validation loss rises after a while, the kept model is the earlier one
-    r = train(tiny(lr=0.5, epochs=4, evals=8), *nav2d_data)
+    # a high rate for this little data: the validation loss rises after a while, the kept model is an earlier one
+    r = train(tiny(lr=0.05, epochs=40, evals=8), *nav2d_data)
     best = min(r.history, key=lambda h: h["val_loss"])
+    # the scenario must make the choice matter: the lowest validation loss is not the last evaluation's
+    assert best["step"] < r.history[-1]["step"] and best["val_loss"] < r.history[-1]["val_loss"]
     assert r.best_step == best["step"]
     assert r.metrics == {k: v for k, v in best.items() if k.startswith("val_")}
+    # and the model handed back is that checkpoint: evaluated again, it gives the best evaluation's loss
+    from training.data.tensors import PairTensors
+    from training.losses import LossWeights
+    from training.metrics import evaluate
+    cfg = tiny(lr=0.05, epochs=40, evals=8)
+    val_loss, _ = evaluate(r.model, PairTensors.of(nav2d_data[1], r.model.vocab), LossWeights.of(cfg))
+    assert val_loss == pytest.approx(best["val_loss"], rel=1e-5)
 
 
 @pytest.mark.parametrize("field,value,words", [
