@@ -77,13 +77,20 @@ def encode_text(r: R.EncodeResult) -> str:
     return _rows(rows)
 
 
+def ordinal(x: float) -> str:
+    """41.3 -> "41st"."""
+    n = int(round(x))
+    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
+
+
 def familiarity_row(f, what: str = "input") -> list[tuple[str, str]]:
     """One row saying how familiar a trajectory is; loud when it is not."""
     if f is None:
         return []
-    line = (f"reconstruction at the {f.reconstruction_percentile:.0f}th percentile of validation behaviour, "
-            f"nearest training behaviour at the {f.nearest_percentile:.0f}th, dynamics at the "
-            f"{f.consistency_percentile:.0f}th")
+    line = (f"reconstruction at the {ordinal(f.reconstruction_percentile)} percentile of validation behaviour, "
+            f"nearest training behaviour at the {ordinal(f.nearest_percentile)}, dynamics at the "
+            f"{ordinal(f.consistency_percentile)}")
     if f.familiar:
         return [("familiarity", f"familiar {what} ({line})")]
     return [("WARNING", f"the {what} is unlike the behaviour this model was trained on ({line}): "

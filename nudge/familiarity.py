@@ -115,8 +115,11 @@ def nearest_distances(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
 
 
 def percentile_of(sorted_reference: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """Share (0..100) of the reference at or below each value."""
-    return 100.0 * np.searchsorted(sorted_reference, values, side="right") / len(sorted_reference)
+    """Share (0..100) of the reference below each value, ties counted half (a value equal to every reference
+    value, e.g. a walk's consistency 0 against walks' 0, is at the 50th percentile, not the 100th)."""
+    below = np.searchsorted(sorted_reference, values, side="left")
+    at_or_below = np.searchsorted(sorted_reference, values, side="right")
+    return 100.0 * (below + at_or_below) / (2 * len(sorted_reference))
 
 
 def score(c: Calibration, trajectories: np.ndarray, reconstructed: np.ndarray, points: np.ndarray,

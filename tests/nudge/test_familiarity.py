@@ -11,14 +11,16 @@ from nudge.familiarity import (THRESHOLD_PERCENTILE, Calibration, nearest_distan
                                reconstruction_errors, score)
 
 
-def test_percentile_of_is_the_share_at_or_below_by_brute_force():
+def test_percentile_of_is_the_share_below_with_ties_halved_by_brute_force():
     rng = np.random.default_rng(0)
     ref = np.sort(np.concatenate([rng.normal(size=37), [0.5, 0.5, 0.5]]))  # ties included
     values = np.concatenate([rng.normal(size=50), [0.5, ref[0], ref[-1], ref[0] - 1, ref[-1] + 1]])
-    expected = np.array([100.0 * np.count_nonzero(ref <= v) / len(ref) for v in values])
+    expected = np.array([100.0 * (np.count_nonzero(ref < v) + 0.5 * np.count_nonzero(ref == v)) / len(ref)
+                         for v in values])
     np.testing.assert_allclose(percentile_of(ref, values), expected, rtol=0, atol=1e-12)
     assert percentile_of(ref, np.array([ref[-1] + 1]))[0] == 100.0
     assert percentile_of(ref, np.array([ref[0] - 1]))[0] == 0.0
+    assert percentile_of(np.zeros(8), np.zeros(1))[0] == 50.0
 
 
 def test_nearest_distances_match_brute_force():
@@ -51,7 +53,7 @@ def _calibration(n=40, threshold=97.5) -> Calibration:
 
 
 def test_score_flags_exactly_above_the_threshold_value():
-    c = _calibration()  # reference 1..40: value k is at percentile 2.5 k; the 97.5th percentile is 39.025
+    c = _calibration()  # reference 1..40: value k is at percentile 2.5 k - 1.25; the 97.5th is 39.025
     assert c.threshold("reconstruction") == pytest.approx(39.025)
     T = 4
     tau = np.zeros((5, T, 1))
@@ -60,9 +62,9 @@ def test_score_flags_exactly_above_the_threshold_value():
     points = np.array([[1.0, 0]] * 3 + [[40.0, 0], [1.0, 0]], np.float32)  # nearest 1 (2.5th) or 40 (100th)
     consistency = np.array([1.0, 1.0, 1.0, 1.0, 39.5])
     f = score(c, tau, rec, points, consistency)
-    assert [x.reconstruction_percentile for x in f] == pytest.approx([97.5, 97.5, 100.0, 2.5, 2.5])
-    assert [x.nearest_percentile for x in f] == pytest.approx([2.5, 2.5, 2.5, 100.0, 2.5])
-    assert [x.consistency_percentile for x in f] == pytest.approx([2.5, 2.5, 2.5, 2.5, 97.5])
+    assert [x.reconstruction_percentile for x in f] == pytest.approx([96.25, 97.5, 98.75, 1.25, 1.25])
+    assert [x.nearest_percentile for x in f] == pytest.approx([1.25, 1.25, 1.25, 98.75, 1.25])
+    assert [x.consistency_percentile for x in f] == pytest.approx([1.25, 1.25, 1.25, 1.25, 97.5])
     assert [x.familiar for x in f] == [True, False, False, False, False]
     assert f[0].reconstruction_error == pytest.approx(39.0)
     assert f[3].nearest_distance == pytest.approx(40.0)
