@@ -53,21 +53,21 @@ def _calibration(n=40, threshold=97.5) -> Calibration:
 
 
 def test_score_flags_exactly_above_the_threshold_value():
-    c = _calibration()  # reference 1..40: value k is at percentile 2.5 k - 1.25; the 97.5th is 39.025
+    c = _calibration()  # reference 1..40; its 97.5th percentile is 39.025
     assert c.threshold("reconstruction") == pytest.approx(39.025)
     T = 4
     tau = np.zeros((5, T, 1))
-    # reconstruction errors 39 (familiar), 39.5 (above 39.025), 40 (100th), and 1, 1
-    rec = np.sqrt(np.array([39.0, 39.5, 40.0, 1.0, 1.0]))[:, None, None] * np.ones((5, T, 1))
-    points = np.array([[1.0, 0]] * 3 + [[40.0, 0], [1.0, 0]], np.float32)  # nearest 1 (2.5th) or 40 (100th)
-    consistency = np.array([1.0, 1.0, 1.0, 1.0, 39.5])
+    # reconstruction errors 38.6 (familiar), 39.5 (above 39.025), 41 (beyond all), 0.5, 0.5; no exact ties
+    rec = np.sqrt(np.array([38.6, 39.5, 41.0, 0.5, 0.5]))[:, None, None] * np.ones((5, T, 1))
+    points = np.array([[0.5, 0]] * 3 + [[40.5, 0], [0.5, 0]], np.float32)  # nearest 0.5 (0th) or 40.5 (100th)
+    consistency = np.array([0.5, 0.5, 0.5, 0.5, 39.5])
     f = score(c, tau, rec, points, consistency)
-    assert [x.reconstruction_percentile for x in f] == pytest.approx([96.25, 97.5, 98.75, 1.25, 1.25])
-    assert [x.nearest_percentile for x in f] == pytest.approx([1.25, 1.25, 1.25, 98.75, 1.25])
-    assert [x.consistency_percentile for x in f] == pytest.approx([1.25, 1.25, 1.25, 1.25, 97.5])
+    assert [x.reconstruction_percentile for x in f] == pytest.approx([95.0, 97.5, 100.0, 0.0, 0.0])
+    assert [x.nearest_percentile for x in f] == pytest.approx([0.0, 0.0, 0.0, 100.0, 0.0])
+    assert [x.consistency_percentile for x in f] == pytest.approx([0.0, 0.0, 0.0, 0.0, 97.5])
     assert [x.familiar for x in f] == [True, False, False, False, False]
-    assert f[0].reconstruction_error == pytest.approx(39.0)
-    assert f[3].nearest_distance == pytest.approx(40.0)
+    assert f[0].reconstruction_error == pytest.approx(38.6)
+    assert f[3].nearest_distance == pytest.approx(40.5)
     assert f[4].consistency_error == pytest.approx(39.5)
     assert THRESHOLD_PERCENTILE == 98.5  # three measures at 1.5% each: at most 4.5% of validation flagged
 
