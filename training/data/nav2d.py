@@ -89,9 +89,6 @@ def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, grou
              behaviours: tuple[str, ...], progress: bool):
     """Returns states (N, STEPS+1, 2), first (n,), second (n,), group (n,), kind (n,) index into
     ``behaviours``; groups take the styles in turn."""
-    unknown = [b for b in behaviours if b not in WALKS]
-    if unknown or not behaviours:
-        raise ValueError(f"nav2d behaviours {behaviours!r}; expected a non-empty subset of {tuple(WALKS)}")
     per_group = 2 if protocol == "paper" else group_size
     n_groups = trajectories // per_group
     states, first, second, group, kind = [], [], [], [], []

@@ -72,8 +72,11 @@ def make_pairs(domain_name: str, protocol: str, trajectories: int, rng: np.rando
     """Generate ``trajectories`` trajectories of a domain's ``behaviours`` (default: the protocol's) and
     pair them by ``protocol``."""
     domain = get_domain(domain_name)
+    gen = generators()[domain.name]
     behaviours = tuple(behaviours) or default_behaviours(domain.name, protocol)
-    states, first, second, group, kind = generators()[domain.name].generate(
+    if [b for b in behaviours if b not in gen.KNOWN]:
+        raise ValueError(f"{domain.name} behaviours {behaviours!r}; expected a subset of {tuple(gen.KNOWN)}")
+    states, first, second, group, kind = gen.generate(
         protocol, trajectories, rng, group_size=group_size, behaviours=behaviours, progress=progress)
     # MuJoCo joint limits are soft: the elbow may overshoot its ±3 rad limit by a few mrad
     domain.layout.validate(states, batched=True, what=f"generated {domain.name} trajectories")

@@ -32,9 +32,6 @@ def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, grou
              behaviours: tuple[str, ...], progress: bool):
     """Returns states (N, 51, 4), first (n,), second (n,), group (n,), kind (n,) index into ``behaviours``.
     ``group_size`` does not apply: a reacher group is always a centre target and its 8 neighbours."""
-    unknown = [b for b in behaviours if b not in KNOWN]
-    if unknown or not behaviours:
-        raise ValueError(f"reacher behaviours {behaviours!r}; expected a non-empty subset of {tuple(KNOWN)}")
     sim = ReacherSim()
     per_group = 2 if protocol == "paper" else DIRECTIONS + 1
     n_groups = trajectories // per_group
