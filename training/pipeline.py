@@ -214,10 +214,12 @@ def run_generalization(out_dir: Path, docs_dir: Path, preset: str = "full", seed
 
     t = time.perf_counter()
     budget = gen.BUDGETS["tiny" if preset == "tiny" else "matrix"]
-    rows = jobs.run([(gen.leave_one_out_job, (gen.held_out_config(preset, f, seed, progress), f, budget))
-                     for f in DEFAULT], workers)
+    done = jobs.run([(gen.leave_one_out_job, (gen.held_out_config(preset, f, seed, progress), f, budget))
+                     for f in DEFAULT] + [(gen.before_job, (gen.before_config(preset, seed, progress), budget))],
+                    workers)
+    rows = [r for r, _ in done]
     summary = {"preset": preset, "seed": seed, "workers": workers, "budget": asdict(budget),
-               "leave_one_out": [r for r, _ in rows], "seconds": round(time.perf_counter() - t, 1)}
+               "leave_one_out": rows[:-1], "before": rows[-1], "seconds": round(time.perf_counter() - t, 1)}
     Path(docs_dir).mkdir(parents=True, exist_ok=True)
     (Path(docs_dir) / GENERALIZATION).write_text(json.dumps(summary, indent=2) + "\n")
     # results.md embeds the matrix: write it again from the main run's summary, when there is one

@@ -51,6 +51,28 @@ def test_pairs(domain: str, behaviour: str, seed: int, groups: int = 60, group_s
                       behaviours=(behaviour,), progress=False)
 
 
+BEFORE = dict(trajectories=2000, epochs=100, batch_size=64, lr=3e-3, lr_schedule="cosine", evals=80, hidden=0,
+              plane_features=False, lambda2=1.0, losses=("align", "pred", "tau", "desc"), behaviours=("expert",))
+"""The reacher's exported config before the families (main at 982add4): the fixed expert's data only, the
+paper's network sizes and losses. Trained and scored beside the matrix, so its row says what the families,
+the wider networks and the anchored decoding changed."""
+
+
+def before_config(preset: str, seed: int, progress: bool) -> TrainConfig:
+    over = {} if preset != "tiny" else {k: v for k, v in BEFORE.items() if k in ("behaviours", "losses")}
+    return presets.config(preset, "reacher", "grouped", seed=seed, progress=progress, **(over or BEFORE))
+
+
+def before_job(cfg: TrainConfig, budget: Budget) -> dict:
+    """The single-expert model on fresh groups of every family and on the Gymnasium episodes."""
+    from training.pipeline import data_for
+    from training.train import train
+
+    result = train(cfg, *data_for(cfg))
+    return {"families": all_family_scores(result.model, cfg.seed, budget),
+            "gymnasium": gymnasium_scores(result.model, cfg.seed, budget)}
+
+
 def held_out_config(preset: str, family: str, seed: int, progress: bool) -> TrainConfig:
     """The exported reacher config, trained without ``family``."""
     from training.data.reacher import DEFAULT
@@ -127,6 +149,12 @@ def markdown(summary: dict) -> str:
         v = Scores(**row["validation"][mode])
         out.append(_row(row["family"], row["held_out"][mode],
                         f" {v.describe_accuracy:.3f} / {v.adjust_pass:.3f} |") + "\n")
+    if "before" in summary:
+        out += ["\n### Before: the single-expert model (main's reacher config at 982add4), same test sets\n\n",
+                HEAD.format(what="family", extra="", extra_sep="")]
+        b = summary["before"]
+        out += [_row(f"{f} ({m})", s[m]) + "\n" for f, s in b["families"].items() for m in ("anchored", "plain")]
+        out += [_row(f"Gymnasium episodes ({m})", b["gymnasium"][m]) + "\n" for m in ("anchored", "plain")]
     if "all_families" in summary:
         out += ["\n### The exported model (all families) on fresh groups of each family\n\n",
                 HEAD.format(what="family", extra="", extra_sep="")]

@@ -92,7 +92,8 @@ def generalization_section(summary: dict) -> str:
         head.append(f"\nThe leave-one-family-out matrix comes from `python -m training generalization --preset "
                     f"{lofo['preset']} --seed {lofo['seed']}` ({lofo['seconds']:.0f} s with {lofo['workers']} "
                     f"workers), embedded from `docs/generalization.json`.\n\n")
-    return "".join(head) + behaviour_markdown({**({"leave_one_out": lofo["leave_one_out"]} if lofo else {}),
+    from_matrix = {k: lofo[k] for k in ("leave_one_out", "before") if lofo and k in lofo}
+    return "".join(head) + behaviour_markdown({**from_matrix,
                                                **{k: v for k, v in b.items() if k != "leave_one_out_file"}})
 
 
