@@ -184,10 +184,11 @@ still improving when they stop. The same table with {long_steps} steps (about 4 
 ## Familiarity
 
 Every response says how familiar its input is (`nudge/familiarity.py`): the reconstruction error of
-D_tau(E_tau(tau)) and the distance to the nearest training point, each as a percentile of half the validation
-behaviour; above the threshold percentile in either, the input is flagged. The other half of the validation
-behaviour, and clearly foreign behaviour (random actions; a trajectory written in the wrong layout with the right
-shape), measure the flag:
+D_tau(E_tau(tau)), the distance to the nearest training point and the distance from the domain's own dynamics
+(`Domain.consistency`), each as a percentile of half the validation behaviour; past its value at the threshold
+percentile in any of them, the input is flagged. The other half of the validation behaviour, and clearly
+foreign behaviour (random actions; a trajectory written in the wrong layout with the right shape, those the
+layout check lets through), measure the flag at export (`training/evaluate/familiarity.py`):
 
 {familiarity_section(summary)}
 ## Figures
