@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
+from nudge.anchoring import anchor  # noqa: E402
 from nudge.domains import get_domain  # noqa: E402
 from nudge.domains.reacher import LINK0, LINK1  # noqa: E402
 from training.data.pairs import Pairs  # noqa: E402
@@ -90,19 +91,28 @@ def nav2d_descriptions(model: JointModel, pairs: Pairs, path: Path, k: int = 3) 
 @torch.no_grad()
 def nav2d_generalization(model: JointModel, pairs: Pairs, path: Path,
                          texts=("move 8 right", "move 10 up", "move 6 left and 6 down", "stay")) -> Path:
-    """Fig. 5: one validation behaviour (an unseen start) adjusted by several feedbacks."""
+    """Fig. 5: one validation behaviour (an unseen start) adjusted by several feedbacks: left the paper's
+    D(E(τ0) + E_l(f)), right what the service returns, anchored at τ0 and walked on the grid."""
     tau0 = pairs.trajectories[pairs.first[_pick(len(pairs), 1, seed=2)[0]]]
     z0 = model.trajectory_encoder(torch.from_numpy(tau0[None]))
     words = torch.from_numpy(NAV2D.vocab.bag_of_words([NAV2D.parse(t) for t in texts]))
-    decoded = NAV2D.plane_path(model.trajectory_decoder(z0 + model.feedback_encoder(words)).numpy())
+    decoded = model.trajectory_decoder(z0 + model.feedback_encoder(words)).numpy()  # (k, T, 2)
+    anchored = anchor(NAV2D.layout, tau0, model.trajectory_decoder(z0).numpy()[0], decoded)
+    walked = [NAV2D.plane_path(NAV2D.execute(a).states) for a in anchored]
     path0 = NAV2D.plane_path(tau0)  # (length, 2)
-    fig, ax = plt.subplots(figsize=(5, 5))
-    ax.plot(*path0.T, color="0.4", lw=2.5, label="τ0 (validation)")
-    for t, d in zip(texts, decoded):
-        ax.plot(*d.T, lw=1.5, ls="--", label=f"D(E(τ0) + E_l(\"{t}\"))")
-    ax.plot(*path0[0], "ko")
-    ax.set_xlim(-0.05, 1.05), ax.set_ylim(-0.05, 1.05), ax.set_aspect("equal")
-    ax.legend(fontsize=7)
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 5))
+    for ax, paths, title, style in ((ax1, NAV2D.plane_path(decoded), "the paper's D(E(τ0) + E_l(f))", "--"),
+                                   (ax2, walked, "served: anchored at τ0, walked on the grid", "-")):
+        ax.plot(*path0.T, color="0.4", lw=2.5, label="τ0 (validation, unseen start)")
+        for t, d in zip(texts, paths):
+            ax.plot(*d.T, lw=1.5, ls=style, drawstyle="default", label=f'"{t}"')
+            ax.plot(*d[-1], "s", ms=4, color=ax.lines[-1].get_color())
+        ax.plot(*path0[0], "ko")
+        ax.set_xlim(-0.05, 1.05), ax.set_ylim(-0.05, 1.05), ax.set_aspect("equal")
+        ax.set_xlabel("x (arena, 1 = 30 cells)"), ax.set_ylabel("y (arena)")
+        ax.set_title(title, fontsize=9)
+    ax2.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    fig.suptitle("nav2d: one behaviour adjusted by four feedbacks", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
