@@ -1,32 +1,34 @@
-"""``python -m training all --preset tiny`` end to end, in a temporary directory."""
+"""``python -m training all --preset tiny`` end to end, in a temporary directory, through the CLI's main in
+this process (the interpreter and its imports are the suite's; ``python -m training`` itself is run as a
+process by ``test_generalization.py``)."""
 
 import subprocess
 import sys
 from pathlib import Path
 
 from nudge.manifest import load
+from training.__main__ import main
 
-REPO = Path(__file__).resolve().parents[2]
 
-
-def test_cli_all_tiny(tmp_path):
+def test_cli_all_tiny(tmp_path, capsys):
     out, docs = tmp_path / "artifacts", tmp_path / "docs"
-    run = subprocess.run([sys.executable, "-m", "training", "all", "--preset", "tiny", "--out", str(out),
-                          "--docs", str(docs), "--no-progress"], cwd=REPO, capture_output=True, text=True,
-                         timeout=240)
-    assert run.returncode == 0, run.stderr[-3000:]
-    assert "Ablation" in run.stdout and "Stage times" in run.stdout
+    assert main(["all", "--preset", "tiny", "--out", str(out), "--docs", str(docs), "--no-progress",
+                 "--workers", "1"]) == 0
+    printed = capsys.readouterr().out
+    assert "Ablation" in printed and "Stage times" in printed and "generalization" in printed
     for domain in ("nav2d", "reacher"):
         m = load(out / domain)
         assert m.training["config"]["protocol"] == "grouped"
+        assert set(m.familiarity["flag_rates"]) == {"validation_held_out", "random_actions", "wrong_layout"}
     text = (docs / "results.md").read_text()
     assert "Without L_align" in text and "fig6_reacher_extrapolation.png" in text
-    for fig in ("fig3_nav2d_predictions.png", "fig6_reacher_extrapolation.png", "ablation_curves.png"):
+    assert "Reacher-v5 episodes recorded through Gymnasium" in text and "nav2d walk styles" in text
+    for fig in ("fig3_nav2d_predictions.png", "fig5_nav2d_generalization.png", "fig6_reacher_extrapolation.png",
+                "ablation_curves.png"):
         assert (docs / "figures" / fig).stat().st_size > 1000
     rrd = out / "nav2d" / "training.rrd"
     verify = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify", str(rrd)],
                             capture_output=True, text=True, timeout=120)
     assert verify.returncode == 0, verify.stderr
-    show = subprocess.run([sys.executable, "-m", "training", "show", "--out", str(out)], cwd=REPO,
-                          capture_output=True, text=True, timeout=60)
-    assert show.returncode == 0 and "val_desc_ce" in show.stdout
+    assert main(["show", "--out", str(out)]) == 0
+    assert "val_desc_ce" in capsys.readouterr().out
