@@ -97,7 +97,8 @@ def verify(domain: Domain, original, decoded, label: Label, scale: float = 1.0) 
     rmse_max = domain.tracking_rmse_max
     tracked = domain.tracked(ex)
     passed = j.ok and tracked
-    summary = f"{domain.plane_point} {_describe(domain, change, label, float(scale), j)}" + (f", {ex.moves}" if ex.moves else "")
+    summary = f"{domain.plane_point} {_describe(domain, change, label, float(scale), j)}"
+    summary += f", {ex.moves}" if ex.moves else ""
     summary += f": {'passed' if passed else 'failed'}"
     if rmse_max is not None:
         summary += (f"; tracking RMSE {ex.rmse * domain.rmse_scale:.4f} {domain.rmse_unit}"

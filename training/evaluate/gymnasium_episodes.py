@@ -84,7 +84,8 @@ def _episode(env, seed: int, target: np.ndarray) -> tuple[np.ndarray, np.ndarray
         states.append(_state(d))
         actions.append(action)
     mujoco.mj_kinematics(m, d)
-    return np.asarray(states, np.float32), np.asarray(actions, np.float32), float(np.linalg.norm(d.xpos[tip, :2] - target))
+    error = float(np.linalg.norm(d.xpos[tip, :2] - target))
+    return np.asarray(states, np.float32), np.asarray(actions, np.float32), error
 
 
 def record(n_pairs: int, seed: int = 0) -> GymPairs:
