@@ -2,7 +2,9 @@
 
 For each pair (tau_1, tau_2, f) of a behaviour (typically one the model never saw):
 
-- **Describe** is right when D_l(E_tau(tau_2) - E_tau(tau_1)) names f in every word group.
+- **Describe** is right when D_l(E_tau(tau_2) - E_tau(tau_1)) names f in every word group. It is also
+  scored on the *clear* pairs alone: those whose label a move 20% shorter or longer would not change (a
+  change near a bin's edge is one people would describe either way).
 - **Adjust** executes the adjusted tau_1 the way the service's verification does
   (:meth:`nudge.domains.base.Domain.execute`: reacher MuJoCo tracking, nav2d a grid walk) and judges the
   realized change of the final position against f with the service's rule (:func:`nudge.judging.judge`)
@@ -46,6 +48,10 @@ class Scores:
     reconstruction_median_error: float
     # largest distance (plane units) of the returned trajectory's first position from tau_1's
     max_start_error: float
+    # Describe's accuracy on the pairs whose label a 20% shorter or longer change would keep
+    describe_accuracy_clear: float = float("nan")
+    # share of such clear pairs
+    clear_share: float = float("nan")
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -77,6 +83,7 @@ def score(model: JointModel, domain_name: str, pairs: Pairs, *, limit: int = 600
     named = vocab.argmax(probs)  # (n, groups)
     described = (named == p.labels).all(axis=1)
     within_one = (np.abs(named - p.labels) <= 1).all(axis=1)
+    clear = clear_pairs(domain, p)
     # Adjust with each pair's own feedback, and with "stay"
     stay = domain.label_of_displacement(np.zeros(2))
     recon, adjusted, _ = _decode(model, tau1, vocab.bag_of_words(p.labels))
@@ -109,5 +116,15 @@ def score(model: JointModel, domain_name: str, pairs: Pairs, *, limit: int = 600
             stay_median_error=float(np.median(stay_err)),
             reconstruction_median_error=float(np.median(np.linalg.norm(
                 domain.final_position(recon) - domain.final_position(tau1), axis=-1))),
-            max_start_error=float(start_err.max()))
+            max_start_error=float(start_err.max()),
+            describe_accuracy_clear=float(described[clear].mean()) if clear.any() else float("nan"),
+            clear_share=float(clear.mean()))
     return out
+
+
+def clear_pairs(domain, pairs: Pairs) -> np.ndarray:
+    """(n,) bool: the pair's label is the same for its realized change scaled by 0.8 and by 1.2."""
+    final = domain.final_position(pairs.trajectories)
+    change = final[pairs.second] - final[pairs.first]  # (n, 2)
+    return np.array([domain.label_of_displacement(0.8 * c) == tuple(lab) == domain.label_of_displacement(1.2 * c)
+                     for c, lab in zip(change, pairs.labels.tolist())])

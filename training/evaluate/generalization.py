@@ -129,13 +129,14 @@ def _scores(model, domain: str, pairs: Pairs, budget: Budget) -> dict:
 
 def _row(name: str, s: dict, extra: str = "") -> str:
     sc = Scores(**s)
-    return (f"| {name} | {sc.describe_accuracy:.3f} | {sc.adjust_pass:.3f} | {sc.median_angle_deg:.1f} "
+    return (f"| {name} | {sc.describe_accuracy:.3f} | {sc.describe_accuracy_clear:.3f} ({sc.clear_share:.0%}) "
+            f"| {sc.adjust_pass:.3f} | {sc.median_angle_deg:.1f} "
             f"| {sc.median_change_ratio:.2f} | {sc.stay_median_error * 1e3:.1f} | "
             f"{sc.reconstruction_median_error * 1e3:.1f} |{extra}")
 
 
-HEAD = ("| {what} | Describe acc. | Adjust pass | median angle ° | median change / STEP | stay error mm "
-        "| D(E(τ)) final error mm |{extra}\n|---|---|---|---|---|---|---|{extra_sep}\n")
+HEAD = ("| {what} | Describe acc. | on clear pairs (their share) | Adjust pass | median angle ° | median change / STEP "
+        "| stay error mm | D(E(τ)) final error mm |{extra}\n|---|---|---|---|---|---|---|---|{extra_sep}\n")
 
 
 def markdown(summary: dict) -> str:

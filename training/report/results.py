@@ -82,7 +82,8 @@ def generalization_section(summary: dict) -> str:
             " in `artifacts/summary.json`). Describe: all word groups right. Adjust pass: executed (reacher: MuJoCo "
             "tracking from the caller's start; nav2d: the grid follower) and judged by the service's rule "
             "(`nudge/judging.py`). stay error: final position moved by Adjust \"stay\". D(E(τ)) final error: the "
-            "bare reconstruction's. Test sets are fresh groups from seeds no training run uses; below the matrix, "
+            "bare reconstruction's. Clear pairs: those whose label a 20% shorter or longer change would keep "
+            "(\"nan (0%)\": not measured in that run). Test sets are fresh groups from seeds no training run uses; below the matrix, "
             f"{b.get('budget', {}).get('test_groups', '?')} groups per family or style, at most "
             f"{b.get('budget', {}).get('limit', '?')} pairs scored each.\n"]
     if lofo is None:
