@@ -177,3 +177,24 @@ def test_deterministic_across_calls_sims_and_threads():
 def test_track_rejects_a_wrong_shape(sim):
     with pytest.raises(ValueError, match=r"\(51, 4\)"):
         rs.track(sim, np.zeros((50, 4)))
+
+
+def test_any_reacher_v5_episode_fits_the_accepted_elbow_range(sim):
+    # full torque into the soft limit for a whole episode, and random actions: the layout must accept both
+    worst = 0.0
+    for a0 in (-1.0, 0.0, 1.0):
+        for a1 in (-1.0, 1.0):
+            sim.reset([0.0, 0.0], [0.0, 0.0])
+            for _ in range(reacher.EPISODE_STEPS):
+                sim.step([a0, a1])
+                worst = max(worst, abs(sim.state()[L.column("theta2")]))
+    rng = np.random.default_rng(0)
+    random_worst = 0.0
+    for _ in range(50):
+        sim.reset(*rs.initial_state(rng))
+        for _ in range(reacher.EPISODE_STEPS):
+            sim.step(rng.uniform(-1, 1, size=2))
+            random_worst = max(random_worst, abs(sim.state()[L.column("theta2")]))
+    print(f"largest |theta2|: full torque {worst:.3f} rad, random actions {random_worst:.3f} rad")
+    assert reacher.JOINT1_RANGE < worst <= reacher.JOINT1_ACCEPT
+    assert random_worst <= reacher.JOINT1_ACCEPT
