@@ -51,7 +51,7 @@ JOINT1_RANGE = 3.0
 """joint1's range (rad), as in Reacher-v5."""
 JOINT1_ACCEPT = 3.3
 """Largest |theta2| (rad) a trajectory may hold: the range plus the overshoot of MuJoCo's soft limit. Full
-torque into the limit for a whole episode reaches 3.24 rad, random actions 3.19 rad: any Reacher-v5
+torque into the limit for a whole episode reaches 3.24 rad, random actions 3.22 rad: any Reacher-v5
 episode fits."""
 DIRECTIONS = 8
 """Directions of feedback, spread uniformly: angle k·45°, k = 0..7, 0 = +x."""
