@@ -36,10 +36,9 @@ _FULL = {
     # the reacher's exported model: seven controller families (training.data.reacher_families) need more
     # data, wider trajectory networks and the fingertip path as input; L_anchored trains the anchored
     # decoding the service returns and L_final the final fingertip feedback speaks of
-    # (lambda2 = 3 as for nav2d: Describe's accuracy over seven families needs L_desc's weight; more data and
-    # fewer passes over it beat fewer data seen more often at the same step count: 18000 x 40 epochs gave
-    # validation Describe accuracy 0.964 where 9000 x 100 gave 0.947, "stay" 1.3 mm where it gave 3 mm;
-    # lambda3 = 10 on L_final: held-out minjerk Adjust passed 0.90 where lambda3 = 1 passed 0.75, 3 passed 0.82)
+    # (chosen by exploratory single runs: lambda2 = 3 as for nav2d, Describe over seven families needs
+    # L_desc's weight; more data seen fewer times beat less data seen more often at the same step count;
+    # lambda3 = 10 on L_final raised verified Adjust most, 30 began to cost Describe)
     ("reacher", "grouped"): dict(trajectories=18000, epochs=40, batch_size=128, lr=3e-3, lr_schedule="cosine",
                                  lambda2=3.0, lambda3=10.0, evals=80, hidden=256, plane_features=True,
                                  losses=LOSS_TERMS + EXTRA_TERMS),
