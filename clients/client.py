@@ -21,6 +21,7 @@ from grpc_health.v1 import health_pb2, health_pb2_grpc
 from clients import results as R
 from clients.arrays import TensorError, to_tensor
 from nudge.v1 import nudge_pb2 as pb
+from nudge.wire import DECODINGS
 from nudge.v1 import nudge_pb2_grpc
 
 DEFAULT_TARGET = "127.0.0.1:50051"
@@ -180,6 +181,6 @@ class NudgeClient:
 
 def _decoding(name: str) -> int:
     try:
-        return R.DECODING_OF_NAME[name]
+        return DECODINGS[name]
     except KeyError:
-        raise ValueError(f"decoding {name!r}; expected one of {sorted(R.DECODING_OF_NAME)}") from None
+        raise ValueError(f"decoding {name!r}; expected one of {sorted(DECODINGS)}") from None

@@ -17,6 +17,7 @@ from clients.arrays import from_tensor
 from nudge.familiarity import Familiarity
 from nudge.layout import StateField
 from nudge.v1 import nudge_pb2 as pb
+from nudge.wire import DECODING_NAMES  # a server that does not say (UNSPECIFIED) decoded plainly
 from nudge.vocab import WordGroup
 
 Point2 = tuple[float, float]
@@ -56,7 +57,7 @@ class DomainInfo:
 
 @dataclass(frozen=True, eq=False)
 class FamiliarityCalibration:
-    # an input is unfamiliar above this percentile of the validation behaviour, in either measure
+    # an input is unfamiliar past its value at this percentile of the validation behaviour, in any measure
     threshold_percentile: float
     # the reconstruction error at that percentile
     reconstruction_threshold: float
@@ -269,11 +270,6 @@ def _tensor(msg, field: str) -> np.ndarray | None:
     return from_tensor(getattr(msg, field)) if msg.HasField(field) else None
 
 
-DECODINGS = {pb.DECODING_ANCHORED: "anchored", pb.DECODING_PLAIN: "plain"}
-"""Wire Decoding -> name; a server that does not say (UNSPECIFIED) decoded plainly."""
-DECODING_OF_NAME = {"anchored": pb.DECODING_ANCHORED, "plain": pb.DECODING_PLAIN}
-
-
 def _familiarity(msg, field: str) -> Familiarity | None:
     if not msg.HasField(field):
         return None
@@ -337,7 +333,7 @@ def adjust_of(r: pb.AdjustResponse) -> AdjustResult:
         domain=r.domain, trajectory=from_tensor(r.trajectory), feedback=feedback_of(r.feedback),
         point_before=from_tensor(r.point_before), point_after=from_tensor(r.point_after),
         verification=_verification(r), recording=r.recording or None,
-        familiarity=_familiarity(r, "familiarity"), decoding=DECODINGS.get(r.decoding, "plain"),
+        familiarity=_familiarity(r, "familiarity"), decoding=DECODING_NAMES.get(r.decoding, "plain"),
     )
 
 
@@ -361,7 +357,7 @@ def extrapolate_of(r: pb.ExtrapolateResponse) -> ExtrapolateResult:
         for s in r.steps
     )
     return ExtrapolateResult(r.domain, feedback_of(r.feedback), steps, r.recording or None,
-                             _familiarity(r, "familiarity"), DECODINGS.get(r.decoding, "plain"))
+                             _familiarity(r, "familiarity"), DECODING_NAMES.get(r.decoding, "plain"))
 
 
 # ---- results -> JSON -------------------------------------------------------------------------------------

@@ -19,6 +19,10 @@ FLOAT32 = np.dtype("<f4")
 MAX_DIMS = 8
 """Most dimensions a Tensor may declare: far above any served shape, and numpy refuses more than 64."""
 DTYPE_NAMES = {v.number: v.name for v in pb.DType.DESCRIPTOR.values}
+DECODINGS = {"anchored": pb.DECODING_ANCHORED, "plain": pb.DECODING_PLAIN}
+"""How Adjust and Extrapolate decode, by name and wire enum. DECODING_UNSPECIFIED is read by each side:
+a request's means anchored (the default), a response's comes from a server older than the field (plain)."""
+DECODING_NAMES = {v: k for k, v in DECODINGS.items()}
 """DType number -> its name in the proto, for messages (a newer peer may send a number this build lacks)."""
 
 

@@ -44,7 +44,8 @@ feedback steps of 5 cm already cross the 20 cm target disk)."""
 PARSE_CACHE = 4096
 """Distinct feedback texts remembered per process (only texts that parsed; errors are never cached)."""
 DECODINGS = ("anchored", "plain")
-"""How Adjust and Extrapolate decode: anchored at the request's start (the default), or the paper's."""
+"""How Adjust and Extrapolate decode: anchored at the request's start (the default), or the paper's (the
+engine needs no wire types; nudge.wire.DECODINGS maps these names to the proto's enum)."""
 
 
 class NotReady(Exception):

@@ -14,8 +14,6 @@ import numpy as np
 
 from nudge.domains.nav2d import CELL, GRID
 
-_MOVES = ((1, 0), (-1, 0), (0, 1), (0, -1))
-
 
 def cells_of(path: np.ndarray) -> np.ndarray:
     """(T, 2) normalized states -> (T, 2) int64 nearest cells, clipped to the arena."""

@@ -246,7 +246,8 @@ def inverse_kinematics(target, near) -> np.ndarray:
 
 def minimum_jerk(q0, v0, q1, steps: int = REACH_STEPS) -> np.ndarray:
     """(51, 4) reference: quintic from (q0, v0, 0 acceleration) to (q1, 0, 0) over ``steps`` control steps,
-    then holding q1. Columns in layout order."""
+    then holding q1. Columns in layout order. ``steps`` beyond the episode cut the quintic at step 50, the
+    arm still moving."""
     q0, v0, q1 = (np.asarray(a, np.float64) for a in (q0, v0, q1))
     T = steps * DT
     t = np.minimum(np.arange(EPISODE_STEPS + 1) * DT, T)[:, None]  # (51, 1)

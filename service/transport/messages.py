@@ -17,15 +17,13 @@ if TYPE_CHECKING:
     from service.verify import Verification
 
 
-DECODING = {"anchored": pb.DECODING_ANCHORED, "plain": pb.DECODING_PLAIN}
-"""The engine's decodings by wire enum, and back (UNSPECIFIED reads as anchored, the default)."""
-DECODING_OF = {pb.DECODING_UNSPECIFIED: "anchored", pb.DECODING_ANCHORED: "anchored", pb.DECODING_PLAIN: "plain"}
-
-
 def decoding_of(value: int) -> str:
-    """A request's Decoding -> the engine's name; an enum value this build does not know is the caller's error."""
+    """A request's Decoding -> the engine's name (UNSPECIFIED: anchored, the default); an enum value this
+    build does not know is the caller's error."""
+    if value == pb.DECODING_UNSPECIFIED:
+        return "anchored"
     try:
-        return DECODING_OF[value]
+        return wire.DECODING_NAMES[value]
     except KeyError:
         raise InvalidInput(f"decoding {value} is not a known Decoding; expected DECODING_ANCHORED (1) or "
                            f"DECODING_PLAIN (2)") from None
@@ -65,7 +63,7 @@ def fill_verification(out: pb.Verification, v: Verification, values: bool = Fals
 
 
 def adjust_response(r: Adjusted, values: bool) -> pb.AdjustResponse:
-    out = pb.AdjustResponse(domain=r.domain, recording=r.recording, decoding=DECODING[r.decoding])
+    out = pb.AdjustResponse(domain=r.domain, recording=r.recording, decoding=wire.DECODINGS[r.decoding])
     fill_familiarity(out.familiarity, r.familiarity)
     wire.fill(out.trajectory, r.trajectory, values)
     fill_parsed(out.feedback, r.feedback)
@@ -90,7 +88,7 @@ def describe_response(s: Served, r: Described, values: bool) -> pb.DescribeRespo
 
 
 def extrapolate_response(r: Extrapolated, values: bool) -> pb.ExtrapolateResponse:
-    out = pb.ExtrapolateResponse(domain=r.domain, recording=r.recording, decoding=DECODING[r.decoding])
+    out = pb.ExtrapolateResponse(domain=r.domain, recording=r.recording, decoding=wire.DECODINGS[r.decoding])
     fill_parsed(out.feedback, r.feedback)
     fill_familiarity(out.familiarity, r.familiarity)
     for k, lam in enumerate(r.lambdas):

@@ -144,3 +144,11 @@ def test_nav2d_adjust_verified_is_a_legal_walk_from_the_request_cell(server):
     np.testing.assert_allclose([r.verification.realized_final.x, r.verification.realized_final.y],
                                realized[-1], atol=1e-6)
     assert len(r.verification.illegal_steps) == 0 and len(r.verification.off_grid_states) == 0
+
+
+def test_every_engine_decoding_has_a_wire_enum_and_back():
+    from nudge import wire
+    from service.engine import DECODINGS
+
+    assert set(wire.DECODINGS) == set(DECODINGS)
+    assert {wire.DECODING_NAMES[v] for v in wire.DECODINGS.values()} == set(DECODINGS)

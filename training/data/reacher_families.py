@@ -104,23 +104,6 @@ def _track(sim: ReacherSim, reference: np.ndarray, noise: np.ndarray | None = No
     return track(sim, reference, action_noise=noise).states
 
 
-def _quintic(start: Start, goal: np.ndarray, duration: int) -> np.ndarray:
-    """The quintic reference, ``duration`` may exceed the episode (then it is cut at step 50, still moving)."""
-    if duration <= EPISODE_STEPS:
-        return minimum_jerk(start.theta, start.theta_dot, goal, duration)
-    # evaluate the longer quintic on the episode's 51 steps: minimum_jerk holds after `duration` steps,
-    # so build it on a longer time axis and keep the first 51 states
-    q0, v0, q1 = start.theta, start.theta_dot, goal
-    T = duration * DT
-    t = (np.arange(EPISODE_STEPS + 1) * DT)[:, None]  # (51, 1)
-    d = q1 - q0 - v0 * T
-    c3, c4, c5 = (10 * d - 4 * v0 * T) / T ** 3, (-15 * d + 7 * v0 * T) / T ** 4, (6 * d - 3 * v0 * T) / T ** 5
-    out = np.empty(L.shape)
-    out[:, _Q] = q0 + v0 * t + c3 * t ** 3 + c4 * t ** 4 + c5 * t ** 5
-    out[:, _V] = v0 + 3 * c3 * t ** 2 + 4 * c4 * t ** 3 + 5 * c5 * t ** 4
-    return out
-
-
 # --- the families -------------------------------------------------------------------------------------
 
 def _draw_minjerk(rng, sim):
@@ -132,7 +115,7 @@ def _draw_late(rng, sim):
 
 
 def _run_quintic(sim, start, target):
-    return _track(sim, _quintic(start, _goal(start, target), start.params["duration"]))
+    return _track(sim, minimum_jerk(start.theta, start.theta_dot, _goal(start, target), start.params["duration"]))
 
 
 def _draw_pd(rng, sim):
@@ -186,7 +169,7 @@ def _draw_noisy(rng, sim):
 
 
 def _run_noisy(sim, start, target):
-    ref = _quintic(start, _goal(start, target), start.params["duration"])
+    ref = minimum_jerk(start.theta, start.theta_dot, _goal(start, target), start.params["duration"])
     return _track(sim, ref, start.params["noise"])
 
 

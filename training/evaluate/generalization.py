@@ -59,8 +59,9 @@ the wider networks and the anchored decoding changed."""
 
 
 def before_config(preset: str, seed: int, progress: bool) -> TrainConfig:
-    over = {} if preset != "tiny" else {k: v for k, v in BEFORE.items() if k in ("behaviours", "losses")}
-    return presets.config(preset, "reacher", "grouped", seed=seed, progress=progress, **(over or BEFORE))
+    """BEFORE; a tiny run keeps the tiny sizes and takes only BEFORE's data and losses."""
+    over = BEFORE if preset != "tiny" else {k: BEFORE[k] for k in ("behaviours", "losses")}
+    return presets.config(preset, "reacher", "grouped", seed=seed, progress=progress, **over)
 
 
 def before_job(cfg: TrainConfig, budget: Budget) -> dict:

@@ -105,7 +105,7 @@ def nav2d_generalization(model: JointModel, pairs: Pairs, path: Path,
                                    (ax2, walked, "served: anchored at τ0, walked on the grid", "-")):
         ax.plot(*path0.T, color="0.4", lw=2.5, label="τ0 (validation, unseen start)")
         for t, d in zip(texts, paths):
-            ax.plot(*d.T, lw=1.5, ls=style, drawstyle="default", label=f'"{t}"')
+            ax.plot(*d.T, lw=1.5, ls=style, label=f'"{t}"')
             ax.plot(*d[-1], "s", ms=4, color=ax.lines[-1].get_color())
         ax.plot(*path0[0], "ko")
         ax.set_xlim(-0.05, 1.05), ax.set_ylim(-0.05, 1.05), ax.set_aspect("equal")
