@@ -21,7 +21,8 @@ class UnknownWord(InvalidInput):
         self.suggestion = suggestion
         self.vocabulary = vocabulary
         hint = f"; did you mean {suggestion!r}?" if suggestion else ""
-        super().__init__(f"unknown word {word!r}{hint} known words: {', '.join(vocabulary)}")
+        shown = repr(word) if len(word) <= 48 else f"{word[:48]!r}... ({len(word)} characters)"
+        super().__init__(f"unknown word {shown}{hint} known words: {', '.join(vocabulary)}")
 
 
 class UnknownDomain(InvalidInput):

@@ -45,6 +45,14 @@ NUMBER_WORDS.update({"thirty": 30})
 
 STAY = frozenset({"stay", "same", "nothing", "unchanged", "still"})
 
+MAX_TEXT_CHARS = 4096
+"""Longest text :func:`read_moves` reads at all, whatever the caller allows (the service caps lower, with
+``--max-feedback-chars``): every step below is then bounded."""
+MAX_NUMBER_DIGITS = 4
+"""Longest number read as a move's size: far above any grid, and far below Python's int-parsing limit."""
+MAX_SUGGEST_CHARS = 32
+"""Longest unknown word a did-you-mean is looked up for (difflib is quadratic in the word's length)."""
+
 
 @dataclass(frozen=True)
 class Move:
@@ -65,17 +73,25 @@ def tokenize(text: str) -> list[str]:
     return re.findall(r"[a-z]+|\d+", text.lower())
 
 
-def read_moves(text: str, *, with_numbers: bool, example: str) -> list[Move]:
+def clip(text: str, limit: int = 48) -> str:
+    """``text`` for an error message: its repr, cut to about ``limit`` characters."""
+    return repr(text) if len(text) <= limit else repr(text[:limit]) + f"... ({len(text)} characters)"
+
+
+def read_moves(text: str, *, with_numbers: bool, example: str, max_count: int | None = None) -> list[Move]:
     """Text -> the moves it names, in order; ``[]`` means "stay".
 
     Every direction word counts, fillers are dropped, anything else is an :class:`UnknownWord` that
-    suggests the nearest known word. Each axis may be named once.
+    suggests the nearest known word. Each axis may be named once. ``max_count`` (the largest size a
+    move may have) only words the error for a number too long to read.
     """
     if not isinstance(text, str) or not text.strip():
         raise InvalidInput(f"feedback text is empty; try for example {example!r}")
+    if len(text) > MAX_TEXT_CHARS:
+        raise InvalidInput(f"feedback text has {len(text)} characters; at most {MAX_TEXT_CHARS}, e.g. {example!r}")
     tokens = tokenize(text)
     if not tokens:
-        raise InvalidInput(f"feedback {text!r} has no words; try for example {example!r}")
+        raise InvalidInput(f"feedback {clip(text)} has no words; try for example {example!r}")
     vocabulary = known_words(with_numbers)
     moves: list[Move] = []
     pending: int | None = None
@@ -88,6 +104,10 @@ def read_moves(text: str, *, with_numbers: bool, example: str) -> list[Move]:
                     f"this domain's feedback has no sizes (every move is one fixed step), so {tok!r} "
                     f"cannot be read; try for example {example!r}"
                 )
+            if len(tok) > MAX_NUMBER_DIGITS:
+                accepted = f"0..{max_count}" if max_count is not None else f"at most {MAX_NUMBER_DIGITS} digits"
+                raise InvalidInput(f"the number {clip(tok, 12)} has {len(tok)} digits; a move's size must be "
+                                   f"{accepted}, e.g. {example!r}")
             count = int(tok) if tok.isdigit() else NUMBER_WORDS[tok]
             # "left 2" gives the number to the direction just before it, "2 left" to the one after
             if moves and moves[-1].count is None and previous in SYNONYMS:
@@ -102,21 +122,22 @@ def read_moves(text: str, *, with_numbers: bool, example: str) -> list[Move]:
         elif tok in FILLER:
             pass
         else:
-            close = difflib.get_close_matches(tok, vocabulary, n=1, cutoff=0.6)
+            close = (difflib.get_close_matches(tok, vocabulary, n=1, cutoff=0.6)
+                     if len(tok) <= MAX_SUGGEST_CHARS else [])
             raise UnknownWord(tok, close[0] if close else None, vocabulary)
         previous = tok
     if pending is not None:
-        raise InvalidInput(f"the number {pending} in {text!r} is not followed by a direction; try {example!r}")
+        raise InvalidInput(f"the number {pending} in {clip(text)} is not followed by a direction; try {example!r}")
     if stay and moves:
-        raise InvalidInput(f"feedback {text!r} asks both to stay and to move")
+        raise InvalidInput(f"feedback {clip(text)} asks both to stay and to move")
     if not stay and not moves:
-        raise InvalidInput(f"feedback {text!r} names no direction; try for example {example!r}")
+        raise InvalidInput(f"feedback {clip(text)} names no direction; try for example {example!r}")
     seen: dict[str, Move] = {}
     for m in moves:
         axis = AXIS_OF[m.direction]
         if axis in seen and seen[axis].direction != m.direction:
-            raise InvalidInput(f"feedback {text!r} names both {seen[axis].direction} and {m.direction}")
+            raise InvalidInput(f"feedback {clip(text)} names both {seen[axis].direction} and {m.direction}")
         if axis in seen:
-            raise InvalidInput(f"feedback {text!r} names {m.direction} twice; say it once")
+            raise InvalidInput(f"feedback {clip(text)} names {m.direction} twice; say it once")
         seen[axis] = m
     return moves

@@ -35,8 +35,10 @@ def to_array(t: pb.Tensor, what: str = "tensor", expected: tuple | None = None) 
     shape = tuple(t.shape)
     data = t.data  # read once: each read of a bytes field makes a new bytes object
     n_data = len(data)
-    if (n_data and shape and len(shape) <= MAX_DIMS and t.dtype == pb.DTYPE_FLOAT32 and n_data == 4 * math.prod(shape)
-            and not t.values):
+    # min(shape) > 0 first: two negative dimensions multiply to a positive size ([-51, -4] "matches" 204
+    # floats), and numpy's reshape would then fail deep inside the call
+    if (n_data and shape and len(shape) <= MAX_DIMS and min(shape) > 0 and t.dtype == pb.DTYPE_FLOAT32
+            and n_data == 4 * math.prod(shape) and not t.values):
         return np.frombuffer(data, FLOAT32).reshape(shape)  # the fast path; everything else is checked below
     n_values = len(t.values)
     want = (f"expected {'' if expected is None else f'shape {list(expected)} '}float32, as little-endian bytes in "
@@ -48,7 +50,7 @@ def to_array(t: pb.Tensor, what: str = "tensor", expected: tuple | None = None) 
     if len(shape) > MAX_DIMS:
         raise WireError(f"{what} declares {len(shape)} dimensions; at most {MAX_DIMS}, {want}")
     if min(shape) < 0:
-        raise WireError(f"{what} has negative dimensions {list(shape)}; {want}")
+        raise WireError(f"{what} has negative dimensions {list(shape)}; every dimension must be >= 1, {want}")
     dtype = t.dtype
     if dtype != pb.DTYPE_FLOAT32 and (n_data or dtype != pb.DTYPE_UNSPECIFIED):
         raise WireError(f"{what} has dtype {DTYPE_NAMES.get(dtype, dtype)}; {want}")

@@ -3,43 +3,85 @@
 from __future__ import annotations
 
 import argparse
-import logging
+import os
 import signal
 import sys
 import threading
 from dataclasses import fields
+from pathlib import Path
 
 from nudge.errors import NudgeError
 from service.config import ServerConfig
+from service.logs import setup_logging
+
+TOKEN_ENV = "NUDGE_TOKEN"
+"""Environment variable holding the bearer token (instead of --token-file)."""
 
 
 def parse_args(argv=None) -> ServerConfig:
     d = ServerConfig()
     p = argparse.ArgumentParser(prog="python -m service", description="Serve nudge's exported models over gRPC.")
-    p.add_argument("--host", default=d.host, help=f"interface to listen on (default {d.host})")
+    p.add_argument("--host", default=d.host, help=f"interface to listen on (default {d.host}); beyond loopback "
+                   "needs --tls-cert/--tls-key or --allow-insecure-remote")
     p.add_argument("--port", type=int, default=d.port, help=f"TCP port, 0 = any free one (default {d.port})")
     p.add_argument("--artifacts", default=str(d.artifacts), help="per-domain model directories (default %(default)s)")
     p.add_argument("--recordings", default=str(d.recordings), help="where .rrd files go (default %(default)s)")
     p.add_argument("--record-all", action="store_true", help="record every call, not only those that ask")
-    p.add_argument("--workers", type=int, default=d.workers, help=f"threads answering calls (default {d.workers})")
+    p.add_argument("--allow-recording", action=argparse.BooleanOptionalAction, default=d.allow_recording,
+                   help="honour a call's record=True (default on; off: FAILED_PRECONDITION)")
+    p.add_argument("--recordings-max-bytes", type=int, default=d.recordings_max_bytes,
+                   help=f"keep at most this many bytes of .rrd files, oldest removed first; 0 = no limit "
+                   f"(default {d.recordings_max_bytes})")
+    p.add_argument("--recordings-max-files", type=int, default=d.recordings_max_files,
+                   help=f"keep at most this many .rrd files; 0 = no limit (default {d.recordings_max_files})")
+    p.add_argument("--recordings-max-age-s", type=float, default=d.recordings_max_age_s,
+                   help=f"remove .rrd files older than this; 0 = no limit (default {d.recordings_max_age_s:.0f})")
+    p.add_argument("--threads", type=int, default=d.threads, help=f"threads computing answers (default {d.threads})")
+    p.add_argument("--max-concurrent-rpcs", type=int, default=d.max_concurrent_rpcs,
+                   help=f"Nudge calls admitted at once; more get RESOURCE_EXHAUSTED (default {d.max_concurrent_rpcs})")
+    p.add_argument("--max-feedback-chars", type=int, default=d.max_feedback_chars,
+                   help=f"longest feedback text accepted (default {d.max_feedback_chars})")
     p.add_argument("--max-message-bytes", type=int, default=d.max_message_bytes,
                    help=f"largest request/response (default {d.max_message_bytes})")
     p.add_argument("--grace", type=float, default=d.grace_s, dest="grace_s",
-                   help=f"seconds calls in flight get at shutdown (default {d.grace_s})")
+                   help=f"seconds calls in flight get at shutdown; calls still running then get UNAVAILABLE "
+                   f"(default {d.grace_s})")
     p.add_argument("--no-call-log", action="store_false", dest="log_calls", help="no log line per call")
+    p.add_argument("--log-format", choices=("text", "json"), default=d.log_format, help="log lines as text or JSON")
+    p.add_argument("--tls-cert", type=Path, default=None, help="PEM certificate chain: serve TLS (with --tls-key)")
+    p.add_argument("--tls-key", type=Path, default=None, help="PEM private key of --tls-cert")
+    p.add_argument("--tls-client-ca", type=Path, default=None,
+                   help="PEM CA bundle: require client certificates it signed (mutual TLS)")
+    p.add_argument("--token-file", type=Path, default=None,
+                   help=f"file with the bearer token Nudge calls must send (or set {TOKEN_ENV}); health is exempt")
+    p.add_argument("--reflection", action=argparse.BooleanOptionalAction, default=d.reflection,
+                   help="answer grpc server reflection (default on)")
+    p.add_argument("--allow-insecure-remote", action="store_true",
+                   help="allow a non-loopback --host without TLS (plaintext on the network)")
     a = p.parse_args(argv)
-    config = ServerConfig(**{f.name: getattr(a, f.name) for f in fields(ServerConfig)})
+    values = {f.name: getattr(a, f.name) for f in fields(ServerConfig) if hasattr(a, f.name)}
+    config = ServerConfig(**values)
     try:
-        return config.validate()
+        config.validate()
+        config.token = read_token(config.token_file, os.environ.get(TOKEN_ENV, ""))
     except ValueError as e:
         p.error(str(e))
+    return config
+
+
+def read_token(path: Path | None, env: str) -> str:
+    """The bearer token from ``path`` (stripped) or else the environment's value; "" = no authentication."""
+    if path is None:
+        return env.strip()
+    token = Path(path).read_text().strip()
+    if not token:
+        raise ValueError(f"token_file {path} is empty; expected the bearer token on its first line")
+    return token
 
 
 def main(argv=None) -> int:
     config = parse_args(argv)
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s",
-                        stream=sys.stderr)
-    log = logging.getLogger("service")
+    log = setup_logging(config.log_format)
     # imported here so that --help and bad flags answer without loading grpc and onnxruntime
     from service.server import Server
 
@@ -57,8 +99,15 @@ def main(argv=None) -> int:
     while not stop.wait(0.5):  # a timed wait keeps the main thread responsive to signals
         pass
     log.info("shutting down: health NOT_SERVING, up to %.1f s for calls in flight", config.grace_s)
-    server.stop()
-    log.info("stopped")
+    left = server.stop()
+    log.info("stopped" if not left else f"stopped with {left} handler(s) still running; exiting without them")
+    if left:
+        # Python cannot stop a thread: a handler inside one long simulation step would hold the exit (the
+        # pool's threads are joined at interpreter exit). Its call was already answered UNAVAILABLE and its
+        # recording, if any, is a temporary file that the next start removes.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(0)
     return 0
 
 

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import ipaddress
 import os
 from dataclasses import dataclass
 from pathlib import Path
+
+LOOPBACK_NAMES = ("localhost",)
 
 
 @dataclass
@@ -19,14 +22,46 @@ class ServerConfig:
     recordings: Path = Path("recordings")
     # record every Adjust, Describe and Extrapolate call, not only those that ask for it
     record_all: bool = False
-    # threads answering calls; the graphs are tiny and hold the GIL briefly, so about one per core suffices
-    workers: int = max(2, os.cpu_count() or 1)
+    # allow clients to ask for a recording (record=True); off, such a call gets FAILED_PRECONDITION
+    # (record_all still records every call)
+    allow_recording: bool = True
+    # recordings retention: oldest files are removed first so that the directory stays within each limit;
+    # 0 turns a limit off. Bytes of all .rrd files together
+    recordings_max_bytes: int = 1024**3
+    # most .rrd files kept
+    recordings_max_files: int = 1000
+    # oldest .rrd kept, seconds since written (default one week)
+    recordings_max_age_s: float = 7 * 24 * 3600.0
+    # threads computing answers at once; the graphs are tiny and hold the GIL briefly, so about one per
+    # core suffices. Admitted calls beyond it wait for a thread (up to their deadline)
+    threads: int = max(2, os.cpu_count() or 1)
+    # most Nudge calls admitted at once (computing or waiting for a thread); beyond it a call gets
+    # RESOURCE_EXHAUSTED at once. Health and reflection are not counted and have threads of their own
+    max_concurrent_rpcs: int = 32
+    # longest feedback text accepted (characters); checked before any parsing
+    max_feedback_chars: int = 256
     # largest request or response accepted; bigger ones fail with RESOURCE_EXHAUSTED
     max_message_bytes: int = 4 * 1024 * 1024
     # on SIGTERM/SIGINT, seconds that calls in flight get to finish before they are cancelled
     grace_s: float = 5.0
-    # one log line per call (method, domain, status code, latency)
+    # one log line per call (method, domain, status code, latency); health checks at DEBUG
     log_calls: bool = True
+    # "text" (one readable line per event) or "json" (one JSON object per line)
+    log_format: str = "text"
+    # PEM certificate chain and private key: serve TLS instead of plaintext (both or neither)
+    tls_cert: Path | None = None
+    tls_key: Path | None = None
+    # PEM CA bundle: require client certificates signed by it (mutual TLS; needs tls_cert)
+    tls_client_ca: Path | None = None
+    # file holding the bearer token every Nudge call must carry ("authorization: Bearer TOKEN"); health is
+    # exempt. The token may come from the environment instead (NUDGE_TOKEN, read by python -m service)
+    token_file: Path | None = None
+    # the bearer token itself (from NUDGE_TOKEN or token_file); never logged
+    token: str = ""
+    # answer grpc server reflection (grpcurl's `list` and `describe`)
+    reflection: bool = True
+    # allow listening beyond loopback without TLS (plaintext and any token readable on the network)
+    allow_insecure_remote: bool = False
 
     def validate(self) -> "ServerConfig":
         problems = []
@@ -34,8 +69,28 @@ class ServerConfig:
             problems.append("host is empty; expected an address such as 127.0.0.1")
         if not 0 <= self.port <= 65535:
             problems.append(f"port is {self.port}; expected 0..65535 (0 = any free port)")
-        if not 1 <= self.workers <= 256:
-            problems.append(f"workers is {self.workers}; expected 1..256")
+        if not 1 <= self.threads <= 256:
+            problems.append(f"threads is {self.threads}; expected 1..256")
+        if not 1 <= self.max_concurrent_rpcs <= 4096:
+            problems.append(f"max_concurrent_rpcs is {self.max_concurrent_rpcs}; expected 1..4096")
+        if not 1 <= self.max_feedback_chars <= 4096:
+            problems.append(f"max_feedback_chars is {self.max_feedback_chars}; expected 1..4096")
+        for name in ("recordings_max_bytes", "recordings_max_files", "recordings_max_age_s"):
+            if getattr(self, name) < 0:
+                problems.append(f"{name} is {getattr(self, name)}; expected >= 0 (0 = no limit)")
+        if self.log_format not in ("text", "json"):
+            problems.append(f"log_format is {self.log_format!r}; expected 'text' or 'json'")
+        if (self.tls_cert is None) != (self.tls_key is None):
+            problems.append(f"tls_cert is {self.tls_cert} and tls_key is {self.tls_key}; give both or neither")
+        if self.tls_client_ca is not None and self.tls_cert is None:
+            problems.append("tls_client_ca needs tls_cert and tls_key (mutual TLS is TLS first)")
+        for name in ("tls_cert", "tls_key", "tls_client_ca", "token_file"):
+            value = getattr(self, name)
+            if value is not None and not Path(value).is_file():
+                problems.append(f"{name} is {value}, which is not a readable file")
+        if self.host and not self.loopback and self.tls_cert is None and not self.allow_insecure_remote:
+            problems.append(f"host is {self.host}, beyond loopback, without TLS: calls and tokens would travel "
+                            "in plaintext; give --tls-cert/--tls-key, or --allow-insecure-remote to accept that")
         if not 1024 <= self.max_message_bytes <= 2**31 - 1:
             problems.append(f"max_message_bytes is {self.max_message_bytes}; expected 1024..{2**31 - 1}")
         if not 0 <= self.grace_s <= 600:
@@ -43,4 +98,17 @@ class ServerConfig:
         if problems:
             raise ValueError("invalid server configuration: " + "; ".join(problems))
         self.artifacts, self.recordings = Path(self.artifacts), Path(self.recordings)
+        for name in ("tls_cert", "tls_key", "tls_client_ca", "token_file"):
+            if getattr(self, name) is not None:
+                setattr(self, name, Path(getattr(self, name)))
         return self
+
+    @property
+    def loopback(self) -> bool:
+        """Whether ``host`` is reachable from this machine only."""
+        if self.host in LOOPBACK_NAMES:
+            return True
+        try:
+            return ipaddress.ip_address(self.host.strip("[]")).is_loopback
+        except ValueError:
+            return False

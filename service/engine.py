@@ -42,7 +42,14 @@ MAX_ABS_LAMBDA = 10.0
 """Largest |λ| accepted: far beyond it points leave the region the decoder was trained on (reacher: 10
 feedback steps of 5 cm already cross the 20 cm target disk)."""
 PARSE_CACHE = 4096
-"""Distinct feedback texts remembered per process (only texts that parsed; errors are never cached)."""
+"""Distinct feedback texts remembered per served domain (only texts that parsed; errors are never cached).
+Each key is at most ``Limits.max_feedback_chars`` long (checked before the cache), so the cache is bounded
+in bytes too: 4096 x 256 characters is about 1 MB."""
+MAX_FEEDBACK_CHARS = 256
+"""Default longest feedback text (``--max-feedback-chars``): the longest text either grammar reads is
+under 60 characters."""
+MAX_DOMAIN_CHARS = 64
+"""Longest domain name read from a request (domain names are short words)."""
 DECODINGS = ("anchored", "plain")
 """How Adjust and Extrapolate decode: anchored at the request's start (the default), or the paper's (the
 engine needs no wire types; nudge.wire.DECODINGS maps these names to the proto's enum)."""
@@ -152,6 +159,8 @@ class Limits:
     max_lambdas: int = MAX_LAMBDAS
     # see MAX_ABS_LAMBDA
     max_abs_lambda: float = MAX_ABS_LAMBDA
+    # see MAX_FEEDBACK_CHARS; checked before parsing, the cache and the did-you-mean lookup
+    max_feedback_chars: int = MAX_FEEDBACK_CHARS
 
 
 class Served:
@@ -205,7 +214,8 @@ class Served:
 
 class Engine:
     def __init__(self, models: dict[str, DomainModel], *, verify: Verify | None = None,
-                 recorder: DeferredRecorder | None = None, record_all: bool = False, limits: Limits = Limits()):
+                 recorder: DeferredRecorder | None = None, record_all: bool = False, allow_recording: bool = True,
+                 limits: Limits = Limits()):
         if not models:
             raise ValueError("the engine needs at least one domain model")
         self.served = {name: Served(m) for name, m in models.items()}
@@ -214,11 +224,16 @@ class Engine:
         # writes the .rrd files, or None when recordings are off
         self.recorder = recorder
         self.record_all = record_all
+        # whether a call may ask for a recording (record_all records every call either way)
+        self.allow_recording = allow_recording
         self.limits = limits
 
     def served_for(self, name: str) -> Served:
         """The served domain a request names ("" = the default); the transport asks once per call."""
         served = self.served.get(name or DEFAULT_DOMAIN)
+        if served is None and len(name) > MAX_DOMAIN_CHARS:
+            raise UnknownDomain(f"domain name has {len(name)} characters (at most {MAX_DOMAIN_CHARS}); served "
+                                f"domains are {sorted(self.served)}")
         if served is None:
             get_domain(name)  # raises UnknownDomain, naming this build's domains, for names it does not know
             raise UnknownDomain(f"domain {name or DEFAULT_DOMAIN!r} is not served here; served domains are "
@@ -234,12 +249,20 @@ class Engine:
         return point[0], s.familiarity(tau[None], s.model.trajectory_decoder(point), point)[0]
 
     def encode_feedback(self, s: Served, text: str) -> Feedback:
+        return self.feedback(s, text)
+
+    def feedback(self, s: Served, text: str) -> Feedback:
+        """The parsed text, length-checked first: nothing longer reaches the parser or the cache."""
+        limit = self.limits.max_feedback_chars
+        if len(text) > limit:
+            raise InvalidInput(f"feedback text has {len(text)} characters; at most {limit} (this server's "
+                               f"--max-feedback-chars), e.g. {s.domain.examples[0]!r}")
         return s.feedback(text)
 
     def adjust(self, s: Served, trajectory: np.ndarray, text: str, *, decoding: str = "anchored",
                verify: bool = False, record: bool = False, alive: Alive | None = None) -> Adjusted:
         tau = s.trajectory(trajectory)
-        fb = s.feedback(text)
+        fb = self.feedback(s, text)
         before = s.model.trajectory_encoder(tau[None])  # (1, D)
         after = before + fb.vector
         adjusted, familiarity = s.decode(tau, before, after, decoding)
@@ -250,7 +273,7 @@ class Engine:
         if self._recording(record):
             check_alive(alive)
             v = out.verification
-            out.recording = str(self.recorder.adjust(
+            out.recording = recording_name(self.recorder.adjust(
                 domain=s.domain, original=tau, adjusted=out.trajectory, realized=None if v is None else v.realized,
                 point_before=out.point_before, point_after=out.point_after, feedback_vector=fb.vector,
                 feedback_text=fb.text, words=fb.words, summary="" if v is None else v.summary))
@@ -270,7 +293,7 @@ class Engine:
                         *familiarity)
         if self._recording(record):
             check_alive(alive)
-            out.recording = str(self.recorder.describe(
+            out.recording = recording_name(self.recorder.describe(
                 domain=s.domain, before=pair[0], after=pair[1], point_before=points[0],
                 point_after=points[1], text=out.feedback.text, distributions=distributions,
                 confidence=confidence))
@@ -280,7 +303,7 @@ class Engine:
                     decoding: str = "anchored", verify: bool = False, record: bool = False,
                     alive: Alive | None = None) -> Extrapolated:
         tau = s.trajectory(trajectory)
-        fb = s.feedback(text)
+        fb = self.feedback(s, text)
         lam = self.resolve_lambdas(lambdas, lambda_range)
         before = s.model.trajectory_encoder(tau[None])  # (1, D)
         points = (before + lam[:, None].astype(np.float32) * fb.vector).astype(np.float32)  # (n, D)
@@ -294,7 +317,7 @@ class Engine:
         if self._recording(record):
             check_alive(alive)
             realized = np.stack([v.realized for v in out.verifications]) if out.verifications else None
-            out.recording = str(self.recorder.extrapolate(
+            out.recording = recording_name(self.recorder.extrapolate(
                 domain=s.domain, original=tau, lambdas=lam, trajectories=trajectories, realized=realized,
                 points=points, point_before=before[0], feedback_vector=fb.vector, feedback_text=fb.text,
                 words=fb.words))
@@ -336,9 +359,17 @@ class Engine:
     def _recording(self, asked: bool) -> bool:
         if not (asked or self.record_all):
             return False
+        if not (self.allow_recording or self.record_all):
+            raise NudgeError("this server does not record on request (started with --no-allow-recording); "
+                             "send the call without `record`")
         if self.recorder is None:
             raise NudgeError("recording was asked for but this server has no recordings directory")
         return True
+
+
+def recording_name(path) -> str:
+    """A written file's name relative to the recordings directory: answers never reveal server paths."""
+    return str(path).rsplit("/", 1)[-1]
 
 
 def check_alive(alive: Alive | None) -> None:

@@ -1,8 +1,17 @@
-"""The gRPC server: Nudge, grpc.health.v1 and server reflection on one port, with graceful shutdown.
+"""The gRPC server: Nudge, grpc.health.v1 and (optionally) server reflection on one port, with graceful
+shutdown.
 
-Start order: bind the port and answer health NOT_SERVING at once, load and check every model (a bad file
-stops the start with an :class:`ArtifactError`), then flip health to SERVING and print
-``serving on HOST:PORT``. Shutdown: health NOT_SERVING, then calls in flight get ``grace_s`` to finish.
+Start order: bind the port (TLS when configured) and answer health NOT_SERVING at once, load and check
+every model (a bad file stops the start with an :class:`ArtifactError`), clean the recordings directory
+of what an interrupted run left, then flip health to SERVING and print ``serving on HOST:PORT``.
+
+Calls pass, outermost first: the call log, token authentication (when a token is set), admission
+(:mod:`service.limits`: at most ``max_concurrent_rpcs`` Nudge calls, health exempt), then the
+undecodable-request check.
+
+Shutdown (:meth:`Server.stop`): health NOT_SERVING and new Nudge calls UNAVAILABLE ("did not start": safe
+to retry); calls in flight get ``grace_s`` to finish; then every handler still running stops at its next
+check and answers UNAVAILABLE (``status.SHUT_DOWN``); the recorder is closed only once no handler runs.
 """
 
 from __future__ import annotations
@@ -18,13 +27,17 @@ from nudge.errors import NudgeError
 from nudge.v1 import nudge_pb2, nudge_pb2_grpc
 from service import models
 from service.config import ServerConfig
-from service.engine import Engine
+from service.engine import Engine, Limits
+from service import auth, limits
 from service.recording.deferred import DeferredRecorder
+from service.retention import Retention, RetentionPolicy, clean_leftovers
 from service.transport.call_log import CallLog
 from service.transport.interceptors import UndecodableRequests
 from service.transport.servicer import NudgeServicer
 from service.verify import verify
 
+STOP_WAIT_S = 0.5
+"""After the grace: how long handlers get to reach their next check and answer UNAVAILABLE."""
 SERVICE_NAME = nudge_pb2.DESCRIPTOR.services_by_name["Nudge"].full_name
 """nudge.v1.Nudge: the name health and reflection know the service by."""
 
@@ -49,26 +62,37 @@ class Server:
     def __init__(self, config: ServerConfig):
         self.config = config.validate()
         self.health = Health()
-        self.servicer = NudgeServicer(config.max_message_bytes)
+        self.admission = limits.Admission(config.max_concurrent_rpcs, config.threads)
+        self.servicer = NudgeServicer(config.max_message_bytes, self.admission.stopping)
         self.recorder: DeferredRecorder | None = None
         self.stopped = threading.Event()
         limit = config.max_message_bytes
+        # CallLog outermost, so that its line shows the code every later step answered
+        interceptors = [CallLog()] if config.log_calls else []
+        if config.token:
+            interceptors.append(auth.TokenAuth(config.token))
+        interceptors += [self.admission, UndecodableRequests()]
         self.grpc = grpc.server(
-            futures.ThreadPoolExecutor(max_workers=config.workers, thread_name_prefix="nudge"),
-            # CallLog outermost, so that its line shows the code UndecodableRequests answered
-            interceptors=([CallLog()] if config.log_calls else []) + [UndecodableRequests()],
+            futures.ThreadPoolExecutor(max_workers=limits.pool_size(config.max_concurrent_rpcs),
+                                       thread_name_prefix="nudge"),
+            interceptors=interceptors,
             options=[("grpc.max_receive_message_length", limit), ("grpc.max_send_message_length", limit),
                      ("grpc.so_reuseport", 0)])
         nudge_pb2_grpc.add_NudgeServicer_to_server(self.servicer, self.grpc)
         health_pb2_grpc.add_HealthServicer_to_server(self.health, self.grpc)
-        reflection.enable_server_reflection(
-            (SERVICE_NAME, health_pb2.DESCRIPTOR.services_by_name["Health"].full_name, reflection.SERVICE_NAME),
-            self.grpc)
+        if config.reflection:
+            reflection.enable_server_reflection(
+                (SERVICE_NAME, health_pb2.DESCRIPTOR.services_by_name["Health"].full_name, reflection.SERVICE_NAME),
+                self.grpc)
         for name in ("", SERVICE_NAME):
             self.health.set(name, health_pb2.HealthCheckResponse.NOT_SERVING)
         address = f"{config.host}:{config.port}"
         try:
-            self.port = self.grpc.add_insecure_port(address)
+            if config.tls_cert is not None:
+                creds = auth.server_credentials(config.tls_cert, config.tls_key, config.tls_client_ca)
+                self.port = self.grpc.add_secure_port(address, creds)
+            else:
+                self.port = self.grpc.add_insecure_port(address)
         except RuntimeError as e:
             raise StartError(f"cannot listen on {address}: {e}; is another server running there?") from None
         if self.port == 0:
@@ -94,29 +118,41 @@ class Server:
         except BaseException:
             self.grpc.stop(None)
             raise
-        self.servicer.ready(engine)
+        self.servicer.ready(engine, self.config.max_concurrent_rpcs)
         for name in ("", SERVICE_NAME):
             self.health.set(name, health_pb2.HealthCheckResponse.SERVING)
         return self
 
     def _load(self) -> Engine:
-        served = models.load_all(self.config.artifacts)
-        self.config.recordings.mkdir(parents=True, exist_ok=True)
-        self.recorder = DeferredRecorder(self.config.recordings, {name: m.context for name, m in served.items()})
-        return Engine(served, verify=verify, recorder=self.recorder, record_all=self.config.record_all)
+        c = self.config
+        served = models.load_all(c.artifacts)
+        c.recordings.mkdir(parents=True, exist_ok=True)
+        self.cleaned = clean_leftovers(c.recordings)
+        retention = RetentionPolicy(c.recordings, Retention(c.recordings_max_bytes, c.recordings_max_files,
+                                                            c.recordings_max_age_s))
+        retention.make_room()  # files past their age (or a lowered limit) go now, not at the first recording
+        self.recorder = DeferredRecorder(c.recordings, {name: m.context for name, m in served.items()}, retention)
+        return Engine(served, verify=verify, recorder=self.recorder, record_all=c.record_all,
+                      allow_recording=c.allow_recording, limits=Limits(max_feedback_chars=c.max_feedback_chars))
 
-    def stop(self, grace: float | None = None) -> None:
-        """Health NOT_SERVING, let calls in flight finish (up to ``grace`` seconds), close the recorder."""
+    def stop(self, grace: float | None = None) -> int:
+        """Health NOT_SERVING and new calls refused; calls in flight get ``grace`` seconds, then stop at
+        their next check (UNAVAILABLE); -> how many handlers were still running when this returned (each
+        is inside one step that Python cannot interrupt; its client already has its answer, or will)."""
         if self.stopped.is_set():
-            return
+            return 0
         grace = self.config.grace_s if grace is None else grace
         self.health.enter_graceful_shutdown()  # watchers hear NOT_SERVING now
-        done = self.grpc.stop(grace)  # new calls are refused from here on
+        self.admission.close()  # new Nudge calls: UNAVAILABLE "did not start"
         self.health.end_watches()  # open Watch streams would otherwise hold the whole grace period
-        done.wait()
-        if self.recorder is not None:
-            self.recorder.close()
+        self.admission.wait_idle(grace)
+        self.admission.stopping.set()  # the grace is over: handlers stop at their next check
+        left = self.admission.wait_idle(STOP_WAIT_S)
+        self.grpc.stop(0 if left == 0 else STOP_WAIT_S).wait()
+        if left == 0 and self.recorder is not None:
+            self.recorder.close()  # never under a running handler: it would fail that call
         self.stopped.set()
+        return self.admission.in_flight
 
     def wait(self) -> None:
         self.grpc.wait_for_termination()

@@ -2,7 +2,7 @@
 
     python tools/bench.py                       # artifacts/, 2000 calls, 8 in flight (~20 s)
     python tools/bench.py --calls 200 --starts 1 --json
-    python tools/bench.py --server-arg=--workers --server-arg=4
+    python tools/bench.py --server-arg=--threads --server-arg=4
 
 Starts its own server (``python -m service``, default flags) on a free loopback port, then measures from
 this process over loopback:
@@ -75,7 +75,7 @@ class BenchConfig:
     rounds: int = 3
     # server starts timed for the cold start; the median is quoted
     starts: int = 3
-    # extra flags for `python -m service` (e.g. --workers 4); none = the server's defaults
+    # extra flags for `python -m service` (e.g. --threads 4); none = the server's defaults
     server_args: tuple[str, ...] = ()
     # print the figures as one JSON object instead of the table
     json: bool = False

@@ -72,7 +72,7 @@ class Nav2D(Domain):
 
     def parse(self, text: str) -> Label:
         cells = {"x": 0, "y": 0}
-        for m in read_moves(text, with_numbers=True, example=self.examples[0]):
+        for m in read_moves(text, with_numbers=True, example=self.examples[0], max_count=GRID - 1):
             count = 1 if m.count is None else m.count
             if count > GRID - 1:
                 raise InvalidInput(f"{count} cells {m.direction} is more than the grid allows (at most {GRID - 1})")

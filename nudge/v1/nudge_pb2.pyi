@@ -143,14 +143,20 @@ class FamiliarityCalibration(_message.Message):
     def __init__(self, threshold_percentile: _Optional[float] = ..., reconstruction_threshold: _Optional[float] = ..., nearest_threshold: _Optional[float] = ..., validation_flag_rate: _Optional[float] = ..., random_actions_flag_rate: _Optional[float] = ..., wrong_layout_flag_rate: _Optional[float] = ..., consistency_threshold: _Optional[float] = ...) -> None: ...
 
 class Limits(_message.Message):
-    __slots__ = ("max_lambdas", "max_abs_lambda", "max_message_bytes")
+    __slots__ = ("max_lambdas", "max_abs_lambda", "max_message_bytes", "max_feedback_chars", "max_concurrent_rpcs", "recording_allowed")
     MAX_LAMBDAS_FIELD_NUMBER: _ClassVar[int]
     MAX_ABS_LAMBDA_FIELD_NUMBER: _ClassVar[int]
     MAX_MESSAGE_BYTES_FIELD_NUMBER: _ClassVar[int]
+    MAX_FEEDBACK_CHARS_FIELD_NUMBER: _ClassVar[int]
+    MAX_CONCURRENT_RPCS_FIELD_NUMBER: _ClassVar[int]
+    RECORDING_ALLOWED_FIELD_NUMBER: _ClassVar[int]
     max_lambdas: int
     max_abs_lambda: float
     max_message_bytes: int
-    def __init__(self, max_lambdas: _Optional[int] = ..., max_abs_lambda: _Optional[float] = ..., max_message_bytes: _Optional[int] = ...) -> None: ...
+    max_feedback_chars: int
+    max_concurrent_rpcs: int
+    recording_allowed: bool
+    def __init__(self, max_lambdas: _Optional[int] = ..., max_abs_lambda: _Optional[float] = ..., max_message_bytes: _Optional[int] = ..., max_feedback_chars: _Optional[int] = ..., max_concurrent_rpcs: _Optional[int] = ..., recording_allowed: _Optional[bool] = ...) -> None: ...
 
 class InfoResponse(_message.Message):
     __slots__ = ("domains", "default_domain", "server_version", "limits")

@@ -17,6 +17,7 @@ import numpy as np
 
 from nudge.domains import Domain
 from service.recording.context import EmbeddingContext
+from service.retention import RetentionPolicy
 
 if TYPE_CHECKING:
     from service.recording.recorder import Recorder
@@ -26,18 +27,20 @@ class DeferredRecorder:
     """The methods of :class:`service.recording.recorder.Recorder`, with its signatures; each waits for the
     import, then calls the Recorder."""
 
-    def __init__(self, directory: Path, contexts: dict[str, EmbeddingContext]):
+    def __init__(self, directory: Path, contexts: dict[str, EmbeddingContext],
+                 retention: RetentionPolicy | None = None):
+        self.directory = Path(directory).resolve()
         self._recorder: Recorder | None = None
         self._error: BaseException | None = None
         self._ready = threading.Event()
-        threading.Thread(target=self._build, args=(Path(directory), contexts), name="recorder-import",
+        threading.Thread(target=self._build, args=(self.directory, contexts, retention), name="recorder-import",
                          daemon=True).start()
 
-    def _build(self, directory: Path, contexts: dict[str, EmbeddingContext]) -> None:
+    def _build(self, directory: Path, contexts: dict[str, EmbeddingContext], retention) -> None:
         try:
             from service.recording.recorder import Recorder
 
-            self._recorder = Recorder(directory, contexts)
+            self._recorder = Recorder(directory, contexts, retention)
         except BaseException as e:  # handed to the first caller, who reports it
             self._error = e
         finally:

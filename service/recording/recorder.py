@@ -2,9 +2,11 @@
 
 The server makes one :class:`Recorder` with its recordings directory and the per-domain
 :class:`EmbeddingContext`; each call method writes a complete file (footer included, ``rerun rrd
-verify`` passes) and returns its path. Names are chosen here (``adjust-reacher-20261212T231501-000042.rrd``)
-and reserved with an exclusive create, so concurrent calls and servers sharing a directory never
-collide. Thread-safe: files are written one at a time, and any number of them leaves threads and
+verify`` passes) and returns its path. Names are chosen here (``adjust-reacher-20261212T231501-000042.rrd``).
+A file is written under a temporary name (``.NAME.partial``, made with an exclusive create) and linked
+to its final name only once it is complete and verified (:func:`service.retention.is_complete`), after
+retention made room for it: a crash leaves no incomplete file under a final name, and concurrent calls and
+servers sharing a directory never collide (the link fails on a taken name). Thread-safe: files are written one at a time, and any number of them leaves threads and
 memory flat (``service.recording.streams`` says how, ``python -m tools.recording_soak`` measures it).
 
 What a file shows is in ``service.recording.scene``, its default layout in ``service.recording.blueprint``.
@@ -14,6 +16,9 @@ Every call takes the :class:`Domain` itself (the engine has it); a name is looke
 from __future__ import annotations
 
 import contextlib
+import errno
+import os
+import secrets
 import threading
 from datetime import datetime, timezone
 from pathlib import Path
@@ -27,13 +32,18 @@ from nudge.errors import InvalidInput, UnknownDomain
 from service.recording import scene, streams
 from service.recording.blueprint import application_id, blueprint
 from service.recording.context import EmbeddingContext
+from service.recording.errors import RecorderClosed
+from service.retention import PARTIAL_SUFFIX, RecordingsFull, RetentionPolicy, check_free, is_complete
 
 
 class Recorder:
-    def __init__(self, directory: Path, contexts: dict[str, EmbeddingContext]):
+    def __init__(self, directory: Path, contexts: dict[str, EmbeddingContext],
+                 retention: RetentionPolicy | None = None):
         self.directory = Path(directory).resolve()
         self.directory.mkdir(parents=True, exist_ok=True)
         self.contexts = dict(contexts)
+        # keeps the directory within its limits; None: no limits
+        self.retention = retention
         # opens one file's stream (an attribute so that the soak script can swap in the leaking pattern)
         self._open = streams.open_file
         self._blueprints: dict[tuple[str, str], object] = {}
@@ -157,35 +167,60 @@ class Recorder:
                 self._blueprints[key] = blueprint(d, kind)
             return self._blueprints[key]
 
-    def _reserve(self, d: Domain, kind: str) -> Path:
-        """A new file name, created empty so that no other call or process takes it."""
+    def _name(self, d: Domain, kind: str) -> Path:
+        with self._lock:
+            if self._closed:
+                raise RecorderClosed("the server shut down before this call's recording started; the call "
+                                     "was not completed")
+            self._counter += 1
+            n = self._counter
+        stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%S")
+        # the random part keeps names unique across servers sharing the directory
+        return self.directory / f"{kind}-{d.name}-{stamp}-{n:06d}-{secrets.token_hex(3)}.rrd"
+
+    def _reserve(self, d: Domain, kind: str) -> tuple[Path, Path]:
+        """A new final name and its temporary file, created empty so that no other call or process takes it."""
         while True:
-            with self._lock:
-                if self._closed:
-                    raise RuntimeError("this Recorder is closed")
-                self._counter += 1
-                n = self._counter
-            stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%S")
-            path = self.directory / f"{kind}-{d.name}-{stamp}-{n:06d}.rrd"
+            final = self._name(d, kind)
+            partial = final.with_name(f".{final.name}{PARTIAL_SUFFIX}")
             try:
-                path.open("x").close()
-                return path
+                partial.open("x").close()
+                return final, partial
             except FileExistsError:
                 continue
 
+    @staticmethod
+    def _publish(partial: Path, final: Path) -> None:
+        """Give the complete file its final name; a link (not a rename) never replaces another file."""
+        os.link(partial, final)
+        partial.unlink()
+
     @contextlib.contextmanager
     def _file(self, d: Domain, kind: str):
-        """A fresh stream bound to a reserved file; a body that fails leaves no file behind."""
-        path = self._reserve(d, kind)
-        done = False
+        """A fresh stream bound to a temporary file, published complete under its final name when the body
+        ends; a body or a write that fails leaves no file behind."""
+        check_free(self.directory)
+        final, partial = self._reserve(d, kind)
         try:
-            with self._open(path, application_id=application_id(d, kind), blueprint=self._blueprint(d, kind),
-                                    name=path.stem) as rec:
-                yield rec, path
-            done = True
+            try:
+                with self._open(partial, application_id=application_id(d, kind),
+                                blueprint=self._blueprint(d, kind), name=final.stem) as rec:
+                    yield rec, final
+                with open(partial, "rb") as f:
+                    os.fsync(f.fileno())
+            except OSError as e:
+                if e.errno in (errno.ENOSPC, errno.EDQUOT):
+                    raise RecordingsFull(f"the recordings disk is full ({e.strerror}); no recording was "
+                                         "written") from None
+                raise
+            if not is_complete(partial):
+                check_free(self.directory)  # a full disk is the usual cause: say so
+                raise RuntimeError(f"the recording {final.name} did not verify after writing")
+            if self.retention is not None:
+                self.retention.make_room(partial.stat().st_size)
+            self._publish(partial, final)
         finally:
-            if not done:
-                path.unlink(missing_ok=True)
+            partial.unlink(missing_ok=True)
 
 
 def _trajectory(d: Domain, x, what: str) -> np.ndarray:

@@ -29,12 +29,12 @@ class UnaryInterceptor(grpc.ServerInterceptor):
             if handler is None:  # an unknown method: not cached, or any client could grow the cache without end
                 return None
             if handler.unary_unary is not None:
-                handler = self.wrap(details.method.rsplit("/", 1)[-1], handler)
+                handler = self.wrap(details.method, handler)
             self._wrapped[details.method] = handler  # the registered handler never changes per method
         return handler
 
     def wrap(self, method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
-        """``handler`` of ``method`` (e.g. "Adjust") -> the handler to serve instead."""
+        """``handler`` of ``method`` (e.g. "/nudge.v1.Nudge/Adjust") -> the handler to serve instead."""
         raise NotImplementedError
 
 

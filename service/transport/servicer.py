@@ -8,6 +8,7 @@ UNAVAILABLE.
 
 from __future__ import annotations
 
+import threading
 from importlib.metadata import version
 
 from nudge import wire
@@ -21,14 +22,20 @@ from service.transport.status import status_handler
 
 
 class NudgeServicer(pb_grpc.NudgeServicer):
-    def __init__(self, max_message_bytes: int):
+    def __init__(self, max_message_bytes: int, stopping: threading.Event | None = None):
         self.engine: Engine | None = None
         self.info: pb.InfoResponse | None = None
         self.max_message_bytes = max_message_bytes
+        # set when the shutdown grace is over: calls stop at their next check and answer UNAVAILABLE
+        self.stopping = stopping or threading.Event()
 
-    def ready(self, engine: Engine) -> None:
+    def alive(self, context):
+        """The engine's Alive for one call: its client still waits and the server is not stopping."""
+        return lambda: context.is_active() and not self.stopping.is_set()
+
+    def ready(self, engine: Engine, max_concurrent_rpcs: int = 0) -> None:
         """Start answering: called once the models are loaded."""
-        self.info = info_response(engine, self.max_message_bytes)
+        self.info = info_response(engine, self.max_message_bytes, max_concurrent_rpcs)
         self.engine = engine
 
     def _engine(self) -> Engine:
@@ -68,7 +75,7 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         s = engine.served_for(request.domain)
         x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
         r = engine.adjust(s, x, request.feedback, decoding=messages.decoding_of(request.decoding),
-                          verify=request.verify, record=request.record, alive=context.is_active)
+                          verify=request.verify, record=request.record, alive=self.alive(context))
         return messages.adjust_response(r, wire.uses_values(request.trajectory))
 
     @status_handler
@@ -78,7 +85,7 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         shape = s.domain.layout.shape
         before = wire.to_array(request.before, "before", shape)
         after = wire.to_array(request.after, "after", shape)
-        r = engine.describe(s, before, after, record=request.record, alive=context.is_active)
+        r = engine.describe(s, before, after, record=request.record, alive=self.alive(context))
         return messages.describe_response(s, r, wire.uses_values(request.before))
 
     @status_handler
@@ -90,7 +97,7 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         r = engine.extrapolate(s, x, request.feedback, lambdas=list(request.lambdas),
                                lambda_range=None if lr is None else (lr.start, lr.stop, lr.count),
                                decoding=messages.decoding_of(request.decoding), verify=request.verify,
-                               record=request.record, alive=context.is_active)
+                               record=request.record, alive=self.alive(context))
         return messages.extrapolate_response(r, wire.uses_values(request.trajectory))
 
     def Echo(self, request, context):
@@ -115,7 +122,7 @@ def familiarity_calibration(entry: dict) -> pb.FamiliarityCalibration:
         wrong_layout_flag_rate=rate("wrong_layout"))
 
 
-def info_response(engine: Engine, max_message_bytes: int) -> pb.InfoResponse:
+def info_response(engine: Engine, max_message_bytes: int, max_concurrent_rpcs: int = 0) -> pb.InfoResponse:
     domains = []
     for name, s in engine.served.items():
         m, d = s.model.manifest, s.domain
@@ -131,4 +138,6 @@ def info_response(engine: Engine, max_message_bytes: int) -> pb.InfoResponse:
     return pb.InfoResponse(
         domains=domains, default_domain=DEFAULT_DOMAIN, server_version=version("nudge"),
         limits=pb.Limits(max_lambdas=engine.limits.max_lambdas, max_abs_lambda=engine.limits.max_abs_lambda,
-                         max_message_bytes=max_message_bytes))
+                         max_message_bytes=max_message_bytes, max_feedback_chars=engine.limits.max_feedback_chars,
+                         max_concurrent_rpcs=max_concurrent_rpcs,
+                         recording_allowed=engine.allow_recording or engine.record_all))

@@ -16,6 +16,8 @@ import grpc
 
 from nudge.errors import ArtifactError, InvalidInput, NudgeError, UnknownDomain, UnknownWord
 from service.engine import CallEnded, NotReady
+from service.recording.errors import RecorderClosed
+from service.retention import RecordingsFull
 
 log = logging.getLogger("service")
 
@@ -28,7 +30,12 @@ CODES: tuple[tuple[type[BaseException], grpc.StatusCode], ...] = (
     (ArtifactError, grpc.StatusCode.FAILED_PRECONDITION),
     (NudgeError, grpc.StatusCode.FAILED_PRECONDITION),
     (NotReady, grpc.StatusCode.UNAVAILABLE),
+    (RecordingsFull, grpc.StatusCode.RESOURCE_EXHAUSTED),
+    (RecorderClosed, grpc.StatusCode.UNAVAILABLE),
 )
+SHUT_DOWN = ("the server shut down before this call finished (cut off at the end of its --grace period); "
+             "it was not completed and no recording was kept")
+"""UNAVAILABLE message of a call cut off at shutdown: the one code such calls get (see docs/hardening.md)."""
 
 DEADLINE_SLACK_S = 0.05
 """A call that ends this close to its deadline ended by the deadline (else: the client cancelled it)."""
@@ -65,9 +72,12 @@ def status_handler(method):
     def wrapper(self, request, context: grpc.ServicerContext):
         try:
             return method(self, request, context)
-        except (NudgeError, NotReady) as e:
+        except (NudgeError, NotReady, RecordingsFull, RecorderClosed) as e:
             context.abort(code_of(e), details(e))
         except CallEnded:
+            stopping = getattr(self, "stopping", None)
+            if stopping is not None and stopping.is_set():
+                context.abort(grpc.StatusCode.UNAVAILABLE, SHUT_DOWN)
             # nobody is listening any more; the code only shows up in our own log line
             # the client cancels at its own deadline, a moment before the server's clock gets there
             remaining = context.time_remaining()

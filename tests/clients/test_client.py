@@ -104,8 +104,8 @@ def test_adjust_verified_and_recorded(client, server):
     want = verify(REACHER, example_trajectory("reacher"), r.trajectory, REACHER.parse("reach higher"))
     assert (v.passed, v.direction_ok, v.summary) == (want.passed, want.direction_ok, want.summary)
     assert v.angle_deg == pytest.approx(want.angle_deg)
-    assert r.recording and Path(r.recording).is_file()
-    assert Path(r.recording).resolve().parent == Path(server.recordings).resolve()
+    # named relative to the server's recordings directory
+    assert r.recording and "/" not in r.recording and (Path(server.recordings) / r.recording).is_file()
 
 
 def test_nav2d_adjust_verified(client):

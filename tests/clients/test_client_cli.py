@@ -67,8 +67,8 @@ def test_adjust_with_only_feedback_verifies_records_and_summarizes(target, serve
     assert lines["parsed"].startswith("'reach higher' (x=none, y=up)")
     assert " cm " in lines["decoded"] and " cm " in lines["realized"]
     assert lines["verified"].split(":")[0] in ("PASSED", "FAILED")
-    rrd = Path(lines["recording"])
-    assert rrd.suffix == ".rrd" and rrd.is_file() and rrd.resolve().parent == Path(server.recordings).resolve()
+    rrd = Path(server.recordings) / lines["recording"]
+    assert rrd.suffix == ".rrd" and rrd.is_file() and "/" not in lines["recording"]
 
 
 def test_adjust_json_is_the_result(target, tmp_path):

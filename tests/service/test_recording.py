@@ -17,6 +17,7 @@ from nudge import manifest as mf
 from nudge.domains import NAV2D, REACHER
 from nudge.errors import ArtifactError, InvalidInput, UnknownDomain
 from service.recording.context import EmbeddingContext
+from service.recording.errors import RecorderClosed
 from service.recording.recorder import Recorder
 from tools.synthetic_recordings import call, random_trajectory
 from service.recording.streams import os_threads
@@ -205,7 +206,7 @@ def test_bad_input_raises_and_leaves_no_file(recorder, rng):
 
 def test_closed_recorder_refuses(recorder, rng):
     recorder.close()
-    with pytest.raises(RuntimeError, match="closed"):
+    with pytest.raises(RecorderClosed, match="shut down"):
         call(recorder, "describe", REACHER, rng, D)
 
 

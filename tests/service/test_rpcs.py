@@ -187,9 +187,11 @@ def test_record_flag_writes_a_file_in_the_servers_directory(server, rpc):
         "Extrapolate": pb.ExtrapolateRequest(trajectory=x, feedback="move right", lambdas=[0, 1, 2], record=True),
     }[rpc]
     r = getattr(stub(server), rpc)(request, timeout=TIMEOUT)
-    path = server.recordings.resolve() / r.recording.rsplit("/", 1)[-1]
-    assert r.recording.endswith(".rrd") and r.recording == str(path)
+    # a name relative to the recordings directory: answers never reveal the server's paths (issue 8)
+    assert r.recording.endswith(".rrd") and "/" not in r.recording
+    path = server.recordings.resolve() / r.recording
     assert path.is_file() and path.stat().st_size > 0
+    assert not list(server.recordings.glob(".*.partial"))
 
 
 def test_unrecorded_calls_name_no_file(server):
@@ -243,8 +245,8 @@ def test_one_log_line_per_call(server):
         stub(server).Adjust(pb.AdjustRequest(domain="nav2d", trajectory=tensor(example("nav2d")), feedback="fly"),
                             timeout=TIMEOUT)
     lines = server.output.splitlines()
-    assert any("Adjust domain=nav2d code=OK" in line and line.endswith(" ms") for line in lines)
-    assert any("Adjust domain=nav2d code=INVALID_ARGUMENT" in line for line in lines)
+    assert any("Adjust domain='nav2d' code=OK" in line and line.endswith(" ms") for line in lines)
+    assert any("Adjust domain='nav2d' code=INVALID_ARGUMENT" in line for line in lines)
 
 
 def test_record_all_records_calls_that_did_not_ask(artifacts, tmp_path):

@@ -22,7 +22,11 @@ def tensor(a, values: bool = False, **override) -> pb.Tensor:
     """``a`` as a Tensor (shared codec), then with the fields in ``override`` set as given (to break it)."""
     t = wire.to_tensor(a, values)
     for k, v in override.items():
-        setattr(t, k, v)
+        if k == "shape":  # a repeated field: replaced in place
+            del t.shape[:]
+            t.shape.extend(v)
+        else:
+            setattr(t, k, v)
     return t
 
 

@@ -1,0 +1,133 @@
+"""Admission control: a bounded number of Nudge calls at once, answered at once beyond it, with health's
+own path.
+
+grpc's thread pool queues every call it cannot start, without bound, and health checks queue behind them
+(measured on main: 200 slow calls took 95 s to drain while 1 s health checks failed). Here the pool is
+sized ``max_calls + MAX_WATCHES + SPARE_THREADS``, and :class:`Admission`
+
+* answers a Nudge call beyond ``max_calls`` in flight with RESOURCE_EXHAUSTED at once (a few µs of a pool
+  thread), so admitted calls are the only ones that hold threads;
+* lets admitted calls compute ``threads`` at a time (the rest wait for a turn, up to their deadline);
+* never counts ``grpc.health.v1`` or reflection, so a free thread always answers them; at most
+  ``MAX_WATCHES`` health Watch streams are open at once (each holds a thread for its life);
+* at shutdown (:meth:`close`) refuses new calls with UNAVAILABLE, and :meth:`wait_idle` tells when the
+  admitted ones are done.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import grpc
+
+EXEMPT_PREFIXES = ("/grpc.health.v1.Health/", "/grpc.reflection.")
+"""Methods admission never refuses: probes and tooling must answer whatever the load."""
+WATCH = "/grpc.health.v1.Health/Watch"
+MAX_WATCHES = 16
+"""Health Watch streams open at once; each holds a pool thread while it lasts."""
+SPARE_THREADS = 8
+"""Pool threads beyond admitted calls and watches: they answer health checks and refusals."""
+NOT_STARTED = "the server is shutting down and did not start this call; retry on another server"
+"""UNAVAILABLE message of a call refused at shutdown: it never ran, so retrying it is always safe."""
+
+
+def pool_size(max_calls: int, watches: int = MAX_WATCHES) -> int:
+    """Threads the grpc pool needs so that admitted calls and watches never starve health."""
+    return max_calls + watches + SPARE_THREADS
+
+
+class Admission(grpc.ServerInterceptor):
+    def __init__(self, max_calls: int, threads: int, max_watches: int = MAX_WATCHES):
+        self.max_calls = max_calls
+        self.max_watches = max_watches
+        # turns at computing: admitted calls beyond it wait in their own thread
+        self._compute = threading.Semaphore(threads)
+        self._cond = threading.Condition()
+        # guarded by _cond
+        self._in_flight = 0
+        self._watches = 0
+        self._closed = False
+        # set at the end of the grace period: handlers stop at their next check (service.engine.Alive)
+        self.stopping = threading.Event()
+        self._wrapped: dict[str, grpc.RpcMethodHandler] = {}
+
+    @property
+    def in_flight(self) -> int:
+        with self._cond:
+            return self._in_flight
+
+    def close(self) -> None:
+        """Refuse every new Nudge call with UNAVAILABLE (calls already admitted go on)."""
+        with self._cond:
+            self._closed = True
+
+    def wait_idle(self, timeout: float) -> int:
+        """Wait up to ``timeout`` s for the admitted calls to finish; -> how many are still running."""
+        end = time.monotonic() + timeout
+        with self._cond:
+            while self._in_flight and (left := end - time.monotonic()) > 0:
+                self._cond.wait(left)
+            return self._in_flight
+
+    def intercept_service(self, continuation, details):
+        method = details.method
+        handler = self._wrapped.get(method)
+        if handler is None:
+            handler = continuation(details)
+            if handler is None:  # unknown method: not cached (any client could grow the cache)
+                return None
+            if method == WATCH and handler.unary_stream is not None:
+                handler = self._wrap_watch(handler)
+            elif not method.startswith(EXEMPT_PREFIXES) and handler.unary_unary is not None:
+                handler = self._wrap_call(handler)
+            self._wrapped[method] = handler
+        return handler
+
+    def _wrap_call(self, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
+        inner = handler.unary_unary
+
+        def admitted(request, context):
+            with self._cond:
+                if self._closed:
+                    context.abort(grpc.StatusCode.UNAVAILABLE, NOT_STARTED)
+                if self._in_flight >= self.max_calls:
+                    context.abort(grpc.StatusCode.RESOURCE_EXHAUSTED,
+                                  f"the server is at its limit of {self.max_calls} calls in flight "
+                                  "(--max-concurrent-rpcs); retry with backoff")
+                self._in_flight += 1
+            try:
+                remaining = context.time_remaining()
+                if not self._compute.acquire(timeout=remaining):
+                    context.abort(grpc.StatusCode.DEADLINE_EXCEEDED,
+                                  f"no free thread within the call's deadline ({remaining:.3f} s)")
+                try:
+                    return inner(request, context)
+                finally:
+                    self._compute.release()
+            finally:
+                with self._cond:
+                    self._in_flight -= 1
+                    self._cond.notify_all()
+
+        return grpc.unary_unary_rpc_method_handler(admitted, request_deserializer=handler.request_deserializer,
+                                                   response_serializer=handler.response_serializer)
+
+    def _wrap_watch(self, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
+        inner = handler.unary_stream
+
+        def watch(request, context):
+            with self._cond:
+                if self._watches >= self.max_watches:
+                    context.abort(grpc.StatusCode.RESOURCE_EXHAUSTED,
+                                  f"the server already streams {self.max_watches} health Watch calls; use Check "
+                                  "or retry later")
+                self._watches += 1
+            try:
+                yield from inner(request, context)
+            finally:
+                with self._cond:
+                    self._watches -= 1
+
+        return grpc.unary_stream_rpc_method_handler(watch, request_deserializer=handler.request_deserializer,
+                                                    response_serializer=handler.response_serializer)
