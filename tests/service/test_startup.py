@@ -230,6 +230,8 @@ def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifac
     thread.start()
     while not results:  # the first call has gone through: the server is working on the next
         time.sleep(0.01)
+    # (a call that reaches the server after SIGTERM is refused UNAVAILABLE "did not start": let it arrive)
+    time.sleep(0.1)
     sent = time.monotonic()
     server.proc.send_signal(signal.SIGTERM)
     assert server.proc.wait(60) == 0
