@@ -102,14 +102,19 @@ class Manifest:
 
     @property
     def model_version(self) -> str:
-        """A short, content-derived id of this export."""
-        h = hashlib.sha256("".join(sorted(self.files.values())).encode()).hexdigest()
-        return f"{self.domain}-{h[:12]}"
+        """A short id derived from everything served: the whole manifest (metrics, thresholds, projection,
+        ...) and through its ``files`` the sha256 of every graph and data file (each one is required and
+        checked at load), so no served byte can change under the same version."""
+        canonical = json.dumps(self.content(), sort_keys=True, separators=(",", ":"))
+        return f"{self.domain}-{hashlib.sha256(canonical.encode()).hexdigest()[:12]}"
 
     def to_json(self) -> dict:
+        return {"model_version": self.model_version, **self.content()}
+
+    def content(self) -> dict:
+        """The manifest's fields without the version derived from them."""
         return {
             "schema_version": self.schema_version,
-            "model_version": self.model_version,
             "domain": self.domain,
             "layout": self.layout.to_json(),
             "vocabulary": self.vocab.to_json(),
@@ -174,6 +179,11 @@ def load(directory: Path, *, verify_files: bool = True) -> Manifest:
         raise ArtifactError(f"{path}: familiarity is {f!r}; expected an object with numeric {', '.join(need)}; "
                             "re-export the model")
     check_against_domain(m, get_domain_or_fail(m.domain, path))
+    required = [g.file for g in m.graphs.values()] + [CONTEXT_POINTS, FAMILIARITY]
+    unlisted = [n for n in required if n not in m.files]
+    if unlisted:
+        raise ArtifactError(f"{path}: {', '.join(unlisted)} missing from `files` (every file served must carry its "
+                            "sha256); re-export the model")
     if verify_files:
         for name, digest in m.files.items():
             f = directory / name

@@ -10,6 +10,7 @@ Sessions are opened once and shared by all threads (``InferenceSession.run`` is 
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,9 +41,17 @@ def session_options() -> ort.SessionOptions:
 class Graph:
     """One ONNX graph with one input and one output, called with a batch."""
 
-    def __init__(self, path: Path, spec: mf.GraphSpec, options: ort.SessionOptions):
+    def __init__(self, path: Path, spec: mf.GraphSpec, options: ort.SessionOptions, sha256: str | None = None):
+        """``sha256``: the manifest's digest of the file; the bytes loaded are the bytes checked (a file
+        swapped after the manifest's check would otherwise load unchecked)."""
         try:
-            self.session = ort.InferenceSession(str(path), sess_options=options, providers=["CPUExecutionProvider"])
+            model = Path(path).read_bytes()
+        except OSError as e:
+            raise ArtifactError(f"{path} cannot be read: {e}") from None
+        if sha256 is not None and hashlib.sha256(model).hexdigest() != sha256:
+            raise ArtifactError(f"{path} does not match its sha256 in the manifest (corrupt or replaced)")
+        try:
+            self.session = ort.InferenceSession(model, sess_options=options, providers=["CPUExecutionProvider"])
         except Exception as e:  # onnxruntime raises its own classes for unreadable or invalid models
             raise ArtifactError(f"{path} is not a loadable ONNX model: {str(e).splitlines()[0]}") from None
         check_interface(path, "input", self.session.get_inputs(), spec.inputs)
@@ -98,7 +107,7 @@ def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> D
     directory = Path(directory)
     m = mf.load(directory)
     options = options or session_options()
-    graphs = {name: Graph(directory / spec.file, spec, options) for name, spec in m.graphs.items()}
+    graphs = {name: Graph(directory / spec.file, spec, options, m.files[spec.file]) for name, spec in m.graphs.items()}
     return DomainModel(domain=get_domain(m.domain), manifest=m, directory=directory,
                        manifest_sha256=mf.sha256(directory / mf.MANIFEST),
                        context=EmbeddingContext.from_artifacts(m, directory),

@@ -89,3 +89,27 @@ def test_mismatched_contract(tmp_path):
     path.write_text(json.dumps(d))
     with pytest.raises(ArtifactError, match="trajectory_encoder interface"):
         M.load(tmp_path)
+
+
+def test_model_version_covers_the_whole_manifest(tmp_path):
+    """Issue 8: editing `metrics` was served under the same model_version."""
+    m = _export(tmp_path)
+    before = M.load(tmp_path).model_version
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    d["metrics"]["val_pred_mse"] = 0.0001
+    path.write_text(json.dumps(d))
+    after = M.load(tmp_path).model_version
+    assert before == m.model_version and after != before and after.startswith("reacher-")
+
+
+def test_a_graph_missing_from_files_refuses_to_load(tmp_path):
+    """Issue 8: an .onnx changed and dropped from `files` loaded unchecked."""
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    del d["files"]["trajectory_decoder.onnx"]
+    path.write_text(json.dumps(d))
+    (tmp_path / "trajectory_decoder.onnx").write_bytes(b"replaced")
+    with pytest.raises(ArtifactError, match="trajectory_decoder.onnx missing from `files`"):
+        M.load(tmp_path)

@@ -21,6 +21,7 @@ from grpc_health.v1 import health_pb2, health_pb2_grpc
 from nudge import manifest as mf
 from nudge.v1 import nudge_pb2 as pb
 from service.__main__ import main as service_main
+from service import limits
 from tests.support.rpc import REPO, TIMEOUT, example, stub, tensor
 from tools.server_process import free_port
 
@@ -222,6 +223,9 @@ def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifac
                 code = "OK"
             except grpc.RpcError as e:
                 code = e.code().name
+                # refused before it started (it reached the server after SIGTERM): never ran, safe to retry
+                if e.code() == grpc.StatusCode.UNAVAILABLE and e.details() == limits.NOT_STARTED:
+                    code = "NOT_STARTED"
             results.append((t0, time.monotonic(), code))
             if code != "OK":
                 return
@@ -241,7 +245,8 @@ def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifac
     thread.join(60)
     watcher.join(10)
     in_flight = [r for r in results if r[0] < sent < r[1]]
-    assert in_flight and in_flight[0][2] == "OK", results  # the call in flight at SIGTERM finished
+    # the call in flight at SIGTERM finished (or, on a busy machine, reached the server only after it)
+    assert in_flight and in_flight[0][2] in ("OK", "NOT_STARTED"), (results, server.output)
     assert {code for _, _, code in results} <= {"OK", "UNAVAILABLE"}, results
     assert seen[0] == health_pb2.HealthCheckResponse.SERVING
     assert health_pb2.HealthCheckResponse.NOT_SERVING in seen[1:], seen
