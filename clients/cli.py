@@ -12,8 +12,12 @@ Trajectories come from --trajectory FILE (.npy, or .json holding a list of state
 without one, the domain's built-in example (clients/examples/) is used. adjust, describe and extrapolate
 verify and record by default (--no-verify, --no-record).
 
-Exit status: 0 on success, 1 when the server refuses or cannot be reached (one line on stderr), 2 for a
-bad command line or trajectory file.
+Security: --tls-ca FILE (PEM roots: TLS), --tls-cert/--tls-key (client certificate: mutual TLS),
+--token-file FILE or env NUDGE_TOKEN (bearer token).
+
+Exit status: 0 on success, 1 when the server refuses or cannot be reached (one line on stderr), or with
+--strict when a verification failed; 2 for a bad command line or trajectory file. Output cut short by a
+closed pipe (``| head``) ends quietly.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ if __package__ in (None, ""):  # run as a script: find the repository, and its .
 
 import argparse
 import json
+import os
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -52,6 +57,15 @@ class CliConfig:
     timeout: float = 10.0
     # extra attempts while the server is UNAVAILABLE, with exponential backoff
     retries: int = 3
+    # PEM root certificates: connect with TLS; None = plaintext
+    tls_ca: str | None = None
+    # PEM client certificate and key, for servers that require mutual TLS
+    tls_cert: str | None = None
+    tls_key: str | None = None
+    # file holding the bearer token (else env NUDGE_TOKEN)
+    token_file: str | None = None
+    # exit 1 when a verification failed (adjust, extrapolate)
+    strict: bool = False
 
     def validate(self) -> "CliConfig":
         problems = []
@@ -61,6 +75,12 @@ class CliConfig:
             problems.append(f"--timeout is {self.timeout:g}; expected seconds > 0")
         if self.retries < 0:
             problems.append(f"--retries is {self.retries}; expected 0 or more")
+        if (self.tls_cert is None) != (self.tls_key is None):
+            problems.append("--tls-cert and --tls-key go together")
+        for name in ("tls_ca", "tls_cert", "tls_key", "token_file"):
+            value = getattr(self, name)
+            if value is not None and not Path(value).is_file():
+                problems.append(f"--{name.replace('_', '-')} {value!r} is not a readable file")
         if problems:
             raise ValueError("; ".join(problems))
         return self
@@ -122,7 +142,8 @@ def cmd_adjust(c: NudgeClient, args) -> Output:
     r = c.adjust(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record,
                  decoding=args.decoding)
     _save(args.out, r.trajectory)
-    return Output(as_json(r), summary.adjust_text(r, original))
+    failed = r.verification is not None and not r.verification.passed
+    return Output(as_json(r), summary.adjust_text(r, original), ok=not (args.strict and failed))
 
 
 def cmd_describe(c: NudgeClient, args) -> Output:
@@ -142,7 +163,8 @@ def cmd_extrapolate(c: NudgeClient, args) -> Output:
         kw = {"lambdas": args.lambdas}
     r = c.extrapolate(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record,
                       decoding=args.decoding, **kw)
-    return Output(as_json(r), summary.extrapolate_text(r, original))
+    failed = any(s.verification is not None and not s.verification.passed for s in r.steps)
+    return Output(as_json(r), summary.extrapolate_text(r, original), ok=not (args.strict and failed))
 
 
 # ---- command line ----------------------------------------------------------------------------------------
@@ -158,6 +180,12 @@ def _common(p: argparse.ArgumentParser, defaults: bool) -> None:
     p.add_argument("--timeout", type=float, default=d(c.timeout), help=f"seconds per call (default {c.timeout:g})")
     p.add_argument("--retries", type=int, default=d(c.retries),
                    help=f"retries while the server is unavailable (default {c.retries})")
+    p.add_argument("--tls-ca", default=d(c.tls_ca), help="PEM root certificates: connect with TLS")
+    p.add_argument("--tls-cert", default=d(c.tls_cert), help="PEM client certificate (mutual TLS, with --tls-key)")
+    p.add_argument("--tls-key", default=d(c.tls_key), help="PEM key of --tls-cert")
+    p.add_argument("--token-file", default=d(c.token_file), help="file with the bearer token (or env NUDGE_TOKEN)")
+    p.add_argument("--strict", action="store_true", default=d(c.strict),
+                   help="exit 1 when a verification failed")
 
 
 def _run_flags(p: argparse.ArgumentParser, verify: bool = True) -> None:
@@ -208,10 +236,29 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
-def error_line(e: NudgeClientError, target: str) -> str:
+def error_line(e: NudgeClientError, target: str, args=None) -> str:
     if e.unreachable:
         return f"cannot reach the nudge server at {target} — start it with `python -m service`"
+    if e.method == "Health.Check" and e.code.name == "NOT_FOUND":
+        service = getattr(args, "service", "")
+        return (f"NOT_FOUND: the server reports no health status for service {service!r}; it knows '' (the "
+                f"whole server) and 'nudge.v1.Nudge'")
     return f"{e.code.name}: {e.details}"
+
+
+def _token(cfg: CliConfig) -> str | None:
+    if cfg.token_file:
+        return Path(cfg.token_file).read_text().strip()
+    return os.environ.get("NUDGE_TOKEN", "").strip() or None
+
+
+def _print(text: str) -> None:
+    """Print, quietly stopping when the reader went away (``| head``): no BrokenPipeError traceback."""
+    try:
+        print(text, flush=True)
+    except BrokenPipeError:
+        # Python would flush stdout again at exit and fail once more: point it at /dev/null first
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
 
 
 def main(argv=None) -> int:
@@ -222,15 +269,16 @@ def main(argv=None) -> int:
     except ValueError as e:
         ap.error(str(e))
     try:
-        with NudgeClient(cfg.target, timeout=cfg.timeout, retries=cfg.retries) as c:
+        with NudgeClient(cfg.target, timeout=cfg.timeout, retries=cfg.retries, root_certificates=cfg.tls_ca,
+                         client_certificate=cfg.tls_cert, client_key=cfg.tls_key, token=_token(cfg)) as c:
             out = args.fn(c, args)
     except NudgeClientError as e:
-        print(error_line(e, cfg.target), file=sys.stderr)
+        print(error_line(e, cfg.target, args), file=sys.stderr)
         return 1
     except (TrajectoryFileError, argparse.ArgumentTypeError, OSError) as e:
         print(f"cli.py {args.command}: {e}", file=sys.stderr)
         return 2
-    print(json.dumps(out.data) if cfg.json else out.text)
+    _print(json.dumps(out.data) if cfg.json else out.text)
     return 0 if out.ok else 1
 
 

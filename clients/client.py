@@ -7,6 +7,15 @@
 Every call has a deadline (``timeout`` seconds). A call that fails with UNAVAILABLE (no server yet, a
 restart) is retried ``retries`` more times with exponential backoff; any other failure raises
 :class:`NudgeClientError` at once, carrying the gRPC code and the server's message.
+
+Retries are safe: a call with a side effect (``record=True`` writes a file on the server) is retried only
+when it provably never ran (no connection was made, or the server answered that it did not start it);
+a call cut off mid-way by a server shutdown raises instead of running twice. Calls without side effects
+(everything else: the answers are pure functions of the request) are retried on any UNAVAILABLE.
+
+Security: ``root_certificates`` (PEM bytes or a path) makes the channel TLS; ``client_certificate`` and
+``client_key`` add a client certificate (mutual TLS); ``token`` sends ``authorization: Bearer TOKEN``
+with every call (over TLS, or over loopback plaintext).
 """
 
 from __future__ import annotations
@@ -14,6 +23,7 @@ from __future__ import annotations
 import random
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 import grpc
 from grpc_health.v1 import health_pb2, health_pb2_grpc
@@ -28,6 +38,9 @@ DEFAULT_TARGET = "127.0.0.1:50051"
 
 
 _TRANSPORT_WORDS = ("connect", "resolv", "socket", "dns")
+_NEVER_RAN = ("failed to connect", "did not start this call", "errors resolving", "dns resolution")
+# UNAVAILABLE messages after which a call certainly did not run on a server: no connection was made, or
+# the server refused it at shutdown before starting it (service.limits.NOT_STARTED)
 # words of gRPC's own UNAVAILABLE messages ("failed to connect to all addresses", "errors resolving", "Socket
 # closed"); the server's own UNAVAILABLE ("still loading its models") has none of them
 
@@ -54,7 +67,9 @@ class NudgeClientError(Exception):
 class NudgeClient:
     def __init__(self, target: str = DEFAULT_TARGET, *, timeout: float = 10.0, retries: int = 3,
                  backoff: float = 0.1, max_backoff: float = 1.0, encoding: str = "data",
-                 max_message_bytes: int = 64 * 1024 * 1024):
+                 max_message_bytes: int = 64 * 1024 * 1024, root_certificates: bytes | str | Path | None = None,
+                 client_certificate: bytes | str | Path | None = None, client_key: bytes | str | Path | None = None,
+                 token: str | None = None):
         if timeout <= 0:
             raise ValueError(f"timeout must be > 0 seconds, got {timeout}")
         if retries < 0:
@@ -70,7 +85,7 @@ class NudgeClient:
         # how trajectories travel: "data" (raw float32 bytes) or "values" (packed floats)
         self.encoding = encoding
         to_tensor([], encoding)  # fail now on an unknown encoding
-        self._channel = grpc.insecure_channel(target, options=[
+        options = [
             ("grpc.max_send_message_length", max_message_bytes),
             ("grpc.max_receive_message_length", max_message_bytes),
             # reconnect as fast as we retry: gRPC's default 1 s reconnect backoff would make the channel
@@ -78,7 +93,15 @@ class NudgeClient:
             ("grpc.initial_reconnect_backoff_ms", int(backoff * 1000)),
             ("grpc.min_reconnect_backoff_ms", int(backoff * 1000)),
             ("grpc.max_reconnect_backoff_ms", int(max_backoff * 1000)),
-        ])
+        ]
+        # sent with every call (health checks too: harmless, and a server without a token ignores it)
+        self._metadata = (("authorization", f"Bearer {token}"),) if token else None
+        if root_certificates is not None or client_certificate is not None:
+            creds = grpc.ssl_channel_credentials(root_certificates=_pem(root_certificates),
+                                                 private_key=_pem(client_key), certificate_chain=_pem(client_certificate))
+            self._channel = grpc.secure_channel(target, creds, options=options)
+        else:
+            self._channel = grpc.insecure_channel(target, options=options)
         self._stub = nudge_pb2_grpc.NudgeStub(self._channel)
         self._health = health_pb2_grpc.HealthStub(self._channel)
 
@@ -124,13 +147,13 @@ class NudgeClient:
         ``record`` writes a .rrd."""
         req = pb.AdjustRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"),
                                feedback=feedback, verify=verify, record=record, decoding=_decoding(decoding))
-        return self._call("Adjust", self._stub.Adjust, req, R.adjust_of)
+        return self._call("Adjust", self._stub.Adjust, req, R.adjust_of, side_effect=record)
 
     def describe(self, before, after, *, domain: str = "reacher", record: bool = False) -> R.DescribeResult:
         """The feedback that takes ``before`` to ``after``: D_l(E_tau(after) - E_tau(before))."""
         req = pb.DescribeRequest(domain=domain, before=self._tensor(before, "before"),
                                  after=self._tensor(after, "after"), record=record)
-        return self._call("Describe", self._stub.Describe, req, R.describe_of)
+        return self._call("Describe", self._stub.Describe, req, R.describe_of, side_effect=record)
 
     def extrapolate(self, trajectory, feedback: str, *, lambdas: Sequence[float] | None = None,
                     range: tuple[float, float, int] | None = None, domain: str = "reacher",
@@ -146,7 +169,7 @@ class NudgeClient:
         else:
             start, stop, count = range
             req.range.CopyFrom(pb.LambdaRange(start=float(start), stop=float(stop), count=int(count)))
-        return self._call("Extrapolate", self._stub.Extrapolate, req, R.extrapolate_of)
+        return self._call("Extrapolate", self._stub.Extrapolate, req, R.extrapolate_of, side_effect=record)
 
     # ---- plumbing ----------------------------------------------------------------------------------------
 
@@ -156,16 +179,18 @@ class NudgeClient:
         except TensorError as e:
             raise NudgeClientError(grpc.StatusCode.INVALID_ARGUMENT, f"{what}: {e}", target=self.target) from None
 
-    def _call(self, method: str, rpc, request, convert=lambda response: response):
-        """One RPC under a deadline, retried with backoff while the server is UNAVAILABLE; the response goes
-        through ``convert`` (wire message -> result)."""
+    def _call(self, method: str, rpc, request, convert=lambda response: response, *, side_effect: bool = False):
+        """One RPC under a deadline, retried with backoff while the server is UNAVAILABLE (a call with a
+        ``side_effect`` only when it never ran); the response goes through ``convert`` (wire message ->
+        result)."""
         attempts = self.retries + 1
         for attempt in range(1, attempts + 1):
             try:
-                response = rpc(request, timeout=self.timeout)
+                response = rpc(request, timeout=self.timeout, metadata=self._metadata)
             except grpc.RpcError as e:
                 code, details = e.code(), e.details() or ""
-                if code == grpc.StatusCode.UNAVAILABLE and attempt < attempts:
+                retry = not side_effect or any(w in details.lower() for w in _NEVER_RAN)
+                if code == grpc.StatusCode.UNAVAILABLE and attempt < attempts and retry:
                     # jitter (each pause is 50-100% of its step) keeps many clients from retrying in lockstep
                     pause = min(self.max_backoff, self.backoff * 2 ** (attempt - 1))
                     time.sleep(pause * (0.5 + 0.5 * random.random()))
@@ -177,6 +202,13 @@ class NudgeClient:
                 raise NudgeClientError(grpc.StatusCode.INTERNAL, f"the server's {method} answer is malformed: {e}",
                                        method=method, target=self.target, attempts=attempt) from None
         raise AssertionError("unreachable: the last attempt returns or raises")
+
+
+def _pem(value: bytes | str | Path | None) -> bytes | None:
+    """PEM bytes as given, or read from a path."""
+    if value is None or isinstance(value, bytes):
+        return value
+    return Path(value).read_bytes()
 
 
 def _decoding(name: str) -> int:

@@ -27,6 +27,9 @@ def example_trajectory(domain: str, which: str = "before") -> np.ndarray:
     """The built-in example of ``domain`` ("reacher" or "nav2d"): its ``before`` behaviour (an expert
     episode), or the ``after`` one that differs from it by the domain's first example feedback."""
     path = example_path(f"{domain}_{which}")
+    known = sorted({p.stem.rsplit("_", 1)[0] for p in EXAMPLES_DIR.glob("*_before.npy")})
+    if domain not in known:
+        raise TrajectoryFileError(f"unknown domain {domain!r}; known domains: {', '.join(known)}")
     if not path.is_file():
         raise TrajectoryFileError(f"no built-in {which} example for domain {domain!r} ({path}); pass --trajectory FILE")
     return np.load(path, allow_pickle=False)
