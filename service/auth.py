@@ -27,33 +27,55 @@ def server_credentials(cert: Path, key: Path, client_ca: Path | None = None) -> 
 
 
 class TokenAuth(grpc.ServerInterceptor):
-    """Refuses every call but health without the right bearer token."""
+    """Refuses every call but health without the right bearer token. The check runs inside each call's
+    handler (from its metadata), so the handler chosen per method is the same for every caller: the
+    interceptors outside this one cache it."""
 
     def __init__(self, token: str):
         if not token:
             raise ValueError("TokenAuth needs a non-empty token")
         self._expected = f"Bearer {token}".encode()
 
-        def refuse(request, context):
-            context.abort(grpc.StatusCode.UNAUTHENTICATED,
-                          "missing or wrong bearer token: send metadata 'authorization: Bearer TOKEN' "
-                          "(python clients/cli.py --token-file FILE, or NUDGE_TOKEN)")
-
-        self._refuse_unary = grpc.unary_unary_rpc_method_handler(refuse)
-        self._refuse_stream = grpc.unary_stream_rpc_method_handler(refuse)
-
     def intercept_service(self, continuation, details):
-        if details.method.startswith(HEALTH_PREFIX) or self._authorized(details.invocation_metadata):
-            return continuation(details)
         handler = continuation(details)
-        if handler is None:
-            return None
-        return self._refuse_unary if handler.unary_unary is not None else self._refuse_stream
+        if handler is None or details.method.startswith(HEALTH_PREFIX):
+            return handler
+        if handler.unary_unary is not None:
+            inner = handler.unary_unary
 
-    def _authorized(self, metadata) -> bool:
+            def unary(request, context):
+                self._check(context)
+                return inner(request, context)
+
+            return grpc.unary_unary_rpc_method_handler(unary, request_deserializer=handler.request_deserializer,
+                                                       response_serializer=handler.response_serializer)
+        if handler.unary_stream is not None:
+            inner_stream = handler.unary_stream
+
+            def stream(request, context):
+                self._check(context)
+                yield from inner_stream(request, context)
+
+            return grpc.unary_stream_rpc_method_handler(stream, request_deserializer=handler.request_deserializer,
+                                                        response_serializer=handler.response_serializer)
+        if handler.stream_stream is not None:  # server reflection
+            inner_bidi = handler.stream_stream
+
+            def bidi(requests, context):
+                self._check(context)
+                yield from inner_bidi(requests, context)
+
+            return grpc.stream_stream_rpc_method_handler(bidi, request_deserializer=handler.request_deserializer,
+                                                         response_serializer=handler.response_serializer)
+        return handler
+
+    def _check(self, context: grpc.ServicerContext) -> None:
         ok = False
-        for key, value in metadata or ():
+        for key, value in context.invocation_metadata() or ():
             if key == "authorization":
                 given = value.encode() if isinstance(value, str) else bytes(value)
                 ok |= hmac.compare_digest(given, self._expected)
-        return ok
+        if not ok:
+            context.abort(grpc.StatusCode.UNAUTHENTICATED,
+                          "missing or wrong bearer token: send metadata 'authorization: Bearer TOKEN' "
+                          "(python clients/cli.py --token-file FILE, or NUDGE_TOKEN)")

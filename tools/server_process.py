@@ -39,14 +39,21 @@ def free_port(host: str = "127.0.0.1") -> int:
         return s.getsockname()[1]
 
 
+def open_channel(target: str, credentials: grpc.ChannelCredentials | None = None) -> grpc.Channel:
+    """A fast-redialling channel: plaintext, or TLS with ``credentials``."""
+    if credentials is None:
+        return grpc.insecure_channel(target, options=FAST_REDIAL)
+    return grpc.secure_channel(target, credentials, options=FAST_REDIAL)
+
+
 def wait_serving(target: str, timeout: float = 30.0, poll: float = 0.01, proc: subprocess.Popen | None = None,
-                 log: Path | None = None) -> float:
+                 log: Path | None = None, credentials: grpc.ChannelCredentials | None = None) -> float:
     """Poll grpc.health.v1 at ``target`` until SERVING; returns the monotonic time it was first seen.
 
     Every ``poll`` seconds: often enough to time a sub-second start to about 1%, rarely enough not to take
     the CPU from a server that is loading on a 2-core machine."""
     deadline = time.monotonic() + timeout
-    with grpc.insecure_channel(target, options=FAST_REDIAL) as channel:
+    with open_channel(target, credentials) as channel:
         stub = health_pb2_grpc.HealthStub(channel)
         while True:
             try:
@@ -72,8 +79,12 @@ class ServerProcess:
     """One ``python -m service`` child. ``start()`` returns the seconds from spawn to SERVING."""
 
     def __init__(self, artifacts: str | Path = "artifacts", recordings: str | Path | None = None, *,
-                 python: str = sys.executable, extra_args: tuple[str, ...] = (), start_timeout: float = 60.0):
-        """``recordings`` None: a temporary directory, removed by :meth:`close`."""
+                 python: str = sys.executable, extra_args: tuple[str, ...] = (), start_timeout: float = 60.0,
+                 credentials: grpc.ChannelCredentials | None = None, env: dict | None = None):
+        """``recordings`` None: a temporary directory, removed by :meth:`close`. ``credentials``: how to reach
+        a TLS server (its CA, and a client certificate for mutual TLS). ``env``: extra environment."""
+        self.credentials = credentials
+        self.env = dict(env or {})
         self.artifacts = Path(artifacts).resolve()
         self._tmp = None if recordings is not None else tempfile.TemporaryDirectory(prefix="nudge-rec-")
         self.recordings = Path(recordings if recordings is not None else self._tmp.name).resolve()
@@ -102,7 +113,7 @@ class ServerProcess:
     def channel(self) -> grpc.Channel:
         """One channel to the server, kept until :meth:`stop`; it redials quickly while the server starts."""
         if self._channel is None:
-            self._channel = grpc.insecure_channel(self.target, options=FAST_REDIAL)
+            self._channel = open_channel(self.target, self.credentials)
         return self._channel
 
     def health(self, service: str = "", timeout: float = 2.0) -> str:
@@ -118,13 +129,14 @@ class ServerProcess:
         self.port = free_port()
         cmd = [self.python, "-m", "service", "--port", str(self.port), "--artifacts", str(self.artifacts),
                "--recordings", str(self.recordings), *self.extra_args]
-        env = dict(os.environ, PYTHONUNBUFFERED="1")
+        env = dict(os.environ, PYTHONUNBUFFERED="1", **self.env)
         with open(self.log, "wb") as out:
             t0 = time.monotonic()
             self.proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                          env=env)
         try:
-            t1 = wait_serving(self.target, self.start_timeout, proc=self.proc, log=self.log)
+            t1 = wait_serving(self.target, self.start_timeout, proc=self.proc, log=self.log,
+                              credentials=self.credentials)
         except BaseException:
             self.stop()
             raise
