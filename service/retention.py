@@ -60,7 +60,8 @@ def is_complete(path: Path) -> bool:
         return False
 
 
-def check_free(directory: Path, min_free: int = MIN_FREE_BYTES) -> None:
+def check_free(directory: Path, min_free: int | None = None) -> None:
+    min_free = MIN_FREE_BYTES if min_free is None else min_free
     free = shutil.disk_usage(directory).free
     if free < min_free:
         raise RecordingsFull(f"the recordings disk has {free / 1e6:.0f} MB free (under {min_free / 1e6:.0f} MB); "

@@ -1,0 +1,54 @@
+"""Backpressure (issue 8): at most --max-concurrent-rpcs Nudge calls at once, the rest answered
+RESOURCE_EXHAUSTED at once with a message, and health answering throughout."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import grpc
+from grpc_health.v1 import health_pb2, health_pb2_grpc
+
+from nudge.v1 import nudge_pb2 as pb
+from tests.support.rpc import TIMEOUT, example, stub, tensor
+
+SLOW = pb.ExtrapolateRequest(trajectory=tensor(example()), feedback="move right",
+                             range=pb.LambdaRange(start=-2, stop=2, count=64), verify=True)
+"""64 MuJoCo trackings: a call that holds its thread for a while."""
+
+
+def test_calls_beyond_the_limit_are_refused_at_once_and_health_answers(artifacts, start_server):
+    server = start_server(artifacts, "--max-concurrent-rpcs", "2", "--threads", "1")
+    nudge = stub(server)
+    results: list[tuple[str, str, float]] = []
+
+    def call():
+        t0 = time.monotonic()
+        try:
+            nudge.Extrapolate(SLOW, timeout=TIMEOUT)
+            results.append(("OK", "", time.monotonic() - t0))
+        except grpc.RpcError as e:
+            results.append((e.code().name, e.details(), time.monotonic() - t0))
+
+    threads = [threading.Thread(target=call) for _ in range(8)]
+    for t in threads:
+        t.start()
+    health = health_pb2_grpc.HealthStub(server.channel())
+    statuses = []
+    while any(t.is_alive() for t in threads):
+        statuses.append(health.Check(health_pb2.HealthCheckRequest(), timeout=TIMEOUT).status)
+        time.sleep(0.02)
+    for t in threads:
+        t.join()
+    codes = sorted(r[0] for r in results)
+    assert set(codes) == {"OK", "RESOURCE_EXHAUSTED"} and codes.count("OK") >= 2, results
+    refused = [r for r in results if r[0] == "RESOURCE_EXHAUSTED"]
+    assert all("limit of 2 calls in flight" in r[1] and "--max-concurrent-rpcs" in r[1] for r in refused)
+    # refused without waiting for a slot: faster than the fastest call that ran
+    assert max(r[2] for r in refused) < min(r[2] for r in results if r[0] == "OK")
+    assert statuses and set(statuses) == {health_pb2.HealthCheckResponse.SERVING}
+
+
+def test_info_reports_the_limits(server):
+    limits = stub(server).Info(pb.InfoRequest(), timeout=TIMEOUT).limits
+    assert limits.max_feedback_chars == 256 and limits.max_concurrent_rpcs == 32 and limits.recording_allowed
