@@ -154,3 +154,33 @@ def test_an_unwritable_out_file_exits_2(target, tmp_path):
     r = cli("adjust", "--feedback", "move right", "--no-verify", "--no-record", "--out", "no-such-dir/out.npy",
             "--target", target, cwd=tmp_path)
     assert r.returncode == 2 and "No such file" in r.stderr and "Traceback" not in r.stderr
+
+
+# --- issue 8: what a new user met ------------------------------------------------------------------------
+
+def test_a_closed_pipe_ends_quietly(target, tmp_path):
+    """`cli.py info | head` printed a BrokenPipeError traceback."""
+    p = subprocess.Popen([sys.executable, str(CLI), "info", "--json", "--target", target], cwd=tmp_path,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()  # the reader is gone before the CLI writes
+    err = p.stderr.read().decode()
+    assert p.wait(60) == 0 and "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+def test_health_of_an_unknown_service_says_what_not_found_means(target, tmp_path):
+    r = cli("health", "--service", "foo", "--target", target, cwd=tmp_path)
+    assert r.returncode == 1 and "no health status for service 'foo'" in r.stderr and "nudge.v1.Nudge" in r.stderr
+
+
+def test_an_unknown_domain_is_named_with_the_known_ones(target, tmp_path):
+    r = cli("--domain", "foo", "adjust", "--feedback", "up", "--target", target, cwd=tmp_path)
+    assert r.returncode == 2 and "unknown domain 'foo'" in r.stderr and "nav2d, reacher" in r.stderr
+
+
+@pytest.mark.parametrize("feedback", ["reach higher", "move left", "move right and down"])
+def test_strict_exits_1_exactly_when_verification_failed(target, tmp_path, feedback):
+    loose = cli("adjust", "--feedback", feedback, "--no-record", "--target", target, cwd=tmp_path)
+    strict = cli("adjust", "--feedback", feedback, "--no-record", "--strict", "--target", target, cwd=tmp_path)
+    failed = next(line for line in strict.stdout.splitlines() if line.startswith("verified")).split()[1] \
+        .startswith("FAILED")
+    assert loose.returncode == 0 and strict.returncode == (1 if failed else 0), strict.stdout

@@ -109,3 +109,31 @@ def test_bad_settings_are_refused():
         NudgeClient(timeout=0)
     with pytest.raises(ValueError, match="retries"):
         NudgeClient(retries=-1)
+
+
+class _CutOff(nudge_pb2_grpc.NudgeServicer):
+    """Answers every Describe UNAVAILABLE with ``message``, counting the calls that reached it."""
+
+    def __init__(self, message: str):
+        self.message, self.calls = message, 0
+
+    def Describe(self, request, context):
+        self.calls += 1
+        context.abort(grpc.StatusCode.UNAVAILABLE, self.message)
+
+
+@pytest.mark.parametrize("record, message, attempts", [
+    (False, "the server shut down before this call finished", 3),  # no side effect: retried
+    (True, "the server shut down before this call finished", 1),  # it may have run: never twice
+    (True, "the server is shutting down and did not start this call; retry on another server", 3),  # never ran
+])
+def test_calls_with_side_effects_are_retried_only_when_they_never_ran(record, message, attempts):
+    """Issue 8: a recording call cut off at shutdown was retried by the client and could run twice."""
+    import numpy as np
+
+    servicer = _CutOff(message)
+    x = np.zeros((51, 4), np.float32)
+    with tiny_server(nudge=servicer) as target, NudgeClient(target, retries=2, backoff=0.01) as c:
+        with pytest.raises(NudgeClientError) as e:
+            c.describe(x, x, record=record)
+    assert e.value.code == grpc.StatusCode.UNAVAILABLE and servicer.calls == attempts == e.value.attempts
