@@ -23,6 +23,7 @@ spread uniformly on the plane; a component counts when it exceeds ``THRESHOLD``.
 
 from __future__ import annotations
 
+import contextlib
 import threading
 
 import numpy as np
@@ -156,7 +157,8 @@ class Reacher(Domain):
         :func:`nudge.domains.reacher_sim.track`, on this thread's simulator."""
         from nudge.domains.reacher_sim import track
 
-        tr = track(thread_sim(), desired)
+        with pooled_sim() as sim:
+            tr = track(sim, desired)
         return Execution(states=tr.states, actions=tr.actions, final=tr.final_fingertip, rmse=tr.rmse)
 
 
@@ -167,6 +169,27 @@ def direction_vector(k: int) -> np.ndarray:
 
 
 _local = threading.local()
+_pool: list = []
+_pool_lock = threading.Lock()
+
+
+@contextlib.contextmanager
+def pooled_sim():
+    """A simulator for one execution, handed back to a shared pool after it. The pool holds as many as were
+    ever in use at once (the server computes --threads calls at a time), not one per thread that ever ran
+    a call: the server's pool has many more threads than that, and one MjData each grew its memory for
+    the whole life of the process."""
+    with _pool_lock:
+        sim = _pool.pop() if _pool else None
+    if sim is None:
+        from nudge.domains.reacher_sim import ReacherSim
+
+        sim = ReacherSim()
+    try:
+        yield sim
+    finally:
+        with _pool_lock:
+            _pool.append(sim)
 
 
 def thread_sim():

@@ -206,3 +206,23 @@ def test_verification_needs_no_domain_table():
     got, want = verify(Grid(), before, after, label), verify(NAV2D, before, after, label)
     assert got.passed and (got.summary, got.direction_ok) == (want.summary, want.direction_ok)
     assert got.summary.startswith("agent moved 3.0 cells")
+
+
+def test_executions_share_a_pool_of_simulators_not_one_per_thread():
+    """Issue 8: the server's pool has many threads; one MjData per thread grew its memory without bound."""
+    import nudge.domains.reacher as reacher
+
+    first, moved = load_pairs_for_pool()
+    before = len(reacher._pool)
+    threads = [threading.Thread(target=verify, args=(R, first, moved, STAY)) for _ in range(12)]
+    for t in threads:  # one after the other: a single simulator serves them all
+        t.start()
+        t.join()
+    assert len(reacher._pool) == max(before, 1)
+
+
+def load_pairs_for_pool():
+    from clients.examples import example_trajectory
+
+    x = example_trajectory("reacher").astype(np.float32)
+    return x, x
