@@ -1,4 +1,9 @@
-"""``python -m service``: serve the exported models over gRPC (see service/config.py for every option)."""
+"""``python -m service``: serve the exported models over gRPC (see service/config.py for every option).
+
+Every flag can also come from the environment as ``NUDGE_<FLAG>`` (``--max-batch`` -> ``NUDGE_MAX_BATCH``;
+:mod:`service.envflags`); a flag on the command line wins. ``--workers N`` above 1 runs N worker processes
+on the one port under a supervisor (:mod:`service.workers`).
+"""
 
 from __future__ import annotations
 
@@ -11,22 +16,43 @@ from dataclasses import fields
 
 from nudge.errors import NudgeError
 from service.config import ServerConfig
+from service.envflags import apply_env
 
 
-def parse_args(argv=None) -> ServerConfig:
+def parser() -> argparse.ArgumentParser:
     d = ServerConfig()
-    p = argparse.ArgumentParser(prog="python -m service", description="Serve nudge's exported models over gRPC.")
+    p = argparse.ArgumentParser(prog="python -m service", description="Serve nudge's exported models over gRPC.",
+                                epilog="Every --flag is also read from the environment as NUDGE_FLAG "
+                                       "(upper snake case, e.g. NUDGE_MAX_BATCH=32); the command line wins.")
     p.add_argument("--host", default=d.host, help=f"interface to listen on (default {d.host})")
     p.add_argument("--port", type=int, default=d.port, help=f"TCP port, 0 = any free one (default {d.port})")
     p.add_argument("--artifacts", default=str(d.artifacts), help="per-domain model directories (default %(default)s)")
     p.add_argument("--recordings", default=str(d.recordings), help="where .rrd files go (default %(default)s)")
     p.add_argument("--record-all", action="store_true", help="record every call, not only those that ask")
-    p.add_argument("--workers", type=int, default=d.workers, help=f"threads answering calls (default {d.workers})")
+    p.add_argument("--threads", type=int, default=d.threads,
+                   help="threads answering calls in each worker process (default %(default)s)")
+    p.add_argument("--workers", type=int, default=d.workers,
+                   help="worker processes on the one port, each with its own models (default %(default)s: "
+                        "the cores available)")
     p.add_argument("--max-message-bytes", type=int, default=d.max_message_bytes,
-                   help=f"largest request/response (default {d.max_message_bytes})")
+                   help="largest request/response (default %(default)s)")
+    p.add_argument("--max-batch", type=int, default=d.max_batch,
+                   help="most trajectories in one batched call (default %(default)s)")
     p.add_argument("--grace", type=float, default=d.grace_s, dest="grace_s",
-                   help=f"seconds calls in flight get at shutdown (default {d.grace_s})")
+                   help="seconds calls in flight get at shutdown (default %(default)s)")
     p.add_argument("--no-call-log", action="store_false", dest="log_calls", help="no log line per call")
+    p.add_argument("--metrics-port", type=int, default=d.metrics_port,
+                   help="serve Prometheus /metrics on this port (default %(default)s = off)")
+    p.add_argument("--max-connection-age-s", type=float, default=d.max_connection_age_s,
+                   help="seconds before a client connection is asked to reconnect, so that clients rebalance "
+                        "over replicas (default %(default)s; 0 = never)")
+    p.add_argument("--reuse-port", action="store_true", help=argparse.SUPPRESS)  # set by the supervisor
+    return p
+
+
+def parse_args(argv=None) -> ServerConfig:
+    p = parser()
+    apply_env(p)
     a = p.parse_args(argv)
     config = ServerConfig(**{f.name: getattr(a, f.name) for f in fields(ServerConfig)})
     try:
@@ -37,8 +63,21 @@ def parse_args(argv=None) -> ServerConfig:
 
 def main(argv=None) -> int:
     config = parse_args(argv)
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s",
-                        stream=sys.stderr)
+    from service import logs
+
+    logs.start()
+    try:
+        if config.workers > 1:
+            from service.workers import Supervisor
+
+            return Supervisor(config, sys.argv[1:] if argv is None else list(argv)).run()
+        return serve(config)
+    finally:
+        logs.stop()
+
+
+def serve(config: ServerConfig) -> int:
+    """One server process: start, print ``serving on HOST:PORT``, serve until SIGTERM/SIGINT."""
     log = logging.getLogger("service")
     # imported here so that --help and bad flags answer without loading grpc and onnxruntime
     from service.server import Server

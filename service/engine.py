@@ -41,6 +41,8 @@ MAX_LAMBDAS = 64
 MAX_ABS_LAMBDA = 10.0
 """Largest |λ| accepted: far beyond it points leave the region the decoder was trained on (reacher: 10
 feedback steps of 5 cm already cross the 20 cm target disk)."""
+MAX_BATCH = 64
+"""Default of the most trajectories one batched call may carry (the server's --max-batch sets it)."""
 PARSE_CACHE = 4096
 """Distinct feedback texts remembered per process (only texts that parsed; errors are never cached)."""
 DECODINGS = ("anchored", "plain")
@@ -152,6 +154,14 @@ class Limits:
     max_lambdas: int = MAX_LAMBDAS
     # see MAX_ABS_LAMBDA
     max_abs_lambda: float = MAX_ABS_LAMBDA
+    # most trajectories (or pairs) in one batched call; the server's --max-batch
+    max_batch: int = MAX_BATCH
+
+
+class Observer(Protocol):
+    """Told of each verification's outcome (service.metrics counts the pass rate)."""
+
+    def verified(self, domain: str, passed: bool) -> None: ...
 
 
 class Served:
@@ -184,6 +194,26 @@ class Served:
             self.domain.layout.validate(x, what=what)
         return x
 
+    def trajectories(self, xs: np.ndarray, limit: int, what: str = "trajectory") -> np.ndarray:
+        """The one check of a (B, T, S) float32 batch, 1 <= B <= ``limit``; a bad item's error names its index."""
+        shape = self.domain.layout.shape
+        if xs.ndim != len(shape) + 1 or xs.shape[1:] != shape:
+            raise InvalidInput(f"{what} has shape {list(xs.shape)}; expected {list(shape)} or a batch "
+                               f"[batch, {', '.join(map(str, shape))}]")
+        if not 1 <= len(xs) <= limit:
+            raise InvalidInput(f"{what} holds a batch of {len(xs)}; expected 1 to {limit} (Info: limits.max_batch)")
+        if not ((xs >= self.low) & (xs <= self.high)).all():
+            for i, x in enumerate(xs):
+                self.trajectory(x, f"{what}[{i}]")
+        return xs
+
+    def feedbacks(self, texts: list[str], n: int) -> list[Feedback]:
+        """One feedback for all ``n`` items, or one per item."""
+        if len(texts) not in (1, n):
+            raise InvalidInput(f"{len(texts)} feedback texts for a batch of {n}; expected one for all or {n}")
+        parsed = [self.feedback(t) for t in texts]
+        return parsed * n if len(parsed) == 1 else parsed
+
     def familiarity(self, trajectories: np.ndarray, reconstructed: np.ndarray, points: np.ndarray
                     ) -> list[fam.Familiarity]:
         """(n, T, S) inputs, D_tau of their points (n, T, S), the points (n, D) -> one Familiarity each."""
@@ -205,7 +235,8 @@ class Served:
 
 class Engine:
     def __init__(self, models: dict[str, DomainModel], *, verify: Verify | None = None,
-                 recorder: DeferredRecorder | None = None, record_all: bool = False, limits: Limits = Limits()):
+                 recorder: DeferredRecorder | None = None, record_all: bool = False, limits: Limits = Limits(),
+                 observer: Observer | None = None):
         if not models:
             raise ValueError("the engine needs at least one domain model")
         self.served = {name: Served(m) for name, m in models.items()}
@@ -215,6 +246,8 @@ class Engine:
         self.recorder = recorder
         self.record_all = record_all
         self.limits = limits
+        # told of each verification (the server's metrics), or None
+        self.observer = observer
 
     def served_for(self, name: str) -> Served:
         """The served domain a request names ("" = the default); the transport asks once per call."""
@@ -249,11 +282,7 @@ class Engine:
             out.verification = self._verify(s, tau, out.trajectory, fb.label, 1.0)
         if self._recording(record):
             check_alive(alive)
-            v = out.verification
-            out.recording = str(self.recorder.adjust(
-                domain=s.domain, original=tau, adjusted=out.trajectory, realized=None if v is None else v.realized,
-                point_before=out.point_before, point_after=out.point_after, feedback_vector=fb.vector,
-                feedback_text=fb.text, words=fb.words, summary="" if v is None else v.summary))
+            out.recording = self._record_adjust(s, tau, out)
         return out
 
     def describe(self, s: Served, before: np.ndarray, after: np.ndarray, *, record: bool = False,
@@ -293,12 +322,109 @@ class Engine:
                 out.verifications.append(self._verify(s, tau, trajectories[k], fb.label, float(lam[k])))
         if self._recording(record):
             check_alive(alive)
-            realized = np.stack([v.realized for v in out.verifications]) if out.verifications else None
-            out.recording = str(self.recorder.extrapolate(
-                domain=s.domain, original=tau, lambdas=lam, trajectories=trajectories, realized=realized,
-                points=points, point_before=before[0], feedback_vector=fb.vector, feedback_text=fb.text,
-                words=fb.words))
+            out.recording = self._record_extrapolate(s, tau, out)
         return out
+
+    # --- batches: one graph call per network for the whole batch ----------------------------------
+
+    def encode_trajectories(self, s: Served, trajectories: np.ndarray) -> tuple[np.ndarray, list[fam.Familiarity]]:
+        """(B, T, S) -> points (B, D) and each trajectory's familiarity."""
+        taus = s.trajectories(trajectories, self.limits.max_batch)
+        points = s.model.trajectory_encoder(taus)
+        return points, s.familiarity(taus, s.model.trajectory_decoder(points), points)
+
+    def encode_feedbacks(self, s: Served, texts: list[str]) -> list[Feedback]:
+        if not 1 <= len(texts) <= self.limits.max_batch:
+            raise InvalidInput(f"{len(texts)} feedback texts; expected 1 to {self.limits.max_batch} per call")
+        return [s.feedback(t) for t in texts]
+
+    def adjust_batch(self, s: Served, trajectories: np.ndarray, texts: list[str], *, decoding: str = "anchored",
+                     verify: bool = False, record: bool = False, alive: Alive | None = None) -> list[Adjusted]:
+        """Adjust of each (T, S) item of ``trajectories`` (B, T, S) by its feedback (``texts``: one for all or
+        one each): E_tau once on the batch, D_tau once on its 2B points."""
+        taus = s.trajectories(trajectories, self.limits.max_batch)
+        fbs = s.feedbacks(texts, len(taus))
+        if decoding not in DECODINGS:
+            raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
+        before = s.model.trajectory_encoder(taus)  # (B, D)
+        after = before + np.stack([fb.vector for fb in fbs])
+        decoded = s.model.trajectory_decoder(np.concatenate([before, after]).astype(np.float32))  # (2B, T, S)
+        n = len(taus)
+        recon, moved = decoded[:n], decoded[n:]
+        familiarity = s.familiarity(taus, recon, before)
+        adjusted = moved if decoding == "plain" else anchor(s.domain.layout, taus, recon, moved)
+        outs = [Adjusted(s.domain.name, fb, adjusted[i], before[i], after[i], familiarity[i], decoding)
+                for i, fb in enumerate(fbs)]
+        for tau, out in zip(taus, outs):
+            if verify:
+                check_alive(alive)
+                out.verification = self._verify(s, tau, out.trajectory, out.feedback.label, 1.0)
+            if self._recording(record):
+                check_alive(alive)
+                out.recording = self._record_adjust(s, tau, out)
+        return outs
+
+    def describe_batch(self, s: Served, befores: np.ndarray, afters: np.ndarray, *, record: bool = False,
+                       alive: Alive | None = None) -> list[Described]:
+        """Describe of each pair: E_tau, D_tau and D_l once each on the whole batch."""
+        b = s.trajectories(befores, self.limits.max_batch, "before")
+        a = s.trajectories(afters, self.limits.max_batch, "after")
+        if len(a) != len(b):
+            raise InvalidInput(f"before holds {len(b)} trajectories and after {len(a)}; expected as many")
+        n = len(b)
+        both = np.concatenate([b, a])  # (2B, T, S)
+        points = s.model.trajectory_encoder(both)
+        familiarity = s.familiarity(both, s.model.trajectory_decoder(points), points)
+        probs = s.model.feedback_decoder(points[n:] - points[:n])  # (B, V)
+        vocab = s.domain.vocab
+        labels = vocab.argmax(probs)
+        outs = []
+        for i in range(n):
+            label = tuple(int(k) for k in labels[i])
+            distributions = {g.name: probs[i, sl] for g, sl in zip(vocab.groups, vocab.slices)}
+            confidence = math.prod(float(probs[i, sl][k]) for sl, k in zip(vocab.slices, label))
+            out = Described(s.domain.name, s.by_label[label], distributions, confidence, points[i], points[n + i],
+                            familiarity[i], familiarity[n + i])
+            if self._recording(record):
+                check_alive(alive)
+                out.recording = str(self.recorder.describe(
+                    domain=s.domain, before=b[i], after=a[i], point_before=points[i], point_after=points[n + i],
+                    text=out.feedback.text, distributions=distributions, confidence=confidence))
+            outs.append(out)
+        return outs
+
+    def extrapolate_batch(self, s: Served, trajectories: np.ndarray, texts: list[str], *, lambdas=None,
+                          lambda_range=None, decoding: str = "anchored", verify: bool = False, record: bool = False,
+                          alive: Alive | None = None) -> list[Extrapolated]:
+        """Extrapolate of each item with the same λ values: one E_tau call and one D_tau call on B(1 + n)
+        points."""
+        taus = s.trajectories(trajectories, self.limits.max_batch)
+        fbs = s.feedbacks(texts, len(taus))
+        lam = self.resolve_lambdas(lambdas, lambda_range)
+        if decoding not in DECODINGS:
+            raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
+        before = s.model.trajectory_encoder(taus)  # (B, D)
+        vectors = np.stack([fb.vector for fb in fbs])  # (B, D)
+        points = (before[:, None] + lam[None, :, None].astype(np.float32) * vectors[:, None]).astype(np.float32)
+        b, k = len(taus), len(lam)
+        decoded = s.model.trajectory_decoder(np.concatenate([before, points.reshape(b * k, -1)]).astype(np.float32))
+        recon, moved = decoded[:b], decoded[b:].reshape(b, k, *decoded.shape[1:])
+        familiarity = s.familiarity(taus, recon, before)
+        if decoding == "anchored":
+            moved = anchor(s.domain.layout, taus[:, None], recon[:, None], moved)
+        outs = []
+        for i, fb in enumerate(fbs):
+            out = Extrapolated(s.domain.name, fb, lam, moved[i], points[i], s.domain.final_position(moved[i]), [],
+                               before[i], familiarity[i], decoding)
+            if verify:
+                for j in range(k):
+                    check_alive(alive)
+                    out.verifications.append(self._verify(s, taus[i], moved[i][j], fb.label, float(lam[j])))
+            if self._recording(record):
+                check_alive(alive)
+                out.recording = self._record_extrapolate(s, taus[i], out)
+            outs.append(out)
+        return outs
 
     # --- helpers ------------------------------------------------------------------------------------
 
@@ -331,7 +457,25 @@ class Engine:
     def _verify(self, s: Served, original, decoded, label, scale: float):
         if self.verify_fn is None:
             raise NudgeError("verification is not available on this server")
-        return self.verify_fn(s.domain, original, decoded, label, scale=scale)
+        v = self.verify_fn(s.domain, original, decoded, label, scale=scale)
+        if self.observer is not None:
+            self.observer.verified(s.domain.name, bool(v.passed))
+        return v
+
+    def _record_adjust(self, s: Served, tau: np.ndarray, out: Adjusted) -> str:
+        v, fb = out.verification, out.feedback
+        return str(self.recorder.adjust(
+            domain=s.domain, original=tau, adjusted=out.trajectory, realized=None if v is None else v.realized,
+            point_before=out.point_before, point_after=out.point_after, feedback_vector=fb.vector,
+            feedback_text=fb.text, words=fb.words, summary="" if v is None else v.summary))
+
+    def _record_extrapolate(self, s: Served, tau: np.ndarray, out: Extrapolated) -> str:
+        fb = out.feedback
+        realized = np.stack([v.realized for v in out.verifications]) if out.verifications else None
+        return str(self.recorder.extrapolate(
+            domain=s.domain, original=tau, lambdas=out.lambdas, trajectories=out.trajectories, realized=realized,
+            points=out.points, point_before=out.point_before, feedback_vector=fb.vector, feedback_text=fb.text,
+            words=fb.words))
 
     def _recording(self, asked: bool) -> bool:
         if not (asked or self.record_all):

@@ -12,13 +12,13 @@ from concurrent import futures
 
 import grpc
 from grpc_health.v1 import health, health_pb2, health_pb2_grpc
-from grpc_reflection.v1alpha import reflection
 
 from nudge.errors import NudgeError
 from nudge.v1 import nudge_pb2, nudge_pb2_grpc
-from service import models
+from service import metrics, models
+from service.transport import reflection_v1
 from service.config import ServerConfig
-from service.engine import Engine
+from service.engine import Engine, Limits
 from service.recording.deferred import DeferredRecorder
 from service.transport.call_log import CallLog
 from service.transport.interceptors import UndecodableRequests
@@ -41,6 +41,21 @@ class Health(health.HealthServicer):
             callback(None)  # None ends the stream with OK
 
 
+def channel_options(config: ServerConfig) -> list[tuple[str, int]]:
+    """grpc server options: message limits, port sharing (only for a supervisor's workers: elsewhere a second
+    server on a taken port must fail, not share it silently) and the connection age after which clients are
+    sent GOAWAY, so that long-lived clients re-resolve and spread over replicas added since."""
+    limit = config.max_message_bytes
+    options = [("grpc.max_receive_message_length", limit), ("grpc.max_send_message_length", limit),
+               ("grpc.so_reuseport", 1 if config.reuse_port else 0)]
+    if config.max_connection_age_s > 0:
+        age_ms = int(config.max_connection_age_s * 1000)
+        # calls in flight on an aged connection get the shutdown grace to finish before it is closed
+        options += [("grpc.max_connection_age_ms", age_ms),
+                    ("grpc.max_connection_age_grace_ms", int(config.grace_s * 1000) + 1000)]
+    return options
+
+
 class StartError(NudgeError):
     """The server cannot start as configured (port taken, bad address)."""
 
@@ -49,21 +64,19 @@ class Server:
     def __init__(self, config: ServerConfig):
         self.config = config.validate()
         self.health = Health()
-        self.servicer = NudgeServicer(config.max_message_bytes)
+        self.servicer = NudgeServicer(config.max_message_bytes, config.max_batch)
         self.recorder: DeferredRecorder | None = None
         self.stopped = threading.Event()
-        limit = config.max_message_bytes
+        self.metrics = metrics.for_server(config)
         self.grpc = grpc.server(
-            futures.ThreadPoolExecutor(max_workers=config.workers, thread_name_prefix="nudge"),
+            futures.ThreadPoolExecutor(max_workers=config.threads, thread_name_prefix="nudge"),
             # CallLog outermost, so that its line shows the code UndecodableRequests answered
-            interceptors=([CallLog()] if config.log_calls else []) + [UndecodableRequests()],
-            options=[("grpc.max_receive_message_length", limit), ("grpc.max_send_message_length", limit),
-                     ("grpc.so_reuseport", 0)])
+            interceptors=([CallLog()] if config.log_calls else []) + ([self.metrics.interceptor()] if self.metrics
+                                                                      else []) + [UndecodableRequests()],
+            options=channel_options(config))
         nudge_pb2_grpc.add_NudgeServicer_to_server(self.servicer, self.grpc)
         health_pb2_grpc.add_HealthServicer_to_server(self.health, self.grpc)
-        reflection.enable_server_reflection(
-            (SERVICE_NAME, health_pb2.DESCRIPTOR.services_by_name["Health"].full_name, reflection.SERVICE_NAME),
-            self.grpc)
+        reflection_v1.enable(self.grpc, SERVICE_NAME, health_pb2.DESCRIPTOR.services_by_name["Health"].full_name)
         for name in ("", SERVICE_NAME):
             self.health.set(name, health_pb2.HealthCheckResponse.NOT_SERVING)
         address = f"{config.host}:{config.port}"
@@ -95,6 +108,8 @@ class Server:
             self.grpc.stop(None)
             raise
         self.servicer.ready(engine)
+        if self.metrics is not None:
+            self.metrics.serve(self.recorder)
         for name in ("", SERVICE_NAME):
             self.health.set(name, health_pb2.HealthCheckResponse.SERVING)
         return self
@@ -103,7 +118,8 @@ class Server:
         served = models.load_all(self.config.artifacts)
         self.config.recordings.mkdir(parents=True, exist_ok=True)
         self.recorder = DeferredRecorder(self.config.recordings, {name: m.context for name, m in served.items()})
-        return Engine(served, verify=verify, recorder=self.recorder, record_all=self.config.record_all)
+        return Engine(served, verify=verify, recorder=self.recorder, record_all=self.config.record_all,
+                      limits=Limits(max_batch=self.config.max_batch), observer=self.metrics)
 
     def stop(self, grace: float | None = None) -> None:
         """Health NOT_SERVING, let calls in flight finish (up to ``grace`` seconds), close the recorder."""
@@ -116,6 +132,8 @@ class Server:
         done.wait()
         if self.recorder is not None:
             self.recorder.close()
+        if self.metrics is not None:
+            self.metrics.close()
         self.stopped.set()
 
     def wait(self) -> None:

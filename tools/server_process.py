@@ -72,8 +72,12 @@ class ServerProcess:
     """One ``python -m service`` child. ``start()`` returns the seconds from spawn to SERVING."""
 
     def __init__(self, artifacts: str | Path = "artifacts", recordings: str | Path | None = None, *,
-                 python: str = sys.executable, extra_args: tuple[str, ...] = (), start_timeout: float = 60.0):
-        """``recordings`` None: a temporary directory, removed by :meth:`close`."""
+                 python: str = sys.executable, extra_args: tuple[str, ...] = (), start_timeout: float = 60.0,
+                 workers: int = 1):
+        """``recordings`` None: a temporary directory, removed by :meth:`close`. ``workers``: the server's
+        --workers (1 here, not the server's default of one per core: tests and benchmarks ask for more
+        explicitly); ``extra_args`` come after it and win."""
+        self.workers = workers
         self.artifacts = Path(artifacts).resolve()
         self._tmp = None if recordings is not None else tempfile.TemporaryDirectory(prefix="nudge-rec-")
         self.recordings = Path(recordings if recordings is not None else self._tmp.name).resolve()
@@ -117,7 +121,7 @@ class ServerProcess:
     def start(self) -> float:
         self.port = free_port()
         cmd = [self.python, "-m", "service", "--port", str(self.port), "--artifacts", str(self.artifacts),
-               "--recordings", str(self.recordings), *self.extra_args]
+               "--recordings", str(self.recordings), "--workers", str(self.workers), *self.extra_args]
         env = dict(os.environ, PYTHONUNBUFFERED="1")
         with open(self.log, "wb") as out:
             t0 = time.monotonic()

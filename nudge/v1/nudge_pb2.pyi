@@ -143,14 +143,16 @@ class FamiliarityCalibration(_message.Message):
     def __init__(self, threshold_percentile: _Optional[float] = ..., reconstruction_threshold: _Optional[float] = ..., nearest_threshold: _Optional[float] = ..., validation_flag_rate: _Optional[float] = ..., random_actions_flag_rate: _Optional[float] = ..., wrong_layout_flag_rate: _Optional[float] = ..., consistency_threshold: _Optional[float] = ...) -> None: ...
 
 class Limits(_message.Message):
-    __slots__ = ("max_lambdas", "max_abs_lambda", "max_message_bytes")
+    __slots__ = ("max_lambdas", "max_abs_lambda", "max_message_bytes", "max_batch")
     MAX_LAMBDAS_FIELD_NUMBER: _ClassVar[int]
     MAX_ABS_LAMBDA_FIELD_NUMBER: _ClassVar[int]
     MAX_MESSAGE_BYTES_FIELD_NUMBER: _ClassVar[int]
+    MAX_BATCH_FIELD_NUMBER: _ClassVar[int]
     max_lambdas: int
     max_abs_lambda: float
     max_message_bytes: int
-    def __init__(self, max_lambdas: _Optional[int] = ..., max_abs_lambda: _Optional[float] = ..., max_message_bytes: _Optional[int] = ...) -> None: ...
+    max_batch: int
+    def __init__(self, max_lambdas: _Optional[int] = ..., max_abs_lambda: _Optional[float] = ..., max_message_bytes: _Optional[int] = ..., max_batch: _Optional[int] = ...) -> None: ...
 
 class InfoResponse(_message.Message):
     __slots__ = ("domains", "default_domain", "server_version", "limits")
@@ -181,26 +183,30 @@ class GroupWord(_message.Message):
     def __init__(self, group: _Optional[str] = ..., word: _Optional[str] = ...) -> None: ...
 
 class EncodeRequest(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback")
+    __slots__ = ("domain", "trajectory", "feedback", "feedbacks")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
+    FEEDBACKS_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: str
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ...) -> None: ...
+    feedbacks: _containers.RepeatedScalarFieldContainer[str]
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., feedbacks: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class EncodeResponse(_message.Message):
-    __slots__ = ("domain", "embedding", "feedback", "familiarity")
+    __slots__ = ("domain", "embedding", "feedback", "familiarity", "items")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     EMBEDDING_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
     FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
+    ITEMS_FIELD_NUMBER: _ClassVar[int]
     domain: str
     embedding: Tensor
     feedback: ParsedFeedback
     familiarity: Familiarity
-    def __init__(self, domain: _Optional[str] = ..., embedding: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ...) -> None: ...
+    items: _containers.RepeatedCompositeFieldContainer[EncodeResponse]
+    def __init__(self, domain: _Optional[str] = ..., embedding: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., items: _Optional[_Iterable[_Union[EncodeResponse, _Mapping]]] = ...) -> None: ...
 
 class Verification(_message.Message):
     __slots__ = ("passed", "summary", "realized", "actions", "tracking_rmse", "decoded_final", "realized_final", "original_final", "realized_change", "requested_direction", "angle_deg", "angle_threshold_deg", "direction_ok", "illegal_steps", "off_grid_states")
@@ -237,23 +243,25 @@ class Verification(_message.Message):
     def __init__(self, passed: _Optional[bool] = ..., summary: _Optional[str] = ..., realized: _Optional[_Union[Tensor, _Mapping]] = ..., actions: _Optional[_Union[Tensor, _Mapping]] = ..., tracking_rmse: _Optional[float] = ..., decoded_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_final: _Optional[_Union[Point2, _Mapping]] = ..., original_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_change: _Optional[_Union[Point2, _Mapping]] = ..., requested_direction: _Optional[_Union[Point2, _Mapping]] = ..., angle_deg: _Optional[float] = ..., angle_threshold_deg: _Optional[float] = ..., direction_ok: _Optional[bool] = ..., illegal_steps: _Optional[_Iterable[int]] = ..., off_grid_states: _Optional[_Iterable[int]] = ...) -> None: ...
 
 class AdjustRequest(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "verify", "record", "decoding")
+    __slots__ = ("domain", "trajectory", "feedback", "verify", "record", "decoding", "feedbacks")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
     VERIFY_FIELD_NUMBER: _ClassVar[int]
     RECORD_FIELD_NUMBER: _ClassVar[int]
     DECODING_FIELD_NUMBER: _ClassVar[int]
+    FEEDBACKS_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: str
     verify: bool
     record: bool
     decoding: Decoding
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ...) -> None: ...
+    feedbacks: _containers.RepeatedScalarFieldContainer[str]
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., feedbacks: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class AdjustResponse(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording", "familiarity", "decoding")
+    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording", "familiarity", "decoding", "items")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -263,6 +271,7 @@ class AdjustResponse(_message.Message):
     RECORDING_FIELD_NUMBER: _ClassVar[int]
     FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
     DECODING_FIELD_NUMBER: _ClassVar[int]
+    ITEMS_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: ParsedFeedback
@@ -272,7 +281,8 @@ class AdjustResponse(_message.Message):
     recording: str
     familiarity: Familiarity
     decoding: Decoding
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ...) -> None: ...
+    items: _containers.RepeatedCompositeFieldContainer[AdjustResponse]
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., items: _Optional[_Iterable[_Union[AdjustResponse, _Mapping]]] = ...) -> None: ...
 
 class DescribeRequest(_message.Message):
     __slots__ = ("domain", "before", "after", "record")
@@ -297,7 +307,7 @@ class GroupDistribution(_message.Message):
     def __init__(self, group: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ..., probabilities: _Optional[_Iterable[float]] = ...) -> None: ...
 
 class DescribeResponse(_message.Message):
-    __slots__ = ("domain", "text", "feedback", "distributions", "confidence", "point_before", "point_after", "recording", "familiarity_before", "familiarity_after")
+    __slots__ = ("domain", "text", "feedback", "distributions", "confidence", "point_before", "point_after", "recording", "familiarity_before", "familiarity_after", "items")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TEXT_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -308,6 +318,7 @@ class DescribeResponse(_message.Message):
     RECORDING_FIELD_NUMBER: _ClassVar[int]
     FAMILIARITY_BEFORE_FIELD_NUMBER: _ClassVar[int]
     FAMILIARITY_AFTER_FIELD_NUMBER: _ClassVar[int]
+    ITEMS_FIELD_NUMBER: _ClassVar[int]
     domain: str
     text: str
     feedback: ParsedFeedback
@@ -318,7 +329,8 @@ class DescribeResponse(_message.Message):
     recording: str
     familiarity_before: Familiarity
     familiarity_after: Familiarity
-    def __init__(self, domain: _Optional[str] = ..., text: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., distributions: _Optional[_Iterable[_Union[GroupDistribution, _Mapping]]] = ..., confidence: _Optional[float] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity_before: _Optional[_Union[Familiarity, _Mapping]] = ..., familiarity_after: _Optional[_Union[Familiarity, _Mapping]] = ...) -> None: ...
+    items: _containers.RepeatedCompositeFieldContainer[DescribeResponse]
+    def __init__(self, domain: _Optional[str] = ..., text: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., distributions: _Optional[_Iterable[_Union[GroupDistribution, _Mapping]]] = ..., confidence: _Optional[float] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity_before: _Optional[_Union[Familiarity, _Mapping]] = ..., familiarity_after: _Optional[_Union[Familiarity, _Mapping]] = ..., items: _Optional[_Iterable[_Union[DescribeResponse, _Mapping]]] = ...) -> None: ...
 
 class LambdaRange(_message.Message):
     __slots__ = ("start", "stop", "count")
@@ -331,7 +343,7 @@ class LambdaRange(_message.Message):
     def __init__(self, start: _Optional[float] = ..., stop: _Optional[float] = ..., count: _Optional[int] = ...) -> None: ...
 
 class ExtrapolateRequest(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "lambdas", "range", "verify", "record", "decoding")
+    __slots__ = ("domain", "trajectory", "feedback", "lambdas", "range", "verify", "record", "decoding", "feedbacks")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -340,6 +352,7 @@ class ExtrapolateRequest(_message.Message):
     VERIFY_FIELD_NUMBER: _ClassVar[int]
     RECORD_FIELD_NUMBER: _ClassVar[int]
     DECODING_FIELD_NUMBER: _ClassVar[int]
+    FEEDBACKS_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: str
@@ -348,7 +361,8 @@ class ExtrapolateRequest(_message.Message):
     verify: bool
     record: bool
     decoding: Decoding
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., lambdas: _Optional[_Iterable[float]] = ..., range: _Optional[_Union[LambdaRange, _Mapping]] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ...) -> None: ...
+    feedbacks: _containers.RepeatedScalarFieldContainer[str]
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., lambdas: _Optional[_Iterable[float]] = ..., range: _Optional[_Union[LambdaRange, _Mapping]] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., feedbacks: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class ExtrapolationStep(_message.Message):
     __slots__ = ("trajectory", "point", "final_position", "verification")
@@ -364,20 +378,22 @@ class ExtrapolationStep(_message.Message):
     def __init__(self, trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., point: _Optional[_Union[Tensor, _Mapping]] = ..., final_position: _Optional[_Union[Point2, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., **kwargs) -> None: ...
 
 class ExtrapolateResponse(_message.Message):
-    __slots__ = ("domain", "feedback", "steps", "recording", "familiarity", "decoding")
+    __slots__ = ("domain", "feedback", "steps", "recording", "familiarity", "decoding", "items")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
     STEPS_FIELD_NUMBER: _ClassVar[int]
     RECORDING_FIELD_NUMBER: _ClassVar[int]
     FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
     DECODING_FIELD_NUMBER: _ClassVar[int]
+    ITEMS_FIELD_NUMBER: _ClassVar[int]
     domain: str
     feedback: ParsedFeedback
     steps: _containers.RepeatedCompositeFieldContainer[ExtrapolationStep]
     recording: str
     familiarity: Familiarity
     decoding: Decoding
-    def __init__(self, domain: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., steps: _Optional[_Iterable[_Union[ExtrapolationStep, _Mapping]]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ...) -> None: ...
+    items: _containers.RepeatedCompositeFieldContainer[ExtrapolateResponse]
+    def __init__(self, domain: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., steps: _Optional[_Iterable[_Union[ExtrapolationStep, _Mapping]]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., items: _Optional[_Iterable[_Union[ExtrapolateResponse, _Mapping]]] = ...) -> None: ...
 
 class EchoRequest(_message.Message):
     __slots__ = ("payload",)

@@ -100,3 +100,11 @@ def extrapolate_response(r: Extrapolated, values: bool) -> pb.ExtrapolateRespons
         if r.verifications:
             fill_verification(step.verification, r.verifications[k], values)
     return out
+
+
+def batch(out, results, convert, values: bool):
+    """A batched answer: ``out`` (the response, its domain set) with one item per result, each made by
+    ``convert(result, values)`` as a single call's answer would be."""
+    for r in results:
+        out.items.append(convert(r, values))
+    return out

@@ -21,10 +21,11 @@ from service.transport.status import status_handler
 
 
 class NudgeServicer(pb_grpc.NudgeServicer):
-    def __init__(self, max_message_bytes: int):
+    def __init__(self, max_message_bytes: int, max_batch: int = 64):
         self.engine: Engine | None = None
         self.info: pb.InfoResponse | None = None
         self.max_message_bytes = max_message_bytes
+        self.max_batch = max_batch
 
     def ready(self, engine: Engine) -> None:
         """Start answering: called once the models are loaded."""
@@ -47,8 +48,24 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         s = engine.served_for(request.domain)
         which = request.WhichOneof("input")
         out = pb.EncodeResponse(domain=s.domain.name)
+        if request.feedbacks:
+            if which is not None:
+                raise InvalidInput(f"both `feedbacks` and `{which}` are set; expected one of them")
+            for fb in engine.encode_feedbacks(s, list(request.feedbacks)):
+                item = out.items.add(domain=s.domain.name)
+                wire.fill(item.embedding, fb.vector, True)
+                messages.fill_parsed(item.feedback, fb)
+            return out
         if which == "trajectory":
             x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
+            values = wire.uses_values(request.trajectory)
+            if batched(s, x):
+                points, familiarity = engine.encode_trajectories(s, x)
+                for point, f in zip(points, familiarity):
+                    item = out.items.add(domain=s.domain.name)
+                    wire.fill(item.embedding, point, values)
+                    messages.fill_familiarity(item.familiarity, f)
+                return out
             point, familiarity = engine.encode_trajectory(s, x)
             wire.fill(out.embedding, point, wire.uses_values(request.trajectory))
             messages.fill_familiarity(out.familiarity, familiarity)
@@ -67,9 +84,16 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         engine = self._engine()
         s = engine.served_for(request.domain)
         x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
-        r = engine.adjust(s, x, request.feedback, decoding=messages.decoding_of(request.decoding),
-                          verify=request.verify, record=request.record, alive=context.is_active)
-        return messages.adjust_response(r, wire.uses_values(request.trajectory))
+        values = wire.uses_values(request.trajectory)
+        decoding = messages.decoding_of(request.decoding)
+        if batched(s, x):
+            rs = engine.adjust_batch(s, x, texts(request), decoding=decoding, verify=request.verify,
+                                     record=request.record, alive=context.is_active)
+            return messages.batch(pb.AdjustResponse(domain=s.domain.name), rs, messages.adjust_response, values)
+        single(request)
+        r = engine.adjust(s, x, request.feedback, decoding=decoding, verify=request.verify, record=request.record,
+                          alive=context.is_active)
+        return messages.adjust_response(r, values)
 
     @status_handler
     def Describe(self, request, context):
@@ -78,8 +102,13 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         shape = s.domain.layout.shape
         before = wire.to_array(request.before, "before", shape)
         after = wire.to_array(request.after, "after", shape)
+        values = wire.uses_values(request.before)
+        if batched(s, before) or batched(s, after):
+            rs = engine.describe_batch(s, before, after, record=request.record, alive=context.is_active)
+            return messages.batch(pb.DescribeResponse(domain=s.domain.name), rs,
+                                  lambda r, v: messages.describe_response(s, r, v), values)
         r = engine.describe(s, before, after, record=request.record, alive=context.is_active)
-        return messages.describe_response(s, r, wire.uses_values(request.before))
+        return messages.describe_response(s, r, values)
 
     @status_handler
     def Extrapolate(self, request, context):
@@ -87,14 +116,39 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         s = engine.served_for(request.domain)
         x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
         lr = request.range if request.HasField("range") else None
-        r = engine.extrapolate(s, x, request.feedback, lambdas=list(request.lambdas),
-                               lambda_range=None if lr is None else (lr.start, lr.stop, lr.count),
-                               decoding=messages.decoding_of(request.decoding), verify=request.verify,
-                               record=request.record, alive=context.is_active)
-        return messages.extrapolate_response(r, wire.uses_values(request.trajectory))
+        kw = dict(lambdas=list(request.lambdas), lambda_range=None if lr is None else (lr.start, lr.stop, lr.count),
+                  decoding=messages.decoding_of(request.decoding), verify=request.verify, record=request.record,
+                  alive=context.is_active)
+        values = wire.uses_values(request.trajectory)
+        if batched(s, x):
+            rs = engine.extrapolate_batch(s, x, texts(request), **kw)
+            return messages.batch(pb.ExtrapolateResponse(domain=s.domain.name), rs, messages.extrapolate_response,
+                                  values)
+        single(request)
+        r = engine.extrapolate(s, x, request.feedback, **kw)
+        return messages.extrapolate_response(r, values)
 
     def Echo(self, request, context):
         return pb.EchoResponse(payload=request.payload)
+
+
+def batched(s, x) -> bool:
+    """A tensor with one dimension more than the domain's trajectory is a batch (the engine checks the rest)."""
+    return x.ndim == len(s.domain.layout.shape) + 1
+
+
+def texts(request) -> list[str]:
+    """A batched request's feedback: ``feedbacks`` (one per item) or ``feedback`` (one for all), not both."""
+    if request.feedbacks and request.feedback:
+        raise InvalidInput("both `feedback` and `feedbacks` are set; expected `feedback` (one text for every item) "
+                           "or `feedbacks` (one per item)")
+    return list(request.feedbacks) or [request.feedback]
+
+
+def single(request) -> None:
+    if request.feedbacks:
+        raise InvalidInput(f"`feedbacks` is set but `trajectory` is one trajectory; expected `feedback`, or a batch "
+                           f"[batch, length, state_dim] with one feedback per item")
 
 
 def familiarity_calibration(entry: dict) -> pb.FamiliarityCalibration:
@@ -131,4 +185,4 @@ def info_response(engine: Engine, max_message_bytes: int) -> pb.InfoResponse:
     return pb.InfoResponse(
         domains=domains, default_domain=DEFAULT_DOMAIN, server_version=version("nudge"),
         limits=pb.Limits(max_lambdas=engine.limits.max_lambdas, max_abs_lambda=engine.limits.max_abs_lambda,
-                         max_message_bytes=max_message_bytes))
+                         max_message_bytes=max_message_bytes, max_batch=engine.limits.max_batch))

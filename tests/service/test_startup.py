@@ -134,8 +134,8 @@ def test_bad_projection_stops_the_start(copy_of, projection, needle):
 
 
 def test_bad_flags_are_named(tmp_path):
-    r = run_service("--workers", "0", "--max-message-bytes", "10", real_process=True)
-    assert r.returncode == 2 and "workers is 0; expected 1..256" in r.stderr
+    r = run_service("--threads", "0", "--max-message-bytes", "10", real_process=True)
+    assert r.returncode == 2 and "threads is 0; expected 1..256" in r.stderr
     assert "max_message_bytes is 10; expected 1024.." in r.stderr
 
 
