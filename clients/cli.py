@@ -6,10 +6,12 @@
     python clients/cli.py describe --before a.npy --after b.npy
     python clients/cli.py extrapolate --feedback "move right" --lambdas 0,1,2   # or --range 0 2 5
 
-Common options (before or after the subcommand): --target HOST:PORT (default 127.0.0.1:50051), --domain
+Common options (before or after the subcommand): --target HOST:PORT (default $NUDGE_TARGET, else
+127.0.0.1:50051; dns:///HOST:PORT spreads calls over every address), --domain
 (reacher | nav2d, default reacher), --json (machine-readable JSON on stdout), --timeout, --retries.
 Trajectories come from --trajectory FILE (.npy, or .json holding a list of states or {"trajectory": [...]});
-without one, the domain's built-in example (clients/examples/) is used. adjust, describe and extrapolate
+without one, the domain's built-in example (clients/examples/) is used. ``--batch FILE.npy`` (encode,
+adjust, extrapolate) sends a (batch, length, state_dim) array as one call and prints one result per item. adjust, describe and extrapolate
 verify and record by default (--no-verify, --no-record).
 
 Exit status: 0 on success, 1 when the server refuses or cannot be reached (one line on stderr), 2 for a
@@ -28,6 +30,7 @@ if __package__ in (None, ""):  # run as a script: find the repository, and its .
 
 import argparse
 import json
+import os
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -42,8 +45,8 @@ from clients.results import as_json
 class CliConfig:
     """The options every subcommand shares."""
 
-    # server address, host:port
-    target: str = DEFAULT_TARGET
+    # server address: host:port, dns:///host:port (every address, round-robin) or ipv4:a:p,b:p; env NUDGE_TARGET
+    target: str = os.environ.get("NUDGE_TARGET") or DEFAULT_TARGET
     # the domain requests name (reacher or nav2d); also picks the built-in example trajectory
     domain: str = "reacher"
     # print machine-readable JSON on stdout instead of the readable summary
@@ -109,7 +112,24 @@ def cmd_health(c: NudgeClient, args) -> Output:
     return Output({"status": status}, status, ok=status == "SERVING")
 
 
+def _batch(path: str) -> np.ndarray:
+    try:
+        a = np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as e:
+        raise TrajectoryFileError(f"cannot read --batch {path}: {e}") from None
+    if a.ndim != 3:
+        raise TrajectoryFileError(f"--batch {path} holds shape {list(a.shape)}; expected [batch, length, state_dim]")
+    return a.astype(np.float32)
+
+
+def _items(results, text) -> Output:
+    return Output([as_json(r) for r in results],
+                  "\n\n".join(f"[{i}]\n{text(r)}" for i, r in enumerate(results)))
+
+
 def cmd_encode(c: NudgeClient, args) -> Output:
+    if getattr(args, "batch", None):
+        return _items(c.encode_trajectories(_batch(args.batch), domain=args.domain), summary.encode_text)
     if args.feedback is not None:
         r = c.encode_feedback(args.feedback, domain=args.domain)
     else:
@@ -118,6 +138,13 @@ def cmd_encode(c: NudgeClient, args) -> Output:
 
 
 def cmd_adjust(c: NudgeClient, args) -> Output:
+    if args.batch:
+        originals = _batch(args.batch)
+        rs = c.adjust_batch(originals, args.feedback, domain=args.domain, verify=args.verify, record=args.record,
+                            decoding=args.decoding)
+        _save(args.out, np.stack([r.trajectory for r in rs]))
+        return Output([as_json(r) for r in rs], "\n\n".join(
+            f"[{i}]\n{summary.adjust_text(r, o)}" for i, (r, o) in enumerate(zip(rs, originals))))
     original = _trajectory(args)
     r = c.adjust(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record,
                  decoding=args.decoding)
@@ -188,10 +215,12 @@ def parser() -> argparse.ArgumentParser:
     g = p.add_mutually_exclusive_group()
     g.add_argument("--feedback", help="feedback text to encode")
     g.add_argument("--trajectory", help="trajectory file (.npy/.json); default: the built-in example")
+    g.add_argument("--batch", help="a .npy of shape [batch, length, state_dim]: one call, one point each")
     p = add("adjust", cmd_adjust, "apply feedback to a trajectory; verify and record by default")
     p.add_argument("--feedback", required=True, help='e.g. "reach higher"')
     p.add_argument("--trajectory", help="trajectory file (.npy/.json); default: the built-in example")
-    p.add_argument("--out", help="write the adjusted trajectory to this .npy or .json file")
+    p.add_argument("--batch", help="a .npy of shape [batch, length, state_dim]: one call, one result each")
+    p.add_argument("--out", help="write the adjusted trajectory (or batch) to this .npy or .json file")
     _run_flags(p)
     p = add("describe", cmd_describe, "the feedback that takes one trajectory to another")
     p.add_argument("--before", help="trajectory file; default: the built-in example")

@@ -7,10 +7,19 @@
 Every call has a deadline (``timeout`` seconds). A call that fails with UNAVAILABLE (no server yet, a
 restart) is retried ``retries`` more times with exponential backoff; any other failure raises
 :class:`NudgeClientError` at once, carrying the gRPC code and the server's message.
+
+Several replicas: a target such as ``dns:///nudge.default.svc.cluster.local:50051`` (a headless Service) or
+``ipv4:10.0.0.1:50051,10.0.0.2:50051`` is resolved to every address, and calls are spread over them
+round-robin (:func:`service_config`): a replica that is shutting down (health NOT_SERVING) or gone is
+skipped, and gRPC itself retries a call that failed UNAVAILABLE on another one before our own retries.
+
+Batches: :meth:`NudgeClient.adjust_batch` and its siblings send a (batch, length, state_dim) array as one
+call (at most ``Info().limits.max_batch`` items) and return one result per item.
 """
 
 from __future__ import annotations
 
+import json
 import random
 import time
 from collections.abc import Sequence
@@ -25,6 +34,20 @@ from nudge.wire import DECODINGS
 from nudge.v1 import nudge_pb2_grpc
 
 DEFAULT_TARGET = "127.0.0.1:50051"
+
+
+def service_config(attempts: int = 4) -> str:
+    """gRPC's service config for the channel (a JSON document by gRPC's own definition): round-robin over
+    every resolved address, client-side health checking (a replica answering NOT_SERVING gets no calls),
+    and up to ``attempts`` tries of a call that failed UNAVAILABLE (gRPC replays it, on another replica)."""
+    return json.dumps({
+        "loadBalancingConfig": [{"round_robin": {}}],
+        "healthCheckConfig": {"serviceName": ""},
+        "methodConfig": [{
+            "name": [{"service": "nudge.v1.Nudge"}],
+            "retryPolicy": {"maxAttempts": max(2, min(5, attempts)), "initialBackoff": "0.02s",
+                            "maxBackoff": "0.5s", "backoffMultiplier": 2,
+                            "retryableStatusCodes": ["UNAVAILABLE"]}}]})
 
 
 _TRANSPORT_WORDS = ("connect", "resolv", "socket", "dns")
@@ -78,6 +101,8 @@ class NudgeClient:
             ("grpc.initial_reconnect_backoff_ms", int(backoff * 1000)),
             ("grpc.min_reconnect_backoff_ms", int(backoff * 1000)),
             ("grpc.max_reconnect_backoff_ms", int(max_backoff * 1000)),
+            ("grpc.enable_retries", 1),
+            ("grpc.service_config", service_config(retries + 1)),
         ])
         self._stub = nudge_pb2_grpc.NudgeStub(self._channel)
         self._health = health_pb2_grpc.HealthStub(self._channel)
@@ -148,6 +173,42 @@ class NudgeClient:
             req.range.CopyFrom(pb.LambdaRange(start=float(start), stop=float(stop), count=int(count)))
         return self._call("Extrapolate", self._stub.Extrapolate, req, R.extrapolate_of)
 
+    # ---- batches: one call, one result per item -----------------------------------------------------------
+
+    def encode_trajectories(self, trajectories, *, domain: str = "reacher") -> list[R.EncodeResult]:
+        """(batch, length, state_dim) -> each trajectory's point."""
+        req = pb.EncodeRequest(domain=domain, trajectory=self._tensor(trajectories, "trajectories"))
+        return self._call("Encode", self._stub.Encode, req, _items(R.encode_of))
+
+    def encode_feedbacks(self, texts: Sequence[str], *, domain: str = "reacher") -> list[R.EncodeResult]:
+        """Several feedback texts -> each one's vector and words."""
+        req = pb.EncodeRequest(domain=domain, feedbacks=list(texts))
+        return self._call("Encode", self._stub.Encode, req, _items(R.encode_of))
+
+    def adjust_batch(self, trajectories, feedback: str | Sequence[str], *, domain: str = "reacher",
+                     verify: bool = False, record: bool = False, decoding: str = "anchored") -> list[R.AdjustResult]:
+        """:meth:`adjust` of each item of ``trajectories`` (batch, length, state_dim): ``feedback`` one text for
+        all, or one per item."""
+        req = pb.AdjustRequest(domain=domain, trajectory=self._tensor(trajectories, "trajectories"), verify=verify,
+                               record=record, decoding=_decoding(decoding), **_feedback(feedback))
+        return self._call("Adjust", self._stub.Adjust, req, _items(R.adjust_of))
+
+    def describe_batch(self, befores, afters, *, domain: str = "reacher", record: bool = False
+                       ) -> list[R.DescribeResult]:
+        """:meth:`describe` of each pair, ``befores`` and ``afters`` (batch, length, state_dim)."""
+        req = pb.DescribeRequest(domain=domain, before=self._tensor(befores, "befores"),
+                                 after=self._tensor(afters, "afters"), record=record)
+        return self._call("Describe", self._stub.Describe, req, _items(R.describe_of))
+
+    def extrapolate_batch(self, trajectories, feedback: str | Sequence[str], *, lambdas: Sequence[float],
+                          domain: str = "reacher", verify: bool = False, record: bool = False,
+                          decoding: str = "anchored") -> list[R.ExtrapolateResult]:
+        """:meth:`extrapolate` of each item with the same ``lambdas``."""
+        req = pb.ExtrapolateRequest(domain=domain, trajectory=self._tensor(trajectories, "trajectories"),
+                                    lambdas=[float(v) for v in lambdas], verify=verify, record=record,
+                                    decoding=_decoding(decoding), **_feedback(feedback))
+        return self._call("Extrapolate", self._stub.Extrapolate, req, _items(R.extrapolate_of))
+
     # ---- plumbing ----------------------------------------------------------------------------------------
 
     def _tensor(self, array, what: str) -> pb.Tensor:
@@ -184,3 +245,12 @@ def _decoding(name: str) -> int:
         return DECODINGS[name]
     except KeyError:
         raise ValueError(f"decoding {name!r}; expected one of {sorted(DECODINGS)}") from None
+
+
+def _feedback(feedback: str | Sequence[str]) -> dict:
+    return {"feedback": feedback} if isinstance(feedback, str) else {"feedbacks": list(feedback)}
+
+
+def _items(convert):
+    """A batched answer -> one result per item."""
+    return lambda response: [convert(item) for item in response.items]

@@ -81,6 +81,8 @@ class Limits:
     max_abs_lambda: float
     # largest request the server accepts
     max_message_bytes: int
+    # most trajectories one batched call may carry (0: a server from before batches)
+    max_batch: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -300,7 +302,7 @@ def info_of(r: pb.InfoResponse) -> Info:
         )
         for d in r.domains
     )
-    limits = Limits(r.limits.max_lambdas, r.limits.max_abs_lambda, r.limits.max_message_bytes)
+    limits = Limits(r.limits.max_lambdas, r.limits.max_abs_lambda, r.limits.max_message_bytes, r.limits.max_batch)
     return Info(domains, r.default_domain, r.server_version, limits)
 
 
