@@ -70,6 +70,14 @@ class Calibration:
     # percentile above which an input is unfamiliar
     threshold_percentile: float = THRESHOLD_PERCENTILE
 
+    def __post_init__(self):
+        # per-call work done once: each measure's threshold and |r|^2 of the reference points (a server scores
+        # every request; recomputing these took ~80% of an Adjust's compute)
+        object.__setattr__(self, "_thresholds", {
+            k: float(np.percentile(getattr(self, k), self.threshold_percentile)) for k in MEASURES})
+        r = np.asarray(self.points, np.float32)
+        object.__setattr__(self, "_points_sq", (r * r).sum(1)[None, :])
+
     def save(self, path: Path) -> None:
         np.savez(path, scale=self.scale, reconstruction=self.reconstruction, nearest=self.nearest,
                  points=self.points, consistency=self.consistency,
@@ -96,7 +104,7 @@ class Calibration:
         """The raw value of a measure (one of MEASURES) at the threshold percentile: above it, unfamiliar."""
         if which not in MEASURES:
             raise ValueError(f"no familiarity measure {which!r}; measures are {MEASURES}")
-        return float(np.percentile(getattr(self, which), self.threshold_percentile))
+        return self._thresholds[which]
 
 
 def reconstruction_errors(trajectories: np.ndarray, reconstructed: np.ndarray, scale: np.ndarray) -> np.ndarray:
@@ -105,12 +113,16 @@ def reconstruction_errors(trajectories: np.ndarray, reconstructed: np.ndarray, s
     return (d ** 2).mean(axis=(-2, -1))
 
 
-def nearest_distances(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
-    """(n, D) points -> (n,) distance to the nearest of (m, D) reference points."""
+def nearest_distances(points: np.ndarray, reference: np.ndarray, reference_sq: np.ndarray | None = None
+                      ) -> np.ndarray:
+    """(n, D) points -> (n,) distance to the nearest of (m, D) reference points (``reference_sq``: their
+    (1, m) squared norms, when the caller keeps them)."""
     p = np.asarray(points, np.float32)
     r = np.asarray(reference, np.float32)
+    if reference_sq is None:
+        reference_sq = (r * r).sum(1)[None, :]
     # |p - r|^2 = |p|^2 - 2 p.r + |r|^2, one matrix product instead of an (n, m, D) difference
-    d2 = (p * p).sum(1)[:, None] - 2 * p @ r.T + (r * r).sum(1)[None, :]  # (n, m)
+    d2 = (p * p).sum(1)[:, None] - 2 * p @ r.T + reference_sq  # (n, m)
     return np.sqrt(np.maximum(d2.min(axis=1), 0.0)).astype(np.float64)
 
 
@@ -127,7 +139,7 @@ def score(c: Calibration, trajectories: np.ndarray, reconstructed: np.ndarray, p
     """(n, T, S) inputs, their reconstructions, their points (n, D) and Domain.consistency of them (n,)
     -> one Familiarity each."""
     measured = {"reconstruction": reconstruction_errors(trajectories, reconstructed, c.scale),
-                "nearest": nearest_distances(points, c.points),
+                "nearest": nearest_distances(points, c.points, c._points_sq),
                 "consistency": np.asarray(consistency, np.float64)}
     pct = {k: percentile_of(getattr(c, k), v) for k, v in measured.items()}
     familiar = np.all([measured[k] <= c.threshold(k) for k in MEASURES], axis=0)

@@ -73,11 +73,15 @@ class ServerProcess:
 
     def __init__(self, artifacts: str | Path = "artifacts", recordings: str | Path | None = None, *,
                  python: str = sys.executable, extra_args: tuple[str, ...] = (), start_timeout: float = 60.0,
-                 workers: int = 1):
+                 workers: int | None = 1, root: str | Path = ROOT, module: str = "service"):
         """``recordings`` None: a temporary directory, removed by :meth:`close`. ``workers``: the server's
         --workers (1 here, not the server's default of one per core: tests and benchmarks ask for more
-        explicitly); ``extra_args`` come after it and win."""
+        explicitly; None passes no --workers, for a server from before the flag); ``extra_args`` come after it
+        and win. ``root``: the checkout whose ``service`` package runs (benchmarks compare another one)."""
         self.workers = workers
+        self.root = Path(root)
+        # what runs as `python -m MODULE` (tools.bare_echo: the benchmarks' floor)
+        self.module = module
         self.artifacts = Path(artifacts).resolve()
         self._tmp = None if recordings is not None else tempfile.TemporaryDirectory(prefix="nudge-rec-")
         self.recordings = Path(recordings if recordings is not None else self._tmp.name).resolve()
@@ -120,12 +124,13 @@ class ServerProcess:
 
     def start(self) -> float:
         self.port = free_port()
-        cmd = [self.python, "-m", "service", "--port", str(self.port), "--artifacts", str(self.artifacts),
-               "--recordings", str(self.recordings), "--workers", str(self.workers), *self.extra_args]
+        cmd = [self.python, "-m", self.module, "--port", str(self.port), "--artifacts", str(self.artifacts),
+               "--recordings", str(self.recordings),
+               *(() if self.workers is None else ("--workers", str(self.workers))), *self.extra_args]
         env = dict(os.environ, PYTHONUNBUFFERED="1")
         with open(self.log, "wb") as out:
             t0 = time.monotonic()
-            self.proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+            self.proc = subprocess.Popen(cmd, cwd=self.root, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                          env=env)
         try:
             t1 = wait_serving(self.target, self.start_timeout, proc=self.proc, log=self.log)

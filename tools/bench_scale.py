@@ -1,0 +1,261 @@
+"""Throughput and scale benchmark (issue 10), side by side in one run; prints figures and ratios (not a test).
+
+    python tools/bench_scale.py                               # ~2 min on 2 busy cores
+    python tools/bench_scale.py --baseline-root /tmp/main     # also another checkout (e.g. `git archive main`)
+    python tools/bench_scale.py --calls 300 --repeats 1 --json
+
+Starts, each in its own process on a free loopback port: a bare grpc-python echo server
+(:mod:`tools.bare_echo`), nudge with ``--workers 1`` and nudge with ``--workers 2`` (and the baseline
+checkout's ``python -m service`` with its default flags, when given). Then, ``--repeats`` times, interleaved
+so that a noisy moment hits every server alike:
+
+1. sequential p50 of bare Echo, nudge Echo and nudge Adjust (reacher, no verification), and their ratios;
+2. throughput with 8 calls in flight on one channel: bare Echo, nudge Echo, nudge Adjust;
+3. Adjust throughput with 16 in flight spread over 8 connections, 1 worker vs 2 workers;
+4. a batch of 64 trajectories in one Adjust vs 64 single Adjusts: trajectories per second;
+5. verified Adjust p50 and verified Extrapolate of 64 lambdas p50.
+
+Quoted: the median over repeats of each figure and each ratio. Also: cold start to SERVING per server and the
+resident memory (RSS) of each worker process. The machine is shared: read the ratios, not the absolute times.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+if __package__ in (None, ""):
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from clients.bootstrap import prepare
+    prepare(__file__)
+
+import argparse
+import json
+import os
+import statistics
+import tempfile
+from dataclasses import dataclass, fields
+
+import grpc
+import numpy as np
+
+from clients.arrays import to_tensor
+from clients.examples import example_trajectory
+from nudge.v1 import nudge_pb2 as pb
+from nudge.v1 import nudge_pb2_grpc
+from tools import timing
+from tools.server_process import ServerProcess
+
+FEEDBACK = "reach higher"
+LAMBDAS = 64
+BATCH = 64
+
+
+@dataclass
+class ScaleConfig:
+    # the exported models every nudge server loads
+    artifacts: Path = Path("artifacts")
+    # sequential calls per figure and repeat (throughput runs use 2x, verified calls 1/10)
+    calls: int = 1000
+    # interleaved repeats; the median of each figure and ratio is quoted
+    repeats: int = 3
+    # another checkout whose `python -m service` (default flags) runs beside, e.g. main before this work
+    baseline_root: Path | None = None
+    # print JSON instead of the table
+    json: bool = False
+
+    def validate(self) -> "ScaleConfig":
+        if self.calls < 20 or self.repeats < 1:
+            raise ValueError(f"calls is {self.calls} and repeats {self.repeats}; expected calls >= 20, repeats >= 1")
+        if self.baseline_root is not None and not (Path(self.baseline_root) / "service").is_dir():
+            raise ValueError(f"baseline_root {self.baseline_root} holds no service/ package")
+        return self
+
+
+def rss_mb(pid: int) -> float:
+    for line in open(f"/proc/{pid}/status"):
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def children(pid: int) -> list[int]:
+    out = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                if int(open(f"/proc/{entry}/stat").read().rsplit(")", 1)[1].split()[1]) == pid:
+                    out.append(int(entry))
+            except OSError:
+                pass
+    return out
+
+
+def channels(target: str, n: int) -> list[grpc.Channel]:
+    """``n`` channels with their own connections (grpc shares a subchannel between identical channels; a
+    local subchannel pool per channel prevents it), so that SO_REUSEPORT can spread them over workers."""
+    return [grpc.insecure_channel(target, options=[("grpc.use_local_subchannel_pool", 1)]) for _ in range(n)]
+
+
+def spread(stubs, method: str, request):
+    """A start function for timing.throughput that cycles the calls over ``stubs``."""
+    calls = [getattr(s, method).future for s in stubs]
+    state = {"i": 0}
+
+    def start():
+        state["i"] += 1
+        return calls[state["i"] % len(calls)](request, timeout=30)
+
+    return start
+
+
+def run(cfg: ScaleConfig) -> dict:
+    traj = example_trajectory("reacher")
+    echo = pb.EchoRequest()
+    adjust = pb.AdjustRequest(domain="reacher", trajectory=to_tensor(traj), feedback=FEEDBACK)
+    verified = pb.AdjustRequest(domain="reacher", trajectory=to_tensor(traj), feedback=FEEDBACK, verify=True)
+    batch = pb.AdjustRequest(domain="reacher", trajectory=to_tensor(np.repeat(traj[None], BATCH, 0)),
+                             feedback=FEEDBACK)
+    extrapolate = pb.ExtrapolateRequest(domain="reacher", trajectory=to_tensor(traj), feedback=FEEDBACK,
+                                        verify=True, range=pb.LambdaRange(start=-2, stop=2, count=LAMBDAS))
+    figures: dict = {"runs": []}
+    with tempfile.TemporaryDirectory(prefix="nudge-scale-") as tmp:
+        servers = {"bare": ServerProcess(cfg.artifacts, Path(tmp) / "b", workers=None, module="tools.bare_echo"),
+                   "nudge": ServerProcess(cfg.artifacts, Path(tmp) / "n1", workers=1, extra_args=("--no-call-log",)),
+                   "nudge_logged": ServerProcess(cfg.artifacts, Path(tmp) / "nl", workers=1),
+                   "nudge2": ServerProcess(cfg.artifacts, Path(tmp) / "n2", workers=2)}
+        if cfg.baseline_root is not None:
+            servers["baseline"] = ServerProcess(cfg.artifacts, Path(tmp) / "m", workers=None, root=cfg.baseline_root)
+        try:
+            figures["cold_start_s"] = {name: s.start() for name, s in servers.items()}
+            figures["rss_mb"] = {name: [round(rss_mb(p), 1) for p in ([s.proc.pid] if name != "nudge2" else
+                                                                     children(s.proc.pid))]
+                                 for name, s in servers.items()}
+            chans = {name: grpc.insecure_channel(s.target) for name, s in servers.items()}
+            stubs = {name: nudge_pb2_grpc.NudgeStub(c) for name, c in chans.items()}
+            multi = {name: [nudge_pb2_grpc.NudgeStub(c) for c in channels(servers[name].target, 8)]
+                     for name in ("nudge", "nudge2")}
+            nudges = [n for n in ("nudge", "nudge_logged", "baseline") if n in servers]
+            seq = {"bare/Echo": lambda: stubs["bare"].Echo(echo, timeout=10)}
+            for n in nudges:
+                seq[f"{n}/Echo"] = (lambda st: lambda: st.Echo(echo, timeout=10))(stubs[n])
+                seq[f"{n}/Adjust"] = (lambda st: lambda: st.Adjust(adjust, timeout=10))(stubs[n])
+            timing.sequential(seq, 100)  # warm-up, every connection open
+            for _ in range(cfg.repeats):
+                r: dict = {}
+                lat = timing.sequential(seq, cfg.calls)
+                r["p50_us"] = {k: float(np.median(v)) * 1e6 for k, v in lat.items()}
+                r["throughput_8"] = {"bare/Echo": timing.throughput(
+                    lambda: stubs["bare"].Echo.future(echo, timeout=30), 2 * cfg.calls, 8)}
+                for n in nudges:
+                    st = stubs[n]
+                    r["throughput_8"][f"{n}/Echo"] = timing.throughput(lambda: st.Echo.future(echo, timeout=30),
+                                                                        2 * cfg.calls, 8)
+                    r["throughput_8"][f"{n}/Adjust"] = timing.throughput(
+                        lambda: st.Adjust.future(adjust, timeout=30), 2 * cfg.calls, 8)
+                r["throughput_16_workers"] = {n: timing.throughput(spread(multi[n], "Adjust", adjust), 2 * cfg.calls, 16)
+                                              for n in ("nudge", "nudge2")}
+                singles = timing.per_call(lambda: stubs["nudge"].Adjust(adjust, timeout=10), max(20, cfg.calls // 10))
+                batched = timing.per_call(lambda: stubs["nudge"].Adjust(batch, timeout=30), max(5, cfg.calls // 50))
+                r["batch"] = {"single_per_s": 1 / float(np.median(singles)),
+                              "batch_trajectories_per_s": BATCH / float(np.median(batched))}
+                n_ver = max(10, cfg.calls // 20)
+                r["verified_adjust_ms"] = {n: float(np.median(timing.per_call(
+                    (lambda st: lambda: st.Adjust(verified, timeout=30))(stubs[n]), n_ver, warmup=2))) * 1e3
+                    for n in nudges}
+                r["verified_extrapolate_64_ms"] = {n: float(np.median(timing.per_call(
+                    (lambda st: lambda: st.Extrapolate(extrapolate, timeout=60))(stubs[n]), max(5, n_ver // 4),
+                    warmup=1))) * 1e3 for n in nudges}
+                figures["runs"].append(ratios(r, nudges))
+            for c in chans.values():
+                c.close()
+        finally:
+            for s in servers.values():
+                s.close()
+    figures["median"] = median_of(figures["runs"])
+    figures["load_average_1min"] = os.getloadavg()[0]
+    return figures
+
+
+def ratios(r: dict, nudges: list[str]) -> dict:
+    p, t = r["p50_us"], r["throughput_8"]
+    for n in nudges:
+        r[f"{n}_echo_p50_x_bare"] = p[f"{n}/Echo"] / p["bare/Echo"]
+        r[f"{n}_adjust_p50_x_bare"] = p[f"{n}/Adjust"] / p["bare/Echo"]
+        r[f"{n}_adjust_throughput_x_bare"] = t[f"{n}/Adjust"] / t["bare/Echo"]
+        r[f"{n}_echo_throughput_x_bare"] = t[f"{n}/Echo"] / t["bare/Echo"]
+    w = r["throughput_16_workers"]
+    r["workers2_x_workers1"] = w["nudge2"] / w["nudge"]
+    r["batch64_x_single"] = r["batch"]["batch_trajectories_per_s"] / r["batch"]["single_per_s"]
+    return r
+
+
+def median_of(runs: list[dict]) -> dict:
+    """Per leaf, the median over runs."""
+    first = runs[0]
+    if isinstance(first, dict):
+        return {k: median_of([r[k] for r in runs]) for k in first}
+    return statistics.median(runs)
+
+
+def table(f: dict) -> str:
+    m = f["median"]
+    p, t = m["p50_us"], m["throughput_8"]
+    rows = [("bare echo p50 (us)", f"{p['bare/Echo']:.0f}", "")]
+    names = [n for n in ("baseline", "nudge_logged", "nudge") if f"{n}/Echo" in p]
+    for n in names:
+        rows += [(f"{n}: Echo p50 (us)", f"{p[n + '/Echo']:.0f}", f"{m[n + '_echo_p50_x_bare']:.2f}x bare"),
+                 (f"{n}: Adjust p50 (us)", f"{p[n + '/Adjust']:.0f}", f"{m[n + '_adjust_p50_x_bare']:.2f}x bare")]
+    rows.append(("bare echo throughput, 8 in flight (/s)", f"{t['bare/Echo']:.0f}", ""))
+    for n in names:
+        rows += [(f"{n}: Echo throughput, 8 in flight (/s)", f"{t[n + '/Echo']:.0f}",
+                  f"{m[n + '_echo_throughput_x_bare']:.2f}x bare"),
+                 (f"{n}: Adjust throughput, 8 in flight (/s)", f"{t[n + '/Adjust']:.0f}",
+                  f"{m[n + '_adjust_throughput_x_bare']:.2f}x bare")]
+    w = m["throughput_16_workers"]
+    rows += [("Adjust throughput, 16 in flight, 8 conns: 1 worker (/s)", f"{w['nudge']:.0f}", ""),
+             ("  same, 2 workers (/s)", f"{w['nudge2']:.0f}", f"{m['workers2_x_workers1']:.2f}x 1 worker"),
+             ("single Adjust, trajectories/s", f"{m['batch']['single_per_s']:.0f}", ""),
+             (f"batch of {BATCH} in one Adjust, trajectories/s", f"{m['batch']['batch_trajectories_per_s']:.0f}",
+              f"{m['batch64_x_single']:.1f}x single")]
+    for n in names:
+        rows += [(f"{n}: verified Adjust p50 (ms)", f"{m['verified_adjust_ms'][n]:.2f}", ""),
+                 (f"{n}: verified Extrapolate, {LAMBDAS} lambdas, p50 (ms)",
+                  f"{m['verified_extrapolate_64_ms'][n]:.1f}", "")]
+    rows += [(f"cold start to SERVING (s): {name}", f"{s:.2f}", "") for name, s in f["cold_start_s"].items()]
+    rows += [(f"RSS per process (MB): {name}", ", ".join(f"{v:.0f}" for v in rss), "")
+             for name, rss in f["rss_mb"].items()]
+    w0 = max(len(r[0]) for r in rows)
+    lines = [f"{r[0].ljust(w0)}  {r[1]:>10}  {r[2]}" for r in rows]
+    lines.append(f"medians of {len(f['runs'])} interleaved repeats; nudge = --workers 1 --no-call-log, "
+                 f"nudge_logged = --workers 1 with the call log; 1-min load average {f['load_average_1min']:.2f} "
+                 f"on {os.cpu_count()} CPUs")
+    return "\n".join(lines)
+
+
+def parse_args(argv=None) -> ScaleConfig:
+    d = ScaleConfig()
+    ap = argparse.ArgumentParser(prog="bench_scale.py", description=__doc__.split("\n\n")[0],
+                                 epilog=__doc__.split("\n\n", 1)[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--artifacts", default=str(d.artifacts))
+    ap.add_argument("--calls", type=int, default=d.calls)
+    ap.add_argument("--repeats", type=int, default=d.repeats)
+    ap.add_argument("--baseline-root", default=None, help="another checkout to run beside (default: none)")
+    ap.add_argument("--json", action="store_true")
+    a = ap.parse_args(argv)
+    try:
+        return ScaleConfig(Path(a.artifacts), a.calls, a.repeats,
+                           None if a.baseline_root is None else Path(a.baseline_root), a.json).validate()
+    except ValueError as e:
+        ap.error(str(e))
+
+
+def main(argv=None) -> int:
+    cfg = parse_args(argv)
+    f = run(cfg)
+    print(json.dumps(f, indent=2) if cfg.json else table(f))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
