@@ -73,8 +73,10 @@ class Calibration:
     def __post_init__(self):
         # per-call work done once: each measure's threshold and |r|^2 of the reference points (a server scores
         # every request; recomputing these took ~80% of an Adjust's compute)
+        # (an empty reference gets NaN here; Calibration.load refuses it, naming the problem)
         object.__setattr__(self, "_thresholds", {
-            k: float(np.percentile(getattr(self, k), self.threshold_percentile)) for k in MEASURES})
+            k: float(np.percentile(a, self.threshold_percentile)) if len(a := np.asarray(getattr(self, k))) else
+            float("nan") for k in MEASURES})
         r = np.asarray(self.points, np.float32)
         object.__setattr__(self, "_points_sq", (r * r).sum(1)[None, :])
 
