@@ -1,8 +1,14 @@
-"""``python -m service``: serve the exported models over gRPC (see service/config.py for every option)."""
+"""``python -m service``: serve the exported models over gRPC (see service/config.py for every option).
+
+Every flag can also come from the environment as ``NUDGE_<FLAG>`` (``--max-batch`` -> ``NUDGE_MAX_BATCH``;
+:mod:`service.envflags`); a flag on the command line wins. ``--workers N`` above 1 runs N worker processes
+on the one port under a supervisor (:mod:`service.workers`).
+"""
 
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import signal
 import sys
@@ -12,15 +18,17 @@ from pathlib import Path
 
 from nudge.errors import NudgeError
 from service.config import ServerConfig
-from service.logs import setup_logging
+from service.envflags import apply_env
 
 TOKEN_ENV = "NUDGE_TOKEN"
 """Environment variable holding the bearer token (instead of --token-file)."""
 
 
-def parse_args(argv=None) -> ServerConfig:
+def parser() -> argparse.ArgumentParser:
     d = ServerConfig()
-    p = argparse.ArgumentParser(prog="python -m service", description="Serve nudge's exported models over gRPC.")
+    p = argparse.ArgumentParser(prog="python -m service", description="Serve nudge's exported models over gRPC.",
+                                epilog="Every --flag is also read from the environment as NUDGE_FLAG "
+                                       "(upper snake case, e.g. NUDGE_MAX_BATCH=32); the command line wins.")
     p.add_argument("--host", default=d.host, help=f"interface to listen on (default {d.host}); beyond loopback "
                    "needs --tls-cert/--tls-key or --allow-insecure-remote")
     p.add_argument("--port", type=int, default=d.port, help=f"TCP port, 0 = any free one (default {d.port})")
@@ -36,13 +44,19 @@ def parse_args(argv=None) -> ServerConfig:
                    help=f"keep at most this many .rrd files; 0 = no limit (default {d.recordings_max_files})")
     p.add_argument("--recordings-max-age-s", type=float, default=d.recordings_max_age_s,
                    help=f"remove .rrd files older than this; 0 = no limit (default {d.recordings_max_age_s:.0f})")
-    p.add_argument("--threads", type=int, default=d.threads, help=f"threads computing answers (default {d.threads})")
     p.add_argument("--max-concurrent-rpcs", type=int, default=d.max_concurrent_rpcs,
                    help=f"Nudge calls admitted at once; more get RESOURCE_EXHAUSTED (default {d.max_concurrent_rpcs})")
     p.add_argument("--max-feedback-chars", type=int, default=d.max_feedback_chars,
                    help=f"longest feedback text accepted (default {d.max_feedback_chars})")
+    p.add_argument("--threads", type=int, default=d.threads,
+                   help="threads answering calls in each worker process (default %(default)s)")
+    p.add_argument("--workers", type=int, default=d.workers,
+                   help="worker processes on the one port, each with its own models (default %(default)s: "
+                        "the cores available)")
     p.add_argument("--max-message-bytes", type=int, default=d.max_message_bytes,
-                   help=f"largest request/response (default {d.max_message_bytes})")
+                   help="largest request/response (default %(default)s)")
+    p.add_argument("--max-batch", type=int, default=d.max_batch,
+                   help="most trajectories in one batched call (default %(default)s)")
     p.add_argument("--grace", type=float, default=d.grace_s, dest="grace_s",
                    help=f"seconds calls in flight get at shutdown; calls still running then get UNAVAILABLE "
                    f"(default {d.grace_s})")
@@ -58,6 +72,18 @@ def parse_args(argv=None) -> ServerConfig:
                    help="answer grpc server reflection (default on)")
     p.add_argument("--allow-insecure-remote", action="store_true",
                    help="allow a non-loopback --host without TLS (plaintext on the network)")
+    p.add_argument("--metrics-port", type=int, default=d.metrics_port,
+                   help="serve Prometheus /metrics on this port (default %(default)s = off)")
+    p.add_argument("--max-connection-age-s", type=float, default=d.max_connection_age_s,
+                   help="seconds before a client connection is asked to reconnect, so that clients rebalance "
+                        "over replicas (default %(default)s; 0 = never)")
+    p.add_argument("--reuse-port", action="store_true", help=argparse.SUPPRESS)  # set by the supervisor
+    return p
+
+
+def parse_args(argv=None) -> ServerConfig:
+    p = parser()
+    apply_env(p)
     a = p.parse_args(argv)
     values = {f.name: getattr(a, f.name) for f in fields(ServerConfig) if hasattr(a, f.name)}
     config = ServerConfig(**values)
@@ -81,7 +107,22 @@ def read_token(path: Path | None, env: str) -> str:
 
 def main(argv=None) -> int:
     config = parse_args(argv)
-    log = setup_logging(config.log_format)
+    from service import logs
+
+    logs.start(config.log_format)
+    try:
+        if config.workers > 1:
+            from service.workers import Supervisor
+
+            return Supervisor(config, sys.argv[1:] if argv is None else list(argv)).run()
+        return serve(config)
+    finally:
+        logs.stop()
+
+
+def serve(config: ServerConfig) -> int:
+    """One server process: start, print ``serving on HOST:PORT``, serve until SIGTERM/SIGINT."""
+    log = logging.getLogger("service")
     # imported here so that --help and bad flags answer without loading grpc and onnxruntime
     from service.server import Server
 
@@ -105,6 +146,9 @@ def main(argv=None) -> int:
         # Python cannot stop a thread: a handler inside one long simulation step would hold the exit (the
         # pool's threads are joined at interpreter exit). Its call was already answered UNAVAILABLE and its
         # recording, if any, is a temporary file that the next start removes.
+        from service import logs
+
+        logs.stop()  # the queue's lines, written before the exit skips every finaliser
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(0)

@@ -1,4 +1,9 @@
-"""The service's log setup: text or JSON lines on stderr, and how client-supplied values are written.
+"""The service's logging: text or JSON lines on stderr, written off the serving threads, and how
+client-supplied values are written.
+
+Records go onto a queue and one listener thread formats and writes them: a serving thread's log call costs
+building the record and one ``queue.put``, while formatting and writing to stderr (a pipe that can block
+when its reader is slow) happen on the listener's thread.
 
 A client controls request fields such as ``domain``; logged raw, a newline in one forges a log line and a
 megabyte in one amplifies the log. :func:`quoted` writes any such value as a repr (escapes newlines and
@@ -9,11 +14,17 @@ from __future__ import annotations
 
 import json
 import logging
+import logging.handlers
+import queue
 import sys
 import time
 
 MAX_LOGGED_CHARS = 64
 """Longest client-supplied value written to the log, before its repr."""
+
+TEXT_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
+
+_listener: logging.handlers.QueueListener | None = None
 
 
 def quoted(value: str, limit: int = MAX_LOGGED_CHARS) -> str:
@@ -36,13 +47,34 @@ class JsonFormatter(logging.Formatter):
         return json.dumps(out)
 
 
-def setup_logging(log_format: str = "text", level: int = logging.INFO) -> logging.Logger:
-    handler = logging.StreamHandler(sys.stderr)
-    if log_format == "json":
-        handler.setFormatter(JsonFormatter())
-    else:
-        handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
-    root = logging.getLogger()
-    root.handlers[:] = [handler]
-    root.setLevel(level)
+class _Enqueue(logging.handlers.QueueHandler):
+    """Puts the record itself on the queue. The stock ``prepare`` formats the message on the caller's thread
+    (to make the record picklable for other processes); this queue never leaves the process, and our
+    records' arguments are immutable (strings, numbers, status names), so formatting can wait."""
+
+    def prepare(self, record: logging.LogRecord) -> logging.LogRecord:
+        return record
+
+
+def start(log_format: str = "text", level: int = logging.INFO, stream=None) -> logging.Logger:
+    """Route the root logger through a queue to ``stream`` (default: stderr) as text or JSON lines;
+    idempotent. Returns the service's logger."""
+    global _listener
+    if _listener is None:
+        q: queue.SimpleQueue = queue.SimpleQueue()
+        out = logging.StreamHandler(sys.stderr if stream is None else stream)
+        out.setFormatter(JsonFormatter() if log_format == "json" else logging.Formatter(TEXT_FORMAT))
+        root = logging.getLogger()
+        root.handlers[:] = [_Enqueue(q)]
+        root.setLevel(level)
+        _listener = logging.handlers.QueueListener(q, out, respect_handler_level=False)
+        _listener.start()
     return logging.getLogger("service")
+
+
+def stop() -> None:
+    """Write out what is queued and stop the listener thread."""
+    global _listener
+    if _listener is not None:
+        _listener.stop()
+        _listener = None

@@ -21,17 +21,16 @@ from concurrent import futures
 
 import grpc
 from grpc_health.v1 import health, health_pb2, health_pb2_grpc
-from grpc_reflection.v1alpha import reflection
 
 from nudge.errors import NudgeError
 from nudge.v1 import nudge_pb2, nudge_pb2_grpc
-from service import models
+from service import auth, limits, metrics, models
 from service.config import ServerConfig
 from service.engine import Engine, Limits
-from service import auth, limits
 from service.recording.deferred import DeferredRecorder
 from service.retention import Retention, RetentionPolicy, clean_leftovers
 from service.transport.call_log import CallLog
+from service.transport import reflection_v1
 from service.transport.interceptors import UndecodableRequests
 from service.transport.servicer import NudgeServicer
 from service.verify import verify
@@ -54,6 +53,21 @@ class Health(health.HealthServicer):
             callback(None)  # None ends the stream with OK
 
 
+def channel_options(config: ServerConfig) -> list[tuple[str, int]]:
+    """grpc server options: message limits, port sharing (only for a supervisor's workers: elsewhere a second
+    server on a taken port must fail, not share it silently) and the connection age after which clients are
+    sent GOAWAY, so that long-lived clients re-resolve and spread over replicas added since."""
+    limit = config.max_message_bytes
+    options = [("grpc.max_receive_message_length", limit), ("grpc.max_send_message_length", limit),
+               ("grpc.so_reuseport", 1 if config.reuse_port else 0)]
+    if config.max_connection_age_s > 0:
+        age_ms = int(config.max_connection_age_s * 1000)
+        # calls in flight on an aged connection get the shutdown grace to finish before it is closed
+        options += [("grpc.max_connection_age_ms", age_ms),
+                    ("grpc.max_connection_age_grace_ms", int(config.grace_s * 1000) + 1000)]
+    return options
+
+
 class StartError(NudgeError):
     """The server cannot start as configured (port taken, bad address)."""
 
@@ -63,12 +77,14 @@ class Server:
         self.config = config.validate()
         self.health = Health()
         self.admission = limits.Admission(config.max_concurrent_rpcs, config.threads)
-        self.servicer = NudgeServicer(config.max_message_bytes, self.admission.stopping)
+        self.servicer = NudgeServicer(config.max_message_bytes, self.admission.stopping, config.max_batch)
         self.recorder: DeferredRecorder | None = None
         self.stopped = threading.Event()
-        limit = config.max_message_bytes
+        self.metrics = metrics.for_server(config)
         # CallLog outermost, so that its line shows the code every later step answered
         interceptors = [CallLog()] if config.log_calls else []
+        if self.metrics is not None:
+            interceptors.append(self.metrics.interceptor())
         if config.token:
             interceptors.append(auth.TokenAuth(config.token))
         interceptors += [self.admission, UndecodableRequests()]
@@ -76,14 +92,11 @@ class Server:
             futures.ThreadPoolExecutor(max_workers=limits.pool_size(config.max_concurrent_rpcs),
                                        thread_name_prefix="nudge"),
             interceptors=interceptors,
-            options=[("grpc.max_receive_message_length", limit), ("grpc.max_send_message_length", limit),
-                     ("grpc.so_reuseport", 0)])
+            options=channel_options(config))
         nudge_pb2_grpc.add_NudgeServicer_to_server(self.servicer, self.grpc)
         health_pb2_grpc.add_HealthServicer_to_server(self.health, self.grpc)
         if config.reflection:
-            reflection.enable_server_reflection(
-                (SERVICE_NAME, health_pb2.DESCRIPTOR.services_by_name["Health"].full_name, reflection.SERVICE_NAME),
-                self.grpc)
+            reflection_v1.enable(self.grpc, SERVICE_NAME, health_pb2.DESCRIPTOR.services_by_name["Health"].full_name)
         for name in ("", SERVICE_NAME):
             self.health.set(name, health_pb2.HealthCheckResponse.NOT_SERVING)
         address = f"{config.host}:{config.port}"
@@ -119,6 +132,8 @@ class Server:
             self.grpc.stop(None)
             raise
         self.servicer.ready(engine, self.config.max_concurrent_rpcs)
+        if self.metrics is not None:
+            self.metrics.serve(self.recorder)
         for name in ("", SERVICE_NAME):
             self.health.set(name, health_pb2.HealthCheckResponse.SERVING)
         return self
@@ -133,7 +148,8 @@ class Server:
         retention.make_room()  # files past their age (or a lowered limit) go now, not at the first recording
         self.recorder = DeferredRecorder(c.recordings, {name: m.context for name, m in served.items()}, retention)
         return Engine(served, verify=verify, recorder=self.recorder, record_all=c.record_all,
-                      allow_recording=c.allow_recording, limits=Limits(max_feedback_chars=c.max_feedback_chars))
+                      allow_recording=c.allow_recording, limits=Limits(max_feedback_chars=c.max_feedback_chars, max_batch=c.max_batch),
+                      observer=self.metrics)
 
     def stop(self, grace: float | None = None) -> int:
         """Health NOT_SERVING and new calls refused; calls in flight get ``grace`` seconds, then stop at
@@ -151,6 +167,8 @@ class Server:
         self.grpc.stop(0 if left == 0 else STOP_WAIT_S).wait()
         if left == 0 and self.recorder is not None:
             self.recorder.close()  # never under a running handler: it would fail that call
+        if self.metrics is not None:
+            self.metrics.close()
         self.stopped.set()
         return self.admission.in_flight
 
