@@ -20,7 +20,9 @@ with every call (over TLS, or over loopback plaintext).
 Several replicas: a target such as ``dns:///nudge.default.svc.cluster.local:50051`` (a headless Service) or
 ``ipv4:10.0.0.1:50051,10.0.0.2:50051`` is resolved to every address, and calls are spread over them
 round-robin (:func:`service_config`): a replica that is shutting down (health NOT_SERVING) or gone is
-skipped, and gRPC itself retries a call that failed UNAVAILABLE on another one before our own retries.
+skipped, and the retry of a call that failed UNAVAILABLE goes to the next replica. Retries are this
+client's alone (gRPC's own retry policy stays off): two layers would multiply the attempts, and gRPC's would
+replay a call with a side effect that this client refuses to repeat.
 
 Batches: :meth:`NudgeClient.adjust_batch` and its siblings send a (batch, length, state_dim) array as one
 call (at most ``Info().limits.max_batch`` items) and return one result per item.
@@ -46,18 +48,10 @@ from nudge.v1 import nudge_pb2_grpc
 DEFAULT_TARGET = "127.0.0.1:50051"
 
 
-def service_config(attempts: int = 4) -> str:
+def service_config() -> str:
     """gRPC's service config for the channel (a JSON document by gRPC's own definition): round-robin over
-    every resolved address, client-side health checking (a replica answering NOT_SERVING gets no calls),
-    and up to ``attempts`` tries of a call that failed UNAVAILABLE (gRPC replays it, on another replica)."""
-    return json.dumps({
-        "loadBalancingConfig": [{"round_robin": {}}],
-        "healthCheckConfig": {"serviceName": ""},
-        "methodConfig": [{
-            "name": [{"service": "nudge.v1.Nudge"}],
-            "retryPolicy": {"maxAttempts": max(2, min(5, attempts)), "initialBackoff": "0.02s",
-                            "maxBackoff": "0.5s", "backoffMultiplier": 2,
-                            "retryableStatusCodes": ["UNAVAILABLE"]}}]})
+    every resolved address, and client-side health checking (a replica answering NOT_SERVING gets no calls)."""
+    return json.dumps({"loadBalancingConfig": [{"round_robin": {}}], "healthCheckConfig": {"serviceName": ""}})
 
 
 _TRANSPORT_WORDS = ("connect", "resolv", "socket", "dns")
@@ -116,8 +110,8 @@ class NudgeClient:
             ("grpc.initial_reconnect_backoff_ms", int(backoff * 1000)),
             ("grpc.min_reconnect_backoff_ms", int(backoff * 1000)),
             ("grpc.max_reconnect_backoff_ms", int(max_backoff * 1000)),
-            ("grpc.enable_retries", 1),
-            ("grpc.service_config", service_config(retries + 1)),
+            ("grpc.enable_retries", 0),
+            ("grpc.service_config", service_config()),
         ]
         # sent with every call (health checks too: harmless, and a server without a token ignores it)
         self._metadata = (("authorization", f"Bearer {token}"),) if token else None

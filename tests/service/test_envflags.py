@@ -29,7 +29,8 @@ def test_env_sets_defaults_and_the_command_line_wins(monkeypatch):
 
 def test_every_flag_has_a_variable():
     p = parser()
-    env = {env_name(o): "1" for a in p._actions for o in a.option_strings[:1] if o.startswith("--") and o != "--help"}
+    env = {env_name(o): str(next(iter(a.choices))) if a.choices else "1"
+           for a in p._actions for o in a.option_strings[:1] if o.startswith("--") and o != "--help"}
     used = apply_env(parser(), env)
     assert set(used) == set(env) and "NUDGE_METRICS_PORT" in used and "NUDGE_WORKERS" in used
 
