@@ -10,7 +10,7 @@ import rerun.blueprint as rrb
 
 from nudge.domains import Domain
 
-from service.recording.scene import EMBEDDING, LAMBDA, PLANE, STEP, TEXT, WORDS
+from service.recording.scene import EMBEDDING, LAMBDA, LEGEND_ROW, LEGEND_WIDTH, PLANE, STEP, TEXT, WORDS
 
 KINDS = ("adjust", "describe", "extrapolate")
 
@@ -29,7 +29,7 @@ def blueprint(domain: Domain, kind: str) -> rrb.Blueprint:
                             words, row_shares=[3, 2, 2])
     elif kind == "extrapolate":
         side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/request", name="request"),
-                            rrb.TextLogView(origin=f"{TEXT}/lambda", name="per λ"), row_shares=[3, 2, 2])
+                            rrb.TextDocumentView(origin=f"{TEXT}/lambdas", name="every λ"), row_shares=[3, 2, 2])
     else:
         side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/request", name="request"),
                             row_shares=[3, 2])
@@ -42,14 +42,17 @@ def blueprint(domain: Domain, kind: str) -> rrb.Blueprint:
 
 
 def _plane_view(domain: Domain) -> rrb.Spatial2DView:
-    # The view sits at the root so that the y-flip transform logged on `plane` applies; bounds are in the
-    # view's (flipped) frame, a margin around the domain's workspace.
+    # The view sits at the root so that the transform logged on `plane` (y flipped, scaled to the CLI's
+    # units) applies; bounds are in the view's frame: the domain's workspace with a margin, and room on the
+    # right for the legend (service.recording.scene.log_legend).
+    s = float(domain.display_scale)
     outline = domain.workspace()
-    lo, hi = outline.min(axis=0), outline.max(axis=0)
-    margin = 0.08 * float((hi - lo).max())
+    lo, hi = outline.min(axis=0) * s, outline.max(axis=0) * s
+    size = float((hi - lo).max())
+    margin = 0.08 * size
     return rrb.Spatial2DView(
-        origin="/", contents=f"+ /{PLANE}/**", name=f"{domain.name} plane",
-        visual_bounds=rrb.VisualBounds2D(x_range=[lo[0] - margin, hi[0] + margin],
+        origin="/", contents=f"+ /{PLANE}/**", name=f"{domain.name} plane ({domain.display_unit})",
+        visual_bounds=rrb.VisualBounds2D(x_range=[lo[0] - margin, hi[0] + (LEGEND_ROW + LEGEND_WIDTH) * size],
                                          y_range=[-hi[1] - margin, -lo[1] + margin]))
 
 

@@ -58,18 +58,25 @@ class Recorder:
             if realized is not None:
                 scene.log_path(rec, d, "realized", realized)
             start = d.final_position(original)
-            scene.log_plane_arrow(rec, "feedback", start, scene.requested_change(d, words), feedback_text)
+            asked = scene.requested_change(d, words)
+            scene.log_plane_arrow(rec, "feedback", start, asked)
+            scene.log_legend(rec, d, _legend(("original", "original"), ("adjusted (decoded)", "adjusted"),
+                                             *([("realized (executed)", "realized")] if realized is not None else []),
+                                             (f"asked: {feedback_text}", "feedback")))
             scene.log_embedding_context(rec, ctx)
-            scene.log_point(rec, ctx, "before", point_before, "z before")
-            scene.log_point(rec, ctx, "after", point_after, "z after")
-            scene.log_embedding_arrow(rec, ctx, "feedback", point_before, feedback_vector, feedback_text)
+            scene.log_point(rec, ctx, "before", point_before)
+            scene.log_point(rec, ctx, "after", point_after)
+            scene.log_embedding_arrow(rec, ctx, "feedback", point_before, feedback_vector)
             moved = d.final_position(adjusted) - start
             scene.log_document(rec, "request", "\n\n".join([
                 f"## Adjust · {d.name}",
                 f"**feedback**: {feedback_text}",
                 scene.words_table(words),
-                f"**decoded final position** moved by {scene.fmt_point(moved)} (plane units of {d.name})",
+                f"**asked**: the end moves by {scene.fmt_point(d, asked)} {d.display_unit}; "
+                f"**decoded**: it moved by {scene.fmt_point(d, moved)} {d.display_unit}",
                 f"**verification**: {scene.markdown_summary(summary)}",
+                scene.embedding_key(["grey = z before (the caller's trajectory)", "blue = z after (adjusted)",
+                                     "red arrow = the feedback's vector"]),
             ]))
         return path
 
@@ -83,18 +90,22 @@ class Recorder:
             scene.log_path(rec, d, "before", before)
             scene.log_path(rec, d, "after", after)
             start = d.final_position(before)
-            scene.log_plane_arrow(rec, "change", start, d.final_position(after) - start, text)
+            scene.log_plane_arrow(rec, "change", start, d.final_position(after) - start)
+            scene.log_legend(rec, d, _legend(("before", "before"), ("after", "after"),
+                                             (f"change: {text}", "feedback")))
             scene.log_embedding_context(rec, ctx)
-            scene.log_point(rec, ctx, "before", point_before, "z before")
-            scene.log_point(rec, ctx, "after", point_after, "z after")
+            scene.log_point(rec, ctx, "before", point_before)
+            scene.log_point(rec, ctx, "after", point_after)
             delta = np.asarray(point_after, np.float32) - np.asarray(point_before, np.float32)
-            scene.log_embedding_arrow(rec, ctx, "difference", point_before, delta, text)
+            scene.log_embedding_arrow(rec, ctx, "difference", point_before, delta)
             table = scene.log_distributions(rec, d, distributions)
             scene.log_document(rec, "description", "\n\n".join([
                 f"## Describe · {d.name}",
                 f"**description**: {text}",
                 f"**confidence**: {float(confidence):.3f}",
+                f"**change of the end**: {scene.fmt_point(d, d.final_position(after) - start)} {d.display_unit}",
                 table,
+                scene.embedding_key(["grey = z before", "blue = z after", "red arrow = their difference"]),
             ]))
         return path
 
@@ -116,21 +127,28 @@ class Recorder:
             scene.log_plane_frame(rec, d)
             scene.log_path(rec, d, "original", original)
             start = d.final_position(original)
-            scene.log_plane_arrow(rec, "feedback", start, scene.requested_change(d, words), feedback_text)
+            scene.log_plane_arrow(rec, "feedback", start, scene.requested_change(d, words))
+            scene.log_lambda_fan(rec, d, trajectories)
+            verified = any(r is not None for r in realized)
+            scene.log_legend(rec, d, _legend(("original", "original"), ("this λ (time line lambda_index)", "extrapolated"),
+                                             *([("realized (executed)", "realized")] if verified else []),
+                                             (f"asked (λ = 1): {feedback_text}", "feedback")))
             scene.log_embedding_context(rec, ctx)
-            scene.log_point(rec, ctx, "before", point_before, "z before")
-            scene.log_embedding_arrow(rec, ctx, "feedback", point_before, feedback_vector, feedback_text)
+            scene.log_point(rec, ctx, "before", point_before)
+            scene.log_embedding_arrow(rec, ctx, "feedback", point_before, feedback_vector)
             scene.log_lambda_line(rec, ctx, points)
-            for k, lam in enumerate(lambdas):
-                rec.set_time(scene.LAMBDA, sequence=k)
-                scene.log_lambda(rec, d, ctx, lam, trajectories[k], realized[k], points[k], start)
             scene.log_document(rec, "request", "\n\n".join([
                 f"## Extrapolate · {d.name}",
                 f"**feedback**: {feedback_text}",
                 scene.words_table(words),
-                "**λ values** (time line `lambda_index`): " + ", ".join(f"{v:.3g}" for v in lambdas),
                 f"**verified**: {sum(r is not None for r in realized)} of {n}",
+                scene.embedding_key(["grey = z before", "blue line = z before + λ·v", "blue = this λ's point",
+                                     "red arrow = the feedback's vector v"]),
             ]))
+            scene.log_document(rec, "lambdas", scene.lambda_table(d, lambdas, trajectories, realized, start))
+            for k, lam in enumerate(lambdas):
+                rec.set_time(scene.LAMBDA, sequence=k)
+                scene.log_lambda(rec, d, ctx, lam, trajectories[k], realized[k], points[k])
         return path
 
     def close(self) -> None:
@@ -186,6 +204,11 @@ class Recorder:
         finally:
             if not done:
                 path.unlink(missing_ok=True)
+
+
+def _legend(*entries: tuple[str, str]) -> list[tuple[str, tuple]]:
+    """(text, colour name) -> (text, colour) rows of a plane legend."""
+    return [(text, scene.COLORS[name]) for text, name in entries]
 
 
 def _trajectory(d: Domain, x, what: str) -> np.ndarray:

@@ -46,18 +46,38 @@ PLANE, EMBEDDING, TEXT, WORDS = "plane", "embedding", "text", "words"
 # --- the plane -----------------------------------------------------------------------------------------
 
 def log_plane_frame(rec: rr.RecordingStream, domain: Domain) -> None:
-    rec.log(PLANE, rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
+    """The plane's frame: shown in the CLI's units (``Domain.display_scale``: reacher cm, nav2d cells), y up."""
+    s = float(domain.display_scale)
+    rec.log(PLANE, rr.Transform3D(scale=[s, -s, 1.0]), static=True)
     rec.log(f"{PLANE}/workspace", rr.LineStrips2D([domain.workspace()], colors=[COLORS["workspace"]],
                                                   radii=[-0.5]), static=True)
 
 
+def log_legend(rec: rr.RecordingStream, domain: Domain, entries: Sequence[tuple[str, tuple]]) -> None:
+    """A key to the plane's colours, in a column right of the workspace (where no path goes), so that no
+    label sits on the data or on another label. ``entries``: (text, colour), top to bottom."""
+    outline = domain.workspace()
+    lo, hi = outline.min(axis=0), outline.max(axis=0)
+    row = LEGEND_ROW * float((hi - lo).max())
+    x = hi[0] + row
+    positions = [(x, hi[1] - k * row) for k in range(len(entries))]
+    rec.log(f"{PLANE}/legend", rr.Points2D(positions, colors=[c for _, c in entries], radii=[-6.0],
+                                           labels=[t for t, _ in entries], show_labels=True), static=True)
+
+
+LEGEND_ROW = 0.09
+"""Legend rows apart, as a share of the workspace's size; the plane view makes room for LEGEND_WIDTH."""
+LEGEND_WIDTH = 0.9
+
+
 def log_path(rec: rr.RecordingStream, domain: Domain, name: str, trajectory: np.ndarray, *,
-             color=None, label: str | None = None) -> None:
-    """One trajectory on the plane: its whole path (static) and, per step, its position and arm."""
+             color=None) -> None:
+    """One trajectory on the plane: its whole path and end (static) and, per step, its position and arm.
+    Unlabelled: the legend (:func:`log_legend`) names the colours."""
     color = color or COLORS[name]
     path = domain.plane_path(trajectory)  # (T, 2)
-    rec.log(f"{PLANE}/{name}/path", rr.LineStrips2D([path], colors=[color], radii=[-1.5],
-                                                    labels=[label or name]), static=True)
+    rec.log(f"{PLANE}/{name}/path", rr.LineStrips2D([path], colors=[color], radii=[-1.5]), static=True)
+    rec.log(f"{PLANE}/{name}/end", rr.Points2D(path[-1:], colors=[color], radii=[-3.5]), static=True)
     steps = np.arange(len(path))
     times = [rr.TimeColumn(STEP, sequence=steps), rr.TimeColumn(TIME, duration=steps * domain.layout.dt)]
     rec.send_columns(f"{PLANE}/{name}/position", indexes=times,
@@ -70,9 +90,9 @@ def log_path(rec: rr.RecordingStream, domain: Domain, name: str, trajectory: np.
                                                          radii=[-3.0] * len(path)))
 
 
-def log_plane_arrow(rec: rr.RecordingStream, name: str, origin, vector, label: str) -> None:
+def log_plane_arrow(rec: rr.RecordingStream, name: str, origin, vector) -> None:
     rec.log(f"{PLANE}/{name}", rr.Arrows2D(origins=[origin], vectors=[vector], colors=[COLORS["feedback"]],
-                                           labels=[label], radii=[-2.0]), static=True)
+                                           radii=[-2.0]), static=True)
 
 
 def requested_change(domain: Domain, words: Mapping[str, str]) -> np.ndarray:
@@ -88,15 +108,17 @@ def log_embedding_context(rec: rr.RecordingStream, ctx: EmbeddingContext) -> Non
             static=True)
 
 
-def log_point(rec: rr.RecordingStream, ctx: EmbeddingContext, name: str, z, label: str) -> None:
-    rec.log(f"{EMBEDDING}/{name}", rr.Points3D(ctx.project(z)[None], colors=[COLORS[name]], radii=[-6.0],
-                                               labels=[label], show_labels=True), static=True)
+def log_point(rec: rr.RecordingStream, ctx: EmbeddingContext, name: str, z) -> None:
+    """Unlabelled: the points before and after sit close together in 3-D and their labels would overlap
+    whatever the camera; the text panel's key (:func:`embedding_key`) names the colours."""
+    rec.log(f"{EMBEDDING}/{name}", rr.Points3D(ctx.project(z)[None], colors=[COLORS[name]], radii=[-6.0]),
+            static=True)
 
 
-def log_embedding_arrow(rec: rr.RecordingStream, ctx: EmbeddingContext, name: str, z, v, label: str) -> None:
+def log_embedding_arrow(rec: rr.RecordingStream, ctx: EmbeddingContext, name: str, z, v) -> None:
     """The vector ``v`` applied at ``z``, as seen through the projection: project(z+v) - project(z)."""
     rec.log(f"{EMBEDDING}/{name}", rr.Arrows3D(origins=ctx.project(z)[None], vectors=ctx.project_vector(z, v)[None],
-                                               colors=[COLORS["feedback"]], labels=[label]), static=True)
+                                               colors=[COLORS["feedback"]]), static=True)
 
 
 def log_lambda_line(rec: rr.RecordingStream, ctx: EmbeddingContext, points) -> None:
@@ -107,13 +129,21 @@ def log_lambda_line(rec: rr.RecordingStream, ctx: EmbeddingContext, points) -> N
 
 # --- one λ of an Extrapolate call, at the current `lambda_index` ----------------------------------------
 
+def log_lambda_fan(rec: rr.RecordingStream, domain: Domain, trajectories: Sequence[np.ndarray]) -> None:
+    """Every λ's decoded path, faint and static: the whole answer is on the plane at the first frame."""
+    faint = (*COLORS["extrapolated"], 70)
+    rec.log(f"{PLANE}/all_lambdas", rr.LineStrips2D([domain.plane_path(t) for t in trajectories], colors=[faint],
+                                                    radii=[-1.0]), static=True)
+
+
 def log_lambda(rec: rr.RecordingStream, domain: Domain, ctx: EmbeddingContext, lam: float, trajectory,
-               realized, point, start) -> None:
-    """The decoded (and realized) path, its end and arm pose, its point in the embedding, a log line."""
-    color, label = COLORS["extrapolated"], f"λ = {lam:.3g}"
+               realized, point) -> None:
+    """The decoded (and realized) path, its end and arm pose, its point in the embedding (labelled with λ:
+    the one label of the 3-D view)."""
+    color = COLORS["extrapolated"]
     final = domain.final_position(trajectory)
     rec.log(f"{PLANE}/extrapolated/path", rr.LineStrips2D([domain.plane_path(trajectory)], colors=[color],
-                                                          radii=[-1.5], labels=[label]))
+                                                          radii=[-1.5]))
     rec.log(f"{PLANE}/extrapolated/position", rr.Points2D(final[None], colors=[color], radii=[-5.0]))
     links = domain.links(trajectory[-1:])
     if links is not None:
@@ -121,10 +151,23 @@ def log_lambda(rec: rr.RecordingStream, domain: Domain, ctx: EmbeddingContext, l
     if realized is not None:
         rec.log(f"{PLANE}/realized/path", rr.LineStrips2D([domain.plane_path(realized)], radii=[-1.5],
                                                           colors=[COLORS["realized"]]))
+    else:
+        rec.log(f"{PLANE}/realized/path", rr.Clear(recursive=False))
     rec.log(f"{EMBEDDING}/extrapolated", rr.Points3D(ctx.project(point)[None], colors=[color], radii=[-6.0],
-                                                     labels=[label], show_labels=True))
-    rec.log(f"{TEXT}/lambda", rr.TextLog(f"{label}: decoded final position {fmt_point(final)}, "
-                                         f"moved {fmt_point(final - start)}"))
+                                                     labels=[f"λ = {lam:.3g}"], show_labels=True))
+
+
+def lambda_table(domain: Domain, lambdas, trajectories, realized, start) -> str:
+    """Every λ in one markdown table, in the CLI's units: where the decoded (and realized) path ends and
+    how far that is from where the caller's trajectory ends."""
+    u = domain.display_unit
+    rows = [f"| index | λ | decoded end ({u}) | moved ({u}) | realized end ({u}) |", "|---|---|---|---|---|"]
+    for k, (lam, t, r) in enumerate(zip(lambdas, trajectories, realized)):
+        final = domain.final_position(t)
+        real = "not verified" if r is None else fmt_point(domain, domain.final_position(r))
+        rows.append(f"| {k} | {float(lam):.3g} | {fmt_point(domain, final)} | {fmt_point(domain, final - start)} "
+                    f"| {real} |")
+    return "\n".join(rows)
 
 
 # --- text ----------------------------------------------------------------------------------------------
@@ -180,5 +223,12 @@ def log_distributions(rec: rr.RecordingStream, domain: Domain, distributions: Ma
     return "\n\n".join(lines)
 
 
-def fmt_point(p) -> str:
-    return "(" + ", ".join(f"{float(v):.3f}" for v in p) + ")"
+def fmt_point(domain: Domain, p) -> str:
+    """A plane point or change in the CLI's units (reacher cm, nav2d cells), e.g. "(+0.2, +4.9)"."""
+    return "(" + ", ".join(f"{float(v) * domain.display_scale:+.1f}" for v in p) + ")"
+
+
+def embedding_key(rows: Sequence[str]) -> str:
+    """What the unlabelled 3-D view shows, colour by colour."""
+    return ("**embedding** (the model's fixed 3-D projection): small grey dots = validation behaviour; "
+            + "; ".join(rows) + ".")

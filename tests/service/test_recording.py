@@ -64,6 +64,8 @@ def read(path: Path):
     def column(entity: str, component: str) -> list:
         return [v for rb in batches[entity] for v in rb.column(component).to_pylist()]
 
+    # entity -> its component column names
+    column.names = {e: {n for rb in bs for n in rb.schema.names} for e, bs in batches.items()}
     return dict(rows), sorted(views), column
 
 
@@ -138,6 +140,20 @@ def test_adjust_reacher_recording(recorder, rng):
     text = text[0] if isinstance(text, list) else text
     assert "reach higher" in text and "| y | up |" in text and "passed" in text
     assert views == sorted(["2D", "3D", "TextDocument"])
+    assert "cm" in text and "plane units" not in text
+
+
+def test_labels_only_in_the_legend(recorder, rng):
+    """Labels drawn on the data overlapped each other ("adjusted" over "realized", "z before" over "z
+    after"): the plane has one legend, right of the workspace, and nothing else is labelled but λ."""
+    for kind in ("adjust", "describe", "extrapolate"):
+        for d in (REACHER, NAV2D):
+            rows, _, column = read(call(recorder, kind, d, rng, D))
+            labelled = sorted(e for e, names in column.names.items() if any(n.endswith(":labels") for n in names))
+            assert labelled == (["/embedding/extrapolated"] if kind == "extrapolate" else []) + ["/plane/legend"]
+            legend = column("/plane/legend", "Points2D:positions")
+            x = np.array(legend).reshape(-1, 2)[:, 0]
+            assert (x > d.workspace()[:, 0].max()).all(), "the legend sits right of the workspace"
 
 
 def test_adjust_nav2d_without_verification(recorder, rng):
@@ -179,9 +195,15 @@ def test_extrapolate_recording_has_lambda_timeline(recorder, rng):
     verify(path)
     rows, views, column = read(path)
     assert rows["/plane/extrapolated/path"] == 4 and rows["/embedding/extrapolated"] == 4
-    assert rows["/text/lambda"] == 4 and rows["/plane/realized/path"] == 1
+    # the realized path of λ 0 is cleared at the λ values that were not verified
+    assert rows["/plane/realized/path"] == 4 and rows["/plane/all_lambdas"] == 1
     assert column("/embedding/extrapolated", "lambda_index") == [0, 1, 2, 3]
-    assert "TextLog" in views
+    table = column("/text/lambdas", "TextDocument:text")[0]
+    table = table[0] if isinstance(table, list) else table
+    # every λ is a row of one static table (a text log view cut it off), in the CLI's units
+    assert rows["/text/lambdas"] == 1 and "(cells)" in table and table.count("not verified") == 3
+    assert [line.split("|")[2].strip() for line in table.splitlines()[2:]] == ["0", "0.5", "1", "2"]
+    assert views.count("TextDocument") == 2 and "TextLog" not in views
 
 
 def test_bad_input_raises_and_leaves_no_file(recorder, rng):
