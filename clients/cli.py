@@ -5,6 +5,7 @@
     python clients/cli.py encode --feedback "move right"       # or --trajectory FILE
     python clients/cli.py describe --before a.npy --after b.npy
     python clients/cli.py extrapolate --feedback "move right" --lambdas 0,1,2   # or --range 0 2 5
+    python clients/cli.py adjust --feedback "reach higher" --save adjust.rrd  # the recording, copied here
 
 Common options (before or after the subcommand): --target HOST:PORT (default 127.0.0.1:50051), --domain
 (reacher | nav2d, default reacher), --json (machine-readable JSON on stdout), --timeout, --retries.
@@ -88,6 +89,19 @@ def _lambdas(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers like 0,1,2; got {text!r}") from None
 
 
+def _save_recording(c: NudgeClient, args, out: Output) -> Output:
+    """With --save: the call's recording, fetched from the server (FetchRecording) into the named file."""
+    if not getattr(args, "save", None):
+        return out
+    name = out.data.get("recording") if isinstance(out.data, dict) else None
+    if not name:
+        raise argparse.ArgumentTypeError("--save needs a recording; drop --no-record")
+    size = c.fetch_recording(name, args.save)
+    data = {**out.data, "saved_recording": args.save}
+    return Output(data, f"{out.text}\nsaved the recording to {args.save} ({size} bytes): "
+                        f"open it with `.venv/bin/rerun {args.save}`", out.ok)
+
+
 def _save(path: str | None, trajectory: np.ndarray) -> None:
     if not path:
         return
@@ -122,13 +136,13 @@ def cmd_adjust(c: NudgeClient, args) -> Output:
     r = c.adjust(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record,
                  decoding=args.decoding)
     _save(args.out, r.trajectory)
-    return Output(as_json(r), summary.adjust_text(r, original))
+    return _save_recording(c, args, Output(as_json(r), summary.adjust_text(r, original)))
 
 
 def cmd_describe(c: NudgeClient, args) -> Output:
     before, after = _trajectory(args, "before", "before"), _trajectory(args, "after", "after")
     r = c.describe(before, after, domain=args.domain, record=args.record)
-    return Output(as_json(r), summary.describe_text(r))
+    return _save_recording(c, args, Output(as_json(r), summary.describe_text(r)))
 
 
 def cmd_extrapolate(c: NudgeClient, args) -> Output:
@@ -142,7 +156,7 @@ def cmd_extrapolate(c: NudgeClient, args) -> Output:
         kw = {"lambdas": args.lambdas}
     r = c.extrapolate(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record,
                       decoding=args.decoding, **kw)
-    return Output(as_json(r), summary.extrapolate_text(r, original))
+    return _save_recording(c, args, Output(as_json(r), summary.extrapolate_text(r, original)))
 
 
 # ---- command line ----------------------------------------------------------------------------------------
@@ -166,6 +180,8 @@ def _run_flags(p: argparse.ArgumentParser, verify: bool = True) -> None:
         p.add_argument("--decoding", choices=("anchored", "plain"), default="anchored",
                        help="anchored (default): start where the trajectory starts; plain: the paper's D(z + v)")
     p.add_argument("--no-record", dest="record", action="store_false", help="write no Rerun recording")
+    p.add_argument("--save", metavar="FILE.rrd",
+                   help="copy the call's recording from the server to FILE.rrd (open it with rerun FILE.rrd)")
 
 
 def parser() -> argparse.ArgumentParser:

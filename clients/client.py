@@ -14,6 +14,7 @@ from __future__ import annotations
 import random
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 import grpc
 from grpc_health.v1 import health_pb2, health_pb2_grpc
@@ -148,6 +149,12 @@ class NudgeClient:
             req.range.CopyFrom(pb.LambdaRange(start=float(start), stop=float(stop), count=int(count)))
         return self._call("Extrapolate", self._stub.Extrapolate, req, R.extrapolate_of)
 
+    def fetch_recording(self, name: str, path, *, max_bytes: int = 256 * 1024 * 1024) -> int:
+        """Copy the recording ``name`` (a response's ``recording``) from the server to the local file
+        ``path``; returns its size. The file is written whole or not at all (a temporary name, renamed
+        when every piece has come), and the server's stated size must match what came."""
+        return fetch_to_file(self, name, path, max_bytes)
+
     # ---- plumbing ----------------------------------------------------------------------------------------
 
     def _tensor(self, array, what: str) -> pb.Tensor:
@@ -177,6 +184,39 @@ class NudgeClient:
                 raise NudgeClientError(grpc.StatusCode.INTERNAL, f"the server's {method} answer is malformed: {e}",
                                        method=method, target=self.target, attempts=attempt) from None
         raise AssertionError("unreachable: the last attempt returns or raises")
+
+
+def fetch_to_file(client: NudgeClient, name: str, path, max_bytes: int) -> int:
+    """:meth:`NudgeClient.fetch_recording`: one server-streaming call under the client's deadline (not
+    retried: a half-received file is not resumed)."""
+    path = Path(path)
+    partial = path.with_name(f".{path.name}.part")
+
+    def failed(code: grpc.StatusCode, details: str) -> NudgeClientError:
+        return NudgeClientError(code, details, method="FetchRecording", target=client.target)
+
+    received, total = 0, None
+    try:
+        with partial.open("wb") as f:
+            try:
+                for piece in client._stub.FetchRecording(pb.FetchRecordingRequest(name=name), timeout=client.timeout):
+                    total = piece.total_bytes if total is None else total
+                    if total > max_bytes:
+                        raise failed(grpc.StatusCode.RESOURCE_EXHAUSTED,
+                                     f"recording {name} holds {total} bytes; at most {max_bytes} are accepted")
+                    if piece.offset != received or received + len(piece.data) > total:
+                        raise failed(grpc.StatusCode.DATA_LOSS, f"recording {name}: a piece at byte {piece.offset} "
+                                     f"after {received} of {total} bytes")
+                    f.write(piece.data)
+                    received += len(piece.data)
+            except grpc.RpcError as e:
+                raise failed(e.code(), e.details() or "") from None
+        if total is None or received != total:
+            raise failed(grpc.StatusCode.DATA_LOSS, f"recording {name}: {received} of {total} bytes came")
+        partial.replace(path)
+        return received
+    finally:
+        partial.unlink(missing_ok=True)
 
 
 def _decoding(name: str) -> int:

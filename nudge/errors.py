@@ -30,3 +30,11 @@ class UnknownDomain(InvalidInput):
 
 class ArtifactError(NudgeError):
     """Model files are missing, corrupt or do not match the manifest (gRPC FAILED_PRECONDITION)."""
+
+
+class NotFound(NudgeError):
+    """A request names something the server does not have, e.g. a recording (gRPC NOT_FOUND)."""
+
+
+class TooLarge(NudgeError):
+    """What a request asks for is past a size bound of the server (gRPC RESOURCE_EXHAUSTED)."""

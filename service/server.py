@@ -49,7 +49,7 @@ class Server:
     def __init__(self, config: ServerConfig):
         self.config = config.validate()
         self.health = Health()
-        self.servicer = NudgeServicer(config.max_message_bytes)
+        self.servicer = NudgeServicer(config.max_message_bytes, recordings=config.recordings)
         self.recorder: DeferredRecorder | None = None
         self.stopped = threading.Event()
         limit = config.max_message_bytes

@@ -64,6 +64,11 @@ class NudgeStub:
                 request_serializer=nudge_dot_v1_dot_nudge__pb2.EchoRequest.SerializeToString,
                 response_deserializer=nudge_dot_v1_dot_nudge__pb2.EchoResponse.FromString,
                 _registered_method=True)
+        self.FetchRecording = channel.unary_stream(
+                '/nudge.v1.Nudge/FetchRecording',
+                request_serializer=nudge_dot_v1_dot_nudge__pb2.FetchRecordingRequest.SerializeToString,
+                response_deserializer=nudge_dot_v1_dot_nudge__pb2.RecordingPiece.FromString,
+                _registered_method=True)
 
 
 class NudgeServicer:
@@ -111,6 +116,16 @@ class NudgeServicer:
         context.set_details('Method not implemented!')
         raise NotImplementedError('Method not implemented!')
 
+    def FetchRecording(self, request, context):
+        """The bytes of a recording this server wrote (the `recording` of an Adjust, Describe or Extrapolate
+        response), streamed in pieces, for a caller who is not on the server's machine. Only files in the
+        server's recordings directory: other names are INVALID_ARGUMENT, a missing file NOT_FOUND, one past the
+        server's size bound RESOURCE_EXHAUSTED.
+        """
+        context.set_code(grpc.StatusCode.UNIMPLEMENTED)
+        context.set_details('Method not implemented!')
+        raise NotImplementedError('Method not implemented!')
+
 
 def add_NudgeServicer_to_server(servicer, server):
     rpc_method_handlers = {
@@ -143,6 +158,11 @@ def add_NudgeServicer_to_server(servicer, server):
                     servicer.Echo,
                     request_deserializer=nudge_dot_v1_dot_nudge__pb2.EchoRequest.FromString,
                     response_serializer=nudge_dot_v1_dot_nudge__pb2.EchoResponse.SerializeToString,
+            ),
+            'FetchRecording': grpc.unary_stream_rpc_method_handler(
+                    servicer.FetchRecording,
+                    request_deserializer=nudge_dot_v1_dot_nudge__pb2.FetchRecordingRequest.FromString,
+                    response_serializer=nudge_dot_v1_dot_nudge__pb2.RecordingPiece.SerializeToString,
             ),
     }
     generic_handler = grpc.method_handlers_generic_handler(
@@ -307,6 +327,33 @@ class Nudge:
             '/nudge.v1.Nudge/Echo',
             nudge_dot_v1_dot_nudge__pb2.EchoRequest.SerializeToString,
             nudge_dot_v1_dot_nudge__pb2.EchoResponse.FromString,
+            options,
+            channel_credentials,
+            insecure,
+            call_credentials,
+            compression,
+            wait_for_ready,
+            timeout,
+            metadata,
+            _registered_method=True)
+
+    @staticmethod
+    def FetchRecording(request,
+            target,
+            options=(),
+            channel_credentials=None,
+            call_credentials=None,
+            insecure=False,
+            compression=None,
+            wait_for_ready=None,
+            timeout=None,
+            metadata=None):
+        return grpc.experimental.unary_stream(
+            request,
+            target,
+            '/nudge.v1.Nudge/FetchRecording',
+            nudge_dot_v1_dot_nudge__pb2.FetchRecordingRequest.SerializeToString,
+            nudge_dot_v1_dot_nudge__pb2.RecordingPiece.FromString,
             options,
             channel_credentials,
             insecure,

@@ -9,22 +9,26 @@ UNAVAILABLE.
 from __future__ import annotations
 
 from importlib.metadata import version
+from pathlib import Path
 
 from nudge import wire
 from nudge.domains import DEFAULT_DOMAIN
-from nudge.errors import InvalidInput
+from nudge.errors import InvalidInput, NudgeError
 from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc as pb_grpc
 from service.engine import Engine, NotReady
+from service.recording import fetch
 from service.transport import messages
 from service.transport.status import status_handler
 
 
 class NudgeServicer(pb_grpc.NudgeServicer):
-    def __init__(self, max_message_bytes: int):
+    def __init__(self, max_message_bytes: int, recordings: Path | None = None):
         self.engine: Engine | None = None
         self.info: pb.InfoResponse | None = None
         self.max_message_bytes = max_message_bytes
+        # the directory FetchRecording reads from (None: it answers FAILED_PRECONDITION)
+        self.recordings = recordings
 
     def ready(self, engine: Engine) -> None:
         """Start answering: called once the models are loaded."""
@@ -95,6 +99,16 @@ class NudgeServicer(pb_grpc.NudgeServicer):
 
     def Echo(self, request, context):
         return pb.EchoResponse(payload=request.payload)
+
+    @status_handler
+    def FetchRecording(self, request, context):
+        # the name, the file and its size are checked here, before the first piece, so that every refusal
+        # leaves through status_handler; the pieces are then read as the client takes them
+        if self.recordings is None:
+            raise NudgeError("this server keeps no recordings")
+        path = fetch.resolve(self.recordings, request.name)
+        size, pieces = fetch.pieces(path, piece_bytes=min(fetch.PIECE_BYTES, self.max_message_bytes // 2))
+        return (pb.RecordingPiece(data=data, offset=offset, total_bytes=size) for offset, data in pieces)
 
 
 def familiarity_calibration(entry: dict) -> pb.FamiliarityCalibration:

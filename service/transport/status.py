@@ -14,7 +14,7 @@ import uuid
 
 import grpc
 
-from nudge.errors import ArtifactError, InvalidInput, NudgeError, UnknownDomain, UnknownWord
+from nudge.errors import ArtifactError, InvalidInput, NotFound, NudgeError, TooLarge, UnknownDomain, UnknownWord
 from service.engine import CallEnded, NotReady
 
 log = logging.getLogger("service")
@@ -26,6 +26,8 @@ CODES: tuple[tuple[type[BaseException], grpc.StatusCode], ...] = (
     (UnknownDomain, grpc.StatusCode.INVALID_ARGUMENT),
     (InvalidInput, grpc.StatusCode.INVALID_ARGUMENT),
     (ArtifactError, grpc.StatusCode.FAILED_PRECONDITION),
+    (NotFound, grpc.StatusCode.NOT_FOUND),
+    (TooLarge, grpc.StatusCode.RESOURCE_EXHAUSTED),
     (NudgeError, grpc.StatusCode.FAILED_PRECONDITION),
     (NotReady, grpc.StatusCode.UNAVAILABLE),
 )

@@ -154,3 +154,22 @@ def test_an_unwritable_out_file_exits_2(target, tmp_path):
     r = cli("adjust", "--feedback", "move right", "--no-verify", "--no-record", "--out", "no-such-dir/out.npy",
             "--target", target, cwd=tmp_path)
     assert r.returncode == 2 and "No such file" in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("command", [("adjust", "--feedback", "reach higher"), ("describe",),
+                                     ("extrapolate", "--feedback", "move right", "--lambdas", "0,1")])
+def test_save_copies_the_recording_here(target, server, tmp_path, command):
+    from rerun.chunk import RrdReader
+
+    r = cli(*command, "--save", "call.rrd", "--json", "--target", target, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    data = json.loads(r.stdout)
+    assert data["saved_recording"] == "call.rrd"
+    on_server = server.recordings / Path(data["recording"]).name
+    assert (tmp_path / "call.rrd").read_bytes() == on_server.read_bytes()
+    assert len(RrdReader(tmp_path / "call.rrd").recordings()) == 1
+
+
+def test_save_without_a_recording_exits_2(target, tmp_path):
+    r = cli("adjust", "--feedback", "reach higher", "--no-record", "--save", "x.rrd", "--target", target, cwd=tmp_path)
+    assert r.returncode == 2 and "drop --no-record" in r.stderr and not (tmp_path / "x.rrd").exists()
