@@ -1,7 +1,8 @@
 """``python -m training [all|train|ablation|show]``: parses arguments and calls :mod:`training.pipeline`.
 
-    python -m training                       # = all: the whole pipeline, artifacts/ and docs/results.md
-    python -m training all --preset tiny --out /tmp/a --docs /tmp/d    # smoke run
+    python -m training                       # = all: the whole pipeline into artifacts/ (report in artifacts/report/)
+    python -m training report --docs docs    # publish that run's results.md and figures into docs/
+    python -m training all --preset tiny --out /tmp/a --docs /tmp/d    # smoke run, published to /tmp/d
     python -m training train --domain reacher --protocol grouped --lr 3e-3
     python -m training ablation              # Table 1 alone
     python -m training ablation --preset long --docs docs   # Table 1 with 10x the steps (~4 min)
@@ -34,7 +35,10 @@ def parse(argv: list[str]) -> argparse.Namespace:
     common.add_argument("--workers", type=int, default=2, help="processes for independent jobs")
     common.add_argument("--no-progress", action="store_true", help="hide progress bars")
     a = sub.add_parser("all", parents=[common], help="the whole pipeline (default)")
-    a.add_argument("--docs", type=Path, default=Path("docs"), help="where results.md and figures/ go")
+    a.add_argument("--docs", type=Path, help="also publish results.md and figures/ there (default: only OUT/report/)")
+    r = sub.add_parser("report", help="publish OUT's results.md, figures and generalization.json into DOCS")
+    r.add_argument("--out", type=Path, default=Path("artifacts"), help="the run's artifact directory")
+    r.add_argument("--docs", type=Path, required=True, help="where they go (the repository's: docs)")
     ab = sub.add_parser("ablation", parents=[common], help="Table 1 alone")
     ab.add_argument("--docs", type=Path, help="also write DOCS/ablation_<preset>.md")
     t = sub.add_parser("train", parents=[common], help="one training run, exported to OUT/<domain>/")
@@ -45,7 +49,7 @@ def parse(argv: list[str]) -> argparse.Namespace:
     for field in INT_OVERRIDES:
         t.add_argument(f"--{field.replace('_', '-')}", type=int)
     g = sub.add_parser("generalization", parents=[common], help="leave-one-family-out matrix (reacher)")
-    g.add_argument("--docs", type=Path, default=Path("docs"), help="where generalization.json goes")
+    g.add_argument("--docs", type=Path, help="also publish generalization.json and results.md there")
     sh = sub.add_parser("show", help="metrics of the exported models")
     sh.add_argument("--out", type=Path, default=Path("artifacts"))
     args = p.parse_args(argv)
@@ -59,16 +63,26 @@ def main(argv: list[str]) -> int:
     if args.command == "show":
         print(pipeline.show(args.out))
         return 0
+    if args.command == "report":
+        try:
+            written = pipeline.publish(args.out, args.docs)
+        except FileNotFoundError as e:
+            print(f"python -m training report: {e}", file=sys.stderr)
+            return 2
+        print("\n".join(f"wrote {p}" for p in written))
+        return 0
     progress = not args.no_progress
     if args.command == "all":
         summary = pipeline.run_all(args.out, args.docs, args.preset, args.seed, args.workers, progress)
         print(printed(summary))
-        print(f"total {summary['total_seconds']:.1f} s; results in {args.docs / 'results.md'}, models in {args.out}/")
+        where = args.out / pipeline.REPORT if args.docs is None else args.docs
+        print(f"total {summary['total_seconds']:.1f} s; results in {where / 'results.md'}, models in {args.out}/"
+              + ("" if args.docs else f"; `python -m training report --out {args.out} --docs docs` publishes them"))
     elif args.command == "generalization":
         from training.evaluate.generalization import markdown
         summary = pipeline.run_generalization(args.out, args.docs, args.preset, args.seed, args.workers, progress)
         print(markdown(summary))
-        print(f"{summary['seconds']:.1f} s; written to {args.docs / pipeline.GENERALIZATION}")
+        print(f"{summary['seconds']:.1f} s; written to {args.out / pipeline.GENERALIZATION}")
     elif args.command == "ablation":
         print(pipeline.run_ablation(args.out, args.preset, args.seed, args.workers, progress, args.docs))
     else:

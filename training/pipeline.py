@@ -20,7 +20,12 @@ from training.train import RunResult, train
 RECORDING = "training.rrd"
 """The run's Rerun recording, written beside its exported artifacts."""
 GENERALIZATION = "generalization.json"
-"""The leave-one-family-out summary, beside docs/results.md (results.md embeds it when present)."""
+"""The leave-one-family-out summary, in the artifact directory (results.md embeds it when present)."""
+REPORT = "report"
+"""``out_dir/report/``: the run's results.md and figures/. Nothing outside ``out_dir`` is written by a run:
+the tracked docs/ change only through :func:`publish` (``python -m training report --docs docs``)."""
+PUBLISHED = ("results.md", GENERALIZATION)
+"""What :func:`publish` copies into the docs directory, beside every figure."""
 
 
 def export_dir(out_dir: Path, cfg: TrainConfig) -> Path:
@@ -86,16 +91,18 @@ def _slug(name: str) -> str:
     return name.lower().replace(" ", "_")
 
 
-def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, workers: int = 2,
+def run_all(out_dir: Path, docs_dir: Path | None = None, preset: str = "full", seed: int = 0, workers: int = 2,
             progress: bool = True) -> dict:
     """The default pipeline: data for both domains, the better protocol trained and exported to
     ``out_dir/<domain>/``, the paper protocol on both domains, the nav2d ablation, figures and
-    ``docs_dir/results.md``. Returns the summary it also writes to ``out_dir/summary.json``."""
+    ``results.md`` in ``out_dir/report/`` (and published to ``docs_dir`` when given). Returns the summary it
+    also writes to ``out_dir/summary.json``."""
     from training import ablation, jobs
     from training.evaluate import paper as evaluation
     from training.report import figures, results as report
 
-    out_dir, docs_dir = Path(out_dir), Path(docs_dir)
+    out_dir = Path(out_dir)
+    report_dir = out_dir / REPORT
     # the machine is shared: the 1-minute load average at the start says how busy it was
     load_at_start = round(os.getloadavg()[0], 2)
     stages: dict[str, float] = {}
@@ -149,14 +156,14 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
                  "gymnasium": gen.gymnasium_scores(results["reacher/grouped"].model, seed, budget),
                  "walk_styles": gen.walk_style_scores(results["nav2d/grouped"].model, seed, budget),
                  "budget": asdict(budget)}
-    lofo = Path(docs_dir) / GENERALIZATION
+    lofo = out_dir / GENERALIZATION
     if lofo.is_file():
         behaviour["leave_one_out_file"] = json.loads(lofo.read_text())
     stage("generalization")
 
     table = [ablation.row("Full model", results["nav2d/paper"].history)]
     table += [ablation.row(n, results[f"ablation/{_slug(n)}"].history) for n in rows if n != "Full model"]
-    fig_dir = docs_dir / "figures"
+    fig_dir = report_dir / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
     nav = {k: (results[k].model, data[k][1]) for k in ("nav2d/grouped", "nav2d/paper")}
     figs = [
@@ -182,19 +189,49 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
         "ablation": [asdict(r) for r in table],
         "extrapolation": {k: {kk: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v) for kk, v in ex.items()}
                           for k, ex in extrapolation.items()},
-        "figures": [str(f.relative_to(docs_dir)) for f in figs],
+        "figures": [str(f.relative_to(report_dir)) for f in figs],
         "behaviour": behaviour,
         "familiarity": familiarity,
         "stages": stages,
         "jobs": job_times,
     }
-    report.write(docs_dir / "results.md", summary)
+    report.write(report_dir / "results.md", summary)
     stage("report")
     summary["stages"] = stages
     summary["total_seconds"] = round(sum(stages.values()), 2)
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if docs_dir is not None:
+        publish(out_dir, docs_dir)
     return summary
+
+
+def publish(out_dir: Path, docs_dir: Path) -> list[Path]:
+    """``python -m training report --docs DOCS``: results.md rendered again from ``out_dir/summary.json``
+    (and the generalization matrix, when there is one), then copied with the run's figures into
+    ``docs_dir``. The one way generated docs get into the repository. Returns the files written."""
+    import shutil
+
+    from training.report import results as report
+
+    out_dir, docs_dir = Path(out_dir), Path(docs_dir)
+    summary_path = out_dir / "summary.json"
+    if not summary_path.is_file():
+        raise FileNotFoundError(f"{summary_path} does not exist; run `python -m training all --out {out_dir}` first")
+    summary = json.loads(summary_path.read_text())
+    lofo = out_dir / GENERALIZATION
+    if lofo.is_file():
+        summary.setdefault("behaviour", {})["leave_one_out_file"] = json.loads(lofo.read_text())
+    report_dir = out_dir / REPORT
+    report.write(report_dir / "results.md", summary)
+    (docs_dir / "figures").mkdir(parents=True, exist_ok=True)
+    written = []
+    for name in summary["figures"]:
+        written.append(Path(shutil.copyfile(report_dir / name, docs_dir / name)))
+    for name, source in (("results.md", report_dir / "results.md"), (GENERALIZATION, lofo)):
+        if source.is_file():
+            written.append(Path(shutil.copyfile(source, docs_dir / name)))
+    return written
 
 
 def run_one(cfg: TrainConfig, out_dir: Path) -> tuple[RunResult, Path]:
@@ -203,11 +240,11 @@ def run_one(cfg: TrainConfig, out_dir: Path) -> tuple[RunResult, Path]:
     return train_and_export(cfg, directory), directory
 
 
-def run_generalization(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, workers: int = 2,
-                       progress: bool = True) -> dict:
+def run_generalization(out_dir: Path, docs_dir: Path | None = None, preset: str = "full", seed: int = 0,
+                       workers: int = 2, progress: bool = True) -> dict:
     """The leave-one-family-out matrix (``python -m training generalization``): one reacher run per family,
-    trained without it; written to ``docs_dir/generalization.json`` (and into ``docs_dir/results.md`` when
-    ``out_dir`` holds the main run's summary) and returned."""
+    trained without it; written to ``out_dir/generalization.json`` (and into ``out_dir/report/results.md``
+    when ``out_dir`` holds the main run's summary; both published to ``docs_dir`` when given) and returned."""
     from training import jobs
     from training.data.reacher import DEFAULT
     from training.evaluate import generalization as gen
@@ -220,15 +257,21 @@ def run_generalization(out_dir: Path, docs_dir: Path, preset: str = "full", seed
     rows = [r for r, _ in done]
     summary = {"preset": preset, "seed": seed, "workers": workers, "budget": asdict(budget),
                "leave_one_out": rows[:-1], "before": rows[-1], "seconds": round(time.perf_counter() - t, 1)}
-    Path(docs_dir).mkdir(parents=True, exist_ok=True)
-    (Path(docs_dir) / GENERALIZATION).write_text(json.dumps(summary, indent=2) + "\n")
+    Path(out_dir).mkdir(parents=True, exist_ok=True)
+    (Path(out_dir) / GENERALIZATION).write_text(json.dumps(summary, indent=2) + "\n")
     # results.md embeds the matrix: write it again from the main run's summary, when there is one
     main_run = Path(out_dir) / "summary.json"
     if main_run.is_file():
         from training.report import results as report
         run = json.loads(main_run.read_text())
         run.setdefault("behaviour", {})["leave_one_out_file"] = summary
-        report.write(Path(docs_dir) / "results.md", run)
+        report.write(Path(out_dir) / REPORT / "results.md", run)
+    if docs_dir is not None:
+        if main_run.is_file():
+            publish(out_dir, docs_dir)
+        else:  # no main run to render results.md from: the matrix alone
+            Path(docs_dir).mkdir(parents=True, exist_ok=True)
+            (Path(docs_dir) / GENERALIZATION).write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 
 

@@ -1,6 +1,13 @@
-"""A training run's Rerun recording (.rrd): loss terms as series over steps, validation points in 3-D.
+"""A training run's Rerun recording (.rrd): loss terms and validation metrics as series over steps, the
+validation behaviour points in 3-D.
 
-Open it with ``.venv/bin/rerun FILE.rrd``; ``.venv/bin/rerun rrd verify FILE.rrd`` checks it.
+Series are buffered during training and written when the run closes, one ``send_columns`` call per series,
+so a file holds a few dozen chunks however many evaluations the run made (logging a row at a time made a
+chunk per row: 1,145 chunks for the full nav2d run, and Rerun's web viewer loaded them row by row). The
+points are static: the PCA view is populated at the first frame, wherever the time cursor is.
+
+Open it with ``.venv/bin/rerun FILE.rrd`` (headless: ``.venv/bin/rerun --web-viewer FILE.rrd``);
+``.venv/bin/rerun rrd verify FILE.rrd`` checks it.
 """
 
 from __future__ import annotations
@@ -14,13 +21,33 @@ import rerun.blueprint as rrb
 STEP = "step"
 """The timeline every series is logged on: optimisation steps."""
 
+ACCURACY = "val/accuracy"
+"""Where the validation description accuracy (a share, 0..1) goes: its own plot, away from the losses."""
+
 
 def blueprint() -> rrb.Blueprint:
-    return rrb.Blueprint(rrb.Horizontal(
-        rrb.Vertical(rrb.TimeSeriesView(origin="/train", name="training loss terms"),
-                     rrb.TimeSeriesView(origin="/val", name="validation metrics")),
-        rrb.Spatial3DView(origin="/embedding", name="validation behaviour points (PCA)"),
-    ))
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin="/train", name="training loss terms (per step, averaged between evaluations)"),
+                rrb.TimeSeriesView(origin="/val", contents=["+ /val/**", f"- /{ACCURACY}"],
+                                   name="validation losses"),
+                rrb.TimeSeriesView(origin=f"/{ACCURACY}", name="validation description accuracy (0..1)",
+                                   axis_y=rrb.ScalarAxis(range=(0.0, 1.0))),
+                row_shares=[2, 2, 1]),
+            rrb.Spatial3DView(origin="/embedding", name="validation behaviour points (PCA of the best checkpoint)"),
+            column_shares=[3, 2]),
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(state="collapsed", timeline=STEP),
+    )
+
+
+def entity(prefix: str, name: str) -> str:
+    """``val/desc_accuracy`` goes to its own plot; every other series is ``prefix/name``."""
+    if prefix == "val" and name.endswith("accuracy"):
+        return ACCURACY
+    return f"{prefix}/{name[4:] if prefix == 'val' and name.startswith('val_') else name}"
 
 
 class Recorder:
@@ -28,19 +55,32 @@ class Recorder:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         self.path = path
-        self.stream = rr.RecordingStream("nudge_training", recording_id=run_name)
-        # saving first streams everything logged afterwards into the file
-        self.stream.save(str(path), default_blueprint=blueprint())
+        self.run_name = run_name
+        # entity -> ([steps], [values]), written as one column each at close()
+        self._series: dict[str, tuple[list[int], list[float]]] = {}
+        self._points: np.ndarray | None = None
 
     def scalars(self, step: int, prefix: str, values: dict[str, float]) -> None:
-        self.stream.set_time(STEP, sequence=step)
         for name, v in values.items():
-            self.stream.log(f"{prefix}/{name}", rr.Scalars(float(v)))
+            steps, vals = self._series.setdefault(entity(prefix, name), ([], []))
+            steps.append(int(step))
+            vals.append(float(v))
 
     def points(self, step: int, points3: np.ndarray) -> None:
-        self.stream.set_time(STEP, sequence=step)
-        self.stream.log("embedding/validation", rr.Points3D(np.asarray(points3, np.float32), radii=0.02))
+        """The validation points of the checkpoint at ``step`` (the best one), shown from the first frame."""
+        self._points = np.asarray(points3, np.float32)
 
     def close(self) -> None:
-        self.stream.flush()
-        self.stream.disconnect()
+        stream = rr.RecordingStream("nudge_training", recording_id=self.run_name)
+        stream.set_log_time_enabled(False)
+        # saving first streams everything logged afterwards into the file
+        stream.save(str(self.path), default_blueprint=blueprint())
+        stream.send_recording_name(self.run_name)
+        for name, (steps, vals) in self._series.items():
+            stream.log(name, rr.SeriesLines(names=name.split("/")[-1]), static=True)
+            stream.send_columns(name, indexes=[rr.TimeColumn(STEP, sequence=np.asarray(steps, np.int64))],
+                                columns=rr.Scalars.columns(scalars=np.asarray(vals, np.float64)))
+        if self._points is not None:
+            stream.log("embedding/validation", rr.Points3D(self._points, radii=0.02), static=True)
+        stream.flush()
+        stream.disconnect()

@@ -10,12 +10,17 @@ from nudge.manifest import load
 from training.__main__ import main
 
 
-def test_cli_all_tiny(tmp_path, capsys):
+def test_cli_all_tiny(tmp_path, capsys, monkeypatch):
     out, docs = tmp_path / "artifacts", tmp_path / "docs"
-    assert main(["all", "--preset", "tiny", "--out", str(out), "--docs", str(docs), "--no-progress",
-                 "--workers", "1"]) == 0
+    monkeypatch.chdir(tmp_path)  # where a default docs/ would land
+    assert main(["all", "--preset", "tiny", "--out", str(out), "--no-progress", "--workers", "1"]) == 0
     printed = capsys.readouterr().out
     assert "Ablation" in printed and "Stage times" in printed and "generalization" in printed
+    # the run writes nothing outside its artifact directory: tracked docs change only by `report`
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["artifacts"]
+    assert (out / "report" / "results.md").is_file()
+    assert main(["report", "--out", str(out), "--docs", str(docs)]) == 0
+    assert "wrote" in capsys.readouterr().out
     for domain in ("nav2d", "reacher"):
         m = load(out / domain)
         assert m.training["config"]["protocol"] == "grouped"

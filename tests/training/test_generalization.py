@@ -29,14 +29,16 @@ def _check_scores(s: dict, where: str) -> None:
 def test_generalization_program(tmp_path):
     docs = tmp_path / "docs"
     r = subprocess.run([sys.executable, "-m", "training", "generalization", "--preset", "tiny", "--docs", str(docs),
-                        "--workers", "2", "--no-progress"], cwd=REPO, capture_output=True, text=True, timeout=300)
+                        "--out", str(tmp_path / "out"), "--workers", "2", "--no-progress"], cwd=REPO,
+                       capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-3000:]
     rows = [line for line in r.stdout.splitlines() if line.startswith("| ")]
     named = [line.split("|")[1].strip() for line in rows]
     for family in DEFAULT:
         assert named.count(family) == 1, f"{family} rows in the table: {named.count(family)}\n{r.stdout}"
-    assert str(docs / "generalization.json") in r.stdout
+    assert str(tmp_path / "out" / "generalization.json") in r.stdout
     summary = json.loads((docs / "generalization.json").read_text())
+    assert summary == json.loads((tmp_path / "out" / "generalization.json").read_text())
     assert summary["preset"] == "tiny" and summary["workers"] == 2  # the worker pool is exercised here
     loo = summary["leave_one_out"]
     assert [row["family"] for row in loo] == list(DEFAULT)
