@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job, end to end: set up, train and export both domains if no models are there, start the
-# service on 127.0.0.1:50051 in the background, and run the CLI demo against it.
+# service on 127.0.0.1:$PORT (default 50051) in the background, and run the CLI demo against it.
 #   bash deploy/up.sh            # as above
+#   PORT=50061 bash deploy/up.sh # another port (the printed hints follow it)
 #   RETRAIN=1 bash deploy/up.sh  # train again even if models exist
 # Stop the service with: bash deploy/down.sh
 set -euo pipefail
@@ -34,10 +35,13 @@ for _ in $(seq 1 100); do
 done
 "$PY" clients/cli.py --target "127.0.0.1:$PORT" health
 
-echo "[up] demo: python clients/cli.py adjust --feedback \"reach higher\""
+echo "[up] demo: .venv/bin/python clients/cli.py --target 127.0.0.1:$PORT adjust --feedback \"reach higher\""
 "$PY" clients/cli.py --target "127.0.0.1:$PORT" adjust --feedback "reach higher"
 echo
+T="--target 127.0.0.1:$PORT"
 echo "[up] the service keeps running on 127.0.0.1:$PORT; try:"
-echo "       python clients/cli.py info"
-echo "       python clients/cli.py adjust --feedback \"move down and to the left\""
-echo "     open a recording: .venv/bin/rerun recordings/<file>.rrd ; stop the service: bash deploy/down.sh"
+echo "       .venv/bin/python clients/cli.py $T info"
+echo "       .venv/bin/python clients/cli.py $T adjust --feedback \"move down and to the left\" --save adjust.rrd"
+echo "     view a recording: .venv/bin/rerun adjust.rrd (with a display), or headless:"
+echo "       .venv/bin/rerun --web-viewer --bind 127.0.0.1 --web-viewer-port 9090 adjust.rrd   # open the URL it prints"
+echo "     stop the service: bash deploy/down.sh"

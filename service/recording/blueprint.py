@@ -37,7 +37,8 @@ def blueprint(domain: Domain, kind: str) -> rrb.Blueprint:
         rrb.Horizontal(_plane_view(domain), side, column_shares=[3, 2]),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(state="expanded", timeline=LAMBDA if kind == "extrapolate" else STEP),
+        # collapsed: the play bar and the cursor, without the streams tree that took a third of the window
+        rrb.TimePanel(state="collapsed", timeline=LAMBDA if kind == "extrapolate" else STEP),
     )
 
 
@@ -52,7 +53,7 @@ def _plane_view(domain: Domain) -> rrb.Spatial2DView:
     margin = 0.08 * size
     return rrb.Spatial2DView(
         origin="/", contents=f"+ /{PLANE}/**", name=f"{domain.name} plane ({domain.display_unit})",
-        visual_bounds=rrb.VisualBounds2D(x_range=[lo[0] - margin, hi[0] + (LEGEND_ROW + LEGEND_WIDTH) * size],
+        visual_bounds=rrb.VisualBounds2D(x_range=[lo[0] - margin, hi[0] + (LEGEND_WIDTH + LEGEND_ROW) * size],
                                          y_range=[-hi[1] - margin, -lo[1] + margin]))
 
 

@@ -58,16 +58,19 @@ def log_legend(rec: rr.RecordingStream, domain: Domain, entries: Sequence[tuple[
     label sits on the data or on another label. ``entries``: (text, colour), top to bottom."""
     outline = domain.workspace()
     lo, hi = outline.min(axis=0), outline.max(axis=0)
-    row = LEGEND_ROW * float((hi - lo).max())
-    x = hi[0] + row
+    size = float((hi - lo).max())
+    row = LEGEND_ROW * size
+    # labels are drawn centred under their dot: the column's middle, half the legend's width right of the edge
+    x = hi[0] + 0.5 * LEGEND_WIDTH * size
     positions = [(x, hi[1] - k * row) for k in range(len(entries))]
     rec.log(f"{PLANE}/legend", rr.Points2D(positions, colors=[c for _, c in entries], radii=[-6.0],
                                            labels=[t for t, _ in entries], show_labels=True), static=True)
 
 
 LEGEND_ROW = 0.09
-"""Legend rows apart, as a share of the workspace's size; the plane view makes room for LEGEND_WIDTH."""
-LEGEND_WIDTH = 0.9
+"""Legend rows apart, as a share of the workspace's size."""
+LEGEND_WIDTH = 0.8
+"""The legend column's width right of the workspace, as a share of its size (the plane view makes room)."""
 
 
 def log_path(rec: rr.RecordingStream, domain: Domain, name: str, trajectory: np.ndarray, *,

@@ -1,0 +1,273 @@
+"""Pictures of what a person sees: each kind of recording opened in Rerun's web viewer, under headless
+Chromium, saved as PNG (docs/screenshots/).
+
+    python tools/screenshot_recordings.py                       # artifacts/ -> docs/screenshots/
+    python tools/screenshot_recordings.py --files a.rrd b.rrd --out /tmp/shots   # any recordings
+
+Without ``--files`` it makes the recordings as a caller would: starts the service on the given artifacts
+(loopback, a free port), calls Adjust (reacher and nav2d), Describe and Extrapolate with ``record``, copies
+each file back with FetchRecording, and takes the run's training recording (``ARTIFACTS/reacher/training.rrd``).
+Each file is served by ``rerun --web-viewer`` on loopback and opened by Chromium (Debian's ``chromium``:
+``apt-get install -y chromium``), which renders WebGL in software with ``--use-angle=swiftshader
+--enable-unsafe-swiftshader``. A picture is taken once two captures a few seconds apart are the same and
+not blank (software rendering takes from about 10 to 60 s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import contextlib
+import io
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.parse
+import urllib.request
+from dataclasses import dataclass
+from pathlib import Path
+
+if __package__ in (None, ""):  # run as a script: make the repository importable
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np
+
+from tools.server_process import ROOT, ServerProcess, free_port
+
+WINDOW = (1600, 1000)
+"""The browser's viewport, CSS pixels: a laptop screen."""
+
+
+@dataclass(frozen=True)
+class Shot:
+    # the picture's file
+    path: Path
+    # seconds from opening the page to a stable picture
+    seconds: float
+    # distinct colours in the picture: a blank or half-loaded page has a handful
+    colours: int
+    # False when no two captures agreed before the time ran out
+    stable: bool
+
+
+def chromium() -> str | None:
+    """The Chromium executable, or None when it is not installed."""
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        found = shutil.which(name)
+        if found:
+            return found
+    return None
+
+
+def rerun_cli() -> str:
+    exe = Path(sys.executable).with_name("rerun")
+    return str(exe) if exe.is_file() else (shutil.which("rerun") or "rerun")
+
+
+def _wait_port(port: int, timeout: float, proc: subprocess.Popen) -> None:
+    import socket
+
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            raise RuntimeError(f"{proc.args[0]} exited with status {proc.returncode} before listening on {port}")
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.1)
+    raise RuntimeError(f"nothing listens on 127.0.0.1:{port} after {timeout:.0f} s")
+
+
+class WebViewer:
+    """``rerun --web-viewer FILE`` on loopback ports; :attr:`url` opens the file in the viewer."""
+
+    def __init__(self, rrd: Path, log: Path):
+        self.grpc_port, self.web_port = free_port(), free_port()
+        self._log = log.open("w")
+        self.proc = subprocess.Popen(
+            [rerun_cli(), "--web-viewer", "--bind", "127.0.0.1", "--port", str(self.grpc_port),
+             "--web-viewer-port", str(self.web_port), str(rrd)],
+            stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        _wait_port(self.web_port, 30, self.proc)
+        _wait_port(self.grpc_port, 30, self.proc)
+
+    @property
+    def url(self) -> str:
+        source = urllib.parse.quote(f"rerun+http://127.0.0.1:{self.grpc_port}/proxy", safe="")
+        return f"http://127.0.0.1:{self.web_port}/?url={source}"
+
+    def close(self) -> None:
+        self.proc.terminate()
+        try:
+            self.proc.wait(10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+        self._log.close()
+
+    def __enter__(self) -> "WebViewer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class Browser:
+    """Headless Chromium driven over the DevTools protocol (one page, reused for every picture)."""
+
+    def __init__(self, executable: str, workdir: Path):
+        from websockets.sync.client import connect
+
+        port = free_port()
+        self._log = (workdir / "chromium.log").open("w")
+        self.proc = subprocess.Popen(
+            [executable, "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+             "--hide-scrollbars", "--no-first-run", "--mute-audio", f"--window-size={WINDOW[0]},{WINDOW[1]}",
+             f"--user-data-dir={workdir / 'chromium-profile'}", f"--remote-debugging-port={port}",
+             "--remote-allow-origins=*", "about:blank"],
+            stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        page = self._page(port)
+        self._stack = contextlib.ExitStack()
+        self._ws = self._stack.enter_context(connect(page, max_size=None, open_timeout=30))
+        self._id = 0
+        self.call("Emulation.setDeviceMetricsOverride", width=WINDOW[0], height=WINDOW[1], deviceScaleFactor=1,
+                  mobile=False)
+
+    def _page(self, port: int, timeout: float = 30.0) -> str:
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/json", timeout=2) as r:
+                    pages = [t for t in json.load(r) if t.get("type") == "page"]
+                if pages:
+                    return pages[0]["webSocketDebuggerUrl"]
+            except OSError:
+                pass
+            if self.proc.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError(f"chromium gave no DevTools page on port {port} (log: {self._log.name})")
+            time.sleep(0.2)
+
+    def call(self, method: str, **params) -> dict:
+        self._id += 1
+        self._ws.send(json.dumps({"id": self._id, "method": method, "params": params}))
+        while True:
+            message = json.loads(self._ws.recv(timeout=60))
+            if message.get("id") == self._id:
+                if "error" in message:
+                    raise RuntimeError(f"{method}: {message['error']}")
+                return message.get("result", {})
+
+    def capture(self) -> bytes:
+        return base64.b64decode(self.call("Page.captureScreenshot", format="png")["data"])
+
+    def shoot(self, url: str, path: Path, min_wait: float = 8.0, max_wait: float = 120.0,
+              every: float = 4.0) -> Shot:
+        """Open ``url``; save the first picture that is not blank and equals the one before it."""
+        self.call("Page.navigate", url=url)
+        start = time.monotonic()
+        time.sleep(min_wait)
+        previous, png, stable = None, b"", False
+        while time.monotonic() - start < max_wait:
+            png = self.capture()
+            if png == previous and colours(png) > 64:
+                stable = True
+                break
+            previous = png
+            time.sleep(every)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(png)
+        return Shot(path, round(time.monotonic() - start, 1), colours(png), stable)
+
+    def close(self) -> None:
+        try:
+            self._stack.close()
+        finally:
+            self.proc.terminate()
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+            self._log.close()
+
+
+def pixels(png: bytes) -> np.ndarray:
+    """(H, W, 3) uint8 of a PNG."""
+    import imageio.v3 as iio
+
+    return np.asarray(iio.imread(io.BytesIO(png)))[..., :3]
+
+
+def colours(png: bytes) -> int:
+    """Distinct colours of a picture (a blank page has one, a loading one a few)."""
+    p = pixels(png).reshape(-1, 3)
+    return len(np.unique(p[:: max(1, len(p) // 200_000)], axis=0))
+
+
+def share_near(png: bytes, rgb, tolerance: int = 30) -> float:
+    """Share of the picture's pixels within ``tolerance`` (per channel) of the colour ``rgb``."""
+    p = pixels(png).astype(np.int16)
+    return float((np.abs(p - np.asarray(rgb[:3], np.int16)).max(axis=-1) <= tolerance).mean())
+
+
+def make_recordings(artifacts: Path, workdir: Path) -> dict[str, Path]:
+    """{name: .rrd} of every kind, made through the service as a caller makes them and fetched back."""
+    from clients.client import NudgeClient
+    from clients.examples import example_trajectory
+
+    calls = {
+        "adjust-reacher": lambda c: c.adjust(example_trajectory("reacher"), "reach higher", verify=True, record=True),
+        "adjust-nav2d": lambda c: c.adjust(example_trajectory("nav2d"), "move 7 right and 3 down", domain="nav2d",
+                                           verify=True, record=True),
+        "describe-reacher": lambda c: c.describe(example_trajectory("reacher"), example_trajectory("reacher", "after"),
+                                                 record=True),
+        "extrapolate-reacher": lambda c: c.extrapolate(example_trajectory("reacher"), "move right",
+                                                       lambdas=[0, 1, 2, 3, 4], verify=True, record=True),
+    }
+    files = {}
+    with ServerProcess(artifacts, workdir / "server-recordings") as server, NudgeClient(server.target, timeout=60) as c:
+        for name, make in calls.items():
+            files[name] = workdir / f"{name}.rrd"
+            c.fetch_recording(make(c).recording, files[name])
+    training = Path(artifacts) / "reacher" / "training.rrd"
+    if training.is_file():
+        files["training-reacher"] = Path(shutil.copyfile(training, workdir / "training-reacher.rrd"))
+    return files
+
+
+def screenshot(files: dict[str, Path], out: Path, workdir: Path, max_wait: float = 120.0) -> list[Shot]:
+    exe = chromium()
+    if exe is None:
+        raise RuntimeError("no chromium on PATH; install Debian's: apt-get update && apt-get install -y chromium")
+    browser = Browser(exe, workdir)
+    try:
+        shots = []
+        for name, rrd in files.items():
+            with WebViewer(rrd, workdir / f"viewer-{name}.log") as viewer:
+                shots.append(browser.shoot(viewer.url, out / f"{name}.png", max_wait=max_wait))
+        return shots
+    finally:
+        browser.close()
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--artifacts", type=Path, default=ROOT / "artifacts", help="the models to record with")
+    p.add_argument("--files", type=Path, nargs="*", help="screenshot these .rrd files instead")
+    p.add_argument("--out", type=Path, default=ROOT / "docs" / "screenshots", help="where the PNGs go")
+    p.add_argument("--max-wait", type=float, default=120.0, help="seconds per picture at most")
+    a = p.parse_args(argv)
+    with tempfile.TemporaryDirectory(prefix="nudge-shots-") as tmp:
+        workdir = Path(tmp)
+        files = {f.stem: f for f in a.files} if a.files else make_recordings(a.artifacts, workdir)
+        shots = screenshot(files, a.out, workdir, a.max_wait)
+    for s in shots:
+        print(f"{s.path}  {s.seconds:6.1f} s  {s.colours:6d} colours  {'stable' if s.stable else 'NOT STABLE'}")
+    return 0 if all(s.stable for s in shots) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
