@@ -2,9 +2,11 @@
 
 Entity tree (the blueprint in ``service.recording.blueprint`` shows one view per subtree):
 
-- ``plane/...``: the domain's plane in its units (``Domain.plane_unit``: reacher metres, nav2d arena units).
-  ``plane`` carries a y-flip transform, because Rerun's 2D view draws y downwards and ignores
-  ViewCoordinates (rerun issue #1387); the logged values stay in physical coordinates, y up.
+- ``plane/...``: the domain's plane. Values are logged in its units (``Domain.plane_unit``: reacher metres,
+  nav2d arena units); ``plane`` carries a transform that shows them in the CLI's units
+  (``Domain.display_scale``: reacher cm, nav2d cells) with y flipped, because Rerun's 2D view draws y
+  downwards and ignores ViewCoordinates (rerun issue #1387). ``plane/legend`` names the colours, right of
+  the workspace; nothing on the data is labelled, so no label covers another.
   ``plane/<name>/path`` is a path (static), ``plane/<name>/position`` the current position per step and
   ``plane/<name>/arm`` the body's links (``Domain.links``: the reacher's arm) (shoulder -> elbow -> fingertip) per step, on the time lines
   ``step`` (state index) and ``time`` (seconds, step x layout.dt).
