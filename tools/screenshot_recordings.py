@@ -20,7 +20,9 @@ import base64
 import contextlib
 import io
 import json
+import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -67,6 +69,31 @@ def rerun_cli() -> str:
     return str(exe) if exe.is_file() else (shutil.which("rerun") or "rerun")
 
 
+def _start(args: list[str], log) -> subprocess.Popen:
+    """A child in its own process group: ``rerun`` is a launcher whose viewer is a grandchild, and Chromium
+    runs a dozen helpers; :func:`_stop` ends them all."""
+    return subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                            start_new_session=True)
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    for sig, wait in ((signal.SIGTERM, 10), (signal.SIGKILL, 10)):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            break
+        try:
+            proc.wait(wait)
+        except subprocess.TimeoutExpired:
+            continue
+        # the leader is gone; its group may not be yet
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        break
+
+
 def _wait_port(port: int, timeout: float, proc: subprocess.Popen) -> None:
     import socket
 
@@ -87,12 +114,14 @@ class WebViewer:
     def __init__(self, rrd: Path, log: Path):
         self.grpc_port, self.web_port = free_port(), free_port()
         self._log = log.open("w")
-        self.proc = subprocess.Popen(
-            [rerun_cli(), "--web-viewer", "--bind", "127.0.0.1", "--port", str(self.grpc_port),
-             "--web-viewer-port", str(self.web_port), str(rrd)],
-            stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
-        _wait_port(self.web_port, 30, self.proc)
-        _wait_port(self.grpc_port, 30, self.proc)
+        self.proc = _start([rerun_cli(), "--web-viewer", "--bind", "127.0.0.1", "--port", str(self.grpc_port),
+                            "--web-viewer-port", str(self.web_port), str(rrd)], self._log)
+        try:
+            _wait_port(self.web_port, 30, self.proc)
+            _wait_port(self.grpc_port, 30, self.proc)
+        except BaseException:
+            self.close()
+            raise
 
     @property
     def url(self) -> str:
@@ -100,12 +129,7 @@ class WebViewer:
         return f"http://127.0.0.1:{self.web_port}/?url={source}"
 
     def close(self) -> None:
-        self.proc.terminate()
-        try:
-            self.proc.wait(10)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
+        _stop(self.proc)
         self._log.close()
 
     def __enter__(self) -> "WebViewer":
@@ -123,15 +147,17 @@ class Browser:
 
         port = free_port()
         self._log = (workdir / "chromium.log").open("w")
-        self.proc = subprocess.Popen(
+        self.proc = _start(
             [executable, "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
              "--hide-scrollbars", "--no-first-run", "--mute-audio", f"--window-size={WINDOW[0]},{WINDOW[1]}",
              f"--user-data-dir={workdir / 'chromium-profile'}", f"--remote-debugging-port={port}",
-             "--remote-allow-origins=*", "about:blank"],
-            stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
-        page = self._page(port)
+             "--remote-allow-origins=*", "about:blank"], self._log)
         self._stack = contextlib.ExitStack()
-        self._ws = self._stack.enter_context(connect(page, max_size=None, open_timeout=30))
+        try:
+            self._ws = self._stack.enter_context(connect(self._page(port), max_size=None, open_timeout=30))
+        except BaseException:
+            self.close()
+            raise
         self._id = 0
         self.call("Emulation.setDeviceMetricsOverride", width=WINDOW[0], height=WINDOW[1], deviceScaleFactor=1,
                   mobile=False)
@@ -185,12 +211,7 @@ class Browser:
         try:
             self._stack.close()
         finally:
-            self.proc.terminate()
-            try:
-                self.proc.wait(10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
+            _stop(self.proc)
             self._log.close()
 
 

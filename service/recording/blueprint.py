@@ -23,7 +23,8 @@ def blueprint(domain: Domain, kind: str) -> rrb.Blueprint:
     if kind not in KINDS:
         raise ValueError(f"no layout for recording kind {kind!r}; kinds are {KINDS}")
     if kind == "describe":
-        words = rrb.Horizontal(*(rrb.BarChartView(origin=f"{WORDS}/{g.name}", name=f"words: {g.name}")
+        words = rrb.Horizontal(*(rrb.BarChartView(origin=f"{WORDS}/{g.name}",
+                                                  name=f"P(word) of {g.name}: {g.words[0]} … 0 = none … {g.words[-1]}")
                                  for g in domain.vocab.groups))
         side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/description", name="description"),
                             words, row_shares=[3, 2, 2])

@@ -213,7 +213,8 @@ def words_table(words: Mapping[str, str]) -> str:
 
 
 def log_distributions(rec: rr.RecordingStream, domain: Domain, distributions: Mapping[str, np.ndarray]) -> str:
-    """A bar chart per word group (bar k = word k of the group); returns the same as a markdown table."""
+    """A bar chart per word group (word k of the group at k minus the index of "none"); returns the most
+    likely words as markdown."""
     lines = []
     for g in domain.vocab.groups:
         if g.name not in distributions:
@@ -222,7 +223,11 @@ def log_distributions(rec: rr.RecordingStream, domain: Domain, distributions: Ma
         p = np.asarray(distributions[g.name], np.float32)
         if p.shape != (len(g.words),):
             raise InvalidInput(f"the distribution of group {g.name!r} has shape {p.shape}; expected ({len(g.words)},)")
-        rec.log(f"{WORDS}/{g.name}", rr.BarChart(p, color=COLORS["adjusted"]), static=True)
+        # bars at signed positions, "none" at 0: the chart reads as a direction (nav2d: cells)
+        zero = g.words.index("none") if "none" in g.words else 0
+        rec.log(f"{WORDS}/{g.name}", rr.BarChart(p, color=COLORS["adjusted"],
+                                                 abscissa=np.arange(len(g.words), dtype=np.float64) - zero),
+                static=True)
         top = np.argsort(p)[::-1][:5]
         lines.append(f"**{g.name}**: " + ", ".join(f"{g.words[k]} {p[k]:.2f}" for k in top))
     return "\n\n".join(lines)
