@@ -226,6 +226,12 @@ class NudgeClient:
                                     decoding=_decoding(decoding), **_feedback(feedback))
         return self._call("Extrapolate", self._stub.Extrapolate, req, _items(R.extrapolate_of), side_effect=record)
 
+    def fetch_recording(self, name: str, path, *, max_bytes: int = 256 * 1024 * 1024) -> int:
+        """Copy the recording ``name`` (a response's ``recording``) from the server to the local file
+        ``path``; returns its size. The file is written whole or not at all (a temporary name, renamed
+        when every piece has come), and the server's stated size must match what came."""
+        return fetch_to_file(self, name, path, max_bytes)
+
     # ---- plumbing ----------------------------------------------------------------------------------------
 
     def _tensor(self, array, what: str) -> pb.Tensor:
@@ -264,6 +270,39 @@ def _pem(value: bytes | str | Path | None) -> bytes | None:
     if value is None or isinstance(value, bytes):
         return value
     return Path(value).read_bytes()
+
+
+def fetch_to_file(client: NudgeClient, name: str, path, max_bytes: int) -> int:
+    """:meth:`NudgeClient.fetch_recording`: one server-streaming call under the client's deadline (not
+    retried: a half-received file is not resumed)."""
+    path = Path(path)
+    partial = path.with_name(f".{path.name}.part")
+
+    def failed(code: grpc.StatusCode, details: str) -> NudgeClientError:
+        return NudgeClientError(code, details, method="FetchRecording", target=client.target)
+
+    received, total = 0, None
+    try:
+        with partial.open("wb") as f:
+            try:
+                for piece in client._stub.FetchRecording(pb.FetchRecordingRequest(name=name), timeout=client.timeout):
+                    total = piece.total_bytes if total is None else total
+                    if total > max_bytes:
+                        raise failed(grpc.StatusCode.RESOURCE_EXHAUSTED,
+                                     f"recording {name} holds {total} bytes; at most {max_bytes} are accepted")
+                    if piece.offset != received or received + len(piece.data) > total:
+                        raise failed(grpc.StatusCode.DATA_LOSS, f"recording {name}: a piece at byte {piece.offset} "
+                                     f"after {received} of {total} bytes")
+                    f.write(piece.data)
+                    received += len(piece.data)
+            except grpc.RpcError as e:
+                raise failed(e.code(), e.details() or "") from None
+        if total is None or received != total:
+            raise failed(grpc.StatusCode.DATA_LOSS, f"recording {name}: {received} of {total} bytes came")
+        partial.replace(path)
+        return received
+    finally:
+        partial.unlink(missing_ok=True)
 
 
 def _decoding(name: str) -> int:

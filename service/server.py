@@ -77,7 +77,8 @@ class Server:
         self.config = config.validate()
         self.health = Health()
         self.admission = limits.Admission(config.max_concurrent_rpcs, config.threads)
-        self.servicer = NudgeServicer(config.max_message_bytes, self.admission.stopping, config.max_batch)
+        self.servicer = NudgeServicer(config.max_message_bytes, self.admission.stopping, config.max_batch,
+                                       recordings=config.recordings)
         self.recorder: DeferredRecorder | None = None
         self.stopped = threading.Event()
         self.metrics = metrics.for_server(config)

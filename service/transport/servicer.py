@@ -10,25 +10,30 @@ from __future__ import annotations
 
 import threading
 from importlib.metadata import version
+from pathlib import Path
 
 from nudge import wire
 from nudge.domains import DEFAULT_DOMAIN
-from nudge.errors import InvalidInput
+from nudge.errors import InvalidInput, NudgeError
 from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc as pb_grpc
 from service.engine import Engine, NotReady
+from service.recording import fetch
 from service.transport import messages
 from service.transport.status import status_handler
 
 
 class NudgeServicer(pb_grpc.NudgeServicer):
-    def __init__(self, max_message_bytes: int, stopping: threading.Event | None = None, max_batch: int = 64):
+    def __init__(self, max_message_bytes: int, stopping: threading.Event | None = None, max_batch: int = 64,
+                 recordings: Path | None = None):
         self.engine: Engine | None = None
         self.info: pb.InfoResponse | None = None
         self.max_message_bytes = max_message_bytes
         self.max_batch = max_batch
         # set when the shutdown grace is over: calls stop at their next check and answer UNAVAILABLE
         self.stopping = stopping or threading.Event()
+        # the directory FetchRecording reads from (None: it answers FAILED_PRECONDITION)
+        self.recordings = recordings
 
     def alive(self, context):
         """The engine's Alive for one call: its client still waits and the server is not stopping."""
@@ -137,6 +142,16 @@ class NudgeServicer(pb_grpc.NudgeServicer):
 
     def Echo(self, request, context):
         return pb.EchoResponse(payload=request.payload)
+
+    @status_handler
+    def FetchRecording(self, request, context):
+        # the name, the file and its size are checked here, before the first piece, so that every refusal
+        # leaves through status_handler; the pieces are then read as the client takes them
+        if self.recordings is None:
+            raise NudgeError("this server keeps no recordings")
+        path = fetch.resolve(self.recordings, request.name)
+        size, pieces = fetch.pieces(path, piece_bytes=min(fetch.PIECE_BYTES, self.max_message_bytes // 2))
+        return (pb.RecordingPiece(data=data, offset=offset, total_bytes=size) for offset, data in pieces)
 
 
 def batched(s, x) -> bool:

@@ -184,3 +184,24 @@ def test_strict_exits_1_exactly_when_verification_failed(target, tmp_path, feedb
     failed = next(line for line in strict.stdout.splitlines() if line.startswith("verified")).split()[1] \
         .startswith("FAILED")
     assert loose.returncode == 0 and strict.returncode == (1 if failed else 0), strict.stdout
+
+
+# --- --save: a recording copied to the caller -----------------------------------------------------------
+
+@pytest.mark.parametrize("command", [("adjust", "--feedback", "reach higher"), ("describe",),
+                                     ("extrapolate", "--feedback", "move right", "--lambdas", "0,1")])
+def test_save_copies_the_recording_here(target, server, tmp_path, command):
+    from rerun.chunk import RrdReader
+
+    r = cli(*command, "--save", "call.rrd", "--json", "--target", target, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    data = json.loads(r.stdout)
+    assert data["saved_recording"] == "call.rrd"
+    on_server = server.recordings / Path(data["recording"]).name
+    assert (tmp_path / "call.rrd").read_bytes() == on_server.read_bytes()
+    assert len(RrdReader(tmp_path / "call.rrd").recordings()) == 1
+
+
+def test_save_without_a_recording_exits_2(target, tmp_path):
+    r = cli("adjust", "--feedback", "reach higher", "--no-record", "--save", "x.rrd", "--target", target, cwd=tmp_path)
+    assert r.returncode == 2 and "drop --no-record" in r.stderr and not (tmp_path / "x.rrd").exists()
