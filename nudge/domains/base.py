@@ -60,6 +60,8 @@ class Domain(ABC):
     rmse_scale: float
     # largest Execution.rmse that still verifies; None where following cannot fail (a walk on the grid)
     tracking_rmse_max: float | None = None
+    # moves carry a size in the text ("move 7 right": nav2d) rather than being one fixed step scaled by λ
+    sized_moves: bool = False
 
     @abstractmethod
     def consistency(self, trajectories: np.ndarray) -> np.ndarray:
@@ -75,6 +77,11 @@ class Domain(ABC):
     @abstractmethod
     def parse(self, text: str) -> Label:
         """Feedback text -> label; raises InvalidInput / UnknownWord."""
+
+    @abstractmethod
+    def label_of_moves(self, moves) -> Label:
+        """The moves a text names (``nudge.feedback.Move``, at most one per axis) -> their label; what
+        :meth:`parse` does after reading the words, shared with the free-text reader."""
 
     @abstractmethod
     def render(self, label: Label) -> str:

@@ -69,10 +69,14 @@ class Nav2D(Domain):
     rmse_unit = "cells"
     rmse_scale = 1.0 / CELL
     tracking_rmse_max = None
+    sized_moves = True
 
     def parse(self, text: str) -> Label:
+        return self.label_of_moves(read_moves(text, with_numbers=True, example=self.examples[0]))
+
+    def label_of_moves(self, moves) -> Label:
         cells = {"x": 0, "y": 0}
-        for m in read_moves(text, with_numbers=True, example=self.examples[0]):
+        for m in moves:
             count = 1 if m.count is None else m.count
             if count > GRID - 1:
                 raise InvalidInput(f"{count} cells {m.direction} is more than the grid allows (at most {GRID - 1})")

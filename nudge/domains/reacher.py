@@ -106,8 +106,11 @@ class Reacher(Domain):
     tracking_rmse_max = 0.05
 
     def parse(self, text: str) -> Label:
+        return self.label_of_moves(read_moves(text, with_numbers=False, example=self.examples[0]))
+
+    def label_of_moves(self, moves) -> Label:
         words = {"x": "none", "y": "none"}
-        for m in read_moves(text, with_numbers=False, example=self.examples[0]):
+        for m in moves:
             words[AXIS_OF[m.direction]] = m.direction
         return tuple(g.words.index(words[g.name]) for g in self.vocab.groups)
 

@@ -1,0 +1,371 @@
+"""Reading feedback as people and language models write it: the rules around the grammar.
+
+The grammar (:mod:`nudge.feedback`) reads a fixed word list exactly and stays the first, exact path. Text
+it cannot read goes through these rules, which split it and take out what the grammar has no words for:
+
+1. **Clauses**: ``,`` ``;`` ``.`` and the words "and", "then", "but", "plus" split a text ("higher, and a
+   bit to the left" is two clauses). Each clause gets one direction; clauses on the same axis must agree.
+2. **Context**: "the opposite way", "undo that", "as before" refer to an earlier feedback, which a
+   stateless server does not have: rejected, saying so (:data:`NEEDS_CONTEXT`).
+3. **Numbers** (domains whose moves have sizes, nav2d): digits, number words up to thirty, "a couple", "a
+   few", and relative phrases ("a bit more than 5" = 6, :data:`nudge.magnitude.RELATIVE`).
+4. **Size words** -> a size class and λ (:mod:`nudge.magnitude`).
+5. **Corrections** reverse the clause's direction: "less to the right" is left (a small move unless a size
+   is named), "you went too high" and "overshot to the left" are down and right (:data:`REVERSING`).
+6. **Negation**: "don't go left" says what not to do; it is dropped when another clause names a
+   direction ("not left, right"), and rejected when it is all the text says.
+7. What is left of a clause is its **direction phrase**, read by :func:`lexicon_direction` when every word
+   is a direction word or a filler (after correcting typos of direction words), else by the sentence
+   encoder (``service.text_encoder``), which the caller hands in as ``read_phrase``.
+
+Bounded cost: a text of more than :data:`MAX_WORDS` words or :data:`MAX_CLAUSES` clauses is rejected
+before anything is encoded.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from dataclasses import dataclass, field
+from typing import Callable
+
+from nudge import magnitude as mag
+from nudge.errors import InvalidInput
+from nudge.feedback import FILLER, NUMBER_WORDS, STAY, SYNONYMS, Move
+
+MAX_WORDS = 48
+"""Longest feedback read, in words: feedback is a sentence or two; past this it is a document."""
+MAX_CLAUSES = 4
+"""Most clauses one feedback may have (each one is at most one encoder row)."""
+
+Direction = tuple[int, int]
+"""(dx, dy), each -1, 0 or 1: the sign of the change asked for along x (right +) and y (up +)."""
+DIRECTIONS: tuple[Direction, ...] = ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, 1), (1, -1), (-1, -1), (0, 0))
+"""The nine directions a clause can name (the last one is "stay")."""
+WORDS_OF = {1: ("right", "up"), -1: ("left", "down")}
+
+
+def direction_name(d: Direction) -> str:
+    """(1, 1) -> "up and to the right": the reacher's wording, used in messages of both domains."""
+    dx, dy = d
+    parts = ([("up" if dy > 0 else "down")] if dy else []) + ([f"to the {'right' if dx > 0 else 'left'}"] if dx else [])
+    return " and ".join(parts).removeprefix("to the ") if len(parts) == 1 else " and ".join(parts) or "stay"
+
+
+CLAUSE_BREAK = re.compile(r"[,;.!?:]+|\b(?:and then|and|then|but|plus|while|also)\b")
+CONJUNCTION_ONLY = frozenset({"and", "then", "but", "plus", "while", "also", "and then"})
+
+NEEDS_CONTEXT = ("opposite", "other way", "reverse", "undo", "as before", "like before", "last time",
+                 "previous", "where it was", "go back", "the way it was", "same as", "other direction")
+"""Phrases that only mean something relative to an earlier feedback."""
+
+REVERSING = {"too much": mag.PLAIN, "too far": mag.PLAIN, "too": mag.PLAIN, "overshot": mag.PLAIN,
+             "overshoot": mag.PLAIN, "overshooting": mag.PLAIN, "went past": mag.PLAIN, "not so": mag.SMALL,
+             "not as": mag.SMALL, "not quite so": mag.SMALL, "not that": mag.SMALL, "less": mag.SMALL,
+             "less far": mag.SMALL, "back off from": mag.SMALL}
+"""Corrections: each reverses its clause's direction, with the size it implies when no size word is
+named ("less to the right" undoes a little of a right move; "you went too high" asks for a plain step down)."""
+
+NEGATING = ("do not", "dont", "don t", "not", "never", "no more", "stop going", "stop moving", "without",
+            "avoid", "no")
+"""A clause with one of these says what not to do."""
+
+NUMBER_PHRASES = {"a couple of": 2, "a couple": 2, "couple of": 2, "a few": 3, "few": 3, "several": 4,
+                  "a dozen": 12, "half a dozen": 6, "a single": 1, "single": 1}
+"""Counts in words beyond the grammar's number words (nav2d only)."""
+
+COURTESY = frozenset(
+    "please could can would will you i we want need like it its is was be should just maybe perhaps kindly "
+    "thanks thank hey ok okay so that this lets let us me went were are am do does did make have has "
+    "needs needed bit an end effector target point position goal final could you'd i'd that's now slightly "
+    "robot agent position spot there here way can't one".split()
+) | FILLER
+"""Words the lexicon may drop: politeness, pronouns, auxiliaries, the grammar's own fillers."""
+
+TYPO_CUTOFF = 0.8
+"""difflib ratio from which an unknown word is read as a direction word ("rigth" -> "right")."""
+
+
+@dataclass(frozen=True)
+class PhraseReading:
+    """What a direction phrase was read as."""
+
+    # (dx, dy)
+    direction: Direction
+    # 1.0 for the lexicon; the encoder's calibrated probability otherwise
+    confidence: float
+    # "grammar", "rules" or "encoder"
+    path: str
+    # the next most likely directions with their probabilities (encoder only), best first
+    alternatives: tuple[tuple[Direction, float], ...] = ()
+
+
+ReadPhrase = Callable[[str], PhraseReading]
+"""A direction phrase -> its reading; raises InvalidInput when it cannot be read confidently."""
+
+
+@dataclass(frozen=True)
+class Clause:
+    # the clause as written (lower case)
+    text: str
+    # what is left after size words, corrections, negation and numbers are taken out
+    phrase: str
+    # the size class (nudge.magnitude) and the words that set it
+    size: str
+    size_words: tuple[str, ...]
+    # a correction reversed the direction (the words that did it in ``notes``)
+    reversed: bool
+    # the clause says what not to do
+    negated: bool
+    # nav2d: cells named (None = none named)
+    count: int | None
+    # what the rules did, for people: "'less' reverses the direction"
+    notes: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class ClauseReading:
+    clause: Clause
+    # the direction asked for, after any reversal
+    direction: Direction
+    # the moves it makes (nudge.feedback.Move); empty for "stay" or a negated clause
+    moves: tuple[Move, ...]
+    # λ this clause asks for (nudge.magnitude)
+    lam: float
+    confidence: float
+    path: str
+
+
+@dataclass(frozen=True)
+class TextReading:
+    """A whole feedback text, read: the domain turns its moves into a label."""
+
+    clauses: tuple[ClauseReading, ...]
+    # the moves of every clause that is not negated, one per axis at most
+    moves: tuple[Move, ...]
+    # product of the clauses' confidences
+    confidence: float
+    # "grammar" when the grammar read the text, "encoder" when any clause needed it, else "rules"
+    path: str
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def size_words(self) -> tuple[str, ...]:
+        return tuple(w for c in self.clauses for w in c.clause.size_words)
+
+
+def words(text: str) -> list[str]:
+    """Lower-case words and numbers; "don't" -> "do not"."""
+    t = text.lower().replace("\u2019", "'").replace("n't", " not").replace("'", " ")
+    return re.findall(r"[a-z]+|\d+", t)
+
+
+def clauses_of(text: str) -> list[str]:
+    """Split at punctuation and conjunctions; a text of too many words or clauses is rejected."""
+    if not isinstance(text, str) or not text.strip():
+        raise InvalidInput("feedback text is empty; try for example 'reach higher' or 'move a bit to the left'")
+    n = len(words(text))
+    if n > MAX_WORDS:
+        raise InvalidInput(f"feedback has {n} words; at most {MAX_WORDS} are read (one or two sentences)")
+    t = text.lower().replace("\u2019", "'")
+    parts = [" ".join(words(p)) for p in CLAUSE_BREAK.split(t) if p and p.strip() not in CONJUNCTION_ONLY]
+    parts = [p for p in parts if p]
+    if not parts:
+        raise InvalidInput(f"feedback {text!r} has no words; try for example 'reach higher'")
+    if len(parts) > MAX_CLAUSES:
+        raise InvalidInput(f"feedback has {len(parts)} clauses; at most {MAX_CLAUSES} are read")
+    return parts
+
+
+def _take(tokens: list[str], phrases) -> tuple[list[str], list[str]]:
+    """Remove every occurrence of the phrases (longest first) from ``tokens`` -> (rest, phrases found)."""
+    found, rest = [], list(tokens)
+    for p in sorted(phrases, key=lambda s: -len(s.split())):
+        ws = p.split()
+        i = 0
+        while i + len(ws) <= len(rest):
+            if rest[i:i + len(ws)] == ws:
+                found.append(p)
+                del rest[i:i + len(ws)]
+            else:
+                i += 1
+    return rest, found
+
+
+def _number(tok: str) -> int | None:
+    if tok.isdigit():
+        return int(tok)
+    return NUMBER_WORDS.get(tok)
+
+
+def parse_clause(text: str, *, sized: bool) -> Clause:
+    """One clause -> its parts (see the module docstring, steps 2-6)."""
+    tokens = text.split()
+    joined = f" {text} "
+    for p in NEEDS_CONTEXT:
+        if f" {p} " in joined:
+            raise InvalidInput(f"{p!r} refers to an earlier feedback, which this server does not keep (each call "
+                               "stands alone); name the direction instead, e.g. 'move left' or 'reach higher'")
+    notes: list[str] = []
+    count = None
+    if sized:
+        tokens, count, notes = _count(tokens)
+    # "not too far" is a size; then "too far" is a correction, not the size "far"
+    tokens, sizes = _take(tokens, [w for w in mag.SIZE_WORDS if w.startswith("not ")])
+    tokens, reversing = _take(tokens, REVERSING)
+    tokens, more = _take(tokens, mag.SIZE_WORDS)
+    sizes += more
+    tokens, negating = _take(tokens, NEGATING)
+    if not sized:
+        numbers = [t for t in tokens if _number(t) is not None]
+        if numbers:
+            raise InvalidInput(f"this domain's feedback has no sizes (every move is one fixed step), so {numbers[0]!r} "
+                               "cannot be read; say the size in words ('a bit', 'a lot') or try 'reach higher'")
+    classes = [mag.SIZE_WORDS[w] for w in sizes] or [REVERSING[w] for w in reversing]
+    size = mag.strongest(classes)
+    if reversing:
+        notes.append(f"{reversing[0]!r} reverses the direction")
+    if negating:
+        notes.append(f"{negating[0]!r}: says what not to do")
+    return Clause(text=text, phrase=" ".join(tokens), size=size, size_words=tuple(sizes),
+                  reversed=bool(reversing) and len(reversing) % 2 == 1, negated=bool(negating) and not reversing,
+                  count=count, notes=tuple(notes))
+
+
+def _count(tokens: list[str]) -> tuple[list[str], int | None, list[str]]:
+    """nav2d: take the clause's number (and a relative phrase before it) out of its tokens."""
+    tokens, found = _take(tokens, NUMBER_PHRASES)
+    counts = [NUMBER_PHRASES[f] for f in found]
+    notes = []
+    rest = []
+    i = 0
+    while i < len(tokens):
+        n = _number(tokens[i])
+        if n is None:
+            rest.append(tokens[i])
+        else:
+            counts.append(n)
+        i += 1
+    if len(counts) > 1:
+        raise InvalidInput(f"clause {' '.join(tokens)!r} names {len(counts)} numbers; one per direction, e.g. "
+                           "'move 7 right and 3 down'")
+    if not counts:
+        return rest, None, notes
+    n = counts[0]
+    rest, relative = _take(rest, list(mag.RELATIVE) + list(mag.RELATIVE_DOUBLE))
+    if relative:
+        r = relative[0]
+        n = 2 * n if r in mag.RELATIVE_DOUBLE else n + mag.RELATIVE[r]
+        notes.append(f"{r!r} {counts[0]} -> {n}")
+    return rest, max(n, 0), notes
+
+
+def lexicon_direction(phrase: str) -> tuple[Direction | None, str]:
+    """A direction phrase -> (direction, path) when every word is a direction word, a stay word or a filler
+    (a word close to a direction word counts as that word: path "rules"); (None, "") otherwise."""
+    dx = dy = 0
+    path = "grammar"
+    stay = False
+    vocabulary = list(SYNONYMS)
+    for tok in phrase.split():
+        word = tok
+        if tok not in SYNONYMS and tok not in STAY and tok not in COURTESY:
+            close = difflib.get_close_matches(tok, vocabulary, n=1, cutoff=TYPO_CUTOFF)
+            if not close:
+                return None, ""
+            word, path = close[0], "rules"
+        if word in STAY:
+            stay = True
+        elif word in SYNONYMS:
+            d = SYNONYMS[word]
+            if d in ("right", "left"):
+                if dx and dx != (1 if d == "right" else -1):
+                    return None, ""
+                dx = 1 if d == "right" else -1
+            else:
+                if dy and dy != (1 if d == "up" else -1):
+                    return None, ""
+                dy = 1 if d == "up" else -1
+    if stay and (dx or dy):
+        return None, ""
+    if not stay and not dx and not dy:
+        return None, ""
+    return (dx, dy), path
+
+
+def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool) -> ClauseReading:
+    """A clause -> its direction (lexicon first, then ``read_phrase``), reversed if corrected, and moves."""
+    if not clause.phrase and clause.count is not None:
+        raise InvalidInput(f"the number {clause.count} in {clause.text!r} is not followed by a direction; "
+                           "try 'move 7 right and 3 down'")
+    if not clause.phrase:
+        raise InvalidInput(f"{clause.text!r} names no direction; try for example 'reach higher' or 'move a bit to the left'")
+    direction, path = lexicon_direction(clause.phrase)
+    confidence = 1.0
+    if direction is None:
+        r = read_phrase(clause.phrase)
+        direction, confidence, path = r.direction, r.confidence, r.path
+    if path == "grammar" and (clause.size_words or clause.reversed or clause.negated or clause.count is not None):
+        path = "rules"
+    if clause.reversed:
+        direction = (-direction[0], -direction[1])
+    moves: list[Move] = []
+    if not clause.negated:
+        for axis, sign in (("x", direction[0]), ("y", direction[1])):
+            if sign:
+                word = WORDS_OF[sign][0 if axis == "x" else 1]
+                count = clause.count if sized else None
+                if sized and count is None:
+                    count = mag.NAV2D_LARGE_CELLS if clause.size == mag.LARGE else 1
+                moves.append(Move(word, count))
+    lam = 1.0 if sized else mag.lambda_of(clause.size)
+    return ClauseReading(clause, direction, tuple(moves), lam, confidence, path)
+
+
+def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: bool = False) -> TextReading:
+    """The whole text: clauses read and combined per axis; contradictions and empty readings are
+    rejected, saying why. ``grammar_read``: the domain's grammar read this text already (the path is then
+    "grammar" for the clauses the lexicon read without any rule)."""
+    clauses = [parse_clause(c, sized=sized) for c in clauses_of(text)]
+    # interjections ("higher, please", "no, lower") have nothing left to read once their words are out
+    said = [c for c in clauses if not _empty(c)]
+    clauses = said or clauses[:1]
+    readings = [read_clause(c, read_phrase, sized=sized) for c in clauses]
+    active = [r for r in readings if not r.clause.negated]
+    if not active:
+        raise InvalidInput(f"feedback {text!r} only says what not to do ({readings[0].clause.notes[-1]}); say which way "
+                           "to go, e.g. 'move left' or 'a bit higher'")
+    staying = [r for r in active if r.direction == (0, 0)]
+    if staying and len(staying) < len(active):
+        raise InvalidInput(f"feedback {text!r} asks both to stay and to move")
+    by_axis: dict[int, ClauseReading] = {}
+    moves: list[Move] = []
+    for r in active:
+        for axis in (0, 1):
+            if r.direction[axis]:
+                seen = by_axis.get(axis)
+                if seen is not None and seen.direction[axis] != r.direction[axis]:
+                    raise InvalidInput(f"feedback {text!r} contradicts itself: {seen.clause.text!r} asks "
+                                       f"{direction_name(_axis_only(seen.direction, axis))}, {r.clause.text!r} asks "
+                                       f"{direction_name(_axis_only(r.direction, axis))}")
+                if seen is not None:
+                    raise InvalidInput(f"feedback {text!r} names {direction_name(_axis_only(r.direction, axis))} twice; "
+                                       "say it once (with a size word for more: 'a lot further left')")
+                by_axis[axis] = r
+        moves.extend(r.moves)
+    confidence = 1.0
+    for r in readings:
+        confidence *= r.confidence
+    paths = {r.path for r in readings}
+    path = "encoder" if "encoder" in paths else "rules" if "rules" in paths or not grammar_read else "grammar"
+    notes = tuple(n for r in readings for n in r.clause.notes)
+    return TextReading(tuple(readings), tuple(moves), confidence, path, notes)
+
+
+def _empty(c: Clause) -> bool:
+    return c.count is None and not c.size_words and not c.reversed and all(
+        t in COURTESY and t not in SYNONYMS and t not in STAY for t in c.phrase.split())
+
+
+def _axis_only(d: Direction, axis: int) -> Direction:
+    return (d[0], 0) if axis == 0 else (0, d[1])
