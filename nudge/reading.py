@@ -62,12 +62,16 @@ NEEDS_CONTEXT = ("opposite", "other way", "reverse", "undo", "as before", "like 
 REVERSING = {"too much": mag.PLAIN, "too far": mag.PLAIN, "too": mag.PLAIN, "overshot": mag.PLAIN,
              "overshoot": mag.PLAIN, "overshooting": mag.PLAIN, "went past": mag.PLAIN, "not so": mag.SMALL,
              "not as": mag.SMALL, "not quite so": mag.SMALL, "not that": mag.SMALL, "less": mag.SMALL,
-             "less far": mag.SMALL, "back off from": mag.SMALL}
+             "less far": mag.SMALL, "back off from": mag.SMALL, "away from": mag.PLAIN}
 """Corrections: each reverses its clause's direction, with the size it implies when no size word is
 named ("less to the right" undoes a little of a right move; "you went too high" asks for a plain step down)."""
 
+STAY_PHRASES = ("no change", "do not move", "do not change", "leave it", "keep it", "is fine", "is good",
+                "is perfect", "as it is", "as is", "stay put", "hold still", "already reaches", "do nothing")
+"""A clause holding one of these asks to stay, whatever else it says ("no change is needed")."""
+
 NEGATING = ("do not", "dont", "don t", "not", "never", "no more", "stop going", "stop moving", "without",
-            "avoid", "no")
+            "avoid", "no", "instead of", "rather than", "except", "anything but")
 """A clause with one of these says what not to do."""
 
 NUMBER_PHRASES = {"a couple of": 2, "a couple": 2, "couple of": 2, "a few": 3, "few": 3, "several": 4,
@@ -207,6 +211,9 @@ def parse_clause(text: str, *, sized: bool) -> Clause:
             raise InvalidInput(f"{p!r} refers to an earlier feedback, which this server does not keep (each call "
                                "stands alone); name the direction instead, e.g. 'move left' or 'reach higher'")
     notes: list[str] = []
+    if any(f" {p} " in joined for p in STAY_PHRASES):
+        return Clause(text=text, phrase="stay", size=mag.PLAIN, size_words=(), reversed=False, negated=False,
+                      count=None, notes=("read as stay",))
     count = None
     if sized:
         tokens, count, notes = _count(tokens)
@@ -260,9 +267,12 @@ def _count(tokens: list[str]) -> tuple[list[str], int | None, list[str]]:
     return rest, max(n, 0), notes
 
 
-def lexicon_direction(phrase: str) -> tuple[Direction | None, str]:
+def lexicon_direction(phrase: str, *, keywords: bool = False) -> tuple[Direction | None, str]:
     """A direction phrase -> (direction, path) when every word is a direction word, a stay word or a filler
-    (a word close to a direction word counts as that word: path "rules"); (None, "") otherwise."""
+    (a word close to a direction word counts as that word: path "rules"); (None, "") otherwise.
+
+    ``keywords``: other words are passed over instead ("the fingertip should end higher" is up, path
+    "rules"), so that a sentence naming its direction in the grammar's words is read by those words."""
     dx = dy = 0
     path = "grammar"
     stay = False
@@ -271,6 +281,9 @@ def lexicon_direction(phrase: str) -> tuple[Direction | None, str]:
         word = tok
         if tok not in SYNONYMS and tok not in STAY and tok not in COURTESY:
             close = difflib.get_close_matches(tok, vocabulary, n=1, cutoff=TYPO_CUTOFF)
+            if not close and keywords:
+                path = "rules"
+                continue
             if not close:
                 return None, ""
             word, path = close[0], "rules"
@@ -301,6 +314,11 @@ def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool) -> Clau
     if not clause.phrase:
         raise InvalidInput(f"{clause.text!r} names no direction; try for example 'reach higher' or 'move a bit to the left'")
     direction, path = lexicon_direction(clause.phrase)
+    if direction is None:
+        # the grammar's direction words, when the clause has them, over the encoder's open vocabulary
+        direction, path = lexicon_direction(clause.phrase, keywords=True)
+        if direction == (0, 0):  # a stay word among unknown ones ("still too high") is no reading
+            direction = None
     confidence = 1.0
     if direction is None:
         r = read_phrase(clause.phrase)

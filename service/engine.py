@@ -30,10 +30,12 @@ from nudge.anchoring import anchor
 from nudge.domains import DEFAULT_DOMAIN, Domain, get_domain
 from nudge.errors import InvalidInput, NudgeError, UnknownDomain
 from nudge.vocab import Label
+from service.reader import Reader, Reading
 
 if TYPE_CHECKING:  # the engine takes loaded models and a recorder; it needs neither onnxruntime nor rerun
     from service.models import DomainModel
     from service.recording.deferred import DeferredRecorder
+    from service.text_encoder import TextEncoder
     from service.verify import Verification
 
 MAX_LAMBDAS = 64
@@ -75,8 +77,12 @@ class Feedback:
     text: str
     # (group, word) per group
     words: tuple[tuple[str, str], ...]
-    # E_l(f), (D,) float32
+    # E_l(f), (D,) float32; for a read text, times its λ (or the sum of its clauses' λ_i E_l(f_i))
     vector: np.ndarray
+    # how the text was read (None for a label's own Feedback, as Describe answers it)
+    reading: Reading | None = None
+    # λ along E_l(label) that ``vector`` holds: the reading's size (1 for a label's own Feedback)
+    lam: float = 1.0
 
 
 @dataclass
@@ -157,7 +163,7 @@ class Limits:
 class Served:
     """One domain's model plus what the engine precomputes for it."""
 
-    def __init__(self, model: DomainModel):
+    def __init__(self, model: DomainModel, text_encoder: TextEncoder | None = None):
         self.model = model
         self.domain: Domain = model.domain
         layout = self.domain.layout
@@ -172,11 +178,19 @@ class Served:
             label: Feedback(label, self.domain.render(label),
                             tuple((g.name, g.words[k]) for g, k in zip(vocab.groups, label)), vectors[i])
             for i, label in enumerate(labels)}
+        # the grammar first, then the rules and the sentence encoder (service.reader)
+        self.reader = Reader(self.domain, text_encoder)
         # the one cache of parsed texts (bounded; texts that fail to parse raise and are not cached)
         self.feedback = functools.lru_cache(maxsize=PARSE_CACHE)(self._parse)
 
     def _parse(self, text: str) -> Feedback:
-        return self.by_label[self.domain.parse(text)]
+        reading = self.reader.read(text)
+        fb = self.by_label[reading.label]
+        vector = sum(lam * self.by_label[label].vector for label, lam in reading.parts).astype(np.float32)
+        # λ along the label's own vector: its size, or for clauses of different sizes the length ratio
+        norm = float(np.linalg.norm(fb.vector))
+        lam = reading.parts[0][1] if len(reading.parts) == 1 else (float(np.linalg.norm(vector)) / norm if norm else 1.0)
+        return Feedback(fb.label, fb.text, fb.words, vector, reading, lam)
 
     def trajectory(self, x: np.ndarray, what: str = "trajectory") -> np.ndarray:
         """The one check of a (T, S) float32 trajectory; on any failure the layout's own check words the error."""
@@ -205,10 +219,13 @@ class Served:
 
 class Engine:
     def __init__(self, models: dict[str, DomainModel], *, verify: Verify | None = None,
-                 recorder: DeferredRecorder | None = None, record_all: bool = False, limits: Limits = Limits()):
+                 recorder: DeferredRecorder | None = None, record_all: bool = False, limits: Limits = Limits(),
+                 text_encoder: TextEncoder | None = None):
         if not models:
             raise ValueError("the engine needs at least one domain model")
-        self.served = {name: Served(m) for name, m in models.items()}
+        # reads free text the grammar cannot (service.text_encoder); None: the grammar alone
+        self.text_encoder = text_encoder
+        self.served = {name: Served(m, text_encoder) for name, m in models.items()}
         # service.verify.verify, or None when this server does not verify
         self.verify_fn = verify
         # writes the .rrd files, or None when recordings are off
@@ -246,7 +263,7 @@ class Engine:
         out = Adjusted(s.domain.name, fb, adjusted[0], before[0], after[0], familiarity, decoding)
         if verify:
             check_alive(alive)
-            out.verification = self._verify(s, tau, out.trajectory, fb.label, 1.0)
+            out.verification = self._verify(s, tau, out.trajectory, fb.label, fb.lam)
         if self._recording(record):
             check_alive(alive)
             v = out.verification
@@ -290,7 +307,8 @@ class Engine:
         if verify:
             for k in range(len(lam)):
                 check_alive(alive)
-                out.verifications.append(self._verify(s, tau, trajectories[k], fb.label, float(lam[k])))
+                # the text's own size composes with each λ: "a bit to the left" at λ = 2 asks for 2 x 0.5
+                out.verifications.append(self._verify(s, tau, trajectories[k], fb.label, float(lam[k]) * fb.lam))
         if self._recording(record):
             check_alive(alive)
             realized = np.stack([v.realized for v in out.verifications]) if out.verifications else None

@@ -17,6 +17,7 @@ import numpy as np
 import onnxruntime as ort
 
 from nudge import manifest as mf
+from nudge import text_manifest as tm
 from nudge.familiarity import FAMILIARITY, Calibration
 from nudge.domains import DOMAINS, Domain, get_domain
 from nudge.errors import ArtifactError
@@ -112,7 +113,9 @@ def load_all(artifacts: Path) -> dict[str, DomainModel]:
     if not artifacts.is_dir():
         raise ArtifactError(f"artifacts directory {artifacts} does not exist; run the training pipeline first (see README)")
     # a directory counts when it holds a manifest or is named for a domain (then a missing manifest is an error)
-    dirs = sorted(p for p in artifacts.iterdir() if p.is_dir() and ((p / mf.MANIFEST).exists() or p.name in DOMAINS))
+    # the sentence encoder's directory (artifacts/text/) is no domain: service.text_encoder loads it
+    dirs = sorted(p for p in artifacts.iterdir() if p.is_dir() and p.name != tm.DIRECTORY
+                  and ((p / mf.MANIFEST).exists() or p.name in DOMAINS))
     if not dirs:
         raise ArtifactError(f"{artifacts} holds no per-domain directories (e.g. {artifacts}/reacher/manifest.json); "
                             "run the training pipeline first (see README)")

@@ -16,7 +16,7 @@ from grpc_reflection.v1alpha import reflection
 
 from nudge.errors import NudgeError
 from nudge.v1 import nudge_pb2, nudge_pb2_grpc
-from service import models
+from service import models, text_encoder
 from service.config import ServerConfig
 from service.engine import Engine
 from service.recording.deferred import DeferredRecorder
@@ -101,9 +101,11 @@ class Server:
 
     def _load(self) -> Engine:
         served = models.load_all(self.config.artifacts)
+        encoder = text_encoder.load_optional(self.config.artifacts)
         self.config.recordings.mkdir(parents=True, exist_ok=True)
         self.recorder = DeferredRecorder(self.config.recordings, {name: m.context for name, m in served.items()})
-        return Engine(served, verify=verify, recorder=self.recorder, record_all=self.config.record_all)
+        return Engine(served, verify=verify, recorder=self.recorder, record_all=self.config.record_all,
+                      text_encoder=encoder)
 
     def stop(self, grace: float | None = None) -> None:
         """Health NOT_SERVING, let calls in flight finish (up to ``grace`` seconds), close the recorder."""

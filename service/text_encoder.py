@@ -1,0 +1,135 @@
+"""The sentence encoder at serving time: onnxruntime and the ``tokenizers`` library, no torch.
+
+:class:`TextEncoder` loads ``artifacts/text/`` (:mod:`nudge.text_manifest`: every file's sha256 checked),
+embeds phrases (at most ``max_tokens`` word pieces each, so a hostile text costs a bounded amount), and
+reads a direction phrase as the direction whose nearest prototypes are closest: the mean cosine of its
+``top_k`` nearest prototypes is its score, a softmax at the calibrated temperature its probability. Below
+the calibrated threshold the phrase is not read: :class:`Unsure` names the nearest readings.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+import onnxruntime as ort
+from tokenizers import Tokenizer
+
+from nudge import text_manifest as tm
+from nudge.errors import ArtifactError, InvalidInput
+from nudge.reading import DIRECTIONS, Direction, PhraseReading
+
+
+class Unsure(InvalidInput):
+    """A phrase the encoder cannot read confidently (INVALID_ARGUMENT): the message names the nearest
+    readings; the transport words them in the domain's canonical texts."""
+
+    def __init__(self, phrase: str, confidence: float, threshold: float, nearest: tuple[tuple[Direction, float], ...],
+                 measure: str = "confidence"):
+        # measure: "confidence" (the best direction's probability) or "similarity" (its score: the phrase is
+        # like no direction phrase at all)
+        self.phrase, self.confidence, self.threshold, self.nearest = phrase, confidence, threshold, nearest
+        self.measure = measure
+        super().__init__(f"cannot read {phrase!r} confidently ({measure} {confidence:.2f} < {threshold:.2f})")
+
+
+class TextEncoder:
+    def __init__(self, directory: Path, options: ort.SessionOptions | None = None):
+        directory = Path(directory)
+        self.manifest = m = tm.load(directory)
+        try:
+            self.session = ort.InferenceSession(str(directory / tm.ENCODER), sess_options=options,
+                                                providers=["CPUExecutionProvider"])
+        except Exception as e:  # onnxruntime raises its own classes for unreadable models
+            raise ArtifactError(f"{directory / tm.ENCODER} is not a loadable ONNX model: {str(e).splitlines()[0]}") from None
+        names = tuple(i.name for i in self.session.get_inputs())
+        outputs = tuple(o.name for o in self.session.get_outputs())
+        if names != tm.INPUTS or outputs != (tm.OUTPUT,):
+            raise ArtifactError(f"{directory / tm.ENCODER} has inputs {names} and outputs {outputs}; expected "
+                                f"{tm.INPUTS} and ({tm.OUTPUT!r},); re-export with `python -m training text`")
+        try:
+            self.tokenizer = Tokenizer.from_file(str(directory / tm.TOKENIZER))
+        except Exception as e:  # the tokenizers library raises a bare Exception for a bad file
+            raise ArtifactError(f"{directory / tm.TOKENIZER} is not a tokenizer file: {e}") from None
+        self.tokenizer.enable_truncation(max_length=m.max_tokens)
+        self.tokenizer.no_padding()
+        prototypes = np.load(directory / tm.PROTOTYPES)
+        if prototypes.shape != (len(m.directions), m.dim) or prototypes.dtype != np.float32:
+            raise ArtifactError(f"{directory / tm.PROTOTYPES} is {prototypes.dtype} {prototypes.shape}; expected "
+                                f"float32 {(len(m.directions), m.dim)}")
+        order = [tuple(d) for d in m.directions]
+        unknown = set(order) - set(DIRECTIONS)
+        if unknown:
+            raise ArtifactError(f"{directory / tm.MANIFEST} names directions {sorted(unknown)} outside {DIRECTIONS}")
+        # prototypes grouped by direction: one (n_d, dim) block per direction this export has
+        self.directions = [d for d in DIRECTIONS if d in set(order)]
+        self.blocks = [prototypes[[i for i, o in enumerate(order) if o == d]] for d in self.directions]
+        self.run_options = ort.RunOptions()
+
+    @property
+    def version(self) -> str:
+        return self.manifest.version
+
+    def embed(self, phrases: list[str]) -> np.ndarray:
+        """Phrases -> (n, dim) float32 normalised embeddings (one padded batch)."""
+        encodings = self.tokenizer.encode_batch(list(phrases))
+        width = max(len(e.ids) for e in encodings)
+        ids = np.zeros((len(encodings), width), np.int64)
+        mask = np.zeros((len(encodings), width), np.int64)
+        for i, e in enumerate(encodings):
+            ids[i, :len(e.ids)] = e.ids
+            mask[i, :len(e.ids)] = 1
+        return self.session.run([tm.OUTPUT], {tm.INPUTS[0]: ids, tm.INPUTS[1]: mask}, self.run_options)[0]
+
+    def scores(self, embeddings: np.ndarray) -> np.ndarray:
+        """(n, dim) -> (n, directions): mean cosine of each direction's top_k nearest prototypes."""
+        k = self.manifest.top_k
+        out = np.empty((len(embeddings), len(self.blocks)), np.float32)
+        for j, block in enumerate(self.blocks):
+            sims = embeddings @ block.T  # (n, n_d)
+            kk = min(k, sims.shape[1])
+            out[:, j] = np.sort(sims, axis=1)[:, -kk:].mean(axis=1)
+        return out
+
+    def probabilities(self, embeddings: np.ndarray, temperature: float | None = None) -> np.ndarray:
+        return self.probabilities_of(self.scores(embeddings), temperature)
+
+    def probabilities_of(self, scores: np.ndarray, temperature: float | None = None) -> np.ndarray:
+        """Direction scores (n, directions) -> softmax probabilities at the calibrated temperature."""
+        t = self.manifest.temperature if temperature is None else temperature
+        s = scores / t
+        s -= s.max(axis=1, keepdims=True)
+        p = np.exp(s)
+        return p / p.sum(axis=1, keepdims=True)
+
+    def read(self, phrase: str) -> PhraseReading:
+        """A direction phrase -> its direction and probability; :class:`Unsure` below the threshold."""
+        scores = self.scores(self.embed([phrase]))
+        p = self.probabilities_of(scores)[0]
+        order = np.argsort(-p)
+        ranked = tuple((self.directions[i], float(p[i])) for i in order[:3])
+        best, confidence = ranked[0]
+        if scores[0].max() < self.manifest.min_score:
+            raise Unsure(phrase, float(scores[0].max()), self.manifest.min_score, ranked[:2], "similarity")
+        if confidence < self.manifest.threshold:
+            raise Unsure(phrase, confidence, self.manifest.threshold, ranked[:2])
+        return PhraseReading(best, confidence, "encoder", ranked[1:])
+
+
+def load_optional(artifacts: Path) -> TextEncoder | None:
+    """``artifacts/text/`` when it is there (a corrupt one stops the start); None and a log line when it is
+    not: the server then reads only the grammar, as before the encoder existed."""
+    directory = Path(artifacts) / tm.DIRECTORY
+    if not directory.exists():
+        logging.getLogger("service").warning(
+            "no sentence encoder in %s: feedback is read by the grammar only (run `python -m training text`)", directory)
+        return None
+    return TextEncoder(directory, _session_options())
+
+
+def _session_options() -> ort.SessionOptions:
+    """One thread per run like the other graphs (the server's pool gives the parallelism)."""
+    from service.models import session_options
+
+    return session_options()
