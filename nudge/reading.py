@@ -358,7 +358,8 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
         raise InvalidInput(f"feedback {text!r} asks both to stay and to move")
     by_axis: dict[int, ClauseReading] = {}
     moves: list[Move] = []
-    for r in active:
+    notes: list[str] = []
+    for i, r in enumerate(active):
         for axis in (0, 1):
             if r.direction[axis]:
                 seen = by_axis.get(axis)
@@ -366,17 +367,22 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
                     raise InvalidInput(f"feedback {text!r} contradicts itself: {seen.clause.text!r} asks "
                                        f"{direction_name(_axis_only(seen.direction, axis))}, {r.clause.text!r} asks "
                                        f"{direction_name(_axis_only(r.direction, axis))}")
-                if seen is not None:
-                    raise InvalidInput(f"feedback {text!r} names {direction_name(_axis_only(r.direction, axis))} twice; "
-                                       "say it once (with a size word for more: 'a lot further left')")
-                by_axis[axis] = r
+                if seen is None:
+                    by_axis[axis] = r
+        # a clause that repeats an earlier one's direction ("too high; it should be lower") adds nothing
+        own = tuple(m for m in r.moves if by_axis.get(0 if m.direction in ("left", "right") else 1) is r)
+        if len(own) < len(r.moves):
+            notes.append(f"{r.clause.text!r} repeats a direction already read")
+            active[i] = r = ClauseReading(r.clause, r.direction, own, r.lam, r.confidence, r.path)
         moves.extend(r.moves)
     confidence = 1.0
     for r in readings:
         confidence *= r.confidence
     paths = {r.path for r in readings}
     path = "encoder" if "encoder" in paths else "rules" if "rules" in paths or not grammar_read else "grammar"
-    notes = tuple(n for r in readings for n in r.clause.notes)
+    notes = tuple(n for r in readings for n in r.clause.notes) + tuple(notes)
+    kept = {id(r.clause): r for r in active}
+    readings = [kept.get(id(r.clause), r) for r in readings]
     return TextReading(tuple(readings), tuple(moves), confidence, path, notes)
 
 

@@ -7,6 +7,8 @@
     python -m training ablation --preset long --docs docs   # Table 1 with 10x the steps (~4 min)
     python -m training generalization        # leave-one-family-out matrix (7 reacher runs)
     python -m training show                  # metrics of the exported models
+    python -m training text                  # the sentence encoder alone, into artifacts/text/ (~15 s)
+    python -m training feedback-eval         # free-text reading on the held-out phrasings -> docs/feedback.md
 """
 
 import argparse
@@ -46,6 +48,12 @@ def parse(argv: list[str]) -> argparse.Namespace:
         t.add_argument(f"--{field.replace('_', '-')}", type=int)
     g = sub.add_parser("generalization", parents=[common], help="leave-one-family-out matrix (reacher)")
     g.add_argument("--docs", type=Path, default=Path("docs"), help="where generalization.json goes")
+    tx = sub.add_parser("text", help="export the sentence encoder into OUT/text/")
+    tx.add_argument("--out", type=Path, default=Path("artifacts"))
+    tx.add_argument("--no-quantize", dest="quantize", action="store_false", help="keep float32 weights (90 MB)")
+    fe = sub.add_parser("feedback-eval", help="free-text reading on the held-out phrasings")
+    fe.add_argument("--out", type=Path, default=Path("artifacts"), help="the exported models (and text/)")
+    fe.add_argument("--docs", type=Path, default=Path("docs"), help="where feedback.md and feedback.json go")
     sh = sub.add_parser("show", help="metrics of the exported models")
     sh.add_argument("--out", type=Path, default=Path("artifacts"))
     args = p.parse_args(argv)
@@ -58,6 +66,17 @@ def main(argv: list[str]) -> int:
     args = parse(argv)
     if args.command == "show":
         print(pipeline.show(args.out))
+        return 0
+    if args.command == "text":
+        from training.text.export import export_text
+        directory = export_text(args.out, quantize=args.quantize)
+        print(f"sentence encoder exported to {directory}")
+        return 0
+    if args.command == "feedback-eval":
+        from training.text import evaluate
+        out = evaluate.run(args.out, args.docs)
+        print(evaluate.markdown(out))
+        print(f"written to {args.docs / 'feedback.md'} and {args.docs / 'feedback.json'}")
         return 0
     progress = not args.no_progress
     if args.command == "all":

@@ -71,10 +71,14 @@ def export_run(result: RunResult, directory: Path, data: tuple[Pairs, Pairs], ex
 
 
 def build_artifacts(out_dir: Path, domains=("reacher", "nav2d"), preset: str = "tiny",
-                    seed: int = 0) -> dict[str, Path]:
-    """Generate data, train (better protocol) and export each domain into ``out_dir/<domain>/``."""
+                    seed: int = 0, text: bool = False) -> dict[str, Path]:
+    """Generate data, train (better protocol) and export each domain into ``out_dir/<domain>/``; with
+    ``text``, the sentence encoder into ``out_dir/text/`` too."""
     out_dir = Path(out_dir)
     paths = {}
+    if text:
+        from training.text.export import export_text
+        paths["text"] = export_text(out_dir)
     for domain in domains:
         cfg = presets.config(preset, domain, "grouped", seed=seed, progress=False)
         paths[domain] = export_dir(out_dir, cfg)
@@ -126,6 +130,11 @@ def run_all(out_dir: Path, docs_dir: Path, preset: str = "full", seed: int = 0, 
     data = {name: (tr, va) for name, ((_, tr, va), _) in zip(runs, done)}
     job_times = {name: {"data": r.pairs["data_seconds"], "train": round(r.seconds, 2)} for name, r in results.items()}
     stage("data+training")
+
+    # the free-text reader's sentence encoder (needs none of the trained models)
+    from training.text.export import export_text
+    export_text(out_dir)
+    stage("text encoder")
 
     extra: dict[str, dict] = {}
     extrapolation = {}
