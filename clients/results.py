@@ -113,6 +113,43 @@ class ParsedFeedback:
 
 
 @dataclass(frozen=True, eq=False)
+class ClauseReading:
+    # the clause as read (lower case) and the phrase its direction came from
+    text: str
+    phrase: str
+    # e.g. "up", "to the left", "stay"; "" for a negated clause
+    direction: str
+    lam: float
+    size: str
+    reversed: bool
+    negated: bool
+    confidence: float
+    # "grammar", "rules" or "encoder"
+    path: str
+
+
+@dataclass(frozen=True, eq=False)
+class FeedbackReading:
+    """How the server read a feedback text (check it before acting on the answer)."""
+
+    # canonical text of the label read, e.g. "move up and to the left"
+    label_text: str
+    # λ applied along the label's feedback vector (1 = the plain step)
+    lam: float
+    # small, plain, large or mixed
+    size: str
+    # the size words that set λ, as written
+    size_words: tuple[str, ...]
+    # 1 for the grammar and rules; the encoder's calibrated probability otherwise
+    confidence: float
+    # "grammar", "rules" or "encoder"
+    path: str
+    clauses: tuple[ClauseReading, ...]
+    # what the rules did, e.g. "'less' reverses the direction"
+    notes: tuple[str, ...]
+
+
+@dataclass(frozen=True, eq=False)
 class VerificationResult:
     # the server's verdict
     passed: bool
@@ -158,6 +195,8 @@ class EncodeResult:
     feedback: ParsedFeedback | None
     # how familiar the trajectory is to the model; None when feedback was encoded
     familiarity: Familiarity | None = None
+    # how the feedback text was read; None when no text was sent (or an older server)
+    reading: FeedbackReading | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -180,6 +219,8 @@ class AdjustResult:
     familiarity: Familiarity | None = None
     # "anchored" or "plain"
     decoding: str = "plain"
+    # how the feedback text was read; None when no text was sent (or an older server)
+    reading: FeedbackReading | None = None
 
     @property
     def words(self) -> tuple[tuple[str, str], ...]:
@@ -251,6 +292,8 @@ class ExtrapolateResult:
     familiarity: Familiarity | None = None
     # "anchored" or "plain"
     decoding: str = "plain"
+    # how the feedback text was read; None when no text was sent (or an older server)
+    reading: FeedbackReading | None = None
 
     @property
     def lambdas(self) -> tuple[float, ...]:
@@ -308,6 +351,21 @@ def feedback_of(p: pb.ParsedFeedback) -> ParsedFeedback:
     return ParsedFeedback(p.text, tuple((w.group, w.word) for w in p.words))
 
 
+PATH_NAMES = {pb.READING_PATH_GRAMMAR: "grammar", pb.READING_PATH_RULES: "rules", pb.READING_PATH_ENCODER: "encoder"}
+
+
+def reading_of(msg) -> FeedbackReading | None:
+    """A response's ``reading`` field -> FeedbackReading; None when unset."""
+    if not msg.HasField("reading"):
+        return None
+    r = msg.reading
+    return FeedbackReading(
+        label_text=r.label_text, lam=getattr(r, "lambda"), size=r.size, size_words=tuple(r.size_words),
+        confidence=r.confidence, path=PATH_NAMES.get(r.path, "unknown"), notes=tuple(r.notes),
+        clauses=tuple(ClauseReading(c.text, c.phrase, c.direction, getattr(c, "lambda"), c.size, c.reversed, c.negated,
+                                    c.confidence, PATH_NAMES.get(c.path, "unknown")) for c in r.clauses))
+
+
 def verification_of(v: pb.Verification) -> VerificationResult:
     return VerificationResult(
         passed=v.passed, summary=v.summary, realized=_tensor(v, "realized"), actions=_tensor(v, "actions"),
@@ -325,7 +383,7 @@ def _verification(msg) -> VerificationResult | None:
 
 def encode_of(r: pb.EncodeResponse) -> EncodeResult:
     return EncodeResult(r.domain, from_tensor(r.embedding), feedback_of(r.feedback) if r.HasField("feedback") else None,
-                        _familiarity(r, "familiarity"))
+                        _familiarity(r, "familiarity"), reading=reading_of(r))
 
 
 def adjust_of(r: pb.AdjustResponse) -> AdjustResult:
@@ -334,6 +392,7 @@ def adjust_of(r: pb.AdjustResponse) -> AdjustResult:
         point_before=from_tensor(r.point_before), point_after=from_tensor(r.point_after),
         verification=_verification(r), recording=r.recording or None,
         familiarity=_familiarity(r, "familiarity"), decoding=DECODING_NAMES.get(r.decoding, "plain"),
+        reading=reading_of(r),
     )
 
 
@@ -357,7 +416,8 @@ def extrapolate_of(r: pb.ExtrapolateResponse) -> ExtrapolateResult:
         for s in r.steps
     )
     return ExtrapolateResult(r.domain, feedback_of(r.feedback), steps, r.recording or None,
-                             _familiarity(r, "familiarity"), DECODING_NAMES.get(r.decoding, "plain"))
+                             _familiarity(r, "familiarity"), DECODING_NAMES.get(r.decoding, "plain"),
+                             reading=reading_of(r))
 
 
 # ---- results -> JSON -------------------------------------------------------------------------------------

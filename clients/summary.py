@@ -67,10 +67,26 @@ def info_text(info: R.Info) -> str:
     return "\n".join(out)
 
 
+def reading_line(r: R.FeedbackReading | None) -> str:
+    """How the server read the text, in one line: "'move left' at λ 0.5 (small: 'a bit'), by the rules"."""
+    if r is None:
+        return ""
+    size = f"λ {r.lam:.3g} ({r.size}" + (f": {', '.join(repr(w) for w in r.size_words)})" if r.size_words else ")")
+    how = {"grammar": "by the grammar", "rules": "by the rules", "encoder": f"by the sentence encoder, confidence {r.confidence:.2f}"}
+    line = f"{r.label_text!r} at {size}, {how.get(r.path, r.path)}"
+    return line + (f"; {'; '.join(r.notes)}" if r.notes else "")
+
+
+def reading_rows(r) -> list[tuple[str, str]]:
+    line = reading_line(getattr(r, "reading", None))
+    return [("read as", line)] if line else []
+
+
 def encode_text(r: R.EncodeResult) -> str:
     rows = [("domain", r.domain)]
     if r.feedback is not None:
         rows.append(("parsed", f"{r.feedback.text!r} ({words(r.feedback)})"))
+        rows += reading_rows(r)
     rows.append(("vector" if r.feedback is not None else "point", np.array2string(r.embedding, precision=3, max_line_width=100)))
     rows.append(("norm", f"{np.linalg.norm(r.embedding):.4f}"))
     rows += familiarity_row(r.familiarity, "trajectory")
@@ -113,7 +129,7 @@ def verification_rows(v: R.VerificationResult | None, domain: str) -> list[tuple
 def adjust_text(r: R.AdjustResult, original: np.ndarray) -> str:
     domain = get_domain(r.domain)
     change = domain.final_position(r.trajectory) - domain.final_position(original)
-    rows = [("parsed", f"{r.text!r} ({words(r.feedback)})"),
+    rows = [("parsed", f"{r.text!r} ({words(r.feedback)})"), *reading_rows(r),
             ("decoded", f"final {domain.plane_point} moves {movement(change, r.domain)} ({r.decoding})")]
     rows += familiarity_row(r.familiarity, "trajectory")
     rows += verification_rows(r.verification, r.domain)
@@ -136,6 +152,7 @@ def extrapolate_text(r: R.ExtrapolateResult, original: np.ndarray) -> str:
     domain = get_domain(r.domain)
     start = domain.final_position(original)
     lines = [f"parsed {r.feedback.text!r} ({words(r.feedback)}), decoding {r.decoding}"]
+    lines += [f"read as {line}" for line in [reading_line(r.reading)] if line]
     lines += [f"{k}: {v}" for k, v in familiarity_row(r.familiarity, "trajectory")]
     for s in r.steps:
         change = domain.final_position(s.trajectory) - start

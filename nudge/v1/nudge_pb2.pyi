@@ -12,6 +12,13 @@ class DType(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
     DTYPE_UNSPECIFIED: _ClassVar[DType]
     DTYPE_FLOAT32: _ClassVar[DType]
 
+class ReadingPath(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
+    __slots__ = ()
+    READING_PATH_UNSPECIFIED: _ClassVar[ReadingPath]
+    READING_PATH_GRAMMAR: _ClassVar[ReadingPath]
+    READING_PATH_RULES: _ClassVar[ReadingPath]
+    READING_PATH_ENCODER: _ClassVar[ReadingPath]
+
 class Decoding(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
     __slots__ = ()
     DECODING_UNSPECIFIED: _ClassVar[Decoding]
@@ -19,6 +26,10 @@ class Decoding(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
     DECODING_PLAIN: _ClassVar[Decoding]
 DTYPE_UNSPECIFIED: DType
 DTYPE_FLOAT32: DType
+READING_PATH_UNSPECIFIED: ReadingPath
+READING_PATH_GRAMMAR: ReadingPath
+READING_PATH_RULES: ReadingPath
+READING_PATH_ENCODER: ReadingPath
 DECODING_UNSPECIFIED: Decoding
 DECODING_ANCHORED: Decoding
 DECODING_PLAIN: Decoding
@@ -72,7 +83,7 @@ class WordGroup(_message.Message):
     def __init__(self, name: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class DomainInfo(_message.Message):
-    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics", "familiarity")
+    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics", "familiarity", "understanding")
     class MetricsEntry(_message.Message):
         __slots__ = ("key", "value")
         KEY_FIELD_NUMBER: _ClassVar[int]
@@ -92,6 +103,7 @@ class DomainInfo(_message.Message):
     EMBEDDING_DIM_FIELD_NUMBER: _ClassVar[int]
     METRICS_FIELD_NUMBER: _ClassVar[int]
     FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
+    UNDERSTANDING_FIELD_NUMBER: _ClassVar[int]
     name: str
     description: str
     trajectory_length: int
@@ -104,7 +116,85 @@ class DomainInfo(_message.Message):
     embedding_dim: int
     metrics: _containers.ScalarMap[str, float]
     familiarity: FamiliarityCalibration
-    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ..., familiarity: _Optional[_Union[FamiliarityCalibration, _Mapping]] = ...) -> None: ...
+    understanding: FeedbackUnderstanding
+    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ..., familiarity: _Optional[_Union[FamiliarityCalibration, _Mapping]] = ..., understanding: _Optional[_Union[FeedbackUnderstanding, _Mapping]] = ...) -> None: ...
+
+class FeedbackUnderstanding(_message.Message):
+    __slots__ = ("encoder", "encoder_version", "encoder_model", "threshold", "min_similarity", "sizes", "reversing", "needs_context", "max_words", "max_clauses", "sized_moves")
+    ENCODER_FIELD_NUMBER: _ClassVar[int]
+    ENCODER_VERSION_FIELD_NUMBER: _ClassVar[int]
+    ENCODER_MODEL_FIELD_NUMBER: _ClassVar[int]
+    THRESHOLD_FIELD_NUMBER: _ClassVar[int]
+    MIN_SIMILARITY_FIELD_NUMBER: _ClassVar[int]
+    SIZES_FIELD_NUMBER: _ClassVar[int]
+    REVERSING_FIELD_NUMBER: _ClassVar[int]
+    NEEDS_CONTEXT_FIELD_NUMBER: _ClassVar[int]
+    MAX_WORDS_FIELD_NUMBER: _ClassVar[int]
+    MAX_CLAUSES_FIELD_NUMBER: _ClassVar[int]
+    SIZED_MOVES_FIELD_NUMBER: _ClassVar[int]
+    encoder: bool
+    encoder_version: str
+    encoder_model: str
+    threshold: float
+    min_similarity: float
+    sizes: _containers.RepeatedCompositeFieldContainer[FeedbackSizeClass]
+    reversing: _containers.RepeatedScalarFieldContainer[str]
+    needs_context: _containers.RepeatedScalarFieldContainer[str]
+    max_words: int
+    max_clauses: int
+    sized_moves: bool
+    def __init__(self, encoder: _Optional[bool] = ..., encoder_version: _Optional[str] = ..., encoder_model: _Optional[str] = ..., threshold: _Optional[float] = ..., min_similarity: _Optional[float] = ..., sizes: _Optional[_Iterable[_Union[FeedbackSizeClass, _Mapping]]] = ..., reversing: _Optional[_Iterable[str]] = ..., needs_context: _Optional[_Iterable[str]] = ..., max_words: _Optional[int] = ..., max_clauses: _Optional[int] = ..., sized_moves: _Optional[bool] = ...) -> None: ...
+
+class FeedbackSizeClass(_message.Message):
+    __slots__ = ("name", "words")
+    NAME_FIELD_NUMBER: _ClassVar[int]
+    LAMBDA_FIELD_NUMBER: _ClassVar[int]
+    WORDS_FIELD_NUMBER: _ClassVar[int]
+    name: str
+    words: _containers.RepeatedScalarFieldContainer[str]
+    def __init__(self, name: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ..., **kwargs) -> None: ...
+
+class FeedbackReading(_message.Message):
+    __slots__ = ("label_text", "words", "size", "size_words", "confidence", "path", "clauses", "notes")
+    LABEL_TEXT_FIELD_NUMBER: _ClassVar[int]
+    WORDS_FIELD_NUMBER: _ClassVar[int]
+    LAMBDA_FIELD_NUMBER: _ClassVar[int]
+    SIZE_FIELD_NUMBER: _ClassVar[int]
+    SIZE_WORDS_FIELD_NUMBER: _ClassVar[int]
+    CONFIDENCE_FIELD_NUMBER: _ClassVar[int]
+    PATH_FIELD_NUMBER: _ClassVar[int]
+    CLAUSES_FIELD_NUMBER: _ClassVar[int]
+    NOTES_FIELD_NUMBER: _ClassVar[int]
+    label_text: str
+    words: _containers.RepeatedCompositeFieldContainer[GroupWord]
+    size: str
+    size_words: _containers.RepeatedScalarFieldContainer[str]
+    confidence: float
+    path: ReadingPath
+    clauses: _containers.RepeatedCompositeFieldContainer[FeedbackClauseReading]
+    notes: _containers.RepeatedScalarFieldContainer[str]
+    def __init__(self, label_text: _Optional[str] = ..., words: _Optional[_Iterable[_Union[GroupWord, _Mapping]]] = ..., size: _Optional[str] = ..., size_words: _Optional[_Iterable[str]] = ..., confidence: _Optional[float] = ..., path: _Optional[_Union[ReadingPath, str]] = ..., clauses: _Optional[_Iterable[_Union[FeedbackClauseReading, _Mapping]]] = ..., notes: _Optional[_Iterable[str]] = ..., **kwargs) -> None: ...
+
+class FeedbackClauseReading(_message.Message):
+    __slots__ = ("text", "phrase", "direction", "size", "reversed", "negated", "confidence", "path")
+    TEXT_FIELD_NUMBER: _ClassVar[int]
+    PHRASE_FIELD_NUMBER: _ClassVar[int]
+    DIRECTION_FIELD_NUMBER: _ClassVar[int]
+    LAMBDA_FIELD_NUMBER: _ClassVar[int]
+    SIZE_FIELD_NUMBER: _ClassVar[int]
+    REVERSED_FIELD_NUMBER: _ClassVar[int]
+    NEGATED_FIELD_NUMBER: _ClassVar[int]
+    CONFIDENCE_FIELD_NUMBER: _ClassVar[int]
+    PATH_FIELD_NUMBER: _ClassVar[int]
+    text: str
+    phrase: str
+    direction: str
+    size: str
+    reversed: bool
+    negated: bool
+    confidence: float
+    path: ReadingPath
+    def __init__(self, text: _Optional[str] = ..., phrase: _Optional[str] = ..., direction: _Optional[str] = ..., size: _Optional[str] = ..., reversed: _Optional[bool] = ..., negated: _Optional[bool] = ..., confidence: _Optional[float] = ..., path: _Optional[_Union[ReadingPath, str]] = ..., **kwargs) -> None: ...
 
 class Familiarity(_message.Message):
     __slots__ = ("reconstruction_error", "reconstruction_percentile", "nearest_distance", "nearest_percentile", "familiar", "consistency_error", "consistency_percentile")
@@ -191,16 +281,18 @@ class EncodeRequest(_message.Message):
     def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ...) -> None: ...
 
 class EncodeResponse(_message.Message):
-    __slots__ = ("domain", "embedding", "feedback", "familiarity")
+    __slots__ = ("domain", "embedding", "feedback", "familiarity", "reading")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     EMBEDDING_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
     FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
+    READING_FIELD_NUMBER: _ClassVar[int]
     domain: str
     embedding: Tensor
     feedback: ParsedFeedback
     familiarity: Familiarity
-    def __init__(self, domain: _Optional[str] = ..., embedding: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ...) -> None: ...
+    reading: FeedbackReading
+    def __init__(self, domain: _Optional[str] = ..., embedding: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ...) -> None: ...
 
 class Verification(_message.Message):
     __slots__ = ("passed", "summary", "realized", "actions", "tracking_rmse", "decoded_final", "realized_final", "original_final", "realized_change", "requested_direction", "angle_deg", "angle_threshold_deg", "direction_ok", "illegal_steps", "off_grid_states")
@@ -253,7 +345,7 @@ class AdjustRequest(_message.Message):
     def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ...) -> None: ...
 
 class AdjustResponse(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording", "familiarity", "decoding")
+    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording", "familiarity", "decoding", "reading")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -263,6 +355,7 @@ class AdjustResponse(_message.Message):
     RECORDING_FIELD_NUMBER: _ClassVar[int]
     FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
     DECODING_FIELD_NUMBER: _ClassVar[int]
+    READING_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: ParsedFeedback
@@ -272,7 +365,8 @@ class AdjustResponse(_message.Message):
     recording: str
     familiarity: Familiarity
     decoding: Decoding
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ...) -> None: ...
+    reading: FeedbackReading
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ...) -> None: ...
 
 class DescribeRequest(_message.Message):
     __slots__ = ("domain", "before", "after", "record")
@@ -364,20 +458,22 @@ class ExtrapolationStep(_message.Message):
     def __init__(self, trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., point: _Optional[_Union[Tensor, _Mapping]] = ..., final_position: _Optional[_Union[Point2, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., **kwargs) -> None: ...
 
 class ExtrapolateResponse(_message.Message):
-    __slots__ = ("domain", "feedback", "steps", "recording", "familiarity", "decoding")
+    __slots__ = ("domain", "feedback", "steps", "recording", "familiarity", "decoding", "reading")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
     STEPS_FIELD_NUMBER: _ClassVar[int]
     RECORDING_FIELD_NUMBER: _ClassVar[int]
     FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
     DECODING_FIELD_NUMBER: _ClassVar[int]
+    READING_FIELD_NUMBER: _ClassVar[int]
     domain: str
     feedback: ParsedFeedback
     steps: _containers.RepeatedCompositeFieldContainer[ExtrapolationStep]
     recording: str
     familiarity: Familiarity
     decoding: Decoding
-    def __init__(self, domain: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., steps: _Optional[_Iterable[_Union[ExtrapolationStep, _Mapping]]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ...) -> None: ...
+    reading: FeedbackReading
+    def __init__(self, domain: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., steps: _Optional[_Iterable[_Union[ExtrapolationStep, _Mapping]]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ...) -> None: ...
 
 class EchoRequest(_message.Message):
     __slots__ = ("payload",)

@@ -44,6 +44,30 @@ def fill_parsed(out: pb.ParsedFeedback, fb: Feedback) -> pb.ParsedFeedback:
     return out
 
 
+PATHS = {"grammar": pb.READING_PATH_GRAMMAR, "rules": pb.READING_PATH_RULES, "encoder": pb.READING_PATH_ENCODER}
+"""The reader's path names -> the proto's ReadingPath."""
+
+
+def fill_reading(out: pb.FeedbackReading, fb: Feedback) -> pb.FeedbackReading:
+    """How a text was read (service.reader.Reading) -> the (empty) FeedbackReading ``out``, in place."""
+    from nudge.reading import direction_name
+
+    r = fb.reading
+    out.label_text, out.confidence = fb.text, float(r.confidence)
+    setattr(out, "lambda", float(fb.lam))  # `lambda` is a Python keyword
+    out.size, out.path = r.size, PATHS[r.path]
+    out.size_words.extend(r.size_words)
+    out.notes.extend(r.notes)
+    for group, word in fb.words:
+        out.words.add(group=group, word=word)
+    for c in r.clauses:
+        cl = out.clauses.add(text=c.clause.text, phrase=c.clause.phrase, size=c.clause.size,
+                             reversed=c.clause.reversed, negated=c.clause.negated, confidence=float(c.confidence),
+                             path=PATHS[c.path], direction="" if c.clause.negated else direction_name(c.direction))
+        setattr(cl, "lambda", float(c.lam))
+    return out
+
+
 def fill_verification(out: pb.Verification, v: Verification, values: bool = False) -> pb.Verification:
     """service.verify.Verification -> the (empty) wire message ``out``, in place; fields the check does not
     produce stay unset."""
@@ -67,6 +91,7 @@ def adjust_response(r: Adjusted, values: bool) -> pb.AdjustResponse:
     fill_familiarity(out.familiarity, r.familiarity)
     wire.fill(out.trajectory, r.trajectory, values)
     fill_parsed(out.feedback, r.feedback)
+    fill_reading(out.reading, r.feedback)
     wire.fill(out.point_before, r.point_before, values)
     wire.fill(out.point_after, r.point_after, values)
     if r.verification is not None:
@@ -90,6 +115,7 @@ def describe_response(s: Served, r: Described, values: bool) -> pb.DescribeRespo
 def extrapolate_response(r: Extrapolated, values: bool) -> pb.ExtrapolateResponse:
     out = pb.ExtrapolateResponse(domain=r.domain, recording=r.recording, decoding=wire.DECODINGS[r.decoding])
     fill_parsed(out.feedback, r.feedback)
+    fill_reading(out.reading, r.feedback)
     fill_familiarity(out.familiarity, r.familiarity)
     for k, lam in enumerate(r.lambdas):
         step = out.steps.add()

@@ -57,6 +57,7 @@ class NudgeServicer(pb_grpc.NudgeServicer):
             # no trajectory to copy the encoding from: 32 readable floats cost next to nothing
             wire.fill(out.embedding, fb.vector, True)
             messages.fill_parsed(out.feedback, fb)
+            messages.fill_reading(out.reading, fb)
         else:
             raise InvalidInput(f"set `trajectory` (shape {list(s.domain.layout.shape)}) or `feedback` "
                                f"(e.g. {s.domain.examples[0]!r})")
@@ -115,6 +116,24 @@ def familiarity_calibration(entry: dict) -> pb.FamiliarityCalibration:
         wrong_layout_flag_rate=rate("wrong_layout"))
 
 
+def understanding(engine: Engine, domain) -> pb.FeedbackUnderstanding:
+    """What free text the server reads for ``domain`` (nudge.magnitude, nudge.reading, the encoder)."""
+    from nudge import magnitude as mag
+    from nudge import reading
+
+    enc = engine.text_encoder
+    out = pb.FeedbackUnderstanding(
+        encoder=enc is not None, reversing=sorted(reading.REVERSING), needs_context=list(reading.NEEDS_CONTEXT),
+        max_words=reading.MAX_WORDS, max_clauses=reading.MAX_CLAUSES, sized_moves=domain.sized_moves,
+        sizes=[pb.FeedbackSizeClass(name=c, words=[w for w, k in mag.SIZE_WORDS.items() if k == c],
+                                    **{"lambda": 1.0 if domain.sized_moves else mag.LAMBDA[c]}) for c in mag.CLASSES])
+    if enc is not None:
+        m = enc.manifest
+        out.encoder_version, out.encoder_model = m.version, m.source.get("model", "")
+        out.threshold, out.min_similarity = m.threshold, m.min_score
+    return out
+
+
 def info_response(engine: Engine, max_message_bytes: int) -> pb.InfoResponse:
     domains = []
     for name, s in engine.served.items():
@@ -127,7 +146,8 @@ def info_response(engine: Engine, max_message_bytes: int) -> pb.InfoResponse:
             word_groups=[pb.WordGroup(name=g.name, words=g.words) for g in d.vocab.groups],
             example_feedback=list(m.examples or d.examples), model_version=m.model_version,
             model_sha256=s.model.manifest_sha256, embedding_dim=m.embedding_dim,
-            metrics={k: float(v) for k, v in m.metrics.items() if isinstance(v, (int, float))}))
+            metrics={k: float(v) for k, v in m.metrics.items() if isinstance(v, (int, float))},
+            understanding=understanding(engine, d)))
     return pb.InfoResponse(
         domains=domains, default_domain=DEFAULT_DOMAIN, server_version=version("nudge"),
         limits=pb.Limits(max_lambdas=engine.limits.max_lambdas, max_abs_lambda=engine.limits.max_abs_lambda,
