@@ -87,8 +87,12 @@ def test_adjust_is_the_decoded_sum_of_point_and_feedback(client):
     assert r.words == (("x", "left"), ("y", "none")) and r.text == "move left"
     assert r.verification is None and r.recording is None
     np.testing.assert_allclose(r.point_before, client.encode_trajectory(tau).embedding, atol=1e-5)
-    np.testing.assert_allclose(r.point_after - r.point_before, client.encode_feedback("move left").embedding,
+    # "a bit" is the small size: half the plain step's vector (nudge.magnitude), as Encode of the text says
+    assert r.reading.lam == 0.5 and r.reading.size_words == ("a bit",) and r.reading.path == "rules"
+    np.testing.assert_allclose(r.point_after - r.point_before, 0.5 * client.encode_feedback("move left").embedding,
                                atol=1e-5)
+    np.testing.assert_allclose(r.point_after - r.point_before,
+                               client.encode_feedback("move a bit to the left").embedding, atol=1e-5)
 
 
 def test_adjust_verified_and_recorded(client, server):
@@ -169,11 +173,11 @@ def test_results_serialize_to_json(client):
 
 def test_a_bad_word_is_invalid_argument_with_the_servers_message_and_no_retry(client):
     with pytest.raises(NudgeClientError) as e:
-        client.adjust(example_trajectory("reacher"), "reach hihger")
+        client.adjust(example_trajectory("reacher"), "reach hihgr")
     err = e.value
     assert err.code == grpc.StatusCode.INVALID_ARGUMENT and err.attempts == 1
     assert "did you mean 'higher'" in err.details
-    assert str(err).startswith("INVALID_ARGUMENT: unknown word 'hihger'")
+    assert str(err).startswith("INVALID_ARGUMENT: unknown word 'hihgr'")
     assert err.__cause__ is None and err.__suppress_context__  # no gRPC internals chained behind it
 
 

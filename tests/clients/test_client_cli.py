@@ -114,9 +114,9 @@ def test_describe_encode_extrapolate(target, tmp_path):
 
 
 def test_a_bad_word_exits_nonzero_with_one_line(target, tmp_path):
-    r = cli("adjust", "--feedback", "reach hihger", "--target", target, cwd=tmp_path)
+    r = cli("adjust", "--feedback", "reach hihgr", "--target", target, cwd=tmp_path)
     assert r.returncode == 1 and r.stdout == ""
-    assert r.stderr.startswith("INVALID_ARGUMENT: unknown word 'hihger'; did you mean 'higher'?")
+    assert r.stderr.startswith("INVALID_ARGUMENT: unknown word 'hihgr'; did you mean 'higher'?")
     assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
 
 

@@ -60,7 +60,7 @@ CASES = {
     "unknown domain": ("Adjust", adjust(domain="mars"), INVALID, ["'mars'", "nav2d", "reacher"]),
     "empty feedback": ("Adjust", adjust(feedback=""), INVALID, ["empty", "reach higher"]),
     "blank feedback": ("Adjust", adjust(feedback="   "), INVALID, ["empty", "reach higher"]),
-    "unknown word": ("Adjust", adjust(feedback="reach hihger"), INVALID, ["'hihger'", "did you mean 'higher'",
+    "unknown word": ("Adjust", adjust(feedback="reach hihgr"), INVALID, ["'hihgr'", "did you mean 'higher'",
                                                                          "known words:", "left", "up"]),
     "unknown word without neighbour": ("Adjust", adjust(feedback="xyzzy"), INVALID, ["'xyzzy'", "known words:"]),
     # a message echoing a huge text is cut in its middle: over 8 KiB the client would drop it (RESOURCE_EXHAUSTED)
@@ -76,7 +76,7 @@ CASES = {
     "encode with nothing": ("Encode", pb.EncodeRequest(), INVALID, ["`trajectory`", "`feedback`", "[51, 4]"]),
     "encode bad trajectory": ("Encode", pb.EncodeRequest(trajectory=with_value((0, 0), np.nan)), INVALID,
                               ["non-finite"]),
-    "encode unknown word": ("Encode", pb.EncodeRequest(feedback="go norht"), INVALID, ["did you mean 'north'"]),
+    "encode unknown word": ("Encode", pb.EncodeRequest(feedback="go hihgr"), INVALID, ["did you mean 'higher'"]),
     "describe bad after": ("Describe", pb.DescribeRequest(before=tensor(example()), after=tensor(example()[:3])),
                            INVALID, ["after has shape (3, 4)", SHAPE]),
     "describe missing before": ("Describe", pb.DescribeRequest(after=tensor(example())), INVALID,
