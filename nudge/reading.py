@@ -347,7 +347,7 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
     clauses = [parse_clause(c, sized=sized) for c in clauses_of(text)]
     # interjections ("higher, please", "no, lower") have nothing left to read once their words are out
     said = [c for c in clauses if not _empty(c)]
-    clauses = said or clauses[:1]
+    clauses = _lend_sizes(said or clauses[:1])
     readings = [read_clause(c, read_phrase, sized=sized) for c in clauses]
     active = [r for r in readings if not r.clause.negated]
     if not active:
@@ -384,6 +384,24 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
     kept = {id(r.clause): r for r in active}
     readings = [kept.get(id(r.clause), r) for r in readings]
     return TextReading(tuple(readings), tuple(moves), confidence, path, notes)
+
+
+def _lend_sizes(clauses: list[Clause]) -> list[Clause]:
+    """A clause of size words alone ("higher, just a bit") gives its size to the clause before it (or,
+    when first, the one after) and is dropped."""
+    out = list(clauses)
+    i = 0
+    while len(out) > 1 and i < len(out):
+        c = out[i]
+        if c.phrase or not c.size_words or c.count is not None or c.reversed or c.negated:
+            i += 1
+            continue
+        j = i - 1 if i > 0 else i + 1
+        t = out[j]
+        out[j] = Clause(t.text, t.phrase, mag.strongest([c.size, *([t.size] if t.size_words else [])]),
+                        t.size_words + c.size_words, t.reversed, t.negated, t.count, t.notes)
+        del out[i]
+    return out
 
 
 def _empty(c: Clause) -> bool:

@@ -29,6 +29,21 @@ def artifacts(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="session")
+def text_artifacts(artifacts, tmp_path_factory) -> Path:
+    """The session's tiny models plus the sentence encoder (``artifacts/text/``), exported once (~15 s)
+    from the pinned MiniLM package by the real export stage."""
+    import shutil
+
+    from training.text.export import export_text
+
+    out = tmp_path_factory.mktemp("text_artifacts")
+    for d in ("reacher", "nav2d"):
+        shutil.copytree(artifacts / d, out / d)
+    export_text(out)
+    return out
+
+
+@pytest.fixture(scope="session")
 def start_server(tmp_path_factory):
     """Factory: ``start_server(artifacts, *flags)`` -> a SERVING ServerProcess, stopped at session end."""
     started: list[ServerProcess] = []

@@ -120,6 +120,16 @@ def test_a_bad_word_exits_nonzero_with_one_line(target, tmp_path):
     assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
 
 
+def test_the_cli_prints_how_it_read_free_text(text_artifacts, start_server, tmp_path):
+    target = start_server(text_artifacts).address
+    r = cli("adjust", "--feedback", "could you lift it a little", "--no-record", "--target", target, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert re.search(r"read as\s+'reach higher' at λ 0.5 \(small: 'a little'\), by the sentence encoder, confidence",
+                     r.stdout), r.stdout
+    r = cli("encode", "--feedback", "less to the right", "--target", target, cwd=tmp_path)
+    assert "'move left' at λ 0.5 (small), by the rules; 'less' reverses the direction" in r.stdout, r.stdout
+
+
 def test_an_unreachable_server_is_named(tmp_path):
     target = f"127.0.0.1:{free_port()}"
     r = cli("info", "--target", target, "--retries", "1", cwd=tmp_path)
