@@ -19,6 +19,10 @@ else
   echo "[up] models found in $ARTIFACTS/ (RETRAIN=1 to train again); metrics:"
   "$PY" -m training show --out "$ARTIFACTS"
 fi
+if [ ! -f "$ARTIFACTS/text/text_manifest.json" ]; then
+  echo "[up] exporting the sentence encoder for free-text feedback (python -m training text)"
+  "$PY" -m training text --out "$ARTIFACTS"
+fi
 
 bash deploy/down.sh --quiet
 mkdir -p "$ARTIFACTS"
@@ -40,4 +44,5 @@ echo
 echo "[up] the service keeps running on 127.0.0.1:$PORT; try:"
 echo "       python clients/cli.py info"
 echo "       python clients/cli.py adjust --feedback \"move down and to the left\""
+echo "       python clients/cli.py adjust --feedback \"could you lift it a little\""
 echo "     open a recording: .venv/bin/rerun recordings/<file>.rrd ; stop the service: bash deploy/down.sh"

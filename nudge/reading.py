@@ -61,7 +61,8 @@ NEEDS_CONTEXT = ("opposite", "other way", "reverse", "undo", "as before", "like 
 
 REVERSING = {"too much": mag.PLAIN, "too far": mag.PLAIN, "too": mag.PLAIN, "overshot": mag.PLAIN,
              "overshoot": mag.PLAIN, "overshooting": mag.PLAIN, "went past": mag.PLAIN, "not so": mag.SMALL,
-             "not as": mag.SMALL, "not quite so": mag.SMALL, "not that": mag.SMALL, "less": mag.SMALL,
+             "not as": mag.SMALL, "not quite so": mag.SMALL, "not that": mag.SMALL,
+             "not so far": mag.SMALL, "not as far": mag.SMALL, "not that far": mag.SMALL, "not so much": mag.SMALL, "less": mag.SMALL,
              "less far": mag.SMALL, "back off from": mag.SMALL, "away from": mag.PLAIN}
 """Corrections: each reverses its clause's direction, with the size it implies when no size word is
 named ("less to the right" undoes a little of a right move; "you went too high" asks for a plain step down)."""
@@ -88,6 +89,52 @@ COURTESY = frozenset(
 
 TYPO_CUTOFF = 0.8
 """difflib ratio from which an unknown word is read as a direction word ("rigth" -> "right")."""
+TYPO_MIN_LETTERS = 4
+"""Shorter words are never corrected: at three letters one edit reaches too many words."""
+
+IsWord = Callable[[str], bool]
+"""A dictionary: True for a real word ("lift"), which is never corrected into a direction word ("left")."""
+
+
+def edit_distance(a: str, b: str) -> int:
+    """Optimal string alignment distance: insertions, deletions, substitutions and adjacent swaps."""
+    d = [[0] * (len(b) + 1) for _ in range(len(a) + 1)]
+    for i in range(len(a) + 1):
+        d[i][0] = i
+    for j in range(len(b) + 1):
+        d[0][j] = j
+    for i in range(1, len(a) + 1):
+        for j in range(1, len(b) + 1):
+            cost = a[i - 1] != b[j - 1]
+            d[i][j] = min(d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost)
+            if i > 1 and j > 1 and a[i - 1] == b[j - 2] and a[i - 2] == b[j - 1]:
+                d[i][j] = min(d[i][j], d[i - 2][j - 2] + 1)
+    return d[-1][-1]
+
+
+def correct_typos(tokens: list[str], is_word: IsWord, known: frozenset[str]) -> tuple[list[str], list[str]]:
+    """Tokens that are no word of the dictionary and one edit (two from seven letters) from exactly one
+    nearest word of ``known`` become that word -> (tokens, notes)."""
+    out, notes = [], []
+    for tok in tokens:
+        if tok in known or len(tok) < TYPO_MIN_LETTERS or tok.isdigit() or is_word(tok):
+            out.append(tok)
+            continue
+        limit = 2 if len(tok) >= 7 else 1
+        dist = {w: edit_distance(tok, w) for w in known if abs(len(w) - len(tok)) <= limit}
+        best = min(dist.values(), default=limit + 1)
+        nearest = [w for w, v in dist.items() if v == best]
+        if best <= limit and len(nearest) == 1:
+            notes.append(f"{tok!r} read as {nearest[0]!r}")
+            out.append(nearest[0])
+        else:
+            out.append(tok)
+    return out, notes
+
+
+class NotADirection(InvalidInput):
+    """A phrase about no direction at all (``read_phrase`` raises it): passed over as commentary when
+    another clause of the text names a direction ("Based on the trajectory, move slightly up")."""
 
 
 @dataclass(frozen=True)
@@ -202,9 +249,19 @@ def _number(tok: str) -> int | None:
     return NUMBER_WORDS.get(tok)
 
 
-def parse_clause(text: str, *, sized: bool) -> Clause:
-    """One clause -> its parts (see the module docstring, steps 2-6)."""
+def correctable() -> frozenset[str]:
+    """The words typos are corrected into: direction words and one-word size words."""
+    return frozenset(SYNONYMS) | frozenset(w for w in mag.SIZE_WORDS if " " not in w) | {"less", "too"}
+
+
+def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None) -> Clause:
+    """One clause -> its parts (see the module docstring, steps 2-6). With a dictionary ``is_word``,
+    misspelt direction and size words are corrected first ("a littel higher", "lfet")."""
     tokens = text.split()
+    typo_notes: list[str] = []
+    if is_word is not None:
+        tokens, typo_notes = correct_typos(tokens, is_word, correctable())
+        text = " ".join(tokens)
     joined = f" {text} "
     for p in NEEDS_CONTEXT:
         if f" {p} " in joined:
@@ -234,6 +291,7 @@ def parse_clause(text: str, *, sized: bool) -> Clause:
         notes.append(f"{reversing[0]!r} reverses the direction")
     if negating:
         notes.append(f"{negating[0]!r}: says what not to do")
+    notes = typo_notes + notes
     return Clause(text=text, phrase=" ".join(tokens), size=size, size_words=tuple(sizes),
                   reversed=bool(reversing) and len(reversing) % 2 == 1, negated=bool(negating) and not reversing,
                   count=count, notes=tuple(notes))
@@ -340,15 +398,23 @@ def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool) -> Clau
     return ClauseReading(clause, direction, tuple(moves), lam, confidence, path)
 
 
-def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: bool = False) -> TextReading:
+def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: bool = False,
+              is_word: IsWord | None = None) -> TextReading:
     """The whole text: clauses read and combined per axis; contradictions and empty readings are
     rejected, saying why. ``grammar_read``: the domain's grammar read this text already (the path is then
-    "grammar" for the clauses the lexicon read without any rule)."""
-    clauses = [parse_clause(c, sized=sized) for c in clauses_of(text)]
+    "grammar" for the clauses the lexicon read without any rule). ``is_word``: see :func:`parse_clause`."""
+    clauses = [parse_clause(c, sized=sized, is_word=is_word) for c in clauses_of(text)]
     # interjections ("higher, please", "no, lower") have nothing left to read once their words are out
     said = [c for c in clauses if not _empty(c)]
     clauses = _lend_sizes(said or clauses[:1])
-    readings = [read_clause(c, read_phrase, sized=sized) for c in clauses]
+    readings, passed_over = [], []
+    for c in clauses:
+        try:
+            readings.append(read_clause(c, read_phrase, sized=sized))
+        except NotADirection as e:
+            passed_over.append((c, e))
+    if not readings:
+        raise passed_over[0][1]
     active = [r for r in readings if not r.clause.negated]
     if not active:
         raise InvalidInput(f"feedback {text!r} only says what not to do ({readings[0].clause.notes[-1]}); say which way "
@@ -380,7 +446,8 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
         confidence *= r.confidence
     paths = {r.path for r in readings}
     path = "encoder" if "encoder" in paths else "rules" if "rules" in paths or not grammar_read else "grammar"
-    notes = tuple(n for r in readings for n in r.clause.notes) + tuple(notes)
+    notes = tuple(n for r in readings for n in r.clause.notes) + tuple(notes) + tuple(
+        f"{c.text!r} names no direction: passed over" for c, _ in passed_over)
     kept = {id(r.clause): r for r in active}
     readings = [kept.get(id(r.clause), r) for r in readings]
     return TextReading(tuple(readings), tuple(moves), confidence, path, notes)

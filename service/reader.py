@@ -23,7 +23,7 @@ from nudge import magnitude as mag
 from nudge.domains import Domain
 from nudge.errors import InvalidInput
 from nudge.feedback import Move
-from nudge.reading import WORDS_OF, ClauseReading, Direction, PhraseReading, read_text
+from nudge.reading import WORDS_OF, ClauseReading, Direction, NotADirection, PhraseReading, read_text
 from nudge.vocab import Label
 from service.text_encoder import TextEncoder, Unsure
 
@@ -61,7 +61,8 @@ class Reader:
             grammar, grammar_error = None, e
         try:
             tr = read_text(text, lambda phrase: self._phrase(phrase, text), sized=d.sized_moves,
-                           grammar_read=grammar is not None)
+                           grammar_read=grammar is not None,
+                           is_word=None if self.encoder is None else self.encoder.is_word)
             label = d.label_of_moves(tr.moves)
         except InvalidInput:
             if grammar is None:
@@ -92,7 +93,8 @@ class Reader:
         except Unsure as e:
             options = " or ".join(repr(self.render(d)) for d, _ in e.nearest)
             why = ("it is like no direction phrase" if e.measure == "similarity" else "no direction stands out")
-            raise InvalidInput(f"could not read {phrase!r} in {text!r} as a direction ({why}: {e.measure} "
+            error = NotADirection if e.measure == "similarity" else InvalidInput
+            raise error(f"could not read {phrase!r} in {text!r} as a direction ({why}: {e.measure} "
                                f"{e.confidence:.2f} < {e.threshold:.2f}); did you mean {options}?") from None
 
     def render(self, direction: Direction) -> str:

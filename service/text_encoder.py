@@ -54,6 +54,8 @@ class TextEncoder:
             raise ArtifactError(f"{directory / tm.TOKENIZER} is not a tokenizer file: {e}") from None
         self.tokenizer.enable_truncation(max_length=m.max_tokens)
         self.tokenizer.no_padding()
+        # the tokenizer's whole words (not "##" pieces): the dictionary typos are told from real words by
+        self.words = frozenset(w for w in self.tokenizer.get_vocab() if w.isalpha() and w.islower())
         prototypes = np.load(directory / tm.PROTOTYPES)
         if prototypes.shape != (len(m.directions), m.dim) or prototypes.dtype != np.float32:
             raise ArtifactError(f"{directory / tm.PROTOTYPES} is {prototypes.dtype} {prototypes.shape}; expected "
@@ -66,6 +68,10 @@ class TextEncoder:
         self.directions = [d for d in DIRECTIONS if d in set(order)]
         self.blocks = [prototypes[[i for i, o in enumerate(order) if o == d]] for d in self.directions]
         self.run_options = ort.RunOptions()
+
+    def is_word(self, token: str) -> bool:
+        """A real (lower-case) word of the encoder's vocabulary: never corrected as a typo."""
+        return token in self.words
 
     @property
     def version(self) -> str:

@@ -19,6 +19,9 @@ EXTRA = ("reach higher", "move up", "Lower, please", "move right", "move a bit t
 
 
 class NoEncoder:
+    # no word is a real word: every typo correction the rules can make is made, and still nothing changes
+    is_word = staticmethod(lambda token: False)
+
     def read(self, phrase):
         raise AssertionError(f"the encoder was consulted for {phrase!r}, which the grammar reads")
 

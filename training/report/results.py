@@ -192,6 +192,13 @@ foreign behaviour (random actions; a trajectory written in the wrong layout with
 layout check lets through), measure the flag at export (`training/evaluate/familiarity.py`):
 
 {familiarity_section(summary)}
+## Free-text feedback
+
+How the service reads feedback as people and language models write it (the grammar, the rules for sizes,
+corrections and clauses, the sentence encoder), per category of phrasing on held-out phrasings of both
+domains, and whether size words order the realized change on verified reacher Adjusts: `docs/feedback.md`,
+written by `python -m training feedback-eval`.
+
 ## Figures
 
 - Fig. 3 equivalent, predicted vs true trajectories on validation pairs (top: grouped, bottom: paper):
