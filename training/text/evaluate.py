@@ -94,20 +94,31 @@ def magnitude_ordering(engine, seed: int = 0) -> dict:
     # fresh expert episodes (the generalization report's test seed): one start per group of pairs
     pairs = test_pairs("reacher", "expert", seed, groups=STARTS)
     starts = [pairs.trajectories[pairs.first[pairs.group == g][0]].astype(np.float32) for g in np.unique(pairs.group)]
-    triples, ordered, changes = 0, 0, defaultdict(list)
+    from matplotlib.path import Path as Outline
+
+    from nudge import magnitude as mag
+
+    workspace = Outline(d.workspace())
+    triples, ordered, roomy, roomy_ordered, changes = 0, 0, 0, 0, defaultdict(list)
     for direction in MAGNITUDE_DIRECTIONS:
         for tau in starts:
             along = []
             for form in MAGNITUDE_FORMS:
                 r = engine.adjust(s, tau, form.format(direction), verify=True)
                 v = r.verification
-                unit = d.direction_of(r.feedback.label)
-                unit = unit / np.linalg.norm(unit)
+                asked = d.direction_of(r.feedback.label)
+                unit = asked / np.linalg.norm(asked)
                 along.append(float(v.realized_change @ unit))
                 changes[form.split(" {}")[0]].append(along[-1] * d.display_scale)
+            ok = along[0] < along[1] < along[2]
             triples += 1
-            ordered += along[0] < along[1] < along[2]
+            ordered += ok
+            # is there room for the large move at all, inside the arm's reach?
+            if workspace.contains_point(d.final_position(tau) + mag.LAMBDA[mag.LARGE] * asked):
+                roomy += 1
+                roomy_ordered += ok
     return {"triples": triples, "ordered": ordered, "rate": round(ordered / triples, 4),
+            "with_room": roomy, "with_room_ordered": roomy_ordered,
             "mean_change_cm": {k: round(float(np.mean(v)), 2) for k, v in changes.items()}}
 
 
@@ -156,7 +167,9 @@ def markdown(out: dict) -> str:
     lines += ["## Size words on verified reacher Adjusts", "",
               f"Triples (a bit X, X, a lot X) from {STARTS} starts x {len(MAGNITUDE_DIRECTIONS)} directions, each "
               f"verified in MuJoCo: realized change along the request ordered small < plain < large in "
-              f"**{_pct(g['ordered'], g['triples'])}**. Mean realized change along the request: "
+              f"**{_pct(g['ordered'], g['triples'])}**; among the triples whose large move stays inside the arm's "
+              f"reach (the start's final fingertip plus λ = 2 steps), {_pct(g['with_room_ordered'], g['with_room'])}. "
+              "Mean realized change along the request: "
               + ", ".join(f"'{k}' {v} cm" for k, v in g["mean_change_cm"].items()) + ".", "",
               "| size class | λ | words (excerpt) |", "| --- | --- | --- |"]
     for cls in mag.CLASSES:
