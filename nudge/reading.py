@@ -25,7 +25,9 @@ before anything is encoded.
 from __future__ import annotations
 
 import difflib
+import functools
 import re
+from collections import Counter
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -91,9 +93,17 @@ TYPO_CUTOFF = 0.8
 """difflib ratio from which an unknown word is read as a direction word ("rigth" -> "right")."""
 TYPO_MIN_LETTERS = 4
 """Shorter words are never corrected: at three letters one edit reaches too many words."""
+MAX_TYPOS = 8
+"""Unknown words per clause tried as typos (each costs a distance to every candidate word): bounds the cost
+of a text of made-up words."""
 
 IsWord = Callable[[str], bool]
 """A dictionary: True for a real word ("lift"), which is never corrected into a direction word ("left")."""
+
+
+@functools.lru_cache(maxsize=1024)
+def _letters(word: str) -> Counter:
+    return Counter(word)
 
 
 def edit_distance(a: str, b: str) -> int:
@@ -116,12 +126,17 @@ def correct_typos(tokens: list[str], is_word: IsWord, known: frozenset[str]) -> 
     """Tokens that are no word of the dictionary and one edit (two from seven letters) from exactly one
     nearest word of ``known`` become that word -> (tokens, notes)."""
     out, notes = [], []
+    tried = 0
     for tok in tokens:
-        if tok in known or len(tok) < TYPO_MIN_LETTERS or tok.isdigit() or is_word(tok):
+        if tok in known or len(tok) < TYPO_MIN_LETTERS or tok.isdigit() or is_word(tok) or tried >= MAX_TYPOS:
             out.append(tok)
             continue
+        tried += 1
         limit = 2 if len(tok) >= 7 else 1
-        dist = {w: edit_distance(tok, w) for w in known if abs(len(w) - len(tok)) <= limit}
+        letters = Counter(tok)
+        # k edits change the letter counts by at most 2k: a cheap test before the quadratic distance
+        dist = {w: edit_distance(tok, w) for w in known if abs(len(w) - len(tok)) <= limit
+                and sum(((letters - _letters(w)) + (_letters(w) - letters)).values()) <= 2 * limit}
         best = min(dist.values(), default=limit + 1)
         nearest = [w for w, v in dist.items() if v == best]
         if best <= limit and len(nearest) == 1:
@@ -249,6 +264,7 @@ def _number(tok: str) -> int | None:
     return NUMBER_WORDS.get(tok)
 
 
+@functools.lru_cache(maxsize=1)
 def correctable() -> frozenset[str]:
     """The words typos are corrected into: direction words and one-word size words."""
     return frozenset(SYNONYMS) | frozenset(w for w in mag.SIZE_WORDS if " " not in w) | {"less", "too"}
