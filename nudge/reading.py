@@ -91,6 +91,7 @@ COURTESY = frozenset(
 
 TYPO_CUTOFF = 0.8
 """difflib ratio from which an unknown word is read as a direction word ("rigth" -> "right")."""
+_NOT_SIZES = tuple(w for w in mag.SIZE_WORDS if w.startswith("not "))
 TYPO_MIN_LETTERS = 4
 """Shorter words are never corrected: at three letters one edit reaches too many words."""
 MAX_TYPOS = 8
@@ -122,13 +123,16 @@ def edit_distance(a: str, b: str) -> int:
     return d[-1][-1]
 
 
-def correct_typos(tokens: list[str], is_word: IsWord, known: frozenset[str]) -> tuple[list[str], list[str]]:
-    """Tokens that are no word of the dictionary and one edit (two from seven letters) from exactly one
-    nearest word of ``known`` become that word -> (tokens, notes)."""
+def correct_typos(tokens: list[str], is_word: IsWord, known: frozenset[str], words_read: frozenset[str] = frozenset()
+                  ) -> tuple[list[str], list[str]]:
+    """Tokens that are no word of the dictionary nor of ``words_read`` (every word the rules know) and one
+    edit (two from seven letters) from exactly one nearest word of ``known`` become that word ->
+    (tokens, notes)."""
     out, notes = [], []
     tried = 0
     for tok in tokens:
-        if tok in known or len(tok) < TYPO_MIN_LETTERS or tok.isdigit() or is_word(tok) or tried >= MAX_TYPOS:
+        if (tok in known or tok in words_read or len(tok) < TYPO_MIN_LETTERS or tok.isdigit() or is_word(tok)
+                or tried >= MAX_TYPOS):
             out.append(tok)
             continue
         tried += 1
@@ -145,6 +149,19 @@ def correct_typos(tokens: list[str], is_word: IsWord, known: frozenset[str]) -> 
         else:
             out.append(tok)
     return out, notes
+
+
+class Unsure(InvalidInput):
+    """A phrase the encoder cannot read confidently (INVALID_ARGUMENT): the message names the nearest
+    readings; ``service.reader`` words them in the domain's canonical texts."""
+
+    def __init__(self, phrase: str, confidence: float, threshold: float, nearest: tuple[tuple[Direction, float], ...],
+                 measure: str = "confidence"):
+        # measure: "confidence" (the best direction's probability) or "similarity" (its score: the phrase is
+        # like no direction phrase at all)
+        self.phrase, self.confidence, self.threshold, self.nearest = phrase, confidence, threshold, nearest
+        self.measure = measure
+        super().__init__(f"cannot read {phrase!r} confidently ({measure} {confidence:.2f} < {threshold:.2f})")
 
 
 class NotADirection(InvalidInput):
@@ -243,11 +260,19 @@ def clauses_of(text: str) -> list[str]:
     return parts
 
 
-def _take(tokens: list[str], phrases) -> tuple[list[str], list[str]]:
+@functools.lru_cache(maxsize=16)
+def _longest_first(phrases: tuple[str, ...]) -> tuple[tuple[str, tuple[str, ...]], ...]:
+    return tuple((p, tuple(p.split())) for p in sorted(phrases, key=lambda s: -len(s.split())))
+
+
+def _take(tokens: list[str], phrases: tuple[str, ...]) -> tuple[list[str], list[str]]:
     """Remove every occurrence of the phrases (longest first) from ``tokens`` -> (rest, phrases found)."""
     found, rest = [], list(tokens)
-    for p in sorted(phrases, key=lambda s: -len(s.split())):
-        ws = p.split()
+    present = set(rest)
+    for p, ws in _longest_first(phrases):
+        if ws[0] not in present:
+            continue
+        ws = list(ws)
         i = 0
         while i + len(ws) <= len(rest):
             if rest[i:i + len(ws)] == ws:
@@ -265,6 +290,15 @@ def _number(tok: str) -> int | None:
 
 
 @functools.lru_cache(maxsize=1)
+def known_words() -> frozenset[str]:
+    """Every word of every table the rules read: never taken for a typo."""
+    phrases = [*mag.SIZE_WORDS, *mag.RELATIVE, *mag.RELATIVE_DOUBLE, *REVERSING, *NEGATING, *NEEDS_CONTEXT,
+               *STAY_PHRASES, *NUMBER_PHRASES]
+    return frozenset(w for p in phrases for w in p.split()) | COURTESY | STAY | frozenset(NUMBER_WORDS) | frozenset(
+        SYNONYMS)
+
+
+@functools.lru_cache(maxsize=1)
 def correctable() -> frozenset[str]:
     """The words typos are corrected into: direction words and one-word size words."""
     return frozenset(SYNONYMS) | frozenset(w for w in mag.SIZE_WORDS if " " not in w) | {"less", "too"}
@@ -276,7 +310,7 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None) -> Cl
     tokens = text.split()
     typo_notes: list[str] = []
     if is_word is not None:
-        tokens, typo_notes = correct_typos(tokens, is_word, correctable())
+        tokens, typo_notes = correct_typos(tokens, is_word, correctable(), known_words())
         text = " ".join(tokens)
     joined = f" {text} "
     for p in NEEDS_CONTEXT:
@@ -291,11 +325,11 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None) -> Cl
     if sized:
         tokens, count, notes = _count(tokens)
     # "not too far" is a size; then "too far" is a correction, not the size "far"
-    tokens, sizes = _take(tokens, [w for w in mag.SIZE_WORDS if w.startswith("not ")])
-    tokens, reversing = _take(tokens, REVERSING)
-    tokens, more = _take(tokens, mag.SIZE_WORDS)
+    tokens, sizes = _take(tokens, _NOT_SIZES)
+    tokens, reversing = _take(tokens, tuple(REVERSING))
+    tokens, more = _take(tokens, tuple(mag.SIZE_WORDS))
     sizes += more
-    tokens, negating = _take(tokens, NEGATING)
+    tokens, negating = _take(tokens, tuple(NEGATING))
     if not sized:
         numbers = [t for t in tokens if _number(t) is not None]
         if numbers:
@@ -315,7 +349,7 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None) -> Cl
 
 def _count(tokens: list[str]) -> tuple[list[str], int | None, list[str]]:
     """nav2d: take the clause's number (and a relative phrase before it) out of its tokens."""
-    tokens, found = _take(tokens, NUMBER_PHRASES)
+    tokens, found = _take(tokens, tuple(NUMBER_PHRASES))
     counts = [NUMBER_PHRASES[f] for f in found]
     notes = []
     rest = []
@@ -333,7 +367,7 @@ def _count(tokens: list[str]) -> tuple[list[str], int | None, list[str]]:
     if not counts:
         return rest, None, notes
     n = counts[0]
-    rest, relative = _take(rest, list(mag.RELATIVE) + list(mag.RELATIVE_DOUBLE))
+    rest, relative = _take(rest, tuple(mag.RELATIVE) + tuple(mag.RELATIVE_DOUBLE))
     if relative:
         r = relative[0]
         n = 2 * n if r in mag.RELATIVE_DOUBLE else n + mag.RELATIVE[r]

@@ -18,14 +18,17 @@ the (label, λ) terms whose feedback vectors the engine sums (one term unless cl
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from nudge import magnitude as mag
 from nudge.domains import Domain
 from nudge.errors import InvalidInput
 from nudge.feedback import Move
-from nudge.reading import WORDS_OF, ClauseReading, Direction, NotADirection, PhraseReading, read_text
+from nudge.reading import WORDS_OF, ClauseReading, Direction, NotADirection, PhraseReading, Unsure, read_text
 from nudge.vocab import Label
-from service.text_encoder import TextEncoder, Unsure
+
+if TYPE_CHECKING:  # the engine imports this module; onnxruntime loads only with the encoder
+    from service.text_encoder import TextEncoder
 
 
 @dataclass(frozen=True)

@@ -17,21 +17,8 @@ import onnxruntime as ort
 from tokenizers import Tokenizer
 
 from nudge import text_manifest as tm
-from nudge.errors import ArtifactError, InvalidInput
-from nudge.reading import DIRECTIONS, Direction, PhraseReading
-
-
-class Unsure(InvalidInput):
-    """A phrase the encoder cannot read confidently (INVALID_ARGUMENT): the message names the nearest
-    readings; the transport words them in the domain's canonical texts."""
-
-    def __init__(self, phrase: str, confidence: float, threshold: float, nearest: tuple[tuple[Direction, float], ...],
-                 measure: str = "confidence"):
-        # measure: "confidence" (the best direction's probability) or "similarity" (its score: the phrase is
-        # like no direction phrase at all)
-        self.phrase, self.confidence, self.threshold, self.nearest = phrase, confidence, threshold, nearest
-        self.measure = measure
-        super().__init__(f"cannot read {phrase!r} confidently ({measure} {confidence:.2f} < {threshold:.2f})")
+from nudge.errors import ArtifactError
+from nudge.reading import DIRECTIONS, PhraseReading, Unsure
 
 
 class TextEncoder:
