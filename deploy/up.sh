@@ -20,6 +20,10 @@ else
   echo "[up] models found in $ARTIFACTS/ (RETRAIN=1 to train again); metrics:"
   "$PY" -m training show --out "$ARTIFACTS"
 fi
+if [ ! -f "$ARTIFACTS/text/text_manifest.json" ]; then
+  echo "[up] exporting the sentence encoder for free-text feedback (python -m training text)"
+  "$PY" -m training text --out "$ARTIFACTS"
+fi
 
 bash deploy/down.sh --quiet
 mkdir -p "$ARTIFACTS"
@@ -42,6 +46,7 @@ T="--target 127.0.0.1:$PORT"
 echo "[up] the service keeps running on 127.0.0.1:$PORT; try:"
 echo "       .venv/bin/python clients/cli.py $T info"
 echo "       .venv/bin/python clients/cli.py $T adjust --feedback \"move down and to the left\" --save adjust.rrd"
+echo "       .venv/bin/python clients/cli.py $T adjust --feedback \"could you lift it a little\""
 echo "     view a recording: .venv/bin/rerun adjust.rrd (with a display), or headless:"
 echo "       .venv/bin/rerun --web-viewer --bind 127.0.0.1 --web-viewer-port 9090 adjust.rrd   # open the URL it prints"
 echo "     stop the service: bash deploy/down.sh"

@@ -30,10 +30,12 @@ from nudge.anchoring import anchor
 from nudge.domains import DEFAULT_DOMAIN, Domain, get_domain
 from nudge.errors import InvalidInput, NudgeError, UnknownDomain
 from nudge.vocab import Label
+from service.reader import Reader, Reading
 
 if TYPE_CHECKING:  # the engine takes loaded models and a recorder; it needs neither onnxruntime nor rerun
     from service.models import DomainModel
     from service.recording.deferred import DeferredRecorder
+    from service.text_encoder import TextEncoder
     from service.verify import Verification
 
 MAX_LAMBDAS = 64
@@ -84,8 +86,12 @@ class Feedback:
     text: str
     # (group, word) per group
     words: tuple[tuple[str, str], ...]
-    # E_l(f), (D,) float32
+    # E_l(f), (D,) float32; for a read text, times its λ (or the sum of its clauses' λ_i E_l(f_i))
     vector: np.ndarray
+    # how the text was read (None for a label's own Feedback, as Describe answers it)
+    reading: Reading | None = None
+    # λ along E_l(label) that ``vector`` holds: the reading's size (1 for a label's own Feedback)
+    lam: float = 1.0
 
 
 @dataclass
@@ -176,7 +182,7 @@ class Observer(Protocol):
 class Served:
     """One domain's model plus what the engine precomputes for it."""
 
-    def __init__(self, model: DomainModel):
+    def __init__(self, model: DomainModel, text_encoder: TextEncoder | None = None):
         self.model = model
         self.domain: Domain = model.domain
         layout = self.domain.layout
@@ -191,11 +197,19 @@ class Served:
             label: Feedback(label, self.domain.render(label),
                             tuple((g.name, g.words[k]) for g, k in zip(vocab.groups, label)), vectors[i])
             for i, label in enumerate(labels)}
+        # the grammar first, then the rules and the sentence encoder (service.reader)
+        self.reader = Reader(self.domain, text_encoder)
         # the one cache of parsed texts (bounded; texts that fail to parse raise and are not cached)
         self.feedback = functools.lru_cache(maxsize=PARSE_CACHE)(self._parse)
 
     def _parse(self, text: str) -> Feedback:
-        return self.by_label[self.domain.parse(text)]
+        reading = self.reader.read(text)
+        fb = self.by_label[reading.label]
+        vector = sum(lam * self.by_label[label].vector for label, lam in reading.parts).astype(np.float32)
+        # λ along the label's own vector: its size, or for clauses of different sizes the length ratio
+        norm = float(np.linalg.norm(fb.vector))
+        lam = reading.parts[0][1] if len(reading.parts) == 1 else (float(np.linalg.norm(vector)) / norm if norm else 1.0)
+        return Feedback(fb.label, fb.text, fb.words, vector, reading, lam)
 
     def trajectory(self, x: np.ndarray, what: str = "trajectory") -> np.ndarray:
         """The one check of a (T, S) float32 trajectory; on any failure the layout's own check words the error."""
@@ -215,13 +229,6 @@ class Served:
             for i, x in enumerate(xs):
                 self.trajectory(x, f"{what}[{i}]")
         return xs
-
-    def feedbacks(self, texts: list[str], n: int) -> list[Feedback]:
-        """One feedback for all ``n`` items, or one per item."""
-        if len(texts) not in (1, n):
-            raise InvalidInput(f"{len(texts)} feedback texts for a batch of {n}; expected one for all or {n}")
-        parsed = [self.feedback(t) for t in texts]
-        return parsed * n if len(parsed) == 1 else parsed
 
     def familiarity(self, trajectories: np.ndarray, reconstructed: np.ndarray, points: np.ndarray
                     ) -> list[fam.Familiarity]:
@@ -245,10 +252,13 @@ class Served:
 class Engine:
     def __init__(self, models: dict[str, DomainModel], *, verify: Verify | None = None,
                  recorder: DeferredRecorder | None = None, record_all: bool = False, allow_recording: bool = True,
-                 limits: Limits = Limits(), observer: Observer | None = None):
+                 limits: Limits = Limits(), observer: Observer | None = None,
+                 text_encoder: TextEncoder | None = None):
         if not models:
             raise ValueError("the engine needs at least one domain model")
-        self.served = {name: Served(m) for name, m in models.items()}
+        # reads free text the grammar cannot (service.text_encoder); None: the grammar alone
+        self.text_encoder = text_encoder
+        self.served = {name: Served(m, text_encoder) for name, m in models.items()}
         # service.verify.verify, or None when this server does not verify
         self.verify_fn = verify
         # writes the .rrd files, or None when recordings are off
@@ -291,6 +301,13 @@ class Engine:
                                f"--max-feedback-chars), e.g. {s.domain.examples[0]!r}")
         return s.feedback(text)
 
+    def feedbacks(self, s: Served, texts: list[str], n: int) -> list[Feedback]:
+        """A batch's feedback: one text for all ``n`` items, or one per item (each length-checked)."""
+        if len(texts) not in (1, n):
+            raise InvalidInput(f"{len(texts)} feedback texts for a batch of {n}; expected one for all or {n}")
+        parsed = [self.feedback(s, t) for t in texts]
+        return parsed * n if len(parsed) == 1 else parsed
+
     def adjust(self, s: Served, trajectory: np.ndarray, text: str, *, decoding: str = "anchored",
                verify: bool = False, record: bool = False, alive: Alive | None = None) -> Adjusted:
         tau = s.trajectory(trajectory)
@@ -301,7 +318,7 @@ class Engine:
         out = Adjusted(s.domain.name, fb, adjusted[0], before[0], after[0], familiarity, decoding)
         if verify:
             check_alive(alive)
-            out.verification = self._verify(s, tau, out.trajectory, fb.label, 1.0)
+            out.verification = self._verify(s, tau, out.trajectory, fb.label, fb.lam)
         if self._recording(record):
             check_alive(alive)
             out.recording = self._record_adjust(s, tau, out)
@@ -341,7 +358,8 @@ class Engine:
         if verify:
             for k in range(len(lam)):
                 check_alive(alive)
-                out.verifications.append(self._verify(s, tau, trajectories[k], fb.label, float(lam[k])))
+                # the text's own size composes with each λ: "a bit to the left" at λ = 2 asks for 2 x 0.5
+                out.verifications.append(self._verify(s, tau, trajectories[k], fb.label, float(lam[k]) * fb.lam))
         if self._recording(record):
             check_alive(alive)
             out.recording = self._record_extrapolate(s, tau, out)
@@ -358,14 +376,14 @@ class Engine:
     def encode_feedbacks(self, s: Served, texts: list[str]) -> list[Feedback]:
         if not 1 <= len(texts) <= self.limits.max_batch:
             raise InvalidInput(f"{len(texts)} feedback texts; expected 1 to {self.limits.max_batch} per call")
-        return [s.feedback(t) for t in texts]
+        return [self.feedback(s, t) for t in texts]
 
     def adjust_batch(self, s: Served, trajectories: np.ndarray, texts: list[str], *, decoding: str = "anchored",
                      verify: bool = False, record: bool = False, alive: Alive | None = None) -> list[Adjusted]:
         """Adjust of each (T, S) item of ``trajectories`` (B, T, S) by its feedback (``texts``: one for all or
         one each): E_tau once on the batch, D_tau once on its 2B points."""
         taus = s.trajectories(trajectories, self.limits.max_batch)
-        fbs = s.feedbacks(texts, len(taus))
+        fbs = self.feedbacks(s, texts, len(taus))
         if decoding not in DECODINGS:
             raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
         before = s.model.trajectory_encoder(taus)  # (B, D)
@@ -380,7 +398,7 @@ class Engine:
         for tau, out in zip(taus, outs):
             if verify:
                 check_alive(alive)
-                out.verification = self._verify(s, tau, out.trajectory, out.feedback.label, 1.0)
+                out.verification = self._verify(s, tau, out.trajectory, out.feedback.label, out.feedback.lam)
             if self._recording(record):
                 check_alive(alive)
                 out.recording = self._record_adjust(s, tau, out)
@@ -421,7 +439,7 @@ class Engine:
         """Extrapolate of each item with the same λ values: one E_tau call and one D_tau call on B(1 + n)
         points."""
         taus = s.trajectories(trajectories, self.limits.max_batch)
-        fbs = s.feedbacks(texts, len(taus))
+        fbs = self.feedbacks(s, texts, len(taus))
         lam = self.resolve_lambdas(lambdas, lambda_range)
         if decoding not in DECODINGS:
             raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
@@ -441,7 +459,7 @@ class Engine:
             if verify:
                 for j in range(k):
                     check_alive(alive)
-                    out.verifications.append(self._verify(s, taus[i], moved[i][j], fb.label, float(lam[j])))
+                    out.verifications.append(self._verify(s, taus[i], moved[i][j], fb.label, float(lam[j]) * fb.lam))
             if self._recording(record):
                 check_alive(alive)
                 out.recording = self._record_extrapolate(s, taus[i], out)

@@ -24,7 +24,7 @@ from grpc_health.v1 import health, health_pb2, health_pb2_grpc
 
 from nudge.errors import NudgeError
 from nudge.v1 import nudge_pb2, nudge_pb2_grpc
-from service import auth, limits, metrics, models
+from service import auth, limits, metrics, models, text_encoder
 from service.config import ServerConfig
 from service.engine import Engine, Limits
 from service.recording.deferred import DeferredRecorder
@@ -142,6 +142,7 @@ class Server:
     def _load(self) -> Engine:
         c = self.config
         served = models.load_all(c.artifacts)
+        encoder = text_encoder.load_optional(c.artifacts)
         c.recordings.mkdir(parents=True, exist_ok=True)
         self.cleaned = clean_leftovers(c.recordings)
         retention = RetentionPolicy(c.recordings, Retention(c.recordings_max_bytes, c.recordings_max_files,
@@ -149,8 +150,9 @@ class Server:
         retention.make_room()  # files past their age (or a lowered limit) go now, not at the first recording
         self.recorder = DeferredRecorder(c.recordings, {name: m.context for name, m in served.items()}, retention)
         return Engine(served, verify=verify, recorder=self.recorder, record_all=c.record_all,
-                      allow_recording=c.allow_recording, limits=Limits(max_feedback_chars=c.max_feedback_chars, max_batch=c.max_batch),
-                      observer=self.metrics)
+                      allow_recording=c.allow_recording,
+                      limits=Limits(max_feedback_chars=c.max_feedback_chars, max_batch=c.max_batch),
+                      observer=self.metrics, text_encoder=encoder)
 
     def stop(self, grace: float | None = None) -> int:
         """Health NOT_SERVING and new calls refused; calls in flight get ``grace`` seconds, then stop at

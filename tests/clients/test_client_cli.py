@@ -114,10 +114,20 @@ def test_describe_encode_extrapolate(target, tmp_path):
 
 
 def test_a_bad_word_exits_nonzero_with_one_line(target, tmp_path):
-    r = cli("adjust", "--feedback", "reach hihger", "--target", target, cwd=tmp_path)
+    r = cli("adjust", "--feedback", "reach hihgr", "--target", target, cwd=tmp_path)
     assert r.returncode == 1 and r.stdout == ""
-    assert r.stderr.startswith("INVALID_ARGUMENT: unknown word 'hihger'; did you mean 'higher'?")
+    assert r.stderr.startswith("INVALID_ARGUMENT: unknown word 'hihgr'; did you mean 'higher'?")
     assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+
+
+def test_the_cli_prints_how_it_read_free_text(text_artifacts, start_server, tmp_path):
+    target = start_server(text_artifacts).address
+    r = cli("adjust", "--feedback", "could you lift it a little", "--no-record", "--target", target, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert re.search(r"read as\s+'reach higher' at λ 0.5 \(small: 'a little'\), by the sentence encoder, confidence",
+                     r.stdout), r.stdout
+    r = cli("encode", "--feedback", "less to the right", "--target", target, cwd=tmp_path)
+    assert "'move left' at λ 0.5 (small), by the rules; 'less' reverses the direction" in r.stdout, r.stdout
 
 
 def test_an_unreachable_server_is_named(tmp_path):
