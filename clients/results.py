@@ -49,10 +49,34 @@ class DomainInfo:
     metrics: dict
     # how its responses flag unfamiliar input; None from a server that does not say
     familiarity: FamiliarityCalibration | None
+    # what free text it reads beyond the word groups; None from a server that does not say
+    understanding: "Understanding | None" = None
 
     @property
     def state_shape(self) -> tuple[int, int]:
         return (self.trajectory_length, len(self.state_fields))
+
+
+@dataclass(frozen=True, eq=False)
+class Understanding:
+    """What free text a server reads for a domain (its FeedbackUnderstanding)."""
+
+    # False: only the grammar's words are read (no sentence encoder)
+    encoder: bool
+    # the encoder's export id, e.g. "text-1a2b3c4d5e6f" ("" without one)
+    encoder_version: str
+    # below these a direction phrase is refused with the nearest readings
+    threshold: float
+    min_similarity: float
+    # size class -> (λ, its words)
+    sizes: dict
+    # words that reverse a clause, and phrases refused because they need an earlier feedback
+    reversing: tuple[str, ...]
+    needs_context: tuple[str, ...]
+    max_words: int
+    max_clauses: int
+    # moves carry a number of cells (nav2d) rather than a step scaled by λ
+    sized_moves: bool
 
 
 @dataclass(frozen=True, eq=False)
@@ -339,12 +363,21 @@ def info_of(r: pb.InfoResponse) -> Info:
             word_groups=tuple(WordGroup(g.name, tuple(g.words)) for g in d.word_groups),
             example_feedback=tuple(d.example_feedback), model_version=d.model_version,
             model_sha256=d.model_sha256, embedding_dim=d.embedding_dim, metrics=dict(d.metrics),
-            familiarity=_calibration(d),
+            familiarity=_calibration(d), understanding=_understanding(d),
         )
         for d in r.domains
     )
     limits = Limits(r.limits.max_lambdas, r.limits.max_abs_lambda, r.limits.max_message_bytes)
     return Info(domains, r.default_domain, r.server_version, limits)
+
+
+def _understanding(d: pb.DomainInfo) -> Understanding | None:
+    if not d.HasField("understanding"):
+        return None
+    u = d.understanding
+    return Understanding(u.encoder, u.encoder_version, u.threshold, u.min_similarity,
+                         {s.name: (getattr(s, "lambda"), tuple(s.words)) for s in u.sizes}, tuple(u.reversing),
+                         tuple(u.needs_context), u.max_words, u.max_clauses, u.sized_moves)
 
 
 def feedback_of(p: pb.ParsedFeedback) -> ParsedFeedback:

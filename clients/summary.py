@@ -63,8 +63,20 @@ def info_text(info: R.Info) -> str:
              f"unfamiliar above the {d.familiarity.threshold_percentile:g}th percentile; at calibration flagged "
              f"{d.familiarity.validation_flag_rate:.1%} of validation, {d.familiarity.random_actions_flag_rate:.1%} "
              f"of random-action and {d.familiarity.wrong_layout_flag_rate:.1%} of wrong-layout behaviour"),
+            ("free text", understanding_line(d.understanding)),
         ])]
     return "\n".join(out)
+
+
+def understanding_line(u: R.Understanding | None) -> str:
+    if u is None:
+        return "not stated"
+    sizes = ("in cells: a number is exact, a size word sizes a move that names none" if u.sized_moves else
+             ", ".join(f"{name} λ {lam:g} ('{words[0]}', ...)" for name, (lam, words) in u.sizes.items() if words))
+    reader = (f"sentence encoder {u.encoder_version} (refuses below probability {u.threshold:.2f} or similarity "
+              f"{u.min_similarity:.2f})" if u.encoder else "grammar and rules only (no sentence encoder)")
+    return (f"{reader}; sizes {sizes}; corrections {', '.join(repr(w) for w in u.reversing[:4])}, ...; "
+            f"at most {u.max_words} words, {u.max_clauses} clauses")
 
 
 def reading_line(r: R.FeedbackReading | None) -> str:

@@ -128,6 +128,9 @@ def test_the_cli_prints_how_it_read_free_text(text_artifacts, start_server, tmp_
                      r.stdout), r.stdout
     r = cli("encode", "--feedback", "less to the right", "--target", target, cwd=tmp_path)
     assert "'move left' at λ 0.5 (small), by the rules; 'less' reverses the direction" in r.stdout, r.stdout
+    r = cli("info", "--target", target, cwd=tmp_path)
+    assert re.search(r"free text\s+sentence encoder text-\w+ .*small λ 0.5", r.stdout), r.stdout
+    assert "sizes in cells" in r.stdout
 
 
 def test_an_unreachable_server_is_named(tmp_path):
