@@ -53,7 +53,10 @@ class TextEncoder:
             raise ArtifactError(f"{directory / tm.MANIFEST} names directions {sorted(unknown)} outside {DIRECTIONS}")
         # prototypes grouped by direction: one (n_d, dim) block per direction this export has
         self.directions = [d for d in DIRECTIONS if d in set(order)]
-        self.blocks = [prototypes[[i for i, o in enumerate(order) if o == d]] for d in self.directions]
+        rows = [[i for i, o in enumerate(order) if o == d] for d in self.directions]
+        # one matrix, direction by direction, so that a phrase costs one product with every prototype
+        self.prototypes = np.ascontiguousarray(prototypes[[i for r in rows for i in r]].T)  # (dim, n)
+        self.bounds = np.cumsum([0] + [len(r) for r in rows])
         self.run_options = ort.RunOptions()
 
     def is_word(self, token: str) -> bool:
@@ -78,11 +81,12 @@ class TextEncoder:
     def scores(self, embeddings: np.ndarray) -> np.ndarray:
         """(n, dim) -> (n, directions): mean cosine of each direction's top_k nearest prototypes."""
         k = self.manifest.top_k
-        out = np.empty((len(embeddings), len(self.blocks)), np.float32)
-        for j, block in enumerate(self.blocks):
-            sims = embeddings @ block.T  # (n, n_d)
-            kk = min(k, sims.shape[1])
-            out[:, j] = np.sort(sims, axis=1)[:, -kk:].mean(axis=1)
+        sims = embeddings @ self.prototypes  # (n, prototypes)
+        out = np.empty((len(embeddings), len(self.directions)), np.float32)
+        for j in range(len(self.directions)):
+            block = sims[:, self.bounds[j]:self.bounds[j + 1]]
+            kk = min(k, block.shape[1])
+            out[:, j] = np.partition(block, block.shape[1] - kk, axis=1)[:, -kk:].mean(axis=1)
         return out
 
     def probabilities(self, embeddings: np.ndarray, temperature: float | None = None) -> np.ndarray:
