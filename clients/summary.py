@@ -84,7 +84,8 @@ def reading_line(r: R.FeedbackReading | None) -> str:
     if r is None:
         return ""
     size = f"λ {r.lam:.3g} ({r.size}" + (f": {', '.join(repr(w) for w in r.size_words)})" if r.size_words else ")")
-    how = {"grammar": "by the grammar", "rules": "by the rules", "encoder": f"by the sentence encoder, confidence {r.confidence:.2f}"}
+    how = {"grammar": "by the grammar", "rules": "by the rules",
+           "encoder": f"by the sentence encoder, confidence {r.confidence:.2f}"}
     line = f"{r.label_text!r} at {size}, {how.get(r.path, r.path)}"
     return line + (f"; {'; '.join(r.notes)}" if r.notes else "")
 

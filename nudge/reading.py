@@ -64,7 +64,8 @@ NEEDS_CONTEXT = ("opposite", "other way", "reverse", "undo", "as before", "like 
 REVERSING = {"too much": mag.PLAIN, "too far": mag.PLAIN, "too": mag.PLAIN, "overshot": mag.PLAIN,
              "overshoot": mag.PLAIN, "overshooting": mag.PLAIN, "went past": mag.PLAIN, "not so": mag.SMALL,
              "not as": mag.SMALL, "not quite so": mag.SMALL, "not that": mag.SMALL,
-             "not so far": mag.SMALL, "not as far": mag.SMALL, "not that far": mag.SMALL, "not so much": mag.SMALL, "less": mag.SMALL,
+             "not so far": mag.SMALL, "not as far": mag.SMALL, "not that far": mag.SMALL, "not so much": mag.SMALL,
+             "less": mag.SMALL,
              "less far": mag.SMALL, "back off from": mag.SMALL, "away from": mag.PLAIN}
 """Corrections: each reverses its clause's direction, with the size it implies when no size word is
 named ("less to the right" undoes a little of a right move; "you went too high" asks for a plain step down)."""
@@ -420,7 +421,8 @@ def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool) -> Clau
         raise InvalidInput(f"the number {clause.count} in {clause.text!r} is not followed by a direction; "
                            "try 'move 7 right and 3 down'")
     if not clause.phrase:
-        raise InvalidInput(f"{clause.text!r} names no direction; try for example 'reach higher' or 'move a bit to the left'")
+        raise InvalidInput(f"{clause.text!r} names no direction; try for example 'reach higher' or "
+                           "'move a bit to the left'")
     direction, path = lexicon_direction(clause.phrase)
     if direction is None:
         # the grammar's direction words, when the clause has them, over the encoder's open vocabulary
@@ -467,7 +469,8 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
         raise passed_over[0][1]
     active = [r for r in readings if not r.clause.negated]
     if not active:
-        raise InvalidInput(f"feedback {text!r} only says what not to do ({readings[0].clause.notes[-1]}); say which way "
+        raise InvalidInput(f"feedback {text!r} only says what not to do ({readings[0].clause.notes[-1]}); "
+                           "say which way "
                            "to go, e.g. 'move left' or 'a bit higher'")
     staying = [r for r in active if r.direction == (0, 0)]
     if staying and len(staying) < len(active):

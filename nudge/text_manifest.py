@@ -80,7 +80,8 @@ def load(directory: Path, *, verify_files: bool = True) -> TextManifest:
     directory = Path(directory)
     path = directory / MANIFEST
     if not path.is_file():
-        raise ArtifactError(f"no {MANIFEST} in {directory}; run `python -m training text` (part of `python -m training all`)")
+        raise ArtifactError(f"no {MANIFEST} in {directory}; run `python -m training text` "
+                            "(part of `python -m training all`)")
     try:
         d = json.loads(path.read_text())
     except (OSError, ValueError) as e:
@@ -94,11 +95,13 @@ def load(directory: Path, *, verify_files: bool = True) -> TextManifest:
         raise ArtifactError(f"{path} is missing or has an unknown field: {e}") from None
     if len(m.directions) != len(m.phrasings) or not m.directions:
         raise ArtifactError(f"{path}: {len(m.directions)} directions for {len(m.phrasings)} phrasings; re-export")
-    if not 0.0 < m.threshold < 1.0 or not m.temperature > 0.0 or not 1 <= m.max_tokens <= 512 or not -1.0 <= m.min_score <= 1.0:
-        raise ArtifactError(f"{path}: threshold {m.threshold}, temperature {m.temperature}, max_tokens {m.max_tokens} "
-                            "out of range; re-export")
+    if (not 0.0 < m.threshold < 1.0 or not m.temperature > 0.0 or not 1 <= m.max_tokens <= 512
+            or not -1.0 <= m.min_score <= 1.0):
+        raise ArtifactError(f"{path}: threshold {m.threshold}, temperature {m.temperature}, max_tokens {m.max_tokens}, "
+                            f"min_score {m.min_score} out of range; re-export")
     if set(m.files) != {ENCODER, TOKENIZER, PROTOTYPES}:
-        raise ArtifactError(f"{path} lists files {sorted(m.files)}; expected {sorted((ENCODER, TOKENIZER, PROTOTYPES))}")
+        raise ArtifactError(f"{path} lists files {sorted(m.files)}; expected "
+                            f"{sorted((ENCODER, TOKENIZER, PROTOTYPES))}")
     if verify_files:
         for name, digest in m.files.items():
             f = directory / name

@@ -189,7 +189,10 @@ class Served:
         vector = sum(lam * self.by_label[label].vector for label, lam in reading.parts).astype(np.float32)
         # λ along the label's own vector: its size, or for clauses of different sizes the length ratio
         norm = float(np.linalg.norm(fb.vector))
-        lam = reading.parts[0][1] if len(reading.parts) == 1 else (float(np.linalg.norm(vector)) / norm if norm else 1.0)
+        if len(reading.parts) == 1:
+            lam = reading.parts[0][1]
+        else:
+            lam = float(np.linalg.norm(vector)) / norm if norm else 1.0
         return Feedback(fb.label, fb.text, fb.words, vector, reading, lam)
 
     def trajectory(self, x: np.ndarray, what: str = "trajectory") -> np.ndarray:

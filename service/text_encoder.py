@@ -29,7 +29,8 @@ class TextEncoder:
             self.session = ort.InferenceSession(str(directory / tm.ENCODER), sess_options=options,
                                                 providers=["CPUExecutionProvider"])
         except Exception as e:  # onnxruntime raises its own classes for unreadable models
-            raise ArtifactError(f"{directory / tm.ENCODER} is not a loadable ONNX model: {str(e).splitlines()[0]}") from None
+            raise ArtifactError(f"{directory / tm.ENCODER} is not a loadable ONNX model: "
+                                f"{str(e).splitlines()[0]}") from None
         names = tuple(i.name for i in self.session.get_inputs())
         outputs = tuple(o.name for o in self.session.get_outputs())
         if names != tm.INPUTS or outputs != (tm.OUTPUT,):
@@ -120,7 +121,8 @@ def load_optional(artifacts: Path) -> TextEncoder | None:
     directory = Path(artifacts) / tm.DIRECTORY
     if not directory.exists():
         logging.getLogger("service").warning(
-            "no sentence encoder in %s: feedback is read by the grammar only (run `python -m training text`)", directory)
+            "no sentence encoder in %s: feedback is read by the grammar only (run `python -m training text`)",
+            directory)
         return None
     return TextEncoder(directory, _session_options())
 

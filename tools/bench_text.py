@@ -72,7 +72,8 @@ def cold_starts(cfg: BenchTextConfig, tmp: Path) -> dict:
             with ServerProcess(cfg.artifacts if name == "with" else without, tmp / f"rec_{name}_{i}") as s:
                 runs[name].append(s.start())
     ratios = [a / b for a, b in zip(runs["with"], runs["without"])]
-    return {"cold_start_s": statistics.median(runs["with"]), "cold_start_without_text_s": statistics.median(runs["without"]),
+    return {"cold_start_s": statistics.median(runs["with"]),
+            "cold_start_without_text_s": statistics.median(runs["without"]),
             "cold_start_ratio": statistics.median(ratios), "cold_start_runs_s": runs}
 
 
@@ -132,7 +133,8 @@ from service.text_encoder import load_optional
 enc = load_optional(sys.argv[1])
 enc.read('lift it a little')
 after = rss()
-json.dump({'rss_before_mb': before, 'rss_after_mb': after, 'forbidden': [m for m in %r if m in sys.modules]}, sys.stdout)
+forbidden = [m for m in %r if m in sys.modules]
+json.dump({'rss_before_mb': before, 'rss_after_mb': after, 'forbidden': forbidden}, sys.stdout)
 """
 
 
@@ -172,10 +174,13 @@ def table(f: dict) -> str:
         return "PASS" if ok else "FAIL"
 
     lines = ["figure | measured | target | verdict", "--- | --- | --- | ---",
-             f"cold start to SERVING with the encoder (s, median) | {f['cold_start_s']:.3f} | <= 1.5 | {v(c['cold_start_s'])}",
-             f"  without the encoder (s, median; ratio with/without, median of pairs) | {f['cold_start_without_text_s']:.3f} "
+             f"cold start to SERVING with the encoder (s, median) | {f['cold_start_s']:.3f} | <= 1.5 | "
+             f"{v(c['cold_start_s'])}",
+             "  without the encoder (s, median; ratio with/without, median of pairs) | "
+             f"{f['cold_start_without_text_s']:.3f} "
              f"(x{f['cold_start_ratio']:.2f}) | | ",
-             f"new text parse p50 (ms, phrasings read by the encoder) | {f['new_parse_p50_ms']:.3f} | <= 5 | {v(c['new_parse_p50_ms'])}",
+             f"new text parse p50 (ms, phrasings read by the encoder) | {f['new_parse_p50_ms']:.3f} | <= 5 | "
+             f"{v(c['new_parse_p50_ms'])}",
              f"  every evaluation phrasing, any path (ms, p50 / p90) | {f['new_parse_all_p50_ms']:.3f} / "
              f"{f['new_parse_all_p90_ms']:.3f} | | ",
              f"cached parse p50 (us) | {f['cached_parse_p50_us']:.2f} | <= 50 | {v(c['cached_parse_p50_us'])}",

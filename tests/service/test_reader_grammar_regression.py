@@ -12,7 +12,8 @@ from nudge.reading import words
 from service.reader import Reader
 from training.text import phrasings
 
-EXTRA = ("reach higher", "move up", "Lower, please", "move right", "move a bit to the left", "move down and to the left",
+EXTRA = ("reach higher", "move up", "Lower, please", "move right", "move a bit to the left",
+         "move down and to the left",
          "go higher and to the right!", "stay", "move 7 right and 3 down", "go up five", "left 2 and up 3",
          "move left", "higher, and a bit to the left", "a tiny bit up", "go a little further left then up",
          "move slightly right", "reach a little higher please", "move somewhat to the west")

@@ -81,8 +81,8 @@ def score_domain(engine, domain: str, split: str = "heldout") -> dict:
         paths[r["path"]][1] += r["direction_ok"]
         if not r["direction_ok"]:
             wrong.append({"text": p.text, "meaning": p.meaning, **{k: r[k] for k in ("read_as", "why") if k in r}})
-    return {"rows": len(rows), "categories": dict(per), "paths": {k: {"n": n, "right": ok} for k, (n, ok) in paths.items()},
-            "wrong": wrong}
+    return {"rows": len(rows), "categories": dict(per),
+            "paths": {k: {"n": n, "right": ok} for k, (n, ok) in paths.items()}, "wrong": wrong}
 
 
 def magnitude_ordering(engine, seed: int = 0) -> dict:
@@ -155,7 +155,8 @@ def markdown(out: dict) -> str:
              f"{e['min_score']:.2f} (temperature {e['temperature']:.4f}).", ""]
     for domain, d in out["domains"].items():
         lines += [f"## {domain}: held-out phrasings by category", "",
-                  "| category | phrasings | direction right | size class right | refused |", "| --- | --- | --- | --- | --- |"]
+                  "| category | phrasings | direction right | size class right | refused |",
+                  "| --- | --- | --- | --- | --- |"]
         cats = d["categories"]
         for name in sorted(cats, key=lambda k: (k == "all", k)):
             c = cats[name]
