@@ -378,7 +378,8 @@ def _count(tokens: list[str]) -> tuple[list[str], int | None, list[str]]:
 
 def lexicon_direction(phrase: str, *, keywords: bool = False) -> tuple[Direction | None, str]:
     """A direction phrase -> (direction, path) when every word is a direction word, a stay word or a filler
-    (a word close to a direction word counts as that word: path "rules"); (None, "") otherwise.
+    (a word close to a direction word counts as that word: path "rules"); (None, "") otherwise. A phrase
+    naming both directions of an axis is refused (never handed to the encoder to pick one).
 
     ``keywords``: other words are passed over instead ("the fingertip should end higher" is up, path
     "rules"), so that a sentence naming its direction in the grammar's words is read by those words."""
@@ -402,11 +403,11 @@ def lexicon_direction(phrase: str, *, keywords: bool = False) -> tuple[Direction
             d = SYNONYMS[word]
             if d in ("right", "left"):
                 if dx and dx != (1 if d == "right" else -1):
-                    return None, ""
+                    raise InvalidInput(f"{phrase!r} names both left and right; say one")
                 dx = 1 if d == "right" else -1
             else:
                 if dy and dy != (1 if d == "up" else -1):
-                    return None, ""
+                    raise InvalidInput(f"{phrase!r} names both up and down; say one")
                 dy = 1 if d == "up" else -1
     if stay and (dx or dy):
         return None, ""

@@ -80,6 +80,8 @@ def test_typos_of_direction_words_are_read_by_the_rules():
     ("left and right", "contradicts itself"),
     ("higher, and lower", "contradicts itself"),
     ("don't go left", "only says what not to do"),
+    ("up\n\ndown", "names both up and down"),  # never handed to the encoder to pick one
+    ("left\u200bright", "names both left and right"),
     ("stay, and move left", "both to stay and to move"),
     ("move 3 right", "no sizes"),
     ("", "empty"),

@@ -1,7 +1,7 @@
 """Calibrating the encoder's reading on the tune phrasings (never the held-out ones).
 
-The phrases calibrated on are those the rules hand to the encoder: the direction phrase of every tune
-phrasing with one clause that the lexicon cannot read, with its true direction (reversed back when the
+The phrases calibrated on are direction phrases as the rules leave them: the direction phrase of every
+tune phrasing with one clause that the lexicon cannot read word for word, with its true direction (reversed back when the
 clause is a correction), and the tune off-topic phrasings, which must be refused. The temperature
 minimises the direction phrases' negative log-likelihood; the probability threshold and the least score
 (``min_score``) together maximise correct readings minus ``WRONG_COST`` times wrong or off-topic ones
@@ -38,7 +38,15 @@ def encoder_phrases(domain: str = "reacher", split: str = "tune") -> list[tuple[
         except InvalidInput:
             continue
         clauses = [c for c in clauses if c.phrase]
-        if len(clauses) != 1 or clauses[0].negated or lexicon_direction(clauses[0].phrase)[0] is not None:
+        if len(clauses) != 1 or clauses[0].negated:
+            continue
+        # phrases the lexicon reads word for word never reach the encoder; those it reads only by their
+        # direction words among unknown ones stay in: at serve time the rules take them, but they are the
+        # bulk of the evidence of how the encoder reads a direction phrase (5 tune phrases remain otherwise)
+        try:
+            if lexicon_direction(clauses[0].phrase)[0] is not None:
+                continue
+        except InvalidInput:  # a contradiction: the rules refuse it before any encoder
             continue
         c = clauses[0]
         d = (-p.direction[0], -p.direction[1]) if c.reversed else p.direction
