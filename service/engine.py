@@ -9,6 +9,10 @@ Adjust and Extrapolate answer with anchored decoding by default (:mod:`nudge.anc
 trajectories start at the request's first state, so verification executes them from where the caller's
 robot is. Every trajectory a call reads gets a :class:`nudge.familiarity.Familiarity`.
 
+Feedback text is read by :class:`service.reader.Reader` (the grammar, then the rules and the sentence
+encoder): a text's :class:`Feedback` carries its reading and its vector already scaled by the λ its size
+words ask for, which Adjust adds as it is and Extrapolate multiplies by each of its own λ.
+
 Speed: each feedback label's :class:`Feedback` (its text, words and vector E_l(f)) is built once at start
 for every label of the domain (the vocabulary is small: 9 labels for reacher, 3600 for nav2d), and parsed
 texts are cached, so Adjust runs two graphs per call (E_tau, then D_tau on z and z + v in one batch: the
