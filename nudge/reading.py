@@ -64,7 +64,8 @@ NEEDS_CONTEXT = ("opposite", "other way", "reverse", "undo", "as before", "like 
 REVERSING = {"too much": mag.PLAIN, "too far": mag.PLAIN, "too": mag.PLAIN, "overshot": mag.PLAIN,
              "overshoot": mag.PLAIN, "overshooting": mag.PLAIN, "went past": mag.PLAIN, "not so": mag.SMALL,
              "not as": mag.SMALL, "not quite so": mag.SMALL, "not that": mag.SMALL,
-             "not so far": mag.SMALL, "not as far": mag.SMALL, "not that far": mag.SMALL, "not so much": mag.SMALL, "less": mag.SMALL,
+             "not so far": mag.SMALL, "not as far": mag.SMALL, "not that far": mag.SMALL, "not so much": mag.SMALL,
+             "less": mag.SMALL,
              "less far": mag.SMALL, "back off from": mag.SMALL, "away from": mag.PLAIN}
 """Corrections: each reverses its clause's direction, with the size it implies when no size word is
 named ("less to the right" undoes a little of a right move; "you went too high" asks for a plain step down)."""
@@ -377,7 +378,8 @@ def _count(tokens: list[str]) -> tuple[list[str], int | None, list[str]]:
 
 def lexicon_direction(phrase: str, *, keywords: bool = False) -> tuple[Direction | None, str]:
     """A direction phrase -> (direction, path) when every word is a direction word, a stay word or a filler
-    (a word close to a direction word counts as that word: path "rules"); (None, "") otherwise.
+    (a word close to a direction word counts as that word: path "rules"); (None, "") otherwise. A phrase
+    naming both directions of an axis is refused (never handed to the encoder to pick one).
 
     ``keywords``: other words are passed over instead ("the fingertip should end higher" is up, path
     "rules"), so that a sentence naming its direction in the grammar's words is read by those words."""
@@ -401,11 +403,11 @@ def lexicon_direction(phrase: str, *, keywords: bool = False) -> tuple[Direction
             d = SYNONYMS[word]
             if d in ("right", "left"):
                 if dx and dx != (1 if d == "right" else -1):
-                    return None, ""
+                    raise InvalidInput(f"{phrase!r} names both left and right; say one")
                 dx = 1 if d == "right" else -1
             else:
                 if dy and dy != (1 if d == "up" else -1):
-                    return None, ""
+                    raise InvalidInput(f"{phrase!r} names both up and down; say one")
                 dy = 1 if d == "up" else -1
     if stay and (dx or dy):
         return None, ""
@@ -420,7 +422,8 @@ def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool) -> Clau
         raise InvalidInput(f"the number {clause.count} in {clause.text!r} is not followed by a direction; "
                            "try 'move 7 right and 3 down'")
     if not clause.phrase:
-        raise InvalidInput(f"{clause.text!r} names no direction; try for example 'reach higher' or 'move a bit to the left'")
+        raise InvalidInput(f"{clause.text!r} names no direction; try for example 'reach higher' or "
+                           "'move a bit to the left'")
     direction, path = lexicon_direction(clause.phrase)
     if direction is None:
         # the grammar's direction words, when the clause has them, over the encoder's open vocabulary
@@ -467,7 +470,8 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
         raise passed_over[0][1]
     active = [r for r in readings if not r.clause.negated]
     if not active:
-        raise InvalidInput(f"feedback {text!r} only says what not to do ({readings[0].clause.notes[-1]}); say which way "
+        raise InvalidInput(f"feedback {text!r} only says what not to do ({readings[0].clause.notes[-1]}); "
+                           "say which way "
                            "to go, e.g. 'move left' or 'a bit higher'")
     staying = [r for r in active if r.direction == (0, 0)]
     if staying and len(staying) < len(active):
