@@ -5,7 +5,8 @@
         r.trajectory, r.words, r.verification.passed
 
 Every call has a deadline (``timeout`` seconds). A call that fails with UNAVAILABLE (no server yet, a
-restart) is retried ``retries`` more times with exponential backoff; any other failure raises
+restart) or CANCELLED (this client never cancels its own calls: a server that shuts down drops the calls it
+had received but not started) is retried ``retries`` more times with exponential backoff; any other failure raises
 :class:`NudgeClientError` at once, carrying the gRPC code and the server's message.
 
 Several replicas: a target such as ``dns:///nudge.default.svc.cluster.local:50051`` (a headless Service) or
@@ -39,7 +40,8 @@ DEFAULT_TARGET = "127.0.0.1:50051"
 def service_config(attempts: int = 4) -> str:
     """gRPC's service config for the channel (a JSON document by gRPC's own definition): round-robin over
     every resolved address, client-side health checking (a replica answering NOT_SERVING gets no calls),
-    and up to ``attempts`` tries of a call that failed UNAVAILABLE (gRPC replays it, on another replica)."""
+    and up to ``attempts`` tries of a call that failed UNAVAILABLE or CANCELLED (gRPC replays it, on another
+    replica; every nudge call may run twice: none changes the server's state but for a recording file)."""
     return json.dumps({
         "loadBalancingConfig": [{"round_robin": {}}],
         "healthCheckConfig": {"serviceName": ""},
@@ -47,8 +49,11 @@ def service_config(attempts: int = 4) -> str:
             "name": [{"service": "nudge.v1.Nudge"}],
             "retryPolicy": {"maxAttempts": max(2, min(5, attempts)), "initialBackoff": "0.02s",
                             "maxBackoff": "0.5s", "backoffMultiplier": 2,
-                            "retryableStatusCodes": ["UNAVAILABLE"]}}]})
+                            "retryableStatusCodes": ["UNAVAILABLE", "CANCELLED"]}}]})
 
+
+RETRIED = (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.CANCELLED)
+"""Codes a call is retried on (see the module docstring)."""
 
 _TRANSPORT_WORDS = ("connect", "resolv", "socket", "dns")
 # words of gRPC's own UNAVAILABLE messages ("failed to connect to all addresses", "errors resolving", "Socket
@@ -226,7 +231,7 @@ class NudgeClient:
                 response = rpc(request, timeout=self.timeout)
             except grpc.RpcError as e:
                 code, details = e.code(), e.details() or ""
-                if code == grpc.StatusCode.UNAVAILABLE and attempt < attempts:
+                if code in RETRIED and attempt < attempts:
                     # jitter (each pause is 50-100% of its step) keeps many clients from retrying in lockstep
                     pause = min(self.max_backoff, self.backoff * 2 ** (attempt - 1))
                     time.sleep(pause * (0.5 + 0.5 * random.random()))

@@ -69,6 +69,13 @@ class Verify(Protocol):
                  scale: float = 1.0) -> Verification: ...
 
 
+class VerifyMany(Protocol):
+    """``service.verify.verify_many``: executes every decoded trajectory together and judges each."""
+
+    def __call__(self, domain: Domain, originals: np.ndarray, decoded: np.ndarray, labels: list[Label],
+                 scales: list[float], checkpoint: Callable[[], None] | None = None) -> list[Verification]: ...
+
+
 @dataclass(frozen=True)
 class Feedback:
     # one word index per group
@@ -236,12 +243,14 @@ class Served:
 class Engine:
     def __init__(self, models: dict[str, DomainModel], *, verify: Verify | None = None,
                  recorder: DeferredRecorder | None = None, record_all: bool = False, limits: Limits = Limits(),
-                 observer: Observer | None = None):
+                 observer: Observer | None = None, verify_many: VerifyMany | None = None):
         if not models:
             raise ValueError("the engine needs at least one domain model")
         self.served = {name: Served(m) for name, m in models.items()}
         # service.verify.verify, or None when this server does not verify
         self.verify_fn = verify
+        # service.verify.verify_many (executes many at once), or None: then verify_fn one by one
+        self.verify_many_fn = verify_many
         # writes the .rrd files, or None when recordings are off
         self.recorder = recorder
         self.record_all = record_all
@@ -317,9 +326,8 @@ class Engine:
         out = Extrapolated(s.domain.name, fb, lam, trajectories, points, s.domain.final_position(trajectories),
                            [], before[0], familiarity, decoding)
         if verify:
-            for k in range(len(lam)):
-                check_alive(alive)
-                out.verifications.append(self._verify(s, tau, trajectories[k], fb.label, float(lam[k])))
+            out.verifications = self._verify_all(s, tau, trajectories, [fb.label] * len(lam),
+                                                 [float(v) for v in lam], alive)
         if self._recording(record):
             check_alive(alive)
             out.recording = self._record_extrapolate(s, tau, out)
@@ -355,10 +363,11 @@ class Engine:
         adjusted = moved if decoding == "plain" else anchor(s.domain.layout, taus, recon, moved)
         outs = [Adjusted(s.domain.name, fb, adjusted[i], before[i], after[i], familiarity[i], decoding)
                 for i, fb in enumerate(fbs)]
+        if verify:
+            checks = self._verify_all(s, taus, adjusted, [fb.label for fb in fbs], [1.0] * n, alive)
+            for out, v in zip(outs, checks):
+                out.verification = v
         for tau, out in zip(taus, outs):
-            if verify:
-                check_alive(alive)
-                out.verification = self._verify(s, tau, out.trajectory, out.feedback.label, 1.0)
             if self._recording(record):
                 check_alive(alive)
                 out.recording = self._record_adjust(s, tau, out)
@@ -412,14 +421,14 @@ class Engine:
         familiarity = s.familiarity(taus, recon, before)
         if decoding == "anchored":
             moved = anchor(s.domain.layout, taus[:, None], recon[:, None], moved)
+        checks = []
+        if verify:  # every item's every λ executed together
+            checks = self._verify_all(s, np.repeat(taus, k, axis=0), moved.reshape(b * k, *moved.shape[2:]),
+                                      [fb.label for fb in fbs for _ in range(k)], [float(v) for v in lam] * b, alive)
         outs = []
         for i, fb in enumerate(fbs):
-            out = Extrapolated(s.domain.name, fb, lam, moved[i], points[i], s.domain.final_position(moved[i]), [],
-                               before[i], familiarity[i], decoding)
-            if verify:
-                for j in range(k):
-                    check_alive(alive)
-                    out.verifications.append(self._verify(s, taus[i], moved[i][j], fb.label, float(lam[j])))
+            out = Extrapolated(s.domain.name, fb, lam, moved[i], points[i], s.domain.final_position(moved[i]),
+                               checks[i * k:(i + 1) * k], before[i], familiarity[i], decoding)
             if self._recording(record):
                 check_alive(alive)
                 out.recording = self._record_extrapolate(s, taus[i], out)
@@ -461,6 +470,23 @@ class Engine:
         if self.observer is not None:
             self.observer.verified(s.domain.name, bool(v.passed))
         return v
+
+    def _verify_all(self, s: Served, originals, decoded: np.ndarray, labels: list, scales: list[float],
+                    alive: Alive | None) -> list[Verification]:
+        """Verify each of (n, T, S) ``decoded`` (``originals``: (n, T, S) or one (T, S)): all at once when the
+        server can (``verify_many``), else one by one, asking ``alive`` in between."""
+        if self.verify_many_fn is None or self.verify_fn is None:
+            out = []
+            for i in range(len(decoded)):
+                check_alive(alive)
+                o = originals if np.ndim(originals) == 2 else originals[i]
+                out.append(self._verify(s, o, decoded[i], labels[i], scales[i]))
+            return out
+        out = self.verify_many_fn(s.domain, originals, decoded, labels, scales, lambda: check_alive(alive))
+        if self.observer is not None:
+            for v in out:
+                self.observer.verified(s.domain.name, bool(v.passed))
+        return out
 
     def _record_adjust(self, s: Served, tau: np.ndarray, out: Adjusted) -> str:
         v, fb = out.verification, out.feedback

@@ -23,7 +23,7 @@ from service.recording.deferred import DeferredRecorder
 from service.transport.call_log import CallLog
 from service.transport.interceptors import UndecodableRequests
 from service.transport.servicer import NudgeServicer
-from service.verify import verify
+from service.verify import verify, verify_many
 
 SERVICE_NAME = nudge_pb2.DESCRIPTOR.services_by_name["Nudge"].full_name
 """nudge.v1.Nudge: the name health and reflection know the service by."""
@@ -119,7 +119,8 @@ class Server:
         self.config.recordings.mkdir(parents=True, exist_ok=True)
         self.recorder = DeferredRecorder(self.config.recordings, {name: m.context for name, m in served.items()})
         return Engine(served, verify=verify, recorder=self.recorder, record_all=self.config.record_all,
-                      limits=Limits(max_batch=self.config.max_batch), observer=self.metrics)
+                      limits=Limits(max_batch=self.config.max_batch), observer=self.metrics,
+                      verify_many=verify_many)
 
     def stop(self, grace: float | None = None) -> None:
         """Health NOT_SERVING, let calls in flight finish (up to ``grace`` seconds), close the recorder."""

@@ -88,9 +88,37 @@ def verify(domain: Domain, original, decoded, label: Label, scale: float = 1.0) 
     ``original`` must be a valid trajectory of the domain (the engine passes the request's, checked once)."""
     label = domain.vocab.check(label)
     original, decoded = np.asarray(original, np.float32), _check_decoded(domain, decoded)
+    _check_scale(scale)
+    return judge_execution(domain, original, decoded, label, scale, domain.execute(decoded))
+
+
+def verify_many(domain: Domain, originals, decoded, labels: list[Label], scales: list[float],
+                checkpoint=None) -> list[Verification]:
+    """:func:`verify` of each of (n, T, S) ``decoded`` against its original (``originals`` (n, T, S), or one
+    (T, S) for all), label and scale; the domain executes them together (:meth:`Domain.execute_many`,
+    which calls ``checkpoint`` now and then: it raises to stop)."""
+    decoded = np.stack([_check_decoded(domain, x) for x in decoded])
+    originals = np.asarray(originals, np.float32)
+    if originals.ndim == 2:
+        originals = np.broadcast_to(originals, decoded.shape)
+    labels = [domain.vocab.check(label) for label in labels]
+    for scale in scales:
+        _check_scale(scale)
+    if not len(decoded) == len(originals) == len(labels) == len(scales):
+        raise InvalidInput(f"{len(decoded)} decoded trajectories for {len(originals)} originals, {len(labels)} "
+                           f"labels and {len(scales)} scales; expected as many of each")
+    return [judge_execution(domain, o, x, label, scale, ex) for o, x, label, scale, ex in
+            zip(originals, decoded, labels, scales, domain.execute_many(decoded, checkpoint))]
+
+
+def _check_scale(scale: float) -> None:
     if not math.isfinite(scale):
         raise InvalidInput(f"scale must be a finite number, got {scale}")
-    ex = domain.execute(decoded)
+
+
+def judge_execution(domain: Domain, original: np.ndarray, decoded: np.ndarray, label: Label, scale: float,
+                    ex) -> Verification:
+    """The verdict on one execution ``ex`` of ``decoded``."""
     original_final = domain.reference_final(original)
     change = ex.final - original_final
     j = judge(domain, change, label, float(scale))

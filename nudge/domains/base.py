@@ -8,6 +8,7 @@ domain is one new subclass.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -100,6 +101,17 @@ class Domain(ABC):
     @abstractmethod
     def execute(self, desired: np.ndarray) -> Execution:
         """Run the (T, S) float32 ``desired`` trajectory in the domain and report what it realized."""
+
+    def execute_many(self, desired: np.ndarray, checkpoint: Callable[[], None] | None = None) -> list[Execution]:
+        """:meth:`execute` of each of (n, T, S) ``desired``; a domain that can run them together overrides it.
+        ``checkpoint`` is called now and then (here: before each); it raises to stop the work (a call that
+        ended)."""
+        out = []
+        for x in desired:
+            if checkpoint is not None:
+                checkpoint()
+            out.append(self.execute(x))
+        return out
 
     def reference_final(self, trajectory: np.ndarray) -> np.ndarray:
         """(2,) where a reference trajectory (the one feedback was given on) ends, as execution would

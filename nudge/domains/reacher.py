@@ -159,6 +159,13 @@ class Reacher(Domain):
         tr = track(thread_sim(), desired)
         return Execution(states=tr.states, actions=tr.actions, final=tr.final_fingertip, rmse=tr.rmse)
 
+    def execute_many(self, desired: np.ndarray, checkpoint=None) -> list[Execution]:
+        """:meth:`execute` of each of (n, T, S) ``desired``, tracked together
+        (:class:`nudge.domains.reacher_batch.BatchTracker`: the same controller and dynamics as numpy over the
+        batch; the same results as one by one). ``checkpoint``: see :meth:`Domain.execute_many`."""
+        return [Execution(states=tr.states, actions=tr.actions, final=tr.final_fingertip, rmse=tr.rmse)
+                for tr in thread_batch_tracker().track_many(desired, checkpoint)]
+
 
 def direction_vector(k: int) -> np.ndarray:
     """Unit vector of feedback direction k (angle k·45°)."""
@@ -179,6 +186,17 @@ def thread_sim():
 
         sim = _local.sim = ReacherSim()
     return sim
+
+
+def thread_batch_tracker():
+    """This thread's :class:`nudge.domains.reacher_batch.BatchTracker` (built once per thread: it identifies
+    the arm's dynamics from MuJoCo, ~1 ms)."""
+    tracker = getattr(_local, "batch", None)
+    if tracker is None:
+        from nudge.domains.reacher_batch import BatchTracker
+
+        tracker = _local.batch = BatchTracker()
+    return tracker
 
 
 REACHER = Reacher()

@@ -205,9 +205,11 @@ def test_a_deadline_ends_a_long_call_and_the_server_keeps_serving(server):
     s = stub(server)
     request = pb.ExtrapolateRequest(trajectory=tensor(example()), feedback="move right",
                                     range=pb.LambdaRange(start=-3, stop=3, count=64), verify=True)
-    t0 = time.monotonic()
-    s.Extrapolate(request, timeout=TIMEOUT)
-    full = time.monotonic() - t0  # 64 MuJoCo trackings
+    full = TIMEOUT
+    for _ in range(3):  # the fastest of three: the first call on a thread also builds its simulators
+        t0 = time.monotonic()
+        s.Extrapolate(request, timeout=TIMEOUT)
+        full = min(full, time.monotonic() - t0)  # 64 trackings
     with pytest.raises(grpc.RpcError) as info:
         s.Extrapolate(request, timeout=full / 4)
     assert info.value.code() == grpc.StatusCode.DEADLINE_EXCEEDED

@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import signal
 import time
+import urllib.error
 import urllib.request
 
 import pytest
@@ -29,8 +30,13 @@ def worker_pids(supervisor_pid: int) -> list[int]:
 
 
 def scrape(port: int) -> str:
-    with urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=10) as r:
-        return r.read().decode()
+    """The supervisor's /metrics; "" until it listens (it opens the port once every worker serves, and the
+    port's health answers SERVING as soon as one worker does)."""
+    try:
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=10) as r:
+            return r.read().decode()
+    except urllib.error.URLError:
+        return ""
 
 
 def wait_for(predicate, timeout: float = 60.0):
