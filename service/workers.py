@@ -15,13 +15,15 @@ Semantics:
   ``RESTART_BACKOFF_S``); more than ``MAX_RESTARTS`` restarts within ``RESTART_WINDOW_S`` stop the
   supervisor with status 1, so that the orchestrator restarts the pod instead of serving degraded forever;
 * stop: SIGTERM/SIGINT is forwarded to every worker, which shuts down gracefully (``--grace``); a worker
-  still alive ``grace + 5`` s later is killed. Exit status 0.
+  still alive ``grace + 5`` s later is killed. Exit status 0. A supervisor that is killed outright takes its
+  workers with it (Linux: each gets SIGTERM when its parent dies).
 * metrics: with ``--metrics-port``, workers write to a shared directory and the supervisor serves the sum
   (:mod:`service.metrics`).
 """
 
 from __future__ import annotations
 
+import ctypes
 import logging
 import os
 import shutil
@@ -44,6 +46,18 @@ MAX_RESTARTS = 5
 RESTART_WINDOW_S = 60.0
 RESTART_BACKOFF_S = 0.5
 """Pause before restarting a worker, so a worker that dies at once does not spin."""
+_PR_SET_PDEATHSIG = 1
+try:  # looked up here, not in the forked child: between fork and exec only the call itself should run
+    _prctl = ctypes.CDLL(None, use_errno=True).prctl
+except (OSError, AttributeError):  # not Linux
+    _prctl = None
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: SIGTERM it when the supervisor dies, even by SIGKILL, so no worker is left
+    serving the port without a supervisor."""
+    if _prctl is not None:
+        _prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def reserve_port(host: str, port: int) -> socket.socket:
@@ -65,7 +79,7 @@ class Worker:
         self.serving = threading.Event()
         self.proc = subprocess.Popen([sys.executable, "-m", "service", *argv], stdout=subprocess.PIPE,
                                      stderr=subprocess.PIPE, stdin=subprocess.DEVNULL, env=env, text=True,
-                                     bufsize=1)
+                                     bufsize=1, preexec_fn=_die_with_parent)
         self.readers = [threading.Thread(target=self._read, name=f"worker-{index}-stdout", daemon=True),
                         threading.Thread(target=self._relay, name=f"worker-{index}-stderr", daemon=True)]
         for t in self.readers:

@@ -154,3 +154,28 @@ def test_an_unwritable_out_file_exits_2(target, tmp_path):
     r = cli("adjust", "--feedback", "move right", "--no-verify", "--no-record", "--out", "no-such-dir/out.npy",
             "--target", target, cwd=tmp_path)
     assert r.returncode == 2 and "No such file" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_adjust_and_encode_a_batch_file(target, tmp_path):
+    x = example_trajectory("reacher")
+    np.save(tmp_path / "batch.npy", np.stack([x, x, x]))
+    r = cli("adjust", "--feedback", "move right", "--batch", "batch.npy", "--no-record", "--no-verify", "--json",
+            "--out", "out.npy", "--target", target, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    items = json.loads(r.stdout)
+    assert len(items) == 3 and all(i["feedback"]["text"] == "move right" for i in items)
+    assert np.load(tmp_path / "out.npy").shape == (3, *x.shape)
+    r = cli("encode", "--batch", "batch.npy", "--target", target, cwd=tmp_path)
+    assert r.returncode == 0 and r.stdout.count("[") >= 3, r.stderr
+    np.save(tmp_path / "flat.npy", x)
+    r = cli("adjust", "--feedback", "move right", "--batch", "flat.npy", "--target", target, cwd=tmp_path)
+    assert r.returncode == 2 and "expected [batch, length, state_dim]" in r.stderr
+
+
+def test_target_from_the_environment_and_dns_targets(target, tmp_path):
+    env = dict(os.environ, NUDGE_TARGET=target)
+    r = subprocess.run([sys.executable, str(CLI), "health"], cwd=tmp_path, capture_output=True, text=True,
+                       timeout=60, env=env)
+    assert r.returncode == 0 and r.stdout.strip() == "SERVING", r.stderr
+    r = cli("health", "--target", f"dns:///{target}", cwd=tmp_path)
+    assert r.returncode == 0 and r.stdout.strip() == "SERVING", r.stderr

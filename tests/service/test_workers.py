@@ -83,3 +83,20 @@ def test_a_worker_that_cannot_start_stops_the_supervisor(tmp_path):
         sp.start()
     assert "no per-domain directories" in sp.output and "before serving" in sp.output
     sp.close()
+
+
+def test_workers_stop_when_the_supervisor_is_killed(artifacts, tmp_path):
+    sp = ServerProcess(artifacts, tmp_path / "rec", workers=2, start_timeout=90)
+    sp.start()
+    try:
+        pids = wait_for(lambda: (p := worker_pids(sp.proc.pid)) and len(p) == 2 and p)
+        sp.proc.kill()
+        sp.proc.wait()
+
+        def gone():
+            return all(not os.path.exists(f"/proc/{p}") or "Z" in open(f"/proc/{p}/stat").read().split()[2]
+                       for p in pids)
+
+        assert wait_for(gone, 30)
+    finally:
+        sp.close()
