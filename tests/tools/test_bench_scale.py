@@ -1,0 +1,29 @@
+"""tools/bench_scale.py runs end to end on a tiny budget and reports every figure and ratio (speed itself is
+measured by running the script, never in a timed test)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+BENCH = Path(__file__).resolve().parents[2] / "tools" / "bench_scale.py"
+
+
+def test_bench_scale_smoke(artifacts, tmp_path):
+    r = subprocess.run([sys.executable, str(BENCH), "--artifacts", str(artifacts), "--calls", "20", "--repeats", "1",
+                        "--json"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    f = json.loads(r.stdout)
+    m = f["median"]
+    for key in ("nudge_echo_p50_x_bare", "nudge_adjust_p50_x_bare", "nudge_adjust_throughput_x_bare",
+                "workers2_x_workers1", "batch64_x_single"):
+        assert m[key] > 0, key
+    assert m["verified_adjust_ms"]["nudge"] > 0 and m["verified_extrapolate_64_ms"]["nudge"] > 0
+    assert set(f["cold_start_s"]) == {"bare", "nudge", "nudge_logged", "nudge2"}
+    assert len(f["rss_mb"]["nudge2"]) == 2  # one figure per worker process
+    from tools.bench_scale import table
+
+    text = table(f)
+    assert "2 workers" in text and "batch of 64" in text and "x bare" in text
