@@ -76,8 +76,9 @@ def operator(layout: TrajectoryLayout) -> Operator:
 def apply(op: Operator, change: np.ndarray) -> np.ndarray:
     """(..., T, S) raw change -> (..., T, S) anchored change."""
     src = np.asarray(change, np.float32)[..., list(op.source)]  # (..., T, S): each column's source change
-    pos = np.einsum("ts,...sc->...tc", op.position, src)
-    rate = np.einsum("ts,...sc->...tc", op.rate, src)
+    # (T, T) @ (..., T, S): matmul broadcasts over the leading dimensions (einsum here cost ~10x on batches)
+    pos = op.position @ src
+    rate = op.rate @ src
     return np.where(np.asarray(op.is_rate), rate, pos).astype(np.float32)
 
 

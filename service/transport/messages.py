@@ -62,8 +62,10 @@ def fill_verification(out: pb.Verification, v: Verification, values: bool = Fals
     return out
 
 
-def adjust_response(r: Adjusted, values: bool) -> pb.AdjustResponse:
-    out = pb.AdjustResponse(domain=r.domain, recording=r.recording, decoding=wire.DECODINGS[r.decoding])
+def adjust_response(r: Adjusted, values: bool, out: pb.AdjustResponse | None = None) -> pb.AdjustResponse:
+    """``out``: an empty message to fill in place (a batch's item), else a new one."""
+    out = pb.AdjustResponse() if out is None else out
+    out.domain, out.recording, out.decoding = r.domain, r.recording, wire.DECODINGS[r.decoding]
     fill_familiarity(out.familiarity, r.familiarity)
     wire.fill(out.trajectory, r.trajectory, values)
     fill_parsed(out.feedback, r.feedback)
@@ -87,8 +89,11 @@ def describe_response(s: Served, r: Described, values: bool) -> pb.DescribeRespo
     return out
 
 
-def extrapolate_response(r: Extrapolated, values: bool) -> pb.ExtrapolateResponse:
-    out = pb.ExtrapolateResponse(domain=r.domain, recording=r.recording, decoding=wire.DECODINGS[r.decoding])
+def extrapolate_response(r: Extrapolated, values: bool, out: pb.ExtrapolateResponse | None = None
+                         ) -> pb.ExtrapolateResponse:
+    """``out``: an empty message to fill in place (a batch's item), else a new one."""
+    out = pb.ExtrapolateResponse() if out is None else out
+    out.domain, out.recording, out.decoding = r.domain, r.recording, wire.DECODINGS[r.decoding]
     fill_parsed(out.feedback, r.feedback)
     fill_familiarity(out.familiarity, r.familiarity)
     for k, lam in enumerate(r.lambdas):
@@ -103,8 +108,9 @@ def extrapolate_response(r: Extrapolated, values: bool) -> pb.ExtrapolateRespons
 
 
 def batch(out, results, convert, values: bool):
-    """A batched answer: ``out`` (the response, its domain set) with one item per result, each made by
-    ``convert(result, values)`` as a single call's answer would be."""
+    """A batched answer: ``out`` (the response, its domain set) with one item per result, each filled by
+    ``convert(result, values, item)`` in place, as a single call's answer would be (building each item and
+    appending it would copy it once more)."""
     for r in results:
-        out.items.append(convert(r, values))
+        convert(r, values, out.items.add())
     return out
