@@ -79,6 +79,8 @@ class Calibration:
             float("nan") for k in MEASURES})
         r = np.asarray(self.points, np.float32)
         object.__setattr__(self, "_points_sq", (r * r).sum(1)[None, :])
+        # -2 r^T, contiguous: one matrix product per call with no transposed operand to stride through
+        object.__setattr__(self, "_points_t2", np.ascontiguousarray(-2.0 * r.T, np.float32))
 
     def save(self, path: Path) -> None:
         np.savez(path, scale=self.scale, reconstruction=self.reconstruction, nearest=self.nearest,
@@ -128,6 +130,15 @@ def nearest_distances(points: np.ndarray, reference: np.ndarray, reference_sq: n
     return np.sqrt(np.maximum(d2.min(axis=1), 0.0)).astype(np.float64)
 
 
+def _nearest(points: np.ndarray, c: Calibration) -> np.ndarray:
+    """:func:`nearest_distances` to ``c.points`` with the calibration's precomputed terms: the row's |p|^2
+    is added after the minimum (it is the same for every reference point)."""
+    p = np.asarray(points, np.float32)
+    d2 = p @ c._points_t2
+    d2 += c._points_sq
+    return np.sqrt(np.maximum(d2.min(axis=1) + (p * p).sum(1), 0.0)).astype(np.float64)
+
+
 def percentile_of(sorted_reference: np.ndarray, values: np.ndarray) -> np.ndarray:
     """Share (0..100) of the reference below each value, ties counted half (a value equal to every reference
     value, e.g. a walk's consistency 0 against walks' 0, is at the 50th percentile, not the 100th)."""
@@ -141,7 +152,7 @@ def score(c: Calibration, trajectories: np.ndarray, reconstructed: np.ndarray, p
     """(n, T, S) inputs, their reconstructions, their points (n, D) and Domain.consistency of them (n,)
     -> one Familiarity each."""
     measured = {"reconstruction": reconstruction_errors(trajectories, reconstructed, c.scale),
-                "nearest": nearest_distances(points, c.points, c._points_sq),
+                "nearest": _nearest(points, c),
                 "consistency": np.asarray(consistency, np.float64)}
     pct = {k: percentile_of(getattr(c, k), v) for k, v in measured.items()}
     familiar = np.all([measured[k] <= c.threshold(k) for k in MEASURES], axis=0)

@@ -23,6 +23,8 @@ spread uniformly on the plane; a component counts when it exceeds ``THRESHOLD``.
 
 from __future__ import annotations
 
+import functools
+
 import threading
 
 import numpy as np
@@ -129,12 +131,16 @@ class Reacher(Domain):
         ends (the trapezoid rule): near 0 for a MuJoCo episode, large for columns in the wrong order or
         velocities that do not belong to the angles."""
         t = np.asarray(trajectories, np.float64)
-        out = np.zeros(t.shape[:-2])
-        for f in self.layout.fields:
-            if f.rate_of:
-                x, v = t[..., self.layout.column(f.rate_of)], t[..., self.layout.column(f.name)]
-                out += (((x[..., 1:] - x[..., :-1]) / self.layout.dt - (v[..., 1:] + v[..., :-1]) / 2) ** 2).mean(-1)
-        return np.sqrt(out / sum(1 for f in self.layout.fields if f.rate_of))
+        angles, rates = self._rate_pairs
+        x, v = t[..., angles], t[..., rates]  # (..., T, k) each: every angle with its velocity
+        err = (x[..., 1:, :] - x[..., :-1, :]) / self.layout.dt - (v[..., 1:, :] + v[..., :-1, :]) / 2
+        return np.sqrt((err ** 2).mean(axis=(-2, -1)))
+
+    @functools.cached_property
+    def _rate_pairs(self) -> tuple[list[int], list[int]]:
+        """Columns of the angles that have a rate field, and of those rate fields, in the same order."""
+        pairs = [(self.layout.column(f.rate_of), self.layout.column(f.name)) for f in self.layout.fields if f.rate_of]
+        return [a for a, _ in pairs], [r for _, r in pairs]
 
     def plane_path(self, trajectories: np.ndarray) -> np.ndarray:
         t = np.asarray(trajectories)
