@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from nudge.v1 import nudge_pb2 as pb
-from tests.support.rpc import TIMEOUT, example, rpc_error, stub, tensor
+from tests.support.rpc import TIMEOUT, example, rpc_error, stub, tensor, settled_output
 
 INVALID = grpc.StatusCode.INVALID_ARGUMENT
 SHAPE = "expected (51, 4)"
@@ -118,7 +118,8 @@ def test_the_server_still_serves_after_all_bad_input(server):
     assert server.health() == "SERVING"
     r = stub(server).Adjust(adjust(), timeout=TIMEOUT)
     assert r.domain == "reacher" and len(r.trajectory.data) == 51 * 4 * 4
-    assert "INTERNAL" not in server.output and "Traceback" not in server.output
+    output = settled_output(server)
+    assert "INTERNAL" not in output and "Traceback" not in output
 
 
 def test_request_bytes_that_are_no_message_are_invalid_argument(server):
@@ -129,4 +130,5 @@ def test_request_bytes_that_are_no_message_are_invalid_argument(server):
         assert error.code() == INVALID, error.details()
         assert f"expected a serialized nudge.v1.{method}Request message" in error.details()
     assert server.health() == "SERVING"
-    assert "Exception deserializing" not in server.output and "Traceback" not in server.output
+    output = settled_output(server)
+    assert "Exception deserializing" not in output and "Traceback" not in output

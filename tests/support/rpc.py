@@ -44,3 +44,22 @@ def rpc_error(call, request) -> grpc.RpcError:
     with pytest.raises(grpc.RpcError) as info:
         call(request, timeout=TIMEOUT)
     return info.value
+
+
+def settled_output(server) -> str:
+    """The server's output once every call made so far has its log line: the log is written by a thread of
+    its own (service/logs.py), so a test that checks what the log does NOT say first makes a marker call (an
+    unknown domain, answered with an error the log names) and waits for its line, which comes after all
+    earlier ones."""
+    import time
+    import uuid
+
+    marker = f"log-marker-{uuid.uuid4().hex[:8]}"
+    with pytest.raises(grpc.RpcError):
+        stub(server).Encode(pb.EncodeRequest(domain=marker, feedback="x"), timeout=TIMEOUT)
+    deadline = time.monotonic() + 10
+    while marker not in server.output:
+        if time.monotonic() > deadline:
+            raise AssertionError(f"the server's log never showed the marker call {marker}")
+        time.sleep(0.01)
+    return server.output
