@@ -19,6 +19,7 @@ trajectory that comes within ``LIMIT_MARGIN`` of it, desired or realized, is tra
 
 from __future__ import annotations
 
+import functools
 import math
 
 import mujoco
@@ -47,6 +48,7 @@ class BatchTracker:
         self._v = sim._v
         vi = np.arange(sim._v.start, sim._v.stop)
         self.damping = m.dof_damping[vi].copy()
+        self._damp0, self._damp1 = (float(x) for x in self.damping)
         self.gear = sim._gear.copy()
         self.low, self.high = sim._ctrl_low.copy(), sim._ctrl_high.copy()
         m0, mpi, mhalf = (self._full_m(q2) for q2 in (0.0, math.pi, math.pi / 2))
@@ -92,7 +94,8 @@ class BatchTracker:
     # ---- dynamics over a batch ---------------------------------------------------------------------------
 
     def _mass(self, q2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(B,) elbow angles -> M (B, 2, 2) and dM/dq2 (B, 2, 2)."""
+        """(B,) elbow angles -> M (B, 2, 2) and dM/dq2 (B, 2, 2) (for the fit check; the loop uses
+        :meth:`_terms`)."""
         cos, sin = np.cos(q2)[:, None, None], np.sin(q2)[:, None, None]
         return self.A + self.B * cos + self.C * sin, self.C * cos - self.B * sin
 
@@ -104,13 +107,26 @@ class BatchTracker:
         c1 = v1 * (d01 * v0 + d11 * v1) - 0.5 * (d00 * v0 * v0 + 2.0 * d01 * v0 * v1 + d11 * v1 * v1)
         return c0, c1
 
+    def _terms(self, q1, v0, v1):
+        """M's three entries and the bias of both joints, all (B,): :meth:`_mass` and :meth:`_bias` on
+        one-dimensional arrays with Python-float coefficients (no (B, 2, 2) temporaries in the loop)."""
+        (a00, a01, a11), (b00, b01, b11), (c00, c01, c11) = self._coefficients
+        cos, sin = np.cos(q1), np.sin(q1)
+        m00, m01, m11 = a00 + b00 * cos + c00 * sin, a01 + b01 * cos + c01 * sin, a11 + b11 * cos + c11 * sin
+        d00, d01, d11 = c00 * cos - b00 * sin, c01 * cos - b01 * sin, c11 * cos - b11 * sin
+        c0 = v1 * (d00 * v0 + d01 * v1)
+        c1 = v1 * (d01 * v0 + d11 * v1) - 0.5 * (d00 * v0 * v0 + 2.0 * d01 * v0 * v1 + d11 * v1 * v1)
+        return m00, m01, m11, c0, c1
+
+    @functools.cached_property
+    def _coefficients(self):
+        return tuple((float(x[0, 0]), float(x[0, 1]), float(x[1, 1])) for x in (self.A, self.B, self.C))
+
     def _accel(self, q1, v0, v1, t0, t1):
         """qacc of both joints under joint torques (t0, t1), all (B,)."""
-        m, dm = self._mass(q1)
-        c0, c1 = self._bias(dm, v0, v1)
-        r0 = t0 - self.damping[0] * v0 - c0
-        r1 = t1 - self.damping[1] * v1 - c1
-        m00, m01, m11 = m[:, 0, 0], m[:, 0, 1], m[:, 1, 1]
+        m00, m01, m11, c0, c1 = self._terms(q1, v0, v1)
+        r0 = t0 - self._damp0 * v0 - c0
+        r1 = t1 - self._damp1 * v1 - c1
         det = m00 * m11 - m01 * m01
         return (m11 * r0 - m01 * r1) / det, (m00 * r1 - m01 * r0) / det
 
@@ -143,10 +159,9 @@ class BatchTracker:
             angles[:, t, 0], angles[:, t, 1], rates[:, t, 0], rates[:, t, 1] = q0, q1, v0, v1
             a0 = base[:, t, 0] - KP * q0 - KD * v0
             a1 = base[:, t, 1] - KP * q1 - KD * v1
-            m, dm = self._mass(q1)
-            c0, c1 = self._bias(dm, v0, v1)
-            f0 = m[:, 0, 0] * a0 + m[:, 0, 1] * a1 + c0 + self.damping[0] * v0
-            f1 = m[:, 0, 1] * a0 + m[:, 1, 1] * a1 + c1 + self.damping[1] * v1
+            m00, m01, m11, c0, c1 = self._terms(q1, v0, v1)
+            f0 = m00 * a0 + m01 * a1 + c0 + self._damp0 * v0
+            f1 = m01 * a0 + m11 * a1 + c1 + self._damp1 * v1
             u0, u1 = f0 * (1.0 / self.gear[0]), f1 * (1.0 / self.gear[1])
             raw[:, t, 0], raw[:, t, 1] = u0, u1
             t0 = self.gear[0] * np.clip(u0, self.low[0], self.high[0])
