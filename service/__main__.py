@@ -67,6 +67,10 @@ def main(argv=None) -> int:
 
     logs.start()
     try:
+        if config.reuse_port:  # a supervisor's worker
+            from service.workers import die_with_supervisor
+
+            die_with_supervisor()
         if config.workers > 1:
             from service.workers import Supervisor
 

@@ -47,17 +47,24 @@ RESTART_WINDOW_S = 60.0
 RESTART_BACKOFF_S = 0.5
 """Pause before restarting a worker, so a worker that dies at once does not spin."""
 _PR_SET_PDEATHSIG = 1
-try:  # looked up here, not in the forked child: between fork and exec only the call itself should run
-    _prctl = ctypes.CDLL(None, use_errno=True).prctl
-except (OSError, AttributeError):  # not Linux
-    _prctl = None
+SUPERVISOR_ENV = "NUDGE_SUPERVISOR_PID"
+"""Set in each worker's environment: the supervisor's pid (see :func:`die_with_supervisor`)."""
 
 
-def _die_with_parent() -> None:
-    """In the child before exec: SIGTERM it when the supervisor dies, even by SIGKILL, so no worker is left
-    serving the port without a supervisor."""
-    if _prctl is not None:
-        _prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+def die_with_supervisor() -> None:
+    """In a worker, at start: get SIGTERM when the supervisor dies, even by SIGKILL (Linux PDEATHSIG), so
+    that no worker is left serving the port without one; a supervisor already gone stops the worker now.
+    Done by the worker itself rather than between fork and exec (``preexec_fn``): a parent that has loaded
+    grpc, as a test process may, must not run code in a forked child."""
+    pid = os.environ.get(SUPERVISOR_ENV)
+    if not pid:
+        return
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    except (OSError, AttributeError):  # not Linux: the supervisor's stop still reaches every worker
+        return
+    if os.getppid() != int(pid):
+        os.kill(os.getpid(), signal.SIGTERM)
 
 
 def reserve_port(host: str, port: int) -> socket.socket:
@@ -79,7 +86,7 @@ class Worker:
         self.serving = threading.Event()
         self.proc = subprocess.Popen([sys.executable, "-m", "service", *argv], stdout=subprocess.PIPE,
                                      stderr=subprocess.PIPE, stdin=subprocess.DEVNULL, env=env, text=True,
-                                     bufsize=1, preexec_fn=_die_with_parent)
+                                     bufsize=1)
         self.readers = [threading.Thread(target=self._read, name=f"worker-{index}-stdout", daemon=True),
                         threading.Thread(target=self._relay, name=f"worker-{index}-stderr", daemon=True)]
         for t in self.readers:
@@ -151,7 +158,8 @@ class Supervisor:
                 shutil.rmtree(self.metrics_dir, ignore_errors=True)
 
     def _spawn(self, index: int) -> Worker:
-        return Worker(index, self.worker_argv, dict(self.env, NUDGE_WORKER_INDEX=str(index)))
+        return Worker(index, self.worker_argv, dict(self.env, NUDGE_WORKER_INDEX=str(index),
+                                                    **{SUPERVISOR_ENV: str(os.getpid())}))
 
     def _wait_started(self) -> bool:
         while not all(w.serving.is_set() for w in self.workers):

@@ -88,11 +88,11 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         decoding = messages.decoding_of(request.decoding)
         if batched(s, x):
             rs = engine.adjust_batch(s, x, texts(request), decoding=decoding, verify=request.verify,
-                                     record=request.record, alive=context.is_active)
+                                     record=request.record, alive=alive_of(context))
             return messages.batch(pb.AdjustResponse(domain=s.domain.name), rs, messages.adjust_response, values)
         single(request)
         r = engine.adjust(s, x, request.feedback, decoding=decoding, verify=request.verify, record=request.record,
-                          alive=context.is_active)
+                          alive=alive_of(context))
         return messages.adjust_response(r, values)
 
     @status_handler
@@ -104,10 +104,10 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         after = wire.to_array(request.after, "after", shape)
         values = wire.uses_values(request.before)
         if batched(s, before) or batched(s, after):
-            rs = engine.describe_batch(s, before, after, record=request.record, alive=context.is_active)
+            rs = engine.describe_batch(s, before, after, record=request.record, alive=alive_of(context))
             return messages.batch(pb.DescribeResponse(domain=s.domain.name), rs,
                                   lambda r, v, item: item.CopyFrom(messages.describe_response(s, r, v)), values)
-        r = engine.describe(s, before, after, record=request.record, alive=context.is_active)
+        r = engine.describe(s, before, after, record=request.record, alive=alive_of(context))
         return messages.describe_response(s, r, values)
 
     @status_handler
@@ -118,7 +118,7 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         lr = request.range if request.HasField("range") else None
         kw = dict(lambdas=list(request.lambdas), lambda_range=None if lr is None else (lr.start, lr.stop, lr.count),
                   decoding=messages.decoding_of(request.decoding), verify=request.verify, record=request.record,
-                  alive=context.is_active)
+                  alive=alive_of(context))
         values = wire.uses_values(request.trajectory)
         if batched(s, x):
             rs = engine.extrapolate_batch(s, x, texts(request), **kw)
@@ -130,6 +130,18 @@ class NudgeServicer(pb_grpc.NudgeServicer):
 
     def Echo(self, request, context):
         return pb.EchoResponse(payload=request.payload)
+
+
+def alive_of(context):
+    """The engine's "is the call still wanted" question: not cancelled and its deadline not passed. The
+    deadline is read from the clock: ``is_active`` alone learns of an expired deadline only when grpc's
+    polling thread gets the GIL, which a long numpy loop may hold for a while."""
+
+    def alive() -> bool:
+        remaining = context.time_remaining()
+        return context.is_active() and (remaining is None or remaining > 0)
+
+    return alive
 
 
 def batched(s, x) -> bool:
