@@ -5,13 +5,15 @@
         r.trajectory, r.words, r.verification.passed
 
 Every call has a deadline (``timeout`` seconds). A call that fails with UNAVAILABLE (no server yet, a
-restart) is retried ``retries`` more times with exponential backoff; any other failure raises
-:class:`NudgeClientError` at once, carrying the gRPC code and the server's message.
+restart) or CANCELLED (this client never cancels its own calls: a server that shuts down drops the calls it
+had received but not started) is retried ``retries`` more times with exponential backoff; any other failure
+raises :class:`NudgeClientError` at once, carrying the gRPC code and the server's message.
 
 Retries are safe: a call with a side effect (``record=True`` writes a file on the server) is retried only
 when it provably never ran (no connection was made, or the server answered that it did not start it);
 a call cut off mid-way by a server shutdown raises instead of running twice. Calls without side effects
-(everything else: the answers are pure functions of the request) are retried on any UNAVAILABLE.
+(everything else: the answers are pure functions of the request) are retried on any UNAVAILABLE or
+CANCELLED.
 
 Security: ``root_certificates`` (PEM bytes or a path) makes the channel TLS; ``client_certificate`` and
 ``client_key`` add a client certificate (mutual TLS); ``token`` sends ``authorization: Bearer TOKEN``
@@ -53,6 +55,10 @@ def service_config() -> str:
     every resolved address, and client-side health checking (a replica answering NOT_SERVING gets no calls)."""
     return json.dumps({"loadBalancingConfig": [{"round_robin": {}}], "healthCheckConfig": {"serviceName": ""}})
 
+
+
+RETRIED = (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.CANCELLED)
+"""Codes a call is retried on (see the module docstring)."""
 
 _TRANSPORT_WORDS = ("connect", "resolv", "socket", "dns")
 _NEVER_RAN = ("failed to connect", "did not start this call", "errors resolving", "dns resolution")
@@ -251,7 +257,7 @@ class NudgeClient:
             except grpc.RpcError as e:
                 code, details = e.code(), e.details() or ""
                 retry = not side_effect or any(w in details.lower() for w in _NEVER_RAN)
-                if code == grpc.StatusCode.UNAVAILABLE and attempt < attempts and retry:
+                if code in RETRIED and attempt < attempts and retry:
                     # jitter (each pause is 50-100% of its step) keeps many clients from retrying in lockstep
                     pause = min(self.max_backoff, self.backoff * 2 ** (attempt - 1))
                     time.sleep(pause * (0.5 + 0.5 * random.random()))

@@ -111,6 +111,10 @@ def main(argv=None) -> int:
 
     logs.start(config.log_format)
     try:
+        if config.reuse_port:  # a supervisor's worker
+            from service.workers import die_with_supervisor
+
+            die_with_supervisor()
         if config.workers > 1:
             from service.workers import Supervisor
 

@@ -1,9 +1,11 @@
 """The service's logging: text or JSON lines on stderr, written off the serving threads, and how
 client-supplied values are written.
 
-Records go onto a queue and one listener thread formats and writes them: a serving thread's log call costs
-building the record and one ``queue.put``, while formatting and writing to stderr (a pipe that can block
-when its reader is slow) happen on the listener's thread.
+Records go onto a queue; one writer thread formats and writes them. A serving thread's log call costs
+building the record and one ``queue.put``. The writer wakes every ``FLUSH_S`` and drains everything queued,
+instead of waking for each record (``QueueListener`` does): a wake-up per call would take the GIL from the
+serving threads once per call. Formatting and writing to stderr (a pipe that can block when its reader is
+slow) happen on the writer's thread.
 
 A client controls request fields such as ``domain``; logged raw, a newline in one forges a log line and a
 megabyte in one amplifies the log. :func:`quoted` writes any such value as a repr (escapes newlines and
@@ -17,14 +19,16 @@ import logging
 import logging.handlers
 import queue
 import sys
+import threading
 import time
 
 MAX_LOGGED_CHARS = 64
 """Longest client-supplied value written to the log, before its repr."""
-
 TEXT_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
+FLUSH_S = 0.05
+"""Seconds between two drains of the queue: how late a log line may appear."""
 
-_listener: logging.handlers.QueueListener | None = None
+_writer: "_Writer | None" = None
 
 
 def quoted(value: str, limit: int = MAX_LOGGED_CHARS) -> str:
@@ -56,25 +60,49 @@ class _Enqueue(logging.handlers.QueueHandler):
         return record
 
 
+class _Writer(threading.Thread):
+    def __init__(self, q: queue.SimpleQueue, handler: logging.Handler):
+        super().__init__(name="nudge-log-writer", daemon=True)
+        self.q, self.handler, self.stopping = q, handler, threading.Event()
+
+    def run(self) -> None:
+        while not self.stopping.wait(FLUSH_S):
+            self.drain()
+        self.drain()
+
+    def drain(self) -> None:
+        while True:
+            try:
+                record = self.q.get_nowait()
+            except queue.Empty:
+                return
+            self.handler.handle(record)
+
+    def stop(self) -> None:
+        self.stopping.set()
+        self.join(5.0)
+        self.handler.flush()
+
+
 def start(log_format: str = "text", level: int = logging.INFO, stream=None) -> logging.Logger:
     """Route the root logger through a queue to ``stream`` (default: stderr) as text or JSON lines;
     idempotent. Returns the service's logger."""
-    global _listener
-    if _listener is None:
+    global _writer
+    if _writer is None:
         q: queue.SimpleQueue = queue.SimpleQueue()
         out = logging.StreamHandler(sys.stderr if stream is None else stream)
         out.setFormatter(JsonFormatter() if log_format == "json" else logging.Formatter(TEXT_FORMAT))
         root = logging.getLogger()
         root.handlers[:] = [_Enqueue(q)]
         root.setLevel(level)
-        _listener = logging.handlers.QueueListener(q, out, respect_handler_level=False)
-        _listener.start()
+        _writer = _Writer(q, out)
+        _writer.start()
     return logging.getLogger("service")
 
 
 def stop() -> None:
-    """Write out what is queued and stop the listener thread."""
-    global _listener
-    if _listener is not None:
-        _listener.stop()
-        _listener = None
+    """Write out what is queued and stop the writer thread."""
+    global _writer
+    if _writer is not None:
+        _writer.stop()
+        _writer = None

@@ -33,7 +33,7 @@ from service.transport.call_log import CallLog
 from service.transport import reflection_v1
 from service.transport.interceptors import UndecodableRequests
 from service.transport.servicer import NudgeServicer
-from service.verify import verify
+from service.verify import verify, verify_many
 
 STOP_WAIT_S = 0.5
 """After the grace: how long handlers get to reach their next check and answer UNAVAILABLE."""
@@ -152,7 +152,7 @@ class Server:
         return Engine(served, verify=verify, recorder=self.recorder, record_all=c.record_all,
                       allow_recording=c.allow_recording,
                       limits=Limits(max_feedback_chars=c.max_feedback_chars, max_batch=c.max_batch),
-                      observer=self.metrics, text_encoder=encoder)
+                      observer=self.metrics, text_encoder=encoder, verify_many=verify_many)
 
     def stop(self, grace: float | None = None) -> int:
         """Health NOT_SERVING and new calls refused; calls in flight get ``grace`` seconds, then stop at

@@ -15,13 +15,15 @@ Semantics:
   ``RESTART_BACKOFF_S``); more than ``MAX_RESTARTS`` restarts within ``RESTART_WINDOW_S`` stop the
   supervisor with status 1, so that the orchestrator restarts the pod instead of serving degraded forever;
 * stop: SIGTERM/SIGINT is forwarded to every worker, which shuts down gracefully (``--grace``); a worker
-  still alive ``grace + 5`` s later is killed. Exit status 0.
+  still alive ``grace + 5`` s later is killed. Exit status 0. A supervisor that is killed outright takes its
+  workers with it (Linux: each gets SIGTERM when its parent dies).
 * metrics: with ``--metrics-port``, workers write to a shared directory and the supervisor serves the sum
   (:mod:`service.metrics`).
 """
 
 from __future__ import annotations
 
+import ctypes
 import logging
 import os
 import shutil
@@ -44,6 +46,25 @@ MAX_RESTARTS = 5
 RESTART_WINDOW_S = 60.0
 RESTART_BACKOFF_S = 0.5
 """Pause before restarting a worker, so a worker that dies at once does not spin."""
+_PR_SET_PDEATHSIG = 1
+SUPERVISOR_ENV = "NUDGE_SUPERVISOR_PID"
+"""Set in each worker's environment: the supervisor's pid (see :func:`die_with_supervisor`)."""
+
+
+def die_with_supervisor() -> None:
+    """In a worker, at start: get SIGTERM when the supervisor dies, even by SIGKILL (Linux PDEATHSIG), so
+    that no worker is left serving the port without one; a supervisor already gone stops the worker now.
+    Done by the worker itself rather than between fork and exec (``preexec_fn``): a parent that has loaded
+    grpc, as a test process may, must not run code in a forked child."""
+    pid = os.environ.get(SUPERVISOR_ENV)
+    if not pid:
+        return
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    except (OSError, AttributeError):  # not Linux: the supervisor's stop still reaches every worker
+        return
+    if os.getppid() != int(pid):
+        os.kill(os.getpid(), signal.SIGTERM)
 
 
 def reserve_port(host: str, port: int) -> socket.socket:
@@ -137,7 +158,8 @@ class Supervisor:
                 shutil.rmtree(self.metrics_dir, ignore_errors=True)
 
     def _spawn(self, index: int) -> Worker:
-        return Worker(index, self.worker_argv, dict(self.env, NUDGE_WORKER_INDEX=str(index)))
+        return Worker(index, self.worker_argv, dict(self.env, NUDGE_WORKER_INDEX=str(index),
+                                                    **{SUPERVISOR_ENV: str(os.getpid())}))
 
     def _wait_started(self) -> bool:
         while not all(w.serving.is_set() for w in self.workers):

@@ -36,8 +36,10 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         self.recordings = recordings
 
     def alive(self, context):
-        """The engine's Alive for one call: its client still waits and the server is not stopping."""
-        return lambda: context.is_active() and not self.stopping.is_set()
+        """The engine's Alive for one call: its client still waits (:func:`alive_of`) and the server is not
+        stopping."""
+        wanted = alive_of(context)
+        return lambda: wanted() and not self.stopping.is_set()
 
     def ready(self, engine: Engine, max_concurrent_rpcs: int = 0) -> None:
         """Start answering: called once the models are loaded."""
@@ -153,6 +155,18 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         path = fetch.resolve(self.recordings, request.name)
         size, pieces = fetch.pieces(path, piece_bytes=min(fetch.PIECE_BYTES, self.max_message_bytes // 2))
         return (pb.RecordingPiece(data=data, offset=offset, total_bytes=size) for offset, data in pieces)
+
+
+def alive_of(context):
+    """The engine's "is the call still wanted" question: not cancelled and its deadline not passed. The
+    deadline is read from the clock: ``is_active`` alone learns of an expired deadline only when grpc's
+    polling thread gets the GIL, which a long numpy loop may hold for a while."""
+
+    def alive() -> bool:
+        remaining = context.time_remaining()
+        return context.is_active() and (remaining is None or remaining > 0)
+
+    return alive
 
 
 def batched(s, x) -> bool:

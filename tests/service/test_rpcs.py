@@ -207,9 +207,11 @@ def test_a_deadline_ends_a_long_call_and_the_server_keeps_serving(server):
     s = stub(server)
     request = pb.ExtrapolateRequest(trajectory=tensor(example()), feedback="move right",
                                     range=pb.LambdaRange(start=-3, stop=3, count=64), verify=True)
-    t0 = time.monotonic()
-    s.Extrapolate(request, timeout=TIMEOUT)
-    full = time.monotonic() - t0  # 64 MuJoCo trackings
+    full = TIMEOUT
+    for _ in range(3):  # the fastest of three: the first call on a thread also builds its simulators
+        t0 = time.monotonic()
+        s.Extrapolate(request, timeout=TIMEOUT)
+        full = min(full, time.monotonic() - t0)  # 64 trackings
     with pytest.raises(grpc.RpcError) as info:
         s.Extrapolate(request, timeout=full / 4)
     assert info.value.code() == grpc.StatusCode.DEADLINE_EXCEEDED
@@ -244,6 +246,10 @@ def test_one_log_line_per_call(server):
     with pytest.raises(grpc.RpcError):
         stub(server).Adjust(pb.AdjustRequest(domain="nav2d", trajectory=tensor(example("nav2d")), feedback="fly"),
                             timeout=TIMEOUT)
+    # the log is written by a thread of its own (service/logs.py), a few tens of ms later
+    deadline = time.monotonic() + 10
+    while "Adjust domain=nav2d code=INVALID_ARGUMENT" not in server.output and time.monotonic() < deadline:
+        time.sleep(0.01)
     lines = server.output.splitlines()
     assert any("Adjust domain='nav2d' code=OK" in line and line.endswith(" ms") for line in lines)
     assert any("Adjust domain='nav2d' code=INVALID_ARGUMENT" in line for line in lines)

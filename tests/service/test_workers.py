@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import signal
 import time
+import urllib.error
 import urllib.request
 
 import pytest
@@ -29,8 +30,13 @@ def worker_pids(supervisor_pid: int) -> list[int]:
 
 
 def scrape(port: int) -> str:
-    with urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=10) as r:
-        return r.read().decode()
+    """The supervisor's /metrics; "" until it listens (it opens the port once every worker serves, and the
+    port's health answers SERVING as soon as one worker does)."""
+    try:
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=10) as r:
+            return r.read().decode()
+    except urllib.error.URLError:
+        return ""
 
 
 def wait_for(predicate, timeout: float = 60.0):
@@ -77,3 +83,20 @@ def test_a_worker_that_cannot_start_stops_the_supervisor(tmp_path):
         sp.start()
     assert "no per-domain directories" in sp.output and "before serving" in sp.output
     sp.close()
+
+
+def test_workers_stop_when_the_supervisor_is_killed(artifacts, tmp_path):
+    sp = ServerProcess(artifacts, tmp_path / "rec", workers=2, start_timeout=90)
+    sp.start()
+    try:
+        pids = wait_for(lambda: (p := worker_pids(sp.proc.pid)) and len(p) == 2 and p)
+        sp.proc.kill()
+        sp.proc.wait()
+
+        def gone():
+            return all(not os.path.exists(f"/proc/{p}") or "Z" in open(f"/proc/{p}/stat").read().split()[2]
+                       for p in pids)
+
+        assert wait_for(gone, 30)
+    finally:
+        sp.close()
