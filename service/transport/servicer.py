@@ -69,6 +69,7 @@ class NudgeServicer(pb_grpc.NudgeServicer):
                 item = out.items.add(domain=s.domain.name)
                 wire.fill(item.embedding, fb.vector, True)
                 messages.fill_parsed(item.feedback, fb)
+                messages.fill_reading(item.reading, fb)
             return out
         if which == "trajectory":
             x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
@@ -121,7 +122,7 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         if batched(s, before) or batched(s, after):
             rs = engine.describe_batch(s, before, after, record=request.record, alive=self.alive(context))
             return messages.batch(pb.DescribeResponse(domain=s.domain.name), rs,
-                                  lambda r, v: messages.describe_response(s, r, v), values)
+                                  lambda r, v, item: item.CopyFrom(messages.describe_response(s, r, v)), values)
         r = engine.describe(s, before, after, record=request.record, alive=self.alive(context))
         return messages.describe_response(s, r, values)
 
