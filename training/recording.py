@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
+from rerun.encodings import TimeRange
 
 STEP = "step"
 """The timeline every series is logged on: optimisation steps."""
@@ -25,15 +26,23 @@ ACCURACY = "val/accuracy"
 """Where the validation description accuracy (a share, 0..1) goes: its own plot, away from the losses."""
 
 
+def _series(origin: str, name: str, **kw) -> rrb.TimeSeriesView:
+    # every step of the run on the x axis (the viewer's default window follows the cursor: the last ~1000
+    # steps), and the legend in the top right, where decaying losses leave room
+    everything = rrb.TimeRangeBoundary.infinite()
+    return rrb.TimeSeriesView(origin=origin, name=name, plot_legend=rrb.PlotLegend(corner="RightTop"),
+                              axis_x=rrb.TimeAxis(view_range=TimeRange(start=everything, end=everything)),
+                              time_ranges=rrb.VisibleTimeRange(STEP, start=everything, end=everything), **kw)
+
+
 def blueprint() -> rrb.Blueprint:
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
-                rrb.TimeSeriesView(origin="/train", name="training loss terms (per step, averaged between evaluations)"),
-                rrb.TimeSeriesView(origin="/val", contents=["+ /val/**", f"- /{ACCURACY}"],
-                                   name="validation losses"),
-                rrb.TimeSeriesView(origin=f"/{ACCURACY}", name="validation description accuracy (0..1)",
-                                   axis_y=rrb.ScalarAxis(range=(0.0, 1.0))),
+                _series("/train", "training loss terms (mean between evaluations)"),
+                _series("/val", "validation losses", contents=["+ /val/**", f"- /{ACCURACY}"]),
+                _series(f"/{ACCURACY}", "validation description accuracy (0..1)",
+                        axis_y=rrb.ScalarAxis(range=(0.0, 1.0))),
                 row_shares=[2, 2, 1]),
             rrb.Spatial3DView(origin="/embedding", name="validation behaviour points (PCA of the best checkpoint)"),
             column_shares=[3, 2]),
@@ -81,6 +90,8 @@ class Recorder:
             stream.send_columns(name, indexes=[rr.TimeColumn(STEP, sequence=np.asarray(steps, np.int64))],
                                 columns=rr.Scalars.columns(scalars=np.asarray(vals, np.float64)))
         if self._points is not None:
-            stream.log("embedding/validation", rr.Points3D(self._points, radii=0.02), static=True)
+            # radii in UI points: the PCA's scale differs from run to run, a dot's size on screen should not
+            stream.log("embedding/validation", rr.Points3D(self._points, radii=-2.0, colors=[(40, 120, 230)]),
+                       static=True)
         stream.flush()
         stream.disconnect()

@@ -24,10 +24,10 @@ def blueprint(domain: Domain, kind: str) -> rrb.Blueprint:
         raise ValueError(f"no layout for recording kind {kind!r}; kinds are {KINDS}")
     if kind == "describe":
         words = rrb.Horizontal(*(rrb.BarChartView(origin=f"{WORDS}/{g.name}",
-                                                  name=f"P(word) of {g.name}: {g.words[0]} … 0 = none … {g.words[-1]}")
+                                                  name=f"{g.name}: {g.words[0]} … none = 0 … {g.words[-1]}")
                                  for g in domain.vocab.groups))
         side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/description", name="description"),
-                            words, row_shares=[3, 2, 2])
+                            words, row_shares=[2, 3, 2])
     elif kind == "extrapolate":
         side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/request", name="request"),
                             rrb.TextDocumentView(origin=f"{TEXT}/lambdas", name="every λ"), row_shares=[3, 2, 2])

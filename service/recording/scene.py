@@ -223,10 +223,11 @@ def log_distributions(rec: rr.RecordingStream, domain: Domain, distributions: Ma
         p = np.asarray(distributions[g.name], np.float32)
         if p.shape != (len(g.words),):
             raise InvalidInput(f"the distribution of group {g.name!r} has shape {p.shape}; expected ({len(g.words)},)")
-        # bars at signed positions, "none" at 0: the chart reads as a direction (nav2d: cells)
+        # bars centred on signed positions, "none" at 0: the chart reads as a direction (nav2d: cells); a
+        # bar's abscissa is its left edge
         zero = g.words.index("none") if "none" in g.words else 0
         rec.log(f"{WORDS}/{g.name}", rr.BarChart(p, color=COLORS["adjusted"],
-                                                 abscissa=np.arange(len(g.words), dtype=np.float64) - zero),
+                                                 abscissa=np.arange(len(g.words), dtype=np.float64) - zero - 0.5),
                 static=True)
         top = np.argsort(p)[::-1][:5]
         lines.append(f"**{g.name}**: " + ", ".join(f"{g.words[k]} {p[k]:.2f}" for k in top))
