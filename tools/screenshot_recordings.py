@@ -234,8 +234,9 @@ def share_near(png: bytes, rgb, tolerance: int = 30) -> float:
     return float((np.abs(p - np.asarray(rgb[:3], np.int16)).max(axis=-1) <= tolerance).mean())
 
 
-def make_recordings(artifacts: Path, workdir: Path) -> dict[str, Path]:
-    """{name: .rrd} of every kind, made through the service as a caller makes them and fetched back."""
+def make_recordings(artifacts: Path, workdir: Path, training: Path | None = None) -> dict[str, Path]:
+    """{name: .rrd} of every kind, made through the service as a caller makes them and fetched back, and
+    the training recording (``training``; default: the one beside the reacher model)."""
     from clients.client import NudgeClient
     from clients.examples import example_trajectory
 
@@ -253,7 +254,7 @@ def make_recordings(artifacts: Path, workdir: Path) -> dict[str, Path]:
         for name, make in calls.items():
             files[name] = workdir / f"{name}.rrd"
             c.fetch_recording(make(c).recording, files[name])
-    training = Path(artifacts) / "reacher" / "training.rrd"
+    training = Path(training or Path(artifacts) / "reacher" / "training.rrd")
     if training.is_file():
         files["training-reacher"] = Path(shutil.copyfile(training, workdir / "training-reacher.rrd"))
     return files
@@ -278,12 +279,15 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--artifacts", type=Path, default=ROOT / "artifacts", help="the models to record with")
     p.add_argument("--files", type=Path, nargs="*", help="screenshot these .rrd files instead")
+    p.add_argument("--training", type=Path, help="the training recording (default: ARTIFACTS/reacher/training.rrd)")
+    p.add_argument("--only", nargs="*", help="only these pictures (names such as adjust-reacher, training-reacher)")
     p.add_argument("--out", type=Path, default=ROOT / "docs" / "screenshots", help="where the PNGs go")
     p.add_argument("--max-wait", type=float, default=120.0, help="seconds per picture at most")
     a = p.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="nudge-shots-") as tmp:
         workdir = Path(tmp)
-        files = {f.stem: f for f in a.files} if a.files else make_recordings(a.artifacts, workdir)
+        files = {f.stem: f for f in a.files} if a.files else make_recordings(a.artifacts, workdir, a.training)
+        files = {k: v for k, v in files.items() if not a.only or k in a.only}
         shots = screenshot(files, a.out, workdir, a.max_wait)
     for s in shots:
         print(f"{s.path}  {s.seconds:6.1f} s  {s.colours:6d} colours  {'stable' if s.stable else 'NOT STABLE'}")

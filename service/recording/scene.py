@@ -38,9 +38,16 @@ COLORS = {
     "after": (40, 120, 230),
     "extrapolated": (40, 120, 230),
     "feedback": (220, 40, 60),
-    "context": (120, 120, 120, 90),
+    "context": (170, 170, 170, 120),
     "workspace": (90, 90, 90),
 }
+
+WIDTH = {"original": 1.5, "before": 1.5, "adjusted": 3.0, "after": 3.0, "extrapolated": 3.0, "realized": 1.2}
+"""Line radii (UI points) per path: the executed path is drawn thin over the thick decoded one it tracks,
+so both stay visible where they coincide (they do, to a fraction of a millimetre, when tracking works)."""
+DRAW_ORDER = {"workspace": 0.0, "original": 10.0, "before": 10.0, "adjusted": 20.0, "after": 20.0,
+              "extrapolated": 20.0, "realized": 30.0, "feedback": 40.0, "legend": 50.0}
+"""What is drawn over what on the plane: the feedback arrow over every path, the executed over the decoded."""
 
 PLANE, EMBEDDING, TEXT, WORDS = "plane", "embedding", "text", "words"
 
@@ -66,6 +73,7 @@ def log_legend(rec: rr.RecordingStream, domain: Domain, entries: Sequence[tuple[
     x = hi[0] + 0.5 * LEGEND_WIDTH * size
     positions = [(x, hi[1] - k * row) for k in range(len(entries))]
     rec.log(f"{PLANE}/legend", rr.Points2D(positions, colors=[c for _, c in entries], radii=[-6.0],
+                                           draw_order=DRAW_ORDER["legend"],
                                            labels=[t for t, _ in entries], show_labels=True), static=True)
 
 
@@ -81,23 +89,27 @@ def log_path(rec: rr.RecordingStream, domain: Domain, name: str, trajectory: np.
     Unlabelled: the legend (:func:`log_legend`) names the colours."""
     color = color or COLORS[name]
     path = domain.plane_path(trajectory)  # (T, 2)
-    rec.log(f"{PLANE}/{name}/path", rr.LineStrips2D([path], colors=[color], radii=[-1.5]), static=True)
-    rec.log(f"{PLANE}/{name}/end", rr.Points2D(path[-1:], colors=[color], radii=[-3.5]), static=True)
+    width, order = WIDTH.get(name, 1.5), DRAW_ORDER.get(name, 10.0)
+    rec.log(f"{PLANE}/{name}/path", rr.LineStrips2D([path], colors=[color], radii=[-width], draw_order=order),
+            static=True)
+    rec.log(f"{PLANE}/{name}/end", rr.Points2D(path[-1:], colors=[color], radii=[-1.5 * width - 1.5],
+                                               draw_order=order), static=True)
     steps = np.arange(len(path))
     times = [rr.TimeColumn(STEP, sequence=steps), rr.TimeColumn(TIME, duration=steps * domain.layout.dt)]
     rec.send_columns(f"{PLANE}/{name}/position", indexes=times,
                      columns=rr.Points2D.columns(positions=path, colors=[color] * len(path),
-                                                 radii=[-5.0] * len(path)))
+                                                 radii=[-5.0] * len(path), draw_order=[order] * len(path)))
     links = domain.links(trajectory)
     if links is not None:
         rec.send_columns(f"{PLANE}/{name}/arm", indexes=times,
                          columns=rr.LineStrips2D.columns(strips=links, colors=[color] * len(path),
-                                                         radii=[-3.0] * len(path)))
+                                                         radii=[-1.5 * width] * len(path),
+                                                         draw_order=[order] * len(path)))
 
 
 def log_plane_arrow(rec: rr.RecordingStream, name: str, origin, vector) -> None:
     rec.log(f"{PLANE}/{name}", rr.Arrows2D(origins=[origin], vectors=[vector], colors=[COLORS["feedback"]],
-                                           radii=[-2.0]), static=True)
+                                           radii=[-2.0], draw_order=DRAW_ORDER["feedback"]), static=True)
 
 
 def requested_change(domain: Domain, words: Mapping[str, str]) -> np.ndarray:
@@ -109,14 +121,14 @@ def requested_change(domain: Domain, words: Mapping[str, str]) -> np.ndarray:
 # --- the embedding -------------------------------------------------------------------------------------
 
 def log_embedding_context(rec: rr.RecordingStream, ctx: EmbeddingContext) -> None:
-    rec.log(f"{EMBEDDING}/validation", rr.Points3D(ctx.points, colors=[COLORS["context"]], radii=[-1.5]),
+    rec.log(f"{EMBEDDING}/validation", rr.Points3D(ctx.points, colors=[COLORS["context"]], radii=[-1.0]),
             static=True)
 
 
 def log_point(rec: rr.RecordingStream, ctx: EmbeddingContext, name: str, z) -> None:
     """Unlabelled: the points before and after sit close together in 3-D and their labels would overlap
     whatever the camera; the text panel's key (:func:`embedding_key`) names the colours."""
-    rec.log(f"{EMBEDDING}/{name}", rr.Points3D(ctx.project(z)[None], colors=[COLORS[name]], radii=[-6.0]),
+    rec.log(f"{EMBEDDING}/{name}", rr.Points3D(ctx.project(z)[None], colors=[COLORS[name]], radii=[-7.0]),
             static=True)
 
 
@@ -147,15 +159,18 @@ def log_lambda(rec: rr.RecordingStream, domain: Domain, ctx: EmbeddingContext, l
     the one label of the 3-D view)."""
     color = COLORS["extrapolated"]
     final = domain.final_position(trajectory)
+    width, order = WIDTH["extrapolated"], DRAW_ORDER["extrapolated"]
     rec.log(f"{PLANE}/extrapolated/path", rr.LineStrips2D([domain.plane_path(trajectory)], colors=[color],
-                                                          radii=[-1.5]))
-    rec.log(f"{PLANE}/extrapolated/position", rr.Points2D(final[None], colors=[color], radii=[-5.0]))
+                                                          radii=[-width], draw_order=order))
+    rec.log(f"{PLANE}/extrapolated/position", rr.Points2D(final[None], colors=[color], radii=[-5.0], draw_order=order))
     links = domain.links(trajectory[-1:])
     if links is not None:
-        rec.log(f"{PLANE}/extrapolated/arm", rr.LineStrips2D(links, colors=[color], radii=[-3.0]))
+        rec.log(f"{PLANE}/extrapolated/arm", rr.LineStrips2D(links, colors=[color], radii=[-1.5 * width],
+                                                             draw_order=order))
     if realized is not None:
-        rec.log(f"{PLANE}/realized/path", rr.LineStrips2D([domain.plane_path(realized)], radii=[-1.5],
-                                                          colors=[COLORS["realized"]]))
+        rec.log(f"{PLANE}/realized/path", rr.LineStrips2D([domain.plane_path(realized)], radii=[-WIDTH["realized"]],
+                                                          colors=[COLORS["realized"]],
+                                                          draw_order=DRAW_ORDER["realized"]))
     else:
         rec.log(f"{PLANE}/realized/path", rr.Clear(recursive=False))
     rec.log(f"{EMBEDDING}/extrapolated", rr.Points3D(ctx.project(point)[None], colors=[color], radii=[-6.0],
