@@ -148,7 +148,7 @@ def log_lambda_line(rec: rr.RecordingStream, ctx: EmbeddingContext, points) -> N
 
 def log_lambda_fan(rec: rr.RecordingStream, domain: Domain, trajectories: Sequence[np.ndarray]) -> None:
     """Every λ's decoded path, faint and static: the whole answer is on the plane at the first frame."""
-    faint = (*COLORS["extrapolated"], 70)
+    faint = (160, 195, 240)  # the λ colour, paler (line colours with alpha drew darker, not fainter)
     rec.log(f"{PLANE}/all_lambdas", rr.LineStrips2D([domain.plane_path(t) for t in trajectories], colors=[faint],
                                                     radii=[-1.0]), static=True)
 
