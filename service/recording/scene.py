@@ -251,7 +251,8 @@ def log_distributions(rec: rr.RecordingStream, domain: Domain, distributions: Ma
 
 def fmt_point(domain: Domain, p) -> str:
     """A plane point or change in the CLI's units (reacher cm, nav2d cells), e.g. "(+0.2, +4.9)"."""
-    return "(" + ", ".join(f"{float(v) * domain.display_scale:+.1f}" for v in p) + ")"
+    shown = [round(float(v) * domain.display_scale, 1) + 0.0 for v in p]  # + 0.0: no "-0.0"
+    return "(" + ", ".join(f"{v:+.1f}" for v in shown) + ")"
 
 
 def embedding_key(rows: Sequence[str]) -> str:
