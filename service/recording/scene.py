@@ -45,7 +45,7 @@ COLORS = {
 WIDTH = {"original": 1.5, "before": 1.5, "adjusted": 3.0, "after": 3.0, "extrapolated": 3.0, "realized": 1.2}
 """Line radii (UI points) per path: the executed path is drawn thin over the thick decoded one it tracks,
 so both stay visible where they coincide (they do, to a fraction of a millimetre, when tracking works)."""
-DRAW_ORDER = {"workspace": 0.0, "original": 10.0, "before": 10.0, "adjusted": 20.0, "after": 20.0,
+DRAW_ORDER = {"workspace": 0.0, "all_lambdas": 5.0, "original": 10.0, "before": 10.0, "adjusted": 20.0, "after": 20.0,
               "extrapolated": 20.0, "realized": 30.0, "feedback": 40.0, "legend": 50.0}
 """What is drawn over what on the plane: the feedback arrow over every path, the executed over the decoded."""
 
@@ -150,7 +150,7 @@ def log_lambda_fan(rec: rr.RecordingStream, domain: Domain, trajectories: Sequen
     """Every λ's decoded path, faint and static: the whole answer is on the plane at the first frame."""
     faint = (160, 195, 240)  # the λ colour, paler (line colours with alpha drew darker, not fainter)
     rec.log(f"{PLANE}/all_lambdas", rr.LineStrips2D([domain.plane_path(t) for t in trajectories], colors=[faint],
-                                                    radii=[-1.0]), static=True)
+                                                    radii=[-1.0], draw_order=DRAW_ORDER["all_lambdas"]), static=True)
 
 
 def log_lambda(rec: rr.RecordingStream, domain: Domain, ctx: EmbeddingContext, lam: float, trajectory,
