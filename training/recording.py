@@ -26,11 +26,11 @@ ACCURACY = "val/accuracy"
 """Where the validation description accuracy (a share, 0..1) goes: its own plot, away from the losses."""
 
 
-def _series(origin: str, name: str, **kw) -> rrb.TimeSeriesView:
+def _series(origin: str, name: str, legend: str = "RightTop", **kw) -> rrb.TimeSeriesView:
     # every step of the run on the x axis (the viewer's default window follows the cursor: the last ~1000
-    # steps), and the legend in the top right, where decaying losses leave room
+    # steps), and the legend where the curves leave room: top right for decaying losses
     everything = rrb.TimeRangeBoundary.infinite()
-    return rrb.TimeSeriesView(origin=origin, name=name, plot_legend=rrb.PlotLegend(corner="RightTop"),
+    return rrb.TimeSeriesView(origin=origin, name=name, plot_legend=rrb.PlotLegend(corner=legend),
                               axis_x=rrb.TimeAxis(view_range=TimeRange(start=everything, end=everything)),
                               time_ranges=rrb.VisibleTimeRange(STEP, start=everything, end=everything), **kw)
 
@@ -41,7 +41,7 @@ def blueprint() -> rrb.Blueprint:
             rrb.Vertical(
                 _series("/train", "training loss terms (mean between evaluations)"),
                 _series("/val", "validation losses", contents=["+ /val/**", f"- /{ACCURACY}"]),
-                _series(f"/{ACCURACY}", "validation description accuracy (0..1)",
+                _series(f"/{ACCURACY}", "validation description accuracy (0..1)", legend="RightBottom",
                         axis_y=rrb.ScalarAxis(range=(0.0, 1.0))),
                 row_shares=[2, 2, 1]),
             rrb.Spatial3DView(origin="/embedding", name="validation behaviour points (PCA of the best checkpoint)"),
