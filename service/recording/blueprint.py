@@ -59,4 +59,6 @@ def _plane_view(domain: Domain) -> rrb.Spatial2DView:
 
 
 def _embedding_view() -> rrb.Spatial3DView:
-    return rrb.Spatial3DView(origin=f"/{EMBEDDING}", name="embedding (fixed 3-D projection)")
+    # the camera follows z before: the call's point, not the middle of the validation cloud
+    return rrb.Spatial3DView(origin=f"/{EMBEDDING}", name="embedding (fixed 3-D projection)",
+                             eye_controls=rrb.EyeControls3D(tracking_entity=f"/{EMBEDDING}/before"))
