@@ -66,3 +66,8 @@ def test_readme_commands_run_in_the_venv():
     """A bare `python` outside the venv lacks the dependencies (setup installs them into .venv/ only)."""
     bare = [" ".join(w) for w in commands() if w[0] in ("python", "python3", "pip", "rerun")]
     assert not bare, f"use .venv/bin/...: {bare}"
+
+
+def test_readme_links_and_pictures_exist():
+    links = [t for t in re.findall(r"\]\(([^)#\s]+)\)", README) if not t.startswith(("http:", "https:"))]
+    assert links and not [t for t in links if not (REPO / t).exists()]
