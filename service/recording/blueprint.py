@@ -24,10 +24,10 @@ def blueprint(domain: Domain, kind: str) -> rrb.Blueprint:
         raise ValueError(f"no layout for recording kind {kind!r}; kinds are {KINDS}")
     if kind == "describe":
         words = rrb.Horizontal(*(rrb.BarChartView(origin=f"{WORDS}/{g.name}",
-                                                  name=f"P(word) of {g.name}: {g.words[0]} … 0 = none … {g.words[-1]}")
+                                                  name=f"{g.name}: {g.words[0]} … none = 0 … {g.words[-1]}")
                                  for g in domain.vocab.groups))
         side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/description", name="description"),
-                            words, row_shares=[3, 2, 2])
+                            words, row_shares=[2, 3, 2])
     elif kind == "extrapolate":
         side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/request", name="request"),
                             rrb.TextDocumentView(origin=f"{TEXT}/lambdas", name="every λ"), row_shares=[3, 2, 2])
@@ -59,4 +59,6 @@ def _plane_view(domain: Domain) -> rrb.Spatial2DView:
 
 
 def _embedding_view() -> rrb.Spatial3DView:
-    return rrb.Spatial3DView(origin=f"/{EMBEDDING}", name="embedding (fixed 3-D projection)")
+    # the camera follows z before: the call's point, not the middle of the validation cloud
+    return rrb.Spatial3DView(origin=f"/{EMBEDDING}", name="embedding (fixed 3-D projection)",
+                             eye_controls=rrb.EyeControls3D(tracking_entity=f"/{EMBEDDING}/before"))
