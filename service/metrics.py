@@ -120,8 +120,9 @@ class MetricsInterceptor(UnaryInterceptor):
         super().__init__()
         self.metrics = metrics
 
-    def wrap(self, method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
+    def wrap(self, full_method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
         inner, observe = handler.unary_unary, self.metrics.observe
+        method = full_method.rsplit("/", 1)[-1]  # the label: "Adjust", "Check"
 
         def measured(request, context):
             t0 = time.perf_counter()

@@ -21,12 +21,6 @@ REPO = Path(__file__).resolve().parents[2]
 K8S = REPO / "deploy" / "k8s"
 DOCKERFILE = REPO / "deploy" / "Dockerfile"
 KUBERNETES = "1.37.0"
-PENDING = {"--max-concurrent-rpcs", "--log-format", "--recordings-max-bytes", "--recordings-max-files",
-           "--recordings-max-age-s"}
-"""Flags fixed in BRIEF.md that the hardening issue (8) adds to the server; until that merges they are not in
-this branch's parser. After the merge this set can go: the test then checks them like every other flag."""
-
-
 def manifests() -> dict[str, dict]:
     docs = {}
     for path in sorted(K8S.glob("*.yaml")):
@@ -43,9 +37,8 @@ def test_manifest_validates_against_the_kubernetes_schemas(path):
 
 def test_every_configmap_key_is_a_server_flag():
     flags = {env_name(o) for a in parser()._actions for o in a.option_strings if o.startswith("--")}
-    pending = {env_name(f) for f in PENDING}
     keys = set(manifests()["ConfigMap"]["data"])
-    assert keys <= flags | pending, keys - flags - pending
+    assert keys <= flags, keys - flags
 
 
 def test_grace_probes_and_ports_agree():
