@@ -7,7 +7,10 @@ sized ``max_calls + MAX_WATCHES + SPARE_THREADS``, and :class:`Admission`
 
 * answers a Nudge call beyond ``max_calls`` in flight with RESOURCE_EXHAUSTED at once (a few µs of a pool
   thread), so admitted calls are the only ones that hold threads;
-* lets admitted calls compute ``threads`` at a time (the rest wait for a turn, up to their deadline);
+* runs admitted calls on a compute pool of ``threads`` threads (the rest wait for a turn, up to their
+  deadline): the heavy per-thread state (a MuJoCo simulator, onnxruntime scratch, allocator arenas) then
+  lives in ``threads`` threads, not in every thread of the grpc pool (measured: spreading the same soak over
+  the pool's 56 threads grew RSS by 85 MB in 15 s);
 * never counts ``grpc.health.v1`` or reflection, so a free thread always answers them; at most
   ``MAX_WATCHES`` health Watch streams are open at once (each holds a thread for its life);
 * at shutdown (:meth:`close`) refuses new calls with UNAVAILABLE, and :meth:`wait_idle` tells when the
@@ -18,6 +21,7 @@ from __future__ import annotations
 
 import threading
 import time
+from concurrent import futures
 
 import grpc
 
@@ -41,8 +45,8 @@ class Admission(grpc.ServerInterceptor):
     def __init__(self, max_calls: int, threads: int, max_watches: int = MAX_WATCHES):
         self.max_calls = max_calls
         self.max_watches = max_watches
-        # turns at computing: admitted calls beyond it wait in their own thread
-        self._compute = threading.Semaphore(threads)
+        # where admitted calls run; beyond ``threads`` at once they queue (bounded: at most max_calls)
+        self._compute = futures.ThreadPoolExecutor(max_workers=threads, thread_name_prefix="nudge-compute")
         self._cond = threading.Condition()
         # guarded by _cond
         self._in_flight = 0
@@ -56,6 +60,10 @@ class Admission(grpc.ServerInterceptor):
     def in_flight(self) -> int:
         with self._cond:
             return self._in_flight
+
+    def shutdown(self) -> None:
+        """Let the compute threads end (calls still running finish first; none is waited for)."""
+        self._compute.shutdown(wait=False, cancel_futures=True)
 
     def close(self) -> None:
         """Refuse every new Nudge call with UNAVAILABLE (calls already admitted go on)."""
@@ -98,13 +106,14 @@ class Admission(grpc.ServerInterceptor):
                 self._in_flight += 1
             try:
                 remaining = context.time_remaining()
-                if not self._compute.acquire(timeout=remaining):
-                    context.abort(grpc.StatusCode.DEADLINE_EXCEEDED,
-                                  f"no free thread within the call's deadline ({remaining:.3f} s)")
+                work = self._compute.submit(inner, request, context)
                 try:
-                    return inner(request, context)
-                finally:
-                    self._compute.release()
+                    return work.result(timeout=remaining)
+                except futures.TimeoutError:
+                    if work.cancel():  # never started: nothing runs on
+                        context.abort(grpc.StatusCode.DEADLINE_EXCEEDED,
+                                      f"no free thread within the call's deadline ({remaining:.3f} s)")
+                    return work.result()  # started: it sees its deadline at its next check and ends
             finally:
                 with self._cond:
                     self._in_flight -= 1

@@ -148,9 +148,12 @@ class Server:
         self.admission.wait_idle(grace)
         self.admission.stopping.set()  # the grace is over: handlers stop at their next check
         left = self.admission.wait_idle(STOP_WAIT_S)
-        self.grpc.stop(0 if left == 0 else STOP_WAIT_S).wait()
+        # a grace even when no handler runs: an answered call's status may still be on its way out, and
+        # stop(0) would cancel it ("Cancelling all calls"); stop returns as soon as every call has ended
+        self.grpc.stop(STOP_WAIT_S).wait()
         if left == 0 and self.recorder is not None:
             self.recorder.close()  # never under a running handler: it would fail that call
+        self.admission.shutdown()
         self.stopped.set()
         return self.admission.in_flight
 

@@ -212,8 +212,13 @@ def soak(artifacts: Path, duration: float = 60.0, in_flight: int = 8, cap_mb: fl
            "rss_growth_mb": round(warm[-1][1] - warm[0][1], 1),
            "threads_min": min(x[2] for x in warm), "threads_max": max(x[2] for x in warm),
            "recordings_max_bytes_seen": max(x[3] for x in samples), "recordings_cap_bytes": cap}
+    # rerun-sdk runs a writer thread per file while it is written: the count moves by a few between samples;
+    # flat means the last quarter's peak is no higher than the first quarter's
+    quarter = max(1, len(warm) // 4)
+    out["threads_peak_first_quarter"] = max(x[2] for x in warm[:quarter])
+    out["threads_peak_last_quarter"] = max(x[2] for x in warm[-quarter:])
     out["ok"] = (out["errors"] == 0 and out["rss_growth_mb"] <= 20 and out["recordings_max_bytes_seen"] <= cap
-                 and out["threads_max"] - out["threads_min"] <= 2)
+                 and out["threads_peak_last_quarter"] <= out["threads_peak_first_quarter"])
     return out
 
 

@@ -51,6 +51,10 @@ class Recorder:
         self._lock = threading.Lock()
         self._counter = 0
         self._closed = False
+        # held while a file is written, from the room made for it to its final name
+        self._write_lock = threading.Lock()
+        # (domain, kind) -> bytes to make room for before writing one more (a little above the last one's)
+        self._expected_bytes: dict[tuple[str, str], int] = {}
 
     # --- the three calls -----------------------------------------------------------------------------
 
@@ -198,8 +202,20 @@ class Recorder:
     @contextlib.contextmanager
     def _file(self, d: Domain, kind: str):
         """A fresh stream bound to a temporary file, published complete under its final name when the body
-        ends; a body or a write that fails leaves no file behind."""
+        ends; a body or a write that fails leaves no file behind. One file at a time (rerun-sdk writes one at
+        a time anyway, see streams._lock), so that at most one temporary file exists and retention's room
+        for it holds."""
+        with self._write_lock:
+            with self._file_unlocked(d, kind) as opened:
+                yield opened
+
+    @contextlib.contextmanager
+    def _file_unlocked(self, d: Domain, kind: str):
         check_free(self.directory)
+        if self.retention is not None:
+            # room for the file being written too, so that the directory (temporary file included) stays
+            # within its limits: estimated from the last file of the same kind
+            self.retention.make_room(self._expected_bytes.get((d.name, kind), 0))
         final, partial = self._reserve(d, kind)
         try:
             try:
@@ -216,8 +232,10 @@ class Recorder:
             if not is_complete(partial):
                 check_free(self.directory)  # a full disk is the usual cause: say so
                 raise RuntimeError(f"the recording {final.name} did not verify after writing")
+            size = partial.stat().st_size
+            self._expected_bytes[(d.name, kind)] = int(size * 1.25)
             if self.retention is not None:
-                self.retention.make_room(partial.stat().st_size)
+                self.retention.make_room(size)
             self._publish(partial, final)
         finally:
             partial.unlink(missing_ok=True)
