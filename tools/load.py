@@ -268,7 +268,7 @@ def sigterm(artifacts: Path, graces=(0.0, 0.5, 2.0), in_flight: int = 8, server_
 
 
 def sigkill(artifacts: Path, rounds: int = 3, in_flight: int = 4, server_args=()) -> dict:
-    """Per round: clients make recorded calls, SIGKILL lands 0.5-1.5 s in; then every .rrd under a final
+    """Per round: clients make recorded calls, SIGKILL lands 0.2-1.0 s after the first file; then every .rrd under a final
     name is checked, and a restart on the same directory reports what it cleaned."""
     out = []
     rng = random.Random(0)
@@ -292,7 +292,10 @@ def sigkill(artifacts: Path, rounds: int = 3, in_flight: int = 4, server_args=()
             workers = [threading.Thread(target=client, args=(i,), daemon=True) for i in range(in_flight)]
             for w in workers:
                 w.start()
-            time.sleep(0.5 + rng.random())
+            deadline = time.monotonic() + 30
+            while not list(Path(rec).glob("*.rrd")) and time.monotonic() < deadline:
+                time.sleep(0.01)  # the first recording waits for `import rerun`: kill while files are written
+            time.sleep(0.2 + 0.8 * rng.random())
             s.stop(signal.SIGKILL)
             stop.set()
             for w in workers:
