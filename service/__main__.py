@@ -13,6 +13,7 @@ from pathlib import Path
 from nudge.errors import NudgeError
 from service.config import ServerConfig
 from service.logs import setup_logging
+from service.memory import fix_mmap_threshold
 
 TOKEN_ENV = "NUDGE_TOKEN"
 """Environment variable holding the bearer token (instead of --token-file)."""
@@ -82,6 +83,7 @@ def read_token(path: Path | None, env: str) -> str:
 def main(argv=None) -> int:
     config = parse_args(argv)
     log = setup_logging(config.log_format)
+    fix_mmap_threshold()
     # imported here so that --help and bad flags answer without loading grpc and onnxruntime
     from service.server import Server
 

@@ -38,7 +38,6 @@ from clients.examples import example_trajectory
 from nudge import wire
 from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc as pb_grpc
-from service.retention import is_complete
 from tools.proc_stats import dir_bytes, rss_mb, threads
 from tools.server_process import ServerProcess
 
@@ -270,6 +269,8 @@ def sigterm(artifacts: Path, graces=(0.0, 0.5, 2.0), in_flight: int = 8, server_
 def sigkill(artifacts: Path, rounds: int = 3, in_flight: int = 4, server_args=()) -> dict:
     """Per round: clients make recorded calls, SIGKILL lands 0.2-1.0 s after the first file; then every .rrd under a final
     name is checked, and a restart on the same directory reports what it cleaned."""
+    from service.retention import is_complete  # here: the other scenarios also run against older trees
+
     out = []
     rng = random.Random(0)
     for _ in range(rounds):
