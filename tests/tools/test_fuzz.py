@@ -16,3 +16,13 @@ def test_bounded_fuzz_run(artifacts):
     # every RPC was reached, and both kinds of answer came back
     assert set(out["by_method"]) == set(METHODS) and all(out["by_method"].values())
     assert codes.get("OK", 0) > 0 and codes.get("INVALID_ARGUMENT", 0) > 0
+
+
+def test_fuzz_cli_smoke(artifacts, capsys):
+    import json
+
+    from tools.fuzz import main
+
+    assert main(["--artifacts", str(artifacts), "--requests", "20", "--warmup", "5", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["ok"] and sum(out["codes"].values()) == 20
