@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import ipaddress
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 LOOPBACK_NAMES = ("localhost",)
@@ -56,8 +56,8 @@ class ServerConfig:
     # file holding the bearer token every Nudge call must carry ("authorization: Bearer TOKEN"); health is
     # exempt. The token may come from the environment instead (NUDGE_TOKEN, read by python -m service)
     token_file: Path | None = None
-    # the bearer token itself (from NUDGE_TOKEN or token_file); never logged
-    token: str = ""
+    # the bearer token itself (from NUDGE_TOKEN or token_file); never logged, and left out of repr()
+    token: str = field(default="", repr=False)
     # answer grpc server reflection (grpcurl's `list` and `describe`)
     reflection: bool = True
     # allow listening beyond loopback without TLS (plaintext and any token readable on the network)
