@@ -6,7 +6,7 @@
 Starts ``python -m service`` on a free loopback port (a temporary recordings directory capped at 20 MB),
 then sends ``--requests`` requests over Info, Encode, Adjust, Describe, Extrapolate, Echo and health Check:
 
-* structured: valid requests with fields replaced by hostile values (negative, zero, huge and too many
+* structured: requests with one field (half of them) or any number of fields replaced by hostile values (negative, zero, huge and too many
   dimensions; wrong dtypes; data of the wrong length; NaN/inf; long, unicode and digit-laden feedback; long
   and odd domains; NaN/huge/too many lambdas and counts; unknown enum values; verify and record flags);
 * byte-level: a valid request's bytes flipped, cut, spliced or padded, sent as they are.
@@ -137,7 +137,53 @@ class Mutator:
             req.range.CopyFrom(pb.LambdaRange(start=self.pick(0.0, float("nan"), -1e9), stop=self.pick(2.0, float("inf")),
                                               count=self.pick(0, 1, 3, 64, 65, -1, 2**31 - 1)))
 
+    def valid(self, name: str):
+        """A request that succeeds (when its flags do), with verify/record as random as in :meth:`hostile`."""
+        d = self.pick("", "reacher", "nav2d")
+        x = wire.to_tensor(self.trajectories.get(d, self.trajectories["reacher"]), values=self.rng.random() < 0.3)
+        text = self.pick("move 2 right", "up", "stay", "go 3 down and 1 left") if d == "nav2d" else \
+            self.pick("reach higher", "move left", "go lower and right", "stay")
+        flags = dict(verify=self.rng.random() < 0.2, record=self.rng.random() < self.record_share)
+        if name == "Encode":
+            return pb.EncodeRequest(domain=d, feedback=text) if self.rng.random() < 0.5 else \
+                pb.EncodeRequest(domain=d, trajectory=x)
+        if name == "Adjust":
+            return pb.AdjustRequest(domain=d, trajectory=x, feedback=text, decoding=self.pick(0, 1, 2), **flags)
+        if name == "Describe":
+            return pb.DescribeRequest(domain=d, before=x, after=x, record=flags["record"])
+        if name == "Extrapolate":
+            return pb.ExtrapolateRequest(domain=d, trajectory=x, feedback=text, lambdas=[0.0, 1.0, 2.0],
+                                         decoding=self.pick(0, 1, 2), **flags)
+        return self.hostile(name)
+
+    def one_field(self, name: str):
+        """A valid request with exactly one field made hostile: reaches deeper than :meth:`hostile`."""
+        req = self.valid(name)
+        fields = [f.name for f in req.DESCRIPTOR.fields]
+        if not fields:
+            return req
+        field = self.rng.choice(fields)
+        domain = getattr(req, "domain", "reacher")
+        if field == "domain":
+            req.domain = self.domain()
+        elif field in ("trajectory", "before", "after"):
+            getattr(req, field).CopyFrom(self.tensor(domain))
+        elif field == "feedback" and isinstance(getattr(req, "feedback"), str):
+            req.feedback = self.text()
+        elif field == "decoding":
+            req.decoding = self.pick(3, -5, 2**31 - 1)
+        elif field in ("lambdas", "range"):
+            del req.lambdas[:]
+            self.lambdas(req)
+        elif field in ("verify", "record"):
+            setattr(req, field, True)
+        return req
+
     def request(self, name: str):
+        """Half the requests break one field of a valid request, half break any number of fields."""
+        return self.one_field(name) if self.rng.random() < 0.5 else self.hostile(name)
+
+    def hostile(self, name: str):
         d = self.domain() if self.rng.random() < 0.3 else self.pick("", "reacher", "nav2d")
         flags = dict(verify=self.rng.random() < 0.2, record=self.rng.random() < self.record_share)
         decoding = self.pick(0, 1, 2, 3, -5, 2**31 - 1)
