@@ -8,9 +8,9 @@ sized ``max_calls + MAX_WATCHES + SPARE_THREADS``, and :class:`Admission`
 * answers a Nudge call beyond ``max_calls`` in flight with RESOURCE_EXHAUSTED at once (a few µs of a pool
   thread), so admitted calls are the only ones that hold threads;
 * runs admitted calls on a compute pool of ``threads`` threads (the rest wait for a turn, up to their
-  deadline): the heavy per-thread state (a MuJoCo simulator, onnxruntime scratch, allocator arenas) then
-  lives in ``threads`` threads, not in every thread of the grpc pool (measured: spreading the same soak over
-  the pool's 56 threads grew RSS by 85 MB in 15 s);
+  deadline): per-thread state (allocator arenas, onnxruntime and numpy scratch) then lives in ``threads``
+  threads, not in every thread of the grpc pool (measured: with all of the pool's 56 threads taking calls,
+  a 15 s soak grew RSS by 85 MB);
 * never counts ``grpc.health.v1`` or reflection, so a free thread always answers them; at most
   ``MAX_WATCHES`` health Watch streams are open at once (each holds a thread for its life);
 * at shutdown (:meth:`close`) refuses new calls with UNAVAILABLE, and :meth:`wait_idle` tells when the
