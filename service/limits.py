@@ -32,6 +32,8 @@ MAX_WATCHES = 16
 """Health Watch streams open at once; each holds a pool thread while it lasts."""
 SPARE_THREADS = 8
 """Pool threads beyond admitted calls and watches: they answer health checks and refusals."""
+NO_DEADLINE_S = 86400.0 * 365
+"""A call whose time remaining exceeds this has no deadline (waits cannot take grpc's ~forever)."""
 NOT_STARTED = "the server is shutting down and did not start this call; retry on another server"
 """UNAVAILABLE message of a call refused at shutdown: it never ran, so retrying it is always safe."""
 
@@ -106,6 +108,8 @@ class Admission(grpc.ServerInterceptor):
                 self._in_flight += 1
             try:
                 remaining = context.time_remaining()
+                if remaining is not None and remaining > NO_DEADLINE_S:
+                    remaining = None  # a call without a deadline: grpc reports ~forever, beyond a wait's range
                 work = self._compute.submit(inner, request, context)
                 try:
                     return work.result(timeout=remaining)

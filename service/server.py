@@ -148,7 +148,8 @@ class Server:
         retention = RetentionPolicy(c.recordings, Retention(c.recordings_max_bytes, c.recordings_max_files,
                                                             c.recordings_max_age_s))
         retention.make_room()  # files past their age (or a lowered limit) go now, not at the first recording
-        self.recorder = DeferredRecorder(c.recordings, {name: m.context for name, m in served.items()}, retention)
+        self.recorder = DeferredRecorder(c.recordings, {name: m.context for name, m in served.items()}, retention,
+                                         self.admission.stopping)
         return Engine(served, verify=verify, recorder=self.recorder, record_all=c.record_all,
                       allow_recording=c.allow_recording,
                       limits=Limits(max_feedback_chars=c.max_feedback_chars, max_batch=c.max_batch),

@@ -28,19 +28,19 @@ class DeferredRecorder:
     import, then calls the Recorder."""
 
     def __init__(self, directory: Path, contexts: dict[str, EmbeddingContext],
-                 retention: RetentionPolicy | None = None):
+                 retention: RetentionPolicy | None = None, stopping: threading.Event | None = None):
         self.directory = Path(directory).resolve()
         self._recorder: Recorder | None = None
         self._error: BaseException | None = None
         self._ready = threading.Event()
-        threading.Thread(target=self._build, args=(self.directory, contexts, retention), name="recorder-import",
-                         daemon=True).start()
+        threading.Thread(target=self._build, args=(self.directory, contexts, retention, stopping),
+                         name="recorder-import", daemon=True).start()
 
-    def _build(self, directory: Path, contexts: dict[str, EmbeddingContext], retention) -> None:
+    def _build(self, directory: Path, contexts: dict[str, EmbeddingContext], retention, stopping) -> None:
         try:
             from service.recording.recorder import Recorder
 
-            self._recorder = Recorder(directory, contexts, retention)
+            self._recorder = Recorder(directory, contexts, retention, stopping)
         except BaseException as e:  # handed to the first caller, who reports it
             self._error = e
         finally:

@@ -32,14 +32,19 @@ from nudge.errors import InvalidInput, UnknownDomain
 from service.recording import scene, streams
 from service.recording.blueprint import application_id, blueprint
 from service.recording.context import EmbeddingContext
-from service.recording.errors import RecorderClosed
+from service.recording.errors import RecorderClosed, RecordingCutOff
 from service.retention import PARTIAL_SUFFIX, RecordingsFull, RetentionPolicy, check_free, is_complete
+
+TURN_POLL_S = 0.05
+"""How often a call waiting for its turn to write asks whether the shutdown grace is over."""
 
 
 class Recorder:
     def __init__(self, directory: Path, contexts: dict[str, EmbeddingContext],
-                 retention: RetentionPolicy | None = None):
+                 retention: RetentionPolicy | None = None, stopping: threading.Event | None = None):
         self.directory = Path(directory).resolve()
+        # set when the server's shutdown grace is over: a call still waiting for its turn to write gives up
+        self.stopping = stopping
         self.directory.mkdir(parents=True, exist_ok=True)
         self.contexts = dict(contexts)
         # keeps the directory within its limits; None: no limits
@@ -223,9 +228,14 @@ class Recorder:
         ends; a body or a write that fails leaves no file behind. One file at a time (rerun-sdk writes one at
         a time anyway, see streams._lock), so that at most one temporary file exists and retention's room
         for it holds."""
-        with self._write_lock:
+        while not self._write_lock.acquire(timeout=TURN_POLL_S):
+            if self.stopping is not None and self.stopping.is_set():
+                raise RecordingCutOff(f"the server shut down while this call waited to write its {kind} recording")
+        try:
             with self._file_unlocked(d, kind) as opened:
                 yield opened
+        finally:
+            self._write_lock.release()
 
     @contextlib.contextmanager
     def _file_unlocked(self, d: Domain, kind: str):

@@ -16,7 +16,7 @@ import grpc
 
 from nudge.errors import ArtifactError, InvalidInput, NotFound, NudgeError, TooLarge, UnknownDomain, UnknownWord
 from service.engine import CallEnded, NotReady
-from service.recording.errors import RecorderClosed
+from service.recording.errors import RecorderClosed, RecordingCutOff
 from service.retention import RecordingsFull
 
 log = logging.getLogger("service")
@@ -75,6 +75,8 @@ def status_handler(method):
         try:
             return method(self, request, context)
         except (NudgeError, NotReady, RecordingsFull, RecorderClosed) as e:
+            if isinstance(e, RecordingCutOff):
+                context.abort(grpc.StatusCode.UNAVAILABLE, SHUT_DOWN)
             context.abort(code_of(e), details(e))
         except CallEnded:
             stopping = getattr(self, "stopping", None)

@@ -52,3 +52,10 @@ def test_calls_beyond_the_limit_are_refused_at_once_and_health_answers(artifacts
 def test_info_reports_the_limits(server):
     limits = stub(server).Info(pb.InfoRequest(), timeout=TIMEOUT).limits
     assert limits.max_feedback_chars == 256 and limits.max_concurrent_rpcs == 32 and limits.recording_allowed
+
+
+def test_a_call_without_a_deadline_is_admitted(server):
+    """grpc reports ~forever as the time remaining of a call without a deadline; admission waited on it and
+    failed with UNKNOWN ("timestamp out of range")."""
+    r = stub(server).Encode(pb.EncodeRequest(feedback="reach higher"))  # no timeout
+    assert r.feedback.text == "reach higher"

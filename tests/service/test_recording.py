@@ -276,3 +276,22 @@ def test_concurrent_recordings(recorder, rng):
     for p in paths[:4]:
         rows, _, _ = read(p)
         assert rows["/embedding/validation"] == 1
+
+
+def test_a_call_waiting_its_turn_to_write_gives_up_when_the_grace_is_over(tmp_path, rng):
+    """Files are written one at a time; a call queued behind another must not outlive the shutdown grace
+    (it was cancelled by gRPC instead of answering the documented UNAVAILABLE)."""
+    from service.recording.errors import RecordingCutOff
+
+    stopping = threading.Event()
+    r = Recorder(tmp_path / "recordings", {"reacher": context(rng), "nav2d": context(rng)}, stopping=stopping)
+    try:
+        r._write_lock.acquire()  # another call is writing
+        stopping.set()
+        with pytest.raises(RecordingCutOff):
+            call(r, "adjust", REACHER, rng, 8)
+        r._write_lock.release()
+        stopping.clear()
+        assert call(r, "adjust", REACHER, rng, 8).exists()  # the turn, once free, is taken as before
+    finally:
+        r.close()
