@@ -247,7 +247,11 @@ def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifac
     in_flight = [r for r in results if r[0] < sent < r[1]]
     # the call in flight at SIGTERM finished (or, on a busy machine, reached the server only after it)
     assert in_flight and in_flight[0][2] in ("OK", "NOT_STARTED"), (results, server.output)
-    assert {code for _, _, code in results} <= {"OK", "UNAVAILABLE"}, results
+    # a call sent after SIGTERM may also reach the server just as gRPC closes it: gRPC itself answers
+    # CANCELLED before any handler runs (docs/hardening.md, "Shutdown")
+    assert {code for t0, _, code in results if t0 < sent} <= {"OK", "UNAVAILABLE", "NOT_STARTED"}, results
+    assert {code for t0, _, code in results if t0 >= sent} <= {"OK", "UNAVAILABLE", "NOT_STARTED", "CANCELLED"}, \
+        results
     assert seen[0] == health_pb2.HealthCheckResponse.SERVING
     assert health_pb2.HealthCheckResponse.NOT_SERVING in seen[1:], seen
     assert "shutting down" in server.output and "stopped" in server.output
