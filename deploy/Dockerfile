@@ -25,8 +25,12 @@ LABEL org.opencontainers.image.title="nudge" org.opencontainers.image.descriptio
 COPY --from=build /opt/nudge /opt/nudge
 RUN groupadd --gid 10001 nudge && useradd --uid 10001 --gid 10001 --no-create-home --shell /usr/sbin/nologin nudge \
     && mkdir -p /models /recordings && chown 10001:10001 /recordings
+# a container listens beyond loopback; without TLS the server refuses that unless told it is meant (plaintext
+# inside the pod network, TLS at the mesh or ingress). For TLS, mount a cert and key and set NUDGE_TLS_CERT and
+# NUDGE_TLS_KEY (then the HEALTHCHECK needs a TLS-capable probe: docs/deploy.md)
 ENV PATH=/opt/nudge/bin:$PATH PYTHONDONTWRITEBYTECODE=1 PYTHONUNBUFFERED=1 \
-    NUDGE_HOST=0.0.0.0 NUDGE_PORT=50051 NUDGE_ARTIFACTS=/models NUDGE_RECORDINGS=/recordings
+    NUDGE_HOST=0.0.0.0 NUDGE_PORT=50051 NUDGE_ARTIFACTS=/models NUDGE_RECORDINGS=/recordings \
+    NUDGE_ALLOW_INSECURE_REMOTE=1
 WORKDIR /tmp
 USER 10001:10001
 EXPOSE 50051 9090

@@ -7,6 +7,9 @@ metadata:
   labels: {app.kubernetes.io/name: nudge}
 data:
   NUDGE_HOST: "0.0.0.0"
+  # plaintext inside the cluster network (the kubelet's gRPC probes speak plaintext); terminate TLS at the
+  # mesh or ingress, or set NUDGE_TLS_CERT/NUDGE_TLS_KEY from a Secret and switch the probes to exec
+  NUDGE_ALLOW_INSECURE_REMOTE: "1"
   NUDGE_PORT: "50051"
   NUDGE_ARTIFACTS: /models
   NUDGE_RECORDINGS: /recordings

@@ -78,3 +78,24 @@ def test_dockerfile_serves_without_torch_as_a_non_root_user():
 def test_healthcheck_exit_status(server, capsys):
     assert healthcheck([server.target]) == 0
     assert healthcheck([f"127.0.0.1:{free_port()}"]) == 1
+
+
+def _dockerfile_env() -> dict[str, str]:
+    """The NUDGE_* variables the image's ENV lines set."""
+    text = DOCKERFILE.read_text().replace("\\\n", " ")
+    pairs = [w.split("=", 1) for line in text.splitlines() if line.startswith("ENV ") for w in line.split()[1:]]
+    return {k: v for k, v in pairs if k.startswith("NUDGE_")}
+
+
+@pytest.mark.parametrize("source", ["Dockerfile", "ConfigMap"])
+def test_the_shipped_configuration_is_accepted_by_the_server(source, monkeypatch):
+    """The image listens on 0.0.0.0: a configuration the server refuses (beyond loopback without TLS) would
+    crash-loop every pod."""
+    from service.__main__ import parse_args
+
+    env = _dockerfile_env() if source == "Dockerfile" else dict(manifests()["ConfigMap"]["data"])
+    assert env["NUDGE_HOST"] == "0.0.0.0"
+    for k, v in env.items():
+        monkeypatch.setenv(k, str(v))
+    config = parse_args([])
+    assert config.host == "0.0.0.0" and config.allow_insecure_remote
