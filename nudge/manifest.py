@@ -185,13 +185,19 @@ def load(directory: Path, *, verify_files: bool = True) -> Manifest:
         raise ArtifactError(f"{path}: {', '.join(unlisted)} missing from `files` (every file served must carry its "
                             "sha256); re-export the model")
     if verify_files:
-        for name, digest in m.files.items():
-            f = directory / name
-            if not f.is_file():
-                raise ArtifactError(f"{f} is listed in the manifest but missing; re-run the training pipeline")
-            if sha256(f) != digest:
-                raise ArtifactError(f"{f} does not match its sha256 in {path} (corrupt or replaced)")
+        check_files(directory, m.files, path, "re-run the training pipeline")
     return m
+
+
+def check_files(directory: Path, files: dict[str, str], manifest_path: Path, remedy: str) -> None:
+    """Every file a manifest lists exists in ``directory`` and matches its sha256; else ArtifactError saying
+    which, and ``remedy``."""
+    for name, digest in files.items():
+        f = directory / name
+        if not f.is_file():
+            raise ArtifactError(f"{f} is listed in the manifest but missing ({manifest_path}); {remedy}")
+        if sha256(f) != digest:
+            raise ArtifactError(f"{f} does not match its sha256 in {manifest_path} (corrupt or replaced)")
 
 
 def get_domain_or_fail(name: str, path: Path) -> Domain:

@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from nudge.errors import ArtifactError
-from nudge.manifest import sha256
+from nudge.manifest import check_files, sha256
 
 SCHEMA_VERSION = 1
 DIRECTORY = "text"
@@ -103,10 +103,5 @@ def load(directory: Path, *, verify_files: bool = True) -> TextManifest:
         raise ArtifactError(f"{path} lists files {sorted(m.files)}; expected "
                             f"{sorted((ENCODER, TOKENIZER, PROTOTYPES))}")
     if verify_files:
-        for name, digest in m.files.items():
-            f = directory / name
-            if not f.is_file():
-                raise ArtifactError(f"{f} is listed in {path} but missing; run `python -m training text`")
-            if sha256(f) != digest:
-                raise ArtifactError(f"{f} does not match its sha256 in {path} (corrupt or replaced)")
+        check_files(directory, m.files, path, "run `python -m training text`")
     return m
