@@ -18,7 +18,7 @@ from pathlib import Path
 
 from nudge.errors import NudgeError
 from service.config import ServerConfig
-from service.envflags import apply_env
+from service.envflags import apply_env, unknown
 from service.memory import fix_mmap_threshold
 
 TOKEN_ENV = "NUDGE_TOKEN"
@@ -85,6 +85,11 @@ def parser() -> argparse.ArgumentParser:
 def parse_args(argv=None) -> ServerConfig:
     p = parser()
     apply_env(p)
+    from service.workers import SUPERVISOR_ENV
+
+    # NUDGE_TARGET is the CLI's; a shell that sets it for the CLI also starts servers
+    for name in unknown(p, others=(TOKEN_ENV, SUPERVISOR_ENV, "NUDGE_TARGET")):
+        print(f"warning: {name} is set but names no flag of python -m service; ignored", file=sys.stderr)
     a = p.parse_args(argv)
     values = {f.name: getattr(a, f.name) for f in fields(ServerConfig) if hasattr(a, f.name)}
     config = ServerConfig(**values)

@@ -60,3 +60,12 @@ def apply_env(parser: argparse.ArgumentParser, environ: Mapping[str, str] | None
         parser.set_defaults(**{action.dest: value})
         used[name] = raw
     return used
+
+
+def unknown(parser: argparse.ArgumentParser, environ: Mapping[str, str] | None = None,
+            others: tuple[str, ...] = (), prefix: str = PREFIX) -> list[str]:
+    """``NUDGE_*`` variables that name no flag of ``parser`` (nor one of ``others``, variables read
+    elsewhere): a misspelled ``NUDGE_MAX_BACTH`` would otherwise be ignored without a word."""
+    environ = os.environ if environ is None else environ
+    known = {env_name(o, prefix) for a in parser._actions for o in a.option_strings if o.startswith("--")}
+    return sorted(n for n in environ if n.startswith(prefix) and n not in known and n not in others)

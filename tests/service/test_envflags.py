@@ -44,3 +44,13 @@ def test_bad_values_name_the_variable(name, value, needle):
     r = subprocess.run([sys.executable, "-m", "service", "--port", "0"],
                        env={"PATH": "/usr/bin:/bin", name: value}, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and needle in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_misspelled_variable_is_named_not_silently_ignored():
+    from service.envflags import unknown
+
+    env = {"NUDGE_MAX_BACTH": "8", "NUDGE_MAX_BATCH": "8", "NUDGE_TOKEN": "t", "HOME": "/root"}
+    assert unknown(parser(), env, others=("NUDGE_TOKEN",)) == ["NUDGE_MAX_BACTH"]
+    r = subprocess.run([sys.executable, "-m", "service", "--help"], capture_output=True, text=True, timeout=60,
+                       env={"PATH": "/usr/bin:/bin", "NUDGE_MAX_BACTH": "8"})
+    assert r.returncode == 0 and "warning: NUDGE_MAX_BACTH is set but names no flag" in r.stderr
