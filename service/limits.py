@@ -91,6 +91,8 @@ class Admission(grpc.ServerInterceptor):
                 handler = self._wrap_watch(handler)
             elif not method.startswith(EXEMPT_PREFIXES) and handler.unary_unary is not None:
                 handler = self._wrap_call(handler)
+            elif not method.startswith(EXEMPT_PREFIXES) and handler.unary_stream is not None:
+                handler = self._wrap_stream(handler)
             self._wrapped[method] = handler
         return handler
 
@@ -98,14 +100,7 @@ class Admission(grpc.ServerInterceptor):
         inner = handler.unary_unary
 
         def admitted(request, context):
-            with self._cond:
-                if self._closed:
-                    context.abort(grpc.StatusCode.UNAVAILABLE, NOT_STARTED)
-                if self._in_flight >= self.max_calls:
-                    context.abort(grpc.StatusCode.RESOURCE_EXHAUSTED,
-                                  f"the server is at its limit of {self.max_calls} calls in flight "
-                                  "(--max-concurrent-rpcs); retry with backoff")
-                self._in_flight += 1
+            self._admit(context)
             try:
                 remaining = context.time_remaining()
                 if remaining is not None and remaining > NO_DEADLINE_S:
@@ -119,12 +114,42 @@ class Admission(grpc.ServerInterceptor):
                                       f"no free thread within the call's deadline ({remaining:.3f} s)")
                     return work.result()  # started: it sees its deadline at its next check and ends
             finally:
-                with self._cond:
-                    self._in_flight -= 1
-                    self._cond.notify_all()
+                self._release()
 
         return grpc.unary_unary_rpc_method_handler(admitted, request_deserializer=handler.request_deserializer,
                                                    response_serializer=handler.response_serializer)
+
+    def _admit(self, context) -> None:
+        """Count one more Nudge call in flight, or abort it: shutting down, or at the limit."""
+        with self._cond:
+            if self._closed:
+                context.abort(grpc.StatusCode.UNAVAILABLE, NOT_STARTED)
+            if self._in_flight >= self.max_calls:
+                context.abort(grpc.StatusCode.RESOURCE_EXHAUSTED,
+                              f"the server is at its limit of {self.max_calls} calls in flight "
+                              "(--max-concurrent-rpcs); retry with backoff")
+            self._in_flight += 1
+
+    def _release(self) -> None:
+        with self._cond:
+            self._in_flight -= 1
+            self._cond.notify_all()
+
+    def _wrap_stream(self, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
+        """A server-streaming Nudge call (FetchRecording) counts as a call in flight while it streams: it
+        holds a gRPC thread for as long as its client takes to read, so uncounted, slow readers could take
+        every thread from health."""
+        inner = handler.unary_stream
+
+        def admitted(request, context):
+            self._admit(context)
+            try:
+                yield from inner(request, context)
+            finally:
+                self._release()
+
+        return grpc.unary_stream_rpc_method_handler(admitted, request_deserializer=handler.request_deserializer,
+                                                    response_serializer=handler.response_serializer)
 
     def _wrap_watch(self, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
         inner = handler.unary_stream

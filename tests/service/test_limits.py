@@ -7,6 +7,7 @@ import threading
 import time
 
 import grpc
+import pytest
 from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from nudge.v1 import nudge_pb2 as pb
@@ -59,3 +60,41 @@ def test_a_call_without_a_deadline_is_admitted(server):
     failed with UNKNOWN ("timestamp out of range")."""
     r = stub(server).Encode(pb.EncodeRequest(feedback="reach higher"))  # no timeout
     assert r.feedback.text == "reach higher"
+
+
+def test_a_streaming_call_counts_while_it_streams():
+    """FetchRecording holds a gRPC thread for as long as its reader takes; uncounted, slow readers could take
+    every thread from health. While one streams at a limit of 1, the next Nudge call is refused."""
+    from service.limits import Admission
+
+    class Aborted(Exception):
+        pass
+
+    class Context:
+        def abort(self, code, details):
+            raise Aborted(code, details)
+
+        def time_remaining(self):
+            return 10.0
+
+    release = threading.Event()
+
+    def pieces(request, context):
+        yield b"first"
+        release.wait(10)
+        yield b"last"
+
+    admission = Admission(max_calls=1, threads=1)
+    handlers = {"/nudge.v1.Nudge/FetchRecording": grpc.unary_stream_rpc_method_handler(pieces),
+                "/nudge.v1.Nudge/Echo": grpc.unary_unary_rpc_method_handler(lambda request, context: b"echo")}
+    call = lambda method: admission.intercept_service(lambda d: handlers[d.method],  # noqa: E731
+                                                      type("D", (), {"method": method})())
+    stream = call("/nudge.v1.Nudge/FetchRecording").unary_stream(None, Context())
+    assert next(stream) == b"first"  # streaming: counted
+    with pytest.raises(Aborted) as refused:
+        call("/nudge.v1.Nudge/Echo").unary_unary(None, Context())
+    assert refused.value.args[0] == grpc.StatusCode.RESOURCE_EXHAUSTED
+    release.set()
+    assert list(stream) == [b"last"]  # the stream ended: its place is free again
+    assert call("/nudge.v1.Nudge/Echo").unary_unary(None, Context()) == b"echo"
+    admission.shutdown()
