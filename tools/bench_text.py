@@ -69,8 +69,11 @@ def cold_starts(cfg: BenchTextConfig, tmp: Path) -> dict:
     runs = {"with": [], "without": []}
     for i in range(cfg.starts):
         for name in (("with", "without") if i % 2 == 0 else ("without", "with")):
-            with ServerProcess(cfg.artifacts if name == "with" else without, tmp / f"rec_{name}_{i}") as s:
-                runs[name].append(s.start())
+            server = ServerProcess(cfg.artifacts if name == "with" else without, tmp / f"rec_{name}_{i}")
+            try:
+                runs[name].append(server.start())  # start() times the cold start (`with` would start it first)
+            finally:
+                server.close()
     ratios = [a / b for a, b in zip(runs["with"], runs["without"])]
     return {"cold_start_s": statistics.median(runs["with"]),
             "cold_start_without_text_s": statistics.median(runs["without"]),

@@ -135,6 +135,9 @@ class ServerProcess:
         return health_pb2.HealthCheckResponse.ServingStatus.Name(r.status)
 
     def start(self) -> float:
+        if self.proc is not None and self.proc.poll() is None:
+            # a second start would orphan the first process (it kept running after the benchmark exited)
+            raise RuntimeError(f"this ServerProcess already runs (pid {self.proc.pid}); stop() it first")
         self.port = free_port()
         cmd = [self.python, "-m", self.module, "--port", str(self.port), "--artifacts", str(self.artifacts),
                "--recordings", str(self.recordings),

@@ -16,6 +16,17 @@ def test_bench_text_smoke(text_artifacts, tmp_path):
     assert set(f["checks"]) == {"cold_start_s", "new_parse_p50_ms", "cached_parse_p50_us", "no_torch_in_serving"}
     assert f["checks"]["no_torch_in_serving"] and f["imported_in_serving"] == []
     assert 0 < f["cold_start_s"] < 60 and f["rss_increase_mb"] > 0 and "encoder" in f["by_path_ms"]
+    # every server it started is gone (its recordings directories carry its temporary prefix)
+    left = [p for p in Path("/proc").glob("[0-9]*")
+            if b"nudge-bench-text-" in _cmdline(p) and b"-m\0service" in _cmdline(p)]
+    assert not left, [_cmdline(p) for p in left]
+
+
+def _cmdline(proc: Path) -> bytes:
+    try:
+        return (proc / "cmdline").read_bytes()
+    except OSError:  # the process ended meanwhile
+        return b""
 
 
 def test_bench_text_refuses_artifacts_without_the_encoder(artifacts, tmp_path):
