@@ -26,11 +26,22 @@ def test_soak_small(artifacts):
     assert out["recordings_max_bytes_seen"] <= out["recordings_cap_bytes"]
 
 
+SLACK_S = 1.0
+"""Beyond the target (grace + 1 s): the 2-core test machine is shared; the script itself measures."""
+
+
 def test_sigterm_small(artifacts):
-    out = load.sigterm(artifacts, graces=(0.5,), in_flight=3)
+    """Issue 8: with --grace 0.5 handlers ran on, the recorder was closed under them (INTERNAL answers) and
+    exit came 1.6-4.8 s after SIGTERM. Now every call ends OK or UNAVAILABLE with one of the documented
+    messages (or finds the connection gone once the process exited), nothing INTERNAL, exit within grace + 1 s."""
+    grace, in_flight = 0.5, 4
+    out = load.sigterm(artifacts, graces=(grace,), in_flight=in_flight)
     r = out["rounds"][0]
     assert r["exit_code"] == 0 and not r["internal_in_log"], r
+    assert r["exit_after_s"] <= grace + 1 + SLACK_S, r
     assert all(k == "OK" or k.endswith(("(documented)", "(connection gone)")) for k in r["answers"]), r
+    # every client ended on a non-OK answer: the server stopped each one
+    assert sum(n for k, n in r["answers"].items() if k != "OK") == in_flight, r
 
 
 def test_sigkill_small(artifacts):
