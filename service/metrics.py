@@ -17,16 +17,14 @@ Series:
 from __future__ import annotations
 
 import os
-import time
 from pathlib import Path
 
-import grpc
 import prometheus_client as prom
 from prometheus_client import multiprocess
 from prometheus_client.core import GaugeMetricFamily
 
 from service.config import ServerConfig
-from service.transport.interceptors import UnaryInterceptor
+from service.transport.interceptors import TimedCalls
 
 MULTIPROC_ENV = "PROMETHEUS_MULTIPROC_DIR"
 BUCKETS = (0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.25, 1.0, 5.0)
@@ -113,27 +111,13 @@ def serve_workers(config: ServerConfig, directory: Path):
     return http
 
 
-class MetricsInterceptor(UnaryInterceptor):
-    """Times every unary-unary handler and counts it by method and final status code."""
+class MetricsInterceptor(TimedCalls):
+    """Counts every unary-unary call by method and final status code, with its handler latency."""
 
     def __init__(self, metrics: Metrics):
         super().__init__()
         self.metrics = metrics
 
-    def wrap(self, full_method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
-        inner, observe = handler.unary_unary, self.metrics.observe
-        method = full_method.rsplit("/", 1)[-1]  # the label: "Adjust", "Check"
-
-        def measured(request, context):
-            t0 = time.perf_counter()
-            failed = True
-            try:
-                response = inner(request, context)
-                failed = False
-                return response
-            finally:
-                code = context.code() or (grpc.StatusCode.UNKNOWN if failed else grpc.StatusCode.OK)
-                observe(method, code.name, time.perf_counter() - t0)
-
-        return grpc.unary_unary_rpc_method_handler(measured, request_deserializer=handler.request_deserializer,
-                                                   response_serializer=handler.response_serializer)
+    def finisher(self, full_method: str):
+        method, observe = full_method.rsplit("/", 1)[-1], self.metrics.observe  # the label: "Adjust", "Check"
+        return lambda request, code, seconds: observe(method, code.name, seconds)

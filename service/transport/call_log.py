@@ -7,39 +7,27 @@ an orchestrator probes every few seconds."""
 from __future__ import annotations
 
 import logging
-import time
 
 import grpc
 
 from service.logs import quoted
-from service.transport.interceptors import UnaryInterceptor
+from service.transport.interceptors import TimedCalls
 
 PROBES = "/grpc.health.v1."
 
 log = logging.getLogger("service.calls")
 
 
-class CallLog(UnaryInterceptor):
-    """Wraps every unary-unary handler; streaming ones (health Watch, reflection) pass through unlogged."""
+class CallLog(TimedCalls):
+    """One line per unary-unary call; streaming ones (health Watch, reflection) pass through unlogged."""
 
-    def wrap(self, full_method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
-        inner = handler.unary_unary
+    def finisher(self, full_method: str):
         method = full_method.rsplit("/", 1)[-1]
         level = logging.DEBUG if full_method.startswith(PROBES) else logging.INFO
 
-        def logged(request, context):
-            t0 = time.perf_counter()
-            failed = True
-            try:
-                response = inner(request, context)
-                failed = False
-                return response
-            finally:
-                # abort() sets the code before it raises; a handler that returns may have set one too
-                code = context.code() or (grpc.StatusCode.UNKNOWN if failed else grpc.StatusCode.OK)
-                domain = getattr(request, "domain", "")
-                log.log(level, "%s domain=%s code=%s %.3f ms", method, quoted(domain) if domain else "-",
-                        code.name, (time.perf_counter() - t0) * 1e3)
+        def finished(request, code: grpc.StatusCode, seconds: float) -> None:
+            domain = getattr(request, "domain", "")
+            log.log(level, "%s domain=%s code=%s %.3f ms", method, quoted(domain) if domain else "-", code.name,
+                    seconds * 1e3)
 
-        return grpc.unary_unary_rpc_method_handler(logged, request_deserializer=handler.request_deserializer,
-                                                   response_serializer=handler.response_serializer)
+        return finished

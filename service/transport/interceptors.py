@@ -8,6 +8,9 @@ in the log).
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
+
 import grpc
 from google.protobuf.message import DecodeError
 
@@ -36,6 +39,36 @@ class UnaryInterceptor(grpc.ServerInterceptor):
     def wrap(self, method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
         """``handler`` of ``method`` (e.g. "/nudge.v1.Nudge/Adjust") -> the handler to serve instead."""
         raise NotImplementedError
+
+
+Finished = Callable[[object, grpc.StatusCode, float], None]
+"""Told of one finished call: its request, its final status code and the handler's seconds."""
+
+
+class TimedCalls(UnaryInterceptor):
+    """Times every unary-unary handler and hands its request, final code and seconds to the callback that
+    :meth:`finisher` made for the method once (the call log, the metrics)."""
+
+    def finisher(self, method: str) -> Finished:
+        raise NotImplementedError
+
+    def wrap(self, method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
+        inner, finished = handler.unary_unary, self.finisher(method)
+
+        def timed(request, context):
+            t0 = time.perf_counter()
+            failed = True
+            try:
+                response = inner(request, context)
+                failed = False
+                return response
+            finally:
+                # abort() sets the code before it raises; a handler that returns may have set one too
+                code = context.code() or (grpc.StatusCode.UNKNOWN if failed else grpc.StatusCode.OK)
+                finished(request, code, time.perf_counter() - t0)
+
+        return grpc.unary_unary_rpc_method_handler(timed, request_deserializer=handler.request_deserializer,
+                                                   response_serializer=handler.response_serializer)
 
 
 class _Undecodable:
