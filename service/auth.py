@@ -12,10 +12,6 @@ from pathlib import Path
 
 import grpc
 
-from service.limits import EXEMPT_PREFIXES
-
-HEALTH_PREFIX = EXEMPT_PREFIXES[0]
-
 
 def server_credentials(cert: Path, key: Path, client_ca: Path | None = None) -> grpc.ServerCredentials:
     """TLS with ``cert``/``key``; with ``client_ca``, clients must present a certificate it signed."""
@@ -26,56 +22,24 @@ def server_credentials(cert: Path, key: Path, client_ca: Path | None = None) -> 
                                        require_client_auth=True)
 
 
-class TokenAuth(grpc.ServerInterceptor):
-    """Refuses every call but health without the right bearer token. The check runs inside each call's
-    handler (from its metadata), so the handler chosen per method is the same for every caller: the
-    interceptors outside this one cache it."""
+UNAUTHENTICATED = ("missing or wrong bearer token: send metadata 'authorization: Bearer TOKEN' "
+                   "(python clients/cli.py --token-file FILE, or NUDGE_TOKEN)")
+
+
+class TokenCheck:
+    """Whether a call carries the right bearer token (``service.transport.pipeline`` asks it for every call
+    but health, before the request is read any further)."""
 
     def __init__(self, token: str):
         if not token:
-            raise ValueError("TokenAuth needs a non-empty token")
+            raise ValueError("TokenCheck needs a non-empty token")
         self._expected = f"Bearer {token}".encode()
 
-    def intercept_service(self, continuation, details):
-        handler = continuation(details)
-        if handler is None or details.method.startswith(HEALTH_PREFIX):
-            return handler
-        if handler.unary_unary is not None:
-            inner = handler.unary_unary
-
-            def unary(request, context):
-                self._check(context)
-                return inner(request, context)
-
-            return grpc.unary_unary_rpc_method_handler(unary, request_deserializer=handler.request_deserializer,
-                                                       response_serializer=handler.response_serializer)
-        if handler.unary_stream is not None:
-            inner_stream = handler.unary_stream
-
-            def stream(request, context):
-                self._check(context)
-                yield from inner_stream(request, context)
-
-            return grpc.unary_stream_rpc_method_handler(stream, request_deserializer=handler.request_deserializer,
-                                                        response_serializer=handler.response_serializer)
-        if handler.stream_stream is not None:  # server reflection
-            inner_bidi = handler.stream_stream
-
-            def bidi(requests, context):
-                self._check(context)
-                yield from inner_bidi(requests, context)
-
-            return grpc.stream_stream_rpc_method_handler(bidi, request_deserializer=handler.request_deserializer,
-                                                         response_serializer=handler.response_serializer)
-        return handler
-
-    def _check(self, context: grpc.ServicerContext) -> None:
+    def passes(self, metadata) -> bool:
+        """``metadata``: the call's invocation metadata, (key, value) pairs."""
         ok = False
-        for key, value in context.invocation_metadata() or ():
+        for key, value in metadata or ():
             if key == "authorization":
                 given = value.encode() if isinstance(value, str) else bytes(value)
                 ok |= hmac.compare_digest(given, self._expected)
-        if not ok:
-            context.abort(grpc.StatusCode.UNAUTHENTICATED,
-                          "missing or wrong bearer token: send metadata 'authorization: Bearer TOKEN' "
-                          "(python clients/cli.py --token-file FILE, or NUDGE_TOKEN)")
+        return ok

@@ -51,13 +51,15 @@ class ServerConfig:
     recordings_max_files: int = 1000
     # oldest .rrd kept, seconds since written (default one week)
     recordings_max_age_s: float = 7 * 24 * 3600.0
-    # most Nudge calls admitted at once (computing or waiting for a thread); beyond it a call gets
-    # RESOURCE_EXHAUSTED at once. Health and reflection are not counted and have threads of their own
+    # most Nudge calls admitted at once (computing or waiting for a compute thread); beyond it a call gets
+    # RESOURCE_EXHAUSTED at once. Health and reflection are not counted (the event loop answers them
+    # between calls)
     max_concurrent_rpcs: int = 32
     # longest feedback text accepted (characters); checked before any parsing
     max_feedback_chars: int = 256
-    # threads computing answers in each worker process; the graphs are tiny and hold the GIL briefly, so
-    # about one per core suffices. Admitted calls beyond it wait for a thread (up to their deadline)
+    # threads computing heavy calls (verification, recording, batches) in each worker process; light calls
+    # (one trajectory, no simulation) run on the event loop. Heavy calls beyond it wait for a thread (up
+    # to their deadline)
     threads: int = max(2, os.cpu_count() or 1)
     # worker processes serving the one port (SO_REUSEPORT), each with its own models and simulator; more
     # than 1 starts a supervisor (service.workers). Default: the cores available to this process

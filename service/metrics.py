@@ -24,7 +24,6 @@ from prometheus_client import multiprocess
 from prometheus_client.core import GaugeMetricFamily
 
 from service.config import ServerConfig
-from service.transport.interceptors import TimedCalls
 
 MULTIPROC_ENV = "PROMETHEUS_MULTIPROC_DIR"
 BUCKETS = (0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.25, 1.0, 5.0)
@@ -76,8 +75,10 @@ class Metrics:
     def verified(self, domain: str, passed: bool) -> None:
         self.verifications.labels(domain, "passed" if passed else "failed").inc()
 
-    def interceptor(self) -> "MetricsInterceptor":
-        return MetricsInterceptor(self)
+    def finisher(self, full_method: str):
+        """The callback ``service.transport.pipeline`` tells of each finished call of ``full_method``."""
+        method, observe = full_method.rsplit("/", 1)[-1], self.observe  # the label: "Adjust", "Check"
+        return lambda request, code, seconds: observe(method, code.name, seconds)
 
     def serve(self, recorder=None) -> None:
         """Open the HTTP port (a single process only; a supervisor's worker leaves it to the supervisor)."""
@@ -109,15 +110,3 @@ def serve_workers(config: ServerConfig, directory: Path):
     registry.register(RecordingsBytes(config.recordings))
     http, _ = prom.start_http_server(config.metrics_port, addr=config.host, registry=registry)
     return http
-
-
-class MetricsInterceptor(TimedCalls):
-    """Counts every unary-unary call by method and final status code, with its handler latency."""
-
-    def __init__(self, metrics: Metrics):
-        super().__init__()
-        self.metrics = metrics
-
-    def finisher(self, full_method: str):
-        method, observe = full_method.rsplit("/", 1)[-1], self.metrics.observe  # the label: "Adjust", "Check"
-        return lambda request, code, seconds: observe(method, code.name, seconds)

@@ -1,13 +1,15 @@
 """The gRPC server: Nudge, grpc.health.v1 and (optionally) server reflection on one port, with graceful
 shutdown.
 
+It is a grpc.aio server on an event loop of its own thread: every handler runs on that loop
+(:mod:`service.transport.pipeline`), light calls to the end, heavy ones handed to the compute pool
+(:mod:`service.limits`). Measured against grpc's thread-pool server (one more thread hop per call and a
+pool of threads taking turns with the GIL): see docs/scale.md. The class's own methods are synchronous and
+may be called from any other thread.
+
 Start order: bind the port (TLS when configured) and answer health NOT_SERVING at once, load and check
 every model (a bad file stops the start with an :class:`ArtifactError`), clean the recordings directory
 of what an interrupted run left, then flip health to SERVING and print ``serving on HOST:PORT``.
-
-Calls pass, outermost first: the call log, token authentication (when a token is set), admission
-(:mod:`service.limits`: at most ``max_concurrent_rpcs`` Nudge calls, health exempt), then the
-undecodable-request check.
 
 Shutdown (:meth:`Server.stop`): health NOT_SERVING and new Nudge calls UNAVAILABLE ("did not start": safe
 to retry); calls in flight get ``grace_s`` to finish; then every handler still running stops at its next
@@ -16,11 +18,12 @@ check and answers UNAVAILABLE (``status.SHUT_DOWN``); the recorder is closed onl
 
 from __future__ import annotations
 
+import asyncio
 import threading
-from concurrent import futures
 
 import grpc
-from grpc_health.v1 import health, health_pb2, health_pb2_grpc
+from grpc_health.v1 import _async as health_async
+from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from nudge.errors import NudgeError
 from nudge.v1 import nudge_pb2, nudge_pb2_grpc
@@ -29,9 +32,9 @@ from service.config import ServerConfig
 from service.engine import Engine, Limits
 from service.recording.deferred import DeferredRecorder
 from service.retention import Retention, RetentionPolicy, clean_leftovers
-from service.transport.call_log import CallLog
 from service.transport import reflection_v1
-from service.transport.interceptors import UndecodableRequests
+from service.transport.call_log import CallLog
+from service.transport.pipeline import Pipeline, Registry
 from service.transport.servicer import NudgeServicer
 from service.verify import verify, verify_many
 
@@ -39,18 +42,41 @@ STOP_WAIT_S = 0.5
 """After the grace: how long handlers get to reach their next check and answer UNAVAILABLE."""
 SERVICE_NAME = nudge_pb2.DESCRIPTOR.services_by_name["Nudge"].full_name
 """nudge.v1.Nudge: the name health and reflection know the service by."""
+HEALTH_NAME = health_pb2.DESCRIPTOR.services_by_name["Health"].full_name
+STATUS = health_pb2.HealthCheckResponse
 
 
-class Health(health.HealthServicer):
-    """The standard health service, able to end its Watch streams at shutdown (grpc's stop(grace) waits for
-    every open call, and a Watch never ends by itself). Reads the base class's registry of watchers
-    (grpcio-health-checking 1.85.1, pinned); the SIGTERM test covers it."""
+class Health(health_async.HealthServicer):
+    """The standard asyncio health service, whose Watch streams end (OK) at shutdown: grpc's stop(grace)
+    waits for every open call, and the base class's Watch never ends by itself. Reads the base class's
+    status table and hooks its ``_set`` (grpcio-health-checking 1.85.1, pinned); the SIGTERM test covers it."""
 
-    def end_watches(self) -> None:
-        with self._lock:
-            callbacks = [cb for cbs in self._send_response_callbacks.values() for cb in cbs]
-        for callback in callbacks:
-            callback(None)  # None ends the stream with OK
+    def __init__(self):
+        super().__init__()
+        self._changed = asyncio.Condition()
+        self._ended = False
+
+    async def _set(self, service: str, status) -> None:
+        await super()._set(service, status)
+        async with self._changed:
+            self._changed.notify_all()
+
+    async def Watch(self, request, context):
+        last = None
+        async with self._changed:
+            while True:
+                status = self._server_status.get(request.service, STATUS.SERVICE_UNKNOWN)
+                if status != last:
+                    await context.write(STATUS(status=status))
+                    last = status
+                if self._ended:
+                    return
+                await self._changed.wait()
+
+    async def end_watches(self) -> None:
+        self._ended = True
+        async with self._changed:
+            self._changed.notify_all()
 
 
 def channel_options(config: ServerConfig) -> list[tuple[str, int]]:
@@ -75,42 +101,52 @@ class StartError(NudgeError):
 class Server:
     def __init__(self, config: ServerConfig):
         self.config = config.validate()
-        self.health = Health()
         self.admission = limits.Admission(config.max_concurrent_rpcs, config.threads)
         self.servicer = NudgeServicer(config.max_message_bytes, self.admission.stopping, config.max_batch,
                                        recordings=config.recordings)
         self.recorder: DeferredRecorder | None = None
         self.stopped = threading.Event()
         self.metrics = metrics.for_server(config)
-        # CallLog outermost, so that its line shows the code every later step answered
-        interceptors = [CallLog()] if config.log_calls else []
-        if self.metrics is not None:
-            interceptors.append(self.metrics.interceptor())
-        if config.token:
-            interceptors.append(auth.TokenAuth(config.token))
-        interceptors += [self.admission, UndecodableRequests()]
-        self.grpc = grpc.server(
-            futures.ThreadPoolExecutor(max_workers=limits.pool_size(config.max_concurrent_rpcs),
-                                       thread_name_prefix="nudge"),
-            interceptors=interceptors,
-            options=channel_options(config))
-        nudge_pb2_grpc.add_NudgeServicer_to_server(self.servicer, self.grpc)
-        health_pb2_grpc.add_HealthServicer_to_server(self.health, self.grpc)
-        if config.reflection:
-            reflection_v1.enable(self.grpc, SERVICE_NAME, health_pb2.DESCRIPTOR.services_by_name["Health"].full_name)
-        for name in ("", SERVICE_NAME):
-            self.health.set(name, health_pb2.HealthCheckResponse.NOT_SERVING)
-        address = f"{config.host}:{config.port}"
+        self._loop = asyncio.new_event_loop()
+        self._thread = threading.Thread(target=self._loop.run_forever, name="nudge-loop", daemon=True)
+        self._thread.start()
         try:
-            if config.tls_cert is not None:
-                creds = auth.server_credentials(config.tls_cert, config.tls_key, config.tls_client_ca)
-                self.port = self.grpc.add_secure_port(address, creds)
+            self.port = self._run(self._build())
+        except BaseException:
+            self._end_loop()
+            raise
+
+    def _run(self, coroutine):
+        """Run ``coroutine`` on the server's loop and wait for its result (from any other thread)."""
+        return asyncio.run_coroutine_threadsafe(coroutine, self._loop).result()
+
+    async def _build(self) -> int:
+        c = self.config
+        self.health = Health()
+        finishers = ([CallLog().finisher] if c.log_calls else []) + ([self.metrics.finisher] if self.metrics else [])
+        pipeline = Pipeline(self.admission, self.servicer.heavy, self.admission.stopping,
+                            auth.TokenCheck(c.token) if c.token else None, tuple(finishers))
+        registry = Registry()
+        nudge_pb2_grpc.add_NudgeServicer_to_server(self.servicer, registry)
+        health_pb2_grpc.add_HealthServicer_to_server(self.health, registry)
+        if c.reflection:
+            reflection_v1.enable(registry, SERVICE_NAME, HEALTH_NAME)
+        self.grpc = grpc.aio.server(options=channel_options(c))
+        pipeline.install(registry, self.grpc)
+        for name in ("", SERVICE_NAME):
+            await self.health.set(name, STATUS.NOT_SERVING)
+        address = f"{c.host}:{c.port}"
+        try:
+            if c.tls_cert is not None:
+                port = self.grpc.add_secure_port(address, auth.server_credentials(c.tls_cert, c.tls_key,
+                                                                                  c.tls_client_ca))
             else:
-                self.port = self.grpc.add_insecure_port(address)
+                port = self.grpc.add_insecure_port(address)
         except RuntimeError as e:
             raise StartError(f"cannot listen on {address}: {e}; is another server running there?") from None
-        if self.port == 0:
+        if port == 0:
             raise StartError(f"cannot listen on {address}; is another server running there?")
+        return port
 
     @property
     def address(self) -> str:
@@ -122,21 +158,23 @@ class Server:
 
     def listen(self) -> "Server":
         """Accept calls: health answers NOT_SERVING and the Nudge calls UNAVAILABLE until :meth:`load`."""
-        self.grpc.start()
+        self._run(self.grpc.start())
         return self
 
     def load(self) -> "Server":
-        """Load and check every model, then answer: health SERVING."""
+        """Load and check every model (on the calling thread: the loop answers meanwhile), then answer:
+        health SERVING."""
         try:
             engine = self._load()
         except BaseException:
-            self.grpc.stop(None)
+            self._run(self.grpc.stop(None))
+            self._end_loop()
             raise
         self.servicer.ready(engine, self.config.max_concurrent_rpcs)
         if self.metrics is not None:
             self.metrics.serve(self.recorder)
         for name in ("", SERVICE_NAME):
-            self.health.set(name, health_pb2.HealthCheckResponse.SERVING)
+            self._run(self.health.set(name, STATUS.SERVING))
         return self
 
     def _load(self) -> Engine:
@@ -162,22 +200,29 @@ class Server:
         if self.stopped.is_set():
             return 0
         grace = self.config.grace_s if grace is None else grace
-        self.health.enter_graceful_shutdown()  # watchers hear NOT_SERVING now
+        self._run(self.health.enter_graceful_shutdown())  # watchers hear NOT_SERVING now
         self.admission.close()  # new Nudge calls: UNAVAILABLE "did not start"
-        self.health.end_watches()  # open Watch streams would otherwise hold the whole grace period
+        self._run(self.health.end_watches())  # open Watch streams would otherwise hold the whole grace period
         self.admission.wait_idle(grace)
         self.admission.stopping.set()  # the grace is over: handlers stop at their next check
         left = self.admission.wait_idle(STOP_WAIT_S)
         # a grace even when no handler runs: an answered call's status may still be on its way out, and
-        # stop(0) would cancel it ("Cancelling all calls"); stop returns as soon as every call has ended
-        self.grpc.stop(STOP_WAIT_S).wait()
+        # stop(0) would cancel it; stop returns as soon as every call has ended
+        self._run(self.grpc.stop(STOP_WAIT_S))
         if left == 0 and self.recorder is not None:
             self.recorder.close()  # never under a running handler: it would fail that call
         if self.metrics is not None:
             self.metrics.close()
         self.admission.shutdown()
+        self._end_loop()
         self.stopped.set()
         return self.admission.in_flight
 
+    def _end_loop(self) -> None:
+        self._loop.call_soon_threadsafe(self._loop.stop)
+        self._thread.join(5)
+        if not self._thread.is_alive():
+            self._loop.close()
+
     def wait(self) -> None:
-        self.grpc.wait_for_termination()
+        self.stopped.wait()

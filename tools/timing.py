@@ -84,8 +84,8 @@ def per_call(fn: Callable[[], object], n: int, warmup: int = 0, gap: float = 0.0
 class InProcessContext:
     """The part of grpc.ServicerContext the servicer uses, for calling it without a server."""
 
-    def is_active(self) -> bool:
-        return True
+    def cancelled(self) -> bool:
+        return False
 
     def time_remaining(self):
         return None

@@ -1,4 +1,5 @@
-"""One log line per call: method, domain, status code and handler latency, from a server interceptor.
+"""One log line per call: method, domain, status code and handler latency (``service.transport.pipeline``
+tells it of every finished unary call).
 
 The domain is the client's text: it is written quoted and cut (:func:`service.logs.quoted`), so that no
 request can forge a log line or grow the log by more than a line. Health checks are logged at DEBUG:
@@ -11,17 +12,17 @@ import logging
 import grpc
 
 from service.logs import quoted
-from service.transport.interceptors import TimedCalls
 
 PROBES = "/grpc.health.v1."
 
 log = logging.getLogger("service.calls")
 
 
-class CallLog(TimedCalls):
-    """One line per unary-unary call; streaming ones (health Watch, reflection) pass through unlogged."""
+class CallLog:
+    """One line per unary-unary call; streaming ones (health Watch, reflection, FetchRecording) are not logged."""
 
     def finisher(self, full_method: str):
+        """The callback for ``full_method`` (e.g. "/nudge.v1.Nudge/Adjust"), made once per method."""
         method = full_method.rsplit("/", 1)[-1]
         level = logging.DEBUG if full_method.startswith(PROBES) else logging.INFO
 

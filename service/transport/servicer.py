@@ -1,9 +1,10 @@
 """The gRPC servicer: protobuf -> domain types -> :mod:`service.engine` -> protobuf, nothing more.
 
 Each handler resolves the request's domain once and decodes its tensors with the shared codec
-(:mod:`nudge.wire`); the engine checks the trajectories against the layout. Errors leave through
-:func:`service.transport.status.status_handler`; until the models are loaded every call but Echo answers
-UNAVAILABLE.
+(:mod:`nudge.wire`); the engine checks the trajectories against the layout. Errors are raised:
+``service.transport.pipeline`` turns them into status codes (:func:`service.transport.status.answer`).
+Until the models are loaded every call but Echo answers UNAVAILABLE. :meth:`NudgeServicer.heavy` tells the
+pipeline which calls compute for milliseconds (they run on the compute pool, the others on the event loop).
 """
 
 from __future__ import annotations
@@ -20,7 +21,6 @@ from nudge.v1 import nudge_pb2_grpc as pb_grpc
 from service.engine import Engine, NotReady
 from service.recording import fetch
 from service.transport import messages
-from service.transport.status import status_handler
 
 
 class NudgeServicer(pb_grpc.NudgeServicer):
@@ -41,6 +41,11 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         wanted = alive_of(context)
         return lambda: wanted() and not self.stopping.is_set()
 
+    def heavy(self, method: str, request) -> bool:
+        """Whether the pipeline runs this call on the compute pool (:func:`is_heavy`)."""
+        engine = self.engine
+        return is_heavy(method, request, engine is not None and engine.record_all)
+
     def ready(self, engine: Engine, max_concurrent_rpcs: int = 0) -> None:
         """Start answering: called once the models are loaded."""
         self.info = info_response(engine, self.max_message_bytes, max_concurrent_rpcs)
@@ -51,12 +56,10 @@ class NudgeServicer(pb_grpc.NudgeServicer):
             raise NotReady("the server is still loading its models; retry shortly")
         return self.engine
 
-    @status_handler
     def Info(self, request, context):
         self._engine()
         return self.info
 
-    @status_handler
     def Encode(self, request, context):
         engine = self._engine()
         s = engine.served_for(request.domain)
@@ -95,7 +98,6 @@ class NudgeServicer(pb_grpc.NudgeServicer):
                                f"(e.g. {s.domain.examples[0]!r})")
         return out
 
-    @status_handler
     def Adjust(self, request, context):
         engine = self._engine()
         s = engine.served_for(request.domain)
@@ -111,7 +113,6 @@ class NudgeServicer(pb_grpc.NudgeServicer):
                           alive=self.alive(context))
         return messages.adjust_response(r, values)
 
-    @status_handler
     def Describe(self, request, context):
         engine = self._engine()
         s = engine.served_for(request.domain)
@@ -126,7 +127,6 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         r = engine.describe(s, before, after, record=request.record, alive=self.alive(context))
         return messages.describe_response(s, r, values)
 
-    @status_handler
     def Extrapolate(self, request, context):
         engine = self._engine()
         s = engine.served_for(request.domain)
@@ -147,10 +147,9 @@ class NudgeServicer(pb_grpc.NudgeServicer):
     def Echo(self, request, context):
         return pb.EchoResponse(payload=request.payload)
 
-    @status_handler
     def FetchRecording(self, request, context):
         # the name, the file and its size are checked here, before the first piece, so that every refusal
-        # leaves through status_handler; the pieces are then read as the client takes them
+        # is raised before the stream starts; the pieces are then read as the client takes them
         if self.recordings is None:
             raise NudgeError("this server keeps no recordings")
         path = fetch.resolve(self.recordings, request.name)
@@ -160,14 +159,37 @@ class NudgeServicer(pb_grpc.NudgeServicer):
 
 def alive_of(context):
     """The engine's "is the call still wanted" question: not cancelled and its deadline not passed. The
-    deadline is read from the clock: ``is_active`` alone learns of an expired deadline only when grpc's
-    polling thread gets the GIL, which a long numpy loop may hold for a while."""
+    deadline is read from the clock: the cancellation alone is learnt only when the event loop runs, which
+    a call computing on the loop (or a long numpy step holding the GIL) delays."""
 
     def alive() -> bool:
         remaining = context.time_remaining()
-        return context.is_active() and (remaining is None or remaining > 0)
+        return not context.cancelled() and (remaining is None or remaining > 0)
 
     return alive
+
+
+BATCHABLE = {"Encode": "trajectory", "Adjust": "trajectory", "Describe": "before", "Extrapolate": "trajectory"}
+"""Per method, the tensor whose extra leading dimension makes a request a batch."""
+HEAVY_FIELDS = ("verify", "record")
+"""Request flags that make a call simulate (verification) or write a file (recording): milliseconds."""
+
+
+def is_heavy(method: str, request, record_all: bool = False) -> bool:
+    """Whether a call of ``method`` ("Adjust") may compute for milliseconds: verification, recording (asked
+    for, or every call when the server records all), a batch, or many feedback texts. Read from the
+    request's fields only (nothing decoded): the pipeline asks before the call runs."""
+    tensor = BATCHABLE.get(method)
+    if tensor is None:
+        return False
+    if record_all and method != "Encode":
+        return True
+    if any(getattr(request, f, False) for f in HEAVY_FIELDS):
+        return True
+    if len(getattr(request, "feedbacks", ())) > 1:
+        return True
+    shape = getattr(request, tensor).shape
+    return len(shape) > 2 or (method == "Describe" and len(request.after.shape) > 2)
 
 
 def batched(s, x) -> bool:

@@ -3,12 +3,11 @@
 Every :class:`nudge.errors.NudgeError` is the caller's to fix and maps to a code by its class; a call the
 client gave up on (deadline, cancellation) ends quietly; anything else is a bug: the client gets INTERNAL
 with a fixed message and an id, the traceback goes to the server log only. Request bytes that do not
-parse are answered through :func:`code_of` too, by ``service.transport.interceptors.UndecodableRequests``.
+parse are answered through :func:`code_of` too (``service.transport.pipeline``).
 """
 
 from __future__ import annotations
 
-import functools
 import logging
 import uuid
 
@@ -16,6 +15,7 @@ import grpc
 
 from nudge.errors import ArtifactError, InvalidInput, NotFound, NudgeError, TooLarge, UnknownDomain, UnknownWord
 from service.engine import CallEnded, NotReady
+from service.limits import NoThread
 from service.recording.errors import RecorderClosed, RecordingCutOff
 from service.retention import RecordingsFull
 
@@ -34,6 +34,7 @@ CODES: tuple[tuple[type[BaseException], grpc.StatusCode], ...] = (
     (NotReady, grpc.StatusCode.UNAVAILABLE),
     (RecordingsFull, grpc.StatusCode.RESOURCE_EXHAUSTED),
     (RecorderClosed, grpc.StatusCode.UNAVAILABLE),
+    (NoThread, grpc.StatusCode.DEADLINE_EXCEEDED),
 )
 SHUT_DOWN = ("the server shut down before this call finished (cut off at the end of its --grace period); "
              "it was not completed and no recording was kept")
@@ -67,30 +68,21 @@ def details(error: BaseException) -> str:
             + raw[-keep:].decode(errors="ignore"))
 
 
-def status_handler(method):
-    """Wrap a servicer method so that every exception leaves as a status code with a readable message."""
-
-    @functools.wraps(method)
-    def wrapper(self, request, context: grpc.ServicerContext):
-        try:
-            return method(self, request, context)
-        except (NudgeError, NotReady, RecordingsFull, RecorderClosed) as e:
-            if isinstance(e, RecordingCutOff):
-                context.abort(grpc.StatusCode.UNAVAILABLE, SHUT_DOWN)
-            context.abort(code_of(e), details(e))
-        except CallEnded:
-            stopping = getattr(self, "stopping", None)
-            if stopping is not None and stopping.is_set():
-                context.abort(grpc.StatusCode.UNAVAILABLE, SHUT_DOWN)
-            # nobody is listening any more; the code only shows up in our own log line
-            # the client cancels at its own deadline, a moment before the server's clock gets there
-            remaining = context.time_remaining()
-            code = (grpc.StatusCode.DEADLINE_EXCEEDED if remaining is not None and remaining < DEADLINE_SLACK_S
-                    else grpc.StatusCode.CANCELLED)
-            context.abort(code, "the call ended before the server finished")
-        except Exception:
-            error_id = uuid.uuid4().hex[:12]
-            log.exception("internal error %s in %s", error_id, method.__name__)
-            context.abort(grpc.StatusCode.INTERNAL, INTERNAL_MESSAGE.format(id=error_id))
-
-    return wrapper
+def answer(error: BaseException, method: str, stopping: bool, remaining: float | None) -> tuple[grpc.StatusCode, str]:
+    """The code and message a call that raised ``error`` ends with (``method``: its name, for the log;
+    ``stopping``: the shutdown grace is over; ``remaining``: the call's seconds left, None = no deadline)."""
+    if isinstance(error, RecordingCutOff):
+        return grpc.StatusCode.UNAVAILABLE, SHUT_DOWN
+    if isinstance(error, (NudgeError, NotReady, RecordingsFull, RecorderClosed, NoThread)):
+        return code_of(error), details(error)
+    if isinstance(error, CallEnded):
+        if stopping:
+            return grpc.StatusCode.UNAVAILABLE, SHUT_DOWN
+        # nobody is listening any more; the code only shows up in our own log line
+        # the client cancels at its own deadline, a moment before the server's clock gets there
+        code = (grpc.StatusCode.DEADLINE_EXCEEDED if remaining is not None and remaining < DEADLINE_SLACK_S
+                else grpc.StatusCode.CANCELLED)
+        return code, "the call ended before the server finished"
+    error_id = uuid.uuid4().hex[:12]
+    log.error("internal error %s in %s", error_id, method, exc_info=error)
+    return grpc.StatusCode.INTERNAL, INTERNAL_MESSAGE.format(id=error_id)

@@ -63,38 +63,45 @@ def test_a_call_without_a_deadline_is_admitted(server):
 
 
 def test_a_streaming_call_counts_while_it_streams():
-    """FetchRecording holds a gRPC thread for as long as its reader takes; uncounted, slow readers could take
-    every thread from health. While one streams at a limit of 1, the next Nudge call is refused."""
+    """FetchRecording holds its place for as long as its reader takes; uncounted, slow readers could take
+    the whole limit unseen. While one streams at a limit of 1, the next Nudge call is refused; once it
+    ended, its place is free again."""
+    import asyncio
+
     from service.limits import Admission
+    from service.transport.pipeline import Pipeline
 
     class Aborted(Exception):
         pass
 
-    class Context:
-        def abort(self, code, details):
+    class Context:  # the part of grpc.aio.ServicerContext the pipeline uses
+        async def abort(self, code, details):
             raise Aborted(code, details)
 
         def time_remaining(self):
             return 10.0
 
-    release = threading.Event()
+        def invocation_metadata(self):
+            return ()
 
     def pieces(request, context):
         yield b"first"
-        release.wait(10)
         yield b"last"
 
     admission = Admission(max_calls=1, threads=1)
-    handlers = {"/nudge.v1.Nudge/FetchRecording": grpc.unary_stream_rpc_method_handler(pieces),
-                "/nudge.v1.Nudge/Echo": grpc.unary_unary_rpc_method_handler(lambda request, context: b"echo")}
-    call = lambda method: admission.intercept_service(lambda d: handlers[d.method],  # noqa: E731
-                                                      type("D", (), {"method": method})())
-    stream = call("/nudge.v1.Nudge/FetchRecording").unary_stream(None, Context())
-    assert next(stream) == b"first"  # streaming: counted
-    with pytest.raises(Aborted) as refused:
-        call("/nudge.v1.Nudge/Echo").unary_unary(None, Context())
-    assert refused.value.args[0] == grpc.StatusCode.RESOURCE_EXHAUSTED
-    release.set()
-    assert list(stream) == [b"last"]  # the stream ended: its place is free again
-    assert call("/nudge.v1.Nudge/Echo").unary_unary(None, Context()) == b"echo"
+    pipeline = Pipeline(admission, heavy=lambda method, request: False, stopping=threading.Event())
+    stream = pipeline.wrap("/nudge.v1.Nudge/FetchRecording", grpc.unary_stream_rpc_method_handler(pieces))
+    echo = pipeline.wrap("/nudge.v1.Nudge/Echo",
+                         grpc.unary_unary_rpc_method_handler(lambda request, context: b"echo"))
+
+    async def scenario():
+        reading = stream.unary_stream(None, Context())
+        assert await reading.__anext__() == b"first"  # streaming: counted
+        with pytest.raises(Aborted) as refused:
+            await echo.unary_unary(None, Context())
+        assert refused.value.args[0] == grpc.StatusCode.RESOURCE_EXHAUSTED
+        assert [piece async for piece in reading] == [b"last"]  # the stream ended: its place is free again
+        assert await echo.unary_unary(None, Context()) == b"echo"
+
+    asyncio.run(scenario())
     admission.shutdown()

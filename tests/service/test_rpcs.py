@@ -266,26 +266,12 @@ def test_record_all_records_calls_that_did_not_ask(artifacts, tmp_path):
     assert len(list(tmp_path.glob("*.rrd"))) == 2
 
 
-def test_unknown_methods_answer_unimplemented_and_are_not_cached(server):
-    from types import SimpleNamespace
-
-    from service.transport.call_log import CallLog
-
+def test_unknown_methods_answer_unimplemented(server):
+    """Handlers are wrapped once at start, for the registered methods only (service.transport.pipeline):
+    a method no servicer names is grpc's to answer, and nothing is kept per name a client makes up."""
     for k in range(3):
         call = server.channel().unary_unary(f"/nudge.v1.Nudge/NoSuchMethod{k}")
         with pytest.raises(grpc.RpcError) as e:
             call(b"", timeout=TIMEOUT)
         assert e.value.code() == grpc.StatusCode.UNIMPLEMENTED
     assert server.health() == "SERVING"
-    # in process: an unknown method is looked up again each time (a client naming ever new methods must not
-    # grow a cache), a known one only once
-    log, asked = CallLog(), []
-    unknown = lambda details: asked.append(details.method)  # noqa: E731 - grpc's continuation: None = unknown
-    for _ in range(2):
-        assert log.intercept_service(unknown, SimpleNamespace(method="/x.Y/Z")) is None
-    assert asked == ["/x.Y/Z", "/x.Y/Z"]
-    handler = grpc.unary_unary_rpc_method_handler(lambda request, context: request)
-    known = lambda details: asked.append(details.method) or handler  # noqa: E731
-    first = log.intercept_service(known, SimpleNamespace(method="/x.Y/Known"))
-    assert log.intercept_service(known, SimpleNamespace(method="/x.Y/Known")) is first
-    assert asked.count("/x.Y/Known") == 1

@@ -1,0 +1,220 @@
+"""What every call passes on its way to its servicer and back: one async handler per method, built once at
+start. The server (grpc.aio) runs every handler on its one event loop; no interceptor chain runs per call.
+
+A Nudge unary call, in order:
+
+1. the bearer token (when the server has one): UNAUTHENTICATED without it;
+2. admission (:class:`service.limits.Admission`): UNAVAILABLE while shutting down, RESOURCE_EXHAUSTED at
+   the limit;
+3. request bytes that did not parse (:mod:`service.transport.undecodable`): INVALID_ARGUMENT;
+4. the servicer's method, on the loop when light, on the compute pool when heavy
+   (:func:`service.transport.servicer.is_heavy`);
+5. an exception becomes a status code and message (:func:`service.transport.status.answer`);
+6. the finishers (call log, metrics) are told the request, the final code and the seconds taken.
+
+FetchRecording (server streaming) passes 1-3 and 5 and counts as a call in flight while it streams: a slow
+reader holds its place. Health Check passes 6 only; health Watch streams are bounded in number;
+reflection passes the token check only; undecodable health requests get INVALID_ARGUMENT too. Methods the servicers do not name are grpc's: UNIMPLEMENTED.
+"""
+
+from __future__ import annotations
+
+import functools
+import threading
+import time
+from collections.abc import Callable
+
+import grpc
+
+from service.auth import UNAUTHENTICATED, TokenCheck
+from service.limits import EXEMPT_PREFIXES, WATCH, Admission, Refusal
+from service.transport import status
+from service.transport.undecodable import Undecodable, tolerant
+
+Finished = Callable[[object, grpc.StatusCode, float], None]
+"""Told of one finished unary call: its request, its final status code and the handler's seconds."""
+Finisher = Callable[[str], Finished]
+"""Makes the :data:`Finished` of one method (e.g. "/nudge.v1.Nudge/Adjust"), once at start."""
+Heavy = Callable[[str, object], bool]
+"""(method name, request) -> whether the call runs on the compute pool."""
+
+OK, CANCELLED = grpc.StatusCode.OK, grpc.StatusCode.CANCELLED
+
+
+class Registry:
+    """Stands in for the server while the generated ``add_*Servicer_to_server`` functions register their
+    methods, so that every handler is wrapped before the real server sees it."""
+
+    def __init__(self):
+        # "nudge.v1.Nudge" -> {"Adjust": handler, ...}
+        self.services: dict[str, dict[str, grpc.RpcMethodHandler]] = {}
+
+    def add_generic_rpc_handlers(self, handlers) -> None:
+        pass  # the generated code registers each service twice; the registered form below is the one kept
+
+    def add_registered_method_handlers(self, service: str, handlers: dict[str, grpc.RpcMethodHandler]) -> None:
+        self.services[service] = dict(handlers)
+
+
+class Pipeline:
+    def __init__(self, admission: Admission, heavy: Heavy, stopping: threading.Event,
+                 token: TokenCheck | None = None, finishers: tuple[Finisher, ...] = ()):
+        self.admission = admission
+        self.heavy = heavy
+        self.stopping = stopping
+        self.token = token
+        self.finishers = finishers
+
+    def install(self, registry: Registry, server: grpc.aio.Server) -> None:
+        """Every method of ``registry``, wrapped, on ``server``."""
+        for service, handlers in registry.services.items():
+            wrapped = {name: self.wrap(f"/{service}/{name}", h) for name, h in handlers.items()}
+            server.add_generic_rpc_handlers((grpc.method_handlers_generic_handler(service, wrapped),))
+            server.add_registered_method_handlers(service, wrapped)
+
+    def wrap(self, method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
+        if method == WATCH:
+            return grpc.unary_stream_rpc_method_handler(self._watch(handler.unary_stream),
+                                                        handler.request_deserializer, handler.response_serializer)
+        if method.startswith(EXEMPT_PREFIXES):
+            if handler.unary_unary is not None:  # health Check
+                return grpc.unary_unary_rpc_method_handler(self._timed(method, handler.unary_unary),
+                                                           tolerant(handler.request_deserializer),
+                                                           handler.response_serializer)
+            if handler.stream_stream is not None and self.token is not None:  # reflection
+                return grpc.stream_stream_rpc_method_handler(self._authenticated(handler.stream_stream),
+                                                             handler.request_deserializer,
+                                                             handler.response_serializer)
+            return handler
+        if handler.unary_unary is not None:
+            return grpc.unary_unary_rpc_method_handler(self._unary(method, handler.unary_unary),
+                                                       tolerant(handler.request_deserializer),
+                                                       handler.response_serializer)
+        if handler.unary_stream is not None:
+            return grpc.unary_stream_rpc_method_handler(self._stream(method, handler.unary_stream),
+                                                        tolerant(handler.request_deserializer),
+                                                        handler.response_serializer)
+        raise ValueError(f"{method}: only unary and server-streaming Nudge methods are served")
+
+    # --- Nudge calls --------------------------------------------------------------------------------
+
+    def _refusal(self, context) -> Refusal | None:
+        """Steps 1 and 2: None when the call may run (it is then counted in flight)."""
+        if self.token is not None and not self.token.passes(context.invocation_metadata()):
+            return grpc.StatusCode.UNAUTHENTICATED, UNAUTHENTICATED
+        return self.admission.enter()
+
+    def _unary(self, method: str, inner) -> Callable:
+        name = method.rsplit("/", 1)[-1]
+        finished = tuple(f(method) for f in self.finishers)
+        admission, heavy, stopping, refusal_of = self.admission, self.heavy, self.stopping, self._refusal
+        clock = time.perf_counter
+
+        async def call(request, context):
+            t0 = clock()
+            code = CANCELLED  # until known: a handler cancelled while it waits on the pool ends so
+            response = None
+            try:
+                refusal = refusal_of(context)
+                if refusal is None:
+                    offloaded = False
+                    try:
+                        if type(request) is Undecodable:
+                            raise request.problem()
+                        if heavy(name, request):
+                            offloaded = True  # from here the pool thread leaves admission
+                            response = await admission.offload(functools.partial(inner, request, context),
+                                                               context.time_remaining())
+                        else:
+                            response = inner(request, context)
+                    except Exception as e:  # noqa: BLE001 - every error leaves as a status code
+                        refusal = status.answer(e, name, stopping.is_set(), context.time_remaining())
+                    finally:
+                        if not offloaded:
+                            admission.leave()
+                code = OK if refusal is None else refusal[0]
+            finally:
+                seconds = clock() - t0
+                for f in finished:
+                    f(request, code, seconds)
+            if refusal is not None:
+                await context.abort(*refusal)
+            return response
+
+        return call
+
+    def _stream(self, method: str, inner) -> Callable:
+        name = method.rsplit("/", 1)[-1]
+        admission, stopping, refusal_of = self.admission, self.stopping, self._refusal
+
+        async def stream(request, context):
+            refusal = refusal_of(context)
+            if refusal is not None:
+                await context.abort(*refusal)
+            try:
+                try:
+                    if type(request) is Undecodable:
+                        raise request.problem()
+                    pieces = inner(request, context)  # checks the request before the first piece
+                    for piece in pieces:
+                        yield piece
+                except Exception as e:  # noqa: BLE001
+                    refusal = status.answer(e, name, stopping.is_set(), context.time_remaining())
+            finally:
+                admission.leave()
+            if refusal is not None:
+                await context.abort(*refusal)
+
+        return stream
+
+    # --- health and reflection ----------------------------------------------------------------------
+
+    def _timed(self, method: str, inner) -> Callable:
+        finished = tuple(f(method) for f in self.finishers)
+        clock = time.perf_counter
+
+        async def call(request, context):
+            t0, code = clock(), grpc.StatusCode.UNKNOWN
+            try:
+                if type(request) is Undecodable:
+                    problem = request.problem()
+                    await context.abort(status.code_of(problem), status.details(problem))
+                response = await inner(request, context)
+                code = OK
+                return response
+            except BaseException:
+                code = context.code() or grpc.StatusCode.UNKNOWN  # abort() set it before it raised
+                raise
+            finally:
+                seconds = clock() - t0
+                for f in finished:
+                    f(request, code, seconds)
+
+        return call
+
+    def _watch(self, inner) -> Callable:
+        """Health Watch writes its updates with ``context.write`` (a coroutine, not a generator)."""
+        admission = self.admission
+
+        async def watch(request, context):
+            refusal = admission.open_watch()
+            if refusal is not None:
+                await context.abort(*refusal)
+            try:
+                await inner(request, context)
+            finally:
+                admission.close_watch()
+
+        return watch
+
+    def _authenticated(self, inner) -> Callable:
+        token = self.token
+
+        async def bidi(requests, context):
+            if not token.passes(context.invocation_metadata()):
+                await context.abort(grpc.StatusCode.UNAUTHENTICATED, UNAUTHENTICATED)
+            async for response in inner(requests, context):
+                yield response
+
+        return bidi
+
