@@ -20,6 +20,7 @@ threshold and those rates are written into the manifest (``familiarity``), the a
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -81,6 +82,9 @@ class Calibration:
         object.__setattr__(self, "_points_sq", (r * r).sum(1)[None, :])
         # -2 r^T, contiguous: one matrix product per call with no transposed operand to stride through
         object.__setattr__(self, "_points_t2", np.ascontiguousarray(-2.0 * r.T, np.float32))
+        # the sorted references as Python floats: one input's percentiles by bisect, without numpy's per-call cost
+        object.__setattr__(self, "_sorted_lists", {k: np.asarray(getattr(self, k), np.float64).tolist()
+                                                   for k in MEASURES})
 
     def save(self, path: Path) -> None:
         np.savez(path, scale=self.scale, reconstruction=self.reconstruction, nearest=self.nearest,
@@ -147,10 +151,22 @@ def percentile_of(sorted_reference: np.ndarray, values: np.ndarray) -> np.ndarra
     return 100.0 * (below + at_or_below) / (2 * len(sorted_reference))
 
 
+def percentile_of_one(sorted_reference: list[float], value: float) -> float:
+    """:func:`percentile_of` of one value, on the reference as a list: the same float (NaN sorts last, as
+    numpy's searchsorted puts it)."""
+    n = len(sorted_reference)
+    if value != value:
+        return 100.0 * (n + n) / (2 * n)
+    return 100.0 * (bisect.bisect_left(sorted_reference, value) + bisect.bisect_right(sorted_reference, value)) / (2 * n)
+
+
 def score(c: Calibration, trajectories: np.ndarray, reconstructed: np.ndarray, points: np.ndarray,
           consistency: np.ndarray) -> list[Familiarity]:
     """(n, T, S) inputs, their reconstructions, their points (n, D) and Domain.consistency of them (n,)
     -> one Familiarity each."""
+    if len(trajectories) == 1:  # one input, every Adjust: plain floats, the same values as the arrays below
+        return [_score_one(c, float(reconstruction_errors(trajectories, reconstructed, c.scale)[0]),
+                           float(_nearest(points, c)[0]), float(np.asarray(consistency, np.float64)[0]))]
     measured = {"reconstruction": reconstruction_errors(trajectories, reconstructed, c.scale),
                 "nearest": _nearest(points, c),
                 "consistency": np.asarray(consistency, np.float64)}
@@ -160,3 +176,12 @@ def score(c: Calibration, trajectories: np.ndarray, reconstructed: np.ndarray, p
                         float(measured["nearest"][i]), float(pct["nearest"][i]), bool(familiar[i]),
                         float(measured["consistency"][i]), float(pct["consistency"][i]))
             for i in range(len(familiar))]
+
+
+def _score_one(c: Calibration, reconstruction: float, nearest: float, consistency: float) -> Familiarity:
+    lists, t = c._sorted_lists, c._thresholds
+    familiar = (reconstruction <= t["reconstruction"] and nearest <= t["nearest"]
+                and consistency <= t["consistency"])
+    return Familiarity(reconstruction, percentile_of_one(lists["reconstruction"], reconstruction), nearest,
+                       percentile_of_one(lists["nearest"], nearest), familiar, consistency,
+                       percentile_of_one(lists["consistency"], consistency))

@@ -19,7 +19,7 @@ from pathlib import Path
 from nudge.errors import NudgeError
 from service.config import ServerConfig
 from service.envflags import apply_env, unknown
-from service.memory import fix_mmap_threshold
+from service.memory import fix_malloc_thresholds
 
 TOKEN_ENV = "NUDGE_TOKEN"
 """Environment variable holding the bearer token (instead of --token-file)."""
@@ -134,7 +134,7 @@ def main(argv=None) -> int:
 def serve(config: ServerConfig) -> int:
     """One server process: start, print ``serving on HOST:PORT``, serve until SIGTERM/SIGINT."""
     log = logging.getLogger("service")
-    fix_mmap_threshold()
+    fix_malloc_thresholds()
     # imported here so that --help and bad flags answer without loading grpc and onnxruntime
     from service.server import Server
 

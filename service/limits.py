@@ -37,6 +37,9 @@ NO_DEADLINE_S = 86400.0 * 365
 NOT_STARTED = "the server is shutting down and did not start this call; retry on another server"
 """UNAVAILABLE message of a call refused at shutdown: it never ran, so retrying it is always safe."""
 
+IDLE_POLL_S = 0.005
+"""How often :meth:`Admission.wait_idle` (shutdown only) looks whether the calls in flight are done."""
+
 Refusal = tuple[grpc.StatusCode, str]
 """A call answered without running: its code and message."""
 
@@ -51,8 +54,10 @@ class Admission:
         self.max_watches = max_watches
         # where heavy calls run; beyond ``threads`` at once they queue (bounded: at most max_calls)
         self._compute = futures.ThreadPoolExecutor(max_workers=threads, thread_name_prefix="nudge-compute")
-        self._cond = threading.Condition()
-        # guarded by _cond
+        # a plain lock, not a Condition: notifying on every call's end cost more than the admission itself;
+        # the one waiter (wait_idle, at shutdown) polls
+        self._lock = threading.Lock()
+        # guarded by _lock
         self._in_flight = 0
         self._closed = False
         # only the loop thread touches it
@@ -62,7 +67,7 @@ class Admission:
 
     @property
     def in_flight(self) -> int:
-        with self._cond:
+        with self._lock:
             return self._in_flight
 
     def shutdown(self) -> None:
@@ -71,20 +76,19 @@ class Admission:
 
     def close(self) -> None:
         """Refuse every new Nudge call with UNAVAILABLE (calls already admitted go on)."""
-        with self._cond:
+        with self._lock:
             self._closed = True
 
     def wait_idle(self, timeout: float) -> int:
         """Wait up to ``timeout`` s for the admitted calls to finish; -> how many are still running."""
         end = time.monotonic() + timeout
-        with self._cond:
-            while self._in_flight and (left := end - time.monotonic()) > 0:
-                self._cond.wait(left)
-            return self._in_flight
+        while (left := self.in_flight) and (wait := end - time.monotonic()) > 0:
+            time.sleep(min(IDLE_POLL_S, wait))
+        return left
 
     def enter(self) -> Refusal | None:
         """Count one more Nudge call in flight (None), or refuse it: shutting down, or at the limit."""
-        with self._cond:
+        with self._lock:
             if self._closed:
                 return grpc.StatusCode.UNAVAILABLE, NOT_STARTED
             if self._in_flight >= self.max_calls:
@@ -94,9 +98,8 @@ class Admission:
             return None
 
     def leave(self) -> None:
-        with self._cond:
+        with self._lock:
             self._in_flight -= 1
-            self._cond.notify_all()
 
     async def offload(self, fn: Callable[[], object], remaining: float | None) -> object:
         """``fn()`` on the compute pool; the call stays counted until ``fn`` has returned, even when the

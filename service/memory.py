@@ -1,9 +1,18 @@
-"""Keep memory from large requests returnable to the system (glibc only; elsewhere nothing is done).
+"""Keep memory from large requests returnable to the system without paying for it on every batch (glibc
+only; elsewhere nothing is done).
 
-glibc serves an allocation above its mmap threshold (128 KiB) with its own mapping, returned on free, but
-raises the threshold to the size of each such block freed (up to 32 MiB): after one large request, the
-next ones come from the heap, whose freed pieces are seldom given back. Measured with 30 distinct 3 MB
-feedback texts (each refused at once): server RSS +70 MB with the moving threshold, +22 MB with it fixed.
+glibc serves an allocation above its mmap threshold (128 KiB at start) with its own mapping, returned on
+free, but raises the threshold to the size of each such block freed (up to 32 MiB): after one large
+request, the next ones come from the heap, whose freed pieces are seldom given back. Measured with 30
+distinct 3 MB feedback texts (each refused at once): server RSS +70 MB with the moving threshold, +22 MB
+with it fixed.
+
+Fixed at 128 KiB, though, every batch's larger arrays (a batch of 64's distances to the 4000 training points
+is 1 MB) were mapped and unmapped, page by page, on each call, and the heap above 128 KiB of free top was
+trimmed and grown again: an Adjust of 64 trajectories took 2.0-2.2 ms instead of 1.6 ms in process
+(``tools/profile_stages.py`` style timing, pinned to one core). Fixed at :data:`MMAP_THRESHOLD_BYTES`
+with the trim threshold at twice that (glibc's own ratio), batches stay on the heap and request-sized
+blocks (megabytes) are still mapped and returned.
 """
 
 from __future__ import annotations
@@ -11,18 +20,20 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 
+M_TRIM_THRESHOLD = -1
 M_MMAP_THRESHOLD = -3
-"""mallopt's parameter number (glibc malloc.h); setting it turns the moving threshold off."""
-MMAP_THRESHOLD_BYTES = 128 * 1024
+"""mallopt's parameter numbers (glibc malloc.h); setting them turns the moving thresholds off."""
+MMAP_THRESHOLD_BYTES = 2 << 20
+"""Allocations above this get their own mapping, returned to the system on free."""
 
 
-def fix_mmap_threshold(nbytes: int = MMAP_THRESHOLD_BYTES) -> bool:
-    """-> whether glibc accepted the fixed threshold."""
+def fix_malloc_thresholds(nbytes: int = MMAP_THRESHOLD_BYTES) -> bool:
+    """Fix the mmap threshold at ``nbytes`` and the trim threshold at twice that; -> whether glibc took both."""
     name = ctypes.util.find_library("c")
     if name is None:
         return False
     try:
         libc = ctypes.CDLL(name)
-        return bool(libc.mallopt(M_MMAP_THRESHOLD, nbytes))
+        return bool(libc.mallopt(M_MMAP_THRESHOLD, nbytes)) and bool(libc.mallopt(M_TRIM_THRESHOLD, 2 * nbytes))
     except (OSError, AttributeError):  # not glibc
         return False

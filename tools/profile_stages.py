@@ -4,8 +4,9 @@
     python -m tools.profile_stages --artifacts DIR --calls 5000
 
 Each stage is timed alone, call by call (medians, microseconds), then the whole path bytes -> request ->
-servicer -> response -> bytes, as the server runs it minus gRPC's own transport. The network stages of the
-real server are measured from another process by ``tools/bench.py``. Numbers from a busy machine are
+servicer -> response -> bytes, as the server runs it minus gRPC's own transport: hot (call after call),
+after an idle gap and after a cache sweep (what a server's call meets: measured here 1.5-2x the hot figure).
+The network stages of the real server are measured from another process by ``tools/bench_scale.py``. Numbers from a busy machine are
 inflated alike; compare them with each other.
 """
 
@@ -48,11 +49,21 @@ class StagesConfig:
         return self
 
 
-def median_us(fn, calls: int) -> float:
+IDLE_S = 0.002
+"""The idle gap before each call of the "after an idle gap" figure (a server waits for its next call)."""
+SWEEP_BYTES = 32 << 20
+"""Memory read before each call of the "after a cache sweep" figure: more than this machine's caches, as
+gRPC's own work and the client's evict between two calls of a real server."""
+
+
+def median_us(fn, calls: int, before=None) -> float:
+    """Median µs of ``fn``; ``before`` (untimed) runs ahead of each timed call."""
     for _ in range(min(1000, calls)):
         fn()
     times = []
     for _ in range(calls):
+        if before is not None:
+            before()
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
@@ -96,6 +107,12 @@ def run(cfg: StagesConfig) -> dict[str, float]:
         "AdjustResponse -> bytes": median_us(response.SerializeToString, n),
         "servicer.Adjust (request object -> response object)": median_us(lambda: servicer.Adjust(request, ctx), n),
         "whole path bytes -> bytes": median_us(in_process_adjust(servicer, request), n),
+        # the same path as a server runs it between calls: the CPU idled, or other work evicted the caches
+        f"whole path, after an idle gap of {IDLE_S * 1e3:g} ms": median_us(
+            in_process_adjust(servicer, request), max(10, n // 20), lambda: time.sleep(IDLE_S)),
+        f"whole path, after a {SWEEP_BYTES >> 20} MB cache sweep": median_us(
+            in_process_adjust(servicer, request), max(10, n // 20), (lambda junk: lambda: junk.sum())(
+                np.ones(SWEEP_BYTES // 8))),
         "Echo bytes -> bytes, for reference": median_us(
             lambda: servicer.Echo(pb.EchoRequest.FromString(b""), ctx).SerializeToString(), n),
         "verified engine.adjust (MuJoCo tracking)": median_us(

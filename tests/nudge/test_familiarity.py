@@ -8,7 +8,7 @@ import pytest
 
 from nudge.errors import ArtifactError
 from nudge.familiarity import (THRESHOLD_PERCENTILE, Calibration, nearest_distances, percentile_of,
-                               reconstruction_errors, score)
+                               percentile_of_one, reconstruction_errors, score)
 
 
 def test_percentile_of_is_the_share_below_with_ties_halved_by_brute_force():
@@ -70,6 +70,29 @@ def test_score_flags_exactly_above_the_threshold_value():
     assert f[3].nearest_distance == pytest.approx(40.5)
     assert f[4].consistency_error == pytest.approx(39.5)
     assert THRESHOLD_PERCENTILE == 98.5  # three measures at 1.5% each: at most 4.5% of validation flagged
+
+
+def test_one_input_scores_exactly_as_a_batch_does():
+    """score() takes a plain-float path for one input (every Adjust); it must give the very floats and flags
+    of the array path, ties, both ends, infinities and NaN included."""
+    rng = np.random.default_rng(3)
+    ref = np.sort(np.concatenate([rng.normal(size=60), [0.25] * 5]))
+    values = np.concatenate([rng.normal(size=40), [0.25, ref[0], ref[-1], -np.inf, np.inf, np.nan]])
+    batch = percentile_of(ref, values)
+    one = [percentile_of_one(ref.tolist(), float(v)) for v in values]
+    assert one == batch.tolist()  # bit-equal, not approximately
+    c = _calibration()
+    T = 4
+    errors = np.array([38.6, 39.5, 41.0, 0.5, np.nan])
+    rec = np.sqrt(errors)[:, None, None] * np.ones((5, T, 1))
+    points = np.array([[0.5, 0], [40.5, 0], [3.0, 0], [np.inf, 0], [0.5, 0]], np.float32)
+    consistency = np.array([0.5, 39.5, 2.0, 0.5, 0.5])
+    tau = np.zeros((5, T, 1))
+    together = score(c, tau, rec, points, consistency)
+    alone = [score(c, tau[i:i + 1], rec[i:i + 1], points[i:i + 1], consistency[i:i + 1])[0] for i in range(5)]
+    # the same floats (NaN where both have NaN: an infinite point, a NaN reconstruction) and flags
+    np.testing.assert_equal([vars(a) for a in alone], [vars(t) for t in together])
+    assert [a.familiar for a in alone] == [True, False, False, False, False]
 
 
 def test_calibration_save_load_round_trip(tmp_path):

@@ -1,12 +1,12 @@
-"""The server fixes glibc's mmap threshold at start (service/memory.py says why and what it measured)."""
+"""The server fixes glibc's mmap and trim thresholds at start (service/memory.py says why and what it measured)."""
 
 import platform
 
 import pytest
 
-from service.memory import fix_mmap_threshold
+from service.memory import fix_malloc_thresholds
 
 
 @pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="mallopt is glibc's")
 def test_glibc_accepts_the_fixed_threshold():
-    assert fix_mmap_threshold() is True
+    assert fix_malloc_thresholds() is True
