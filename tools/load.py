@@ -306,8 +306,13 @@ def sigkill(artifacts: Path, rounds: int = 3, in_flight: int = 4, server_args=()
             finals = list(directory.glob("*.rrd"))
             partials = [p.name for p in directory.glob(".*.partial")]
             unverifiable = [p.name for p in finals if not is_complete(p)]
-            with ServerProcess(artifacts, rec) as again:
+            again = ServerProcess(artifacts, rec)
+            try:
+                again.start()
+                again.stop()  # its log lines are queued (service.logs): all written once it has exited
                 log = again.output
+            finally:
+                again.close()
             m = re.search(r"removed (\d+) incomplete recording", log)
             cleaned = int(m.group(1)) if m else 0
             out.append({"finals": len(finals), "unverifiable_finals": len(unverifiable), "partials_left": len(partials),
