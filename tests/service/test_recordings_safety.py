@@ -124,9 +124,13 @@ def test_sigkill_during_writes_leaves_no_incomplete_file_and_the_restart_reports
     finals = list(recordings.glob("*.rrd"))
     assert finals and all(is_complete(p) for p in finals), [p.name for p in finals if not is_complete(p)]
     (recordings / ".describe-reacher-planted.rrd.partial").write_bytes(b"")  # one leftover for certain
-    with ServerProcess(artifacts, recordings) as again:
-        time.sleep(0.2)
+    again = ServerProcess(artifacts, recordings)
+    try:
+        again.start()
+        again.stop()  # log lines are queued (service.logs): every one is written once it has exited
         log = again.output
+    finally:
+        again.close()
     assert "incomplete recording(s) left by an interrupted run" in log and "planted" in log
     assert not list(recordings.glob(".*")) and all(is_complete(p) for p in recordings.glob("*.rrd"))
     server.close()
