@@ -173,12 +173,17 @@ BATCHABLE = {"Encode": "trajectory", "Adjust": "trajectory", "Describe": "before
 """Per method, the tensor whose extra leading dimension makes a request a batch."""
 HEAVY_FIELDS = ("verify", "record")
 """Request flags that make a call simulate (verification) or write a file (recording): milliseconds."""
+LIGHT_BATCH = 64
+"""Largest batch of trajectories run on the event loop when it neither verifies nor records: a few ms of
+graphs, less than the compute pool costs it (the pool's thread runs on another core than the one whose
+caches hold the models: measured 2.5 vs 1.6 ms for a batch of 64 in process)."""
 
 
 def is_heavy(method: str, request, record_all: bool = False) -> bool:
-    """Whether a call of ``method`` ("Adjust") may compute for milliseconds: verification, recording (asked
-    for, or every call when the server records all), a batch, or many feedback texts. Read from the
-    request's fields only (nothing decoded): the pipeline asks before the call runs."""
+    """Whether a call of ``method`` ("Adjust") runs on the compute pool: verification, recording (asked for,
+    or every call when the server records all), a batch over :data:`LIGHT_BATCH` trajectories, or more than
+    one feedback text (a text the grammar cannot read goes through the sentence encoder: milliseconds
+    each). Read from the request's fields only (nothing decoded): the pipeline asks before the call runs."""
     tensor = BATCHABLE.get(method)
     if tensor is None:
         return False
@@ -188,8 +193,8 @@ def is_heavy(method: str, request, record_all: bool = False) -> bool:
         return True
     if len(getattr(request, "feedbacks", ())) > 1:
         return True
-    shape = getattr(request, tensor).shape
-    return len(shape) > 2 or (method == "Describe" and len(request.after.shape) > 2)
+    shapes = [getattr(request, tensor).shape] + ([request.after.shape] if method == "Describe" else [])
+    return any(len(shape) > 2 and shape[0] > LIGHT_BATCH for shape in shapes)
 
 
 def batched(s, x) -> bool:
