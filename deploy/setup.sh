@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Creates .venv and installs nudge with its training, serving and test dependencies.
-# Idempotent: a second run with an unchanged pyproject.toml only checks the stamp.
+# Idempotent: a second run with unchanged pyproject.toml and C sources only checks the stamp.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,7 +13,8 @@ if [ ! -x "$VENV/bin/python" ]; then
   "$PY" -m venv "$VENV"
 fi
 
-want=$(sha256sum pyproject.toml | cut -d' ' -f1)
+# the C extension is built at install time: a change to its source needs a reinstall too
+want=$(cat pyproject.toml nudge/domains/*.c | sha256sum | cut -d' ' -f1)
 if [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$want" ]; then
   echo "[setup] $VENV is up to date"
   exit 0

@@ -161,18 +161,18 @@ class Reacher(Domain):
         return np.stack([np.zeros_like(elbow), elbow, self.plane_path(trajectories)], axis=1)
 
     def execute(self, desired: np.ndarray) -> Execution:
-        """Track ``desired`` in MuJoCo (Reacher-v5's model) with the computed-torque controller of
-        :func:`nudge.domains.reacher_sim.track`, on this thread's simulator."""
-        from nudge.domains.reacher_sim import track
-
-        with pooled_sim() as sim:
-            tr = track(sim, desired)
+        """Track ``desired`` as MuJoCo (Reacher-v5's model) does with the computed-torque controller of
+        :func:`nudge.domains.reacher_sim.track`, on a pooled
+        :class:`nudge.domains.reacher_single.SingleTracker` (MuJoCo's dynamics in a C loop, MuJoCo itself
+        near the joint limit; the same results as ``track``)."""
+        with pooled_tracker() as tracker:
+            tr = tracker.track(desired)
         return Execution(states=tr.states, actions=tr.actions, final=tr.final_fingertip, rmse=tr.rmse)
 
     def execute_many(self, desired: np.ndarray, checkpoint=None) -> list[Execution]:
-        """:meth:`execute` of each of (n, T, S) ``desired``, tracked together
-        (:class:`nudge.domains.reacher_batch.BatchTracker`: the same controller and dynamics as numpy over the
-        batch; the same results as one by one). ``checkpoint``: see :meth:`Domain.execute_many`."""
+        """:meth:`execute` of each of (n, T, S) ``desired`` (:class:`nudge.domains.reacher_batch.BatchTracker`:
+        the same controller and dynamics, one by one in C below ``MIN_BATCH_COMPILED``, as numpy over the
+        batch above; the same results as one by one). ``checkpoint``: see :meth:`Domain.execute_many`."""
         return [Execution(states=tr.states, actions=tr.actions, final=tr.final_fingertip, rmse=tr.rmse)
                 for tr in thread_batch_tracker().track_many(desired, checkpoint)]
 
@@ -189,22 +189,22 @@ _pool_lock = threading.Lock()
 
 
 @contextlib.contextmanager
-def pooled_sim():
-    """A simulator for one execution, handed back to a shared pool after it. The pool holds as many as were
-    ever in use at once (the server computes --threads calls at a time), not one per thread that ever ran
-    a call: the server's pool has many more threads than that, and one MjData each grew its memory for
-    the whole life of the process."""
+def pooled_tracker():
+    """A :class:`nudge.domains.reacher_single.SingleTracker` (and its simulator) for one execution, handed
+    back to a shared pool after it. The pool holds as many as were ever in use at once (the server computes
+    --threads calls at a time), not one per thread that ever ran a call: the server's pool has many more
+    threads than that, and one MjData each grew its memory for the whole life of the process."""
     with _pool_lock:
-        sim = _pool.pop() if _pool else None
-    if sim is None:
-        from nudge.domains.reacher_sim import ReacherSim
+        tracker = _pool.pop() if _pool else None
+    if tracker is None:
+        from nudge.domains.reacher_single import SingleTracker
 
-        sim = ReacherSim()
+        tracker = SingleTracker()
     try:
-        yield sim
+        yield tracker
     finally:
         with _pool_lock:
-            _pool.append(sim)
+            _pool.append(tracker)
 
 
 def thread_sim():
@@ -220,8 +220,8 @@ def thread_sim():
 
 
 def thread_batch_tracker():
-    """This thread's :class:`nudge.domains.reacher_batch.BatchTracker` (built once per thread: it identifies
-    the arm's dynamics from MuJoCo, ~1 ms)."""
+    """This thread's :class:`nudge.domains.reacher_batch.BatchTracker` (built once per thread; the arm's
+    dynamics are identified from MuJoCo once per process)."""
     tracker = getattr(_local, "batch", None)
     if tracker is None:
         from nudge.domains.reacher_batch import BatchTracker

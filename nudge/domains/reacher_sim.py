@@ -199,6 +199,12 @@ class ReacherSim:
         mujoco.mj_kinematics(self.model, self.data)
         return self.data.xpos[self._fingertip, :2].copy()
 
+    def fingertip_at(self, theta) -> np.ndarray:
+        """(2,) MuJoCo's fingertip x, y (m) at joint angles ``theta`` (2,), as :meth:`fingertip` reads it
+        after a tracking that ended there (trackers that integrate without MuJoCo ask it this way)."""
+        self.data.qpos[self._q] = theta
+        return self.fingertip()
+
     def step(self, action) -> None:
         """Hold ``action`` (2,), clipped to the control range, for FRAME_SKIP substeps (as Reacher-v5)."""
         np.clip(action, self._ctrl_low, self._ctrl_high, out=self.data.ctrl[self._ctrl])
@@ -264,23 +270,34 @@ def minimum_jerk(q0, v0, q1, steps: int = REACH_STEPS) -> np.ndarray:
     return out
 
 
+def desired_array(desired) -> np.ndarray:
+    """``desired`` as the (51, 4) float64 array every tracker starts from; ValueError for another shape."""
+    desired = np.asarray(desired, np.float64)
+    if desired.shape != REACHER.layout.shape:
+        raise ValueError(f"desired has shape {desired.shape}; expected {REACHER.layout.shape}")
+    return desired
+
+
+def feed_forward(q_d: np.ndarray, v_d: np.ndarray) -> np.ndarray:
+    """(..., T-1, 2) ``base``: step t's commanded acceleration is a = base[t] - KP q - KD v (feed-forward plus
+    PD), and base holds the part that depends only on the desired angles and velocities q_d, v_d (..., T, 2)."""
+    return np.diff(v_d, axis=-2) / DT + KP * q_d[..., :-1, :] + KD * v_d[..., :-1, :]
+
+
 def track(sim: ReacherSim, desired, action_noise=None) -> Tracking:
     """Start at desired[0] and follow ``desired`` (51, 4) with the torque-limited computed-torque
     controller described in the module docstring. ``action_noise`` (50, 2), when given, is added to each
     step's action before the control range clips it: a noisy or perturbed executor of the same plan."""
-    desired = np.asarray(desired, np.float64)
-    if desired.shape != REACHER.layout.shape:
-        raise ValueError(f"desired has shape {desired.shape}; expected {REACHER.layout.shape}")
+    desired = desired_array(desired)
     steps = REACHER.layout.length - 1
     noise = ([(0.0, 0.0)] * steps if action_noise is None
              else np.asarray(action_noise, np.float64).reshape(steps, 2).tolist())
     m, d = sim.model, sim.data
     qs, vs = sim._sq, sim._sv
     q_d, v_d = desired[:, qs], desired[:, vs]  # (51, 2) each
-    # The commanded acceleration of step t is a = base[t] - KP q - KD v: feed-forward plus PD, with the
-    # parts that depend only on the desired states precomputed. The loop runs on Python floats and writes
-    # into MjData views: a numpy call per step costs more than the arithmetic.
-    base = (np.diff(v_d, axis=0) / DT + KP * q_d[:-1] + KD * v_d[:-1]).tolist()  # (50, 2)
+    # The loop runs on Python floats and writes into MjData views: a numpy call per step costs more than
+    # the arithmetic.
+    base = feed_forward(q_d, v_d).tolist()  # (50, 2)
     sim.reset(desired[0, qs], desired[0, vs], None)
     qpos, qvel, qacc, ctrl = d.qpos[sim._q], d.qvel[sim._v], d.qacc[sim._v], d.ctrl[sim._ctrl]
     frc = d.qfrc_inverse[sim._v]

@@ -1,0 +1,66 @@
+"""One reacher tracking without MuJoCo in the loop: :func:`reacher_sim.track`'s controller and RK4
+integration in C (``_reacher_kernel.c``) over the dynamics identified from the model
+(:func:`nudge.domains.reacher_dynamics.identify`).
+
+Why: a verified Adjust tracks one trajectory, and ``track`` spends ~0.8 ms on it, almost all in MuJoCo's
+C (8 model evaluations per control step, the pipeline of a general simulator for a two-joint arm). The
+arithmetic itself is ~400 evaluations of a 2x2 mass matrix and its Christoffel terms: too much for Python
+floats (~0.5 ms, measured) or numpy on one trajectory (~1.2 ms), a few µs in C. The kernel gives up where
+the identified model stops being MuJoCo's (the elbow within ``LIMIT_MARGIN`` of its joint limit, desired or
+at any point RK4 evaluates; a state MuJoCo's own checks would reset), and so does this tracker where the
+dynamics did not fit or the extension was not built (it is optional, see pyproject.toml): those
+trajectories are tracked by ``track``. Everything else matches ``track`` to rounding (a test bounds the
+difference by 1e-6 on states, actions, RMSE and the final fingertip).
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from nudge.domains.reacher import REACHER
+from nudge.domains.reacher_dynamics import ELBOW_CLEAR, identify
+from nudge.domains.reacher_sim import (FRAME_SKIP, KD, KP, TIMESTEP, ReacherSim, Tracking, desired_array,
+                                       feed_forward, load_model, track)
+
+try:
+    from nudge.domains import _reacher_kernel
+except ImportError:  # installed without a C compiler: every trajectory goes to MuJoCo
+    _reacher_kernel = None
+
+
+class SingleTracker:
+    """Tracks one (T, S) desired trajectory as :func:`track` does; not thread-safe (one per thread or
+    borrowed from a pool, like the ReacherSim it holds for MuJoCo's share of the work)."""
+
+    def __init__(self, model: mujoco.MjModel | None = None):
+        self.sim = ReacherSim(load_model() if model is None else model)
+        self.dynamics = identify(self.sim.model)
+        # False: every trajectory goes to MuJoCo (dynamics that do not fit, or no compiled kernel)
+        self.compiled = _reacher_kernel is not None and self.dynamics.exact
+
+    def track(self, desired) -> Tracking:
+        """``desired`` (T, S) -> its :class:`Tracking`, from the C loop where it can, else from MuJoCo."""
+        return self.track_compiled(desired) or track(self.sim, desired)
+
+    def track_compiled(self, desired) -> Tracking | None:
+        """The C loop's :class:`Tracking` of ``desired``, or None where only MuJoCo tracks it as ``track``
+        does (see the module docstring)."""
+        desired = desired_array(desired)
+        sim = self.sim
+        q_d, v_d = desired[:, sim._sq], desired[:, sim._sv]
+        if not self.compiled or not np.abs(q_d[:, 1]).max() <= ELBOW_CLEAR:
+            return None
+        length = REACHER.layout.length
+        angles, rates, raw = np.empty((length, 2)), np.empty((length, 2)), np.empty((length - 1, 2))
+        (q0, q1), (v0, v1) = q_d[0].tolist(), v_d[0].tolist()
+        if not _reacher_kernel.track(feed_forward(q_d, v_d), self.dynamics.packed, angles, rates, raw,
+                                     q0, q1, v0, v1, KP, KD, TIMESTEP, ELBOW_CLEAR, FRAME_SKIP):
+            return None
+        states = np.empty(REACHER.layout.shape, np.float32)
+        states[:, sim._sq], states[:, sim._sv] = angles, rates
+        actions = np.clip(raw, self.dynamics.low, self.dynamics.high).astype(np.float32)
+        rmse = math.sqrt(float(np.mean((angles - q_d) ** 2)))
+        return Tracking(states, actions, rmse, sim.fingertip_at(angles[-1]))
