@@ -98,7 +98,7 @@ def run(cfg: StagesConfig) -> dict[str, float]:
         "whole path bytes -> bytes": median_us(in_process_adjust(servicer, request), n),
         "Echo bytes -> bytes, for reference": median_us(
             lambda: servicer.Echo(pb.EchoRequest.FromString(b""), ctx).SerializeToString(), n),
-        "verified engine.adjust (MuJoCo tracking)": median_us(
+        "verified engine.adjust (reacher tracking)": median_us(
             lambda: engine.adjust(s, x, cfg.feedback, verify=True), max(10, n // 50)),
     }
     return figures

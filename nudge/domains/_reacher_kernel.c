@@ -1,8 +1,8 @@
 /* The control loop of one reacher tracking on C doubles: nudge.domains.reacher_single's kernel.
  *
  * Why C: one trajectory is 50 control steps of 2 RK4 substeps, 400 evaluations of the arm's dynamics of
- * ~40 floating-point operations each; as Python floats that is ~500 us (slower than nothing but MuJoCo's
- * own loop by 1.5x), as numpy on one trajectory ~1200 us (a call per operation), here ~10 us. The
+ * ~40 floating-point operations each; as Python floats, all inlined, that is ~500 us (MuJoCo's loop:
+ * ~800 us), as numpy on one trajectory ~11 ms (a call per operation), here ~10 us. The
  * arithmetic is BatchTracker's (nudge/domains/reacher_batch.py) for one item, term by term, and the
  * dynamics are nudge.domains.reacher_dynamics.identify's, passed in (ArmDynamics.packed); the controller's
  * gains and the integrator's step come from nudge.domains.reacher_sim, passed in too.

@@ -5,11 +5,11 @@ integration in C (``_reacher_kernel.c``) over the dynamics identified from the m
 Why: a verified Adjust tracks one trajectory, and ``track`` spends ~0.8 ms on it, almost all in MuJoCo's
 C (8 model evaluations per control step, the pipeline of a general simulator for a two-joint arm). The
 arithmetic itself is ~400 evaluations of a 2x2 mass matrix and its Christoffel terms: too much for Python
-floats (~0.5 ms, measured) or numpy on one trajectory (~1.2 ms), a few µs in C. The kernel gives up where
-the identified model stops being MuJoCo's (the elbow within ``LIMIT_MARGIN`` of its joint limit, desired or
-at any point RK4 evaluates; a state MuJoCo's own checks would reset), and so does this tracker where the
-dynamics did not fit or the extension was not built (it is optional, see pyproject.toml): those
-trajectories are tracked by ``track``. Everything else matches ``track`` to rounding (a test bounds the
+floats (~0.5 ms, measured, all inlined) or numpy on one trajectory (BatchTracker: ~11 ms, a call per
+operation), ~10 µs in C. The kernel gives up where the identified model stops being MuJoCo's (the
+elbow within ``LIMIT_MARGIN`` of its joint limit, desired or at any point RK4 evaluates; a state MuJoCo's
+own checks would reset), and so does this tracker where the dynamics did not fit or the extension was not
+built (it is optional, see pyproject.toml): those trajectories are tracked by ``track``. Everything else matches ``track`` to rounding (a test bounds the
 difference by 1e-6 on states, actions, RMSE and the final fingertip).
 """
 
