@@ -11,7 +11,7 @@ this process over loopback:
 2. Echo (empty payload) vs Adjust (reacher, no verification, no recording): p50/p90/p99 of sequential
    calls, interleaved call by call, and throughput with --in-flight calls outstanding (median of
    --rounds interleaved rounds), each as a ratio to Echo;
-3. verified Adjust p50 (MuJoCo tracking, no recording);
+3. verified Adjust p50 (reacher tracking, no recording);
 4. server-side compute + (de)serialization of one Adjust, in this process with the service's own modules:
    bytes -> AdjustRequest -> servicer (engine: parse, E_tau, D_tau) -> AdjustResponse -> bytes;
 5. the tensor wire encodings: raw little-endian float32 ``data`` vs packed ``repeated float values``,

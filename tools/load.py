@@ -45,7 +45,7 @@ X = wire.to_tensor(example_trajectory("reacher").astype("float32"))
 X_AFTER = wire.to_tensor(example_trajectory("reacher", "after").astype("float32"))
 SLOW = pb.ExtrapolateRequest(trajectory=X, feedback="move right", range=pb.LambdaRange(start=-2, stop=2, count=64),
                              verify=True)
-"""64 MuJoCo trackings: a call that holds a server thread for a while."""
+"""64 verified trackings: a call that holds a server thread for a while."""
 SHUTDOWN_CODES = ("the server shut down before this call finished", "did not start this call")
 
 

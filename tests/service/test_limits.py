@@ -15,7 +15,7 @@ from tests.support.rpc import TIMEOUT, example, stub, tensor
 
 SLOW = pb.ExtrapolateRequest(trajectory=tensor(example()), feedback="move right",
                              range=pb.LambdaRange(start=-2, stop=2, count=64), verify=True)
-"""64 MuJoCo trackings: a call that holds its thread for a while."""
+"""64 verified trackings: a call that holds its thread for a while (~8 ms of compute in process)."""
 
 
 def test_calls_beyond_the_limit_are_refused_at_once_and_health_answers(artifacts, start_server):

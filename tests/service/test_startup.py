@@ -209,7 +209,7 @@ def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifac
     seen: list[int] = []
     watcher = threading.Thread(target=lambda: [seen.append(r.status) for r in _until_ended(watch)], daemon=True)
     watcher.start()
-    # back-to-back long calls (64 MuJoCo trackings each): SIGTERM lands while one is on the server
+    # back-to-back long calls (64 verified trackings each): SIGTERM lands while one is on the server
     request = pb.ExtrapolateRequest(trajectory=tensor(example()), feedback="move right",
                                     range=pb.LambdaRange(start=-2, stop=2, count=64), verify=True)
     results: list[tuple[float, float, str]] = []
