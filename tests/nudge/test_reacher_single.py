@@ -57,9 +57,13 @@ def test_near_the_joint_limit_mujoco_tracks():
         assert np.array_equal(got.states, ref.states) and got.rmse == ref.rmse
 
 
-def test_dynamics_that_do_not_fit_go_to_mujoco():
+@pytest.mark.parametrize("why", ["dynamics that do not fit", "no compiled kernel"])
+def test_then_mujoco_tracks_everything(why, monkeypatch):
     model = mujoco.MjModel.from_xml_string(rs.MJCF)
-    model.jnt_stiffness[model.joint("joint1").id] = 5.0
+    if why == "dynamics that do not fit":
+        model.jnt_stiffness[model.joint("joint1").id] = 5.0
+    else:
+        monkeypatch.setattr(reacher_single, "_reacher_kernel", None)
     tracker, x = SingleTracker(model), desired_set(1)[0]
     assert not tracker.compiled and tracker.track_compiled(x) is None
     assert np.array_equal(tracker.track(x).states, rs.track(rs.ReacherSim(model), x).states)
