@@ -51,12 +51,13 @@ class BenchVerifyConfig:
 
 
 def pooled_tracker_compiled(compiled: bool) -> None:
-    """Switch the C loop of the tracker Reacher.execute borrows on or off (this program runs one thread,
-    so the pool holds one tracker)."""
+    """Switch the C loop of the trackers Reacher.execute borrows on or off (one at least is pooled; more
+    where threads executed at once before, as in the test suite)."""
     with reacher.pooled_tracker():
         pass
-    assert len(reacher._pool) == 1, f"{len(reacher._pool)} pooled trackers; expected one"
-    reacher._pool[0].compiled = compiled
+    with reacher._pool_lock:
+        for tracker in reacher._pool:
+            tracker.compiled = compiled
 
 
 def agreement(trajectories: np.ndarray) -> dict[str, float]:
@@ -76,6 +77,8 @@ def agreement(trajectories: np.ndarray) -> dict[str, float]:
 
 def run(cfg: BenchVerifyConfig) -> tuple[dict[str, float], dict[str, float], dict[str, float]]:
     """-> (agreement, median µs per call, median ratio per round)."""
+    if not SingleTracker().compiled:
+        raise SystemExit("the C loop is not built (no C compiler at install?): nothing to compare")
     engine = Engine(models.load_all(cfg.artifacts), verify=verify)
     s = engine.served_for("reacher")
     x = example_trajectory("reacher")
