@@ -115,7 +115,7 @@ def run(cfg: StagesConfig) -> dict[str, float]:
                 np.ones(SWEEP_BYTES // 8))),
         "Echo bytes -> bytes, for reference": median_us(
             lambda: servicer.Echo(pb.EchoRequest.FromString(b""), ctx).SerializeToString(), n),
-        "verified engine.adjust (MuJoCo tracking)": median_us(
+        "verified engine.adjust (reacher tracking)": median_us(
             lambda: engine.adjust(s, x, cfg.feedback, verify=True), max(10, n // 50)),
     }
     return figures
