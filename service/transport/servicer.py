@@ -171,8 +171,6 @@ def alive_of(context):
 
 BATCHABLE = {"Encode": "trajectory", "Adjust": "trajectory", "Describe": "before", "Extrapolate": "trajectory"}
 """Per method, the tensor whose extra leading dimension makes a request a batch."""
-HEAVY_FIELDS = ("verify", "record")
-"""Request flags that make a call simulate (verification) or write a file (recording): milliseconds."""
 LIGHT_BATCH = 64
 """Largest batch of trajectories run on the event loop when it neither verifies nor records: a few ms of
 graphs, less than the compute pool costs it (the pool's thread runs on another core than the one whose
@@ -180,21 +178,24 @@ caches hold the models: measured 2.5 vs 1.6 ms for a batch of 64 in process)."""
 
 
 def is_heavy(method: str, request, record_all: bool = False) -> bool:
-    """Whether a call of ``method`` ("Adjust") runs on the compute pool: verification, recording (asked for,
-    or every call when the server records all), a batch over :data:`LIGHT_BATCH` trajectories, or more than
-    one feedback text (a text the grammar cannot read goes through the sentence encoder: milliseconds
-    each). Read from the request's fields only (nothing decoded): the pipeline asks before the call runs."""
+    """Whether a call of ``method`` ("Adjust") runs on the compute pool: recording (asked for, or every call
+    when the server records all), verifying more than one trajectory (Extrapolate, batches: one reacher
+    tracking is ~0.1 ms compiled, ~0.8 ms in MuJoCo), a batch over :data:`LIGHT_BATCH` trajectories, or
+    more than one feedback text (a text the grammar cannot read goes through the sentence encoder:
+    milliseconds each). Read from the request's fields only (nothing decoded): the pipeline asks before
+    the call runs."""
     tensor = BATCHABLE.get(method)
     if tensor is None:
         return False
-    if record_all and method != "Encode":
-        return True
-    if any(getattr(request, f, False) for f in HEAVY_FIELDS):
+    if getattr(request, "record", False) or (record_all and method != "Encode"):
         return True
     if len(getattr(request, "feedbacks", ())) > 1:
         return True
     shapes = [getattr(request, tensor).shape] + ([request.after.shape] if method == "Describe" else [])
-    return any(len(shape) > 2 and shape[0] > LIGHT_BATCH for shape in shapes)
+    batch = max((shape[0] for shape in shapes if len(shape) > 2), default=1)
+    if getattr(request, "verify", False) and (method == "Extrapolate" or batch > 1):
+        return True
+    return batch > LIGHT_BATCH
 
 
 def batched(s, x) -> bool:

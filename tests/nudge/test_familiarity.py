@@ -88,8 +88,9 @@ def test_one_input_scores_exactly_as_a_batch_does():
     points = np.array([[0.5, 0], [40.5, 0], [3.0, 0], [np.inf, 0], [0.5, 0]], np.float32)
     consistency = np.array([0.5, 39.5, 2.0, 0.5, 0.5])
     tau = np.zeros((5, T, 1))
-    together = score(c, tau, rec, points, consistency)
-    alone = [score(c, tau[i:i + 1], rec[i:i + 1], points[i:i + 1], consistency[i:i + 1])[0] for i in range(5)]
+    with np.errstate(invalid="ignore"):  # the infinite point's distance is inf - inf: NaN on both paths
+        together = score(c, tau, rec, points, consistency)
+        alone = [score(c, tau[i:i + 1], rec[i:i + 1], points[i:i + 1], consistency[i:i + 1])[0] for i in range(5)]
     # the same floats (NaN where both have NaN: an infinite point, a NaN reconstruction) and flags
     np.testing.assert_equal([vars(a) for a in alone], [vars(t) for t in together])
     assert [a.familiar for a in alone] == [True, False, False, False, False]

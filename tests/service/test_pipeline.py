@@ -47,7 +47,8 @@ def tensor(*shape) -> pb.Tensor:
 
 @pytest.mark.parametrize("method, request_, heavy", [
     ("Adjust", pb.AdjustRequest(trajectory=tensor(51, 4), feedback="up"), False),
-    ("Adjust", pb.AdjustRequest(trajectory=tensor(51, 4), feedback="up", verify=True), True),
+    ("Adjust", pb.AdjustRequest(trajectory=tensor(51, 4), feedback="up", verify=True), False),  # one tracking
+    ("Adjust", pb.AdjustRequest(trajectory=tensor(2, 51, 4), feedback="up", verify=True), True),
     ("Adjust", pb.AdjustRequest(trajectory=tensor(51, 4), feedback="up", record=True), True),
     ("Adjust", pb.AdjustRequest(trajectory=tensor(LIGHT_BATCH, 51, 4), feedback="up"), False),
     ("Adjust", pb.AdjustRequest(trajectory=tensor(LIGHT_BATCH + 1, 51, 4), feedback="up"), True),
