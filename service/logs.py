@@ -2,7 +2,9 @@
 client-supplied values are written.
 
 Records go onto a queue; one writer thread formats and writes them. A serving thread's log call costs
-building the record and one ``queue.put``. The writer wakes every ``FLUSH_S`` and drains everything queued,
+building the record and one ``queue.put``; the call log's line per call (:func:`later`) costs less still:
+a tuple is queued and the writer builds the record (building a LogRecord per call on the event loop took
+a fifth of Echo's throughput). The writer wakes every ``FLUSH_S`` and drains everything queued,
 instead of waking for each record (``QueueListener`` does): a wake-up per call would take the GIL from the
 serving threads once per call. Formatting and writing to stderr (a pipe that can block when its reader is
 slow) happen on the writer's thread.
@@ -76,6 +78,10 @@ class _Writer(threading.Thread):
                 record = self.q.get_nowait()
             except queue.Empty:
                 return
+            if type(record) is tuple:  # queued by later(): the record is built here, off the serving thread
+                created, name, level, msg, args = record
+                record = logging.LogRecord(name, level, "", 0, msg, args, None)
+                record.created, record.msecs = created, (created - int(created)) * 1000
             self.handler.handle(record)
 
     def stop(self) -> None:
@@ -98,6 +104,16 @@ def start(log_format: str = "text", level: int = logging.INFO, stream=None) -> l
         _writer = _Writer(q, out)
         _writer.start()
     return logging.getLogger("service")
+
+
+def later(logger: logging.Logger, level: int, msg: str, *args) -> None:
+    """``logger.log(level, msg, *args)``, its record built and written by the writer thread (when logging was
+    started here; else at once). ``args`` must be immutable: they are formatted later."""
+    writer = _writer
+    if writer is None:
+        logger.log(level, msg, *args)
+    elif logger.isEnabledFor(level):
+        writer.q.put((time.time(), logger.name, level, msg, args))
 
 
 def stop() -> None:

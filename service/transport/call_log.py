@@ -11,7 +11,7 @@ import logging
 
 import grpc
 
-from service.logs import quoted
+from service.logs import later, quoted
 
 PROBES = "/grpc.health.v1."
 
@@ -28,7 +28,7 @@ class CallLog:
 
         def finished(request, code: grpc.StatusCode, seconds: float) -> None:
             domain = getattr(request, "domain", "")
-            log.log(level, "%s domain=%s code=%s %.3f ms", method, quoted(domain) if domain else "-", code.name,
-                    seconds * 1e3)
+            later(log, level, "%s domain=%s code=%s %.3f ms", method, quoted(domain) if domain else "-", code.name,
+                  seconds * 1e3)
 
         return finished
