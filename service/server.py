@@ -13,13 +13,15 @@ of what an interrupted run left, then flip health to SERVING and print ``serving
 
 Shutdown (:meth:`Server.stop`): health NOT_SERVING and new Nudge calls UNAVAILABLE ("did not start": safe
 to retry); calls in flight get ``grace_s`` to finish; then every handler still running stops at its next
-check and answers UNAVAILABLE (``status.SHUT_DOWN``); the recorder is closed only once no handler runs.
+check and answers UNAVAILABLE (``status.SHUT_DOWN``); new calls go on getting "did not start" for
+``DRAIN_S`` more, then grpc closes the port; the recorder is closed only once no handler runs.
 """
 
 from __future__ import annotations
 
 import asyncio
 import threading
+import time
 
 import grpc
 from grpc_health.v1 import _async as health_async
@@ -40,6 +42,11 @@ from service.verify import verify, verify_many
 
 STOP_WAIT_S = 0.5
 """After the grace: how long handlers get to reach their next check and answer UNAVAILABLE."""
+DRAIN_S = 0.25
+"""After the last call in flight ended, how long new calls still get the documented UNAVAILABLE ("did not
+start this call") before grpc closes the port: a client whose call just ended sends its next one within
+milliseconds, and one that reached grpc's own shutdown was answered a bare CANCELLED (seen in 3 of 4
+SIGTERM runs of tools/load.py on grpc.aio, 4 of 20 before)."""
 SERVICE_NAME = nudge_pb2.DESCRIPTOR.services_by_name["Nudge"].full_name
 """nudge.v1.Nudge: the name health and reflection know the service by."""
 HEALTH_NAME = health_pb2.DESCRIPTOR.services_by_name["Health"].full_name
@@ -206,6 +213,8 @@ class Server:
         self.admission.wait_idle(grace)
         self.admission.stopping.set()  # the grace is over: handlers stop at their next check
         left = self.admission.wait_idle(STOP_WAIT_S)
+        if grace > 0:
+            time.sleep(DRAIN_S)
         # a grace even when no handler runs: an answered call's status may still be on its way out, and
         # stop(0) would cancel it; stop returns as soon as every call has ended
         self._run(self.grpc.stop(STOP_WAIT_S))
