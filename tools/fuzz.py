@@ -55,6 +55,9 @@ METHODS = {
     "Check": ("/grpc.health.v1.Health/Check", health_pb2.HealthCheckRequest, health_pb2.HealthCheckResponse),
 }
 TARGET_RSS_GROWTH_MB = 50.0
+MIN_WARMUP_FOR_RSS = 200
+"""Below this many warm-up requests the RSS growth is not judged: it then measures the first large
+messages' allocator growth (tens of MB, once), not a leak."""
 WORDS = ["move", "reach", "higher", "left", "right", "up", "down", "stay", "a", "bit", "3", "30", "31", "zero",
          "twenty", "and", "then", "xyzzy", "٣", "²", "9" * 5, "9" * 5000, "\n", "\x00", "🙂", "Ｒight"]
 
@@ -286,8 +289,9 @@ def run(cfg: FuzzConfig) -> dict:
            "by_method": {n: dict(c.most_common()) for n, c in by_method.items()},
            "rss_before_mb": round(rss0, 1), "rss_after_mb": round(rss1, 1), "rss_growth_mb": round(rss1 - rss0, 1),
            "server_alive": alive, "internal_errors_logged": internal_lines}
+    out["rss_judged"] = cfg.warmup >= MIN_WARMUP_FOR_RSS
     out["ok"] = (codes_all["INTERNAL"] == 0 and codes_all["UNKNOWN"] == 0 and alive
-                 and out["rss_growth_mb"] <= TARGET_RSS_GROWTH_MB)
+                 and (not out["rss_judged"] or out["rss_growth_mb"] <= TARGET_RSS_GROWTH_MB))
     return out
 
 
@@ -325,7 +329,8 @@ def main(argv=None) -> int:
             print(f"  {name:<15} " + ", ".join(f"{k} {v}" for k, v in c.items()))
         print(f"warm-up           {out['warmup']} requests: " + ", ".join(f"{k} {v}" for k, v in out["warmup_codes"].items()))
         print(f"server RSS        {out['rss_start_mb']} at start, {out['rss_before_mb']} after the warm-up -> "
-              f"{out['rss_after_mb']} MB (growth {out['rss_growth_mb']} MB; target <= {TARGET_RSS_GROWTH_MB:g})")
+              f"{out['rss_after_mb']} MB (growth {out['rss_growth_mb']} MB; target <= {TARGET_RSS_GROWTH_MB:g}"
+              + ("" if out["rss_judged"] else f", not judged: warm-up under {MIN_WARMUP_FOR_RSS}") + ")")
         print(f"server alive      {out['server_alive']}; internal errors logged {out['internal_errors_logged']}")
         print("PASS" if out["ok"] else "FAIL")
     return 0 if out["ok"] else 1

@@ -26,3 +26,4 @@ def test_fuzz_cli_smoke(artifacts, capsys):
     assert main(["--artifacts", str(artifacts), "--requests", "20", "--warmup", "5", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["ok"] and sum(out["codes"].values()) == 20
+    assert not out["rss_judged"]  # 5 warm-up requests: the growth would be the first large messages
