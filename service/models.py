@@ -26,8 +26,8 @@ from service.recording.context import EmbeddingContext
 
 
 def session_options() -> ort.SessionOptions:
-    """Tuned for tiny graphs served from a thread pool on few cores: one thread per run (the pool gives the
-    parallelism, and thread hand-offs would cost more than these graphs compute), no spinning."""
+    """Tuned for tiny graphs on few cores: one thread per run (worker processes give the parallelism, and
+    thread hand-offs would cost more than these graphs compute), no spinning."""
     so = ort.SessionOptions()
     so.intra_op_num_threads = 1
     so.inter_op_num_threads = 1
