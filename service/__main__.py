@@ -50,8 +50,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--max-feedback-chars", type=int, default=d.max_feedback_chars,
                    help=f"longest feedback text accepted (default {d.max_feedback_chars})")
     p.add_argument("--threads", type=int, default=d.threads,
-                   help="threads computing heavy calls (verification, recording, batches) in each worker "
-                        "process; light calls run on its event loop (default %(default)s)")
+                   help="threads computing heavy calls (recording, verifying several trajectories, batches over "
+                        "64) in each worker process; the others run on its event loop (default %(default)s)")
     p.add_argument("--workers", type=int, default=d.workers,
                    help="worker processes on the one port, each with its own models (default %(default)s: "
                         "the cores available)")

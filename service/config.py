@@ -57,8 +57,8 @@ class ServerConfig:
     max_concurrent_rpcs: int = 32
     # longest feedback text accepted (characters); checked before any parsing
     max_feedback_chars: int = 256
-    # threads computing heavy calls (verification, recording, batches) in each worker process; light calls
-    # (one trajectory, no simulation) run on the event loop. Heavy calls beyond it wait for a thread (up
+    # threads computing heavy calls (recording, verifying more than one trajectory, batches over 64) in
+    # each worker process; the others (one trajectory, verified or not) run on the event loop. Heavy calls beyond it wait for a thread (up
     # to their deadline)
     threads: int = max(2, os.cpu_count() or 1)
     # worker processes serving the one port (SO_REUSEPORT), each with its own models and simulator; more
