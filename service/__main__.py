@@ -55,6 +55,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=d.workers,
                    help="worker processes on the one port, each with its own models (default %(default)s: "
                         "the cores available)")
+    p.add_argument("--pin-cpus", action="store_true", default=d.pin_cpus, dest="pin_cpus",
+                   help="keep each worker process on one of the CPUs available (faster on dedicated cores; "
+                        "off by default)")
     p.add_argument("--max-message-bytes", type=int, default=d.max_message_bytes,
                    help="largest request/response (default %(default)s)")
     p.add_argument("--max-batch", type=int, default=d.max_batch,
@@ -86,10 +89,11 @@ def parser() -> argparse.ArgumentParser:
 def parse_args(argv=None) -> ServerConfig:
     p = parser()
     apply_env(p)
+    from service.affinity import WORKER_INDEX_ENV
     from service.workers import SUPERVISOR_ENV
 
     # NUDGE_TARGET is the CLI's; a shell that sets it for the CLI also starts servers
-    for name in unknown(p, others=(TOKEN_ENV, SUPERVISOR_ENV, "NUDGE_TARGET")):
+    for name in unknown(p, others=(TOKEN_ENV, SUPERVISOR_ENV, WORKER_INDEX_ENV, "NUDGE_TARGET")):
         print(f"warning: {name} is set but names no flag of python -m service; ignored", file=sys.stderr)
     a = p.parse_args(argv)
     values = {f.name: getattr(a, f.name) for f in fields(ServerConfig) if hasattr(a, f.name)}
@@ -100,6 +104,15 @@ def parse_args(argv=None) -> ServerConfig:
     except ValueError as e:
         p.error(str(e))
     return config
+
+
+def pin_cpu(config: ServerConfig) -> int | None:
+    """With --pin-cpus, a serving process (not a supervisor) stays on its CPU (service.affinity)."""
+    if not config.pin_cpus or config.workers > 1:
+        return None
+    from service.affinity import pin_this_process
+
+    return pin_this_process()
 
 
 def read_token(path: Path | None, env: str) -> str:
@@ -116,7 +129,11 @@ def main(argv=None) -> int:
     config = parse_args(argv)
     from service import logs
 
+    # before the first thread starts (the log writer's): every thread inherits the pin
+    cpu = pin_cpu(config)
     logs.start(config.log_format)
+    if cpu is not None:
+        logging.getLogger("service").info("pinned to CPU %d (--pin-cpus)", cpu)
     try:
         if config.reuse_port:  # a supervisor's worker
             from service.workers import die_with_supervisor

@@ -58,8 +58,8 @@ class ServerConfig:
     # longest feedback text accepted (characters); checked before any parsing
     max_feedback_chars: int = 256
     # threads computing heavy calls (recording, verifying more than one trajectory, batches over 64) in
-    # each worker process; the others (one trajectory, verified or not) run on the event loop. Heavy calls beyond it wait for a thread (up
-    # to their deadline)
+    # each worker process; the others (one trajectory, verified or not) run on the event loop. Heavy calls
+    # beyond it wait for a thread (up to their deadline)
     threads: int = max(2, os.cpu_count() or 1)
     # worker processes serving the one port (SO_REUSEPORT), each with its own models and simulator; more
     # than 1 starts a supervisor (service.workers). Default: the cores available to this process
@@ -95,6 +95,9 @@ class ServerConfig:
     # seconds after which the server asks a client connection to go away (GOAWAY), so that long-lived
     # clients re-resolve and spread over new replicas; 0 = never
     max_connection_age_s: float = 300.0
+    # keep each worker process on one CPU of those this process may use (service.affinity says when that
+    # helps and when not); off by default
+    pin_cpus: bool = False
     # share the port with sibling processes (SO_REUSEPORT); set by the supervisor for its workers only, so that
     # a second server started by mistake on a taken port fails instead of silently sharing it
     reuse_port: bool = False

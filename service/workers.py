@@ -37,6 +37,7 @@ import time
 from collections import deque
 from pathlib import Path
 
+from service.affinity import WORKER_INDEX_ENV
 from service.config import ServerConfig
 
 log = logging.getLogger("service.workers")
@@ -158,7 +159,7 @@ class Supervisor:
                 shutil.rmtree(self.metrics_dir, ignore_errors=True)
 
     def _spawn(self, index: int) -> Worker:
-        return Worker(index, self.worker_argv, dict(self.env, NUDGE_WORKER_INDEX=str(index),
+        return Worker(index, self.worker_argv, dict(self.env, **{WORKER_INDEX_ENV: str(index)},
                                                     **{SUPERVISOR_ENV: str(os.getpid())}))
 
     def _wait_started(self) -> bool:

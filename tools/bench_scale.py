@@ -1,17 +1,19 @@
 """Throughput and scale benchmark (issue 10), side by side in one run; prints figures and ratios (not a test).
 
-    python tools/bench_scale.py                               # ~2 min on 2 busy cores
+    python tools/bench_scale.py                               # ~3 min on 2 busy cores
     python tools/bench_scale.py --baseline-root /tmp/main     # also another checkout (e.g. `git archive main`)
     python tools/bench_scale.py --calls 300 --repeats 1 --json
 
 Starts, each in its own process on a free loopback port: a bare grpc-python echo server
-(:mod:`tools.bare_echo`), nudge with ``--workers 1`` and nudge with ``--workers 2`` (and the baseline
-checkout's ``python -m service`` with its default flags, when given). Then, ``--repeats`` times, interleaved
+(:mod:`tools.bare_echo`), nudge with ``--workers 1`` (without and with its call log, and with
+``--pin-cpus``) and nudge with ``--workers 2`` (unpinned and pinned), and the baseline checkout's
+``python -m service`` with its default flags, when given. Then, ``--repeats`` times, interleaved
 so that a noisy moment hits every server alike:
 
 1. sequential p50 of bare Echo, nudge Echo and nudge Adjust (reacher, no verification), and their ratios;
 2. throughput with 8 calls in flight on one channel: bare Echo, nudge Echo, nudge Adjust;
-3. Adjust throughput with 16 in flight spread over 8 connections, 1 worker vs 2 workers;
+3. Adjust throughput with 16 in flight spread over 8 connections, 1 worker vs 2 workers (each unpinned and
+   pinned);
 4. a batch of 64 trajectories in one Adjust vs 64 single Adjusts: trajectories per second;
 5. verified Adjust p50 and verified Extrapolate of 64 lambdas p50.
 
@@ -47,6 +49,8 @@ from tools import timing
 from tools.server_process import ServerProcess
 
 FEEDBACK = "reach higher"
+WORKER_SETS = ("nudge", "nudge2", "nudge_pinned", "nudge2_pinned")
+"""The servers of the 16-in-flight figure: 1 and 2 workers, unpinned and with --pin-cpus."""
 LAMBDAS = 64
 BATCH = 64
 
@@ -123,19 +127,23 @@ def run(cfg: ScaleConfig) -> dict:
         servers = {"bare": ServerProcess(cfg.artifacts, Path(tmp) / "b", workers=None, module="tools.bare_echo"),
                    "nudge": ServerProcess(cfg.artifacts, Path(tmp) / "n1", workers=1, extra_args=("--no-call-log",)),
                    "nudge_logged": ServerProcess(cfg.artifacts, Path(tmp) / "nl", workers=1),
-                   "nudge2": ServerProcess(cfg.artifacts, Path(tmp) / "n2", workers=2)}
+                   "nudge_pinned": ServerProcess(cfg.artifacts, Path(tmp) / "np", workers=1,
+                                                 extra_args=("--no-call-log", "--pin-cpus")),
+                   "nudge2": ServerProcess(cfg.artifacts, Path(tmp) / "n2", workers=2),
+                   "nudge2_pinned": ServerProcess(cfg.artifacts, Path(tmp) / "n2p", workers=2,
+                                                  extra_args=("--pin-cpus",))}
         if cfg.baseline_root is not None:
             servers["baseline"] = ServerProcess(cfg.artifacts, Path(tmp) / "m", workers=None, root=cfg.baseline_root)
         try:
             figures["cold_start_s"] = {name: s.start() for name, s in servers.items()}
-            figures["rss_mb"] = {name: [round(rss_mb(p), 1) for p in ([s.proc.pid] if name != "nudge2" else
-                                                                     children(s.proc.pid))]
+            figures["rss_mb"] = {name: [round(rss_mb(p), 1) for p in ([s.proc.pid] if not name.startswith("nudge2")
+                                                                     else children(s.proc.pid))]
                                  for name, s in servers.items()}
             chans = {name: grpc.insecure_channel(s.target) for name, s in servers.items()}
             stubs = {name: nudge_pb2_grpc.NudgeStub(c) for name, c in chans.items()}
             multi = {name: [nudge_pb2_grpc.NudgeStub(c) for c in channels(servers[name].target, 8)]
-                     for name in ("nudge", "nudge2")}
-            nudges = [n for n in ("nudge", "nudge_logged", "baseline") if n in servers]
+                     for name in WORKER_SETS}
+            nudges = [n for n in ("nudge", "nudge_logged", "nudge_pinned", "baseline") if n in servers]
             seq = {"bare/Echo": lambda: stubs["bare"].Echo(echo, timeout=10)}
             for n in nudges:
                 seq[f"{n}/Echo"] = (lambda st: lambda: st.Echo(echo, timeout=10))(stubs[n])
@@ -154,7 +162,7 @@ def run(cfg: ScaleConfig) -> dict:
                     r["throughput_8"][f"{n}/Adjust"] = timing.throughput(
                         lambda: st.Adjust.future(adjust, timeout=30), 2 * cfg.calls, 8)
                 r["throughput_16_workers"] = {n: timing.throughput(spread(multi[n], "Adjust", adjust), 2 * cfg.calls, 16)
-                                              for n in ("nudge", "nudge2")}
+                                              for n in WORKER_SETS}
                 singles = timing.per_call(lambda: stubs["nudge"].Adjust(adjust, timeout=10), max(20, cfg.calls // 10))
                 batched = timing.per_call(lambda: stubs["nudge"].Adjust(batch, timeout=30), max(5, cfg.calls // 50))
                 r["batch"] = {"single_per_s": 1 / float(np.median(singles)),
@@ -186,6 +194,7 @@ def ratios(r: dict, nudges: list[str]) -> dict:
         r[f"{n}_echo_throughput_x_bare"] = t[f"{n}/Echo"] / t["bare/Echo"]
     w = r["throughput_16_workers"]
     r["workers2_x_workers1"] = w["nudge2"] / w["nudge"]
+    r["workers2_pinned_x_workers1_pinned"] = w["nudge2_pinned"] / w["nudge_pinned"]
     r["batch64_x_single"] = r["batch"]["batch_trajectories_per_s"] / r["batch"]["single_per_s"]
     return r
 
@@ -202,7 +211,7 @@ def table(f: dict) -> str:
     m = f["median"]
     p, t = m["p50_us"], m["throughput_8"]
     rows = [("bare echo p50 (us)", f"{p['bare/Echo']:.0f}", "")]
-    names = [n for n in ("baseline", "nudge_logged", "nudge") if f"{n}/Echo" in p]
+    names = [n for n in ("baseline", "nudge_logged", "nudge", "nudge_pinned") if f"{n}/Echo" in p]
     for n in names:
         rows += [(f"{n}: Echo p50 (us)", f"{p[n + '/Echo']:.0f}", f"{m[n + '_echo_p50_x_bare']:.2f}x bare"),
                  (f"{n}: Adjust p50 (us)", f"{p[n + '/Adjust']:.0f}", f"{m[n + '_adjust_p50_x_bare']:.2f}x bare")]
@@ -215,6 +224,9 @@ def table(f: dict) -> str:
     w = m["throughput_16_workers"]
     rows += [("Adjust throughput, 16 in flight, 8 conns: 1 worker (/s)", f"{w['nudge']:.0f}", ""),
              ("  same, 2 workers (/s)", f"{w['nudge2']:.0f}", f"{m['workers2_x_workers1']:.2f}x 1 worker"),
+             ("  same, 1 worker with --pin-cpus (/s)", f"{w['nudge_pinned']:.0f}", ""),
+             ("  same, 2 workers with --pin-cpus (/s)", f"{w['nudge2_pinned']:.0f}",
+              f"{m['workers2_pinned_x_workers1_pinned']:.2f}x 1 pinned worker"),
              ("single Adjust, trajectories/s", f"{m['batch']['single_per_s']:.0f}", ""),
              (f"batch of {BATCH} in one Adjust, trajectories/s", f"{m['batch']['batch_trajectories_per_s']:.0f}",
               f"{m['batch64_x_single']:.1f}x single")]
@@ -228,7 +240,7 @@ def table(f: dict) -> str:
     w0 = max(len(r[0]) for r in rows)
     lines = [f"{r[0].ljust(w0)}  {r[1]:>10}  {r[2]}" for r in rows]
     lines.append(f"medians of {len(f['runs'])} interleaved repeats; nudge = --workers 1 --no-call-log, "
-                 f"nudge_logged = --workers 1 with the call log; 1-min load average {f['load_average_1min']:.2f} "
+                 f"nudge_logged = --workers 1 with the call log, nudge_pinned = nudge with --pin-cpus; 1-min load average {f['load_average_1min']:.2f} "
                  f"on {os.cpu_count()} CPUs")
     return "\n".join(lines)
 

@@ -21,8 +21,9 @@ def test_bench_scale_smoke(artifacts, tmp_path):
                 "workers2_x_workers1", "batch64_x_single"):
         assert m[key] > 0, key
     assert m["verified_adjust_ms"]["nudge"] > 0 and m["verified_extrapolate_64_ms"]["nudge"] > 0
-    assert set(f["cold_start_s"]) == {"bare", "nudge", "nudge_logged", "nudge2"}
-    assert len(f["rss_mb"]["nudge2"]) == 2  # one figure per worker process
+    assert set(f["cold_start_s"]) == {"bare", "nudge", "nudge_logged", "nudge_pinned", "nudge2", "nudge2_pinned"}
+    assert len(f["rss_mb"]["nudge2"]) == len(f["rss_mb"]["nudge2_pinned"]) == 2  # one figure per worker process
+    assert m["nudge_pinned_adjust_throughput_x_bare"] > 0 and m["workers2_pinned_x_workers1_pinned"] > 0
     from tools.bench_scale import table
 
     text = table(f)
