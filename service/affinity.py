@@ -2,10 +2,9 @@
 
 Why: between two calls a worker's core idles or runs gRPC and the clients, and a worker that the scheduler
 moves to the other core finds none of its models in that core's caches. Measured on the 2-core development
-machine (one server pinned with ``taskset -c 0`` beside the same server unpinned, an unpinned client
-alternating between them, two rounds): Echo p50 742-822 vs 1086-1165 µs, Adjust p50 1295-1457 vs
-1678-1844 µs, Adjust throughput at 8 in flight 1049-1094 vs 820-958 per second; ``tools/bench_scale.py``
-runs a pinned server beside the others.
+machine by ``tools/bench_scale.py`` (a pinned server beside the same server unpinned, medians of 5
+interleaved repeats; docs/scale.md): Adjust p50 1.80x vs 2.03x a bare echo's, Echo throughput at 8 in
+flight 0.96x vs 0.67x, Adjust throughput 0.32x vs 0.28x, verified Adjust p50 1.70 vs 2.32 ms.
 
 Off by default: on a node shared with other work (a Kubernetes pod with a CPU limit but no exclusive
 cores) a pinned worker cannot move away from a core that something else keeps busy. With the kubelet's

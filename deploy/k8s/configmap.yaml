@@ -16,6 +16,9 @@ data:
   # one worker process per CPU of the container's limit
   NUDGE_WORKERS: "2"
   NUDGE_THREADS: "4"
+  # with the kubelet's static CPU manager (this pod Guaranteed, whole CPUs) set "1": each worker stays on
+  # one of the pod's CPUs (docs/deploy.md, Cores); on shared cores leave it off
+  NUDGE_PIN_CPUS: "0"
   NUDGE_GRACE: "20"
   NUDGE_METRICS_PORT: "9090"
   NUDGE_MAX_CONNECTION_AGE_S: "300"
