@@ -49,6 +49,8 @@ class StagesConfig:
         return self
 
 
+BATCH = 64
+"""Trajectories in the batched stages (the server's default --max-batch)."""
 IDLE_S = 0.002
 """The idle gap before each call of the "after an idle gap" figure (a server waits for its next call)."""
 SWEEP_BYTES = 32 << 20
@@ -94,6 +96,8 @@ def run(cfg: StagesConfig) -> dict[str, float]:
     ctx = InProcessContext()
     response = servicer.Adjust(request, ctx)
     n = cfg.calls
+    batch = np.repeat(x[None], BATCH, 0)
+    batch_results = engine.adjust_batch(s, batch, [cfg.feedback])
     figures = {
         "request bytes -> AdjustRequest": median_us(lambda: pb.AdjustRequest.FromString(wire_bytes), n),
         "Tensor -> array (nudge.wire.to_array)": median_us(
@@ -115,6 +119,11 @@ def run(cfg: StagesConfig) -> dict[str, float]:
                 np.ones(SWEEP_BYTES // 8))),
         "Echo bytes -> bytes, for reference": median_us(
             lambda: servicer.Echo(pb.EchoRequest.FromString(b""), ctx).SerializeToString(), n),
+        f"engine.adjust_batch, {BATCH} trajectories": median_us(
+            lambda: engine.adjust_batch(s, batch, [cfg.feedback]), max(10, n // 50)),
+        f"AdjustResponse build, {BATCH} items": median_us(
+            lambda: messages.batch(pb.AdjustResponse(), batch_results, messages.adjust_response, False),
+            max(10, n // 50)),
         "verified engine.adjust (reacher tracking)": median_us(
             lambda: engine.adjust(s, x, cfg.feedback, verify=True), max(10, n // 50)),
     }

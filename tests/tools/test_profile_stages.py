@@ -9,7 +9,7 @@ def test_profile_stages_smoke(artifacts, capsys):
     profile_stages.main(["--artifacts", str(artifacts), "--calls", "10"])
     lines = capsys.readouterr().out.splitlines()
     timed = [line for line in lines if line.endswith(" us")]
-    assert len(timed) == 15 and all(float(line.split()[-2]) > 0 for line in timed)
+    assert len(timed) == 17 and all(float(line.split()[-2]) > 0 for line in timed)
     text = "\n".join(timed)
     assert "whole path bytes -> bytes" in text and "after an idle gap" in text and "cache sweep" in text
 
