@@ -70,15 +70,17 @@ class Health(health_async.HealthServicer):
 
     async def Watch(self, request, context):
         last = None
-        async with self._changed:
-            while True:
-                status = self._server_status.get(request.service, STATUS.SERVICE_UNKNOWN)
-                if status != last:
-                    await context.write(STATUS(status=status))
-                    last = status
+        while True:
+            status = self._server_status.get(request.service, STATUS.SERVICE_UNKNOWN)
+            if status != last:
+                # written without the lock: a client that does not read must not hold up set() (the shutdown)
+                await context.write(STATUS(status=status))
+                last = status
+            async with self._changed:
                 if self._ended:
                     return
-                await self._changed.wait()
+                if self._server_status.get(request.service, STATUS.SERVICE_UNKNOWN) == last:
+                    await self._changed.wait()
 
     async def end_watches(self) -> None:
         self._ended = True
