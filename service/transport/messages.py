@@ -68,6 +68,25 @@ def fill_reading(out: pb.FeedbackReading, fb: Feedback) -> pb.FeedbackReading:
     return out
 
 
+Memo = dict
+"""One batched answer's already-built feedback parts, by the id of their Feedback: a batch with one text
+for every item builds its ParsedFeedback and FeedbackReading once and copies them (C) into each item, not
+once per item in Python (5.7 vs 0.7 µs an item, measured in process)."""
+
+
+def fill_feedback(parsed: pb.ParsedFeedback, reading: pb.FeedbackReading, fb: Feedback, memo: Memo | None) -> None:
+    """``fb`` -> the (empty) ``parsed`` and ``reading``, in place; built once per Feedback of ``memo``."""
+    if memo is None:
+        fill_parsed(parsed, fb)
+        fill_reading(reading, fb)
+        return
+    built = memo.get(id(fb))  # the batch's results hold every fb for as long as the memo lives
+    if built is None:
+        built = memo[id(fb)] = (fill_parsed(pb.ParsedFeedback(), fb), fill_reading(pb.FeedbackReading(), fb))
+    parsed.CopyFrom(built[0])
+    reading.CopyFrom(built[1])
+
+
 def fill_verification(out: pb.Verification, v: Verification, values: bool = False) -> pb.Verification:
     """service.verify.Verification -> the (empty) wire message ``out``, in place; fields the check does not
     produce stay unset."""
@@ -86,14 +105,14 @@ def fill_verification(out: pb.Verification, v: Verification, values: bool = Fals
     return out
 
 
-def adjust_response(r: Adjusted, values: bool, out: pb.AdjustResponse | None = None) -> pb.AdjustResponse:
-    """``out``: an empty message to fill in place (a batch's item), else a new one."""
+def adjust_response(r: Adjusted, values: bool, out: pb.AdjustResponse | None = None, memo: Memo | None = None
+                    ) -> pb.AdjustResponse:
+    """``out``: an empty message to fill in place (a batch's item), else a new one; ``memo``: a batch's."""
     out = pb.AdjustResponse() if out is None else out
     out.domain, out.recording, out.decoding = r.domain, r.recording, wire.DECODINGS[r.decoding]
     fill_familiarity(out.familiarity, r.familiarity)
     wire.fill(out.trajectory, r.trajectory, values)
-    fill_parsed(out.feedback, r.feedback)
-    fill_reading(out.reading, r.feedback)
+    fill_feedback(out.feedback, out.reading, r.feedback, memo)
     wire.fill(out.point_before, r.point_before, values)
     wire.fill(out.point_after, r.point_after, values)
     if r.verification is not None:
@@ -114,13 +133,12 @@ def describe_response(s: Served, r: Described, values: bool) -> pb.DescribeRespo
     return out
 
 
-def extrapolate_response(r: Extrapolated, values: bool, out: pb.ExtrapolateResponse | None = None
-                         ) -> pb.ExtrapolateResponse:
-    """``out``: an empty message to fill in place (a batch's item), else a new one."""
+def extrapolate_response(r: Extrapolated, values: bool, out: pb.ExtrapolateResponse | None = None,
+                         memo: Memo | None = None) -> pb.ExtrapolateResponse:
+    """``out``: an empty message to fill in place (a batch's item), else a new one; ``memo``: a batch's."""
     out = pb.ExtrapolateResponse() if out is None else out
     out.domain, out.recording, out.decoding = r.domain, r.recording, wire.DECODINGS[r.decoding]
-    fill_parsed(out.feedback, r.feedback)
-    fill_reading(out.reading, r.feedback)
+    fill_feedback(out.feedback, out.reading, r.feedback, memo)
     fill_familiarity(out.familiarity, r.familiarity)
     for k, lam in enumerate(r.lambdas):
         step = out.steps.add()
@@ -135,8 +153,9 @@ def extrapolate_response(r: Extrapolated, values: bool, out: pb.ExtrapolateRespo
 
 def batch(out, results, convert, values: bool):
     """A batched answer: ``out`` (the response, its domain set) with one item per result, each filled by
-    ``convert(result, values, item)`` in place, as a single call's answer would be (building each item and
-    appending it would copy it once more)."""
+    ``convert(result, values, item, memo)`` in place, as a single call's answer would be (building each item
+    and appending it would copy it once more); ``memo`` (:data:`Memo`) is shared by the batch's items."""
+    memo: Memo = {}
     for r in results:
-        convert(r, values, out.items.add())
+        convert(r, values, out.items.add(), memo)
     return out

@@ -123,7 +123,7 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         if batched(s, before) or batched(s, after):
             rs = engine.describe_batch(s, before, after, record=request.record, alive=self.alive(context))
             return messages.batch(pb.DescribeResponse(domain=s.domain.name), rs,
-                                  lambda r, v, item: item.CopyFrom(messages.describe_response(s, r, v)), values)
+                                  lambda r, v, item, memo: item.CopyFrom(messages.describe_response(s, r, v)), values)
         r = engine.describe(s, before, after, record=request.record, alive=self.alive(context))
         return messages.describe_response(s, r, values)
 

@@ -25,7 +25,8 @@ def batch(n: int = 3) -> np.ndarray:
 
 
 def test_adjust_batch_matches_single_calls_item_by_item(client):
-    xs, texts = batch(), ["reach higher", "move right", "move left"]
+    # a text repeated: its items share one built feedback (service.transport.messages.Memo), the other not
+    xs, texts = batch(4), ["reach higher", "move right", "reach higher", "move left"]
     rs = client.adjust_batch(xs, texts, verify=True)
     assert len(rs) == len(xs)
     for x, text, r in zip(xs, texts, rs):
