@@ -3,8 +3,9 @@
 Why: between two calls a worker's core idles or runs gRPC and the clients, and a worker that the scheduler
 moves to the other core finds none of its models in that core's caches. Measured on the 2-core development
 machine by ``tools/bench_scale.py`` (a pinned server beside the same server unpinned, medians of 5
-interleaved repeats; docs/scale.md): Adjust p50 1.80x vs 2.03x a bare echo's, Echo throughput at 8 in
-flight 0.96x vs 0.67x, Adjust throughput 0.32x vs 0.28x, verified Adjust p50 1.70 vs 2.32 ms.
+interleaved repeats, two runs; docs/scale.md): Adjust p50 1.80-1.84x vs 2.01-2.03x a bare echo's, Echo
+throughput at 8 in flight 0.96x vs 0.67-0.84x, Adjust throughput 0.32-0.39x vs 0.28-0.32x, verified
+Adjust p50 1.70-1.90 vs 2.32-2.33 ms.
 
 Off by default: on a node shared with other work (a Kubernetes pod with a CPU limit but no exclusive
 cores) a pinned worker cannot move away from a core that something else keeps busy. With the kubelet's
