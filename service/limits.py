@@ -6,12 +6,15 @@ refusals are answered there between calls, so no pool of threads can be taken fr
 first version: grpc's thread pool queued every call without bound, 200 slow calls took 95 s to drain while
 1 s health checks failed). :class:`Admission`
 
-* refuses a Nudge call beyond ``max_calls`` in flight with RESOURCE_EXHAUSTED at once;
-* runs heavy calls (verification, recording, batches: milliseconds) on a compute pool of ``threads``
-  threads, so that the loop goes on answering while they compute; beyond ``threads`` at once they wait
-  for a turn, up to their deadline. Light calls (one trajectory, no simulation: well under a millisecond)
-  run on the loop itself: a thread hop costs more than their work. Per-thread state (allocator arenas,
-  onnxruntime and numpy scratch) lives in the loop and ``threads`` threads only;
+* refuses a Nudge call beyond ``max_calls`` in flight with RESOURCE_EXHAUSTED at once (calls in flight
+  are the heavy ones on the pool, server-streaming ones and the one the loop runs);
+* runs heavy calls (recording, verifying several trajectories, big batches: milliseconds; see
+  :func:`service.transport.servicer.is_heavy`) on a compute pool of ``threads`` threads, so that the loop
+  goes on answering while they compute; beyond ``threads`` at once they wait for a turn, up to their
+  deadline. Light calls (one trajectory, verified or not: under a millisecond) run on the loop itself, one
+  after another: a thread hop costs more than their work, and health checks get their turn between them
+  (``tests/service/test_limits.py``: 500 at once). Per-thread state (allocator arenas, onnxruntime and
+  numpy scratch) lives in the loop and ``threads`` threads only;
 * never counts ``grpc.health.v1`` or reflection; at most ``max_watches`` health Watch streams are open at once;
 * at shutdown (:meth:`close`) refuses new calls with UNAVAILABLE, and :meth:`wait_idle` tells (from any
   thread) when the admitted ones are done.
