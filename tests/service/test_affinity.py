@@ -23,7 +23,11 @@ def thread_cpus(pid: int) -> set[str]:
     """The Cpus_allowed_list of every thread of ``pid``."""
     out = set()
     for task in Path(f"/proc/{pid}/task").iterdir():
-        for line in (task / "status").read_text().splitlines():
+        try:
+            status = (task / "status").read_text()
+        except FileNotFoundError:  # a thread that ended meanwhile
+            continue
+        for line in status.splitlines():
             if line.startswith("Cpus_allowed_list:"):
                 out.add(line.split(":", 1)[1].strip())
     return out

@@ -30,7 +30,9 @@ def test_client_fields_are_quoted_and_cut(server):
     log = _settle(server, "(1000000 chars)")[before:]
     assert not any(line.startswith("FORGED") for line in log.splitlines())
     assert "domain='x\\nFORGED code=OK'" in log and "...(1000000 chars)" in log
-    assert len(log) < 2000, len(log)  # two short lines, not a megabyte
+    # the megabyte domain's line is short (other tests' lines may still be arriving: the log is queued)
+    long_domain = [line for line in log.splitlines() if "ddd" in line]
+    assert len(long_domain) == 1 and len(long_domain[0]) < 300, [len(line) for line in long_domain]
 
 
 def test_json_log_format_and_probes_at_debug(artifacts, start_server):
