@@ -143,18 +143,26 @@ def sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def load(directory: Path, *, verify_files: bool = True) -> Manifest:
-    """Read and check ``directory/manifest.json``; raises :class:`ArtifactError` saying what is wrong."""
-    directory = Path(directory)
-    path = directory / MANIFEST
+def read_json(directory: Path, name: str, schema_version: int, remedy: str) -> tuple[Path, dict]:
+    """``directory/name`` as a dict of this build's ``schema_version`` -> (its path, the dict); else
+    ArtifactError saying what is wrong (and ``remedy`` when it is missing)."""
+    path = Path(directory) / name
     if not path.is_file():
-        raise ArtifactError(f"no {MANIFEST} in {directory}; run the training pipeline first (see README)")
+        raise ArtifactError(f"no {name} in {directory}; {remedy}")
     try:
         d = json.loads(path.read_text())
     except (OSError, ValueError) as e:
         raise ArtifactError(f"{path} is not valid JSON: {e}") from None
-    if d.get("schema_version") != SCHEMA_VERSION:
-        raise ArtifactError(f"{path} has schema_version {d.get('schema_version')!r}; this build reads {SCHEMA_VERSION}")
+    if not isinstance(d, dict) or d.get("schema_version") != schema_version:
+        found = d.get("schema_version") if isinstance(d, dict) else None
+        raise ArtifactError(f"{path} has schema_version {found!r}; this build reads {schema_version}")
+    return path, d
+
+
+def load(directory: Path, *, verify_files: bool = True) -> Manifest:
+    """Read and check ``directory/manifest.json``; raises :class:`ArtifactError` saying what is wrong."""
+    directory = Path(directory)
+    path, d = read_json(directory, MANIFEST, SCHEMA_VERSION, "run the training pipeline first (see README)")
     try:
         m = Manifest(
             domain=d["domain"],

@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from nudge.errors import ArtifactError
-from nudge.manifest import check_files, sha256
+from nudge.manifest import check_files, read_json, sha256
 
 SCHEMA_VERSION = 1
 DIRECTORY = "text"
@@ -78,16 +78,8 @@ class TextManifest:
 def load(directory: Path, *, verify_files: bool = True) -> TextManifest:
     """Read and check ``directory/text_manifest.json`` and (by default) every file's sha256."""
     directory = Path(directory)
-    path = directory / MANIFEST
-    if not path.is_file():
-        raise ArtifactError(f"no {MANIFEST} in {directory}; run `python -m training text` "
-                            "(part of `python -m training all`)")
-    try:
-        d = json.loads(path.read_text())
-    except (OSError, ValueError) as e:
-        raise ArtifactError(f"{path} is not valid JSON: {e}") from None
-    if d.get("schema_version") != SCHEMA_VERSION:
-        raise ArtifactError(f"{path} has schema_version {d.get('schema_version')!r}; this build reads {SCHEMA_VERSION}")
+    path, d = read_json(directory, MANIFEST, SCHEMA_VERSION,
+                        "run `python -m training text` (part of `python -m training all`)")
     d.pop("version", None)
     try:
         m = TextManifest(**d)
