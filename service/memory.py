@@ -8,9 +8,9 @@ distinct 3 MB feedback texts (each refused at once): server RSS +70 MB with the 
 with it fixed.
 
 Fixed at 128 KiB, though, every batch's larger arrays (a batch of 64's distances to the 4000 training points
-is 1 MB) were mapped and unmapped, page by page, on each call, and the heap above 128 KiB of free top was
-trimmed and grown again: an Adjust of 64 trajectories took 2.0-2.2 ms instead of 1.6 ms in process
-(``tools/profile_stages.py`` style timing, pinned to one core). Fixed at :data:`MMAP_THRESHOLD_BYTES`
+is 1 MB) were mapped and unmapped, page by page, on each call: an Adjust of 64 trajectories took 2.10 ms in
+process against 1.60 ms at 2 MiB and 1.55 ms with glibc's moving threshold (``OMP_NUM_THREADS=1 taskset -c 0
+python -m tools.profile_stages --calls 5000 --mmap-threshold N`` for N = 131072, 2097152, 0). Fixed at :data:`MMAP_THRESHOLD_BYTES`
 with the trim threshold at twice that (glibc's own ratio), batches stay on the heap and request-sized
 blocks (megabytes) are still mapped and returned.
 """

@@ -26,6 +26,7 @@ from nudge.domains import get_domain
 from nudge.v1 import nudge_pb2 as pb
 from service import models
 from service.engine import Engine
+from service.memory import MMAP_THRESHOLD_BYTES, fix_malloc_thresholds
 from service.transport import messages
 from service.transport.servicer import NudgeServicer
 from service.verify import verify
@@ -40,10 +41,14 @@ class StagesConfig:
     calls: int = 20000
     # the reacher feedback of every Adjust
     feedback: str = "reach higher"
+    # glibc's mmap threshold, fixed as the server fixes it at start (service.memory); 0 = glibc's default
+    mmap_threshold: int = MMAP_THRESHOLD_BYTES
 
     def validate(self) -> "StagesConfig":
         if self.calls < 10:
             raise ValueError(f"calls is {self.calls}; expected at least 10")
+        if self.mmap_threshold < 0:
+            raise ValueError(f"mmap_threshold is {self.mmap_threshold}; expected bytes >= 0 (0: glibc's default)")
         get_domain("reacher").parse(self.feedback)
         self.artifacts = Path(self.artifacts)
         return self
@@ -136,14 +141,20 @@ def main(argv=None) -> None:
     p.add_argument("--artifacts", default=str(d.artifacts), help="exported models (default %(default)s)")
     p.add_argument("--calls", type=int, default=d.calls, help="timed calls per stage (default %(default)s)")
     p.add_argument("--feedback", default=d.feedback, help="reacher feedback (default %(default)r)")
+    p.add_argument("--mmap-threshold", type=int, default=d.mmap_threshold,
+                   help="glibc's fixed mmap threshold in bytes, as the server sets it (default %(default)s; "
+                        "0: glibc's own moving threshold)")
     a = p.parse_args(argv)
-    cfg = StagesConfig(Path(a.artifacts), a.calls, a.feedback).validate()
+    cfg = StagesConfig(Path(a.artifacts), a.calls, a.feedback, a.mmap_threshold).validate()
+    if cfg.mmap_threshold:
+        fix_malloc_thresholds(cfg.mmap_threshold)
     load = os.getloadavg()[0]
     figures = run(cfg)
     width = max(map(len, figures))
     for name, us in figures.items():
         print(f"{name:<{width}}  {us:9.1f} us")
-    print(f"medians of {cfg.calls} calls per stage; 1-min load average {load:.2f} before, "
+    print(f"medians of {cfg.calls} calls per stage; mmap threshold {cfg.mmap_threshold or 'glibc default'}; "
+          f"1-min load average {load:.2f} before, "
           f"{os.getloadavg()[0]:.2f} after, on {os.cpu_count()} CPUs")
 
 

@@ -71,7 +71,7 @@ def fill_reading(out: pb.FeedbackReading, fb: Feedback) -> pb.FeedbackReading:
 Memo = dict
 """One batched answer's already-built feedback parts, by the id of their Feedback: a batch with one text
 for every item builds its ParsedFeedback and FeedbackReading once and copies them (C) into each item, not
-once per item in Python (5.7 vs 0.7 µs an item, measured in process)."""
+once per item in Python (64 answers: 553 -> 277 µs, ``tools/profile_stages.py`` before and after)."""
 
 
 def fill_feedback(parsed: pb.ParsedFeedback, reading: pb.FeedbackReading, fb: Feedback, memo: Memo | None) -> None:

@@ -172,9 +172,9 @@ def alive_of(context):
 BATCHABLE = {"Encode": "trajectory", "Adjust": "trajectory", "Describe": "before", "Extrapolate": "trajectory"}
 """Per method, the tensor whose extra leading dimension makes a request a batch."""
 LIGHT_BATCH = 64
-"""Largest batch of trajectories run on the event loop when it neither verifies nor records: a few ms of
-graphs, less than the compute pool costs it (the pool's thread runs on another core than the one whose
-caches hold the models: measured 2.5 vs 1.6 ms for a batch of 64 in process)."""
+"""Largest batch of trajectories run on the event loop when it neither verifies nor records: 1.5-2 ms of
+graphs (``tools/profile_stages.py``), less than the compute pool would cost it: the pool's thread tends
+to run on another core than the one whose caches hold the models."""
 
 
 def is_heavy(method: str, request, record_all: bool = False) -> bool:
