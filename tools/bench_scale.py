@@ -36,7 +36,7 @@ import json
 import os
 import statistics
 import tempfile
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import grpc
 import numpy as np

@@ -25,7 +25,6 @@ import json
 import random
 import re
 import signal
-import statistics
 import tempfile
 import threading
 import time
