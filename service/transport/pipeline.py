@@ -177,8 +177,7 @@ class Pipeline:
             t0, code = clock(), grpc.StatusCode.UNKNOWN
             try:
                 if type(request) is Undecodable:
-                    problem = request.problem()
-                    await context.abort(status.code_of(problem), status.details(problem))
+                    await context.abort(*status.answer(request.problem(), method, False, None))
                 response = await inner(request, context)
                 code = OK
                 return response
