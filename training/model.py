@@ -52,6 +52,20 @@ class Standardizer(nn.Module):
     def denormalize(self, z: torch.Tensor) -> torch.Tensor:
         return z * self.std + self.mean
 
+    # The exported graphs use these two: the same values as normalize(x).flatten(1) and
+    # denormalize(z.reshape(b, length, S)).flatten(1), but onnxruntime broadcasts a (length*S,) row over the
+    # batch in one vectorised span, where a last dimension of S=4 (or 2) costs a loop per state: on a batch
+    # of 64 reacher trajectories each Sub/Div/Mul/Add took 35-110 us that way (tools/profile_graphs.py).
+
+    def normalize_rows(self, x: torch.Tensor, length: int) -> torch.Tensor:
+        """(b, length, S) physical -> (b, length*S) standardised (``length`` static: a traced x.shape would
+        export as Shape/Gather nodes that run on every call)."""
+        return (x.flatten(1) - self.mean.repeat(length)) / self.std.repeat(length)
+
+    def denormalize_rows(self, z: torch.Tensor, length: int) -> torch.Tensor:
+        """(b, length*S) standardised -> (b, length*S) physical."""
+        return z * self.std.repeat(length) + self.mean.repeat(length)
+
 
 def hidden_sizes(flat_dim: int, hidden: int) -> tuple[int, int]:
     """The trajectory networks' two hidden layers: the paper's (D/2, D/4), or (hidden, hidden/2)."""
@@ -63,6 +77,7 @@ class TrajectoryEncoder(nn.Module):
                  plane: nn.Module | None = None, plane_standardizer: Standardizer | None = None):
         super().__init__()
         d = layout.flat_dim
+        self.length = layout.length
         self.standardizer = standardizer
         self.plane, self.plane_standardizer = plane, plane_standardizer
         d_in = d + (2 * layout.length if plane is not None else 0)
@@ -70,10 +85,11 @@ class TrajectoryEncoder(nn.Module):
         self.net = mlp(d_in, h1, h2, dim)
 
     def forward(self, trajectory: torch.Tensor) -> torch.Tensor:
-        z = self.standardizer.normalize(trajectory).flatten(1)  # (b, length, S) -> (b, length*S)
+        z = self.standardizer.normalize_rows(trajectory, self.length)  # (b, length, S) -> (b, length*S)
         if self.plane is not None:
-            path = self.plane_standardizer.normalize(self.plane(trajectory))  # (b, length, 2)
-            z = torch.cat([z, path.flatten(1)], dim=1)  # (b, length*(S+2))
+            # (b, length, 2) -> (b, length*2)
+            path = self.plane_standardizer.normalize_rows(self.plane(trajectory), self.length)
+            z = torch.cat([z, path], dim=1)  # (b, length*(S+2))
         return self.net(z)  # -> (b, dim)
 
 
@@ -93,7 +109,9 @@ class TrajectoryDecoder(nn.Module):
         return self.net(point).reshape(-1, *self.shape)
 
     def forward(self, point: torch.Tensor) -> torch.Tensor:
-        return self.standardizer.denormalize(self.standardized(point))
+        length = self.shape[0]
+        # (b, length*S) -> (b, length, S) after the arithmetic (see Standardizer.normalize_rows)
+        return self.standardizer.denormalize_rows(self.net(point), length).reshape(-1, *self.shape)
 
 
 class FeedbackEncoder(nn.Module):
