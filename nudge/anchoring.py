@@ -18,7 +18,8 @@ where A makes the change one a robot can follow from where it is:
 
 So tau'[0] = tau[0] exactly, "stay" (v = 0) returns tau itself, and the decoder's reconstruction error,
 common to both decodes, cancels. A is linear: :func:`operator` builds it as two (T, T) matrices, which
-serving applies with numpy (:func:`anchor`) and training inside its loss (``training.losses``).
+training applies inside its loss (``training.losses``), and as one (T*S, T*S) matrix on the flattened
+change, which serving applies with numpy (:func:`anchor`).
 """
 
 from __future__ import annotations
@@ -47,6 +48,10 @@ class Operator:
     source: tuple[int, ...]
     # (S,) whether each column is a rate field
     is_rate: tuple[bool, ...]
+    # (T*S, T*S): the whole map on a flattened (t, s) row, change_flat @ flat = anchored change_flat (zeros
+    # where a column does not feed another): one matrix product per call, where gathering the source columns,
+    # two products and a select were ~5 numpy calls, each ~20 us when a server's call finds the caches cold
+    flat: np.ndarray
 
 
 @functools.lru_cache(maxsize=None)
@@ -69,17 +74,19 @@ def operator(layout: TrajectoryLayout) -> Operator:
     rate[0] = 0.0  # s_0 is the caller's, rates included (the ramp's slope there is zero anyway)
     names = [f.name for f in layout.fields]
     source = tuple(names.index(f.rate_of) if f.rate_of else j for j, f in enumerate(layout.fields))
-    return Operator(position.astype(np.float32), rate.astype(np.float32), source,
-                    tuple(bool(f.rate_of) for f in layout.fields))
+    is_rate = tuple(bool(f.rate_of) for f in layout.fields)
+    S = len(names)
+    full = np.zeros((T, S, T, S))  # [t, j, u, k]: anchored change (t, j) per raw change (u, k)
+    for j in range(S):
+        full[:, j, :, source[j]] = rate if is_rate[j] else position
+    flat = np.ascontiguousarray(full.reshape(T * S, T * S).T, np.float32)
+    return Operator(position.astype(np.float32), rate.astype(np.float32), source, is_rate, flat)
 
 
 def apply(op: Operator, change: np.ndarray) -> np.ndarray:
     """(..., T, S) raw change -> (..., T, S) anchored change."""
-    src = np.asarray(change, np.float32)[..., list(op.source)]  # (..., T, S): each column's source change
-    # (T, T) @ (..., T, S): matmul broadcasts over the leading dimensions (einsum here cost ~10x on batches)
-    pos = op.position @ src
-    rate = op.rate @ src
-    return np.where(np.asarray(op.is_rate), rate, pos).astype(np.float32)
+    c = np.asarray(change, np.float32)
+    return (c.reshape(*c.shape[:-2], -1) @ op.flat).reshape(c.shape)  # (..., T*S) @ (T*S, T*S)
 
 
 def anchor(layout: TrajectoryLayout, trajectory: np.ndarray, decoded_from: np.ndarray,

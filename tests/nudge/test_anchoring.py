@@ -40,3 +40,14 @@ def test_the_operator_is_linear_and_ignores_a_layout_without_rates():
     zero = np.zeros(nav.shape, np.float32)
     np.testing.assert_allclose(anchor(nav, zero, zero, a + 2 * b),
                                anchor(nav, zero, zero, a) + 2 * anchor(nav, zero, zero, b), atol=1e-5)
+
+
+def test_the_flat_operator_is_the_per_column_one():
+    """One product with Operator.flat equals each column's (T, T) map applied to its source column."""
+    op = operator(L)
+    rng = np.random.default_rng(2)
+    change = rng.normal(size=(5, *L.shape)).astype(np.float32)
+    want = np.stack([change[..., op.source[j]] @ (op.rate if op.is_rate[j] else op.position).T
+                     for j in range(L.state_dim)], axis=-1)
+    np.testing.assert_allclose(anchor(L, np.zeros(L.shape, np.float32), np.zeros(L.shape), change), want,
+                               rtol=1e-5, atol=1e-6)
