@@ -13,7 +13,8 @@ so that a noisy moment hits every server alike:
 1. sequential p50 of bare Echo, nudge Echo and nudge Adjust (reacher, no verification), and their ratios;
 2. throughput with 8 calls in flight on one channel: bare Echo, nudge Echo, nudge Adjust;
 3. Adjust throughput with 16 in flight spread over 8 connections, 1 worker vs 2 workers (each unpinned and
-   pinned);
+   pinned), with the CPU time the client (this process) and the servers spent per call: where the client
+   shares the machine's CPUs, ``CPUs / (client + server)`` calls per second is the most 2 workers can reach;
 4. a batch of 64 trajectories in one Adjust vs 64 single Adjusts: trajectories per second;
 5. verified Adjust p50 and verified Extrapolate of 64 lambdas p50.
 
@@ -95,6 +96,33 @@ def children(pid: int) -> list[int]:
     return out
 
 
+def cpu_seconds(pids: list[int]) -> float:
+    """User + system CPU seconds the processes ``pids`` have used so far (from /proc)."""
+    total = 0
+    for pid in pids:
+        try:
+            fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        total += int(fields[11]) + int(fields[12])  # utime, stime: fields 14 and 15 of proc(5)
+    return total / os.sysconf("SC_CLK_TCK")
+
+
+def own_cpu_seconds() -> float:
+    """User + system CPU seconds of this process, every thread (the client's share of a run)."""
+    t = os.times()
+    return t.user + t.system
+
+
+def accounted(start, n: int, in_flight: int, server_pids: list[int]) -> dict:
+    """timing.throughput plus the CPU each side spent per call: on a machine where the load generator shares
+    the cores, ``cores / (client + server)`` calls per second is the most any number of workers can serve."""
+    c0, s0 = own_cpu_seconds(), cpu_seconds(server_pids)
+    rate = timing.throughput(start, n, in_flight)
+    return {"per_s": rate, "client_cpu_us": (own_cpu_seconds() - c0) / n * 1e6,
+            "server_cpu_us": (cpu_seconds(server_pids) - s0) / n * 1e6}
+
+
 def channels(target: str, n: int) -> list[grpc.Channel]:
     """``n`` channels with their own connections (grpc shares a subchannel between identical channels; a
     local subchannel pool per channel prevents it), so that SO_REUSEPORT can spread them over workers."""
@@ -139,6 +167,8 @@ def run(cfg: ScaleConfig) -> dict:
             figures["rss_mb"] = {name: [round(rss_mb(p), 1) for p in ([s.proc.pid] if not name.startswith("nudge2")
                                                                      else children(s.proc.pid))]
                                  for name, s in servers.items()}
+            # every process that serves: the server, and a supervisor's workers
+            pids = {name: [s.proc.pid, *children(s.proc.pid)] for name, s in servers.items()}
             chans = {name: grpc.insecure_channel(s.target) for name, s in servers.items()}
             stubs = {name: nudge_pb2_grpc.NudgeStub(c) for name, c in chans.items()}
             multi = {name: [nudge_pb2_grpc.NudgeStub(c) for c in channels(servers[name].target, 8)]
@@ -161,8 +191,11 @@ def run(cfg: ScaleConfig) -> dict:
                                                                         2 * cfg.calls, 8)
                     r["throughput_8"][f"{n}/Adjust"] = timing.throughput(
                         lambda: st.Adjust.future(adjust, timeout=30), 2 * cfg.calls, 8)
-                r["throughput_16_workers"] = {n: timing.throughput(spread(multi[n], "Adjust", adjust), 2 * cfg.calls, 16)
-                                              for n in WORKER_SETS}
+                sixteen = {n: accounted(spread(multi[n], "Adjust", adjust), 2 * cfg.calls, 16, pids[n])
+                           for n in WORKER_SETS}
+                r["throughput_16_workers"] = {n: v["per_s"] for n, v in sixteen.items()}
+                r["cpu_16_us"] = {n: {k: v[k] for k in ("client_cpu_us", "server_cpu_us")}
+                                  for n, v in sixteen.items()}
                 singles = timing.per_call(lambda: stubs["nudge"].Adjust(adjust, timeout=10), max(20, cfg.calls // 10))
                 batched = timing.per_call(lambda: stubs["nudge"].Adjust(batch, timeout=30), max(5, cfg.calls // 50))
                 r["batch"] = {"single_per_s": 1 / float(np.median(singles)),
@@ -196,6 +229,11 @@ def ratios(r: dict, nudges: list[str]) -> dict:
     r["workers2_x_workers1"] = w["nudge2"] / w["nudge"]
     r["workers2_pinned_x_workers1_pinned"] = w["nudge2_pinned"] / w["nudge_pinned"]
     r["batch64_x_single"] = r["batch"]["batch_trajectories_per_s"] / r["batch"]["single_per_s"]
+    cpu = r["cpu_16_us"]["nudge2"]
+    # the most 2 workers can serve when the client's CPU comes out of the same cores, against 1 worker's rate
+    spent = cpu["client_cpu_us"] + cpu["server_cpu_us"]  # 0 only when a run is shorter than the clock's tick
+    r["workers2_cpu_bound_per_s"] = (os.cpu_count() or 1) * 1e6 / spent if spent else float("nan")
+    r["workers2_cpu_bound_x_workers1"] = r["workers2_cpu_bound_per_s"] / w["nudge"]
     return r
 
 
@@ -227,6 +265,11 @@ def table(f: dict) -> str:
              ("  same, 1 worker with --pin-cpus (/s)", f"{w['nudge_pinned']:.0f}", ""),
              ("  same, 2 workers with --pin-cpus (/s)", f"{w['nudge2_pinned']:.0f}",
               f"{m['workers2_pinned_x_workers1_pinned']:.2f}x 1 pinned worker"),
+             *[(f"  CPU per call, {label}: client / server (us)",
+                f"{m['cpu_16_us'][n]['client_cpu_us']:.0f} / {m['cpu_16_us'][n]['server_cpu_us']:.0f}", "")
+               for n, label in (("nudge", "1 worker"), ("nudge2", "2 workers"))],
+             (f"  most {os.cpu_count()} CPUs allow 2 workers with this client (/s)",
+              f"{m['workers2_cpu_bound_per_s']:.0f}", f"{m['workers2_cpu_bound_x_workers1']:.2f}x 1 worker"),
              ("single Adjust, trajectories/s", f"{m['batch']['single_per_s']:.0f}", ""),
              (f"batch of {BATCH} in one Adjust, trajectories/s", f"{m['batch']['batch_trajectories_per_s']:.0f}",
               f"{m['batch64_x_single']:.1f}x single")]

@@ -24,7 +24,11 @@ def test_bench_scale_smoke(artifacts, tmp_path):
     assert set(f["cold_start_s"]) == {"bare", "nudge", "nudge_logged", "nudge_pinned", "nudge2", "nudge2_pinned"}
     assert len(f["rss_mb"]["nudge2"]) == len(f["rss_mb"]["nudge2_pinned"]) == 2  # one figure per worker process
     assert m["nudge_pinned_adjust_throughput_x_bare"] > 0 and m["workers2_pinned_x_workers1_pinned"] > 0
+    # the CPU each side spent per call at 16 in flight, and the bound it sets on 2 workers sharing the cores
+    assert set(m["cpu_16_us"]) == {"nudge", "nudge2", "nudge_pinned", "nudge2_pinned"}
+    assert all(v["client_cpu_us"] >= 0 and v["server_cpu_us"] >= 0 for v in m["cpu_16_us"].values())
+    assert "workers2_cpu_bound_x_workers1" in m
     from tools.bench_scale import table
 
     text = table(f)
-    assert "2 workers" in text and "batch of 64" in text and "x bare" in text
+    assert "2 workers" in text and "batch of 64" in text and "x bare" in text and "CPUs allow 2 workers" in text
