@@ -11,7 +11,8 @@ Starts, each in its own process on a free loopback port: a bare grpc-python echo
 so that a noisy moment hits every server alike:
 
 1. sequential p50 of bare Echo, nudge Echo and nudge Adjust (reacher, no verification), and their ratios;
-2. throughput with 8 calls in flight on one channel: bare Echo, nudge Echo, nudge Adjust;
+2. throughput with 8 calls in flight on one channel: bare Echo, nudge Echo, nudge Adjust, each with the CPU
+   time the client and the server spent per call (on shared CPUs their sums bound the ratios);
 3. Adjust throughput with 16 in flight spread over 8 connections, 1 worker vs 2 workers (each unpinned and
    pinned), with the CPU time the client (this process) and the servers spent per call: where the client
    shares the machine's CPUs, ``CPUs / (client + server)`` calls per second is the most 2 workers can reach;
@@ -183,14 +184,15 @@ def run(cfg: ScaleConfig) -> dict:
                 r: dict = {}
                 lat = timing.sequential(seq, cfg.calls)
                 r["p50_us"] = {k: float(np.median(v)) * 1e6 for k, v in lat.items()}
-                r["throughput_8"] = {"bare/Echo": timing.throughput(
-                    lambda: stubs["bare"].Echo.future(echo, timeout=30), 2 * cfg.calls, 8)}
+                eight = {"bare/Echo": accounted(lambda: stubs["bare"].Echo.future(echo, timeout=30), 2 * cfg.calls,
+                                                8, pids["bare"])}
                 for n in nudges:
                     st = stubs[n]
-                    r["throughput_8"][f"{n}/Echo"] = timing.throughput(lambda: st.Echo.future(echo, timeout=30),
-                                                                        2 * cfg.calls, 8)
-                    r["throughput_8"][f"{n}/Adjust"] = timing.throughput(
-                        lambda: st.Adjust.future(adjust, timeout=30), 2 * cfg.calls, 8)
+                    eight[f"{n}/Echo"] = accounted(lambda: st.Echo.future(echo, timeout=30), 2 * cfg.calls, 8, pids[n])
+                    eight[f"{n}/Adjust"] = accounted(lambda: st.Adjust.future(adjust, timeout=30), 2 * cfg.calls, 8,
+                                                     pids[n])
+                r["throughput_8"] = {k: v["per_s"] for k, v in eight.items()}
+                r["cpu_8_us"] = {k: {c: v[c] for c in ("client_cpu_us", "server_cpu_us")} for k, v in eight.items()}
                 sixteen = {n: accounted(spread(multi[n], "Adjust", adjust), 2 * cfg.calls, 16, pids[n])
                            for n in WORKER_SETS}
                 r["throughput_16_workers"] = {n: v["per_s"] for n, v in sixteen.items()}
@@ -259,6 +261,10 @@ def table(f: dict) -> str:
                   f"{m[n + '_echo_throughput_x_bare']:.2f}x bare"),
                  (f"{n}: Adjust throughput, 8 in flight (/s)", f"{t[n + '/Adjust']:.0f}",
                   f"{m[n + '_adjust_throughput_x_bare']:.2f}x bare")]
+    c8 = m["cpu_8_us"]
+    rows += [(f"  CPU per call, 8 in flight, {k}: client / server (us)",
+              f"{c8[k]['client_cpu_us']:.0f} / {c8[k]['server_cpu_us']:.0f}", "")
+             for k in ("bare/Echo", "nudge/Echo", "nudge/Adjust")]
     w = m["throughput_16_workers"]
     rows += [("Adjust throughput, 16 in flight, 8 conns: 1 worker (/s)", f"{w['nudge']:.0f}", ""),
              ("  same, 2 workers (/s)", f"{w['nudge2']:.0f}", f"{m['workers2_x_workers1']:.2f}x 1 worker"),

@@ -28,6 +28,7 @@ def test_bench_scale_smoke(artifacts, tmp_path):
     assert set(m["cpu_16_us"]) == {"nudge", "nudge2", "nudge_pinned", "nudge2_pinned"}
     assert all(v["client_cpu_us"] >= 0 and v["server_cpu_us"] >= 0 for v in m["cpu_16_us"].values())
     assert "workers2_cpu_bound_x_workers1" in m
+    assert {"bare/Echo", "nudge/Echo", "nudge/Adjust"} <= set(m["cpu_8_us"])
     from tools.bench_scale import table
 
     text = table(f)
