@@ -4,10 +4,12 @@
     python -m tools.profile_stages --artifacts DIR --calls 5000
 
 Each stage is timed alone, call by call (medians, microseconds), then the whole path bytes -> request ->
-servicer -> response -> bytes, as the server runs it minus gRPC's own transport: hot (call after call),
-after an idle gap and after a cache sweep (what a server's call meets: measured here 1.5-2x the hot figure).
-The network stages of the real server are measured from another process by ``tools/bench_scale.py``. Numbers from a busy machine are
-inflated alike; compare them with each other.
+servicer -> response -> bytes, as the server runs it minus gRPC's own transport, and the whole path after a
+cache sweep. Every stage gets two columns: called back to back, and after a 2 ms idle gap before each call
+(what a server's call meets between calls; on this project's 2-vCPU VM each numpy or onnxruntime call
+costs 10-20x its back-to-back time there). The network stages of the real server are measured from
+another process by ``tools/bench_scale.py``. Numbers from a busy machine are inflated alike; compare them
+with each other.
 """
 
 from __future__ import annotations
@@ -86,7 +88,8 @@ def trajectory(domain) -> np.ndarray:
     return (lo + (hi - lo) * rng.random(domain.layout.shape)).astype(np.float32)
 
 
-def run(cfg: StagesConfig) -> dict[str, float]:
+def run(cfg: StagesConfig) -> dict[str, tuple[float, float]]:
+    """Stage -> (median µs called back to back, median µs after an idle gap of IDLE_S)."""
     served = models.load_all(cfg.artifacts)
     engine = Engine(served, verify=verify)
     servicer = NudgeServicer(4 << 20)
@@ -103,35 +106,39 @@ def run(cfg: StagesConfig) -> dict[str, float]:
     n = cfg.calls
     batch = np.repeat(x[None], BATCH, 0)
     batch_results = engine.adjust_batch(s, batch, [cfg.feedback])
-    figures = {
-        "request bytes -> AdjustRequest": median_us(lambda: pb.AdjustRequest.FromString(wire_bytes), n),
-        "Tensor -> array (nudge.wire.to_array)": median_us(
-            lambda: wire.to_array(request.trajectory, "t", s.domain.layout.shape), n),
-        "trajectory check (layout bounds, NaN)": median_us(lambda: s.trajectory(x), n),
-        "feedback text -> label + vector (cached)": median_us(lambda: s.feedback(cfg.feedback), n),
-        "E_tau graph (onnxruntime)": median_us(lambda: s.model.trajectory_encoder(x[None]), n),
-        "D_tau graph (onnxruntime)": median_us(lambda: s.model.trajectory_decoder(point + fb.vector), n),
-        "engine.adjust (all of the above but parsing)": median_us(lambda: engine.adjust(s, x, cfg.feedback), n),
-        "AdjustResponse build": median_us(lambda: messages.adjust_response(adjusted, False), n),
-        "AdjustResponse -> bytes": median_us(response.SerializeToString, n),
-        "servicer.Adjust (request object -> response object)": median_us(lambda: servicer.Adjust(request, ctx), n),
-        "whole path bytes -> bytes": median_us(in_process_adjust(servicer, request), n),
-        # the same path as a server runs it between calls: the CPU idled, or other work evicted the caches
-        f"whole path, after an idle gap of {IDLE_S * 1e3:g} ms": median_us(
-            in_process_adjust(servicer, request), max(10, n // 20), lambda: time.sleep(IDLE_S)),
-        f"whole path, after a {SWEEP_BYTES >> 20} MB cache sweep": median_us(
-            in_process_adjust(servicer, request), max(10, n // 20), (lambda junk: lambda: junk.sum())(
-                np.ones(SWEEP_BYTES // 8))),
-        "Echo bytes -> bytes, for reference": median_us(
-            lambda: servicer.Echo(pb.EchoRequest.FromString(b""), ctx).SerializeToString(), n),
-        f"engine.adjust_batch, {BATCH} trajectories": median_us(
-            lambda: engine.adjust_batch(s, batch, [cfg.feedback]), max(10, n // 50)),
-        f"AdjustResponse build, {BATCH} items": median_us(
+    sweep = (lambda junk: lambda: junk.sum())(np.ones(SWEEP_BYTES // 8))
+    # name -> (function, timed calls, untimed work before each call)
+    stages = {
+        "request bytes -> AdjustRequest": (lambda: pb.AdjustRequest.FromString(wire_bytes), n, None),
+        "Tensor -> array (nudge.wire.to_array)": (
+            lambda: wire.to_array(request.trajectory, "t", s.domain.layout.shape), n, None),
+        "trajectory check (layout bounds, NaN)": (lambda: s.trajectory(x), n, None),
+        "feedback text -> label + vector (cached)": (lambda: s.feedback(cfg.feedback), n, None),
+        "E_tau graph (onnxruntime)": (lambda: s.model.trajectory_encoder(x[None]), n, None),
+        "D_tau graph (onnxruntime)": (lambda: s.model.trajectory_decoder(point + fb.vector), n, None),
+        "engine.adjust (all of the above but parsing)": (lambda: engine.adjust(s, x, cfg.feedback), n, None),
+        "AdjustResponse build": (lambda: messages.adjust_response(adjusted, False), n, None),
+        "AdjustResponse -> bytes": (response.SerializeToString, n, None),
+        "servicer.Adjust (request object -> response object)": (lambda: servicer.Adjust(request, ctx), n, None),
+        "whole path bytes -> bytes": (in_process_adjust(servicer, request), n, None),
+        # the same path after other work evicted the caches (gRPC's own, the client's)
+        f"whole path, after a {SWEEP_BYTES >> 20} MB cache sweep": (
+            in_process_adjust(servicer, request), max(10, n // 20), sweep),
+        "Echo bytes -> bytes, for reference": (
+            lambda: servicer.Echo(pb.EchoRequest.FromString(b""), ctx).SerializeToString(), n, None),
+        f"engine.adjust_batch, {BATCH} trajectories": (
+            lambda: engine.adjust_batch(s, batch, [cfg.feedback]), max(10, n // 50), None),
+        f"AdjustResponse build, {BATCH} items": (
             lambda: messages.batch(pb.AdjustResponse(), batch_results, messages.adjust_response, False),
-            max(10, n // 50)),
-        "verified engine.adjust (reacher tracking)": median_us(
-            lambda: engine.adjust(s, x, cfg.feedback, verify=True), max(10, n // 50)),
+            max(10, n // 50), None),
+        "verified engine.adjust (reacher tracking)": (
+            lambda: engine.adjust(s, x, cfg.feedback, verify=True), max(10, n // 50), None),
     }
+    figures = {}
+    for name, (fn, calls, before) in stages.items():
+        # what a server's call meets between two calls: the CPU idled (a 2 ms sleep before each call)
+        idle = (lambda b: lambda: (b(), time.sleep(IDLE_S)))(before) if before else (lambda: time.sleep(IDLE_S))
+        figures[name] = (median_us(fn, calls, before), median_us(fn, max(10, calls // 20), idle))
     return figures
 
 
@@ -151,8 +158,9 @@ def main(argv=None) -> None:
     load = os.getloadavg()[0]
     figures = run(cfg)
     width = max(map(len, figures))
-    for name, us in figures.items():
-        print(f"{name:<{width}}  {us:9.1f} us")
+    print(f"{'stage':<{width}}  {'back to back':>12}  {f'after {IDLE_S * 1e3:g} ms idle':>16}")
+    for name, (hot, idle) in figures.items():
+        print(f"{name:<{width}}  {hot:9.1f} us  {idle:13.1f} us")
     print(f"medians of {cfg.calls} calls per stage; mmap threshold {cfg.mmap_threshold or 'glibc default'}; "
           f"1-min load average {load:.2f} before, "
           f"{os.getloadavg()[0]:.2f} after, on {os.cpu_count()} CPUs")
