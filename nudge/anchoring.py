@@ -49,8 +49,9 @@ class Operator:
     # (S,) whether each column is a rate field
     is_rate: tuple[bool, ...]
     # (T*S, T*S): the whole map on a flattened (t, s) row, change_flat @ flat = anchored change_flat (zeros
-    # where a column does not feed another): one matrix product per call, where gathering the source columns,
-    # two products and a select were ~5 numpy calls, each ~20 us when a server's call finds the caches cold
+    # where a column does not feed another): one matrix product per call instead of a column gather, two
+    # products and a select; numpy calls are what a server's call pays for when it finds the caches cold
+    # (one Adjust's anchoring after a 2 ms idle gap: 129 -> 62 us)
     flat: np.ndarray
 
 

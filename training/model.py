@@ -55,7 +55,7 @@ class Standardizer(nn.Module):
     # The exported graphs use these two: the same values as normalize(x).flatten(1) and
     # denormalize(z.reshape(b, length, S)).flatten(1), but onnxruntime broadcasts a (length*S,) row over the
     # batch in one vectorised span, where a last dimension of S=4 (or 2) costs a loop per state: on a batch
-    # of 64 reacher trajectories each Sub/Div/Mul/Add took 35-110 us that way (tools/profile_graphs.py).
+    # of 64 reacher trajectories each Sub/Div/Mul/Add took 33-113 us that way, 4-9 us now (tools/profile_graphs.py).
 
     def normalize_rows(self, x: torch.Tensor, length: int) -> torch.Tensor:
         """(b, length, S) physical -> (b, length*S) standardised (``length`` static: a traced x.shape would
