@@ -18,6 +18,7 @@ verification and for training's evaluations.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -49,15 +50,24 @@ class Judgement:
 
 def judge(domain: Domain, change: np.ndarray, label: Label, scale: float = 1.0) -> Judgement:
     """Judge the (2,) ``change`` of the final position (plane units) against ``label`` times ``scale``."""
-    change = np.asarray(change, np.float64)
-    asked = domain.direction_of(label)
-    asked_len = float(np.linalg.norm(asked))
+    # plain floats: two numbers each, and every verification judges (numpy calls on 2-vectors cost more
+    # than their arithmetic, most of all when a server's call finds the caches cold)
+    cx, cy = np.asarray(change, np.float64).tolist()
+    ax, ay, asked_len = _asked(domain, tuple(label))
     if asked_len == 0.0 or scale == 0.0:
-        ok = domain.label_of_displacement(change) == domain.label_of_displacement(np.zeros(2))
+        ok = domain.label_of_displacement(np.array([cx, cy])) == domain.label_of_displacement(np.zeros(2))
         return Judgement(ok, np.zeros(2), None, 0.0, 0.0)
-    direction = asked / asked_len * math.copysign(1.0, scale)
-    size = float(np.linalg.norm(change))
-    along = float(change @ direction)
+    sign = math.copysign(1.0, scale)
+    dx, dy = ax / asked_len * sign, ay / asked_len * sign
+    size = math.hypot(cx, cy)
+    along = cx * dx + cy * dy
     angle = math.degrees(math.acos(max(-1.0, min(1.0, along / size)))) if size > 0 else 180.0
     least = MIN_MOVE_FRACTION * min(abs(scale), 1.0) * asked_len
-    return Judgement(angle <= ANGLE_THRESHOLD_DEG and along >= least, direction, angle, along, least)
+    return Judgement(angle <= ANGLE_THRESHOLD_DEG and along >= least, np.array([dx, dy]), angle, along, least)
+
+
+@functools.lru_cache(maxsize=None)
+def _asked(domain: Domain, label: Label) -> tuple[float, float, float]:
+    """``domain.direction_of(label)`` as floats, and its length (a domain has a few dozen labels)."""
+    ax, ay = np.asarray(domain.direction_of(label), np.float64).tolist()
+    return ax, ay, math.hypot(ax, ay)

@@ -58,7 +58,7 @@ class Verification:
 
 def _describe(domain: Domain, change: np.ndarray, label: Label, scale: float, j: Judgement) -> str:
     """The judgement in words, distances in the domain's display unit."""
-    moved = f"moved {domain.display(float(np.linalg.norm(change)))}"
+    moved = f"moved {domain.display(math.hypot(*np.asarray(change, np.float64).tolist()))}"
     name = f"'{domain.render(label)}'" + ("" if scale == 1.0 else f" at λ = {scale:g}")
     if j.angle_deg is None:
         return f"{moved} for {name} ({'no change' if j.ok else 'too far to count as none'})"

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import math
 import threading
 
 import numpy as np
@@ -148,6 +149,21 @@ class Reacher(Domain):
     def plane_path(self, trajectories: np.ndarray) -> np.ndarray:
         t = np.asarray(trajectories)
         return fingertip(t[..., self.layout.column("theta1")], t[..., self.layout.column("theta2")])
+
+    def final_position(self, trajectories: np.ndarray) -> np.ndarray:
+        """As :meth:`Domain.final_position`; one (T, S) trajectory (each verification asks twice) in plain
+        floats: the same float64 operations in the same order as :func:`fingertip`, so the same values
+        (a test checks numpy's cos and sin against math's here), in 1 numpy call instead of ~15."""
+        t = np.asarray(trajectories)
+        if t.ndim != 2:
+            return super().final_position(t)
+        t1, t2 = float(t[-1, self._theta[0]]), float(t[-1, self._theta[1]])
+        return np.array([LINK0 * math.cos(t1) + LINK1 * math.cos(t1 + t2),
+                         LINK0 * math.sin(t1) + LINK1 * math.sin(t1 + t2)])
+
+    @functools.cached_property
+    def _theta(self) -> tuple[int, int]:
+        return self.layout.column("theta1"), self.layout.column("theta2")
 
     def workspace(self) -> np.ndarray:
         """The disk the fingertip can reach: radius LINK0 + LINK1 around the shoulder."""

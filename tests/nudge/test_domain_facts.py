@@ -62,3 +62,17 @@ def test_every_domain_states_its_facts(name):
     for attr in ("plane_point", "plane_unit", "display_unit", "executed_as", "rmse_unit"):
         assert isinstance(getattr(d, attr), str) and getattr(d, attr)
     assert d.display_scale > 0 and d.rmse_scale > 0
+
+
+def test_reacher_final_position_of_one_trajectory_is_the_array_paths():
+    """The plain-float path for one trajectory gives numpy's values bit for bit (numpy's float64 cos and
+    sin agree with libm's on this platform; if they ever do not, this fails)."""
+    from nudge.domains import get_domain
+
+    reacher = get_domain("reacher")
+    rng = np.random.default_rng(5)
+    batch = rng.uniform(-3.2, 3.2, size=(500, *reacher.layout.shape)).astype(np.float32)
+    together = reacher.final_position(batch)
+    alone = np.stack([reacher.final_position(t) for t in batch])
+    assert alone.dtype == together.dtype == np.float64
+    np.testing.assert_array_equal(alone, together)
