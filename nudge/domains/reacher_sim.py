@@ -281,7 +281,8 @@ def desired_array(desired) -> np.ndarray:
 def feed_forward(q_d: np.ndarray, v_d: np.ndarray) -> np.ndarray:
     """(..., T-1, 2) ``base``: step t's commanded acceleration is a = base[t] - KP q - KD v (feed-forward plus
     PD), and base holds the part that depends only on the desired angles and velocities q_d, v_d (..., T, 2)."""
-    return np.diff(v_d, axis=-2) / DT + KP * q_d[..., :-1, :] + KD * v_d[..., :-1, :]
+    # v_d[1:] - v_d[:-1] is np.diff(v_d, axis=-2) without its Python-level wrapper (one call per tracking)
+    return (v_d[..., 1:, :] - v_d[..., :-1, :]) / DT + KP * q_d[..., :-1, :] + KD * v_d[..., :-1, :]
 
 
 def track(sim: ReacherSim, desired, action_noise=None) -> Tracking:

@@ -62,5 +62,6 @@ class SingleTracker:
         states = np.empty(REACHER.layout.shape, np.float32)
         states[:, sim._sq], states[:, sim._sv] = angles, rates
         actions = np.clip(raw, self.dynamics.low, self.dynamics.high).astype(np.float32)
-        rmse = math.sqrt(float(np.mean((angles - q_d) ** 2)))
+        err = angles - q_d
+        rmse = math.sqrt(float((err * err).sum()) / err.size)  # np.mean's sum and division, without its wrapper
         return Tracking(states, actions, rmse, sim.fingertip_at(angles[-1]))
