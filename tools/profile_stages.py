@@ -131,6 +131,8 @@ def run(cfg: StagesConfig) -> dict[str, tuple[float, float]]:
         f"AdjustResponse build, {BATCH} items": (
             lambda: messages.batch(pb.AdjustResponse(), batch_results, messages.adjust_response, False),
             max(10, n // 50), None),
+        "verification alone (track + judge, service.verify)": (
+            lambda: verify(s.domain, x, adjusted.trajectory, adjusted.feedback.label), max(10, n // 50), None),
         "verified engine.adjust (reacher tracking)": (
             lambda: engine.adjust(s, x, cfg.feedback, verify=True), max(10, n // 50), None),
     }
