@@ -68,6 +68,7 @@ def judge(domain: Domain, change: np.ndarray, label: Label, scale: float = 1.0) 
 
 @functools.lru_cache(maxsize=None)
 def _asked(domain: Domain, label: Label) -> tuple[float, float, float]:
-    """``domain.direction_of(label)`` as floats, and its length (a domain has a few dozen labels)."""
+    """``domain.direction_of(label)`` as floats, and its length (bounded by the labels: 9 for reacher, 3600
+    for nav2d, three floats each)."""
     ax, ay = np.asarray(domain.direction_of(label), np.float64).tolist()
     return ax, ay, math.hypot(ax, ay)
