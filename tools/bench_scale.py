@@ -14,8 +14,10 @@ so that a noisy moment hits every server alike:
 2. throughput with 8 calls in flight on one channel: bare Echo, nudge Echo, nudge Adjust, each with the CPU
    time the client and the server spent per call (on shared CPUs their sums bound the ratios);
 3. Adjust throughput with 16 in flight spread over 8 connections, 1 worker vs 2 workers (each unpinned and
-   pinned), with the CPU time the client (this process) and the servers spent per call: where the client
-   shares the machine's CPUs, ``CPUs / (client + server)`` calls per second is the most 2 workers can reach;
+   pinned), from two load generators: grpc's synchronous stubs with futures (as in the other figures) and a
+   grpc.aio client, which spends less CPU per call. With each, the CPU time the client (this process) and
+   the servers spent per call: where the client shares the machine's CPUs, ``CPUs / (client + server)``
+   calls per second is the most 2 workers can reach;
 4. a batch of 64 trajectories in one Adjust vs 64 single Adjusts: trajectories per second;
 5. verified Adjust p50 and verified Extrapolate of 64 lambdas p50.
 
@@ -34,10 +36,13 @@ if __package__ in (None, ""):
     prepare(__file__)
 
 import argparse
+import asyncio
 import json
 import os
 import statistics
 import tempfile
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import grpc
@@ -115,13 +120,45 @@ def own_cpu_seconds() -> float:
     return t.user + t.system
 
 
-def accounted(start, n: int, in_flight: int, server_pids: list[int]) -> dict:
-    """timing.throughput plus the CPU each side spent per call: on a machine where the load generator shares
-    the cores, ``cores / (client + server)`` calls per second is the most any number of workers can serve."""
+def accounted(run: Callable[[], float], n: int, server_pids: list[int]) -> dict:
+    """``run()`` (n calls -> calls per second) plus the CPU each side spent per call: on a machine where the
+    load generator shares the cores, ``cores / (client + server)`` calls per second is the most any number of
+    workers can serve."""
     c0, s0 = own_cpu_seconds(), cpu_seconds(server_pids)
-    rate = timing.throughput(start, n, in_flight)
+    rate = run()
     return {"per_s": rate, "client_cpu_us": (own_cpu_seconds() - c0) / n * 1e6,
             "server_cpu_us": (cpu_seconds(server_pids) - s0) / n * 1e6}
+
+
+def aio_throughput(target: str, method: str, request, n: int, in_flight: int, connections: int) -> float:
+    """Calls per second for ``n`` calls of ``method`` with ``in_flight`` outstanding, spread over
+    ``connections`` grpc.aio channels with a connection each: a load generator on one event loop, which
+    spends less CPU per call than grpc's synchronous stubs with futures (their callbacks hop threads)."""
+
+    async def drive() -> float:
+        chans = [grpc.aio.insecure_channel(target, options=[("grpc.use_local_subchannel_pool", 1)])
+                 for _ in range(connections)]
+        try:
+            calls = [getattr(nudge_pb2_grpc.NudgeStub(c), method) for c in chans]
+            for call in calls:  # every connection open before the clock starts
+                await call(request, timeout=30)
+            left = n
+
+            async def caller(k: int) -> None:
+                nonlocal left
+                call = calls[k % len(calls)]
+                while left > 0:
+                    left -= 1  # one event loop: no other caller runs between the test and the decrement
+                    await call(request, timeout=30)
+
+            t0 = time.perf_counter()
+            await asyncio.gather(*(caller(k) for k in range(in_flight)))
+            return n / (time.perf_counter() - t0)
+        finally:
+            for c in chans:
+                await c.close()
+
+    return asyncio.run(drive())
 
 
 def channels(target: str, n: int) -> list[grpc.Channel]:
@@ -184,20 +221,22 @@ def run(cfg: ScaleConfig) -> dict:
                 r: dict = {}
                 lat = timing.sequential(seq, cfg.calls)
                 r["p50_us"] = {k: float(np.median(v)) * 1e6 for k, v in lat.items()}
-                eight = {"bare/Echo": accounted(lambda: stubs["bare"].Echo.future(echo, timeout=30), 2 * cfg.calls,
-                                                8, pids["bare"])}
+                calls8 = 2 * cfg.calls
+                eight = {"bare/Echo": accounted(lambda: timing.throughput(
+                    lambda: stubs["bare"].Echo.future(echo, timeout=30), calls8, 8), calls8, pids["bare"])}
                 for n in nudges:
                     st = stubs[n]
-                    eight[f"{n}/Echo"] = accounted(lambda: st.Echo.future(echo, timeout=30), 2 * cfg.calls, 8, pids[n])
-                    eight[f"{n}/Adjust"] = accounted(lambda: st.Adjust.future(adjust, timeout=30), 2 * cfg.calls, 8,
-                                                     pids[n])
+                    for method, req in (("Echo", echo), ("Adjust", adjust)):
+                        future = getattr(st, method).future
+                        eight[f"{n}/{method}"] = accounted(lambda: timing.throughput(
+                            lambda: future(req, timeout=30), calls8, 8), calls8, pids[n])
                 r["throughput_8"] = {k: v["per_s"] for k, v in eight.items()}
                 r["cpu_8_us"] = {k: {c: v[c] for c in ("client_cpu_us", "server_cpu_us")} for k, v in eight.items()}
-                sixteen = {n: accounted(spread(multi[n], "Adjust", adjust), 2 * cfg.calls, 16, pids[n])
-                           for n in WORKER_SETS}
-                r["throughput_16_workers"] = {n: v["per_s"] for n, v in sixteen.items()}
-                r["cpu_16_us"] = {n: {k: v[k] for k in ("client_cpu_us", "server_cpu_us")}
-                                  for n, v in sixteen.items()}
+                # 16 in flight over 8 connections, from each load generator
+                loaders = {"futures": lambda n: timing.throughput(spread(multi[n], "Adjust", adjust), calls8, 16),
+                           "aio": lambda n: aio_throughput(servers[n].target, "Adjust", adjust, calls8, 16, 8)}
+                r["workers_16"] = {client: {n: accounted(lambda: load(n), calls8, pids[n]) for n in WORKER_SETS}
+                                   for client, load in loaders.items()}
                 singles = timing.per_call(lambda: stubs["nudge"].Adjust(adjust, timeout=10), max(20, cfg.calls // 10))
                 batched = timing.per_call(lambda: stubs["nudge"].Adjust(batch, timeout=30), max(5, cfg.calls // 50))
                 r["batch"] = {"single_per_s": 1 / float(np.median(singles)),
@@ -227,15 +266,14 @@ def ratios(r: dict, nudges: list[str]) -> dict:
         r[f"{n}_adjust_p50_x_bare"] = p[f"{n}/Adjust"] / p["bare/Echo"]
         r[f"{n}_adjust_throughput_x_bare"] = t[f"{n}/Adjust"] / t["bare/Echo"]
         r[f"{n}_echo_throughput_x_bare"] = t[f"{n}/Echo"] / t["bare/Echo"]
-    w = r["throughput_16_workers"]
-    r["workers2_x_workers1"] = w["nudge2"] / w["nudge"]
-    r["workers2_pinned_x_workers1_pinned"] = w["nudge2_pinned"] / w["nudge_pinned"]
     r["batch64_x_single"] = r["batch"]["batch_trajectories_per_s"] / r["batch"]["single_per_s"]
-    cpu = r["cpu_16_us"]["nudge2"]
-    # the most 2 workers can serve when the client's CPU comes out of the same cores, against 1 worker's rate
-    spent = cpu["client_cpu_us"] + cpu["server_cpu_us"]  # 0 only when a run is shorter than the clock's tick
-    r["workers2_cpu_bound_per_s"] = (os.cpu_count() or 1) * 1e6 / spent if spent else float("nan")
-    r["workers2_cpu_bound_x_workers1"] = r["workers2_cpu_bound_per_s"] / w["nudge"]
+    for client, w in r["workers_16"].items():
+        r[f"workers2_x_workers1_{client}"] = w["nudge2"]["per_s"] / w["nudge"]["per_s"]
+        r[f"workers2_pinned_x_workers1_pinned_{client}"] = w["nudge2_pinned"]["per_s"] / w["nudge_pinned"]["per_s"]
+        # the most 2 workers can serve when the client's CPU comes out of the same cores, against 1 worker's
+        spent = w["nudge2"]["client_cpu_us"] + w["nudge2"]["server_cpu_us"]  # 0 only below the clock's tick
+        bound = (os.cpu_count() or 1) * 1e6 / spent if spent else float("nan")
+        r[f"workers2_cpu_bound_x_workers1_{client}"] = bound / w["nudge"]["per_s"]
     return r
 
 
@@ -265,18 +303,20 @@ def table(f: dict) -> str:
     rows += [(f"  CPU per call, 8 in flight, {k}: client / server (us)",
               f"{c8[k]['client_cpu_us']:.0f} / {c8[k]['server_cpu_us']:.0f}", "")
              for k in ("bare/Echo", "nudge/Echo", "nudge/Adjust")]
-    w = m["throughput_16_workers"]
-    rows += [("Adjust throughput, 16 in flight, 8 conns: 1 worker (/s)", f"{w['nudge']:.0f}", ""),
-             ("  same, 2 workers (/s)", f"{w['nudge2']:.0f}", f"{m['workers2_x_workers1']:.2f}x 1 worker"),
-             ("  same, 1 worker with --pin-cpus (/s)", f"{w['nudge_pinned']:.0f}", ""),
-             ("  same, 2 workers with --pin-cpus (/s)", f"{w['nudge2_pinned']:.0f}",
-              f"{m['workers2_pinned_x_workers1_pinned']:.2f}x 1 pinned worker"),
-             *[(f"  CPU per call, {label}: client / server (us)",
-                f"{m['cpu_16_us'][n]['client_cpu_us']:.0f} / {m['cpu_16_us'][n]['server_cpu_us']:.0f}", "")
-               for n, label in (("nudge", "1 worker"), ("nudge2", "2 workers"))],
-             (f"  most {os.cpu_count()} CPUs allow 2 workers with this client (/s)",
-              f"{m['workers2_cpu_bound_per_s']:.0f}", f"{m['workers2_cpu_bound_x_workers1']:.2f}x 1 worker"),
-             ("single Adjust, trajectories/s", f"{m['batch']['single_per_s']:.0f}", ""),
+    rows += [("Adjust throughput, 16 in flight over 8 connections", "", "")]
+    for client, label in (("futures", "grpc sync stubs + futures"), ("aio", "grpc.aio client")):
+        w = m["workers_16"][client]
+        cpu = [f"{w[n]['client_cpu_us']:.0f} / {w[n]['server_cpu_us']:.0f}" for n in ("nudge", "nudge2")]
+        rows += [(f"  {label}: 1 worker (/s)", f"{w['nudge']['per_s']:.0f}", ""),
+                 (f"  {label}: 2 workers (/s)", f"{w['nudge2']['per_s']:.0f}",
+                  f"{m['workers2_x_workers1_' + client]:.2f}x 1 worker"),
+                 (f"  {label}: 1 / 2 workers with --pin-cpus (/s)",
+                  f"{w['nudge_pinned']['per_s']:.0f} / {w['nudge2_pinned']['per_s']:.0f}",
+                  f"{m['workers2_pinned_x_workers1_pinned_' + client]:.2f}x"),
+                 (f"  {label}: CPU per call, client / server, 1 | 2 workers (us)", " | ".join(cpu), ""),
+                 (f"  {label}: most {os.cpu_count()} CPUs allow 2 workers", "",
+                  f"{m['workers2_cpu_bound_x_workers1_' + client]:.2f}x 1 worker")]
+    rows += [("single Adjust, trajectories/s", f"{m['batch']['single_per_s']:.0f}", ""),
              (f"batch of {BATCH} in one Adjust, trajectories/s", f"{m['batch']['batch_trajectories_per_s']:.0f}",
               f"{m['batch64_x_single']:.1f}x single")]
     for n in names:

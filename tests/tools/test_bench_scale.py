@@ -18,18 +18,20 @@ def test_bench_scale_smoke(artifacts, tmp_path):
     f = json.loads(r.stdout)
     m = f["median"]
     for key in ("nudge_echo_p50_x_bare", "nudge_adjust_p50_x_bare", "nudge_adjust_throughput_x_bare",
-                "workers2_x_workers1", "batch64_x_single"):
+                "workers2_x_workers1_futures", "workers2_x_workers1_aio", "batch64_x_single"):
         assert m[key] > 0, key
     assert m["verified_adjust_ms"]["nudge"] > 0 and m["verified_extrapolate_64_ms"]["nudge"] > 0
     assert set(f["cold_start_s"]) == {"bare", "nudge", "nudge_logged", "nudge_pinned", "nudge2", "nudge2_pinned"}
     assert len(f["rss_mb"]["nudge2"]) == len(f["rss_mb"]["nudge2_pinned"]) == 2  # one figure per worker process
-    assert m["nudge_pinned_adjust_throughput_x_bare"] > 0 and m["workers2_pinned_x_workers1_pinned"] > 0
-    # the CPU each side spent per call at 16 in flight, and the bound it sets on 2 workers sharing the cores
-    assert set(m["cpu_16_us"]) == {"nudge", "nudge2", "nudge_pinned", "nudge2_pinned"}
-    assert all(v["client_cpu_us"] >= 0 and v["server_cpu_us"] >= 0 for v in m["cpu_16_us"].values())
-    assert "workers2_cpu_bound_x_workers1" in m
+    assert m["nudge_pinned_adjust_throughput_x_bare"] > 0 and m["workers2_pinned_x_workers1_pinned_aio"] > 0
+    # each load generator's 16-in-flight rates, the CPU each side spent per call, and the bound on 2 workers
+    for client in ("futures", "aio"):
+        w = m["workers_16"][client]
+        assert set(w) == {"nudge", "nudge2", "nudge_pinned", "nudge2_pinned"}
+        assert all(v["per_s"] > 0 and v["client_cpu_us"] >= 0 and v["server_cpu_us"] >= 0 for v in w.values())
+        assert f"workers2_cpu_bound_x_workers1_{client}" in m
     assert {"bare/Echo", "nudge/Echo", "nudge/Adjust"} <= set(m["cpu_8_us"])
     from tools.bench_scale import table
 
     text = table(f)
-    assert "2 workers" in text and "batch of 64" in text and "x bare" in text and "CPUs allow 2 workers" in text
+    assert "2 workers" in text and "batch of 64" in text and "x bare" in text and "CPUs allow 2 workers" in text and "grpc.aio client" in text
