@@ -6,7 +6,7 @@
 
 Starts, each in its own process on a free loopback port: a bare grpc-python echo server
 (:mod:`tools.bare_echo`), nudge with ``--workers 1`` (without and with its call log, and with
-``--pin-cpus``) and nudge with ``--workers 2`` (unpinned and pinned), and the baseline checkout's
+``--pin-cpus``) and nudge with ``--workers 2 --no-call-log`` (unpinned and pinned), and the baseline checkout's
 ``python -m service`` with its default flags, when given. Then, ``--repeats`` times, interleaved
 so that a noisy moment hits every server alike:
 
@@ -195,9 +195,10 @@ def run(cfg: ScaleConfig) -> dict:
                    "nudge_logged": ServerProcess(cfg.artifacts, Path(tmp) / "nl", workers=1),
                    "nudge_pinned": ServerProcess(cfg.artifacts, Path(tmp) / "np", workers=1,
                                                  extra_args=("--no-call-log", "--pin-cpus")),
-                   "nudge2": ServerProcess(cfg.artifacts, Path(tmp) / "n2", workers=2),
+                   # as the 1-worker servers they are compared with: without the call log
+                   "nudge2": ServerProcess(cfg.artifacts, Path(tmp) / "n2", workers=2, extra_args=("--no-call-log",)),
                    "nudge2_pinned": ServerProcess(cfg.artifacts, Path(tmp) / "n2p", workers=2,
-                                                  extra_args=("--pin-cpus",))}
+                                                  extra_args=("--no-call-log", "--pin-cpus"))}
         if cfg.baseline_root is not None:
             servers["baseline"] = ServerProcess(cfg.artifacts, Path(tmp) / "m", workers=None, root=cfg.baseline_root)
         try:
@@ -329,7 +330,7 @@ def table(f: dict) -> str:
     w0 = max(len(r[0]) for r in rows)
     lines = [f"{r[0].ljust(w0)}  {r[1]:>10}  {r[2]}" for r in rows]
     lines.append(f"medians of {len(f['runs'])} interleaved repeats; nudge = --workers 1 --no-call-log, "
-                 f"nudge_logged = --workers 1 with the call log, nudge_pinned = nudge with --pin-cpus; 1-min load average {f['load_average_1min']:.2f} "
+                 f"nudge_logged = --workers 1 with the call log, nudge_pinned = nudge with --pin-cpus, nudge2 = --workers 2 --no-call-log; 1-min load average {f['load_average_1min']:.2f} "
                  f"on {os.cpu_count()} CPUs")
     return "\n".join(lines)
 
