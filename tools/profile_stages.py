@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from nudge import wire
+from nudge.anchoring import anchor
 from nudge.domains import get_domain
 from nudge.v1 import nudge_pb2 as pb
 from service import models
@@ -99,6 +100,7 @@ def run(cfg: StagesConfig) -> dict[str, tuple[float, float]]:
     request = pb.AdjustRequest(trajectory=wire.to_tensor(x), feedback=cfg.feedback)
     wire_bytes = request.SerializeToString()
     point = s.model.trajectory_encoder(x[None])
+    recon = s.model.trajectory_decoder(np.concatenate([point, point + s.feedback(cfg.feedback).vector]))
     fb = s.feedback(cfg.feedback)
     adjusted = engine.adjust(s, x, cfg.feedback)
     ctx = InProcessContext()
@@ -114,6 +116,8 @@ def run(cfg: StagesConfig) -> dict[str, tuple[float, float]]:
             lambda: wire.to_array(request.trajectory, "t", s.domain.layout.shape), n, None),
         "trajectory check (layout bounds, NaN)": (lambda: s.trajectory(x), n, None),
         "feedback text -> label + vector (cached)": (lambda: s.feedback(cfg.feedback), n, None),
+        "anchoring (nudge.anchoring.anchor)": (
+            lambda: anchor(s.domain.layout, x, recon[0], recon[1:]), n, None),
         "E_tau graph (onnxruntime)": (lambda: s.model.trajectory_encoder(x[None]), n, None),
         "D_tau graph (onnxruntime)": (lambda: s.model.trajectory_decoder(point + fb.vector), n, None),
         "engine.adjust (all of the above but parsing)": (lambda: engine.adjust(s, x, cfg.feedback), n, None),

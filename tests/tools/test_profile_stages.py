@@ -10,7 +10,7 @@ def test_profile_stages_smoke(artifacts, capsys):
     lines = capsys.readouterr().out.splitlines()
     timed = [line for line in lines if line.endswith(" us")]
     # each stage: back to back, and after an idle gap
-    assert len(timed) == 17 and all(float(line.split()[-2]) > 0 and float(line.split()[-4]) > 0 for line in timed)
+    assert len(timed) == 18 and all(float(line.split()[-2]) > 0 and float(line.split()[-4]) > 0 for line in timed)
     text = "\n".join(timed)
     assert "whole path bytes -> bytes" in text and "cache sweep" in text and "after 2 ms idle" in lines[0]
 
