@@ -51,7 +51,8 @@ class Operator:
     # (T*S, T*S): the whole map on a flattened (t, s) row, change_flat @ flat = anchored change_flat (zeros
     # where a column does not feed another): one matrix product per call instead of a column gather, two
     # products and a select; numpy calls are what a server's call pays for when it finds the caches cold
-    # (one Adjust's anchoring after a 2 ms idle gap: 129 -> 62 us)
+    # (one Adjust's anchoring after a 2 ms idle gap: 89-106 -> 61-77 us; back to back ~10 us either way;
+    # tools/profile_stages.py)
     flat: np.ndarray
 
 
