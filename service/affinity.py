@@ -2,10 +2,10 @@
 
 Why: between two calls a worker's core idles or runs gRPC and the clients, and a worker that the scheduler
 moves to the other core finds none of its models in that core's caches. Measured on the 2-core development
-machine by ``tools/bench_scale.py`` (a pinned server beside the same server unpinned, medians of 5
-interleaved repeats, two runs; docs/scale.md): Adjust p50 1.80-1.84x vs 2.01-2.03x a bare echo's, Echo
-throughput at 8 in flight 0.96x vs 0.67-0.84x, Adjust throughput 0.32-0.39x vs 0.28-0.32x, verified
-Adjust p50 1.70-1.90 vs 2.32-2.33 ms.
+machine by ``tools/bench_scale.py`` (a pinned server beside the same server unpinned; the runs are in
+docs/scale.md, summarized in docs/deploy.md): lower Adjust and verified-Adjust p50 in every run (last four
+runs: 1.64-1.73x vs 1.82-1.86x a bare echo's, 1.26-1.49 vs 1.44-1.89 ms), Adjust throughput higher in
+earlier runs and not in the last four.
 
 Off by default: on a node shared with other work (a Kubernetes pod with a CPU limit but no exclusive
 cores) a pinned worker cannot move away from a core that something else keeps busy. With the kubelet's

@@ -148,7 +148,8 @@ class Reacher(Domain):
 
     def plane_path(self, trajectories: np.ndarray) -> np.ndarray:
         t = np.asarray(trajectories)
-        return fingertip(t[..., self.layout.column("theta1")], t[..., self.layout.column("theta2")])
+        theta1, theta2 = self._theta
+        return fingertip(t[..., theta1], t[..., theta2])
 
     def final_position(self, trajectories: np.ndarray) -> np.ndarray:
         """As :meth:`Domain.final_position`; one (T, S) trajectory (each verification asks twice) in plain
@@ -163,6 +164,7 @@ class Reacher(Domain):
 
     @functools.cached_property
     def _theta(self) -> tuple[int, int]:
+        """The columns of theta1 and theta2, looked up by name once."""
         return self.layout.column("theta1"), self.layout.column("theta2")
 
     def workspace(self) -> np.ndarray:
