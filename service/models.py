@@ -18,7 +18,7 @@ import numpy as np
 import onnxruntime as ort
 
 from nudge import manifest as mf
-from nudge import text_manifest as tm
+from nudge.text import manifest as tm
 from nudge.familiarity import FAMILIARITY, Calibration
 from nudge.domains import DOMAINS, Domain, get_domain
 from nudge.errors import ArtifactError
@@ -122,7 +122,7 @@ def load_all(artifacts: Path) -> dict[str, DomainModel]:
     if not artifacts.is_dir():
         raise ArtifactError(f"artifacts directory {artifacts} does not exist; run the training pipeline first (see README)")
     # a directory counts when it holds a manifest or is named for a domain (then a missing manifest is an error)
-    # the sentence encoder's directory (artifacts/text/) is no domain: service.text_encoder loads it
+    # the sentence encoder's directory (artifacts/text/) is no domain: nudge.text.encoder loads it
     dirs = sorted(p for p in artifacts.iterdir() if p.is_dir() and p.name != tm.DIRECTORY
                   and ((p / mf.MANIFEST).exists() or p.name in DOMAINS))
     if not dirs:

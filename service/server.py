@@ -28,8 +28,9 @@ from grpc_health.v1 import _async as health_async
 from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from nudge.errors import NudgeError
+from nudge.text import encoder as text_encoder
 from nudge.v1 import nudge_pb2, nudge_pb2_grpc
-from service import auth, limits, metrics, models, text_encoder
+from service import auth, limits, metrics, models
 from service.config import ServerConfig
 from service.engine import Engine, Limits
 from service.recording.deferred import DeferredRecorder
@@ -189,7 +190,7 @@ class Server:
     def _load(self) -> Engine:
         c = self.config
         served = models.load_all(c.artifacts)
-        encoder = text_encoder.load_optional(c.artifacts)
+        encoder = text_encoder.load_optional(c.artifacts, models.session_options())
         c.recordings.mkdir(parents=True, exist_ok=True)
         self.cleaned = clean_leftovers(c.recordings)
         retention = RetentionPolicy(c.recordings, Retention(c.recordings_max_bytes, c.recordings_max_files,

@@ -81,12 +81,12 @@ def cold_starts(cfg: BenchTextConfig, tmp: Path) -> dict:
 
 
 def parse_times(cfg: BenchTextConfig) -> dict:
+    from nudge.text.encoder import load_optional
     from service.engine import Served
-    from service.models import load_all
-    from service.text_encoder import load_optional
+    from service.models import load_all, session_options
     from training.text import phrasings
 
-    encoder = load_optional(cfg.artifacts)
+    encoder = load_optional(cfg.artifacts, session_options())
     served = {name: Served(m, encoder) for name, m in load_all(cfg.artifacts).items()}
     by_path: dict[str, list[float]] = {}
     clock = time.perf_counter
@@ -132,8 +132,8 @@ def rss():
             return int(line.split()[1]) / 1024
 import service.engine, service.models  # the server's own imports, loaded before the first figure
 before = rss()
-from service.text_encoder import load_optional
-enc = load_optional(sys.argv[1])
+from nudge.text.encoder import load_optional
+enc = load_optional(sys.argv[1], service.models.session_options())
 enc.read('lift it a little')
 after = rss()
 forbidden = [m for m in %r if m in sys.modules]

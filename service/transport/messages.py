@@ -49,8 +49,8 @@ PATHS = {"grammar": pb.READING_PATH_GRAMMAR, "rules": pb.READING_PATH_RULES, "en
 
 
 def fill_reading(out: pb.FeedbackReading, fb: Feedback) -> pb.FeedbackReading:
-    """How a text was read (service.reader.Reading) -> the (empty) FeedbackReading ``out``, in place."""
-    from nudge.reading import direction_name
+    """How a text was read (nudge.text.reader.Reading) -> the (empty) FeedbackReading ``out``, in place."""
+    from nudge.text.rules import direction_name
 
     r = fb.reading
     out.label_text, out.confidence = fb.text, float(r.confidence)

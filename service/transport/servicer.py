@@ -236,14 +236,14 @@ def familiarity_calibration(entry: dict) -> pb.FamiliarityCalibration:
 
 
 def understanding(engine: Engine, domain) -> pb.FeedbackUnderstanding:
-    """What free text the server reads for ``domain`` (nudge.magnitude, nudge.reading, the encoder)."""
-    from nudge import magnitude as mag
-    from nudge import reading
+    """What free text the server reads for ``domain`` (nudge.text.sizes, nudge.text.rules, the encoder)."""
+    from nudge.text import rules
+    from nudge.text import sizes as mag
 
     enc = engine.text_encoder
     out = pb.FeedbackUnderstanding(
-        encoder=enc is not None, reversing=sorted(reading.REVERSING), needs_context=list(reading.NEEDS_CONTEXT),
-        max_words=reading.MAX_WORDS, max_clauses=reading.MAX_CLAUSES, sized_moves=domain.sized_moves,
+        encoder=enc is not None, reversing=sorted(rules.REVERSING), needs_context=list(rules.NEEDS_CONTEXT),
+        max_words=rules.MAX_WORDS, max_clauses=rules.MAX_CLAUSES, sized_moves=domain.sized_moves,
         sizes=[pb.FeedbackSizeClass(name=c, words=[w for w, k in mag.SIZE_WORDS.items() if k == c],
                                     **{"lambda": 1.0 if domain.sized_moves else mag.LAMBDA[c]}) for c in mag.CLASSES])
     if enc is not None:

@@ -87,7 +87,7 @@ def test_adjust_is_the_decoded_sum_of_point_and_feedback(client):
     assert r.words == (("x", "left"), ("y", "none")) and r.text == "move left"
     assert r.verification is None and r.recording is None
     np.testing.assert_allclose(r.point_before, client.encode_trajectory(tau).embedding, atol=1e-5)
-    # "a bit" is the small size: half the plain step's vector (nudge.magnitude), as Encode of the text says
+    # "a bit" is the small size: half the plain step's vector (nudge.text.sizes), as Encode of the text says
     assert r.reading.lam == 0.5 and r.reading.size_words == ("a bit",) and r.reading.path == "rules"
     np.testing.assert_allclose(r.point_after - r.point_before, 0.5 * client.encode_feedback("move left").embedding,
                                atol=1e-5)

@@ -1,12 +1,12 @@
-"""The rules around the grammar (nudge.reading): clauses, size words, corrections, negation, numbers, and
+"""The rules around the grammar (nudge.text.rules): clauses, size words, corrections, negation, numbers, and
 the limits that bound a hostile text. Direction phrases the lexicon cannot read go to a stand-in here."""
 
 import pytest
 
-from nudge import magnitude as mag
+from nudge.text import sizes as mag
 from nudge.errors import InvalidInput
 from nudge.feedback import Move
-from nudge.reading import MAX_CLAUSES, MAX_WORDS, PhraseReading, direction_name, read_text
+from nudge.text.rules import MAX_CLAUSES, MAX_WORDS, PhraseReading, direction_name, read_text
 
 
 def encoder_says(direction):

@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 from clients.examples import example_trajectory
-from nudge import text_manifest as tm
+from nudge import wire
 from nudge.errors import ArtifactError
+from nudge.text import manifest as tm
+from nudge.text.encoder import TextEncoder, Unsure
 from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc as pb_grpc
-from nudge import wire
-from service.text_encoder import TextEncoder, Unsure
 from tests.support.in_process import serving
 
 

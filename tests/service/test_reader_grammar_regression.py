@@ -1,4 +1,4 @@
-"""Every phrasing the grammar reads today reads the same way: the free-text reader (service.reader) gives
+"""Every phrasing the grammar reads today reads the same way: the free-text reader (nudge.text.reader) gives
 the grammar's label for each of them, without consulting the encoder, and λ = 1 unless the text holds a
 size word. The corpus: every label's canonical text in both domains (3609 texts), the domains' examples,
 the grammar tests' phrasings, and every evaluation phrasing the grammar reads."""
@@ -7,9 +7,9 @@ import pytest
 
 from nudge.domains import DOMAINS
 from nudge.errors import InvalidInput
-from nudge import magnitude as mag
-from nudge.reading import words
-from service.reader import Reader
+from nudge.text import sizes as mag
+from nudge.text.reader import Reader
+from nudge.text.rules import words
 from training.text import phrasings
 
 EXTRA = ("reach higher", "move up", "Lower, please", "move right", "move a bit to the left",

@@ -36,8 +36,8 @@ def test_cli_all_tiny(tmp_path, capsys, monkeypatch):
                             capture_output=True, text=True, timeout=120)
     assert verify.returncode == 0, verify.stderr
     # the sentence encoder is a stage of the pipeline, with its own manifest
-    from nudge import text_manifest
+    from nudge.text import manifest as tm
 
-    assert text_manifest.load(out / text_manifest.DIRECTORY).weights == "int8-dynamic"
+    assert tm.load(out / tm.DIRECTORY).weights == "int8-dynamic"
     assert main(["show", "--out", str(out)]) == 0
     assert "val_desc_ce" in capsys.readouterr().out

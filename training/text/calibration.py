@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from nudge.errors import InvalidInput
-from nudge.reading import clauses_of, lexicon_direction, parse_clause, words
+from nudge.text.rules import clauses_of, lexicon_direction, parse_clause, words
 from training.text import phrasings
 
 WRONG_COST = 4.0
@@ -55,7 +55,7 @@ def encoder_phrases(domain: str = "reacher", split: str = "tune") -> list[tuple[
 
 
 def calibrate(encoder) -> tuple[float, float, float, dict]:
-    """-> (temperature, threshold, min_score, what was measured) for a ``service.text_encoder.TextEncoder``."""
+    """-> (temperature, threshold, min_score, what was measured) for a ``nudge.text.encoder.TextEncoder``."""
     everything = encoder_phrases()
     if not any(d is not None for _, d in everything):
         raise ValueError("no tune phrasings reach the encoder; the phrasings file is missing rows")

@@ -27,18 +27,18 @@ from training.text import phrasings
 MAGNITUDE_DIRECTIONS = ("to the left", "to the right", "higher", "lower", "up and to the right", "down and to the left")
 MAGNITUDE_FORMS = ("move a bit {}", "move {}", "move a lot {}")
 """The small / plain / large phrasings of the ordering check (their words are in the tables of
-nudge.magnitude, so this checks λ's effect, not the reading)."""
+nudge.text.sizes, so this checks λ's effect, not the reading)."""
 STARTS = 8
 """Start trajectories per direction for the ordering check: fresh episodes of the reacher's expert."""
 
 
 def engine_for(artifacts: Path):
+    from nudge.text.encoder import load_optional
     from service.engine import Engine
-    from service.models import load_all
-    from service.text_encoder import load_optional
+    from service.models import load_all, session_options
     from service.verify import verify
 
-    return Engine(load_all(artifacts), verify=verify, text_encoder=load_optional(artifacts))
+    return Engine(load_all(artifacts), verify=verify, text_encoder=load_optional(artifacts, session_options()))
 
 
 def read_row(engine, domain: str, p: phrasings.Phrasing) -> dict:
@@ -96,7 +96,7 @@ def magnitude_ordering(engine, seed: int = 0) -> dict:
     starts = [pairs.trajectories[pairs.first[pairs.group == g][0]].astype(np.float32) for g in np.unique(pairs.group)]
     from matplotlib.path import Path as Outline
 
-    from nudge import magnitude as mag
+    from nudge.text import sizes as mag
 
     workspace = Outline(d.workspace())
     triples, ordered, roomy, roomy_ordered, changes = 0, 0, 0, 0, defaultdict(list)
@@ -143,7 +143,7 @@ def _pct(a: int, n: int) -> str:
 
 
 def markdown(out: dict) -> str:
-    from nudge import magnitude as mag
+    from nudge.text import sizes as mag
 
     e = out["encoder"]
     lines = ["# Reading feedback as people and language models write it", "",

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from nudge import text_manifest as tm
-from nudge.reading import DIRECTIONS
+from nudge.text import manifest as tm
+from nudge.text.rules import DIRECTIONS
 from training.text import calibration
 from training.text.prototypes import phrasings
 
@@ -71,7 +71,7 @@ def export_graph(path: Path) -> int:
 
 def export_text(out_dir: Path, *, quantize: bool = True) -> Path:
     """Write ``out_dir/text/`` (encoder, tokenizer, prototypes, text_manifest.json); returns the directory."""
-    from service.text_encoder import TextEncoder
+    from nudge.text.encoder import TextEncoder
 
     started = time.perf_counter()
     directory = Path(out_dir) / tm.DIRECTORY

@@ -1,6 +1,6 @@
 """Prototype phrasings of each direction: what the encoder compares a direction phrase with.
 
-Direction phrases are what remains of a clause once the rules (``nudge.reading``) have taken out size
+Direction phrases are what remains of a clause once the rules (``nudge.text.rules``) have taken out size
 words, corrections, negation and numbers, so prototypes hold no size words. They are built from a few
 verbs and many ways to name each direction; none of them is taken from the evaluation phrasings.
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import itertools
 
-from nudge.reading import Direction
+from nudge.text.rules import Direction
 
 VERBS = ("move", "go", "shift", "bring it", "push it", "slide", "take it", "put it", "head", "steer", "aim")
 
@@ -51,7 +51,7 @@ STAY = ("stay", "stay there", "stay put", "keep it where it is", "leave it", "le
 
 
 def phrasings() -> list[tuple[Direction, str]]:
-    """Every prototype: (direction, phrasing), grouped by direction in ``nudge.reading.DIRECTIONS`` order."""
+    """Every prototype: (direction, phrasing), grouped by direction in ``nudge.text.rules.DIRECTIONS`` order."""
     out: list[tuple[Direction, str]] = []
     for d, names in NAMES.items():
         seen = set()

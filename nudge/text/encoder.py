@@ -1,6 +1,8 @@
-"""The sentence encoder at serving time: onnxruntime and the ``tokenizers`` library, no torch.
+"""The sentence encoder's runtime, shared by serving and training: onnxruntime and the ``tokenizers``
+library, no torch. Both are imported when an encoder is built, not with this module, so ``nudge`` stays
+numpy-only (the ``serve`` and ``train`` extras install them).
 
-:class:`TextEncoder` loads ``artifacts/text/`` (:mod:`nudge.text_manifest`: every file's sha256 checked),
+:class:`TextEncoder` loads ``artifacts/text/`` (:mod:`nudge.text.manifest`: every file's sha256 checked),
 embeds phrases (at most ``max_tokens`` word pieces each, so a hostile text costs a bounded amount), and
 reads a direction phrase as the direction whose nearest prototypes are closest: the mean cosine of its
 ``top_k`` nearest prototypes is its score, a softmax at the calibrated temperature its probability. Below
@@ -11,18 +13,25 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import onnxruntime as ort
-from tokenizers import Tokenizer
 
-from nudge import text_manifest as tm
 from nudge.errors import ArtifactError
-from nudge.reading import DIRECTIONS, PhraseReading, Unsure
+from nudge.text import manifest as tm
+from nudge.text.rules import DIRECTIONS, PhraseReading, Unsure
+
+if TYPE_CHECKING:
+    import onnxruntime as ort
 
 
 class TextEncoder:
     def __init__(self, directory: Path, options: ort.SessionOptions | None = None):
+        """``options``: the onnxruntime session options (the server passes its own,
+        ``service.models.session_options``); None: onnxruntime's defaults."""
+        import onnxruntime as ort
+        from tokenizers import Tokenizer
+
         directory = Path(directory)
         self.manifest = m = tm.load(directory)
         try:
@@ -115,20 +124,15 @@ class TextEncoder:
         return PhraseReading(best, confidence, "encoder", ranked[1:])
 
 
-def load_optional(artifacts: Path) -> TextEncoder | None:
+def load_optional(artifacts: Path, options: ort.SessionOptions | None) -> TextEncoder | None:
     """``artifacts/text/`` when it is there (a corrupt one stops the start); None and a log line when it is
-    not: the server then reads only the grammar, as before the encoder existed."""
+    not: the server then reads only the grammar, as before the encoder existed. ``options``: as for
+    :class:`TextEncoder`; the server and the tools that run its engine pass ``service.models.session_options()``
+    (one thread per run like the other graphs: the server's pool gives the parallelism)."""
     directory = Path(artifacts) / tm.DIRECTORY
     if not directory.exists():
         logging.getLogger("service").warning(
             "no sentence encoder in %s: feedback is read by the grammar only (run `python -m training text`)",
             directory)
         return None
-    return TextEncoder(directory, _session_options())
-
-
-def _session_options() -> ort.SessionOptions:
-    """One thread per run like the other graphs (the server's pool gives the parallelism)."""
-    from service.models import session_options
-
-    return session_options()
+    return TextEncoder(directory, options)

@@ -8,15 +8,15 @@ it cannot read goes through these rules, which split it and take out what the gr
 2. **Context**: "the opposite way", "undo that", "as before" refer to an earlier feedback, which a
    stateless server does not have: rejected, saying so (:data:`NEEDS_CONTEXT`).
 3. **Numbers** (domains whose moves have sizes, nav2d): digits, number words up to thirty, "a couple", "a
-   few", and relative phrases ("a bit more than 5" = 6, :data:`nudge.magnitude.RELATIVE`).
-4. **Size words** -> a size class and λ (:mod:`nudge.magnitude`).
+   few", and relative phrases ("a bit more than 5" = 6, :data:`nudge.text.sizes.RELATIVE`).
+4. **Size words** -> a size class and λ (:mod:`nudge.text.sizes`).
 5. **Corrections** reverse the clause's direction: "less to the right" is left (a small move unless a size
    is named), "you went too high" and "overshot to the left" are down and right (:data:`REVERSING`).
 6. **Negation**: "don't go left" says what not to do; it is dropped when another clause names a
    direction ("not left, right"), and rejected when it is all the text says.
 7. What is left of a clause is its **direction phrase**, read by :func:`lexicon_direction` when every word
    is a direction word or a filler (after correcting typos of direction words), else by the sentence
-   encoder (``service.text_encoder``), which the caller hands in as ``read_phrase``.
+   encoder (``nudge.text.encoder``), which the caller hands in as ``read_phrase``.
 
 Bounded cost: a text of more than :data:`MAX_WORDS` words or :data:`MAX_CLAUSES` clauses is rejected
 before anything is encoded.
@@ -31,7 +31,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Callable
 
-from nudge import magnitude as mag
+from nudge.text import sizes as mag
 from nudge.errors import InvalidInput
 from nudge.feedback import FILLER, NUMBER_WORDS, STAY, SYNONYMS, Move
 
@@ -154,7 +154,7 @@ def correct_typos(tokens: list[str], is_word: IsWord, known: frozenset[str], wor
 
 class Unsure(InvalidInput):
     """A phrase the encoder cannot read confidently (INVALID_ARGUMENT): the message names the nearest
-    readings; ``service.reader`` words them in the domain's canonical texts."""
+    readings; ``nudge.text.reader`` words them in the domain's canonical texts."""
 
     def __init__(self, phrase: str, confidence: float, threshold: float, nearest: tuple[tuple[Direction, float], ...],
                  measure: str = "confidence"):
@@ -194,7 +194,7 @@ class Clause:
     text: str
     # what is left after size words, corrections, negation and numbers are taken out
     phrase: str
-    # the size class (nudge.magnitude) and the words that set it
+    # the size class (nudge.text.sizes) and the words that set it
     size: str
     size_words: tuple[str, ...]
     # a correction reversed the direction (the words that did it in ``notes``)
@@ -214,7 +214,7 @@ class ClauseReading:
     direction: Direction
     # the moves it makes (nudge.feedback.Move); empty for "stay" or a negated clause
     moves: tuple[Move, ...]
-    # λ this clause asks for (nudge.magnitude)
+    # λ this clause asks for (nudge.text.sizes)
     lam: float
     confidence: float
     path: str

@@ -1,11 +1,11 @@
 """How the service reads a feedback text: the grammar first, then the rules with the sentence encoder.
 
 1. The domain's grammar (:meth:`nudge.domains.Domain.parse`) is the exact path: a text it reads keeps the
-   label it has always had. Its size words, which the grammar drops, now set λ (:mod:`nudge.magnitude`),
+   label it has always had. Its size words, which the grammar drops, now set λ (:mod:`nudge.text.sizes`),
    when the rules read the same label (they always do for the grammar's own words; if ever not, the
    grammar's label stands at λ = 1).
-2. Any other text goes through :func:`nudge.reading.read_text`; a direction phrase the lexicon cannot read
-   is read by :class:`service.text_encoder.TextEncoder`. Below its threshold the answer is
+2. Any other text goes through :func:`nudge.text.rules.read_text`; a direction phrase the lexicon cannot read
+   is read by :class:`nudge.text.encoder.TextEncoder`. Below its threshold the answer is
    INVALID_ARGUMENT naming the nearest readings in the domain's own words ("did you mean 'reach higher'
    or 'move up and to the right'?").
 3. Without an encoder (no ``artifacts/text/``), text the grammar cannot read fails as it always has.
@@ -20,15 +20,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from nudge import magnitude as mag
+from nudge.text import sizes as mag
 from nudge.domains import Domain
 from nudge.errors import InvalidInput
 from nudge.feedback import Move
-from nudge.reading import WORDS_OF, ClauseReading, Direction, NotADirection, PhraseReading, Unsure, read_text
+from nudge.text.rules import WORDS_OF, ClauseReading, Direction, NotADirection, PhraseReading, Unsure, read_text
 from nudge.vocab import Label
 
 if TYPE_CHECKING:  # the engine imports this module; onnxruntime loads only with the encoder
-    from service.text_encoder import TextEncoder
+    from nudge.text.encoder import TextEncoder
 
 
 @dataclass(frozen=True)
