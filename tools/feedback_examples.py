@@ -29,7 +29,7 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     from clients.examples import example_trajectory
     from nudge.errors import NudgeError
-    from training.text.evaluate import engine_for
+    from tools.feedback_eval import engine_for
 
     engine = engine_for(Path(a.artifacts))
     s = engine.served_for("reacher")

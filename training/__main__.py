@@ -9,7 +9,9 @@
     python -m training generalization        # leave-one-family-out matrix (7 reacher runs)
     python -m training show                  # metrics of the exported models
     python -m training text                  # the sentence encoder alone, into artifacts/text/ (~15 s)
-    python -m training feedback-eval         # free-text reading on the held-out phrasings -> docs/feedback.md
+
+The free-text reading on the held-out phrasings (docs/feedback.md) runs the served engine end to end:
+``python -m tools.feedback_eval``.
 """
 
 import argparse
@@ -55,9 +57,6 @@ def parse(argv: list[str]) -> argparse.Namespace:
     tx = sub.add_parser("text", help="export the sentence encoder into OUT/text/")
     tx.add_argument("--out", type=Path, default=Path("artifacts"))
     tx.add_argument("--no-quantize", dest="quantize", action="store_false", help="keep float32 weights (90 MB)")
-    fe = sub.add_parser("feedback-eval", help="free-text reading on the held-out phrasings")
-    fe.add_argument("--out", type=Path, default=Path("artifacts"), help="the exported models (and text/)")
-    fe.add_argument("--docs", type=Path, default=Path("docs"), help="where feedback.md and feedback.json go")
     sh = sub.add_parser("show", help="metrics of the exported models")
     sh.add_argument("--out", type=Path, default=Path("artifacts"))
     args = p.parse_args(argv)
@@ -83,12 +82,6 @@ def main(argv: list[str]) -> int:
         from training.text.export import export_text
         directory = export_text(args.out, quantize=args.quantize)
         print(f"sentence encoder exported to {directory}")
-        return 0
-    if args.command == "feedback-eval":
-        from training.text import evaluate
-        out = evaluate.run(args.out, args.docs)
-        print(evaluate.markdown(out))
-        print(f"written to {args.docs / 'feedback.md'} and {args.docs / 'feedback.json'}")
         return 0
     progress = not args.no_progress
     if args.command == "all":

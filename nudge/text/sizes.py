@@ -3,7 +3,7 @@
 A text's size words ("a bit", "much", "way further") fall in one of three classes; the class gives λ, the
 factor on E_l(f) that Adjust applies (``z + λ E_l(f)``) and that Extrapolate multiplies with each of its
 own λ. The table, and what each class moved the reacher's fingertip when it was chosen, is in
-docs/feedback.md (``python -m training feedback-eval``):
+docs/feedback.md (``python -m tools.feedback_eval``):
 
 ==========  =====  ==============================================================================
  class       λ     words

@@ -198,7 +198,7 @@ layout check lets through), measure the flag at export (`training/evaluate/famil
 How the service reads feedback as people and language models write it (the grammar, the rules for sizes,
 corrections and clauses, the sentence encoder), per category of phrasing on held-out phrasings of both
 domains, and whether size words order the realized change on verified reacher Adjusts: `docs/feedback.md`,
-written by `python -m training feedback-eval`.
+written by `python -m tools.feedback_eval`.
 
 ## Figures
 
