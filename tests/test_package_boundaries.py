@@ -1,4 +1,5 @@
-"""Who may import whom: runtime packages never import tools/, and the client never imports the server.
+"""Who may import whom: runtime packages never import tools/, the client never imports the server, and
+training never imports the server (what both need is in nudge/).
 
 Read from the source (every import statement, lazy ones inside functions included), so a boundary broken in
 a code path no test runs is still caught.
@@ -16,6 +17,7 @@ RUNTIME = ("nudge", "service", "clients", "training")
 FORBIDDEN = {package: {"tools"} for package in RUNTIME}
 FORBIDDEN["clients"] = {"tools", "service", "training"}
 FORBIDDEN["nudge"] = {"tools", "service", "clients", "training"}
+FORBIDDEN["training"] = {"tools", "service"}
 
 
 def imported_packages(path: Path) -> set[str]:
