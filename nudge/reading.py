@@ -26,14 +26,17 @@ from __future__ import annotations
 
 import difflib
 import functools
+import math
 import re
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 from nudge import magnitude as mag
+from nudge.asks import Ask
 from nudge.errors import InvalidInput
 from nudge.feedback import FILLER, NUMBER_WORDS, STAY, SYNONYMS, Move
+from nudge.text.quantities import AXIS_TOKEN, Quantity, index_of
 
 MAX_WORDS = 48
 """Longest feedback read, in words: feedback is a sentence or two; past this it is a document."""
@@ -57,12 +60,16 @@ def direction_name(d: Direction) -> str:
 CLAUSE_BREAK = re.compile(r"[,;.!?:]+|\b(?:and then|and|then|but|plus|while|also)\b")
 CONJUNCTION_ONLY = frozenset({"and", "then", "but", "plus", "while", "also", "and then"})
 
-NEEDS_CONTEXT = ("opposite", "other way", "reverse", "undo", "as before", "like before", "last time",
+NEEDS_CONTEXT = ("opposite", "other way", "reverse", "undo", "as before", "like before", "last time", "of the same",
+                 "same again", "same thing", "one more time", "once more", "repeat", "keep going", "carry on",
+                 "that amount again", "do it again", "do that again",
                  "previous", "where it was", "go back", "the way it was", "same as", "other direction")
 """Phrases that only mean something relative to an earlier feedback."""
 
 REVERSING = {"too much": mag.PLAIN, "too far": mag.PLAIN, "too": mag.PLAIN, "overshot": mag.PLAIN,
-             "overshoot": mag.PLAIN, "overshooting": mag.PLAIN, "went past": mag.PLAIN, "not so": mag.SMALL,
+             "overshoot": mag.PLAIN, "overshooting": mag.PLAIN, "overshoots": mag.PLAIN, "went past": mag.PLAIN,
+             "goes past": mag.PLAIN, "past the target": mag.PLAIN, "past the goal": mag.PLAIN,
+             "of the target": mag.PLAIN, "of the goal": mag.PLAIN, "beyond the target": mag.PLAIN, "not so": mag.SMALL,
              "not as": mag.SMALL, "not quite so": mag.SMALL, "not that": mag.SMALL,
              "not so far": mag.SMALL, "not as far": mag.SMALL, "not that far": mag.SMALL, "not so much": mag.SMALL,
              "less": mag.SMALL,
@@ -70,7 +77,11 @@ REVERSING = {"too much": mag.PLAIN, "too far": mag.PLAIN, "too": mag.PLAIN, "ove
 """Corrections: each reverses its clause's direction, with the size it implies when no size word is
 named ("less to the right" undoes a little of a right move; "you went too high" asks for a plain step down)."""
 
-STAY_PHRASES = ("no change", "do not move", "do not change", "leave it", "keep it", "is fine", "is good",
+JUDGEMENTS = ("is fine", "is good", "is perfect", "looks good", "looks fine", "looks right", "is ok", "is okay",
+              "is right", "is correct", "are fine", "are good", "is spot on")
+"""Stay phrases that judge one part of the behaviour: set aside when another clause asks for a move ("the
+height is good, but move 2 cm left")."""
+STAY_PHRASES = ("where it is", "in place", "right where", *JUDGEMENTS, "no change", "do not move", "do not change", "leave it", "keep it", "is fine", "is good",
                 "is perfect", "as it is", "as is", "stay put", "hold still", "already reaches", "do nothing")
 """A clause holding one of these asks to stay, whatever else it says ("no change is needed")."""
 
@@ -86,7 +97,19 @@ COURTESY = frozenset(
     "please could can would will you i we want need like it its is was be should just maybe perhaps kindly "
     "thanks thank hey ok okay so that this lets let us me went were are am do does did make have has "
     "needs needed bit an end effector target point position goal final could you'd i'd that's now slightly "
-    "robot agent position spot there here way can't one".split()
+    "robot agent position spot there here way can't one in on at along from into onto should must ought "
+    "shift nudge adjust bring put place set push pull offset translate displace relocate get end effector "
+    "effectors tool gripper tip hand arm dot marker cursor point current currently than does trajectory "
+    "behaviour behavior path motion movement episode approximately about roughly around approx exactly "
+    "precisely short shy wish prefer think maybe lets let's grid square cell location location spot "
+    "away over toward towards with respect relative needs our my his her their reaches reached "
+    "goes went go going moved moving head heading d ll ve re s m only horizontally vertically delta "
+    "displacement change reckon guess think believe suggest suggests suggested recommend recommended would "
+    "suggestion based looking look looks seems seem given overall better plot frame rollout attempt next "
+    "time observed error consistently needed necessary feasible if possible ideally so for thank thanks "
+    "need needs required requires amount additional additionally extra further more keep keeping while "
+    "present final location result resulting expected desired instead new coordinate coordinates value "
+    "component axis towards target goal".split()
 ) | FILLER
 """Words the lexicon may drop: politeness, pronouns, auxiliaries, the grammar's own fillers."""
 
@@ -205,6 +228,20 @@ class Clause:
     count: int | None
     # what the rules did, for people: "'less' reverses the direction"
     notes: tuple[str, ...] = ()
+    # a distance named with a unit (reacher), in the domain's display unit; negative reverses the direction
+    distance: float | None = None
+    # feedback steps named ("2 steps left", "3 times"): λ of an unsized clause
+    steps: float | None = None
+    # an axis named instead of a direction word ("+3 in x", "the y coordinate"): "x" or "y"
+    axis: str | None = None
+    # the sign the clause's number carried ("-3 right" is left): -1 reverses the direction
+    sign: int = 1
+    # the distance stood before the direction words ("2 cm up and to the left": it sizes the whole move)
+    quantity_first: bool = False
+    # a stay clause that judges a part as fine ("the height is good"), set aside beside a move
+    judgement: bool = False
+    # size words stood before the direction words ("slightly up and to the right": they size both)
+    size_first: bool = False
 
 
 @dataclass(frozen=True)
@@ -218,6 +255,9 @@ class ClauseReading:
     lam: float
     confidence: float
     path: str
+    # words of the phrase the lexicon passed over to find its direction words ("further" in "end further
+    # right" is known; "toward the goal" is not): the reading is then checked against the encoder's
+    passed_over: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -232,6 +272,8 @@ class TextReading:
     # "grammar" when the grammar read the text, "encoder" when any clause needed it, else "rules"
     path: str
     notes: tuple[str, ...] = field(default_factory=tuple)
+    # the change asked for, in the domain's display unit (nudge.asks): sized when any clause named a size
+    ask: Ask | None = None
 
     @property
     def size_words(self) -> tuple[str, ...]:
@@ -305,9 +347,11 @@ def correctable() -> frozenset[str]:
     return frozenset(SYNONYMS) | frozenset(w for w in mag.SIZE_WORDS if " " not in w) | {"less", "too"}
 
 
-def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None) -> Clause:
+def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
+                 quantities: tuple[Quantity, ...] = ()) -> Clause:
     """One clause -> its parts (see the module docstring, steps 2-6). With a dictionary ``is_word``,
-    misspelt direction and size words are corrected first ("a littel higher", "lfet")."""
+    misspelt direction and size words are corrected first ("a littel higher", "lfet"). ``quantities``: the
+    numbers with units :func:`nudge.text.quantities.prepare` took out of the text (its ``qtya`` tokens)."""
     tokens = text.split()
     typo_notes: list[str] = []
     if is_word is not None:
@@ -319,12 +363,38 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None) -> Cl
             raise InvalidInput(f"{p!r} refers to an earlier feedback, which this server does not keep (each call "
                                "stands alone); name the direction instead, e.g. 'move left' or 'reach higher'")
     notes: list[str] = []
-    if any(f" {p} " in joined for p in STAY_PHRASES):
+    if any(f" {p} " in joined for p in STAY_PHRASES) and not any(t in SYNONYMS for t in tokens):
+        judged = any(f" {p} " in joined for p in JUDGEMENTS)
         return Clause(text=text, phrase="stay", size=mag.PLAIN, size_words=(), reversed=False, negated=False,
-                      count=None, notes=("read as stay",))
+                      count=None, notes=("read as stay",), judgement=judged)
+    # "the endpoint looks slightly low" says where it is: the ask is the other way
+    if STATE.search(f" {text} ") and not MODAL.search(f" {text} "):
+        text = STATE.sub(lambda m: f" {m.group(1)} {m.group(2)}too {m.group(3)} ", f" {text} ").strip()
+    # "not far enough right" asks for more of the same direction
+    text = NOT_ENOUGH.sub(lambda m: "a bit further" if m.group(1) else "further", text)
+    # "don't go so far left" corrects a move that went too far: "not so far left"
+    text = NOT_SO_FAR.sub(lambda m: f"not so {m.group(1)}", text)
+    tokens = text.split()
+    tokens, axis = _axis(tokens)
+    axis_sign = 1
+    if axis is not None:
+        # "the x coordinate should be 1 cm larger", "reduce the y by 0.5 cm": the word gives the sign
+        ups, downs = [t for t in tokens if t in AXIS_UP], [t for t in tokens if t in AXIS_DOWN]
+        if ups and downs:
+            raise InvalidInput(f"{text!r} both increases and decreases {axis}; say one")
+        if downs:
+            axis_sign = -1
+        tokens = [t for t in tokens if t not in AXIS_UP and t not in AXIS_DOWN]
+    first_direction = next((i for i, t in enumerate(tokens) if t in SYNONYMS), len(tokens))
+    quantity_first = any(index_of(t) is not None for t in tokens[:first_direction])
+    size_first = first_direction < len(tokens) and bool(_take(tokens[:first_direction], tuple(mag.SIZE_WORDS))[1])
+    tokens, distance, steps, sign, qnotes = _quantity(tokens, quantities, sized=sized)
+    sign *= axis_sign
+    notes += qnotes
     count = None
     if sized:
-        tokens, count, notes = _count(tokens)
+        tokens, count, more_notes = _count(tokens)
+        notes += more_notes
     # "not too far" is a size; then "too far" is a correction, not the size "far"
     tokens, sizes = _take(tokens, _NOT_SIZES)
     tokens, reversing = _take(tokens, tuple(REVERSING))
@@ -334,8 +404,9 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None) -> Cl
     if not sized:
         numbers = [t for t in tokens if _number(t) is not None]
         if numbers:
-            raise InvalidInput(f"this domain's feedback has no sizes (every move is one fixed step), so {numbers[0]!r} "
-                               "cannot be read; say the size in words ('a bit', 'a lot') or try 'reach higher'")
+            raise InvalidInput(f"{numbers[0]!r} has no unit: this domain reads distances with a unit (cm, mm, m, "
+                               "inches: 'move 3 cm to the left') or in feedback steps ('2 steps left'), or a size in "
+                               "words ('a bit', 'a lot')")
     classes = [mag.SIZE_WORDS[w] for w in sizes] or [REVERSING[w] for w in reversing]
     size = mag.strongest(classes)
     if reversing:
@@ -345,7 +416,67 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None) -> Cl
     notes = typo_notes + notes
     return Clause(text=text, phrase=" ".join(tokens), size=size, size_words=tuple(sizes),
                   reversed=bool(reversing) and len(reversing) % 2 == 1, negated=bool(negating) and not reversing,
-                  count=count, notes=tuple(notes))
+                  count=count, notes=tuple(notes), distance=distance, steps=steps, axis=axis, sign=sign,
+                  quantity_first=quantity_first and distance is not None, size_first=size_first)
+
+
+NOT_SO_FAR = re.compile(r"\b(?:do not|dont|don t|never|not)\s+(?:go|move|reach|get|be|end|come|travel)?\s*"
+                        r"(?:quite\s+)?(?:so|as|that|too)\s+(far|much|high|low)\b")
+NOT_ENOUGH = re.compile(r"\bnot\s+(quite\s+)?(?:far|high|low|much)?\s*enough\b")
+STATE = re.compile(r" (is|looks|seems|appears|sits|was|are|remains|stays|lands|landed|ended) ((?:(?:a|bit|little|"
+                   r"slightly|tad|touch|way|much|far|somewhat|rather|quite|still|just|consistently) )*)"
+                   r"(high|low|higher|lower)\b")
+MODAL = re.compile(r" (should|must|needs?|has to|have to|ought|want|wants|would|could|let|make|try|please|can) ")
+AXIS_UP = frozenset("larger bigger greater increase increased increasing add plus more higher".split())
+AXIS_DOWN = frozenset("smaller less lesser decrease decreased decreasing reduce reduced subtract minus lower".split())
+AXIS_OF_TOKEN = {v: k for k, v in AXIS_TOKEN.items()}
+
+
+def _axis(tokens: list[str]) -> tuple[list[str], str | None]:
+    """The clause's axis token ("+3 in x" -> "x"), taken out; two different axes in one clause are refused."""
+    axes = {AXIS_OF_TOKEN[t] for t in tokens if t in AXIS_OF_TOKEN}
+    if len(axes) > 1:
+        raise InvalidInput("one clause names both x and y; give each its own, e.g. '+3 in x and -1 in y'")
+    return [t for t in tokens if t not in AXIS_OF_TOKEN], (axes.pop() if axes else None)
+
+
+def _quantity(tokens: list[str], quantities: tuple[Quantity, ...], *, sized: bool
+              ) -> tuple[list[str], float | None, float | None, int, list[str]]:
+    """The clause's quantity token -> (rest, distance in display units, feedback steps, sign, notes). On a
+    sized domain (cells) a whole number of cells or steps becomes digits for :func:`_count`; a length unit
+    or a fraction is refused there, saying why."""
+    found = [(i, index_of(t)) for i, t in enumerate(tokens) if index_of(t) is not None]
+    if not found:
+        return tokens, None, None, 1, []
+    if len(found) > 1:
+        shown = " and ".join(quantities[k].text for _, k in found if k < len(quantities))
+        raise InvalidInput(f"one clause names {len(found)} sizes ({shown}); one per direction, e.g. "
+                           "'2 cm left and 1 cm up'")
+    at, k = found[0]
+    if k >= len(quantities):
+        raise InvalidInput(f"cannot read {tokens[at]!r}")
+    q = quantities[k]
+    rest = tokens[:at] + tokens[at + 1:]
+    sign = -1 if q.value < 0 else 1
+    value = abs(q.value)
+    if value == 0:  # "dy=0": nothing along this axis, whatever the unit
+        return rest, 0.0, None, 1, []
+    if sized:
+        if q.unit == "cm":
+            raise InvalidInput(f"{q.text!r} is a length, but this domain moves in whole cells: say cells, e.g. "
+                               "'move 3 right'")
+        if value != int(value):
+            raise InvalidInput(f"this domain moves whole cells: {q.text!r} is {value:g}; say a whole number")
+        return rest[:at] + [str(int(value))] + rest[at:], None, None, sign, []
+    if q.unit == "cm":
+        return rest, value, None, sign, []
+    if q.unit == "step":
+        return rest, None, value, sign, []
+    if q.unit == "cell":
+        raise InvalidInput(f"{q.text!r} counts cells, but this domain reads distances with a unit (cm, mm, m, "
+                           "inches), e.g. 'move 3 cm to the left'")
+    raise InvalidInput(f"{q.text!r} has no unit: this domain reads distances with a unit (cm, mm, m, inches: "
+                       "'move 3 cm to the left') or in feedback steps ('2 steps left')")
 
 
 def _count(tokens: list[str]) -> tuple[list[str], int | None, list[str]]:
@@ -418,25 +549,45 @@ def lexicon_direction(phrase: str, *, keywords: bool = False) -> tuple[Direction
 
 def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool) -> ClauseReading:
     """A clause -> its direction (lexicon first, then ``read_phrase``), reversed if corrected, and moves."""
-    if not clause.phrase and clause.count is not None:
-        raise InvalidInput(f"the number {clause.count} in {clause.text!r} is not followed by a direction; "
-                           "try 'move 7 right and 3 down'")
-    if not clause.phrase:
+    named = clause.count is not None or clause.distance is not None or clause.steps is not None
+    if clause.phrase and _courtesy_only(clause.phrase):
+        clause = replace(clause, phrase="")
+    if not clause.phrase and clause.axis is None and named:
+        raise InvalidInput(f"the size in {clause.text!r} is not followed by a direction; try 'move 7 right and "
+                           "3 down' or 'move 2 cm to the left'")
+    if not clause.phrase and clause.axis is None:
+        if clause.reversed:
+            raise InvalidInput(f"{clause.text!r} says it went too far but not which way, and this call has no "
+                               "earlier feedback to refer to; say the direction, e.g. 'you went 1 cm too far right'")
         raise InvalidInput(f"{clause.text!r} names no direction; try for example 'reach higher' or "
                            "'move a bit to the left'")
-    direction, path = lexicon_direction(clause.phrase)
+    direction, path = lexicon_direction(clause.phrase) if clause.phrase else (None, "")
+    passed_over: tuple[str, ...] = ()
+    if direction is None or direction == (0, 0) and clause.axis is not None:
+        direction = None
+        if clause.axis is not None and all(t in COURTESY for t in clause.phrase.split()):
+            # "+3 in x": the axis and the number's sign are the direction
+            direction, path = ((1, 0) if clause.axis == "x" else (0, 1)), "rules"
     if direction is None:
         # the grammar's direction words, when the clause has them, over the encoder's open vocabulary
         direction, path = lexicon_direction(clause.phrase, keywords=True)
         if direction == (0, 0):  # a stay word among unknown ones ("still too high") is no reading
             direction = None
+        if direction is not None:
+            passed_over = tuple(t for t in clause.phrase.split() if t not in SYNONYMS and t not in COURTESY
+                                and t not in STAY and not difflib.get_close_matches(t, list(SYNONYMS), n=1,
+                                                                                     cutoff=TYPO_CUTOFF))
+    if direction is not None and clause.axis is not None:
+        on_axis = direction[0] if clause.axis == "x" else direction[1]
+        if not on_axis or direction[1 - ("x", "y").index(clause.axis)]:
+            raise InvalidInput(f"{clause.text!r} names the {clause.axis} axis and a direction off it; say one")
     confidence = 1.0
     if direction is None:
         r = read_phrase(clause.phrase)
         direction, confidence, path = r.direction, r.confidence, r.path
-    if path == "grammar" and (clause.size_words or clause.reversed or clause.negated or clause.count is not None):
+    if path == "grammar" and (clause.size_words or clause.reversed or clause.negated or named):
         path = "rules"
-    if clause.reversed:
+    if clause.reversed != (clause.sign < 0):
         direction = (-direction[0], -direction[1])
     moves: list[Move] = []
     if not clause.negated:
@@ -447,19 +598,25 @@ def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool) -> Clau
                 if sized and count is None:
                     count = mag.NAV2D_LARGE_CELLS if clause.size == mag.LARGE else 1
                 moves.append(Move(word, count))
-    lam = 1.0 if sized else mag.lambda_of(clause.size)
-    return ClauseReading(clause, direction, tuple(moves), lam, confidence, path)
+    lam = 1.0 if sized else clause.steps if clause.steps is not None else mag.lambda_of(clause.size)
+    return ClauseReading(clause, direction, tuple(moves), lam, confidence, path, passed_over)
 
 
 def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: bool = False,
-              is_word: IsWord | None = None) -> TextReading:
+              is_word: IsWord | None = None, quantities: tuple[Quantity, ...] = (), step: float = 1.0
+              ) -> TextReading:
     """The whole text: clauses read and combined per axis; contradictions and empty readings are
     rejected, saying why. ``grammar_read``: the domain's grammar read this text already (the path is then
-    "grammar" for the clauses the lexicon read without any rule). ``is_word``: see :func:`parse_clause`."""
-    clauses = [parse_clause(c, sized=sized, is_word=is_word) for c in clauses_of(text)]
+    "grammar" for the clauses the lexicon read without any rule). ``is_word``: see :func:`parse_clause`.
+    ``quantities``: see :func:`parse_clause`. ``step``: one unsized feedback step along an axis, in display
+    units (reacher 5 cm, nav2d 1 cell), which sizes an unsized clause beside a sized one."""
+    clauses = [parse_clause(c, sized=sized, is_word=is_word, quantities=quantities) for c in clauses_of(text)]
+    # a component of size zero ("dx=+2cm dy=0") asks nothing along its axis
+    zero = [c for c in clauses if c.axis is not None and (c.distance == 0 or c.count == 0)]
+    clauses = [c for c in clauses if c not in zero] or clauses
     # interjections ("higher, please", "no, lower") have nothing left to read once their words are out
     said = [c for c in clauses if not _empty(c)]
-    clauses = _lend_sizes(said or clauses[:1])
+    clauses = _scope_sizes(_lend_sizes(said or clauses[:1]))
     readings, passed_over = [], []
     for c in clauses:
         try:
@@ -474,6 +631,9 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
                            "say which way "
                            "to go, e.g. 'move left' or 'a bit higher'")
     staying = [r for r in active if r.direction == (0, 0)]
+    if staying and len(staying) < len(active) and all(r.clause.judgement for r in staying):
+        active = [r for r in active if r.direction != (0, 0)]
+        staying = []
     if staying and len(staying) < len(active):
         raise InvalidInput(f"feedback {text!r} asks both to stay and to move")
     by_axis: dict[int, ClauseReading] = {}
@@ -489,11 +649,20 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
                                        f"{direction_name(_axis_only(r.direction, axis))}")
                 if seen is None:
                     by_axis[axis] = r
-        # a clause that repeats an earlier one's direction ("too high; it should be lower") adds nothing
+        # a clause that repeats an earlier one's direction ("too high; it should be lower") adds nothing,
+        # unless it alone names the size ("it stops short on the right, so end considerably further right")
+        for axis in (0, 1):
+            seen = by_axis.get(axis)
+            if (seen is not None and seen is not r and r.direction[axis] and _sized_clause(r.clause)
+                    and not _sized_clause(seen.clause) and not any(seen.direction[a] for a in (0, 1) if a != axis)):
+                by_axis[axis] = r
+                j = active.index(seen)
+                active[j] = seen = replace(seen, moves=())
+                moves[:] = [m for m in moves if (0 if m.direction in ("left", "right") else 1) != axis]
         own = tuple(m for m in r.moves if by_axis.get(0 if m.direction in ("left", "right") else 1) is r)
         if len(own) < len(r.moves):
             notes.append(f"{r.clause.text!r} repeats a direction already read")
-            active[i] = r = ClauseReading(r.clause, r.direction, own, r.lam, r.confidence, r.path)
+            active[i] = r = replace(r, moves=own)
         moves.extend(r.moves)
     confidence = 1.0
     for r in readings:
@@ -504,7 +673,78 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
         f"{c.text!r} names no direction: passed over" for c, _ in passed_over)
     kept = {id(r.clause): r for r in active}
     readings = [kept.get(id(r.clause), r) for r in readings]
-    return TextReading(tuple(readings), tuple(moves), confidence, path, notes)
+    ask, ask_notes = _ask(active, sized=sized, step=step)
+    return TextReading(tuple(readings), tuple(moves), confidence, path, notes + ask_notes, ask)
+
+
+def _ask(active: list[ClauseReading], *, sized: bool, step: float) -> tuple[Ask, tuple[str, ...]]:
+    """The clauses' change in display units. A distance sizes its clause's direction (a diagonal's
+    distance is its length); a clause without one makes ``step`` times its λ when another clause is sized,
+    and the ask stays unsized (one feedback step at λ) when none is. One sized clause beside bare
+    directions on the other axis ("2 cm up and to the left") sizes their diagonal."""
+    moving = [r for r in active if r.moves]
+    if not moving:
+        return Ask(0.0, 0.0, sized=any(r.clause.count is not None for r in active)), ()
+    notes: list[str] = []
+    if sized:
+        dx = dy = 0.0
+        for r in moving:
+            for m in r.moves:
+                v = SIGN[m.direction] * float(m.count or 0)
+                if m.direction in ("left", "right"):
+                    dx = v
+                else:
+                    dy = v
+        named = any(r.clause.count is not None for r in moving)
+        return Ask(dx, dy, sized=named, steps=1.0), ()
+    with_distance = [r for r in moving if r.clause.distance is not None]
+    bare = [r for r in moving if r.clause.distance is None and r.clause.steps is None and not r.clause.size_words
+            and not r.clause.reversed]
+    if len(with_distance) == 1 and with_distance[0].clause.quantity_first and len(moving) == len(bare) + 1 and bare:
+        d = with_distance[0]
+        combined = tuple(d.direction[i] or sum(b.direction[i] for b in bare) for i in (0, 1))
+        if all(combined) and not all(d.direction):
+            notes.append(f"{d.clause.distance:g} is the length of the diagonal move")
+            moving = [replace(d, direction=combined)]
+    dx = dy = 0.0
+    lams = []
+    for r in moving:
+        ux, uy = r.direction
+        n = math.hypot(ux, uy)
+        if r.clause.distance is not None:
+            length = r.clause.distance
+        else:
+            length = r.lam * step
+            lams.append(r.lam)
+        dx, dy = dx + length * ux / n, dy + length * uy / n
+    if not with_distance:
+        return Ask(dx, dy, sized=False, steps=lams[0] if len(set(lams)) == 1 else max(lams)), tuple(notes)
+    for r in moving:
+        if r.clause.distance is None:
+            notes.append(f"{r.clause.text!r} names no distance: {r.lam * step:g} (λ {r.lam:g} of a {step:g} step)")
+    return Ask(dx, dy, sized=True), tuple(notes)
+
+
+SIGN = {"right": 1, "left": -1, "up": 1, "down": -1}
+
+
+def _bare(c: Clause) -> bool:
+    """A clause of direction words only: no size, number, correction or negation."""
+    return not _sized_clause(c) and not c.reversed and not c.negated and c.axis is None and c.phrase != "stay"
+
+
+def _scope_sizes(clauses: list[Clause]) -> list[Clause]:
+    """Size words before a clause's direction words size the bare clauses that follow it ("slightly up and
+    to the right", "a lot down and left")."""
+    out = list(clauses)
+    for i, c in enumerate(out):
+        if not (c.size_first and c.size_words and c.distance is None):
+            continue
+        for j in range(i + 1, len(out)):
+            if not _bare(out[j]):
+                break
+            out[j] = replace(out[j], size=c.size, size_words=c.size_words)
+    return out
 
 
 def _lend_sizes(clauses: list[Clause]) -> list[Clause]:
@@ -514,19 +754,42 @@ def _lend_sizes(clauses: list[Clause]) -> list[Clause]:
     i = 0
     while len(out) > 1 and i < len(out):
         c = out[i]
-        if c.phrase or not c.size_words or c.count is not None or c.reversed or c.negated:
+        lends_quantity = (_courtesy_only(c.phrase) and c.axis is None and not c.reversed and not c.negated
+                          and (c.distance is not None or c.steps is not None))
+        if lends_quantity:
+            # "higher, by 2 cm": the size goes to the clause before (or after) that has a direction
+            j = i - 1 if i > 0 else i + 1
+            t = out[j]
+            if t.distance is None and t.steps is None and t.count is None:
+                out[j] = replace(t, distance=c.distance, steps=c.steps, sign=t.sign * c.sign)
+                del out[i]
+                continue
+        if not _courtesy_only(c.phrase) or not c.size_words or c.count is not None or c.reversed or c.negated:
             i += 1
             continue
         j = i - 1 if i > 0 else i + 1
-        t = out[j]
-        out[j] = Clause(t.text, t.phrase, mag.strongest([c.size, *([t.size] if t.size_words else [])]),
-                        t.size_words + c.size_words, t.reversed, t.negated, t.count, t.notes)
+        # a trailing size after bare clauses sizes them all ("up and to the left, a bit")
+        targets = [k for k in range(i) if _bare(out[k])] if i > 0 and all(_bare(out[k]) for k in range(i)) else [j]
+        for k in targets:
+            t = out[k]
+            out[k] = replace(t, size=mag.strongest([c.size, *([t.size] if t.size_words else [])]),
+                             size_words=t.size_words + c.size_words)
         del out[i]
     return out
 
 
+def _sized_clause(c: Clause) -> bool:
+    """The clause names a size: a distance, a count, steps or size words."""
+    return c.distance is not None or c.count is not None or c.steps is not None or bool(c.size_words)
+
+
+def _courtesy_only(phrase: str) -> bool:
+    """No word of ``phrase`` names a direction or "stay" ("" too)."""
+    return all(t in COURTESY and t not in SYNONYMS and t not in STAY for t in phrase.split())
+
+
 def _empty(c: Clause) -> bool:
-    return c.count is None and not c.size_words and not c.reversed and all(
+    return c.count is None and c.distance is None and c.steps is None and c.axis is None and not c.size_words and not c.reversed and all(
         t in COURTESY and t not in SYNONYMS and t not in STAY for t in c.phrase.split())
 
 

@@ -17,14 +17,18 @@ the (label, λ) terms whose feedback vectors the engine sums (one term unless cl
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from nudge import magnitude as mag
+from nudge.asks import Ask, decompose
 from nudge.domains import Domain
 from nudge.errors import InvalidInput
-from nudge.feedback import Move
+from nudge.feedback import NUMBER_WORDS, Move
 from nudge.reading import WORDS_OF, ClauseReading, Direction, NotADirection, PhraseReading, Unsure, read_text
+from nudge.text.quantities import Prepared, prepare, token
 from nudge.vocab import Label
 
 if TYPE_CHECKING:  # the engine imports this module; onnxruntime loads only with the encoder
@@ -49,43 +53,111 @@ class Reading:
     clauses: tuple[ClauseReading, ...] = ()
     # what the rules did, for people
     notes: tuple[str, ...] = ()
+    # the change asked for, in the domain's display unit: what Adjust executes (nudge.asks)
+    ask: Ask | None = None
+    # every word was read by the grammar or the rules' own tables: no word passed over, guessed or encoded
+    exact: bool = True
+
+
+STRICT_CONFIDENCE = 0.9
+"""Least confidence a reading needs when a request asks for strict reading (and is not exact)."""
 
 
 class Reader:
     def __init__(self, domain: Domain, encoder: TextEncoder | None):
         self.domain = domain
         self.encoder = encoder
+        # one unsized feedback step along an axis, in display units (reacher 5 cm, nav2d 1 cell)
+        self.step = float(np.linalg.norm(domain.direction_of(domain.label_of_moves([Move("right", 1)])))
+                          * domain.display_scale)
+        # the longest change any start allows, in display units: the workspace's diameter
+        outline = np.asarray(domain.workspace(), np.float64)
+        self.reach = float(np.max(np.linalg.norm(outline[:, None] - outline[None], axis=-1))) * domain.display_scale
 
     def read(self, text: str) -> Reading:
-        d = self.domain
+        prepared = prepare(text, point=self.domain.plane_point)
         try:
-            grammar = d.parse(text)
+            return self._read(text, prepared)
         except InvalidInput as e:
-            grammar, grammar_error = None, e
+            # messages quote the caller's own words, never the rules' tokens
+            if e.args and isinstance(e.args[0], str):
+                e.args = (_restore(e.args[0], prepared),) + e.args[1:]
+            raise
+
+    def _read(self, text: str, prepared: Prepared) -> Reading:
+        d = self.domain
+        grammar = None
+        if not prepared.changed:
+            try:
+                grammar = d.parse(text)
+            except InvalidInput:
+                pass
         try:
-            tr = read_text(text, lambda phrase: self._phrase(phrase, text), sized=d.sized_moves,
+            tr = read_text(prepared.text, lambda phrase: self._phrase(phrase, text), sized=d.sized_moves,
                            grammar_read=grammar is not None,
-                           is_word=None if self.encoder is None else self.encoder.is_word)
+                           is_word=None if self.encoder is None else self.encoder.is_word,
+                           quantities=prepared.quantities, step=self.step)
             label = d.label_of_moves(tr.moves)
         except InvalidInput:
-            if grammar is None:
-                if self.encoder is None:
-                    raise grammar_error from None
-                raise
-            return Reading(grammar, ((grammar, 1.0),), mag.PLAIN, (), 1.0, "grammar",
-                           notes=("read by the grammar; the rules could not read its size words",))
-        if grammar is not None and label != grammar:
-            return Reading(grammar, ((grammar, 1.0),), mag.PLAIN, (), 1.0, "grammar",
-                           notes=("read by the grammar; the rules read it differently and were set aside",))
+            # the rules' refusal stands over the grammar's word-by-word reading ("more of the same" needs an
+            # earlier feedback; the grammar would read "same" as stay)
+            raise
+        disagree = grammar is not None and label != grammar
+        self._check_passed_over(tr, text)
         active = [c for c in tr.clauses if c.moves]
         sizes = {c.clause.size for c in active} or {mag.PLAIN}
         lams = {c.lam for c in active} or {1.0}
-        if len(lams) == 1:
+        ask = tr.ask
+        if ask is not None and ask.sized and ask.length > self.reach:
+            raise InvalidInput(f"{text!r} asks for {ask.length:.3g} {d.display_unit}, more than the {d.plane_point} can "
+                               f"move from any start (the workspace is {self.reach:.3g} {d.display_unit} across)")
+        if ask is not None and ask.sized and not d.sized_moves:
+            parts = decompose(d, ask)
+            label = parts[0][0] if parts else label
+        elif len(lams) == 1:
             parts = ((label, lams.pop()),)
         else:
             parts = tuple((d.label_of_moves(c.moves), c.lam) for c in active)
+        exact = tr.path != "encoder" and not any(c.passed_over for c in tr.clauses) and not any(
+            "read as" in n for n in tr.notes)
+        clauses = tuple(replace(c, clause=replace(c.clause, text=_restore(c.clause.text, prepared),
+                                                  phrase=_restore(c.clause.phrase, prepared))) for c in tr.clauses)
+        notes = tuple(_restore(n, prepared) for n in tr.notes)
+        if disagree:
+            # the grammar reads words one by one ("right by 2 and up" gives the 2 to "up"); the rules read
+            # clauses, and stand
+            notes += (f"the word-by-word grammar reads {d.render(grammar)!r}; the clauses' reading stands",)
         return Reading(label, parts, sizes.pop() if len(sizes) == 1 else "mixed", tr.size_words, tr.confidence,
-                       tr.path, tr.clauses, tr.notes)
+                       tr.path, clauses, notes, ask, exact)
+
+    def _ask_of_label(self, label: Label, text: str) -> Ask:
+        """The grammar's label as an ask: its displacement in display units; sized where the domain's
+        moves carry sizes and the text named a number."""
+        d = self.domain
+        dx, dy = (d.direction_of(label) * d.display_scale).tolist()
+        named = d.sized_moves and any(ch.isdigit() for ch in text) or any(
+            w in NUMBER_WORDS for w in text.lower().split())
+        return Ask(round(dx, 9), round(dy, 9), sized=bool(d.sized_moves and named))
+
+    def _check_passed_over(self, tr, text: str) -> None:
+        """A clause whose direction words were read among words the lexicon does not know ("toward the
+        positive x axis") is read by the encoder too: when the encoder reads another direction confidently,
+        the text is refused with both readings, never executed on either."""
+        if self.encoder is None:
+            return
+        for c in tr.clauses:
+            if not c.passed_over:
+                continue
+            try:
+                r = self.encoder.read(c.clause.phrase)
+            except (Unsure, InvalidInput):
+                continue
+            own = c.direction if c.clause.reversed == (c.clause.sign < 0) else (-c.direction[0], -c.direction[1])
+            if r.direction != own and r.direction != (0, 0):
+                raise InvalidInput(
+                    f"{c.clause.phrase!r} in {text!r} is unclear: its words {', '.join(map(repr, c.passed_over))} are "
+                    f"unknown, the direction words say {self.render(own)!r} and the sentence encoder reads "
+                    f"{self.render(r.direction)!r}; did you mean {self.render(own)!r} or {self.render(r.direction)!r}?")
 
     def _phrase(self, phrase: str, text: str) -> PhraseReading:
         if self.encoder is None:
@@ -105,3 +177,10 @@ class Reader:
         moves = [Move(WORDS_OF[s][axis], 1 if self.domain.sized_moves else None)
                  for axis, s in enumerate(direction) if s]
         return self.domain.render(self.domain.label_of_moves(moves)) if direction != (0, 0) else "stay"
+
+
+def _restore(s: str, prepared: Prepared) -> str:
+    """The rules' quantity and axis tokens back into the caller's words."""
+    for i, q in enumerate(prepared.quantities):
+        s = s.replace(token(i), q.text)
+    return s.replace("xaxis", "x").replace("yaxis", "y")

@@ -83,7 +83,7 @@ def test_typos_of_direction_words_are_read_by_the_rules():
     ("up\n\ndown", "names both up and down"),  # never handed to the encoder to pick one
     ("left\u200bright", "names both left and right"),
     ("stay, and move left", "both to stay and to move"),
-    ("move 3 right", "no sizes"),
+    ("move 3 right", "has no unit"),
     ("", "empty"),
     ("word " * (MAX_WORDS + 1), f"at most {MAX_WORDS}"),
     (", ".join(["up"] * (MAX_CLAUSES + 1)), f"at most {MAX_CLAUSES}"),
