@@ -84,7 +84,7 @@ def decompose(domain, ask: Ask) -> tuple[tuple[tuple[int, ...], float], ...]:
         return ((domain.label_of_displacement(np.zeros(2)), 1.0),)
     if domain.sized_moves:
         return ((domain.label_of_displacement(target), 1.0),)
-    steps = _unit_steps(domain)
+    steps = feedback_steps(domain)
     angle = math.atan2(target[1], target[0])
     # the pair of neighbouring directions whose sector holds the ask's angle
     for (la, va, aa), (lb, vb, ab) in zip(steps, steps[1:] + steps[:1]):
@@ -96,7 +96,7 @@ def decompose(domain, ask: Ask) -> tuple[tuple[tuple[int, ...], float], ...]:
     raise AssertionError("the directions cover the circle")
 
 
-def _unit_steps(domain) -> list:
+def feedback_steps(domain) -> list:
     """Every label that names one direction (not "stay"), with its displacement and angle, by angle."""
     cached = _STEPS.get(domain.name)
     if cached is None:

@@ -22,9 +22,9 @@ SYNONYMS = {
     "right": "right", "rightward": "right", "rightwards": "right", "east": "right",
     "left": "left", "leftward": "left", "leftwards": "left", "west": "left",
     "up": "up", "upward": "up", "upwards": "up", "higher": "up", "high": "up", "above": "up",
-    "north": "up", "raise": "up",
+    "north": "up", "raise": "up", "raised": "up", "raising": "up",
     "down": "down", "downward": "down", "downwards": "down", "lower": "down", "low": "down",
-    "below": "down", "south": "down",
+    "below": "down", "south": "down", "lowered": "down", "lowering": "down",
 }
 """Every word a person might use for a direction, mapped to the canonical one."""
 

@@ -72,3 +72,132 @@ def _asked(domain: Domain, label: Label) -> tuple[float, float, float]:
     for nav2d, three floats each)."""
     ax, ay = np.asarray(domain.direction_of(label), np.float64).tolist()
     return ax, ay, math.hypot(ax, ay)
+
+
+# --- sized asks ------------------------------------------------------------------------------------------
+
+SIZE_TOLERANCE_FRACTION = 0.15
+"""A sized ask's realized length may miss the asked length by this fraction of it..."""
+SIZE_TOLERANCE_MIN_DISPLAY = 0.5
+"""...or by this many display units, whichever is larger (reacher: 5 mm, about the fingertip error a
+0.02 rad joint error makes; below it a person cannot tell two reaches apart)."""
+DIRECTION_TOLERANCE_DEG = 10.0
+"""Largest angle between a sized ask and its realized change (a quarter of the 45° between two feedback
+directions: "2 cm right" realized at 10° is still right, at 20° it drifts towards "up and right")."""
+SATURATION_FRACTION = 0.6
+"""An unsized move of more than one step saturates when its component along the ask reaches less than this
+fraction of λ steps (the arm's reach or a wall stops it): reported in the verdict, which still judges the
+direction as before."""
+
+
+@dataclass(frozen=True)
+class AskJudgement:
+    # the realized change is the sized change asked for, within tolerance (exact cells on a grid)
+    ok: bool
+    # the realized length is within ``length_tolerance`` of the asked length
+    length_ok: bool
+    # the realized direction is within ``angle_tolerance_deg`` of the asked one
+    angle_ok: bool
+    # realized length minus asked length (plane units)
+    length_error: float
+    # angle between the realized change and the ask; None for an ask of no change
+    angle_deg: float | None
+    # the largest |length_error| that passes (plane units); 0 on a grid (exact cells)
+    length_tolerance: float
+    # the largest angle that passes
+    angle_tolerance_deg: float
+
+
+def length_tolerance(domain: Domain, asked_length: float) -> float:
+    """Plane units a sized ask of ``asked_length`` (plane units) may miss by; 0 on a grid, whose cells
+    are exact."""
+    if domain.sized_moves:
+        return 0.0
+    return max(SIZE_TOLERANCE_FRACTION * asked_length, SIZE_TOLERANCE_MIN_DISPLAY / domain.display_scale)
+
+
+def judge_ask(domain: Domain, change: np.ndarray, asked: np.ndarray) -> AskJudgement:
+    """Judge the (2,) realized ``change`` against the (2,) sized ``asked`` change, both in plane units: on
+    a grid (``sized_moves``) the same cells exactly; elsewhere the length within
+    :func:`length_tolerance` and the direction within ``DIRECTION_TOLERANCE_DEG``."""
+    cx, cy = np.asarray(change, np.float64).tolist()
+    ax, ay = np.asarray(asked, np.float64).tolist()
+    asked_len, size = math.hypot(ax, ay), math.hypot(cx, cy)
+    tol = length_tolerance(domain, asked_len)
+    error = size - asked_len
+    if domain.sized_moves:
+        s = domain.display_scale
+        same = (round(cx * s), round(cy * s)) == (round(ax * s), round(ay * s))
+        angle = None if asked_len == 0 else _angle(cx, cy, ax, ay)
+        return AskJudgement(same, same, same, error, angle, 0.0, 0.0)
+    if asked_len == 0.0:
+        ok = size <= tol
+        return AskJudgement(ok, ok, True, error, None, tol, DIRECTION_TOLERANCE_DEG)
+    angle = _angle(cx, cy, ax, ay)
+    length_ok, angle_ok = abs(error) <= tol, angle <= DIRECTION_TOLERANCE_DEG
+    return AskJudgement(length_ok and angle_ok, length_ok, angle_ok, error, angle, tol, DIRECTION_TOLERANCE_DEG)
+
+
+def _angle(cx: float, cy: float, ax: float, ay: float) -> float:
+    size, asked = math.hypot(cx, cy), math.hypot(ax, ay)
+    if size == 0.0 or asked == 0.0:
+        return 180.0
+    return math.degrees(math.acos(max(-1.0, min(1.0, (cx * ax + cy * ay) / (size * asked)))))
+
+
+def saturated(along: float, scale: float, asked_length: float) -> bool:
+    """An unsized move of |λ| > 1 steps whose component ``along`` the ask falls short of
+    ``SATURATION_FRACTION`` of |λ| steps (``asked_length`` is one step, plane units)."""
+    return abs(scale) > 1.0 and along < SATURATION_FRACTION * abs(scale) * asked_length
+
+
+@functools.lru_cache(maxsize=None)
+def _outline(domain: Domain) -> tuple[str, tuple[float, ...]]:
+    """The workspace outline (``Domain.workspace``) as a shape with a closed form: ("disk", (cx, cy, r)) or
+    ("box", (x0, y0, x1, y1)); every outline of this build is one of them (a test checks)."""
+    pts = np.asarray(domain.workspace(), np.float64)
+    steps = np.diff(pts, axis=0)
+    if (np.isclose(steps, 0.0).any(axis=1)).all():  # every edge horizontal or vertical
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        return "box", (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+    centre = pts[:-1].mean(axis=0)
+    radii = np.linalg.norm(pts - centre, axis=1)
+    if np.ptp(radii) <= 1e-9 * radii.max():
+        return "disk", (float(centre[0]), float(centre[1]), float(radii.max()))
+    raise ValueError(f"{domain.name}'s workspace outline is neither a disk nor a box")
+
+
+def within_workspace(domain: Domain, point: np.ndarray) -> bool:
+    """Is the plane ``point`` inside the domain's workspace (``Domain.workspace``)?"""
+    return reachable_along(domain, point, np.zeros(2)) == 1.0
+
+
+def reachable_along(domain: Domain, start: np.ndarray, asked: np.ndarray) -> float:
+    """The largest fraction t in [0, 1] of the ``asked`` change (plane units) from ``start`` that stays
+    inside the workspace along the straight line; 0 when ``start`` itself is outside."""
+    sx, sy = np.asarray(start, np.float64).tolist()
+    ax, ay = np.asarray(asked, np.float64).tolist()
+    kind, p = _outline(domain)
+    eps = 1e-12
+    if kind == "disk":
+        cx, cy, r = p
+        fx, fy = sx - cx, sy - cy
+        if fx * fx + fy * fy > r * r * (1 + 1e-9):
+            return 0.0
+        a = ax * ax + ay * ay
+        if a == 0.0:
+            return 1.0
+        b = fx * ax + fy * ay
+        c = fx * fx + fy * fy - r * r
+        t = (-b + math.sqrt(max(b * b - a * c, 0.0))) / a  # where the ray leaves the disk
+        return min(1.0, max(0.0, t))
+    x0, y0, x1, y1 = p
+    if not (x0 - eps <= sx <= x1 + eps and y0 - eps <= sy <= y1 + eps):
+        return 0.0
+    t = 1.0
+    for s0, a, lo, hi in ((sx, ax, x0, x1), (sy, ay, y0, y1)):
+        if a > 0:
+            t = min(t, (hi - s0) / a)
+        elif a < 0:
+            t = min(t, (lo - s0) / a)
+    return max(0.0, t)

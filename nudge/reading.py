@@ -42,6 +42,10 @@ MAX_WORDS = 48
 """Longest feedback read, in words: feedback is a sentence or two; past this it is a document."""
 MAX_CLAUSES = 4
 """Most clauses one feedback may have (each one is at most one encoder row)."""
+COMMENTARY_SIMILARITY = 0.65
+"""Beside a clause the lexicon reads, an encoder-read clause scoring below this similarity to every
+direction prototype is commentary, passed over ("lift it" scores 0.82; "the position is nearly correct"
+0.57, "to align with the target" 0.54)."""
 
 Direction = tuple[int, int]
 """(dx, dy), each -1, 0 or 1: the sign of the change asked for along x (right +) and y (up +)."""
@@ -109,7 +113,7 @@ COURTESY = frozenset(
     "time observed error consistently needed necessary feasible if possible ideally so for thank thanks "
     "need needs required requires amount additional additionally extra further more keep keeping while "
     "present final location result resulting expected desired instead new coordinate coordinates value "
-    "component axis towards target goal".split()
+    "component axis towards target goal well come comes close where".split()
 ) | FILLER
 """Words the lexicon may drop: politeness, pronouns, auxiliaries, the grammar's own fillers."""
 
@@ -205,6 +209,8 @@ class PhraseReading:
     path: str
     # the next most likely directions with their probabilities (encoder only), best first
     alternatives: tuple[tuple[Direction, float], ...] = ()
+    # how like a direction phrase it is at all (encoder: its best score; 1.0 for the lexicon)
+    similarity: float = 1.0
 
 
 ReadPhrase = Callable[[str], PhraseReading]
@@ -258,6 +264,8 @@ class ClauseReading:
     # words of the phrase the lexicon passed over to find its direction words ("further" in "end further
     # right" is known; "toward the goal" is not): the reading is then checked against the encoder's
     passed_over: tuple[str, ...] = ()
+    # how like a direction phrase the clause is (the encoder's best score; 1.0 for the lexicon)
+    similarity: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -364,7 +372,8 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
                                "stands alone); name the direction instead, e.g. 'move left' or 'reach higher'")
     notes: list[str] = []
     if any(f" {p} " in joined for p in STAY_PHRASES) and not any(t in SYNONYMS for t in tokens):
-        judged = any(f" {p} " in joined for p in JUDGEMENTS)
+        # "keeping x unchanged" holds one axis: a constraint beside a move on the other, like a judgement
+        judged = any(f" {p} " in joined for p in JUDGEMENTS) or any(t in AXIS_OF_TOKEN for t in tokens)
         return Clause(text=text, phrase="stay", size=mag.PLAIN, size_words=(), reversed=False, negated=False,
                       count=None, notes=("read as stay",), judgement=judged)
     # "the endpoint looks slightly low" says where it is: the ask is the other way
@@ -376,6 +385,10 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
     text = NOT_SO_FAR.sub(lambda m: f"not so {m.group(1)}", text)
     tokens = text.split()
     tokens, axis = _axis(tokens)
+    if axis is not None and any(t in STAY for t in tokens) and not any(index_of(t) is not None for t in tokens):
+        # "keeping x unchanged" holds one axis: a constraint beside a move on the other
+        return Clause(text=text, phrase="stay", size=mag.PLAIN, size_words=(), reversed=False, negated=False,
+                      count=None, notes=(f"{axis} held",), judgement=True)
     axis_sign = 1
     if axis is not None:
         # "the x coordinate should be 1 cm larger", "reduce the y by 0.5 cm": the word gives the sign
@@ -565,9 +578,10 @@ def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool) -> Clau
     passed_over: tuple[str, ...] = ()
     if direction is None or direction == (0, 0) and clause.axis is not None:
         direction = None
-        if clause.axis is not None and all(t in COURTESY for t in clause.phrase.split()):
-            # "+3 in x": the axis and the number's sign are the direction
+        if clause.axis is not None and not any(t in SYNONYMS for t in clause.phrase.split()):
+            # "+3 in x": the axis and the number's sign are the direction (other words are commentary)
             direction, path = ((1, 0) if clause.axis == "x" else (0, 1)), "rules"
+            passed_over = tuple(t for t in clause.phrase.split() if t not in COURTESY and t not in STAY)
     if direction is None:
         # the grammar's direction words, when the clause has them, over the encoder's open vocabulary
         direction, path = lexicon_direction(clause.phrase, keywords=True)
@@ -581,10 +595,10 @@ def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool) -> Clau
         on_axis = direction[0] if clause.axis == "x" else direction[1]
         if not on_axis or direction[1 - ("x", "y").index(clause.axis)]:
             raise InvalidInput(f"{clause.text!r} names the {clause.axis} axis and a direction off it; say one")
-    confidence = 1.0
+    confidence, similarity = 1.0, 1.0
     if direction is None:
         r = read_phrase(clause.phrase)
-        direction, confidence, path = r.direction, r.confidence, r.path
+        direction, confidence, path, similarity = r.direction, r.confidence, r.path, r.similarity
     if path == "grammar" and (clause.size_words or clause.reversed or clause.negated or named):
         path = "rules"
     if clause.reversed != (clause.sign < 0):
@@ -599,7 +613,7 @@ def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool) -> Clau
                     count = mag.NAV2D_LARGE_CELLS if clause.size == mag.LARGE else 1
                 moves.append(Move(word, count))
     lam = 1.0 if sized else clause.steps if clause.steps is not None else mag.lambda_of(clause.size)
-    return ClauseReading(clause, direction, tuple(moves), lam, confidence, path, passed_over)
+    return ClauseReading(clause, direction, tuple(moves), lam, confidence, path, passed_over, similarity)
 
 
 def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: bool = False,
@@ -625,6 +639,13 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
             passed_over.append((c, e))
     if not readings:
         raise passed_over[0][1]
+    # beside a clause the lexicon read, a clause only the encoder could read and that is only loosely like
+    # a direction phrase is commentary ("to align with the target, move one cell left"), not a second move
+    lexical = [r for r in readings if r.path != "encoder" and r.moves]
+    if lexical:
+        loose = [r for r in readings if r.path == "encoder" and r.similarity < COMMENTARY_SIMILARITY]
+        readings = [r for r in readings if r not in loose]
+        passed_over += [(r.clause, None) for r in loose]
     active = [r for r in readings if not r.clause.negated]
     if not active:
         raise InvalidInput(f"feedback {text!r} only says what not to do ({readings[0].clause.notes[-1]}); "
@@ -670,7 +691,8 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
     paths = {r.path for r in readings}
     path = "encoder" if "encoder" in paths else "rules" if "rules" in paths or not grammar_read else "grammar"
     notes = tuple(n for r in readings for n in r.clause.notes) + tuple(notes) + tuple(
-        f"{c.text!r} names no direction: passed over" for c, _ in passed_over)
+        f"{c.text!r} names no direction: passed over" if e is not None else
+        f"{c.text!r} reads as commentary beside the directions: passed over" for c, e in passed_over)
     kept = {id(r.clause): r for r in active}
     readings = [kept.get(id(r.clause), r) for r in readings]
     ask, ask_notes = _ask(active, sized=sized, step=step)

@@ -33,8 +33,15 @@ from nudge import familiarity as fam
 from nudge.anchoring import anchor
 from nudge.domains import DEFAULT_DOMAIN, Domain, get_domain
 from nudge.errors import InvalidInput, NudgeError, UnknownDomain
+from nudge import magnitude as mag
+from nudge.asks import Ask, decompose, render
+from nudge.feedback import Move
+from nudge.judging import SIZE_TOLERANCE_MIN_DISPLAY
+from nudge.reading import WORDS_OF
 from nudge.vocab import Label
-from service.reader import Reader, Reading
+from service.reader import STRICT_CONFIDENCE, Reader, Reading
+from service.realize import LoopLimits, Realization, realize, step_sizes
+from service.verify import judge_execution
 
 if TYPE_CHECKING:  # the engine takes loaded models and a recorder; it needs neither onnxruntime nor rerun
     from service.models import DomainModel
@@ -86,7 +93,8 @@ class VerifyMany(Protocol):
     """``service.verify.verify_many``: executes every decoded trajectory together and judges each."""
 
     def __call__(self, domain: Domain, originals: np.ndarray, decoded: np.ndarray, labels: list[Label],
-                 scales: list[float], checkpoint: Callable[[], None] | None = None) -> list[Verification]: ...
+                 scales: list[float], checkpoint: Callable[[], None] | None = None,
+                 asked: list | None = None) -> list[Verification]: ...
 
 
 @dataclass(frozen=True)
@@ -103,6 +111,8 @@ class Feedback:
     reading: Reading | None = None
     # λ along E_l(label) that ``vector`` holds: the reading's size (1 for a label's own Feedback)
     lam: float = 1.0
+    # the change asked for in display units (nudge.asks); None for a label's own Feedback
+    ask: Ask | None = None
 
 
 @dataclass
@@ -124,6 +134,8 @@ class Adjusted:
     verification: Verification | None = None
     # path of the .rrd written, "" when none
     recording: str = ""
+    # how a sized ask was met in execution (service.realize); None for an unsized ask
+    realization: Realization | None = None
 
 
 @dataclass
@@ -145,6 +157,10 @@ class Described:
     familiarity_after: fam.Familiarity
     # path of the .rrd written, "" when none
     recording: str = ""
+    # the measured change of the final position, display units, as a sized ask Adjust accepts back
+    change: Ask | None = None
+    # the change in words with its size: "reach higher by about 4.8 cm" (nav2d: exact cells)
+    sized_text: str = ""
 
 
 @dataclass
@@ -212,9 +228,31 @@ class Served:
         self.reader = Reader(self.domain, text_encoder)
         # the one cache of parsed texts (bounded; texts that fail to parse raise and are not cached)
         self.feedback = functools.lru_cache(maxsize=PARSE_CACHE)(self._parse)
+        # each feedback direction's one-step size, nominal and as decoded (Info states them)
+        self.step_sizes = step_sizes(self)
 
     def _parse(self, text: str) -> Feedback:
-        reading = self.reader.read(text)
+        return self.feedback_of(self.reader.read(text))
+
+    def feedback_of_ask(self, ask: Ask) -> Feedback:
+        """A structured ask sent instead of text, as a Feedback (its reading says so)."""
+        d = self.domain
+        if ask.sized:
+            parts = decompose(d, ask)
+        else:
+            signs = ask.signs()
+            label = d.label_of_moves([Move(WORDS_OF[v][axis], 1 if d.sized_moves else None)
+                                      for axis, v in enumerate(signs) if v])
+            parts = ((label, ask.steps),)
+            nominal = d.direction_of(label) * d.display_scale * ask.steps
+            ask = Ask(float(nominal[0]), float(nominal[1]), sized=False, steps=ask.steps)
+        shown = render(ask, d.display_unit, whole=d.sized_moves)
+        reading = Reading(parts[0][0], parts, mag.PLAIN, (), 1.0, "ask",
+                          notes=(f"a structured ask: {shown}" + ("" if ask.sized else f", unsized at λ {ask.steps:g}"),),
+                          ask=ask)
+        return self.feedback_of(reading)
+
+    def feedback_of(self, reading: Reading) -> Feedback:
         fb = self.by_label[reading.label]
         vector = sum(lam * self.by_label[label].vector for label, lam in reading.parts).astype(np.float32)
         # λ along the label's own vector: its size, or for clauses of different sizes the length ratio
@@ -223,7 +261,7 @@ class Served:
             lam = reading.parts[0][1]
         else:
             lam = float(np.linalg.norm(vector)) / norm if norm else 1.0
-        return Feedback(fb.label, fb.text, fb.words, vector, reading, lam)
+        return Feedback(fb.label, fb.text, fb.words, vector, reading, lam, reading.ask)
 
     def trajectory(self, x: np.ndarray, what: str = "trajectory") -> np.ndarray:
         """The one check of a (T, S) float32 trajectory; on any failure the layout's own check words the error."""
@@ -324,17 +362,38 @@ class Engine:
         parsed = [self.feedback(s, t) for t in texts]
         return parsed * n if len(parsed) == 1 else parsed
 
-    def adjust(self, s: Served, trajectory: np.ndarray, text: str, *, decoding: str = "anchored",
-               verify: bool = False, record: bool = False, alive: Alive | None = None) -> Adjusted:
-        tau = s.trajectory(trajectory)
+    def requested(self, s: Served, text: str, ask: Ask | None = None, *, strict: bool = False) -> Feedback:
+        """A request's feedback: its text, or the structured ask it sent instead (never both). ``strict``
+        refuses a text that was not read exactly (every word from the grammar's or the rules' own tables)
+        nor with high confidence (``STRICT_CONFIDENCE``)."""
+        if ask is not None:
+            if text:
+                raise InvalidInput("the request sets both feedback text and a structured ask; send one")
+            return s.feedback_of_ask(ask)
         fb = self.feedback(s, text)
+        r = fb.reading
+        if strict and r is not None and not r.exact and r.confidence < STRICT_CONFIDENCE:
+            raise InvalidInput(
+                f"strict reading refuses {text!r}: read as {fb.text!r} by the {r.path} at confidence "
+                f"{r.confidence:.2f} (strict needs every word read exactly or confidence >= {STRICT_CONFIDENCE}); "
+                f"did you mean {fb.text!r}? Say it in the grammar's words or send a structured ask")
+        return fb
+
+    def adjust(self, s: Served, trajectory: np.ndarray, text: str, *, decoding: str = "anchored",
+               verify: bool = False, record: bool = False, alive: Alive | None = None, ask: Ask | None = None,
+               strict: bool = False) -> Adjusted:
+        tau = s.trajectory(trajectory)
+        fb = self.requested(s, text, ask, strict=strict)
         before = s.model.trajectory_encoder(tau[None])  # (1, D)
-        after = before + fb.vector
-        adjusted, familiarity = s.decode(tau, before, after, decoding)
-        out = Adjusted(s.domain.name, fb, adjusted[0], before[0], after[0], familiarity, decoding)
-        if verify:
-            check_alive(alive)
-            out.verification = self._verify(s, tau, out.trajectory, fb.label, fb.lam)
+        if fb.ask is not None and fb.ask.sized and self.verify_fn is not None:
+            out = self._realize(s, tau, before, fb, decoding, verify, alive)
+        else:
+            after = before + fb.vector
+            adjusted, familiarity = s.decode(tau, before, after, decoding)
+            out = Adjusted(s.domain.name, fb, adjusted[0], before[0], after[0], familiarity, decoding)
+            if verify:
+                check_alive(alive)
+                out.verification = self._verify(s, tau, out.trajectory, fb.label, fb.lam)
         if self._recording(record):
             check_alive(alive)
             out.recording = self._record_adjust(s, tau, out)
@@ -352,6 +411,7 @@ class Engine:
         confidence = math.prod(float(probs[sl][k]) for sl, k in zip(vocab.slices, label))
         out = Described(s.domain.name, s.by_label[label], distributions, confidence, points[0], points[1],
                         *familiarity)
+        out.change, out.sized_text = measured_change(s.domain, pair[0], pair[1])
         if self._recording(record):
             check_alive(alive)
             out.recording = recording_name(self.recorder.describe(
@@ -362,9 +422,9 @@ class Engine:
 
     def extrapolate(self, s: Served, trajectory: np.ndarray, text: str, *, lambdas=None, lambda_range=None,
                     decoding: str = "anchored", verify: bool = False, record: bool = False,
-                    alive: Alive | None = None) -> Extrapolated:
+                    alive: Alive | None = None, ask: Ask | None = None, strict: bool = False) -> Extrapolated:
         tau = s.trajectory(trajectory)
-        fb = self.feedback(s, text)
+        fb = self.requested(s, text, ask, strict=strict)
         lam = self.resolve_lambdas(lambdas, lambda_range)
         before = s.model.trajectory_encoder(tau[None])  # (1, D)
         points = (before + lam[:, None].astype(np.float32) * fb.vector).astype(np.float32)  # (n, D)
@@ -373,8 +433,11 @@ class Engine:
                            [], before[0], familiarity, decoding)
         if verify:
             # the text's own size composes with each λ: "a bit to the left" at λ = 2 asks for 2 x 0.5
+            # a sized ask at λ asks for λ times its change ("2 cm right" at λ 3: 6 cm right)
+            asked = None if fb.ask is None or not fb.ask.sized else [
+                float(v) * fb.ask.plane(s.domain.display_scale) for v in lam]
             out.verifications = self._verify_all(s, tau, trajectories, [fb.label] * len(lam),
-                                                 [float(v) * fb.lam for v in lam], alive)
+                                                 [float(v) * fb.lam for v in lam], alive, asked)
         if self._recording(record):
             check_alive(alive)
             out.recording = self._record_extrapolate(s, tau, out)
@@ -441,6 +504,7 @@ class Engine:
             confidence = math.prod(float(probs[i, sl][k]) for sl, k in zip(vocab.slices, label))
             out = Described(s.domain.name, s.by_label[label], distributions, confidence, points[i], points[n + i],
                             familiarity[i], familiarity[n + i])
+            out.change, out.sized_text = measured_change(s.domain, b[i], a[i])
             if self._recording(record):
                 check_alive(alive)
                 out.recording = recording_name(self.recorder.describe(
@@ -485,6 +549,27 @@ class Engine:
 
     # --- helpers ------------------------------------------------------------------------------------
 
+    def _realize(self, s: Served, tau: np.ndarray, before: np.ndarray, fb: Feedback, decoding: str, verify: bool,
+                 alive: Alive | None) -> Adjusted:
+        """A sized ask met in execution (service.realize); its last execution is the verification's."""
+        if decoding not in DECODINGS:
+            raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
+        recon = s.model.trajectory_decoder(before)  # (1, T, S)
+        familiarity = s.familiarity(tau[None], recon, before)[0]
+        r = realize(s, tau, before, recon[0], fb.ask, decoding=decoding,
+                    limits=LoopLimits(max_abs_lambda=self.limits.max_abs_lambda),
+                    checkpoint=lambda: check_alive(alive))
+        lam = float(np.linalg.norm(r.vector)) / max(float(np.linalg.norm(s.by_label[fb.label].vector)), 1e-12)
+        moved = Feedback(fb.label, fb.text, fb.words, r.vector, fb.reading, lam, fb.ask)
+        out = Adjusted(s.domain.name, moved, r.trajectory, before[0], r.point, familiarity, decoding,
+                       realization=r.realization)
+        if verify:
+            out.verification = judge_execution(s.domain, tau, r.trajectory, fb.label, 1.0, r.execution,
+                                               asked=r.realization.asked, limit=r.realization.limit)
+            if self.observer is not None:
+                self.observer.verified(s.domain.name, bool(out.verification.passed))
+        return out
+
     def resolve_lambdas(self, lambdas, lambda_range) -> np.ndarray:
         """Exactly one of a list or a (start, stop, count) range -> the λ values, checked against limits."""
         lim = self.limits
@@ -520,17 +605,23 @@ class Engine:
         return v
 
     def _verify_all(self, s: Served, originals, decoded: np.ndarray, labels: list, scales: list[float],
-                    alive: Alive | None) -> list[Verification]:
-        """Verify each of (n, T, S) ``decoded`` (``originals``: (n, T, S) or one (T, S)): all at once when the
-        server can (``verify_many``), else one by one, asking ``alive`` in between."""
+                    alive: Alive | None, asked: list | None = None) -> list[Verification]:
+        """Verify each of (n, T, S) ``decoded`` (``originals``: (n, T, S) or one (T, S)), against its label and
+        scale or its sized ask (``asked``, plane units): all at once when the server can (``verify_many``),
+        else one by one, asking ``alive`` in between."""
         if self.verify_many_fn is None or self.verify_fn is None:
             out = []
             for i in range(len(decoded)):
                 check_alive(alive)
                 o = originals if np.ndim(originals) == 2 else originals[i]
-                out.append(self._verify(s, o, decoded[i], labels[i], scales[i]))
+                if asked is not None and self.verify_fn is not None:
+                    out.append(judge_execution(s.domain, o, decoded[i], labels[i], scales[i],
+                                               s.domain.execute(decoded[i]), asked=asked[i]))
+                else:
+                    out.append(self._verify(s, o, decoded[i], labels[i], scales[i]))
             return out
-        out = self.verify_many_fn(s.domain, originals, decoded, labels, scales, lambda: check_alive(alive))
+        out = self.verify_many_fn(s.domain, originals, decoded, labels, scales, lambda: check_alive(alive),
+                                  asked=asked)
         if self.observer is not None:
             for v in out:
                 self.observer.verified(s.domain.name, bool(v.passed))
@@ -560,6 +651,25 @@ class Engine:
         if self.recorder is None:
             raise NudgeError("recording was asked for but this server has no recordings directory")
         return True
+
+
+def measured_change(domain: Domain, before: np.ndarray, after: np.ndarray) -> tuple[Ask, str]:
+    """How the final position moved from ``before`` to ``after`` (T, S each), measured on the plane: the
+    sized ask that asks for it (display units; nav2d whole cells) and its words with the size, "reach higher
+    by about 4.8 cm" (nav2d "move 3 right and 2 up")."""
+    change = (domain.reference_final(after) - domain.reference_final(before)) * domain.display_scale
+    if domain.sized_moves:
+        change = np.rint(change)
+    ask = Ask(float(change[0]) + 0.0, float(change[1]) + 0.0, sized=True)
+    label = domain.label_of_displacement(change / domain.display_scale)
+    if domain.sized_moves:
+        return ask, domain.render(label)
+    if ask.length * 1.0 < SIZE_TOLERANCE_MIN_DISPLAY:
+        return ask, f"stay (the {domain.plane_point} moved {ask.length:.1f} {domain.display_unit})"
+    # the words of the nearest of the feedback directions, so that a 1 cm move still has a direction
+    parts = decompose(domain, ask)
+    words = domain.render(max(parts, key=lambda p: p[1])[0])
+    return ask, f"{words} by about {ask.length:.1f} {domain.display_unit}"
 
 
 def recording_name(path) -> str:

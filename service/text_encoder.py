@@ -112,7 +112,7 @@ class TextEncoder:
             raise Unsure(phrase, float(scores[0].max()), self.manifest.min_score, ranked[:2], "similarity")
         if confidence < self.manifest.threshold:
             raise Unsure(phrase, confidence, self.manifest.threshold, ranked[:2])
-        return PhraseReading(best, confidence, "encoder", ranked[1:])
+        return PhraseReading(best, confidence, "encoder", ranked[1:], float(scores[0].max()))
 
 
 def load_optional(artifacts: Path) -> TextEncoder | None:

@@ -22,7 +22,8 @@ import numpy as np
 
 from nudge.domains.base import Domain
 from nudge.errors import InvalidInput
-from nudge.judging import ANGLE_THRESHOLD_DEG, Judgement, judge
+from nudge.asks import Ask, render
+from nudge.judging import ANGLE_THRESHOLD_DEG, Judgement, judge, judge_ask, reachable_along, saturated
 from nudge.vocab import Label
 
 
@@ -54,6 +55,19 @@ class Verification:
     angle_threshold_deg: float
     # the change is the one asked for (direction and size, or "small" for stay)
     direction_ok: bool
+    # (2,) the sized change asked for (plane units); None for an unsized ask, judged by direction as above
+    asked_change: np.ndarray | None = None
+    # sized asks: the realized length is within length_tolerance of the asked length; None when unsized
+    size_ok: bool | None = None
+    # sized asks: the largest miss of the asked length that passes (plane units; 0 on a grid: exact cells)
+    length_tolerance: float = 0.0
+    # sized asks: the largest angle from the asked direction that passes
+    direction_tolerance_deg: float = 0.0
+    # an unsized move of more than one step stopped well short of λ steps (judging.saturated)
+    saturated: bool = False
+    # "" when the workspace allows what was asked from this start; else why not ("beyond the reach: at most
+    # 3.1 cm right from this start")
+    limit: str = ""
 
 
 def _describe(domain: Domain, change: np.ndarray, label: Label, scale: float, j: Judgement) -> str:
@@ -93,10 +107,11 @@ def verify(domain: Domain, original, decoded, label: Label, scale: float = 1.0) 
 
 
 def verify_many(domain: Domain, originals, decoded, labels: list[Label], scales: list[float],
-                checkpoint=None) -> list[Verification]:
+                checkpoint=None, asked: list | None = None) -> list[Verification]:
     """:func:`verify` of each of (n, T, S) ``decoded`` against its original (``originals`` (n, T, S), or one
-    (T, S) for all), label and scale; the domain executes them together (:meth:`Domain.execute_many`,
-    which calls ``checkpoint`` now and then: it raises to stop)."""
+    (T, S) for all), label and scale, or its sized ask (``asked``: (2,) plane units or None, per item); the
+    domain executes them together (:meth:`Domain.execute_many`, which calls ``checkpoint`` now and then: it
+    raises to stop)."""
     decoded = np.stack([_check_decoded(domain, x) for x in decoded])
     originals = np.asarray(originals, np.float32)
     if originals.ndim == 2:
@@ -107,8 +122,11 @@ def verify_many(domain: Domain, originals, decoded, labels: list[Label], scales:
     if not len(decoded) == len(originals) == len(labels) == len(scales):
         raise InvalidInput(f"{len(decoded)} decoded trajectories for {len(originals)} originals, {len(labels)} "
                            f"labels and {len(scales)} scales; expected as many of each")
-    return [judge_execution(domain, o, x, label, scale, ex) for o, x, label, scale, ex in
-            zip(originals, decoded, labels, scales, domain.execute_many(decoded, checkpoint))]
+    if asked is not None and len(asked) != len(decoded):
+        raise InvalidInput(f"{len(asked)} sized asks for {len(decoded)} decoded trajectories; expected as many")
+    asked = asked if asked is not None else [None] * len(decoded)
+    return [judge_execution(domain, o, x, label, scale, ex, a) for o, x, label, scale, ex, a in
+            zip(originals, decoded, labels, scales, domain.execute_many(decoded, checkpoint), asked)]
 
 
 def _check_scale(scale: float) -> None:
@@ -117,17 +135,32 @@ def _check_scale(scale: float) -> None:
 
 
 def judge_execution(domain: Domain, original: np.ndarray, decoded: np.ndarray, label: Label, scale: float,
-                    ex) -> Verification:
-    """The verdict on one execution ``ex`` of ``decoded``."""
+                    ex, asked: np.ndarray | None = None, limit: str = "") -> Verification:
+    """The verdict on one execution ``ex`` of ``decoded``: against ``label`` at λ ``scale`` (an unsized
+    ask), or against the sized change ``asked`` (plane units) when given. ``limit``: why the workspace
+    does not allow the ask from this start, when the caller has found so already."""
     original_final = domain.reference_final(original)
     change = ex.final - original_final
-    j = judge(domain, change, label, float(scale))
     rmse_max = domain.tracking_rmse_max
     tracked = domain.tracked(ex)
+    if asked is not None:
+        return _judge_sized(domain, original_final, decoded, ex, change, np.asarray(asked, np.float64), tracked,
+                            limit)
+    j = judge(domain, change, label, float(scale))
+    nominal = np.asarray(domain.direction_of(label), np.float64) * float(scale)
+    if not limit and nominal.any() and reachable_along(domain, original_final, nominal) < 1.0:
+        limit = f"λ {float(scale):g} steps reach beyond the {'walls' if domain.sized_moves else 'reach'} from this start"
+    step = float(np.hypot(*np.asarray(domain.direction_of(label), np.float64)))
+    sat = j.angle_deg is not None and saturated(j.along, float(scale), step)
     passed = j.ok and tracked
     summary = f"{domain.plane_point} {_describe(domain, change, label, float(scale), j)}"
     summary += f", {ex.moves}" if ex.moves else ""
     summary += f": {'passed' if passed else 'failed'}"
+    if sat:
+        summary += (f"; saturated: {domain.display(j.along)} along it of the {domain.display(abs(float(scale)) * step)}"
+                    " that λ steps would make")
+    if limit:
+        summary += f"; {limit}"
     if rmse_max is not None:
         summary += (f"; tracking RMSE {ex.rmse * domain.rmse_scale:.4f} {domain.rmse_unit}"
                     + ("" if tracked else f" > {rmse_max} {domain.rmse_unit}"))
@@ -135,4 +168,38 @@ def judge_execution(domain: Domain, original: np.ndarray, decoded: np.ndarray, l
         passed=passed, summary=summary, realized=ex.states, actions=ex.actions, tracking_rmse=ex.rmse,
         decoded_final=domain.final_position(decoded), realized_final=ex.final, original_final=original_final,
         realized_change=change, requested_direction=j.requested_direction, angle_deg=j.angle_deg,
-        angle_threshold_deg=ANGLE_THRESHOLD_DEG, direction_ok=j.ok)
+        angle_threshold_deg=ANGLE_THRESHOLD_DEG, direction_ok=j.ok, saturated=sat, limit=limit)
+
+
+def _judge_sized(domain: Domain, original_final, decoded, ex, change, asked, tracked: bool, limit: str
+                 ) -> Verification:
+    """The verdict on a sized ask: the realized change within tolerance of ``asked`` (judging.judge_ask)."""
+    if not limit and asked.any() and reachable_along(domain, original_final, asked) < 1.0:
+        limit = f"beyond the {'walls' if domain.sized_moves else 'reach'} from this start"
+    j = judge_ask(domain, change, asked)
+    passed = j.ok and tracked and not limit
+    unit = domain.display_unit
+    shown = lambda v: render(Ask(*(np.asarray(v) * domain.display_scale).tolist(), sized=True), unit,  # noqa: E731
+                             whole=domain.sized_moves)
+    if domain.sized_moves:
+        rule = "exact cells"
+    else:
+        rule = f"within {domain.display(j.length_tolerance)} and {j.angle_tolerance_deg:.0f}°"
+    summary = f"{domain.plane_point} moved {shown(change)} for the asked {shown(asked)} ({rule})"
+    if j.angle_deg is not None and not domain.sized_moves:
+        summary += f", {domain.display(abs(j.length_error))} {'long' if j.length_error > 0 else 'short'} at {j.angle_deg:.0f}°"
+    summary += f", {ex.moves}" if ex.moves else ""
+    summary += f": {'passed' if passed else 'failed'}"
+    if limit:
+        summary += f"; {limit}"
+    if domain.tracking_rmse_max is not None:
+        summary += (f"; tracking RMSE {ex.rmse * domain.rmse_scale:.4f} {domain.rmse_unit}"
+                    + ("" if tracked else f" > {domain.tracking_rmse_max} {domain.rmse_unit}"))
+    n = float(np.hypot(*asked))
+    return Verification(
+        passed=passed, summary=summary, realized=ex.states, actions=ex.actions, tracking_rmse=ex.rmse,
+        decoded_final=domain.final_position(decoded), realized_final=ex.final, original_final=original_final,
+        realized_change=change, requested_direction=asked / n if n else np.zeros(2),
+        angle_deg=j.angle_deg, angle_threshold_deg=j.angle_tolerance_deg, direction_ok=j.ok,
+        asked_change=asked, size_ok=j.length_ok, length_tolerance=j.length_tolerance,
+        direction_tolerance_deg=j.angle_tolerance_deg, limit=limit)

@@ -87,7 +87,8 @@ ENGLISH_DIRECTIONS = frozenset("up down left right higher lower upward downward 
 FINAL_VERBS = ("ends up", "end up", "ended up", "ending up", "wind up", "winds up", "finish up", "finishes up",
                "ends", "end", "ended", "ending", "finish", "finishes", "finished", "finishing", "lands", "land",
                "landed", "stops", "stop", "stopped", "settles", "settle", "comes to rest", "come to rest",
-               "terminates", "terminate", "arrives", "arrive", "final", "finally", "end point", "endpoint",
+               "terminates", "terminate", "come to a stop", "comes to a stop", "come to a halt", "comes to a halt",
+               "halts", "halt", "arrives", "arrive", "final", "finally", "end point", "endpoint",
                "end position", "final position", "resting")
 """Words that say where the point ends: dropped, since "end up" is no "up"."""
 
@@ -98,6 +99,7 @@ CORNERS = {"upper": "up", "top": "up", "bottom": "down", "northeast": "north eas
 """Corner words, rewritten into the rules' direction words ("upper left" -> "up left")."""
 
 AXIS_TOKEN = {"x": "xaxis", "y": "yaxis"}
+DIRECTION_WORDS = "up|down|left|right|higher|lower|upward|downward|leftward|rightward|north|south|east|west"
 SIGNED_AXIS = {("x", 1): "right", ("x", -1): "left", ("y", 1): "up", ("y", -1): "down"}
 INCREASE = ("increase", "increment", "add to", "raise", "bump up", "bump")
 DECREASE = ("decrease", "decrement", "reduce", "subtract from", "lessen", "drop", "lower", "shrink")
@@ -115,8 +117,12 @@ QUANTITY = re.compile(
 BARE_NUMBER = re.compile(rf"(?<![\w.]){_NUMBER}(?![\w.])")
 VECTOR = re.compile(rf"[\(\[]\s*(?P<x>{_NUMBER})\s*(?P<ux>{_UNIT})?\s*[,;]\s*(?P<y>{_NUMBER})\s*(?P<uy>{_UNIT})?\s*"
                     rf"[\)\]]\s*(?P<unit>{_UNIT})?(?![\w])")
-COMPONENT = re.compile(rf"(?:\b(?:d|delta\s*)|Δ)(?P<axis>[xy])(?:_(?P<key_unit>{_UNIT}))?\b[\"']?\s*[=:]\s*(?P<num>{_NUMBER})"
+COMPONENT = re.compile(rf"(?:\b(?:d|delta\s*)|Δ)(?P<axis>[xy])(?:_(?P<key_unit>{_UNIT}))?\b\s*[\"']?\s*[=:]\s*(?P<num>{_NUMBER})"
                        rf"\s*(?P<unit>{_UNIT})?(?![\w])", re.IGNORECASE)
+BOTH_AXES = re.compile(rf"\b(?:(?P<verb>increase|decrease|raise|lower|reduce|add to|subtract from|shift|move)\s+)?"
+                       rf"(?:both\s+)?(?:the\s+)?x\s+and\s+y(?:\s+(?:coordinates?|values?|components?))?\s+"
+                       rf"(?:by\s+|each\s+by\s+)?(?P<num>{_NUMBER})\s*(?P<unit>{_UNIT})?(?![\w])")
+"""One size for both axes: "increase both x and y by 1 cm"."""
 PAIR = re.compile(rf"\b(?:delta|offset|displacement|shift|change|move|translation|dxdy|dx,\s*dy)\s*[:=]?\s*"
                   rf"(?P<x>{_NUMBER})\s*(?P<ux>{_UNIT})?\s*,\s*(?P<y>{_NUMBER})\s*(?P<uy>{_UNIT})?(?P<unit>)(?![\w.])")
 """Two numbers after a word for a change, no brackets: "delta: -1, -1"."""
@@ -125,7 +131,7 @@ AXIS_NUMBER = re.compile(rf"\b(?P<axis>[xy])\s*(?:[=:]\s*)?(?P<num>[+\-](?:\d+(?
 DECLARED_UNIT = re.compile(rf"[\(\[]\s*(?:in\s+)?(?P<unit>{_UNIT})\s*[\)\]]|\bin\s+(?P<unit2>cm|mm|centimet(?:er|re)s|"
                            rf"millimet(?:er|re)s|met(?:er|re)s|inches|cells)\b|_(?P<unit3>cm|mm|m|in|cells?)\b")
 """A unit stated once for the text's numbers: "displacement (cm): [1.2, -0.4]", "dx_cm", "in cm"."""
-HEDGES = re.compile(r"\b(?:more or less|give or take|or so|circa|approx\.?|approximately|roughly|around|"
+HEDGES = re.compile(r"\b(?:more or less|give or take|or so|or thereabouts|something like|circa|approx\.?|approximately|roughly|around|"
                     r"about|some\s+(?=\d))\b|~|(?<=\d)\s*-?ish\b|\bish\b")
 """Words that hedge a size without changing it ("more or less 2 cm" is 2 cm, and no "less")."""
 PARTICLES = re.compile(r"\b(?:lines?|lined|lining|match(?:es)?|matched|catch(?:es)?|pick(?:s)?|set(?:s)?|make(?:s)?|"
@@ -200,9 +206,14 @@ def not_english(text: str) -> str | None:
     return None
 
 
+HOLD_LONGER = re.compile(r"\b(?:hold|stay|keep|remain|rest|wait)\b.*\b(?:longer|shorter|for (?:a|an|\d+)|more time|less time)\b")
+
+
 def out_of_scope(text: str, point: str) -> str | None:
     """Why ``text`` asks what feedback here cannot change (joints, speed, timing), or None."""
     t = " " + " ".join(re.findall(r"[a-z]+", text.lower())) + " "
+    if HOLD_LONGER.search(t):
+        return f"{SCOPE_REASON['timing'].format(point=point)} ('{HOLD_LONGER.search(t).group(0).strip()}')"
     for kind, phrases in OUT_OF_SCOPE.items():
         hit = next((p for p in phrases if f" {p} " in t), None)
         if hit is not None:
@@ -237,6 +248,13 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
         u = next((u for u in units if u), None) or default
         return UNITS.get(u.strip().lower(), ("", 1.0))
 
+    def both(m: re.Match) -> str:
+        unit, size = unit_of(m.group("unit"))
+        v, signed = _value(m.group("num"))
+        verb = m.group("verb") or ""
+        q = [add(Quantity(m.group("num") + (m.group("unit") or ""), v * size, unit, signed)) for _ in range(2)]
+        return f" {verb} {q[0]} xaxis and {verb} {q[1]} yaxis "
+
     def vector(m: re.Match) -> str:
         parts = []
         for axis in ("x", "y"):
@@ -261,6 +279,8 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
     if declared is not None:
         default = next(u for u in declared.groups() if u)
         t = t[:declared.start()] + " " + t[declared.end():]
+    t = re.sub(r"[\(\[]\s*(?:dx|x|Δx|delta x)\s*,\s*(?:dy|y|Δy|delta y)\s*[\)\]]\s*[=:]?", " ", t)  # "(dx, dy) = (4, 0)"
+    t = BOTH_AXES.sub(both, t)
     t = VECTOR.sub(vector, t)
     t = PAIR.sub(vector, t)
     t = COMPONENT.sub(component, t)
@@ -303,6 +323,8 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
             notes.append(f"{phrase!r} says where it ends, not 'up'")
     for word, repl in CORNERS.items():
         t = re.sub(rf"\b{word}\b", f" {repl} ", t)
+    # "1 down 3 left": two sized moves in one run of words are two clauses
+    t = re.sub(rf"((?:\d+|qty[a-z])\s+(?:{DIRECTION_WORDS}))\s+(?=(?:\d+|qty[a-z])\s+(?:{DIRECTION_WORDS})\b)", r"\1 and ", t)
     t = re.sub(r"\s+", " ", t).strip()
     for i, q in enumerate(quantities):
         shown = f"{q.value:g} {q.unit}" if q.unit else f"{q.value:g} (no unit)"

@@ -18,6 +18,7 @@ class ReadingPath(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
     READING_PATH_GRAMMAR: _ClassVar[ReadingPath]
     READING_PATH_RULES: _ClassVar[ReadingPath]
     READING_PATH_ENCODER: _ClassVar[ReadingPath]
+    READING_PATH_ASK: _ClassVar[ReadingPath]
 
 class Decoding(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
     __slots__ = ()
@@ -30,6 +31,7 @@ READING_PATH_UNSPECIFIED: ReadingPath
 READING_PATH_GRAMMAR: ReadingPath
 READING_PATH_RULES: ReadingPath
 READING_PATH_ENCODER: ReadingPath
+READING_PATH_ASK: ReadingPath
 DECODING_UNSPECIFIED: Decoding
 DECODING_ANCHORED: Decoding
 DECODING_PLAIN: Decoding
@@ -83,7 +85,7 @@ class WordGroup(_message.Message):
     def __init__(self, name: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class DomainInfo(_message.Message):
-    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics", "familiarity", "understanding")
+    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics", "familiarity", "understanding", "display_unit", "display_scale", "plane_point", "step_sizes", "length_tolerance_fraction", "length_tolerance_min", "direction_tolerance_deg", "whole_units")
     class MetricsEntry(_message.Message):
         __slots__ = ("key", "value")
         KEY_FIELD_NUMBER: _ClassVar[int]
@@ -104,6 +106,14 @@ class DomainInfo(_message.Message):
     METRICS_FIELD_NUMBER: _ClassVar[int]
     FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
     UNDERSTANDING_FIELD_NUMBER: _ClassVar[int]
+    DISPLAY_UNIT_FIELD_NUMBER: _ClassVar[int]
+    DISPLAY_SCALE_FIELD_NUMBER: _ClassVar[int]
+    PLANE_POINT_FIELD_NUMBER: _ClassVar[int]
+    STEP_SIZES_FIELD_NUMBER: _ClassVar[int]
+    LENGTH_TOLERANCE_FRACTION_FIELD_NUMBER: _ClassVar[int]
+    LENGTH_TOLERANCE_MIN_FIELD_NUMBER: _ClassVar[int]
+    DIRECTION_TOLERANCE_DEG_FIELD_NUMBER: _ClassVar[int]
+    WHOLE_UNITS_FIELD_NUMBER: _ClassVar[int]
     name: str
     description: str
     trajectory_length: int
@@ -117,7 +127,66 @@ class DomainInfo(_message.Message):
     metrics: _containers.ScalarMap[str, float]
     familiarity: FamiliarityCalibration
     understanding: FeedbackUnderstanding
-    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ..., familiarity: _Optional[_Union[FamiliarityCalibration, _Mapping]] = ..., understanding: _Optional[_Union[FeedbackUnderstanding, _Mapping]] = ...) -> None: ...
+    display_unit: str
+    display_scale: float
+    plane_point: str
+    step_sizes: _containers.RepeatedCompositeFieldContainer[StepSize]
+    length_tolerance_fraction: float
+    length_tolerance_min: float
+    direction_tolerance_deg: float
+    whole_units: bool
+    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ..., familiarity: _Optional[_Union[FamiliarityCalibration, _Mapping]] = ..., understanding: _Optional[_Union[FeedbackUnderstanding, _Mapping]] = ..., display_unit: _Optional[str] = ..., display_scale: _Optional[float] = ..., plane_point: _Optional[str] = ..., step_sizes: _Optional[_Iterable[_Union[StepSize, _Mapping]]] = ..., length_tolerance_fraction: _Optional[float] = ..., length_tolerance_min: _Optional[float] = ..., direction_tolerance_deg: _Optional[float] = ..., whole_units: _Optional[bool] = ...) -> None: ...
+
+class StepSize(_message.Message):
+    __slots__ = ("label_text", "nominal", "decoded_median")
+    LABEL_TEXT_FIELD_NUMBER: _ClassVar[int]
+    NOMINAL_FIELD_NUMBER: _ClassVar[int]
+    DECODED_MEDIAN_FIELD_NUMBER: _ClassVar[int]
+    label_text: str
+    nominal: float
+    decoded_median: float
+    def __init__(self, label_text: _Optional[str] = ..., nominal: _Optional[float] = ..., decoded_median: _Optional[float] = ...) -> None: ...
+
+class Ask(_message.Message):
+    __slots__ = ("dx", "dy", "sized", "steps")
+    DX_FIELD_NUMBER: _ClassVar[int]
+    DY_FIELD_NUMBER: _ClassVar[int]
+    SIZED_FIELD_NUMBER: _ClassVar[int]
+    STEPS_FIELD_NUMBER: _ClassVar[int]
+    dx: float
+    dy: float
+    sized: bool
+    steps: float
+    def __init__(self, dx: _Optional[float] = ..., dy: _Optional[float] = ..., sized: _Optional[bool] = ..., steps: _Optional[float] = ...) -> None: ...
+
+class Realization(_message.Message):
+    __slots__ = ("met", "iterations", "seconds", "parts", "asked", "realized", "closest", "limit", "summary")
+    MET_FIELD_NUMBER: _ClassVar[int]
+    ITERATIONS_FIELD_NUMBER: _ClassVar[int]
+    SECONDS_FIELD_NUMBER: _ClassVar[int]
+    PARTS_FIELD_NUMBER: _ClassVar[int]
+    ASKED_FIELD_NUMBER: _ClassVar[int]
+    REALIZED_FIELD_NUMBER: _ClassVar[int]
+    CLOSEST_FIELD_NUMBER: _ClassVar[int]
+    LIMIT_FIELD_NUMBER: _ClassVar[int]
+    SUMMARY_FIELD_NUMBER: _ClassVar[int]
+    met: bool
+    iterations: int
+    seconds: float
+    parts: _containers.RepeatedCompositeFieldContainer[LabelLambda]
+    asked: Point2
+    realized: Point2
+    closest: Point2
+    limit: str
+    summary: str
+    def __init__(self, met: _Optional[bool] = ..., iterations: _Optional[int] = ..., seconds: _Optional[float] = ..., parts: _Optional[_Iterable[_Union[LabelLambda, _Mapping]]] = ..., asked: _Optional[_Union[Point2, _Mapping]] = ..., realized: _Optional[_Union[Point2, _Mapping]] = ..., closest: _Optional[_Union[Point2, _Mapping]] = ..., limit: _Optional[str] = ..., summary: _Optional[str] = ...) -> None: ...
+
+class LabelLambda(_message.Message):
+    __slots__ = ("label_text",)
+    LABEL_TEXT_FIELD_NUMBER: _ClassVar[int]
+    LAMBDA_FIELD_NUMBER: _ClassVar[int]
+    label_text: str
+    def __init__(self, label_text: _Optional[str] = ..., **kwargs) -> None: ...
 
 class FeedbackUnderstanding(_message.Message):
     __slots__ = ("encoder", "encoder_version", "encoder_model", "threshold", "min_similarity", "sizes", "reversing", "needs_context", "max_words", "max_clauses", "sized_moves")
@@ -155,7 +224,7 @@ class FeedbackSizeClass(_message.Message):
     def __init__(self, name: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ..., **kwargs) -> None: ...
 
 class FeedbackReading(_message.Message):
-    __slots__ = ("label_text", "words", "size", "size_words", "confidence", "path", "clauses", "notes")
+    __slots__ = ("label_text", "words", "size", "size_words", "confidence", "path", "clauses", "notes", "ask", "exact")
     LABEL_TEXT_FIELD_NUMBER: _ClassVar[int]
     WORDS_FIELD_NUMBER: _ClassVar[int]
     LAMBDA_FIELD_NUMBER: _ClassVar[int]
@@ -165,6 +234,8 @@ class FeedbackReading(_message.Message):
     PATH_FIELD_NUMBER: _ClassVar[int]
     CLAUSES_FIELD_NUMBER: _ClassVar[int]
     NOTES_FIELD_NUMBER: _ClassVar[int]
+    ASK_FIELD_NUMBER: _ClassVar[int]
+    EXACT_FIELD_NUMBER: _ClassVar[int]
     label_text: str
     words: _containers.RepeatedCompositeFieldContainer[GroupWord]
     size: str
@@ -173,7 +244,9 @@ class FeedbackReading(_message.Message):
     path: ReadingPath
     clauses: _containers.RepeatedCompositeFieldContainer[FeedbackClauseReading]
     notes: _containers.RepeatedScalarFieldContainer[str]
-    def __init__(self, label_text: _Optional[str] = ..., words: _Optional[_Iterable[_Union[GroupWord, _Mapping]]] = ..., size: _Optional[str] = ..., size_words: _Optional[_Iterable[str]] = ..., confidence: _Optional[float] = ..., path: _Optional[_Union[ReadingPath, str]] = ..., clauses: _Optional[_Iterable[_Union[FeedbackClauseReading, _Mapping]]] = ..., notes: _Optional[_Iterable[str]] = ..., **kwargs) -> None: ...
+    ask: Ask
+    exact: bool
+    def __init__(self, label_text: _Optional[str] = ..., words: _Optional[_Iterable[_Union[GroupWord, _Mapping]]] = ..., size: _Optional[str] = ..., size_words: _Optional[_Iterable[str]] = ..., confidence: _Optional[float] = ..., path: _Optional[_Union[ReadingPath, str]] = ..., clauses: _Optional[_Iterable[_Union[FeedbackClauseReading, _Mapping]]] = ..., notes: _Optional[_Iterable[str]] = ..., ask: _Optional[_Union[Ask, _Mapping]] = ..., exact: _Optional[bool] = ..., **kwargs) -> None: ...
 
 class FeedbackClauseReading(_message.Message):
     __slots__ = ("text", "phrase", "direction", "size", "reversed", "negated", "confidence", "path")
@@ -307,7 +380,7 @@ class EncodeResponse(_message.Message):
     def __init__(self, domain: _Optional[str] = ..., embedding: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., items: _Optional[_Iterable[_Union[EncodeResponse, _Mapping]]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ...) -> None: ...
 
 class Verification(_message.Message):
-    __slots__ = ("passed", "summary", "realized", "actions", "tracking_rmse", "decoded_final", "realized_final", "original_final", "realized_change", "requested_direction", "angle_deg", "angle_threshold_deg", "direction_ok", "illegal_steps", "off_grid_states")
+    __slots__ = ("passed", "summary", "realized", "actions", "tracking_rmse", "decoded_final", "realized_final", "original_final", "realized_change", "requested_direction", "angle_deg", "angle_threshold_deg", "direction_ok", "illegal_steps", "off_grid_states", "sized", "asked_change", "size_ok", "length_tolerance", "direction_tolerance_deg", "saturated", "limit")
     PASSED_FIELD_NUMBER: _ClassVar[int]
     SUMMARY_FIELD_NUMBER: _ClassVar[int]
     REALIZED_FIELD_NUMBER: _ClassVar[int]
@@ -323,6 +396,13 @@ class Verification(_message.Message):
     DIRECTION_OK_FIELD_NUMBER: _ClassVar[int]
     ILLEGAL_STEPS_FIELD_NUMBER: _ClassVar[int]
     OFF_GRID_STATES_FIELD_NUMBER: _ClassVar[int]
+    SIZED_FIELD_NUMBER: _ClassVar[int]
+    ASKED_CHANGE_FIELD_NUMBER: _ClassVar[int]
+    SIZE_OK_FIELD_NUMBER: _ClassVar[int]
+    LENGTH_TOLERANCE_FIELD_NUMBER: _ClassVar[int]
+    DIRECTION_TOLERANCE_DEG_FIELD_NUMBER: _ClassVar[int]
+    SATURATED_FIELD_NUMBER: _ClassVar[int]
+    LIMIT_FIELD_NUMBER: _ClassVar[int]
     passed: bool
     summary: str
     realized: Tensor
@@ -338,16 +418,25 @@ class Verification(_message.Message):
     direction_ok: bool
     illegal_steps: _containers.RepeatedScalarFieldContainer[int]
     off_grid_states: _containers.RepeatedScalarFieldContainer[int]
-    def __init__(self, passed: _Optional[bool] = ..., summary: _Optional[str] = ..., realized: _Optional[_Union[Tensor, _Mapping]] = ..., actions: _Optional[_Union[Tensor, _Mapping]] = ..., tracking_rmse: _Optional[float] = ..., decoded_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_final: _Optional[_Union[Point2, _Mapping]] = ..., original_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_change: _Optional[_Union[Point2, _Mapping]] = ..., requested_direction: _Optional[_Union[Point2, _Mapping]] = ..., angle_deg: _Optional[float] = ..., angle_threshold_deg: _Optional[float] = ..., direction_ok: _Optional[bool] = ..., illegal_steps: _Optional[_Iterable[int]] = ..., off_grid_states: _Optional[_Iterable[int]] = ...) -> None: ...
+    sized: bool
+    asked_change: Point2
+    size_ok: bool
+    length_tolerance: float
+    direction_tolerance_deg: float
+    saturated: bool
+    limit: str
+    def __init__(self, passed: _Optional[bool] = ..., summary: _Optional[str] = ..., realized: _Optional[_Union[Tensor, _Mapping]] = ..., actions: _Optional[_Union[Tensor, _Mapping]] = ..., tracking_rmse: _Optional[float] = ..., decoded_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_final: _Optional[_Union[Point2, _Mapping]] = ..., original_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_change: _Optional[_Union[Point2, _Mapping]] = ..., requested_direction: _Optional[_Union[Point2, _Mapping]] = ..., angle_deg: _Optional[float] = ..., angle_threshold_deg: _Optional[float] = ..., direction_ok: _Optional[bool] = ..., illegal_steps: _Optional[_Iterable[int]] = ..., off_grid_states: _Optional[_Iterable[int]] = ..., sized: _Optional[bool] = ..., asked_change: _Optional[_Union[Point2, _Mapping]] = ..., size_ok: _Optional[bool] = ..., length_tolerance: _Optional[float] = ..., direction_tolerance_deg: _Optional[float] = ..., saturated: _Optional[bool] = ..., limit: _Optional[str] = ...) -> None: ...
 
 class AdjustRequest(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "verify", "record", "decoding", "feedbacks")
+    __slots__ = ("domain", "trajectory", "feedback", "verify", "record", "decoding", "ask", "strict", "feedbacks")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
     VERIFY_FIELD_NUMBER: _ClassVar[int]
     RECORD_FIELD_NUMBER: _ClassVar[int]
     DECODING_FIELD_NUMBER: _ClassVar[int]
+    ASK_FIELD_NUMBER: _ClassVar[int]
+    STRICT_FIELD_NUMBER: _ClassVar[int]
     FEEDBACKS_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
@@ -355,11 +444,13 @@ class AdjustRequest(_message.Message):
     verify: bool
     record: bool
     decoding: Decoding
+    ask: Ask
+    strict: bool
     feedbacks: _containers.RepeatedScalarFieldContainer[str]
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., feedbacks: _Optional[_Iterable[str]] = ...) -> None: ...
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., ask: _Optional[_Union[Ask, _Mapping]] = ..., strict: _Optional[bool] = ..., feedbacks: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class AdjustResponse(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording", "familiarity", "decoding", "items", "reading")
+    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording", "familiarity", "decoding", "items", "reading", "realization")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -371,6 +462,7 @@ class AdjustResponse(_message.Message):
     DECODING_FIELD_NUMBER: _ClassVar[int]
     ITEMS_FIELD_NUMBER: _ClassVar[int]
     READING_FIELD_NUMBER: _ClassVar[int]
+    REALIZATION_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: ParsedFeedback
@@ -382,7 +474,8 @@ class AdjustResponse(_message.Message):
     decoding: Decoding
     items: _containers.RepeatedCompositeFieldContainer[AdjustResponse]
     reading: FeedbackReading
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., items: _Optional[_Iterable[_Union[AdjustResponse, _Mapping]]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ...) -> None: ...
+    realization: Realization
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., items: _Optional[_Iterable[_Union[AdjustResponse, _Mapping]]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ..., realization: _Optional[_Union[Realization, _Mapping]] = ...) -> None: ...
 
 class DescribeRequest(_message.Message):
     __slots__ = ("domain", "before", "after", "record")
@@ -407,7 +500,7 @@ class GroupDistribution(_message.Message):
     def __init__(self, group: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ..., probabilities: _Optional[_Iterable[float]] = ...) -> None: ...
 
 class DescribeResponse(_message.Message):
-    __slots__ = ("domain", "text", "feedback", "distributions", "confidence", "point_before", "point_after", "recording", "familiarity_before", "familiarity_after", "items")
+    __slots__ = ("domain", "text", "feedback", "distributions", "confidence", "point_before", "point_after", "recording", "familiarity_before", "familiarity_after", "items", "change", "sized_text")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TEXT_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -419,6 +512,8 @@ class DescribeResponse(_message.Message):
     FAMILIARITY_BEFORE_FIELD_NUMBER: _ClassVar[int]
     FAMILIARITY_AFTER_FIELD_NUMBER: _ClassVar[int]
     ITEMS_FIELD_NUMBER: _ClassVar[int]
+    CHANGE_FIELD_NUMBER: _ClassVar[int]
+    SIZED_TEXT_FIELD_NUMBER: _ClassVar[int]
     domain: str
     text: str
     feedback: ParsedFeedback
@@ -430,7 +525,9 @@ class DescribeResponse(_message.Message):
     familiarity_before: Familiarity
     familiarity_after: Familiarity
     items: _containers.RepeatedCompositeFieldContainer[DescribeResponse]
-    def __init__(self, domain: _Optional[str] = ..., text: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., distributions: _Optional[_Iterable[_Union[GroupDistribution, _Mapping]]] = ..., confidence: _Optional[float] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity_before: _Optional[_Union[Familiarity, _Mapping]] = ..., familiarity_after: _Optional[_Union[Familiarity, _Mapping]] = ..., items: _Optional[_Iterable[_Union[DescribeResponse, _Mapping]]] = ...) -> None: ...
+    change: Ask
+    sized_text: str
+    def __init__(self, domain: _Optional[str] = ..., text: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., distributions: _Optional[_Iterable[_Union[GroupDistribution, _Mapping]]] = ..., confidence: _Optional[float] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity_before: _Optional[_Union[Familiarity, _Mapping]] = ..., familiarity_after: _Optional[_Union[Familiarity, _Mapping]] = ..., items: _Optional[_Iterable[_Union[DescribeResponse, _Mapping]]] = ..., change: _Optional[_Union[Ask, _Mapping]] = ..., sized_text: _Optional[str] = ...) -> None: ...
 
 class LambdaRange(_message.Message):
     __slots__ = ("start", "stop", "count")
@@ -443,7 +540,7 @@ class LambdaRange(_message.Message):
     def __init__(self, start: _Optional[float] = ..., stop: _Optional[float] = ..., count: _Optional[int] = ...) -> None: ...
 
 class ExtrapolateRequest(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "lambdas", "range", "verify", "record", "decoding", "feedbacks")
+    __slots__ = ("domain", "trajectory", "feedback", "lambdas", "range", "verify", "record", "decoding", "ask", "strict", "feedbacks")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -452,6 +549,8 @@ class ExtrapolateRequest(_message.Message):
     VERIFY_FIELD_NUMBER: _ClassVar[int]
     RECORD_FIELD_NUMBER: _ClassVar[int]
     DECODING_FIELD_NUMBER: _ClassVar[int]
+    ASK_FIELD_NUMBER: _ClassVar[int]
+    STRICT_FIELD_NUMBER: _ClassVar[int]
     FEEDBACKS_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
@@ -461,8 +560,10 @@ class ExtrapolateRequest(_message.Message):
     verify: bool
     record: bool
     decoding: Decoding
+    ask: Ask
+    strict: bool
     feedbacks: _containers.RepeatedScalarFieldContainer[str]
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., lambdas: _Optional[_Iterable[float]] = ..., range: _Optional[_Union[LambdaRange, _Mapping]] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., feedbacks: _Optional[_Iterable[str]] = ...) -> None: ...
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., lambdas: _Optional[_Iterable[float]] = ..., range: _Optional[_Union[LambdaRange, _Mapping]] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., ask: _Optional[_Union[Ask, _Mapping]] = ..., strict: _Optional[bool] = ..., feedbacks: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class ExtrapolationStep(_message.Message):
     __slots__ = ("trajectory", "point", "final_position", "verification")

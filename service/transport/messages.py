@@ -44,7 +44,8 @@ def fill_parsed(out: pb.ParsedFeedback, fb: Feedback) -> pb.ParsedFeedback:
     return out
 
 
-PATHS = {"grammar": pb.READING_PATH_GRAMMAR, "rules": pb.READING_PATH_RULES, "encoder": pb.READING_PATH_ENCODER}
+PATHS = {"grammar": pb.READING_PATH_GRAMMAR, "rules": pb.READING_PATH_RULES, "encoder": pb.READING_PATH_ENCODER,
+         "ask": pb.READING_PATH_ASK}
 """The reader's path names -> the proto's ReadingPath."""
 
 
@@ -58,6 +59,9 @@ def fill_reading(out: pb.FeedbackReading, fb: Feedback) -> pb.FeedbackReading:
     out.size, out.path = r.size, PATHS[r.path]
     out.size_words.extend(r.size_words)
     out.notes.extend(r.notes)
+    out.exact = bool(r.exact)
+    if fb.ask is not None:
+        fill_ask(out.ask, fb.ask)
     for group, word in fb.words:
         out.words.add(group=group, word=word)
     for c in r.clauses:
@@ -65,6 +69,34 @@ def fill_reading(out: pb.FeedbackReading, fb: Feedback) -> pb.FeedbackReading:
                              reversed=c.clause.reversed, negated=c.clause.negated, confidence=float(c.confidence),
                              path=PATHS[c.path], direction="" if c.clause.negated else direction_name(c.direction))
         setattr(cl, "lambda", float(c.lam))
+    return out
+
+
+def ask_of(msg: pb.Ask, s: Served):
+    """A request's Ask -> nudge.asks.Ask, validated against the domain (finite, in range, whole cells)."""
+    from nudge.asks import checked
+
+    d = s.domain
+    return checked(msg.dx, msg.dy, msg.sized, msg.steps if msg.steps else 1.0, whole=d.sized_moves,
+                   unit=d.display_unit)
+
+
+def fill_ask(out: pb.Ask, ask) -> pb.Ask:
+    out.dx, out.dy, out.sized, out.steps = float(ask.dx) + 0.0, float(ask.dy) + 0.0, bool(ask.sized), float(ask.steps)
+    return out
+
+
+def fill_realization(out: pb.Realization, r, s: Served) -> pb.Realization:
+    """service.realize.Realization -> the (empty) wire message ``out``; points in display units."""
+    d = s.domain
+    out.met, out.iterations, out.seconds = bool(r.met), int(r.iterations), float(r.seconds)
+    out.limit, out.summary = r.limit, r.summary
+    for label, lam in r.parts:
+        out.parts.add(label_text=d.render(label), **{"lambda": float(lam)})
+    for name in ("asked", "realized", "closest"):
+        xy = getattr(r, name) * d.display_scale
+        point = getattr(out, name)
+        point.x, point.y = float(xy[0]) + 0.0, float(xy[1]) + 0.0
     return out
 
 
@@ -97,7 +129,12 @@ def fill_verification(out: pb.Verification, v: Verification, values: bool = Fals
     for name in ("tracking_rmse", "angle_deg", "angle_threshold_deg"):
         if getattr(v, name) is not None:
             setattr(out, name, float(getattr(v, name)))
-    for name in ("decoded_final", "realized_final", "original_final", "realized_change", "requested_direction"):
+    out.saturated, out.limit = bool(v.saturated), v.limit
+    if v.asked_change is not None:
+        out.sized, out.size_ok = True, bool(v.size_ok)
+        out.length_tolerance, out.direction_tolerance_deg = float(v.length_tolerance), float(v.direction_tolerance_deg)
+    for name in ("decoded_final", "realized_final", "original_final", "realized_change", "requested_direction",
+                 "asked_change"):
         xy = getattr(v, name)
         if xy is not None:
             point = getattr(out, name)
@@ -105,10 +142,13 @@ def fill_verification(out: pb.Verification, v: Verification, values: bool = Fals
     return out
 
 
-def adjust_response(r: Adjusted, values: bool, out: pb.AdjustResponse | None = None, memo: Memo | None = None
-                    ) -> pb.AdjustResponse:
-    """``out``: an empty message to fill in place (a batch's item), else a new one; ``memo``: a batch's."""
+def adjust_response(r: Adjusted, values: bool, out: pb.AdjustResponse | None = None, memo: Memo | None = None,
+                    s: Served | None = None) -> pb.AdjustResponse:
+    """``out``: an empty message to fill in place (a batch's item), else a new one; ``memo``: a batch's;
+    ``s``: the served domain (needed for a realization's display units)."""
     out = pb.AdjustResponse() if out is None else out
+    if r.realization is not None and s is not None:
+        fill_realization(out.realization, r.realization, s)
     out.domain, out.recording, out.decoding = r.domain, r.recording, wire.DECODINGS[r.decoding]
     fill_familiarity(out.familiarity, r.familiarity)
     wire.fill(out.trajectory, r.trajectory, values)
@@ -130,6 +170,9 @@ def describe_response(s: Served, r: Described, values: bool) -> pb.DescribeRespo
     wire.fill(out.point_after, r.point_after, values)
     fill_familiarity(out.familiarity_before, r.familiarity_before)
     fill_familiarity(out.familiarity_after, r.familiarity_after)
+    if r.change is not None:
+        fill_ask(out.change, r.change)
+    out.sized_text = r.sized_text
     return out
 
 

@@ -13,7 +13,7 @@ import threading
 from importlib.metadata import version
 from pathlib import Path
 
-from nudge import wire
+from nudge import judging, wire
 from nudge.domains import DEFAULT_DOMAIN
 from nudge.errors import InvalidInput, NudgeError
 from nudge.v1 import nudge_pb2 as pb
@@ -105,13 +105,15 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         values = wire.uses_values(request.trajectory)
         decoding = messages.decoding_of(request.decoding)
         if batched(s, x):
+            no_ask(request)
             rs = engine.adjust_batch(s, x, texts(request), decoding=decoding, verify=request.verify,
                                      record=request.record, alive=self.alive(context))
             return messages.batch(pb.AdjustResponse(domain=s.domain.name), rs, messages.adjust_response, values)
         single(request)
+        ask = messages.ask_of(request.ask, s) if request.HasField("ask") else None
         r = engine.adjust(s, x, request.feedback, decoding=decoding, verify=request.verify, record=request.record,
-                          alive=self.alive(context))
-        return messages.adjust_response(r, values)
+                          alive=self.alive(context), ask=ask, strict=request.strict)
+        return messages.adjust_response(r, values, s=s)
 
     def Describe(self, request, context):
         engine = self._engine()
@@ -137,11 +139,13 @@ class NudgeServicer(pb_grpc.NudgeServicer):
                   alive=self.alive(context))
         values = wire.uses_values(request.trajectory)
         if batched(s, x):
+            no_ask(request)
             rs = engine.extrapolate_batch(s, x, texts(request), **kw)
             return messages.batch(pb.ExtrapolateResponse(domain=s.domain.name), rs, messages.extrapolate_response,
                                   values)
         single(request)
-        r = engine.extrapolate(s, x, request.feedback, **kw)
+        ask = messages.ask_of(request.ask, s) if request.HasField("ask") else None
+        r = engine.extrapolate(s, x, request.feedback, ask=ask, strict=request.strict, **kw)
         return messages.extrapolate_response(r, values)
 
     def Echo(self, request, context):
@@ -211,6 +215,12 @@ def texts(request) -> list[str]:
     return list(request.feedbacks) or [request.feedback]
 
 
+def no_ask(request) -> None:
+    if request.HasField("ask") or request.strict:
+        raise InvalidInput("a batched request carries feedback texts; `ask` and `strict` are read for a single "
+                           "trajectory")
+
+
 def single(request) -> None:
     if request.feedbacks:
         raise InvalidInput(f"`feedbacks` is set but `trajectory` is one trajectory; expected `feedback`, or a batch "
@@ -266,7 +276,13 @@ def info_response(engine: Engine, max_message_bytes: int, max_concurrent_rpcs: i
             example_feedback=list(m.examples or d.examples), model_version=m.model_version,
             model_sha256=s.model.manifest_sha256, embedding_dim=m.embedding_dim,
             metrics={k: float(v) for k, v in m.metrics.items() if isinstance(v, (int, float))},
-            understanding=understanding(engine, d)))
+            understanding=understanding(engine, d), display_unit=d.display_unit,
+            display_scale=float(d.display_scale), plane_point=d.plane_point,
+            step_sizes=[pb.StepSize(label_text=t, nominal=n, decoded_median=m) for t, n, m in s.step_sizes],
+            length_tolerance_fraction=0.0 if d.sized_moves else judging.SIZE_TOLERANCE_FRACTION,
+            length_tolerance_min=0.0 if d.sized_moves else judging.SIZE_TOLERANCE_MIN_DISPLAY,
+            direction_tolerance_deg=0.0 if d.sized_moves else judging.DIRECTION_TOLERANCE_DEG,
+            whole_units=d.sized_moves))
     return pb.InfoResponse(
         domains=domains, default_domain=DEFAULT_DOMAIN, server_version=version("nudge"),
         limits=pb.Limits(max_lambdas=engine.limits.max_lambdas, max_abs_lambda=engine.limits.max_abs_lambda,

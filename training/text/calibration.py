@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from nudge.errors import InvalidInput
+from nudge.feedback import FILLER, STAY, SYNONYMS
 from nudge.reading import clauses_of, lexicon_direction, parse_clause, words
 from training.text import phrasings
 
@@ -43,9 +44,12 @@ def encoder_phrases(domain: str = "reacher", split: str = "tune") -> list[tuple[
         # phrases the lexicon reads word for word never reach the encoder; those it reads only by their
         # direction words among unknown ones stay in: at serve time the rules take them, but they are the
         # bulk of the evidence of how the encoder reads a direction phrase (5 tune phrases remain otherwise)
+        # the grammar's own words (direction words, stay words, fillers) are what the lexicon reads for
+        # sure; the rules' wider table of courtesy words must not thin the evidence as it grows
+        if all(w in SYNONYMS or w in STAY or w in FILLER for w in clauses[0].phrase.split()):
+            continue
         try:
-            if lexicon_direction(clauses[0].phrase)[0] is not None:
-                continue
+            lexicon_direction(clauses[0].phrase)
         except InvalidInput:  # a contradiction: the rules refuse it before any encoder
             continue
         c = clauses[0]
