@@ -68,10 +68,10 @@ def render(ask: Ask, unit: str, *, whole: bool) -> str:
     """"2.0 cm left and 1.0 cm up" / nav2d "3 cells right"; "stay" for no change."""
     parts = []
     for v, pos, neg in ((ask.dx, "right", "left"), (ask.dy, "up", "down")):
-        if abs(v) > 1e-9:
-            n = f"{abs(v):.0f}" if whole else f"{abs(v):.1f}"
+        n = f"{abs(v):.0f}" if whole else f"{abs(v):.1f}"
+        if float(n) != 0.0:
             parts.append(f"{n} {unit} {pos if v > 0 else neg}")
-    return " and ".join(parts) or "stay"
+    return " and ".join(parts) or ("no change" if whole else f"no change (under 0.05 {unit})")
 
 
 def decompose(domain, ask: Ask) -> tuple[tuple[tuple[int, ...], float], ...]:

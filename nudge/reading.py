@@ -740,7 +740,12 @@ def _ask(active: list[ClauseReading], *, sized: bool, step: float) -> tuple[Ask,
             lams.append(r.lam)
         dx, dy = dx + length * ux / n, dy + length * uy / n
     if not with_distance:
-        return Ask(dx, dy, sized=False, steps=lams[0] if len(set(lams)) == 1 else max(lams)), tuple(notes)
+        if len(set(lams)) == 1:
+            # one label at one λ: its nominal step is λ steps along the combined direction (a diagonal too)
+            ux, uy = (sum(r.direction[i] for r in moving) for i in (0, 1))
+            n = math.hypot(ux, uy)
+            return Ask(lams[0] * step * ux / n, lams[0] * step * uy / n, sized=False, steps=lams[0]), tuple(notes)
+        return Ask(dx, dy, sized=False, steps=max(lams)), tuple(notes)
     for r in moving:
         if r.clause.distance is None:
             notes.append(f"{r.clause.text!r} names no distance: {r.lam * step:g} (λ {r.lam:g} of a {step:g} step)")

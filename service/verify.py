@@ -182,9 +182,9 @@ def _judge_sized(domain: Domain, original_final, decoded, ex, change, asked, tra
     shown = lambda v: render(Ask(*(np.asarray(v) * domain.display_scale).tolist(), sized=True), unit,  # noqa: E731
                              whole=domain.sized_moves)
     if domain.sized_moves:
-        rule = "exact cells"
+        rule = "the exact cells wanted"
     else:
-        rule = f"within {domain.display(j.length_tolerance)} and {j.angle_tolerance_deg:.0f}°"
+        rule = f"tolerance {domain.display(j.length_tolerance)} and {j.angle_tolerance_deg:.0f}°"
     summary = f"{domain.plane_point} moved {shown(change)} for the asked {shown(asked)} ({rule})"
     if j.angle_deg is not None and not domain.sized_moves:
         summary += f", {domain.display(abs(j.length_error))} {'long' if j.length_error > 0 else 'short'} at {j.angle_deg:.0f}°"
