@@ -56,11 +56,15 @@ TARGETS = {
     "adjust_echo_throughput_ratio": (">=", 0.90),
     "server_adjust_us": ("<=", 50.0),
     "verified_adjust_p50_ms": ("<=", 2.0),
+    "sized_adjust_p50_ms": ("<=", 3.0),
     "cold_start_s": ("<=", 1.0),
 }
-"""Figure -> (comparison, bound), from issue 3's Speed section."""
+"""Figure -> (comparison, bound): the service's speed targets."""
 FEEDBACK = "reach higher"
 DOMAIN = "reacher"
+SIZED_ASKS = ((2.0, 0.0), (0.0, -3.0), (-1.5, 1.0), (1.0, 2.5), (-3.0, 0.0), (0.0, 1.0), (2.0, 2.0), (-1.0, -2.0))
+"""Sized asks (cm) of the closed-loop figure, cycled: every direction sector, 1 to 3 cm (within the arm's reach
+from the example start)."""
 
 
 @dataclass
@@ -161,6 +165,15 @@ def grpc_phase(cfg: BenchConfig, server: ServerProcess) -> dict:
             out[f"{name}_throughput_rounds"] = r
         verified = timing.per_call(lambda: stub.Adjust(verified_req, timeout=10), cfg.verified_calls, warmup=5)
         out["verified_adjust_latency_s"] = timing.percentiles(verified)
+        # sized asks met in execution (the closed loop), verified: latency and the loop's iterations
+        sized = [pb.AdjustRequest(domain=DOMAIN, trajectory=to_tensor(traj), ask=pb.Ask(dx=dx, dy=dy, sized=True),
+                                  verify=True) for dx, dy in SIZED_ASKS]
+        answers, k = [], iter(range(10 ** 9))
+        def one():
+            answers.append(stub.Adjust(sized[next(k) % len(sized)], timeout=10))
+        out["sized_adjust_latency_s"] = timing.percentiles(timing.per_call(one, cfg.verified_calls, warmup=5))
+        out["sized_adjust_iterations_median"] = statistics.median(a.realization.iterations for a in answers)
+        out["sized_adjust_met_rate"] = sum(a.realization.met for a in answers) / len(answers)
     # the typed client on top (numpy in, dataclasses out): what a Python caller sees, for information
     with NudgeClient(target) as client:
         typed = timing.per_call(lambda: client.adjust(traj, FEEDBACK), cfg.verified_calls, warmup=5)
@@ -228,6 +241,7 @@ def run(cfg: BenchConfig) -> dict:
     figures["adjust_echo_throughput_ratio"] = figures["adjust_throughput"] / figures["echo_throughput"]
     figures["server_adjust_us"] = figures["server_adjust_latency_s"]["p50"] * 1e6
     figures["verified_adjust_p50_ms"] = figures["verified_adjust_latency_s"]["p50"] * 1e3
+    figures["sized_adjust_p50_ms"] = figures["sized_adjust_latency_s"]["p50"] * 1e3
     figures["checks"] = {k: verdict(figures[k], *TARGETS[k]) for k in TARGETS}
     figures["config"] = {f.name: str(getattr(cfg, f.name)) for f in fields(cfg)}
     figures["wall_s"] = time.monotonic() - t0
@@ -263,6 +277,9 @@ def table(f: dict, cfg: BenchConfig) -> str:
         ("  Adjust handler in the server, from its call log p50/p90/p99 (us)", us(f["adjust_handler_in_situ_s"]), "", ""),
         ("  Echo handler in the server, from its call log p50/p90/p99 (us)", us(f["echo_handler_in_situ_s"]), "", ""),
         check("verified_adjust_p50_ms", "verified Adjust p50 (ms)"),
+        check("sized_adjust_p50_ms", "verified sized Adjust p50, closed loop (ms)"),
+        (f"  its loop: median iterations, asks met", f"{f['sized_adjust_iterations_median']:g}, "
+         f"{100 * f['sized_adjust_met_rate']:.0f}%", "", ""),
         check("cold_start_s", f"cold start to SERVING (s, median of {cfg.starts})"),
         ("typed client Adjust p50/p90/p99 (us), for information", us(f["typed_client_adjust_latency_s"]), "", ""),
     ]
