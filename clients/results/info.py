@@ -1,0 +1,94 @@
+"""What a server serves (its Info answer): each domain's shapes, vocabulary, model and how it reads and flags
+input, the default domain, the server build and its request limits.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from clients.results.familiarity import FamiliarityCalibration, calibration_of
+from clients.results.reading import Understanding, understanding_of
+from nudge.layout import StateField
+from nudge.v1 import nudge_pb2 as pb
+from nudge.vocab import WordGroup
+
+
+@dataclass(frozen=True, eq=False)
+class DomainInfo:
+    # the name requests use, e.g. "reacher"
+    name: str
+    # one line for people
+    description: str
+    # states per trajectory
+    trajectory_length: int
+    # seconds between states
+    dt: float
+    # the columns of a state, in order, with units and accepted ranges
+    state_fields: tuple[StateField, ...]
+    # the feedback vocabulary, one group per axis
+    word_groups: tuple[WordGroup, ...]
+    # feedback texts the server reads
+    example_feedback: tuple[str, ...]
+    # content-derived id of the served export
+    model_version: str
+    # sha256 of the export's manifest.json
+    model_sha256: str
+    # dimension of points and feedback vectors
+    embedding_dim: int
+    # validation metrics of the served model
+    metrics: dict
+    # how its responses flag unfamiliar input; None from a server that does not say
+    familiarity: FamiliarityCalibration | None
+    # what free text it reads beyond the word groups; None from a server that does not say
+    understanding: Understanding | None = None
+
+    @property
+    def state_shape(self) -> tuple[int, int]:
+        return (self.trajectory_length, len(self.state_fields))
+
+
+@dataclass(frozen=True, eq=False)
+class Limits:
+    # most lambda values one Extrapolate may ask for
+    max_lambdas: int
+    # largest |lambda| accepted
+    max_abs_lambda: float
+    # largest request the server accepts
+    max_message_bytes: int
+    # most trajectories one batched call may carry (0: a server from before batches)
+    max_batch: int = 0
+
+
+@dataclass(frozen=True, eq=False)
+class Info:
+    # every served domain
+    domains: tuple[DomainInfo, ...]
+    # the domain of a request that names none
+    default_domain: str
+    # the server build
+    server_version: str
+    # request limits
+    limits: Limits
+
+    def domain(self, name: str) -> DomainInfo:
+        for d in self.domains:
+            if d.name == name:
+                return d
+        raise KeyError(f"domain {name!r} is not served; served: {[d.name for d in self.domains]}")
+
+
+def info_of(r: pb.InfoResponse) -> Info:
+    domains = tuple(
+        DomainInfo(
+            name=d.name, description=d.description, trajectory_length=d.trajectory_length, dt=d.dt,
+            state_fields=tuple(StateField(f.name, f.unit, f.description, f.low, f.high, f.rate_of)
+                               for f in d.state_fields),
+            word_groups=tuple(WordGroup(g.name, tuple(g.words)) for g in d.word_groups),
+            example_feedback=tuple(d.example_feedback), model_version=d.model_version,
+            model_sha256=d.model_sha256, embedding_dim=d.embedding_dim, metrics=dict(d.metrics),
+            familiarity=calibration_of(d), understanding=understanding_of(d),
+        )
+        for d in r.domains
+    )
+    limits = Limits(r.limits.max_lambdas, r.limits.max_abs_lambda, r.limits.max_message_bytes, r.limits.max_batch)
+    return Info(domains, r.default_domain, r.server_version, limits)
