@@ -169,7 +169,7 @@ def test_an_unwritable_out_file_exits_2(target, tmp_path):
     assert r.returncode == 2 and "No such file" in r.stderr and "Traceback" not in r.stderr
 
 
-# --- issue 8: what a new user met ------------------------------------------------------------------------
+# --- what a new user met ---------------------------------------------------------------------------------
 
 def test_a_closed_pipe_ends_quietly(target, tmp_path):
     """`cli.py info | head` printed a BrokenPipeError traceback."""

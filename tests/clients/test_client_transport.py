@@ -128,7 +128,7 @@ class _CutOff(nudge_pb2_grpc.NudgeServicer):
     (True, "the server is shutting down and did not start this call; retry on another server", 3),  # never ran
 ])
 def test_calls_with_side_effects_are_retried_only_when_they_never_ran(record, message, attempts):
-    """Issue 8: a recording call cut off at shutdown was retried by the client and could run twice."""
+    """A recording call cut off at shutdown was retried by the client and could run twice."""
     import numpy as np
 
     servicer = _CutOff(message)

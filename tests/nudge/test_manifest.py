@@ -92,7 +92,7 @@ def test_mismatched_contract(tmp_path):
 
 
 def test_model_version_covers_the_whole_manifest(tmp_path):
-    """Issue 8: editing `metrics` was served under the same model_version."""
+    """An export whose `metrics` were edited was served under the same model_version."""
     m = _export(tmp_path)
     before = M.load(tmp_path).model_version
     path = tmp_path / M.MANIFEST
@@ -104,7 +104,7 @@ def test_model_version_covers_the_whole_manifest(tmp_path):
 
 
 def test_a_graph_missing_from_files_refuses_to_load(tmp_path):
-    """Issue 8: an .onnx changed and dropped from `files` loaded unchecked."""
+    """An .onnx changed and dropped from `files` loaded unchecked."""
     _export(tmp_path)
     path = tmp_path / M.MANIFEST
     d = json.loads(path.read_text())

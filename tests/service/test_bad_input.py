@@ -63,8 +63,8 @@ CASES = {
     "unknown word": ("Adjust", adjust(feedback="reach hihgr"), INVALID, ["'hihgr'", "did you mean 'higher'",
                                                                          "known words:", "left", "up"]),
     "unknown word without neighbour": ("Adjust", adjust(feedback="xyzzy"), INVALID, ["'xyzzy'", "known words:"]),
-    # texts over --max-feedback-chars are refused before any parsing, cache or did-you-mean (issue 8: a 4 MB
-    # text grew the cache, a 3.9 MB word cost 0.79 s of CPU in difflib)
+    # texts over --max-feedback-chars are refused before any parsing, cache or did-you-mean (unrefused, a 4 MB
+    # text grew the cache and a 3.9 MB word cost 0.79 s of CPU in difflib)
     "huge unknown word": ("Adjust", adjust(feedback="x" * 100_000), INVALID,
                           ["100000 characters", "at most 256", "--max-feedback-chars", "reach higher"]),
     "huge feedback": ("Adjust", adjust(feedback="move " * 100_000), INVALID, ["500000 characters", "at most 256"]),

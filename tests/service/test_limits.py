@@ -1,4 +1,4 @@
-"""Backpressure (issue 8): at most --max-concurrent-rpcs Nudge calls at once, the rest answered
+"""Backpressure: at most --max-concurrent-rpcs Nudge calls at once, the rest answered
 RESOURCE_EXHAUSTED at once with a message, and health answering throughout."""
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
-"""Log lines a client cannot forge or inflate (issue 8: a newline in `domain` forged a line, a 3.9 MB
-domain grew the log by 41 MB over 11 calls, every health check was logged at INFO)."""
+"""Log lines a client cannot forge or inflate (unguarded, a newline in `domain` forged a line, a 3.9 MB
+domain grew the log by 41 MB over 11 calls, and every health check was logged at INFO)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Recordings that cannot fill the disk or lie (issue 8): retention, a temporary name until complete,
+"""Recordings that cannot fill the disk or lie: retention, a temporary name until complete,
 leftovers of a crash cleaned and reported at start, a full disk answered RESOURCE_EXHAUSTED, recording on
 request bounded by a server flag."""
 
@@ -96,7 +96,7 @@ def test_recording_on_request_can_be_turned_off(artifacts, start_server):
 
 
 def test_sigkill_during_writes_leaves_no_incomplete_file_and_the_restart_reports(artifacts, tmp_path):
-    """Issue 8: SIGKILL during writes left zero-byte and footerless .rrd files under final names."""
+    """SIGKILL during writes once left zero-byte and footerless .rrd files under final names."""
     recordings = tmp_path / "rec"
     server = ServerProcess(artifacts, recordings, extra_args=("--record-all",))
     server.start()

@@ -187,7 +187,7 @@ def test_record_flag_writes_a_file_in_the_servers_directory(server, rpc):
         "Extrapolate": pb.ExtrapolateRequest(trajectory=x, feedback="move right", lambdas=[0, 1, 2], record=True),
     }[rpc]
     r = getattr(stub(server), rpc)(request, timeout=TIMEOUT)
-    # a name relative to the recordings directory: answers never reveal the server's paths (issue 8)
+    # a name relative to the recordings directory: answers never reveal the server's paths
     assert r.recording.endswith(".rrd") and "/" not in r.recording
     path = server.recordings.resolve() / r.recording
     assert path.is_file() and path.stat().st_size > 0

@@ -1,5 +1,5 @@
 """TLS, mutual TLS and bearer-token authentication, for real over a socket with throwaway certificates,
-including every refusal (issue 8: the server had an insecure port only, and accepted --host 0.0.0.0)."""
+including every refusal (the server once had an insecure port only, and accepted --host 0.0.0.0)."""
 
 from __future__ import annotations
 

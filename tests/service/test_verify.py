@@ -209,7 +209,7 @@ def test_verification_needs_no_domain_table():
 
 
 def test_executions_share_a_pool_of_simulators_not_one_per_thread():
-    """Issue 8: the server's pool has many threads; one MjData per thread grew its memory without bound."""
+    """The server's pool has many threads; one MjData per thread grew its memory without bound."""
     import nudge.domains.reacher as reacher
 
     first, moved = load_pairs_for_pool()

@@ -1,4 +1,4 @@
-"""tools/feedback_examples.py prints the issue's phrasings' readings and the size words' verified moves."""
+"""tools/feedback_examples.py prints the free-text phrasings' readings and the size words' verified moves."""
 
 import subprocess
 import sys

@@ -1,4 +1,4 @@
-"""The bounded fuzz run of issue 8: a few hundred structured and byte-level mutations over every RPC
+"""The bounded fuzz run: a few hundred structured and byte-level mutations over every RPC
 against a real server process, 0 INTERNAL, 0 UNKNOWN, the server still SERVING (tools/fuzz.py runs the
 10,000 of the target)."""
 

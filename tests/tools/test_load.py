@@ -31,7 +31,7 @@ SLACK_S = 1.0
 
 
 def test_sigterm_small(artifacts):
-    """Issue 8: with --grace 0.5 handlers ran on, the recorder was closed under them (INTERNAL answers) and
+    """With --grace 0.5 handlers once ran on, the recorder was closed under them (INTERNAL answers) and
     exit came 1.6-4.8 s after SIGTERM. Now every call ends OK or UNAVAILABLE with one of the documented
     messages (or finds the connection gone once the process exited), nothing INTERNAL, exit within grace + 1 s."""
     grace, in_flight = 0.5, 4
