@@ -58,7 +58,7 @@ TARGETS = {
     "verified_adjust_p50_ms": ("<=", 2.0),
     "cold_start_s": ("<=", 1.0),
 }
-"""Figure -> (comparison, bound), from issue 3's Speed section."""
+"""Figure -> (comparison, bound): the service's speed targets."""
 FEEDBACK = "reach higher"
 DOMAIN = "reacher"
 

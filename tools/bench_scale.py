@@ -1,4 +1,4 @@
-"""Throughput and scale benchmark (issue 10), side by side in one run; prints figures and ratios (not a test).
+"""Throughput and scale benchmark, every server side by side in one run; prints figures and ratios (not a test).
 
     python tools/bench_scale.py                               # ~3 min on 2 busy cores
     python tools/bench_scale.py --baseline-root /tmp/main     # also another checkout (e.g. `git archive main`)

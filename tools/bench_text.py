@@ -1,4 +1,4 @@
-"""Speed and cost of the free-text reader (prints figures against the issue's targets).
+"""Speed and cost of the free-text reader (prints figures against the reader's targets).
 
     python tools/bench_text.py                     # over artifacts/ (needs artifacts/text: python -m training text)
     python tools/bench_text.py --starts 5 --json

@@ -1,8 +1,8 @@
-"""The issue's own phrasings, read by the service core in process, and how far size words move the reacher.
+"""Everyday feedback phrasings, read by the service core in process, and how far size words move the reacher.
 
     python tools/feedback_examples.py                 # over artifacts/ (with artifacts/text)
 
-Prints, for each phrasing of issue 9, its reading (or the refusal), then the verified Adjust of "move left",
+Prints, for each phrasing, its reading (or the refusal), then the verified Adjust of "move left",
 "move a bit to the left" and "move a lot to the left" from the reacher's example trajectory: the fingertip's
 realized change in cm.
 """
@@ -18,8 +18,8 @@ if __package__ in (None, ""):
 
 import numpy as np
 
-ISSUE_PHRASINGS = ("lift it a little", "a lot further down", "scoot right", "could you go lower", "less to the right",
-                   "you went too high", "the opposite way", "higher, and a bit to the left")
+PHRASINGS = ("lift it a little", "a lot further down", "scoot right", "could you go lower", "less to the right",
+             "you went too high", "the opposite way", "higher, and a bit to the left")
 SIZES = ("move left", "move a bit to the left", "move a lot to the left")
 
 
@@ -33,7 +33,7 @@ def main(argv=None) -> int:
 
     engine = engine_for(Path(a.artifacts))
     s = engine.served_for("reacher")
-    for text in ISSUE_PHRASINGS:
+    for text in PHRASINGS:
         try:
             fb = engine.encode_feedback(s, text)
             r = fb.reading

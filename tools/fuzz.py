@@ -12,8 +12,8 @@ then sends ``--requests`` requests over Info, Encode, Adjust, Describe, Extrapol
 * byte-level: a valid request's bytes flipped, cut, spliced or padded, sent as they are.
 
 It reports the count of answers by status code, the server's RSS at start, after a warm-up of
-``--warmup`` fuzzed requests (another seed) and at the end, and whether the server still serves. Targets (issue 8): 0 INTERNAL, 0 UNKNOWN, no crash,
-RSS growth <= 50 MB. Exit 1 when one is missed.
+``--warmup`` fuzzed requests (another seed) and at the end, and whether the server still serves. Targets:
+0 INTERNAL, 0 UNKNOWN, no crash, RSS growth <= 50 MB. Exit 1 when one is missed.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Load and failure scenarios of issue 8 against a real server process (prints figures; not a test).
+"""Load and failure scenarios against a real server process (prints figures; not a test).
 
     python tools/load.py slow-connections     # 200 connections holding slow calls: health p99, refusals, drain
     python tools/load.py soak                 # 60 s at 8 in flight, verified + recorded: RSS, threads, disk
@@ -7,7 +7,7 @@
     python tools/load.py all --json           # every scenario, one JSON object
 
 Each scenario starts its own ``python -m service`` on a free loopback port with a temporary recordings
-directory, and exits 1 when a target of issue 8 is missed (the targets are printed beside the figures).
+directory, and exits 1 when a target is missed (the targets are printed beside the figures).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Probe a few of issue 8's defects against a real server of this tree (prints what it sees; not a test).
+"""Probe a few defects the hardening fixed, against a real server of this tree (prints what it sees; not a test).
 
     python tools/probe_defects.py [--artifacts artifacts]
 
