@@ -118,9 +118,10 @@ class TextEncoder:
         ranked = tuple((self.directions[i], float(p[i])) for i in order[:3])
         best, confidence = ranked[0]
         if scores[0].max() < self.manifest.min_score:
-            raise Unsure(phrase, float(scores[0].max()), self.manifest.min_score, ranked[:2], "similarity")
+            raise Unsure(phrase, float(scores[0].max()), self.manifest.min_score, ranked[:2], "similarity",
+                         float(scores[0].max()))
         if confidence < self.manifest.threshold:
-            raise Unsure(phrase, confidence, self.manifest.threshold, ranked[:2])
+            raise Unsure(phrase, confidence, self.manifest.threshold, ranked[:2], similarity=float(scores[0].max()))
         return PhraseReading(best, confidence, "encoder", ranked[1:], float(scores[0].max()))
 
 

@@ -28,7 +28,8 @@ from nudge.errors import InvalidInput
 from nudge.feedback import NUMBER_WORDS, Move
 from nudge.text import sizes as mag
 from nudge.text.quantities import Prepared, prepare, token
-from nudge.text.rules import WORDS_OF, ClauseReading, Direction, NotADirection, PhraseReading, Unsure, read_text
+from nudge.text.rules import (WORDS_OF, ClauseReading, Direction, Doubtful, NotADirection, PhraseReading, Unsure,
+                              read_text)
 from nudge.vocab import Label
 
 if TYPE_CHECKING:  # the engine imports this module; onnxruntime loads only with the encoder
@@ -168,9 +169,9 @@ class Reader:
         except Unsure as e:
             options = " or ".join(repr(self.render(d)) for d, _ in e.nearest)
             why = ("it is like no direction phrase" if e.measure == "similarity" else "no direction stands out")
-            error = NotADirection if e.measure == "similarity" else InvalidInput
+            error = NotADirection if e.measure == "similarity" else Doubtful
             raise error(f"could not read {phrase!r} in {text!r} as a direction ({why}: {e.measure} "
-                               f"{e.confidence:.2f} < {e.threshold:.2f}); did you mean {options}?") from None
+                        f"{e.confidence:.2f} < {e.threshold:.2f}); did you mean {options}?", e.similarity) from None
 
     def render(self, direction: Direction) -> str:
         """A direction in the domain's canonical words ("reach higher"; nav2d: "move 1 up")."""

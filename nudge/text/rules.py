@@ -184,15 +184,25 @@ class Unsure(InvalidInput):
     readings; ``nudge.text.reader`` words them in the domain's canonical texts."""
 
     def __init__(self, phrase: str, confidence: float, threshold: float, nearest: tuple[tuple[Direction, float], ...],
-                 measure: str = "confidence"):
+                 measure: str = "confidence", similarity: float = 0.0):
         # measure: "confidence" (the best direction's probability) or "similarity" (its score: the phrase is
         # like no direction phrase at all)
         self.phrase, self.confidence, self.threshold, self.nearest = phrase, confidence, threshold, nearest
-        self.measure = measure
+        self.measure, self.similarity = measure, similarity
         super().__init__(f"cannot read {phrase!r} confidently ({measure} {confidence:.2f} < {threshold:.2f})")
 
 
-class NotADirection(InvalidInput):
+class Doubtful(InvalidInput):
+    """A phrase the encoder reads no direction from confidently (``read_phrase`` raises it), with how like a
+    direction phrase it is at all (``similarity``): beside a clause the lexicon reads, one that is only
+    loosely like a direction phrase is passed over as commentary; otherwise the text is refused."""
+
+    def __init__(self, message: str, similarity: float = 0.0):
+        super().__init__(message)
+        self.similarity = similarity
+
+
+class NotADirection(Doubtful):
     """A phrase about no direction at all (``read_phrase`` raises it): passed over as commentary when
     another clause of the text names a direction ("Based on the trajectory, move slightly up")."""
 
@@ -632,13 +642,23 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
     said = [c for c in clauses if not _empty(c)]
     clauses = _scope_sizes(_lend_sizes(said or clauses[:1]))
     readings, passed_over = [], []
+    doubtful = []
     for c in clauses:
         try:
             readings.append(read_clause(c, read_phrase, sized=sized))
         except NotADirection as e:
             passed_over.append((c, e))
+        except Doubtful as e:
+            doubtful.append((c, e))
     if not readings:
-        raise passed_over[0][1]
+        raise (passed_over + doubtful)[0][1]
+    if doubtful:
+        # an unsure clause is commentary only beside a clause the lexicon read, and only when it is loosely
+        # like a direction phrase at all; otherwise the whole text is refused with its did-you-mean
+        if not any(r.path != "encoder" and r.moves for r in readings) or any(
+                e.similarity >= COMMENTARY_SIMILARITY for _, e in doubtful):
+            raise doubtful[0][1]
+        passed_over += [(c, None) for c, _ in doubtful]
     # beside a clause the lexicon read, a clause only the encoder could read and that is only loosely like
     # a direction phrase is commentary ("to align with the target, move one cell left"), not a second move
     lexical = [r for r in readings if r.path != "encoder" and r.moves]
