@@ -12,7 +12,7 @@ ARG PYTHON_IMAGE=python:3.11.7-slim-bookworm
 FROM ${PYTHON_IMAGE} AS build
 WORKDIR /src
 ENV PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_CACHE_DIR=1
-# a C compiler for nudge's optional extension (nudge/domains/_reacher_kernel.c, the reacher tracker's loop);
+# a C compiler for nudge's optional extension (nudge/domains/reacher/_kernel.c, the reacher tracker's loop);
 # it stays in this stage, the runtime gets the built module. Unpinned: Debian's point releases replace
 # these versions, and the extension needs only a C99 compiler and libm.
 # hadolint ignore=DL3008

@@ -14,7 +14,7 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 
 # the C extension is built at install time: a change to its source needs a reinstall too
-want=$(cat pyproject.toml nudge/domains/*.c | sha256sum | cut -d' ' -f1)
+want=$(cat pyproject.toml nudge/domains/*/*.c | sha256sum | cut -d' ' -f1)
 if [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$want" ]; then
   echo "[setup] $VENV is up to date"
   exit 0

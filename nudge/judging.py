@@ -24,13 +24,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nudge.domains import reacher
 from nudge.domains.base import Domain
+from nudge.domains.reacher.spec import STEP, THRESHOLD
 from nudge.vocab import Label
 
 ANGLE_THRESHOLD_DEG = 45.0
 """Largest angle between realized change and requested direction that passes (see module docstring)."""
-MIN_MOVE_FRACTION = reacher.THRESHOLD / reacher.STEP
+MIN_MOVE_FRACTION = THRESHOLD / STEP
 """Least component along the request, as a fraction of the requested length at λ = 1 (0.35)."""
 
 

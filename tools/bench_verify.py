@@ -7,7 +7,7 @@ verified Adjust, side by side (prints figures; not a test).
 The trajectory is the model's Adjust of the reacher example (what a verified Adjust executes). Every call
 is timed once a round, interleaved (:func:`tools.timing.sequential`); quoted are the medians in
 microseconds and the median over rounds of each ratio. "MuJoCo" rows run with the pooled tracker's C loop
-switched off: ``reacher_sim.track`` as before the loop existed. First, the agreement: the largest
+switched off: ``nudge.domains.reacher.sim.track`` as before the loop existed. First, the agreement: the largest
 difference between the C loop and ``track`` over the decoded trajectories of every reacher feedback and
 the test set of tools/reacher_trajectories.py, and how many of them went to MuJoCo.
 """
@@ -23,9 +23,10 @@ from pathlib import Path
 import numpy as np
 
 from clients.examples import example_trajectory
-from nudge.domains import reacher
-from nudge.domains import reacher_sim as rs
-from nudge.domains.reacher_single import SingleTracker
+from nudge.domains import REACHER
+from nudge.domains.reacher import sim as rs
+from nudge.domains.reacher import single
+from nudge.domains.reacher.single import SingleTracker
 from service import models
 from service.engine import Engine
 from service.verify import verify
@@ -45,7 +46,7 @@ class BenchVerifyConfig:
     def validate(self) -> "BenchVerifyConfig":
         if self.rounds < 10:
             raise ValueError(f"rounds is {self.rounds}; expected at least 10")
-        reacher.REACHER.parse(self.feedback)
+        REACHER.parse(self.feedback)
         self.artifacts = Path(self.artifacts)
         return self
 
@@ -53,10 +54,10 @@ class BenchVerifyConfig:
 def pooled_tracker_compiled(compiled: bool) -> None:
     """Switch the C loop of the trackers Reacher.execute borrows on or off (one at least is pooled; more
     where threads executed at once before, as in the test suite)."""
-    with reacher.pooled_tracker():
+    with single.pooled_tracker():
         pass
-    with reacher._pool_lock:
-        for tracker in reacher._pool:
+    with single._pool_lock:
+        for tracker in single._pool:
             tracker.compiled = compiled
 
 

@@ -6,7 +6,7 @@
 Each domain gets a ``before`` behaviour and an ``after`` behaviour that differs from it by the domain's
 first example feedback, so ``cli.py describe`` has a pair to describe:
 
-- reacher: the MuJoCo expert (nudge.domains.reacher_sim.expert) from a fixed start near Reacher-v5's reset
+- reacher: the MuJoCo expert (nudge.domains.reacher.sim.expert) from a fixed start near Reacher-v5's reset
   pose to a fixed target, and to that target moved ``STEP`` metres up ("reach higher"). The target sits so
   that all 8 feedback directions stay inside the target disk.
 - nav2d: a recorded-style walk between fixed cells, and one whose target is 7 right and 3 down.
@@ -35,15 +35,17 @@ NAV2D_START, NAV2D_TARGET, NAV2D_AFTER_TARGET = (5, 5), (20, 12), (27, 9)
 
 def build() -> dict[str, np.ndarray]:
     """{file stem: trajectory} for every example."""
-    from nudge.domains import nav2d, reacher, reacher_sim
+    from nudge.domains import REACHER
+    from nudge.domains.nav2d.grid import walk
+    from nudge.domains.reacher.sim import ReacherSim, expert
 
-    sim = reacher_sim.ReacherSim()
-    higher = np.asarray(REACHER_TARGET) + reacher.REACHER.direction_of(reacher.REACHER.parse("reach higher"))
+    sim = ReacherSim()
+    higher = np.asarray(REACHER_TARGET) + REACHER.direction_of(REACHER.parse("reach higher"))
     return {
-        "reacher_before": reacher_sim.expert(sim, *REACHER_START, REACHER_TARGET).states,
-        "reacher_after": reacher_sim.expert(sim, *REACHER_START, higher).states,
-        "nav2d_before": nav2d.walk(NAV2D_START, NAV2D_TARGET, np.random.default_rng(0)),
-        "nav2d_after": nav2d.walk(NAV2D_START, NAV2D_AFTER_TARGET, np.random.default_rng(1)),
+        "reacher_before": expert(sim, *REACHER_START, REACHER_TARGET).states,
+        "reacher_after": expert(sim, *REACHER_START, higher).states,
+        "nav2d_before": walk(NAV2D_START, NAV2D_TARGET, np.random.default_rng(0)),
+        "nav2d_after": walk(NAV2D_START, NAV2D_AFTER_TARGET, np.random.default_rng(1)),
     }
 
 

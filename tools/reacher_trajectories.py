@@ -1,5 +1,5 @@
 """Desired reacher trajectories that the trackers must all follow alike (the tests of
-nudge.domains.reacher_batch / reacher_single and tools/bench_verify.py track them).
+nudge.domains.reacher.batch / .single and tools/bench_verify.py track them).
 
 Expert episodes are what a caller records (the validation data is made the same way); perturbed ones are
 not dynamically consistent, as a decoded trajectory may be; two more leave the identified dynamics' reach
@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from nudge.domains import reacher_sim as rs
-from nudge.domains.reacher import JOINT1_RANGE, REACHER
-from nudge.domains.reacher_dynamics import ELBOW_CLEAR
+from nudge.domains import REACHER
+from nudge.domains.reacher import sim as rs
+from nudge.domains.reacher.dynamics import ELBOW_CLEAR
+from nudge.domains.reacher.spec import JOINT1_RANGE
 
 SATURATING = 1
 """Index in :func:`desired_set` of the item whose jump no torque within the motors' range can follow."""

@@ -12,7 +12,7 @@ import torch
 from torch import nn
 
 from nudge.domains import get_domain
-from nudge.domains.reacher import LINK0, LINK1
+from nudge.domains.reacher.spec import LINK0, LINK1
 
 
 class Fingertip(nn.Module):

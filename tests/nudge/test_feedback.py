@@ -6,7 +6,7 @@ import math
 import pytest
 
 from nudge.domains import DOMAINS, get_domain
-from nudge.domains.nav2d import CELL
+from nudge.domains.nav2d.spec import CELL
 from nudge.errors import InvalidInput, UnknownDomain, UnknownWord
 
 

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from nudge.domains import get_domain
-from nudge.domains.nav2d import CELL, GRID, walk
+from nudge.domains.nav2d.grid import walk
+from nudge.domains.nav2d.spec import CELL, GRID
 from nudge.errors import InvalidInput
 
 
@@ -31,7 +32,7 @@ def test_nav2d_displacement_bins():
 
 
 def test_reacher_displacement_bins():
-    from nudge.domains.reacher import STEP, direction_vector
+    from nudge.domains.reacher.spec import STEP, direction_vector
     d = get_domain("reacher")
     want = [("right", "none"), ("right", "up"), ("none", "up"), ("left", "up"),
             ("left", "none"), ("left", "down"), ("none", "down"), ("right", "down")]
@@ -43,7 +44,7 @@ def test_reacher_displacement_bins():
 
 
 def test_walk_is_legal_and_reaches_target():
-    from nudge.domains.nav2d_grid import cells_of
+    from nudge.domains.nav2d.grid import cells_of
     rng = np.random.default_rng(0)
     for _ in range(50):
         start, target = rng.integers(0, GRID, 2), rng.integers(0, GRID, 2)

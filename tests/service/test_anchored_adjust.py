@@ -10,8 +10,8 @@ import pytest
 
 from nudge.anchoring import anchor
 from nudge.domains import NAV2D, REACHER
-from nudge.domains.nav2d import CELL
-from nudge.domains.nav2d_grid import cells_of
+from nudge.domains.nav2d.grid import cells_of
+from nudge.domains.nav2d.spec import CELL
 from nudge.v1 import nudge_pb2 as pb
 from tests.support.rpc import TIMEOUT, array, example, rpc_error, stub, tensor
 

@@ -6,16 +6,19 @@ import threading
 import numpy as np
 import pytest
 
-from nudge.domains import nav2d, reacher
-from nudge.domains import reacher_sim as rs
+from nudge.domains import NAV2D, REACHER
+from nudge.domains.nav2d import grid as nav2d_grid
+from nudge.domains.nav2d import spec as nav2d
+from nudge.domains.reacher import sim as rs
+from nudge.domains.reacher import spec as reacher
+from nudge.domains.reacher.sim import thread_sim
 from nudge.errors import InvalidInput
-from nudge.domains.reacher import REACHER, thread_sim
 from nudge.judging import ANGLE_THRESHOLD_DEG
 from service.verify import verify
 
 TRACKING_RMSE_MAX = REACHER.tracking_rmse_max
 
-R, N = reacher.REACHER, nav2d.NAV2D
+R, N = REACHER, NAV2D
 STAY = R.label_of_displacement(np.zeros(2))
 
 
@@ -155,7 +158,7 @@ def test_parallel_verification_is_deterministic(pairs):
 
 
 def _nav_pair(rng, start=(5, 6), first_target=(12, 20), second_target=(19, 17)):
-    return nav2d.walk(start, first_target, rng), nav2d.walk(start, second_target, rng)
+    return nav2d_grid.walk(start, first_target, rng), nav2d_grid.walk(start, second_target, rng)
 
 
 def test_nav2d_walk_is_legal_and_its_change_passes():
@@ -194,7 +197,8 @@ def test_nav2d_executes_a_smooth_path_as_a_walk():
 
 
 def test_verification_needs_no_domain_table():
-    from nudge.domains.nav2d import NAV2D, Nav2D, walk
+    from nudge.domains.nav2d.domain import Nav2D
+    from nudge.domains.nav2d.grid import walk
 
     # a domain the service has never heard of verifies through its own facts
     class Grid(Nav2D):
@@ -210,15 +214,15 @@ def test_verification_needs_no_domain_table():
 
 def test_executions_share_a_pool_of_simulators_not_one_per_thread():
     """Issue 8: the server's pool has many threads; one MjData per thread grew its memory without bound."""
-    import nudge.domains.reacher as reacher
+    from nudge.domains.reacher import single
 
     first, moved = load_pairs_for_pool()
-    before = len(reacher._pool)
+    before = len(single._pool)
     threads = [threading.Thread(target=verify, args=(R, first, moved, STAY)) for _ in range(12)]
     for t in threads:  # one after the other: a single simulator serves them all
         t.start()
         t.join()
-    assert len(reacher._pool) == max(before, 1)
+    assert len(single._pool) == max(before, 1)
 
 
 def load_pairs_for_pool():

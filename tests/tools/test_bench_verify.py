@@ -3,7 +3,7 @@ the script, never in a timed test)."""
 
 import pytest
 
-from nudge.domains import reacher
+from nudge.domains.reacher import single
 from tools import bench_verify
 
 
@@ -15,7 +15,7 @@ def test_bench_verify_smoke(artifacts, capsys):
     timed = [line for line in lines if line.endswith(" us")]
     assert len(timed) == 6 and all(float(line.split()[-2]) > 0 for line in timed)
     assert sum(line.endswith(" x") for line in lines) == 3
-    assert all(t.compiled for t in reacher._pool)  # the C loop is back on for whoever executes next
+    assert all(t.compiled for t in single._pool)  # the C loop is back on for whoever executes next
 
 
 def test_bench_verify_refuses_a_tiny_budget():

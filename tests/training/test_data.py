@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from nudge.domains import get_domain
-from nudge.domains.reacher import DIRECTIONS
+from nudge.domains.reacher.spec import DIRECTIONS
 from training.data import make_pairs, split
 
 

@@ -6,9 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nudge.domains.nav2d import CELL, STEPS
-from nudge.domains.reacher import DIRECTIONS, REACHER, STEP, direction_vector
-from nudge.domains.reacher_sim import ReacherSim, expert, sample_target
+from nudge.domains import REACHER
+from nudge.domains.nav2d.spec import CELL, STEPS
+from nudge.domains.reacher.sim import ReacherSim, expert, sample_target
+from nudge.domains.reacher.spec import DIRECTIONS, STEP, direction_vector
 from training.data.nav2d import WALKS
 from training.data.reacher_families import EXPERT, FAMILIES
 

@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nudge.domains.reacher import REACHER, STEP, direction_vector, fingertip
-from nudge.domains.reacher_sim import ReacherSim
+from nudge.domains import REACHER
+from nudge.domains.reacher.sim import ReacherSim
+from nudge.domains.reacher.spec import STEP, direction_vector, fingertip
 from training.evaluate.gymnasium_episodes import REACH_TOLERANCE, record
 
 L = REACHER.layout

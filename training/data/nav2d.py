@@ -11,7 +11,7 @@ paper's, and evaluated on the others as behaviour they never saw):
 ==========  =================================================================================
 style       how the agent walks from start to target (one legal one-cell move per step)
 ==========  =================================================================================
-random      x and y moves in a uniformly random order (:func:`nudge.domains.nav2d.walk`)
+random      x and y moves in a uniformly random order (:func:`nudge.domains.nav2d.grid.walk`)
 x_first     every x move, then every y move (an L)
 y_first     every y move, then every x move (the other L)
 alternate   x and y moves alternate while both remain (a staircase), then the rest
@@ -24,7 +24,8 @@ from __future__ import annotations
 import numpy as np
 from tqdm import tqdm
 
-from nudge.domains.nav2d import CELL, GRID, STEPS, walk
+from nudge.domains.nav2d.grid import walk
+from nudge.domains.nav2d.spec import CELL, GRID, STEPS
 
 DEFAULT = ("random",)
 """The style the exported model is trained on (the paper's)."""

@@ -16,8 +16,8 @@ from __future__ import annotations
 import numpy as np
 from tqdm import tqdm
 
-from nudge.domains.reacher import DIRECTIONS, STEP, direction_vector
-from nudge.domains.reacher_sim import ReacherSim, sample_target
+from nudge.domains.reacher.sim import ReacherSim, sample_target
+from nudge.domains.reacher.spec import DIRECTIONS, STEP, direction_vector
 from training.data.reacher_families import EXPERT, FAMILIES
 
 DEFAULT = tuple(FAMILIES)

@@ -7,10 +7,10 @@ the centre target and to its 8 STEP-moved neighbours. Pairs inside a group there
 the controller was sent; their labels come from the realized final fingertips (see
 :mod:`training.data.pairs`), so a controller that falls short still gets the label of what it did.
 
-Every family starts from Reacher-v5's reset distribution (:func:`nudge.domains.reacher_sim.initial_state`);
+Every family starts from Reacher-v5's reset distribution (:func:`nudge.domains.reacher.sim.initial_state`);
 ``moving_start`` then runs a random prelude first, so its s_0 is that reset state after a few steps of
 random torque, arm in motion. Joint references are tracked by the computed-torque tracker of
-:func:`nudge.domains.reacher_sim.track` unless a family says otherwise.
+:func:`nudge.domains.reacher.sim.track` unless a family says otherwise.
 
 ============  =============================================================================================
 family        how it works (parameters drawn per group)
@@ -46,8 +46,9 @@ from typing import Callable
 
 import numpy as np
 
-from nudge.domains.reacher import DT, EPISODE_STEPS, LINK0, LINK1, REACHER
-from nudge.domains.reacher_sim import ReacherSim, initial_state, inverse_kinematics, minimum_jerk, track
+from nudge.domains import REACHER
+from nudge.domains.reacher.sim import ReacherSim, initial_state, inverse_kinematics, minimum_jerk, track
+from nudge.domains.reacher.spec import DT, EPISODE_STEPS, LINK0, LINK1
 
 L = REACHER.layout
 _Q = [L.column("theta1"), L.column("theta2")]
@@ -139,7 +140,7 @@ def _draw_cartesian(rng, sim):
 
 
 def _run_cartesian(sim, start, target):
-    from nudge.domains.reacher import fingertip
+    from nudge.domains.reacher.spec import fingertip
 
     duration = start.params["duration"]
     tip0 = fingertip(*start.theta)
@@ -218,5 +219,5 @@ FAMILIES: dict[str, Family] = {f.name: f for f in (
 )}
 """Every family of the diverse data, in report order."""
 EXPERT = Family("expert", _draw_expert, _run_quintic)
-"""The original fixed expert (``reacher_sim.expert``: a 30-step quintic to the nearest IK solution): the
+"""The original fixed expert (``nudge.domains.reacher.sim.expert``: a 30-step quintic to the nearest IK solution): the
 paper protocol's only behaviour, and a member of ``minjerk``."""

@@ -31,7 +31,7 @@ def random_actions(domain_name: str, n: int, rng: np.random.Generator) -> np.nda
     domain = get_domain(domain_name)
     T = domain.layout.length
     if domain_name == "reacher":
-        from nudge.domains.reacher_sim import ReacherSim, initial_state
+        from nudge.domains.reacher.sim import ReacherSim, initial_state
         sim = ReacherSim()
         out = []
         for _ in range(n):
@@ -42,7 +42,7 @@ def random_actions(domain_name: str, n: int, rng: np.random.Generator) -> np.nda
                 states.append(sim.state())
             out.append(states)
         return np.asarray(out, np.float32)
-    from nudge.domains.nav2d import CELL, GRID
+    from nudge.domains.nav2d.spec import CELL, GRID
     moves = np.array([(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)])
     cells = np.zeros((n, T, 2), np.int64)
     cells[:, 0] = rng.integers(0, GRID, size=(n, 2))

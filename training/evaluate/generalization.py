@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nudge.domains.reacher import DIRECTIONS
+from nudge.domains.reacher.spec import DIRECTIONS
 from training import presets
 from training.config import TrainConfig
 from training.data.pairs import Pairs, make_pairs
@@ -170,7 +170,7 @@ def markdown(summary: dict) -> str:
         out += ["\n### nav2d walk styles (trained on `random` only)\n\n",
                 "| style | Describe acc. | Describe within one cell | Adjust pass (grid-executed) | "
                 "stay error cells |\n|---|---|---|---|---|\n"]
-        from nudge.domains.nav2d import CELL
+        from nudge.domains.nav2d.spec import CELL
         for style, s in summary["walk_styles"].items():
             sc = Scores(**s[mode])
             out.append(f"| {style} | {sc.describe_accuracy:.3f} | {sc.describe_within_one:.3f} | "

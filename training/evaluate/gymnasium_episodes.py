@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nudge.domains.reacher import DIRECTIONS, EPISODE_STEPS, REACHER, STEP, direction_vector
+from nudge.domains import REACHER
+from nudge.domains.reacher.spec import DIRECTIONS, EPISODE_STEPS, STEP, direction_vector
 
 KX = 10.0
 """Fingertip position gain (1/s): desired fingertip velocity per metre of error."""

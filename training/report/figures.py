@@ -13,7 +13,7 @@ import torch  # noqa: E402
 
 from nudge.anchoring import anchor  # noqa: E402
 from nudge.domains import get_domain  # noqa: E402
-from nudge.domains.reacher import LINK0, LINK1  # noqa: E402
+from nudge.domains.reacher.spec import LINK0, LINK1  # noqa: E402
 from training.data.pairs import Pairs  # noqa: E402
 from training.losses import forward  # noqa: E402
 from training.model import JointModel  # noqa: E402

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from nudge.domains.reacher import STEP
+from nudge.domains.reacher.spec import STEP
 from training import presets
 from training.ablation import GROUPS, PAPER_TABLE1, UNIFORM_CE, AblationRow, markdown
 from training.metrics import __doc__ as METRICS_DOC

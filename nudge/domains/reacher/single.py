@@ -1,6 +1,6 @@
-"""One reacher tracking without MuJoCo in the loop: :func:`reacher_sim.track`'s controller and RK4
-integration in C (``_reacher_kernel.c``) over the dynamics identified from the model
-(:func:`nudge.domains.reacher_dynamics.identify`).
+"""One reacher tracking without MuJoCo in the loop: :func:`~nudge.domains.reacher.sim.track`'s controller and
+RK4 integration in C (``_kernel.c``) over the dynamics identified from the model
+(:func:`nudge.domains.reacher.dynamics.identify`).
 
 Why: a verified Adjust tracks one trajectory, and ``track`` spends ~0.8 ms on it, almost all in MuJoCo's
 C (8 model evaluations per control step, the pipeline of a general simulator for a two-joint arm). The
@@ -15,20 +15,22 @@ difference by 1e-6 on states, actions, RMSE and the final fingertip).
 
 from __future__ import annotations
 
+import contextlib
 import math
+import threading
 
 import mujoco
 import numpy as np
 
-from nudge.domains.reacher import REACHER
-from nudge.domains.reacher_dynamics import ELBOW_CLEAR, identify
-from nudge.domains.reacher_sim import (FRAME_SKIP, KD, KP, TIMESTEP, ReacherSim, Tracking, desired_array,
+from nudge.domains.reacher.dynamics import ELBOW_CLEAR, identify
+from nudge.domains.reacher.sim import (FRAME_SKIP, KD, KP, TIMESTEP, ReacherSim, Tracking, desired_array,
                                        feed_forward, load_model, track)
+from nudge.domains.reacher.spec import LAYOUT
 
 try:
-    from nudge.domains import _reacher_kernel
+    from nudge.domains.reacher import _kernel
 except ImportError:  # installed without a C compiler: every trajectory goes to MuJoCo
-    _reacher_kernel = None
+    _kernel = None
 
 
 class SingleTracker:
@@ -39,7 +41,7 @@ class SingleTracker:
         self.sim = ReacherSim(load_model() if model is None else model)
         self.dynamics = identify(self.sim.model)
         # False: every trajectory goes to MuJoCo (dynamics that do not fit, or no compiled kernel)
-        self.compiled = _reacher_kernel is not None and self.dynamics.exact
+        self.compiled = _kernel is not None and self.dynamics.exact
 
     def track(self, desired) -> Tracking:
         """``desired`` (T, S) -> its :class:`Tracking`, from the C loop where it can, else from MuJoCo."""
@@ -53,15 +55,36 @@ class SingleTracker:
         q_d, v_d = desired[:, sim._sq], desired[:, sim._sv]
         if not self.compiled or not np.abs(q_d[:, 1]).max() <= ELBOW_CLEAR:
             return None
-        length = REACHER.layout.length
+        length = LAYOUT.length
         angles, rates, raw = np.empty((length, 2)), np.empty((length, 2)), np.empty((length - 1, 2))
         (q0, q1), (v0, v1) = q_d[0].tolist(), v_d[0].tolist()
-        if not _reacher_kernel.track(feed_forward(q_d, v_d), self.dynamics.packed, angles, rates, raw,
-                                     q0, q1, v0, v1, KP, KD, TIMESTEP, ELBOW_CLEAR, FRAME_SKIP):
+        if not _kernel.track(feed_forward(q_d, v_d), self.dynamics.packed, angles, rates, raw,
+                             q0, q1, v0, v1, KP, KD, TIMESTEP, ELBOW_CLEAR, FRAME_SKIP):
             return None
-        states = np.empty(REACHER.layout.shape, np.float32)
+        states = np.empty(LAYOUT.shape, np.float32)
         states[:, sim._sq], states[:, sim._sv] = angles, rates
         actions = np.clip(raw, self.dynamics.low, self.dynamics.high).astype(np.float32)
         err = angles - q_d
         rmse = math.sqrt(float((err * err).sum()) / err.size)  # np.mean's sum and division, without its wrapper
         return Tracking(states, actions, rmse, sim.fingertip_at(angles[-1]))
+
+
+_pool: list[SingleTracker] = []
+_pool_lock = threading.Lock()
+
+
+@contextlib.contextmanager
+def pooled_tracker():
+    """A :class:`SingleTracker` (and its simulator) for one execution, handed back to a shared pool after
+    it. The pool holds as many as were ever in use at once (the server computes --threads calls at a time),
+    not one per thread that ever ran a call: the server's pool has many more threads than that, and one
+    MjData each grew its memory for the whole life of the process."""
+    with _pool_lock:
+        tracker = _pool.pop() if _pool else None
+    if tracker is None:
+        tracker = SingleTracker()
+    try:
+        yield tracker
+    finally:
+        with _pool_lock:
+            _pool.append(tracker)

@@ -3,13 +3,14 @@
 import numpy as np
 
 from nudge.domains import get_domain
-from nudge.domains.nav2d import CELL, walk
+from nudge.domains.nav2d.grid import walk
+from nudge.domains.nav2d.spec import CELL
 
 REACHER, NAV2D = get_domain("reacher"), get_domain("nav2d")
 
 
 def test_a_mujoco_episode_is_consistent_and_its_columns_swapped_are_not():
-    from nudge.domains.reacher_sim import ReacherSim, expert
+    from nudge.domains.reacher.sim import ReacherSim, expert
     ep = expert(ReacherSim(), [0.05, -0.02], [0.0, 0.0], [0.12, 0.08]).states
     L = REACHER.layout
     swapped = ep[:, [L.column("theta1_dot"), L.column("theta2_dot"), L.column("theta1"), L.column("theta2")]]

@@ -1,66 +1,24 @@
-"""2D navigation (paper §4).
-
-The agent lives on a grid of ``GRID`` x ``GRID`` cells and moves one cell per step in one of the four
-cardinal directions, interleaving its x and y moves at random as a recorded behaviour would; once at its
-target it stays. A trajectory is ``STEPS + 1`` states:
-
-=====  =====  ==========  ===============================================
- col   name   unit        meaning
-=====  =====  ==========  ===============================================
- 0     x      arena       horizontal position, cell / (GRID - 1), in [0, 1]
- 1     y      arena       vertical position, cell / (GRID - 1), in [0, 1]
-=====  =====  ==========  ===============================================
-
-Feedback describes the difference of final positions of two trajectories that share a start, in cells,
-as two mutually exclusive word groups of ``BINS`` words each: group ``x`` holds ``left_30 .. left_1,
-none, right_1 .. right_29`` and group ``y`` the same with ``down`` / ``up``. The 61 possible differences
--30..30 fall into 60 bins: +30 shares the top bin with +29 (it needs tau_1's target on one wall and
-tau_2's on the other: 2 / 31² of pairs with uniform targets, about 0.2%). Text reads "move 7 right and 3 down"; "stay" is the empty move.
-"""
+"""nav2d as a served :class:`~nudge.domains.base.Domain`: the spec's facts (:mod:`.spec`) read by the
+service, the grammar between labels and text, and execution as a walk on the grid (:mod:`.grid`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from nudge.domains.base import Domain, Execution
+from nudge.domains.nav2d.grid import cells_of, follow
+from nudge.domains.nav2d.spec import AXES, BINS, CELL, EXAMPLES, GRID, LAYOUT, LOWEST, VOCAB
 from nudge.errors import InvalidInput
 from nudge.feedback import AXIS_OF, SIGN_OF, read_moves
-from nudge.layout import StateField, TrajectoryLayout
-from nudge.vocab import Label, Vocabulary, WordGroup
-
-GRID = 31
-"""Cells per axis."""
-STEPS = 60
-"""Moves per trajectory: enough to cross the grid along both axes."""
-BINS = 60
-"""Words per group (paper: 60 bins along x and y)."""
-CELL = 1.0 / (GRID - 1)
-"""One cell in normalized arena units."""
-LOWEST = -(GRID - 1)
-"""The cell difference of the first bin."""
-AXES = (("x", "left", "right"), ("y", "down", "up"))
-"""Each word group: its name, then the direction of negative and of positive cell differences."""
-
-
-def _group(name: str, neg: str, pos: str) -> WordGroup:
-    words = [f"{neg}_{n}" for n in range(GRID - 1, 0, -1)] + ["none"]
-    words += [f"{pos}_{n}" for n in range(1, BINS - len(words) + 1)]
-    return WordGroup(name, tuple(words))
+from nudge.vocab import Label
 
 
 class Nav2D(Domain):
     name = "nav2d"
     description = "a point agent on a 31x31 grid moving one cell per step to a target"
-    layout = TrajectoryLayout(
-        fields=(
-            StateField("x", "arena", "horizontal position, 0 = left wall, 1 = right wall", 0.0, 1.0),
-            StateField("y", "arena", "vertical position, 0 = bottom wall, 1 = top wall", 0.0, 1.0),
-        ),
-        length=STEPS + 1,
-        dt=1.0,
-    )
-    vocab = Vocabulary(tuple(_group(*axis) for axis in AXES))
-    examples = ("move 7 right and 3 down", "move 2 left", "go up 5", "stay")
+    layout = LAYOUT
+    vocab = VOCAB
+    examples = EXAMPLES
     plane_point = "agent"
     plane_unit = "arena"
     display_unit = "cells"
@@ -120,14 +78,11 @@ class Nav2D(Domain):
 
     def reference_final(self, trajectory: np.ndarray) -> np.ndarray:
         """The final state's cell (the agent can only end on one)."""
-        from nudge.domains.nav2d_grid import cells_of
         return (cells_of(np.asarray(trajectory)[-1:])[0] * CELL).astype(np.float64)
 
     def execute(self, desired: np.ndarray) -> Execution:
-        """An agent follows ``desired`` with legal one-cell moves (:func:`nudge.domains.nav2d_grid.follow`):
+        """An agent follows ``desired`` with legal one-cell moves (:func:`nudge.domains.nav2d.grid.follow`):
         its walk is what is realized; the desired path itself may be smooth."""
-        from nudge.domains.nav2d_grid import follow
-
         desired = np.asarray(desired, np.float32)
         realized = follow(desired)
         moves = int((np.abs(np.diff(realized, axis=0)).sum(axis=1) > CELL / 2).sum())
@@ -138,21 +93,6 @@ class Nav2D(Domain):
     @staticmethod
     def _bin(cells: int) -> int:
         return int(np.clip(cells - LOWEST, 0, BINS - 1))
-
-
-def walk(start: tuple[int, int], target: tuple[int, int], rng: np.random.Generator) -> np.ndarray:
-    """One recorded behaviour: cell path from ``start`` to ``target``, x and y moves in random order.
-
-    Returns normalized states, shape (STEPS + 1, 2).
-    """
-    dx, dy = target[0] - start[0], target[1] - start[1]
-    moves = np.array([(int(np.sign(dx)), 0)] * abs(dx) + [(0, int(np.sign(dy)))] * abs(dy), dtype=np.int64)
-    moves = moves.reshape(-1, 2)[rng.permutation(abs(dx) + abs(dy))]
-    cells = np.zeros((STEPS + 1, 2), np.int64)
-    cells[0] = start
-    cells[1:len(moves) + 1] = np.asarray(start) + np.cumsum(moves, axis=0)
-    cells[len(moves) + 1:] = target
-    return (cells * CELL).astype(np.float32)
 
 
 NAV2D = Nav2D()

@@ -1,14 +1,14 @@
-"""The batch tracker (nudge.domains.reacher_batch) gives what reacher_sim.track gives, item by item: the
+"""The batch tracker (nudge.domains.reacher.batch) gives what sim.track gives, item by item: the
 same controller and MuJoCo's dynamics, within 1e-6 on states, actions, RMSE and the final fingertip."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from nudge.domains import reacher_batch
-from nudge.domains import reacher_sim as rs
-from nudge.domains.reacher import REACHER
-from nudge.domains.reacher_batch import MIN_BATCH, BatchTracker
+from nudge.domains import REACHER
+from nudge.domains.reacher import batch as reacher_batch
+from nudge.domains.reacher import sim as rs
+from nudge.domains.reacher.batch import MIN_BATCH, BatchTracker
 from tools.reacher_trajectories import SATURATING, desired_set
 
 

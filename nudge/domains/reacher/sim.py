@@ -5,7 +5,7 @@ trajectories). The model is Gymnasium's ``reacher.xml`` (Reacher-v5), so ``qpos 
 target_x, target_y]`` and ``qvel`` alike, and an action is the ``ctrl`` of Reacher-v5: two motor commands in
 [-1, 1], gear 200 (N·m per unit). One control step is ``frame_skip = 2`` RK4 substeps of 0.01 s.
 
-A state is one row of the trajectory layout of :mod:`nudge.domains.reacher`::
+A state is one row of the trajectory layout of :mod:`nudge.domains.reacher.spec`::
 
     [theta1, theta2, theta1_dot, theta2_dot]  =  [qpos[joint0], qpos[joint1], qvel[joint0], qvel[joint1]]
 
@@ -23,7 +23,7 @@ Expert: from the start (theta0, theta_dot0) a quintic (minimum-jerk) joint-space
 ``inverse_kinematics(target, near=theta0)`` with zero velocity and acceleration after ``REACH_STEPS``
 steps and holds it; :func:`track` follows it. Trajectories are smooth and a deterministic function of
 (start, target). Reach error (final fingertip to target) over 200 random Reacher-v5 starts and targets
-(``tests/nudge/test_reacher_sim.py::test_expert_reaches_its_targets``, which bounds it by 1 mm): median
+(``tests/nudge/domains/test_reacher_sim.py::test_expert_reaches_its_targets``, which bounds it by 1 mm): median
 0.06 mm, p95 0.17 mm, max 0.21 mm; peak |action| about 0.25, so the torque limit never binds. A target
 outside the reachable annulus [_R_MIN ≈ 0.018 m, LINK0 + LINK1 = 0.21 m] is reached at its nearest
 reachable point, so its reach error is its distance to the annulus.
@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from nudge.domains.reacher import DT, EPISODE_STEPS, JOINT1_RANGE, LINK0, LINK1, REACHER, TARGET_RADIUS
+from nudge.domains.reacher.spec import DT, EPISODE_STEPS, JOINT1_RANGE, LAYOUT, LINK0, LINK1, TARGET_RADIUS
 
 TIMESTEP = 0.01
 """MuJoCo timestep (s), RK4."""
@@ -171,8 +171,8 @@ class ReacherSim:
         self._gear = np.array([m.actuator(n).gear[0] for n in _MOTORS])
         self._ctrl_low = np.array([m.actuator(n).ctrlrange[0] for n in _MOTORS])
         self._ctrl_high = np.array([m.actuator(n).ctrlrange[1] for n in _MOTORS])
-        self._theta = [REACHER.layout.column("theta1"), REACHER.layout.column("theta2")]
-        self._theta_dot = [REACHER.layout.column("theta1_dot"), REACHER.layout.column("theta2_dot")]
+        self._theta = [LAYOUT.column("theta1"), LAYOUT.column("theta2")]
+        self._theta_dot = [LAYOUT.column("theta1_dot"), LAYOUT.column("theta2_dot")]
         # state columns as slices into one row: [theta1, theta2 | theta1_dot, theta2_dot]
         self._sq = _contiguous(self._theta, "layout angle columns")
         self._sv = _contiguous(self._theta_dot, "layout velocity columns")
@@ -188,7 +188,7 @@ class ReacherSim:
 
     def state(self) -> np.ndarray:
         """(4,) float64 in layout order."""
-        s = np.empty(REACHER.layout.state_dim)
+        s = np.empty(LAYOUT.state_dim)
         s[self._sq] = self.data.qpos[self._q]
         s[self._sv] = self.data.qvel[self._v]
         return s
@@ -209,6 +209,17 @@ class ReacherSim:
         """Hold ``action`` (2,), clipped to the control range, for FRAME_SKIP substeps (as Reacher-v5)."""
         np.clip(action, self._ctrl_low, self._ctrl_high, out=self.data.ctrl[self._ctrl])
         mujoco.mj_step(self.model, self.data, FRAME_SKIP)
+
+
+_local = threading.local()
+
+
+def thread_sim() -> ReacherSim:
+    """This thread's :class:`ReacherSim` (one MjData per thread over the shared model)."""
+    sim = getattr(_local, "sim", None)
+    if sim is None:
+        sim = _local.sim = ReacherSim()
+    return sim
 
 
 def initial_state(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -262,10 +273,10 @@ def minimum_jerk(q0, v0, q1, steps: int = REACH_STEPS) -> np.ndarray:
     c3 = (10 * d - 4 * v0 * T) / T ** 3
     c4 = (-15 * d + 7 * v0 * T) / T ** 4
     c5 = (6 * d - 3 * v0 * T) / T ** 5
-    out = np.empty(REACHER.layout.shape)
-    out[:, [REACHER.layout.column("theta1"), REACHER.layout.column("theta2")]] = \
+    out = np.empty(LAYOUT.shape)
+    out[:, [LAYOUT.column("theta1"), LAYOUT.column("theta2")]] = \
         q0 + v0 * t + c3 * t ** 3 + c4 * t ** 4 + c5 * t ** 5
-    out[:, [REACHER.layout.column("theta1_dot"), REACHER.layout.column("theta2_dot")]] = \
+    out[:, [LAYOUT.column("theta1_dot"), LAYOUT.column("theta2_dot")]] = \
         v0 + 3 * c3 * t ** 2 + 4 * c4 * t ** 3 + 5 * c5 * t ** 4
     return out
 
@@ -273,8 +284,8 @@ def minimum_jerk(q0, v0, q1, steps: int = REACH_STEPS) -> np.ndarray:
 def desired_array(desired) -> np.ndarray:
     """``desired`` as the (51, 4) float64 array every tracker starts from; ValueError for another shape."""
     desired = np.asarray(desired, np.float64)
-    if desired.shape != REACHER.layout.shape:
-        raise ValueError(f"desired has shape {desired.shape}; expected {REACHER.layout.shape}")
+    if desired.shape != LAYOUT.shape:
+        raise ValueError(f"desired has shape {desired.shape}; expected {LAYOUT.shape}")
     return desired
 
 
@@ -290,7 +301,7 @@ def track(sim: ReacherSim, desired, action_noise=None) -> Tracking:
     controller described in the module docstring. ``action_noise`` (50, 2), when given, is added to each
     step's action before the control range clips it: a noisy or perturbed executor of the same plan."""
     desired = desired_array(desired)
-    steps = REACHER.layout.length - 1
+    steps = LAYOUT.length - 1
     noise = ([(0.0, 0.0)] * steps if action_noise is None
              else np.asarray(action_noise, np.float64).reshape(steps, 2).tolist())
     m, d = sim.model, sim.data
@@ -320,7 +331,7 @@ def track(sim: ReacherSim, desired, action_noise=None) -> Tracking:
         mujoco.mj_step(m, d, FRAME_SKIP)
     angles.append(tuple(qpos.tolist()))
     rates.append(tuple(qvel.tolist()))
-    states = np.empty(REACHER.layout.shape, np.float32)
+    states = np.empty(LAYOUT.shape, np.float32)
     states[:, qs], states[:, vs] = angles, rates
     actions = np.clip(np.array(raw), sim._ctrl_low, sim._ctrl_high).astype(np.float32)  # what was applied
     err = np.asarray(angles) - q_d

@@ -6,10 +6,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from nudge.domains import reacher
-from nudge.domains import reacher_sim as rs
+from nudge.domains import REACHER
+from nudge.domains.reacher import sim as rs
+from nudge.domains.reacher import spec as reacher
 
-L = reacher.REACHER.layout
+L = REACHER.layout
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,5 @@
-"""nav2d's executor: an agent on the grid that follows a desired path with legal one-cell moves.
+"""Moves on nav2d's grid: the recorded behaviour (:func:`walk`) and the executor that follows a desired
+path with legal one-cell moves (:func:`follow`).
 
 The decoder's paths are smooth (the mean of the walks it was trained on moves diagonally, a fraction of a
 cell per axis per step), so they are no sequence of grid moves themselves. Executing one means what the
@@ -12,7 +13,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from nudge.domains.nav2d import CELL, GRID
+from nudge.domains.nav2d.spec import CELL, GRID, STEPS
+
+
+def walk(start: tuple[int, int], target: tuple[int, int], rng: np.random.Generator) -> np.ndarray:
+    """One recorded behaviour: cell path from ``start`` to ``target``, x and y moves in random order.
+
+    Returns normalized states, shape (STEPS + 1, 2).
+    """
+    dx, dy = target[0] - start[0], target[1] - start[1]
+    moves = np.array([(int(np.sign(dx)), 0)] * abs(dx) + [(0, int(np.sign(dy)))] * abs(dy), dtype=np.int64)
+    moves = moves.reshape(-1, 2)[rng.permutation(abs(dx) + abs(dy))]
+    cells = np.zeros((STEPS + 1, 2), np.int64)
+    cells[0] = start
+    cells[1:len(moves) + 1] = np.asarray(start) + np.cumsum(moves, axis=0)
+    cells[len(moves) + 1:] = target
+    return (cells * CELL).astype(np.float32)
 
 
 def cells_of(path: np.ndarray) -> np.ndarray:

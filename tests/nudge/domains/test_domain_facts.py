@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 
 from nudge.domains import DOMAINS, NAV2D, REACHER
-from nudge.domains import reacher as R
 from nudge.domains.base import Execution
-from nudge.domains.nav2d import CELL, walk
+from nudge.domains.nav2d.grid import walk
+from nudge.domains.nav2d.spec import CELL
+from nudge.domains.reacher import spec as R
 
 
 def test_display_units():
@@ -32,9 +33,9 @@ def test_links_are_the_reacher_arm_and_nothing_for_nav2d():
 
 
 def test_reacher_execution_tracks_the_expert_closely():
-    from nudge.domains import reacher_sim as rs
+    from nudge.domains.reacher import sim as rs
 
-    sim = R.thread_sim()
+    sim = rs.thread_sim()
     episode = rs.expert(sim, np.array([0.02, -0.03]), np.zeros(2), np.array([0.10, 0.05]))
     ex = REACHER.execute(episode.states.astype(np.float32))
     assert isinstance(ex, Execution) and ex.states.shape == REACHER.layout.shape

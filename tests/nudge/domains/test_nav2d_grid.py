@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from nudge.domains import nav2d
-from nudge.domains.nav2d_grid import cells_of, follow
+from nudge.domains.nav2d import spec as nav2d
+from nudge.domains.nav2d.grid import cells_of, follow, walk
 
 
 def _legal(path):
@@ -15,7 +15,7 @@ def test_a_recorded_walk_is_followed_exactly():
     rng = np.random.default_rng(0)
     for _ in range(50):
         start, target = tuple(rng.integers(0, nav2d.GRID, 2)), tuple(rng.integers(0, nav2d.GRID, 2))
-        w = nav2d.walk(start, target, rng)
+        w = walk(start, target, rng)
         np.testing.assert_allclose(follow(w), w, atol=1e-6)
 
 

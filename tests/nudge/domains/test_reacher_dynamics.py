@@ -1,4 +1,4 @@
-"""The arm's dynamics identified from MuJoCo (nudge.domains.reacher_dynamics) fit Reacher-v5's model, and
+"""The arm's dynamics identified from MuJoCo (nudge.domains.reacher.dynamics) fit Reacher-v5's model, and
 are marked inexact for a model with a force they leave out."""
 
 from __future__ import annotations
@@ -6,8 +6,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from nudge.domains import reacher_sim as rs
-from nudge.domains.reacher_dynamics import identify
+from nudge.domains.reacher import sim as rs
+from nudge.domains.reacher.dynamics import identify
 
 
 def test_reacher_v5_fits_and_is_identified_once():

@@ -1,35 +1,37 @@
-"""Many reacher trackings at once: the controller and RK4 integration of :func:`reacher_sim.track`, as
-numpy over a batch, with MuJoCo's own dynamics identified from the model
-(:func:`nudge.domains.reacher_dynamics.identify`).
+"""Many reacher trackings at once: the controller and RK4 integration of
+:func:`~nudge.domains.reacher.sim.track`, as numpy over a batch, with MuJoCo's own dynamics identified from
+the model (:func:`nudge.domains.reacher.dynamics.identify`).
 
-Why: verifying an Extrapolate of 64 λ tracks 64 trajectories; one :func:`~reacher_sim.track` costs ~0.8 ms,
+Why: verifying an Extrapolate of 64 λ tracks 64 trajectories; one :func:`~nudge.domains.reacher.sim.track` costs ~0.8 ms,
 almost all of it MuJoCo's C (8 model evaluations per control step), so neither fewer Python calls nor
 MuJoCo's ``rollout`` module (open-loop controls only; this controller closes the loop every step) can make
 the batch much cheaper. Batches smaller than ``MIN_BATCH_COMPILED`` (``MIN_BATCH`` where the C kernel is not
-built) go to :class:`nudge.domains.reacher_single.SingleTracker` one by one: the same dynamics in a C loop
+built) go to :class:`nudge.domains.reacher.single.SingleTracker` one by one: the same dynamics in a C loop
 beat numpy's per-call overhead up to hundreds of trajectories.
 
 A trajectory that comes within ``LIMIT_MARGIN`` of the elbow's joint limit, desired or realized, is
-tracked again by :func:`~reacher_sim.track` (the constraint is the one force the identified model leaves
+tracked again by :func:`~nudge.domains.reacher.sim.track` (the constraint is the one force the identified model leaves
 out). Everything else matches ``track`` to rounding (a test bounds the difference by 1e-6 on states,
 actions, RMSE and the final fingertip).
 """
 
 from __future__ import annotations
 
+import threading
+
 import mujoco
 import numpy as np
 
-from nudge.domains.reacher import REACHER
-from nudge.domains.reacher_dynamics import ELBOW_CLEAR
-from nudge.domains.reacher_sim import FRAME_SKIP, KD, KP, TIMESTEP, Tracking, feed_forward, track
-from nudge.domains.reacher_single import SingleTracker
+from nudge.domains.reacher.dynamics import ELBOW_CLEAR
+from nudge.domains.reacher.sim import FRAME_SKIP, KD, KP, TIMESTEP, Tracking, feed_forward, track
+from nudge.domains.reacher.single import SingleTracker
+from nudge.domains.reacher.spec import LAYOUT
 
 CHECKPOINT_STEPS = 10
 """Control steps between two calls of track_many's ``checkpoint`` (a few ms of a batch of 64)."""
 MIN_BATCH = 8
 """Below this many trajectories, MuJoCo one by one is faster than the numpy batch (its cost barely grows
-with the batch; MuJoCo's grows linearly), where the C kernel of :mod:`~nudge.domains.reacher_single` is
+with the batch; MuJoCo's grows linearly), where the C kernel of :mod:`~nudge.domains.reacher.single` is
 not built."""
 MIN_BATCH_COMPILED = 512
 """Below this many trajectories, SingleTracker's C loop one by one is faster than the numpy batch: ~40 µs a
@@ -76,8 +78,8 @@ class BatchTracker:
         tracked one by one); it raises to stop the work."""
         checkpoint = checkpoint or (lambda: None)
         desired = np.asarray(desired, np.float64)
-        if desired.ndim != 3 or desired.shape[1:] != REACHER.layout.shape:
-            raise ValueError(f"desired has shape {desired.shape}; expected (B, {', '.join(map(str, REACHER.layout.shape))})")
+        if desired.ndim != 3 or desired.shape[1:] != LAYOUT.shape:
+            raise ValueError(f"desired has shape {desired.shape}; expected (B, {', '.join(map(str, LAYOUT.shape))})")
         if not self.exact or len(desired) < (MIN_BATCH_COMPILED if self.single.compiled else MIN_BATCH):
             return [checkpoint() or self.single.track(x) for x in desired]
         sq, sv = self.sim._sq, self.sim._sv
@@ -127,7 +129,19 @@ class BatchTracker:
                 checkpoint()
                 out.append(track(self.sim, desired[i]))
                 continue
-            states = np.empty(REACHER.layout.shape, np.float32)
+            states = np.empty(LAYOUT.shape, np.float32)
             states[:, sq], states[:, sv] = angles[i], rates[i]
             out.append(Tracking(states, actions[i], float(rmse[i]), self.sim.fingertip_at(angles[i, -1])))
         return out
+
+
+_local = threading.local()
+
+
+def thread_batch_tracker() -> BatchTracker:
+    """This thread's :class:`BatchTracker` (built once per thread; the arm's dynamics are identified from
+    MuJoCo once per process)."""
+    tracker = getattr(_local, "batch", None)
+    if tracker is None:
+        tracker = _local.batch = BatchTracker()
+    return tracker

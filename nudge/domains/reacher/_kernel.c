@@ -1,11 +1,11 @@
-/* The control loop of one reacher tracking on C doubles: nudge.domains.reacher_single's kernel.
+/* The control loop of one reacher tracking on C doubles: nudge.domains.reacher.single's kernel.
  *
  * Why C: one trajectory is 50 control steps of 2 RK4 substeps, 400 evaluations of the arm's dynamics of
  * ~40 floating-point operations each; as Python floats, all inlined, that is ~500 us (MuJoCo's loop:
  * ~800 us), as numpy on one trajectory ~11 ms (a call per operation), here ~10 us. The
- * arithmetic is BatchTracker's (nudge/domains/reacher_batch.py) for one item, term by term, and the
- * dynamics are nudge.domains.reacher_dynamics.identify's, passed in (ArmDynamics.packed); the controller's
- * gains and the integrator's step come from nudge.domains.reacher_sim, passed in too.
+ * arithmetic is BatchTracker's (nudge/domains/reacher/batch.py) for one item, term by term, and the
+ * dynamics are nudge.domains.reacher.dynamics.identify's, passed in (ArmDynamics.packed); the controller's
+ * gains and the integrator's step come from nudge.domains.reacher.sim, passed in too.
  *
  * The loop gives up (returns False, the caller asks MuJoCo) where the identified model stops being
  * MuJoCo's: the elbow past `clear` at any point where RK4 evaluates the dynamics (the joint limit's
@@ -146,13 +146,13 @@ static PyObject *track(PyObject *self, PyObject *args)
 static PyMethodDef methods[] = {
     {"track", track, METH_VARARGS,
      "track(base, arm, angles, rates, raw, q0, q1, v0, v1, kp, kd, timestep, clear, frame_skip) -> bool\n\n"
-     "Contiguous float64 buffers: base (T-1, 2) of reacher_sim.feed_forward, arm ArmDynamics.packed (17,);\n"
+     "Contiguous float64 buffers: base (T-1, 2) of sim.feed_forward, arm ArmDynamics.packed (17,);\n"
      "writes angles, rates (T, 2) and raw actions (T-1, 2). False: gave up, track with MuJoCo."},
     {NULL, NULL, 0, NULL},
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_reacher_kernel",
-                                    "One reacher tracking on C doubles (see nudge.domains.reacher_single).", -1,
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "nudge.domains.reacher._kernel",
+                                    "One reacher tracking on C doubles (see nudge.domains.reacher.single).", -1,
                                     methods, NULL, NULL, NULL, NULL};
 
-PyMODINIT_FUNC PyInit__reacher_kernel(void) { return PyModule_Create(&module); }
+PyMODINIT_FUNC PyInit__kernel(void) { return PyModule_Create(&module); }

@@ -1,7 +1,7 @@
 """The reacher arm's equations of motion, identified from the MuJoCo model once per model.
 
-Why: the trackers that do not call MuJoCo for every substep (:mod:`nudge.domains.reacher_batch` over a batch,
-:mod:`nudge.domains.reacher_single` for one trajectory) must integrate MuJoCo's own dynamics; reading them
+Why: the trackers that do not call MuJoCo for every substep (:mod:`nudge.domains.reacher.batch` over a batch,
+:mod:`nudge.domains.reacher.single` for one trajectory) must integrate MuJoCo's own dynamics; reading them
 from the model here, once, keeps one source for both. The arm is two hinge joints about z: its mass matrix
 depends on the elbow angle only, M(q2) = A + B cos q2 + C sin q2, and with no gravity torque about z, no
 springs and no contact, the equations of motion are M(q2) qacc = tau - damping qvel - c(q, qvel) with c
@@ -11,7 +11,7 @@ MuJoCo (``mj_fullM`` at three elbow angles) and every term is checked against Mu
 trackers hand it to MuJoCo.
 
 The joint limit (|theta2| <= JOINT1_RANGE, a soft constraint) is the one force this model leaves out: a
-trajectory that comes within ``LIMIT_MARGIN`` of it is tracked by :func:`~reacher_sim.track`.
+trajectory that comes within ``LIMIT_MARGIN`` of it is tracked by :func:`~nudge.domains.reacher.sim.track`.
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from nudge.domains.reacher import JOINT1_RANGE
-from nudge.domains.reacher_sim import ReacherSim
+from nudge.domains.reacher.sim import ReacherSim
+from nudge.domains.reacher.spec import JOINT1_RANGE
 
 LIMIT_MARGIN = 0.05
 """rad: trajectories whose elbow comes this close to the joint limit are tracked by MuJoCo (the constraint)."""
@@ -75,7 +75,7 @@ class ArmDynamics:
     @functools.cached_property
     def packed(self) -> np.ndarray:
         """(17,) float64: the coefficients, damping, gear, low, high, in the order the C kernel of
-        :mod:`nudge.domains.reacher_single` reads them (its struct Arm)."""
+        :mod:`nudge.domains.reacher.single` reads them (its struct Arm)."""
         return np.array([*sum(self.coefficients, ()), *self.damping, *self.gear, *self.low, *self.high],
                         np.float64)
 

@@ -1,4 +1,4 @@
-"""The single tracker (nudge.domains.reacher_single) gives what reacher_sim.track gives: its C loop within
+"""The single tracker (nudge.domains.reacher.single) gives what sim.track gives: its C loop within
 1e-6 on states, actions, RMSE and the final fingertip wherever it tracks, MuJoCo itself where it gives up."""
 
 from __future__ import annotations
@@ -9,11 +9,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from nudge.domains import reacher_sim as rs
-from nudge.domains import reacher_single
-from nudge.domains.reacher import REACHER
-from nudge.domains.reacher_dynamics import ELBOW_CLEAR
-from nudge.domains.reacher_single import SingleTracker
+from nudge.domains import REACHER
+from nudge.domains.reacher import sim as rs
+from nudge.domains.reacher import single as reacher_single
+from nudge.domains.reacher.dynamics import ELBOW_CLEAR
+from nudge.domains.reacher.single import SingleTracker
 from tools.reacher_trajectories import PAST_THE_LIMIT, SATURATING, desired_set, overshooting
 
 
@@ -26,7 +26,7 @@ def assert_same(got: rs.Tracking, ref: rs.Tracking) -> None:
 
 def test_the_kernel_is_built():
     # pyproject's extension is optional; without it every trajectory goes to MuJoCo, correct but ~25x slower
-    assert reacher_single._reacher_kernel is not None, "no C compiler at install? rerun deploy/setup.sh with one"
+    assert reacher_single._kernel is not None, "no C compiler at install? rerun deploy/setup.sh with one"
     assert SingleTracker().compiled
 
 
@@ -63,7 +63,7 @@ def test_then_mujoco_tracks_everything(why, monkeypatch):
     if why == "dynamics that do not fit":
         model.jnt_stiffness[model.joint("joint1").id] = 5.0
     else:
-        monkeypatch.setattr(reacher_single, "_reacher_kernel", None)
+        monkeypatch.setattr(reacher_single, "_kernel", None)
     tracker, x = SingleTracker(model), desired_set(1)[0]
     assert not tracker.compiled and tracker.track_compiled(x) is None
     assert np.array_equal(tracker.track(x).states, rs.track(rs.ReacherSim(model), x).states)
@@ -77,8 +77,8 @@ def test_bad_input():
     x[0, 2] = np.nan  # MuJoCo's own checks decide what a NaN start does
     assert tracker.track_compiled(x) is None
     with pytest.raises(ValueError, match="angles holds 8 bytes; expected 102 float64"):
-        reacher_single._reacher_kernel.track(np.zeros((50, 2)), tracker.dynamics.packed, np.zeros(1),
-                                            np.zeros((51, 2)), np.zeros((50, 2)), 0., 0., 0., 0., 1., 1., .01, 3., 2)
+        reacher_single._kernel.track(np.zeros((50, 2)), tracker.dynamics.packed, np.zeros(1),
+                                     np.zeros((51, 2)), np.zeros((50, 2)), 0., 0., 0., 0., 1., 1., .01, 3., 2)
 
 
 def test_threads_track_alike():

@@ -1,0 +1,130 @@
+"""The reacher as a served :class:`~nudge.domains.base.Domain`: the spec's facts (:mod:`.spec`) read by the
+service, the grammar between labels and text, and execution on the trackers.
+
+Execution imports the machinery inside the calls that need it: MuJoCo loads only where a trajectory is
+executed (``import nudge.domains`` stays numpy-only).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from nudge.domains.base import Domain, Execution
+from nudge.domains.reacher.spec import EXAMPLES, LAYOUT, LINK0, LINK1, STEP, TEXTS, THRESHOLD, VOCAB, fingertip
+from nudge.feedback import AXIS_OF, read_moves
+from nudge.vocab import Label
+
+
+class Reacher(Domain):
+    name = "reacher"
+    description = "the 2-DoF arm of Gymnasium Reacher-v5 (MuJoCo), 50 torque-controlled steps"
+    layout = LAYOUT
+    vocab = VOCAB
+    examples = EXAMPLES
+    plane_point = "fingertip"
+    plane_unit = "m"
+    display_unit = "cm"
+    display_scale = 100.0
+    executed_as = "tracked in MuJoCo"
+    rmse_unit = "rad"
+    rmse_scale = 1.0
+    # the fingertip error a 0.05 rad joint RMSE causes is about 0.05·(LINK0 + LINK1) ≈ 1.6 cm, below THRESHOLD
+    # (1.75 cm), so a passing change is no artefact of poor tracking; the expert tracks to ~2e-4 rad
+    tracking_rmse_max = 0.05
+
+    def parse(self, text: str) -> Label:
+        return self.label_of_moves(read_moves(text, with_numbers=False, example=self.examples[0]))
+
+    def label_of_moves(self, moves) -> Label:
+        words = {"x": "none", "y": "none"}
+        for m in moves:
+            words[AXIS_OF[m.direction]] = m.direction
+        return tuple(g.words.index(words[g.name]) for g in self.vocab.groups)
+
+    def render(self, label: Label) -> str:
+        return TEXTS[self.vocab.words_of(label)]
+
+    def label_of_displacement(self, displacement: np.ndarray) -> Label:
+        d = np.asarray(displacement, dtype=np.float64)
+        return tuple(int(np.digitize(v, [-THRESHOLD, THRESHOLD])) for v in d[:2])
+
+    def direction_of(self, label: Label) -> np.ndarray:
+        """The displacement the label names: STEP metres along its direction (zero for "stay")."""
+        v = np.array([k - 1 for k in self.vocab.check(label)], dtype=np.float64)
+        n = np.linalg.norm(v)
+        return v / n * STEP if n else v
+
+    def consistency(self, trajectories: np.ndarray) -> np.ndarray:
+        """RMS (rad/s) of each angle's change per step against the mean of its recorded velocities at both
+        ends (the trapezoid rule): near 0 for a MuJoCo episode, large for columns in the wrong order or
+        velocities that do not belong to the angles."""
+        t = np.asarray(trajectories, np.float64)
+        angles, rates = self._rate_pairs
+        x, v = t[..., angles], t[..., rates]  # (..., T, k) each: every angle with its velocity
+        err = (x[..., 1:, :] - x[..., :-1, :]) / self.layout.dt - (v[..., 1:, :] + v[..., :-1, :]) / 2
+        return np.sqrt((err ** 2).mean(axis=(-2, -1)))
+
+    @functools.cached_property
+    def _rate_pairs(self) -> tuple[list[int], list[int]]:
+        """Columns of the angles that have a rate field, and of those rate fields, in the same order."""
+        pairs = [(self.layout.column(f.rate_of), self.layout.column(f.name)) for f in self.layout.fields if f.rate_of]
+        return [a for a, _ in pairs], [r for _, r in pairs]
+
+    def plane_path(self, trajectories: np.ndarray) -> np.ndarray:
+        t = np.asarray(trajectories)
+        theta1, theta2 = self._theta
+        return fingertip(t[..., theta1], t[..., theta2])
+
+    def final_position(self, trajectories: np.ndarray) -> np.ndarray:
+        """As :meth:`Domain.final_position`; one (T, S) trajectory (each verification asks twice) in plain
+        floats: the same float64 operations in the same order as :func:`~nudge.domains.reacher.spec.fingertip`,
+        so the same values (a test checks numpy's cos and sin against math's here), in 1 numpy call instead
+        of ~15."""
+        t = np.asarray(trajectories)
+        if t.ndim != 2:
+            return super().final_position(t)
+        t1, t2 = float(t[-1, self._theta[0]]), float(t[-1, self._theta[1]])
+        return np.array([LINK0 * math.cos(t1) + LINK1 * math.cos(t1 + t2),
+                         LINK0 * math.sin(t1) + LINK1 * math.sin(t1 + t2)])
+
+    @functools.cached_property
+    def _theta(self) -> tuple[int, int]:
+        """The columns of theta1 and theta2, looked up by name once."""
+        return self.layout.column("theta1"), self.layout.column("theta2")
+
+    def workspace(self) -> np.ndarray:
+        """The disk the fingertip can reach: radius LINK0 + LINK1 around the shoulder."""
+        a = np.linspace(0.0, 2 * np.pi, 97)
+        return (LINK0 + LINK1) * np.stack([np.cos(a), np.sin(a)], axis=1)
+
+    def links(self, trajectories: np.ndarray) -> np.ndarray:
+        """(T, 3, 2) shoulder, elbow and fingertip per state."""
+        theta1 = np.asarray(trajectories, np.float64)[:, self.layout.column("theta1")]
+        elbow = LINK0 * np.stack([np.cos(theta1), np.sin(theta1)], axis=1)  # (T, 2)
+        return np.stack([np.zeros_like(elbow), elbow, self.plane_path(trajectories)], axis=1)
+
+    def execute(self, desired: np.ndarray) -> Execution:
+        """Track ``desired`` as MuJoCo (Reacher-v5's model) does with the computed-torque controller of
+        :func:`nudge.domains.reacher.sim.track`, on a pooled
+        :class:`nudge.domains.reacher.single.SingleTracker` (MuJoCo's dynamics in a C loop, MuJoCo itself
+        near the joint limit; the same results as ``track``)."""
+        from nudge.domains.reacher.single import pooled_tracker
+
+        with pooled_tracker() as tracker:
+            tr = tracker.track(desired)
+        return Execution(states=tr.states, actions=tr.actions, final=tr.final_fingertip, rmse=tr.rmse)
+
+    def execute_many(self, desired: np.ndarray, checkpoint=None) -> list[Execution]:
+        """:meth:`execute` of each of (n, T, S) ``desired`` (:class:`nudge.domains.reacher.batch.BatchTracker`:
+        the same controller and dynamics, one by one in C below ``MIN_BATCH_COMPILED``, as numpy over the
+        batch above; the same results as one by one). ``checkpoint``: see :meth:`Domain.execute_many`."""
+        from nudge.domains.reacher.batch import thread_batch_tracker
+
+        return [Execution(states=tr.states, actions=tr.actions, final=tr.final_fingertip, rmse=tr.rmse)
+                for tr in thread_batch_tracker().track_many(desired, checkpoint)]
+
+
+REACHER = Reacher()
