@@ -16,6 +16,18 @@ import numpy as np
 from nudge.layout import TrajectoryLayout
 from nudge.vocab import Label, Vocabulary
 
+MUJOCO = "mujoco"
+"""What executed a trajectory: MuJoCo itself stepped the model (the reacher near its elbow's joint limit,
+whose constraint the identified dynamics leave out, or everywhere where the C loop is not built)."""
+IDENTIFIED_DYNAMICS = "identified-dynamics"
+"""What executed a trajectory: the same controller and RK4 integration over the dynamics identified from
+the MuJoCo model (a C loop one by one, numpy over a large batch), with no MuJoCo step in the loop; within
+1e-6 of MuJoCo's stepping (the reacher away from its joint limit)."""
+GRID_WALK = "grid-walk"
+"""What executed a trajectory: an agent walked it on the grid with legal one-cell moves (nav2d)."""
+EXECUTORS = (MUJOCO, IDENTIFIED_DYNAMICS, GRID_WALK)
+"""Every value of :attr:`Execution.executed_by`."""
+
 
 @dataclass
 class Execution:
@@ -30,6 +42,8 @@ class Execution:
     # RMSE between desired and realized (reacher: joint angles, rad; nav2d: arena units); shown to people as
     # rmse * Domain.rmse_scale in Domain.rmse_unit
     rmse: float
+    # what ran it, one of EXECUTORS (reacher: IDENTIFIED_DYNAMICS or MUJOCO; nav2d: GRID_WALK)
+    executed_by: str
     # one clause about the moves for people, e.g. "followed in 17 legal moves"; "" where there is none
     moves: str = ""
 
@@ -53,8 +67,11 @@ class Domain(ABC):
     display_unit: str
     # display units per plane unit, e.g. 100 (m -> cm)
     display_scale: float
-    # how execute() runs a trajectory, for people: "tracked in MuJoCo"
+    # how execute() runs a trajectory, for people, whatever ran a given one: "walked on the grid"
     executed_as: str
+    # for people, what each executor this domain uses does (Execution.executed_by -> words):
+    # {"grid-walk": "walked on the grid"}
+    executors: dict[str, str]
     # the unit of Execution.rmse, as shown, e.g. "rad"
     rmse_unit: str
     # shown units per unit of Execution.rmse

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nudge.domains.base import Domain, Execution
+from nudge.domains.base import GRID_WALK, Domain, Execution
 from nudge.domains.nav2d.grid import cells_of, follow
 from nudge.domains.nav2d.spec import AXES, BINS, CELL, EXAMPLES, GRID, LAYOUT, LOWEST, VOCAB
 from nudge.errors import InvalidInput
@@ -24,6 +24,7 @@ class Nav2D(Domain):
     display_unit = "cells"
     display_scale = 1.0 / CELL
     executed_as = "walked on the grid"
+    executors = {GRID_WALK: "walked on the grid"}
     rmse_unit = "cells"
     rmse_scale = 1.0 / CELL
     tracking_rmse_max = None
@@ -87,7 +88,7 @@ class Nav2D(Domain):
         realized = follow(desired)
         moves = int((np.abs(np.diff(realized, axis=0)).sum(axis=1) > CELL / 2).sum())
         return Execution(states=realized, actions=None, final=self.final_position(realized).astype(np.float64),
-                         rmse=float(np.sqrt(np.mean((desired - realized) ** 2))),
+                         rmse=float(np.sqrt(np.mean((desired - realized) ** 2))), executed_by=GRID_WALK,
                          moves=f"followed in {moves} legal moves")
 
     @staticmethod

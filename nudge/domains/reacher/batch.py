@@ -22,6 +22,7 @@ import threading
 import mujoco
 import numpy as np
 
+from nudge.domains.base import IDENTIFIED_DYNAMICS
 from nudge.domains.reacher.dynamics import ELBOW_CLEAR
 from nudge.domains.reacher.sim import FRAME_SKIP, KD, KP, TIMESTEP, Tracking, feed_forward, track
 from nudge.domains.reacher.single import SingleTracker
@@ -131,7 +132,8 @@ class BatchTracker:
                 continue
             states = np.empty(LAYOUT.shape, np.float32)
             states[:, sq], states[:, sv] = angles[i], rates[i]
-            out.append(Tracking(states, actions[i], float(rmse[i]), self.sim.fingertip_at(angles[i, -1])))
+            out.append(Tracking(states, actions[i], float(rmse[i]), self.sim.fingertip_at(angles[i, -1]),
+                                IDENTIFIED_DYNAMICS))
         return out
 
 

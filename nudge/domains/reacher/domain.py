@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from nudge.domains.base import Domain, Execution
+from nudge.domains.base import IDENTIFIED_DYNAMICS, MUJOCO, Domain, Execution
 from nudge.domains.reacher.spec import EXAMPLES, LAYOUT, LINK0, LINK1, STEP, TEXTS, THRESHOLD, VOCAB, fingertip
 from nudge.feedback import AXIS_OF, read_moves
 from nudge.vocab import Label
@@ -28,7 +28,9 @@ class Reacher(Domain):
     plane_unit = "m"
     display_unit = "cm"
     display_scale = 100.0
-    executed_as = "tracked in MuJoCo"
+    # what runs most trajectories; each Execution says what ran it (executed_by)
+    executed_as = "tracked with MuJoCo's identified dynamics (MuJoCo steps near the elbow's limit)"
+    executors = {IDENTIFIED_DYNAMICS: "tracked with MuJoCo's identified dynamics", MUJOCO: "stepped in MuJoCo"}
     rmse_unit = "rad"
     rmse_scale = 1.0
     # the fingertip error a 0.05 rad joint RMSE causes is about 0.05·(LINK0 + LINK1) ≈ 1.6 cm, below THRESHOLD
@@ -107,24 +109,30 @@ class Reacher(Domain):
         return np.stack([np.zeros_like(elbow), elbow, self.plane_path(trajectories)], axis=1)
 
     def execute(self, desired: np.ndarray) -> Execution:
-        """Track ``desired`` as MuJoCo (Reacher-v5's model) does with the computed-torque controller of
-        :func:`nudge.domains.reacher.sim.track`, on a pooled
-        :class:`nudge.domains.reacher.single.SingleTracker` (MuJoCo's dynamics in a C loop, MuJoCo itself
-        near the joint limit; the same results as ``track``)."""
+        """Track ``desired`` with the computed-torque controller of :func:`nudge.domains.reacher.sim.track`
+        on a pooled :class:`nudge.domains.reacher.single.SingleTracker`: a C loop over the dynamics
+        identified from Reacher-v5's MuJoCo model (``executed_by`` IDENTIFIED_DYNAMICS), MuJoCo stepping
+        where the elbow comes near its joint limit or the loop is not built (MUJOCO); the same results as
+        ``track`` either way."""
         from nudge.domains.reacher.single import pooled_tracker
 
         with pooled_tracker() as tracker:
-            tr = tracker.track(desired)
-        return Execution(states=tr.states, actions=tr.actions, final=tr.final_fingertip, rmse=tr.rmse)
+            return _execution(tracker.track(desired))
 
     def execute_many(self, desired: np.ndarray, checkpoint=None) -> list[Execution]:
         """:meth:`execute` of each of (n, T, S) ``desired`` (:class:`nudge.domains.reacher.batch.BatchTracker`:
         the same controller and dynamics, one by one in C below ``MIN_BATCH_COMPILED``, as numpy over the
-        batch above; the same results as one by one). ``checkpoint``: see :meth:`Domain.execute_many`."""
+        batch above, MuJoCo near the joint limit; the same results as one by one). ``checkpoint``: see
+        :meth:`Domain.execute_many`."""
         from nudge.domains.reacher.batch import thread_batch_tracker
 
-        return [Execution(states=tr.states, actions=tr.actions, final=tr.final_fingertip, rmse=tr.rmse)
-                for tr in thread_batch_tracker().track_many(desired, checkpoint)]
+        return [_execution(tr) for tr in thread_batch_tracker().track_many(desired, checkpoint)]
+
+
+def _execution(tr) -> Execution:
+    """A tracker's :class:`~nudge.domains.reacher.sim.Tracking` as the domain's :class:`Execution`."""
+    return Execution(states=tr.states, actions=tr.actions, final=tr.final_fingertip, rmse=tr.rmse,
+                     executed_by=tr.executed_by)
 
 
 REACHER = Reacher()

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from nudge.domains.base import MUJOCO
 from nudge.domains.reacher.spec import DT, EPISODE_STEPS, JOINT1_RANGE, LAYOUT, LINK0, LINK1, TARGET_RADIUS
 
 TIMESTEP = 0.01
@@ -152,7 +153,10 @@ class Tracking:
     rmse: float
     # RMSE between desired and reached joint angles over all 51 states (rad)
     final_fingertip: np.ndarray
-    # (2,) metres, from MuJoCo after the last step
+    # (2,) metres, MuJoCo's kinematics at the last state
+    executed_by: str
+    # MUJOCO where MuJoCo stepped it (track), IDENTIFIED_DYNAMICS where a loop over the dynamics identified
+    # from the model did (nudge.domains.base's names)
 
 
 class ReacherSim:
@@ -335,7 +339,7 @@ def track(sim: ReacherSim, desired, action_noise=None) -> Tracking:
     states[:, qs], states[:, vs] = angles, rates
     actions = np.clip(np.array(raw), sim._ctrl_low, sim._ctrl_high).astype(np.float32)  # what was applied
     err = np.asarray(angles) - q_d
-    return Tracking(states, actions, float(np.sqrt(np.mean(err ** 2))), sim.fingertip())
+    return Tracking(states, actions, float(np.sqrt(np.mean(err ** 2))), sim.fingertip(), MUJOCO)
 
 
 def expert(sim: ReacherSim, theta0, theta_dot0, target) -> Episode:

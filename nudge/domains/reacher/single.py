@@ -22,6 +22,7 @@ import threading
 import mujoco
 import numpy as np
 
+from nudge.domains.base import IDENTIFIED_DYNAMICS
 from nudge.domains.reacher.dynamics import ELBOW_CLEAR, identify
 from nudge.domains.reacher.sim import (FRAME_SKIP, KD, KP, TIMESTEP, ReacherSim, Tracking, desired_array,
                                        feed_forward, load_model, track)
@@ -66,7 +67,7 @@ class SingleTracker:
         actions = np.clip(raw, self.dynamics.low, self.dynamics.high).astype(np.float32)
         err = angles - q_d
         rmse = math.sqrt(float((err * err).sum()) / err.size)  # np.mean's sum and division, without its wrapper
-        return Tracking(states, actions, rmse, sim.fingertip_at(angles[-1]))
+        return Tracking(states, actions, rmse, sim.fingertip_at(angles[-1]), IDENTIFIED_DYNAMICS)
 
 
 _pool: list[SingleTracker] = []

@@ -77,3 +77,23 @@ def test_reacher_final_position_of_one_trajectory_is_the_array_paths():
     alone = np.stack([reacher.final_position(t) for t in batch])
     assert alone.dtype == together.dtype == np.float64
     np.testing.assert_array_equal(alone, together)
+
+
+def test_executions_name_what_ran_them():
+    """Most reacher trajectories run over MuJoCo's identified dynamics, with no MuJoCo step; MuJoCo steps
+    where the elbow nears its joint limit (desired, or on the arm's path); nav2d walks its grid."""
+    from nudge.domains.base import EXECUTORS, GRID_WALK, IDENTIFIED_DYNAMICS, MUJOCO
+    from nudge.domains.reacher import sim as rs
+    from nudge.domains.reacher.spec import JOINT1_RANGE
+    from tools.reacher_trajectories import PAST_THE_LIMIT, desired_set, overshooting
+
+    clear = rs.expert(rs.thread_sim(), np.array([0.02, -0.03]), np.zeros(2), np.array([0.10, 0.05])).states
+    assert np.abs(clear[:, REACHER.layout.column("theta2")]).max() < JOINT1_RANGE - 0.5  # far from the limit
+    assert REACHER.execute(clear).executed_by == IDENTIFIED_DYNAMICS
+    for into_the_limit in (desired_set(4)[PAST_THE_LIMIT], overshooting()):
+        assert REACHER.execute(into_the_limit).executed_by == MUJOCO
+    many = REACHER.execute_many(desired_set(8, seed=3))
+    assert [e.executed_by for e in many] == [MUJOCO if i == PAST_THE_LIMIT else IDENTIFIED_DYNAMICS for i in range(8)]
+    assert NAV2D.execute(walk((3, 4), (10, 2), np.random.default_rng(0))).executed_by == GRID_WALK
+    for d in DOMAINS.values():  # every executor a domain reports has words for people
+        assert set(d.executors) <= set(EXECUTORS) and all(d.executors.values())

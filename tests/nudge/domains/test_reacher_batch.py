@@ -6,10 +6,11 @@ from __future__ import annotations
 import numpy as np
 
 from nudge.domains import REACHER
+from nudge.domains.base import IDENTIFIED_DYNAMICS, MUJOCO
 from nudge.domains.reacher import batch as reacher_batch
 from nudge.domains.reacher import sim as rs
 from nudge.domains.reacher.batch import MIN_BATCH, BatchTracker
-from tools.reacher_trajectories import SATURATING, desired_set
+from tools.reacher_trajectories import PAST_THE_LIMIT, SATURATING, desired_set
 
 
 def test_batch_matches_track_item_by_item(monkeypatch):
@@ -28,6 +29,9 @@ def test_batch_matches_track_item_by_item(monkeypatch):
         assert abs(g.rmse - ref.rmse) <= 1e-6
         assert np.abs(g.final_fingertip - ref.final_fingertip).max() <= 1e-6
     assert np.abs(got[SATURATING].actions).max() == 1.0  # the saturating item did saturate
+    # the numpy loop ran every item but the one past the joint limit, which MuJoCo stepped
+    assert [g.executed_by for g in got] == [MUJOCO if i == PAST_THE_LIMIT else IDENTIFIED_DYNAMICS
+                                            for i in range(len(got))]
 
 
 def test_small_batches_and_execute_many():

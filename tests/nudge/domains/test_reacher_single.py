@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from nudge.domains import REACHER
+from nudge.domains.base import IDENTIFIED_DYNAMICS, MUJOCO
 from nudge.domains.reacher import sim as rs
 from nudge.domains.reacher import single as reacher_single
 from nudge.domains.reacher.dynamics import ELBOW_CLEAR
@@ -42,8 +43,10 @@ def test_the_c_loop_matches_track():
             assert got is None
             continue
         assert got is not None, f"item {i} went to MuJoCo"
-        assert_same(got, rs.track(sim, x))
+        ref = rs.track(sim, x)
+        assert_same(got, ref)
         assert_same(tracker.track(x), got)
+        assert (got.executed_by, ref.executed_by) == (IDENTIFIED_DYNAMICS, MUJOCO)
     assert np.abs(tracker.track_compiled(desired[SATURATING]).actions).max() == 1.0  # the torque limit bound
 
 
@@ -55,6 +58,7 @@ def test_near_the_joint_limit_mujoco_tracks():
         assert tracker.track_compiled(x) is None
         ref, got = rs.track(sim, x), tracker.track(x)
         assert np.array_equal(got.states, ref.states) and got.rmse == ref.rmse
+        assert got.executed_by == MUJOCO
 
 
 @pytest.mark.parametrize("why", ["dynamics that do not fit", "no compiled kernel"])
@@ -66,7 +70,8 @@ def test_then_mujoco_tracks_everything(why, monkeypatch):
         monkeypatch.setattr(reacher_single, "_kernel", None)
     tracker, x = SingleTracker(model), desired_set(1)[0]
     assert not tracker.compiled and tracker.track_compiled(x) is None
-    assert np.array_equal(tracker.track(x).states, rs.track(rs.ReacherSim(model), x).states)
+    got = tracker.track(x)
+    assert np.array_equal(got.states, rs.track(rs.ReacherSim(model), x).states) and got.executed_by == MUJOCO
 
 
 def test_bad_input():
