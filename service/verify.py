@@ -3,8 +3,9 @@
 Pure (numpy and nudge; the domains execute); the transport converts :class:`Verification` to the wire.
 
 The domain executes the decoded trajectory from its first state (:meth:`nudge.domains.Domain.execute`: the
-reacher tracks it in MuJoCo, on nav2d an agent follows it with legal one-cell moves); then every domain
-gets the same question of the realized final position: how did it change against the original trajectory's final position
+reacher tracks it with the dynamics identified from its MuJoCo model in a C loop, MuJoCo stepping near the
+elbow's joint limit; on nav2d an agent follows it with legal one-cell moves), and the verification names
+what ran it (``executed_by``); then every domain gets the same question of the realized final position: how did it change against the original trajectory's final position
 (:meth:`~nudge.domains.Domain.reference_final`), and is that the change asked for?
 
 * The change is judged by the one rule training's evaluations use too, :func:`nudge.judging.judge` (its
@@ -32,7 +33,7 @@ class Verification:
     passed: bool
     # one line for people, e.g. "fingertip moved 4.8 cm at 3° from 'reach higher' (≤ 45°): passed; ..."
     summary: str
-    # (T, S) states actually reached: reacher simulated, nav2d walked on the grid by legal moves
+    # (T, S) states actually reached: reacher tracked (see executed_by), nav2d walked on the grid by legal moves
     realized: np.ndarray
     # reacher: (T-1, 2) Reacher-v5 actions applied (replayable with env.step); nav2d: None
     actions: np.ndarray | None
@@ -40,7 +41,8 @@ class Verification:
     tracking_rmse: float
     # (2,) final position of the decoded trajectory on the plane (reacher: FK fingertip, m)
     decoded_final: np.ndarray
-    # (2,) final position reached (reacher: MuJoCo fingertip, m; nav2d: the walk's final cell, arena units)
+    # (2,) final position reached (reacher: MuJoCo's fingertip at the last state, m; nav2d: the walk's final
+    # cell, arena units)
     realized_final: np.ndarray
     # (2,) final position of the original trajectory
     original_final: np.ndarray
@@ -54,6 +56,10 @@ class Verification:
     angle_threshold_deg: float
     # the change is the one asked for (direction and size, or "small" for stay)
     direction_ok: bool
+    # what executed the decoded trajectory, one of nudge.domains.base.EXECUTORS: "identified-dynamics" (the
+    # reacher's C loop or numpy batch over MuJoCo's identified dynamics), "mujoco" (MuJoCo stepped it: near
+    # the elbow's joint limit), "grid-walk" (nav2d)
+    executed_by: str
 
 
 def _describe(domain: Domain, change: np.ndarray, label: Label, scale: float, j: Judgement) -> str:
@@ -128,11 +134,12 @@ def judge_execution(domain: Domain, original: np.ndarray, decoded: np.ndarray, l
     summary = f"{domain.plane_point} {_describe(domain, change, label, float(scale), j)}"
     summary += f", {ex.moves}" if ex.moves else ""
     summary += f": {'passed' if passed else 'failed'}"
-    if rmse_max is not None:
+    if rmse_max is not None:  # a domain that tracks: say with what, a trajectory at a time
         summary += (f"; tracking RMSE {ex.rmse * domain.rmse_scale:.4f} {domain.rmse_unit}"
-                    + ("" if tracked else f" > {rmse_max} {domain.rmse_unit}"))
+                    + ("" if tracked else f" > {rmse_max} {domain.rmse_unit}")
+                    + f" ({domain.executors[ex.executed_by]})")
     return Verification(
         passed=passed, summary=summary, realized=ex.states, actions=ex.actions, tracking_rmse=ex.rmse,
         decoded_final=domain.final_position(decoded), realized_final=ex.final, original_final=original_final,
         realized_change=change, requested_direction=j.requested_direction, angle_deg=j.angle_deg,
-        angle_threshold_deg=ANGLE_THRESHOLD_DEG, direction_ok=j.ok)
+        angle_threshold_deg=ANGLE_THRESHOLD_DEG, direction_ok=j.ok, executed_by=ex.executed_by)

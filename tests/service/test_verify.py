@@ -56,6 +56,22 @@ def test_reach_to_moved_target_passes_for_its_direction(pairs):
             assert "passed" in v.summary and "cm" in v.summary and R.render(v_label(k)) in v.summary
 
 
+def test_the_verdict_names_what_executed_it(pairs):
+    """Away from the elbow's limit the identified dynamics track it, no MuJoCo step; driven into the limit,
+    MuJoCo steps it; nav2d walks its grid. The summary says which, in words."""
+    first, moved = pairs[0]
+    clear = verify(R, first, moved[2], v_label(2))
+    assert clear.executed_by == "identified-dynamics"
+    assert clear.summary.endswith("rad (tracked with MuJoCo's identified dynamics)"), clear.summary
+    into_the_limit = first.copy()
+    into_the_limit[:, R.layout.column("theta2")] = np.linspace(0, reacher.JOINT1_RANGE + 0.2, R.layout.length)
+    limited = verify(R, first, into_the_limit, v_label(2))
+    assert limited.executed_by == "mujoco" and limited.summary.endswith(" (stepped in MuJoCo)"), limited.summary
+    a, b = _nav_pair(np.random.default_rng(1))
+    walked = verify(N, a, b, N.label_of_displacement(b[-1] - a[-1]))
+    assert walked.executed_by == "grid-walk" and "legal moves" in walked.summary
+
+
 def v_label(k):
     return R.label_of_displacement(reacher.STEP * reacher.direction_vector(k))
 
