@@ -19,11 +19,18 @@ FLOAT32 = np.dtype("<f4")
 MAX_DIMS = 8
 """Most dimensions a Tensor may declare: far above any served shape, and numpy refuses more than 64."""
 DTYPE_NAMES = {v.number: v.name for v in pb.DType.DESCRIPTOR.values}
+"""DType number -> its name in the proto, for messages (a newer peer may send a number this build lacks)."""
 DECODINGS = {"anchored": pb.DECODING_ANCHORED, "plain": pb.DECODING_PLAIN}
 """How Adjust and Extrapolate decode, by name and wire enum. DECODING_UNSPECIFIED is read by each side:
 a request's means anchored (the default), a response's comes from a server older than the field (plain)."""
 DECODING_NAMES = {v: k for k, v in DECODINGS.items()}
-"""DType number -> its name in the proto, for messages (a newer peer may send a number this build lacks)."""
+"""Decoding wire enum -> its name."""
+EXECUTORS = {"mujoco": pb.EXECUTOR_MUJOCO, "identified-dynamics": pb.EXECUTOR_IDENTIFIED_DYNAMICS,
+             "grid-walk": pb.EXECUTOR_GRID_WALK}
+"""What executed a verified trajectory (``nudge.domains.base.EXECUTORS``, a Verification's ``executed_by``),
+by name and wire enum. EXECUTOR_UNSPECIFIED comes from a server older than the field."""
+EXECUTOR_NAMES = {v: k for k, v in EXECUTORS.items()}
+"""Executor wire enum -> its name."""
 
 
 class WireError(InvalidInput):

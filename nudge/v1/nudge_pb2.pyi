@@ -24,6 +24,13 @@ class Decoding(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
     DECODING_UNSPECIFIED: _ClassVar[Decoding]
     DECODING_ANCHORED: _ClassVar[Decoding]
     DECODING_PLAIN: _ClassVar[Decoding]
+
+class Executor(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
+    __slots__ = ()
+    EXECUTOR_UNSPECIFIED: _ClassVar[Executor]
+    EXECUTOR_MUJOCO: _ClassVar[Executor]
+    EXECUTOR_IDENTIFIED_DYNAMICS: _ClassVar[Executor]
+    EXECUTOR_GRID_WALK: _ClassVar[Executor]
 DTYPE_UNSPECIFIED: DType
 DTYPE_FLOAT32: DType
 READING_PATH_UNSPECIFIED: ReadingPath
@@ -33,6 +40,10 @@ READING_PATH_ENCODER: ReadingPath
 DECODING_UNSPECIFIED: Decoding
 DECODING_ANCHORED: Decoding
 DECODING_PLAIN: Decoding
+EXECUTOR_UNSPECIFIED: Executor
+EXECUTOR_MUJOCO: Executor
+EXECUTOR_IDENTIFIED_DYNAMICS: Executor
+EXECUTOR_GRID_WALK: Executor
 
 class Tensor(_message.Message):
     __slots__ = ("shape", "dtype", "data", "values")
@@ -307,7 +318,7 @@ class EncodeResponse(_message.Message):
     def __init__(self, domain: _Optional[str] = ..., embedding: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., items: _Optional[_Iterable[_Union[EncodeResponse, _Mapping]]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ...) -> None: ...
 
 class Verification(_message.Message):
-    __slots__ = ("passed", "summary", "realized", "actions", "tracking_rmse", "decoded_final", "realized_final", "original_final", "realized_change", "requested_direction", "angle_deg", "angle_threshold_deg", "direction_ok", "illegal_steps", "off_grid_states")
+    __slots__ = ("passed", "summary", "realized", "actions", "tracking_rmse", "decoded_final", "realized_final", "original_final", "realized_change", "requested_direction", "angle_deg", "angle_threshold_deg", "direction_ok", "illegal_steps", "off_grid_states", "executed_by")
     PASSED_FIELD_NUMBER: _ClassVar[int]
     SUMMARY_FIELD_NUMBER: _ClassVar[int]
     REALIZED_FIELD_NUMBER: _ClassVar[int]
@@ -323,6 +334,7 @@ class Verification(_message.Message):
     DIRECTION_OK_FIELD_NUMBER: _ClassVar[int]
     ILLEGAL_STEPS_FIELD_NUMBER: _ClassVar[int]
     OFF_GRID_STATES_FIELD_NUMBER: _ClassVar[int]
+    EXECUTED_BY_FIELD_NUMBER: _ClassVar[int]
     passed: bool
     summary: str
     realized: Tensor
@@ -338,7 +350,8 @@ class Verification(_message.Message):
     direction_ok: bool
     illegal_steps: _containers.RepeatedScalarFieldContainer[int]
     off_grid_states: _containers.RepeatedScalarFieldContainer[int]
-    def __init__(self, passed: _Optional[bool] = ..., summary: _Optional[str] = ..., realized: _Optional[_Union[Tensor, _Mapping]] = ..., actions: _Optional[_Union[Tensor, _Mapping]] = ..., tracking_rmse: _Optional[float] = ..., decoded_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_final: _Optional[_Union[Point2, _Mapping]] = ..., original_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_change: _Optional[_Union[Point2, _Mapping]] = ..., requested_direction: _Optional[_Union[Point2, _Mapping]] = ..., angle_deg: _Optional[float] = ..., angle_threshold_deg: _Optional[float] = ..., direction_ok: _Optional[bool] = ..., illegal_steps: _Optional[_Iterable[int]] = ..., off_grid_states: _Optional[_Iterable[int]] = ...) -> None: ...
+    executed_by: Executor
+    def __init__(self, passed: _Optional[bool] = ..., summary: _Optional[str] = ..., realized: _Optional[_Union[Tensor, _Mapping]] = ..., actions: _Optional[_Union[Tensor, _Mapping]] = ..., tracking_rmse: _Optional[float] = ..., decoded_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_final: _Optional[_Union[Point2, _Mapping]] = ..., original_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_change: _Optional[_Union[Point2, _Mapping]] = ..., requested_direction: _Optional[_Union[Point2, _Mapping]] = ..., angle_deg: _Optional[float] = ..., angle_threshold_deg: _Optional[float] = ..., direction_ok: _Optional[bool] = ..., illegal_steps: _Optional[_Iterable[int]] = ..., off_grid_states: _Optional[_Iterable[int]] = ..., executed_by: _Optional[_Union[Executor, str]] = ...) -> None: ...
 
 class AdjustRequest(_message.Message):
     __slots__ = ("domain", "trajectory", "feedback", "verify", "record", "decoding", "feedbacks")

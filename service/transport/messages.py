@@ -91,6 +91,7 @@ def fill_verification(out: pb.Verification, v: Verification, values: bool = Fals
     """service.verify.Verification -> the (empty) wire message ``out``, in place; fields the check does not
     produce stay unset."""
     out.passed, out.summary, out.direction_ok = bool(v.passed), v.summary, bool(v.direction_ok)
+    out.executed_by = wire.EXECUTORS[v.executed_by]
     wire.fill(out.realized, v.realized, values)
     if v.actions is not None:
         wire.fill(out.actions, v.actions, values)

@@ -52,3 +52,12 @@ def test_unreadable_arrays_are_wire_errors():
 
 def test_data_is_little_endian_whatever_the_input_order():
     assert wire.to_tensor(np.array([1.0, -2.5], ">f8")).data == np.array([1.0, -2.5], "<f4").tobytes()
+
+
+def test_every_executor_has_its_wire_enum():
+    from nudge.domains.base import EXECUTORS
+
+    assert set(wire.EXECUTORS) == set(EXECUTORS)
+    assert {wire.EXECUTOR_NAMES[v] for v in wire.EXECUTORS.values()} == set(EXECUTORS)
+    named = {v.number for v in pb.Executor.DESCRIPTOR.values} - {pb.EXECUTOR_UNSPECIFIED}
+    assert set(wire.EXECUTORS.values()) == named  # every value the proto names is one a server sends

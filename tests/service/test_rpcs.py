@@ -100,7 +100,7 @@ def test_adjust_answers_values_when_asked_in_values(server):
     assert r.trajectory.values and not r.trajectory.data and r.point_after.values
 
 
-def test_verified_reacher_adjust_reports_the_tracking_in_mujoco(server):
+def test_verified_reacher_adjust_reports_its_tracking_and_what_ran_it(server):
     x = example()
     r = stub(server).Adjust(pb.AdjustRequest(trajectory=tensor(x), feedback="reach higher", verify=True),
                             timeout=TIMEOUT)
@@ -114,10 +114,24 @@ def test_verified_reacher_adjust_reports_the_tracking_in_mujoco(server):
     assert (v.original_final.x, v.original_final.y) == pytest.approx(tuple(final), abs=1e-6)
     change = (v.realized_final.x - v.original_final.x, v.realized_final.y - v.original_final.y)
     assert (v.realized_change.x, v.realized_change.y) == pytest.approx(change, abs=1e-9)
-    # what the verifier itself says of this decoded trajectory (MuJoCo is deterministic): the wire carries it
+    # what the verifier itself says of this decoded trajectory (the tracking is deterministic): the wire carries it
     want = verify(REACHER, x, array(r.trajectory), REACHER.parse("reach higher"))
     assert (v.passed, v.direction_ok, v.summary) == (want.passed, want.direction_ok, want.summary)
     assert v.tracking_rmse == pytest.approx(want.tracking_rmse, rel=1e-6)
+    # the example's reach stays clear of the elbow's limit: the identified dynamics ran it, MuJoCo did not step
+    assert want.executed_by == "identified-dynamics" and v.executed_by == pb.EXECUTOR_IDENTIFIED_DYNAMICS
+
+
+def test_a_verified_reach_at_the_elbows_limit_is_stepped_in_mujoco(server):
+    # the arm held folded at its elbow's joint limit: anchored decoding keeps the request's first state and
+    # style, so the decoded reach starts at the limit, where the identified dynamics leave off
+    x = np.zeros(REACHER.layout.shape, np.float32)
+    x[:, REACHER.layout.column("theta2")] = 3.0
+    r = stub(server).Adjust(pb.AdjustRequest(trajectory=tensor(x), feedback="move right", verify=True),
+                            timeout=TIMEOUT)
+    want = verify(REACHER, x, array(r.trajectory), REACHER.parse("move right"))
+    assert want.executed_by == "mujoco" and r.verification.executed_by == pb.EXECUTOR_MUJOCO
+    assert r.verification.summary == want.summary and want.summary.endswith(" (stepped in MuJoCo)")
 
 
 def test_verified_nav2d_adjust_walks_the_grid(server):
@@ -129,6 +143,7 @@ def test_verified_nav2d_adjust_walks_the_grid(server):
     want = verify(NAV2D, x, array(r.trajectory), NAV2D.parse("move 3 left"))
     np.testing.assert_array_equal(array(v.realized), want.realized)
     assert (v.passed, v.direction_ok, v.summary) == (want.passed, want.direction_ok, want.summary)
+    assert v.executed_by == pb.EXECUTOR_GRID_WALK
 
 
 @pytest.mark.parametrize("domain", DOMAINS)
@@ -173,6 +188,8 @@ def test_extrapolate_verifies_each_lambda(server):
     r = stub(server).Extrapolate(pb.ExtrapolateRequest(trajectory=tensor(example()), feedback="move left",
                                                        lambdas=[-1.0, 1.0, 2.0], verify=True), timeout=TIMEOUT)
     assert len(r.steps) == 3 and all(st.HasField("verification") for st in r.steps)
+    # each step says what ran it (several trajectories: the batch tracker's paths)
+    assert {st.verification.executed_by for st in r.steps} <= {pb.EXECUTOR_IDENTIFIED_DYNAMICS, pb.EXECUTOR_MUJOCO}
     # a negative lambda asks for the opposite of the feedback's direction
     assert r.steps[0].verification.requested_direction.x == pytest.approx(1.0)
     assert r.steps[1].verification.requested_direction.x == pytest.approx(-1.0)
