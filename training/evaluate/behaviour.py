@@ -6,7 +6,8 @@ For each pair (tau_1, tau_2, f) of a behaviour (typically one the model never sa
   scored on the *clear* pairs alone: those whose label a move 20% shorter or longer would not change (a
   change near a bin's edge is one people would describe either way).
 - **Adjust** executes the adjusted tau_1 the way the service's verification does
-  (:meth:`nudge.domains.base.Domain.execute`: reacher MuJoCo tracking, nav2d a grid walk) and judges the
+  (:meth:`nudge.domains.base.Domain.execute`: the reacher tracked over MuJoCo's identified dynamics, MuJoCo
+  stepping near the elbow's limit; nav2d a grid walk) and judges the
   realized change of the final position against f with the service's rule (:func:`nudge.judging.judge`)
   and its tracking bound. Both decodings are scored: ``anchored`` (what the service
   returns, :func:`nudge.anchoring.anchor`) and ``plain`` (the paper's D_tau(E_tau(tau_1) + E_l(f))).
