@@ -6,16 +6,19 @@ import threading
 import numpy as np
 import pytest
 
-from nudge.domains import nav2d, reacher
-from nudge.domains import reacher_sim as rs
+from nudge.domains import NAV2D, REACHER
+from nudge.domains.nav2d import grid as nav2d_grid
+from nudge.domains.nav2d import spec as nav2d
+from nudge.domains.reacher import sim as rs
+from nudge.domains.reacher import spec as reacher
+from nudge.domains.reacher.sim import thread_sim
 from nudge.errors import InvalidInput
-from nudge.domains.reacher import REACHER, thread_sim
 from nudge.judging import ANGLE_THRESHOLD_DEG
 from service.verify import verify
 
 TRACKING_RMSE_MAX = REACHER.tracking_rmse_max
 
-R, N = reacher.REACHER, nav2d.NAV2D
+R, N = REACHER, NAV2D
 STAY = R.label_of_displacement(np.zeros(2))
 
 
@@ -51,6 +54,22 @@ def test_reach_to_moved_target_passes_for_its_direction(pairs):
             assert np.linalg.norm(v.realized_change) == pytest.approx(reacher.STEP, abs=1e-3)
             np.testing.assert_allclose(v.decoded_final, v.realized_final, atol=1e-3)
             assert "passed" in v.summary and "cm" in v.summary and R.render(v_label(k)) in v.summary
+
+
+def test_the_verdict_names_what_executed_it(pairs):
+    """Away from the elbow's limit the identified dynamics track it, no MuJoCo step; driven into the limit,
+    MuJoCo steps it; nav2d walks its grid. The summary says which, in words."""
+    first, moved = pairs[0]
+    clear = verify(R, first, moved[2], v_label(2))
+    assert clear.executed_by == "identified-dynamics"
+    assert clear.summary.endswith("rad (tracked with MuJoCo's identified dynamics)"), clear.summary
+    into_the_limit = first.copy()
+    into_the_limit[:, R.layout.column("theta2")] = np.linspace(0, reacher.JOINT1_RANGE + 0.2, R.layout.length)
+    limited = verify(R, first, into_the_limit, v_label(2))
+    assert limited.executed_by == "mujoco" and limited.summary.endswith(" (stepped in MuJoCo)"), limited.summary
+    a, b = _nav_pair(np.random.default_rng(1))
+    walked = verify(N, a, b, N.label_of_displacement(b[-1] - a[-1]))
+    assert walked.executed_by == "grid-walk" and "legal moves" in walked.summary
 
 
 def v_label(k):
@@ -155,7 +174,7 @@ def test_parallel_verification_is_deterministic(pairs):
 
 
 def _nav_pair(rng, start=(5, 6), first_target=(12, 20), second_target=(19, 17)):
-    return nav2d.walk(start, first_target, rng), nav2d.walk(start, second_target, rng)
+    return nav2d_grid.walk(start, first_target, rng), nav2d_grid.walk(start, second_target, rng)
 
 
 def test_nav2d_walk_is_legal_and_its_change_passes():
@@ -194,7 +213,8 @@ def test_nav2d_executes_a_smooth_path_as_a_walk():
 
 
 def test_verification_needs_no_domain_table():
-    from nudge.domains.nav2d import NAV2D, Nav2D, walk
+    from nudge.domains.nav2d.domain import Nav2D
+    from nudge.domains.nav2d.grid import walk
 
     # a domain the service has never heard of verifies through its own facts
     class Grid(Nav2D):
@@ -210,15 +230,15 @@ def test_verification_needs_no_domain_table():
 
 def test_executions_share_a_pool_of_simulators_not_one_per_thread():
     """The server's pool has many threads; one MjData per thread grew its memory without bound."""
-    import nudge.domains.reacher as reacher
+    from nudge.domains.reacher import single
 
     first, moved = load_pairs_for_pool()
-    before = len(reacher._pool)
+    before = len(single._pool)
     threads = [threading.Thread(target=verify, args=(R, first, moved, STAY)) for _ in range(12)]
     for t in threads:  # one after the other: a single simulator serves them all
         t.start()
         t.join()
-    assert len(reacher._pool) == max(before, 1)
+    assert len(single._pool) == max(before, 1)
 
 
 def load_pairs_for_pool():
