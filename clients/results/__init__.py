@@ -2,13 +2,16 @@
 package and nowhere else, so no protobuf type reaches a caller.
 
 Points on the plane are ``(x, y)`` tuples in the domain's plane units (reacher: metres, nav2d: arena
-units); trajectories are float32 arrays of shape ``(length, state_dim)``. :func:`as_json` turns any result
+units), except in asks and their realization, which speak the domain's display unit (reacher cm, nav2d
+cells: ``DomainInfo.display_unit``); trajectories are float32 arrays of shape ``(length, state_dim)``. :func:`as_json` turns any result
 into plain JSON values (arrays become nested lists) for scripts.
 
 One module per thing a result describes, each with its dataclasses and the ``*_of`` function that builds
 them from the wire; every name is also importable from here:
 
 - :mod:`~clients.results.info`: what a server serves (Info, DomainInfo, Limits)
+- :mod:`~clients.results.ask`: the structured ask (in display units), how a sized one was realized, and
+  each direction's one-step size
 - :mod:`~clients.results.familiarity`: how familiar an input is, and the calibration behind the flag
 - :mod:`~clients.results.reading`: what free text a domain reads, what a text parsed to, how it was read
 - :mod:`~clients.results.verification`: what executing a decoded trajectory showed
@@ -18,6 +21,7 @@ them from the wire; every name is also importable from here:
 """
 
 from clients.results.adjust import AdjustResult, adjust_of
+from clients.results.ask import Ask, LabelLambda, Realization, StepSize, ask_of, realization_of
 from clients.results.convert import Point2, as_json
 from clients.results.describe import DescribeResult, GroupDistribution, describe_of
 from clients.results.encode import EncodeResult, encode_of
@@ -35,6 +39,8 @@ __all__ = [
     "Info", "DomainInfo", "Limits", "StateField", "WordGroup", "info_of",
     # familiarity
     "Familiarity", "FamiliarityCalibration",
+    # structured asks
+    "Ask", "Realization", "LabelLambda", "StepSize", "ask_of", "realization_of",
     # feedback text
     "Understanding", "ParsedFeedback", "ClauseReading", "FeedbackReading", "PATH_NAMES", "feedback_of", "reading_of",
     # verification

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from clients.arrays import from_tensor
+from clients.results.ask import Realization, realization_in
 from clients.results.convert import decoding, recording
 from clients.results.familiarity import Familiarity, familiarity_of
 from clients.results.reading import FeedbackReading, ParsedFeedback, feedback_of, reading_of
@@ -36,8 +37,10 @@ class AdjustResult:
     familiarity: Familiarity | None = None
     # "anchored" or "plain"
     decoding: str = "plain"
-    # how the feedback text was read; None when no text was sent (or an older server)
+    # how the feedback was read (its ``ask``: what was executed); None from an older server
     reading: FeedbackReading | None = None
+    # how a sized ask was met in execution; None for an unsized one (or an older server)
+    realization: Realization | None = None
 
     @property
     def words(self) -> tuple[tuple[str, str], ...]:
@@ -54,4 +57,5 @@ def adjust_of(r: pb.AdjustResponse) -> AdjustResult:
         point_before=from_tensor(r.point_before), point_after=from_tensor(r.point_after),
         verification=verification_in(r), recording=recording(r),
         familiarity=familiarity_of(r, "familiarity"), decoding=decoding(r), reading=reading_of(r),
+        realization=realization_in(r),
     )

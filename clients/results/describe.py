@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from clients.arrays import from_tensor
+from clients.results.ask import Ask, ask_in
 from clients.results.convert import recording
 from clients.results.familiarity import Familiarity, familiarity_of
 from clients.results.reading import ParsedFeedback, feedback_of
@@ -46,6 +47,11 @@ class DescribeResult:
     # how familiar each trajectory is to the model; None from a server that does not say
     familiarity_before: Familiarity | None = None
     familiarity_after: Familiarity | None = None
+    # the measured change of the final position in display units: a sized ask that adjust(ask=...) takes
+    # back; None from an older server
+    change: Ask | None = None
+    # it in words with its size, "reach higher by about 4.8 cm" (nav2d exact cells); "" from an older server
+    sized_text: str = ""
 
 
 def describe_of(r: pb.DescribeResponse) -> DescribeResult:
@@ -55,5 +61,6 @@ def describe_of(r: pb.DescribeResponse) -> DescribeResult:
                             for d in r.distributions),
         confidence=r.confidence, point_before=from_tensor(r.point_before), point_after=from_tensor(r.point_after),
         recording=recording(r), familiarity_before=familiarity_of(r, "familiarity_before"),
-        familiarity_after=familiarity_of(r, "familiarity_after"),
+        familiarity_after=familiarity_of(r, "familiarity_after"), change=ask_in(r, "change"),
+        sized_text=r.sized_text,
     )

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from clients.results.ask import StepSize, step_size_of
 from clients.results.familiarity import FamiliarityCalibration, calibration_of
 from clients.results.reading import Understanding, understanding_of
 from nudge.layout import StateField
@@ -41,10 +42,30 @@ class DomainInfo:
     familiarity: FamiliarityCalibration | None
     # what free text it reads beyond the word groups; None from a server that does not say
     understanding: Understanding | None = None
+    # the unit of asks and of every distance in words ("cm", "cells"), display units per plane unit (reacher
+    # 100: metres -> cm), and the plane point feedback speaks of ("fingertip", "agent"); "" / 0 from a server
+    # from before asks
+    display_unit: str = ""
+    display_scale: float = 0.0
+    plane_point: str = ""
+    # one unsized feedback step per direction, in display units
+    step_sizes: tuple[StepSize, ...] = ()
+    # how a sized ask is judged: |realized length - asked| <= max(fraction * asked, min) (display units), its
+    # direction within direction_tolerance_deg; all 0 where moves are whole units (exact)
+    length_tolerance_fraction: float = 0.0
+    length_tolerance_min: float = 0.0
+    direction_tolerance_deg: float = 0.0
+    # a sized ask must be whole display units (nav2d cells)
+    whole_units: bool = False
 
     @property
     def state_shape(self) -> tuple[int, int]:
         return (self.trajectory_length, len(self.state_fields))
+
+    def length_tolerance(self, asked: float) -> float:
+        """How far (display units) a sized ask of length ``asked`` may be realized from it and pass; 0 where
+        moves are whole units (exact)."""
+        return max(self.length_tolerance_fraction * abs(asked), self.length_tolerance_min)
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,6 +108,10 @@ def info_of(r: pb.InfoResponse) -> Info:
             example_feedback=tuple(d.example_feedback), model_version=d.model_version,
             model_sha256=d.model_sha256, embedding_dim=d.embedding_dim, metrics=dict(d.metrics),
             familiarity=calibration_of(d), understanding=understanding_of(d),
+            display_unit=d.display_unit, display_scale=d.display_scale, plane_point=d.plane_point,
+            step_sizes=tuple(step_size_of(s) for s in d.step_sizes),
+            length_tolerance_fraction=d.length_tolerance_fraction, length_tolerance_min=d.length_tolerance_min,
+            direction_tolerance_deg=d.direction_tolerance_deg, whole_units=d.whole_units,
         )
         for d in r.domains
     )

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from clients.results.ask import Ask, ask_in
 from nudge.v1 import nudge_pb2 as pb
 
 
@@ -71,18 +72,25 @@ class FeedbackReading:
     size: str
     # the size words that set λ, as written
     size_words: tuple[str, ...]
-    # 1 for the grammar and rules; the encoder's calibrated probability otherwise
+    # 1 for the grammar, the rules and a structured ask; the encoder's calibrated probability otherwise
     confidence: float
-    # "grammar", "rules" or "encoder"
+    # "grammar", "rules", "encoder", or "ask" (no text: the request sent a structured ask)
     path: str
     clauses: tuple[ClauseReading, ...]
     # what the rules did, e.g. "'less' reverses the direction"
     notes: tuple[str, ...]
+    # what will be executed, in display units: sized, or a direction at `steps` one-step sizes (whose dx, dy
+    # hold that nominal step); None from a server from before asks
+    ask: Ask | None = None
+    # every word was read from the grammar's or the rules' own tables (nothing passed over, guessed or read
+    # by the encoder)
+    exact: bool = False
 
 
 # ---- wire -> results -------------------------------------------------------------------------------------
 
-PATH_NAMES = {pb.READING_PATH_GRAMMAR: "grammar", pb.READING_PATH_RULES: "rules", pb.READING_PATH_ENCODER: "encoder"}
+PATH_NAMES = {pb.READING_PATH_GRAMMAR: "grammar", pb.READING_PATH_RULES: "rules", pb.READING_PATH_ENCODER: "encoder",
+              pb.READING_PATH_ASK: "ask"}
 
 
 def understanding_of(d: pb.DomainInfo) -> Understanding | None:
@@ -107,5 +115,6 @@ def reading_of(msg) -> FeedbackReading | None:
     return FeedbackReading(
         label_text=r.label_text, lam=getattr(r, "lambda"), size=r.size, size_words=tuple(r.size_words),
         confidence=r.confidence, path=PATH_NAMES.get(r.path, "unknown"), notes=tuple(r.notes),
+        ask=ask_in(r, "ask"), exact=r.exact,
         clauses=tuple(ClauseReading(c.text, c.phrase, c.direction, getattr(c, "lambda"), c.size, c.reversed, c.negated,
                                     c.confidence, PATH_NAMES.get(c.path, "unknown")) for c in r.clauses))

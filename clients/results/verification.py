@@ -46,6 +46,18 @@ class VerificationResult:
     illegal_steps: tuple[int, ...]
     # always empty likewise; older servers listed the decoded path's states off the grid
     off_grid_states: tuple[int, ...]
+    # a sized ask was judged: its change asked for (plane units, as realized_change), whether the realized
+    # length is within length_tolerance of it (plane units; 0 on a grid: exact cells), and the direction
+    # tolerance; False / None / 0 for an unsized one (judged on direction_ok) or from an older server
+    sized: bool = False
+    asked_change: Point2 | None = None
+    size_ok: bool = False
+    length_tolerance: float = 0.0
+    direction_tolerance_deg: float = 0.0
+    # an unsized move of more than one step stopped well short of λ steps (the reach or a wall)
+    saturated: bool = False
+    # "" when the workspace allows the ask from this start; else why not (a sized ask with a limit fails)
+    limit: str = ""
 
 
 def verification_of(v: pb.Verification) -> VerificationResult:
@@ -56,6 +68,9 @@ def verification_of(v: pb.Verification) -> VerificationResult:
         realized_change=point2(v, "realized_change"), requested_direction=point2(v, "requested_direction"),
         angle_deg=v.angle_deg, angle_threshold_deg=v.angle_threshold_deg, direction_ok=v.direction_ok,
         illegal_steps=tuple(v.illegal_steps), off_grid_states=tuple(v.off_grid_states),
+        sized=v.sized, asked_change=point2(v, "asked_change"), size_ok=v.size_ok,
+        length_tolerance=v.length_tolerance, direction_tolerance_deg=v.direction_tolerance_deg,
+        saturated=v.saturated, limit=v.limit,
     )
 
 

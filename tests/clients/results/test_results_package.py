@@ -16,6 +16,8 @@ PUBLIC = ("Info", "DomainInfo", "Limits", "StateField", "WordGroup", "info_of", 
           "adjust_of", "GroupDistribution", "DescribeResult", "describe_of", "ExtrapolationStep", "ExtrapolateResult",
           "extrapolate_of", "Point2", "as_json")
 """What ``from clients.results import X`` offered when it was one module."""
+ASKS = ("Ask", "Realization", "LabelLambda", "StepSize", "ask_of", "realization_of")
+"""The structured ask's names (clients/results/ask.py)."""
 
 READS = [(pb.InfoResponse, R.Info), (pb.DomainInfo, R.DomainInfo), (pb.Limits, R.Limits),
          (pb.StateField, R.StateField), (pb.WordGroup, R.WordGroup),
@@ -25,7 +27,8 @@ READS = [(pb.InfoResponse, R.Info), (pb.DomainInfo, R.DomainInfo), (pb.Limits, R
          (pb.Verification, R.VerificationResult), (pb.EncodeResponse, R.EncodeResult),
          (pb.AdjustResponse, R.AdjustResult), (pb.GroupDistribution, R.GroupDistribution),
          (pb.DescribeResponse, R.DescribeResult), (pb.ExtrapolationStep, R.ExtrapolationStep),
-         (pb.ExtrapolateResponse, R.ExtrapolateResult)]
+         (pb.ExtrapolateResponse, R.ExtrapolateResult), (pb.Ask, R.Ask), (pb.Realization, R.Realization),
+         (pb.LabelLambda, R.LabelLambda), (pb.StepSize, R.StepSize)]
 RENAMED = {"lambda": "lam"}  # a Python keyword
 UNREAD = {
     # a batched answer becomes one result per item (NudgeClient's *_batch methods)
@@ -39,7 +42,7 @@ UNREAD = {
 }
 
 
-@pytest.mark.parametrize("name", PUBLIC)
+@pytest.mark.parametrize("name", PUBLIC + ASKS)
 def test_every_public_name_is_importable_from_the_package(name):
     assert hasattr(R, name) and name in R.__all__
 
