@@ -23,6 +23,7 @@ their sign and decimals, "+x" its sign, "2cm" is glued).
 
 from __future__ import annotations
 
+import difflib
 import re
 import unicodedata
 from dataclasses import dataclass
@@ -82,6 +83,10 @@ FOREIGN_WORDS = frozenset(
     "omhoog omlaag rechts beweeg meer minder".split())
 """Words of other languages a caller might write feedback in: two or more, and no English direction word,
 is a text in another language."""
+MATH_LETTERS = frozenset("ΔδθφλμπΣ")
+"""Greek letters a machine writes in English text ("Δy = +0.8 cm"): no sign of another language."""
+ARROWS = {"↑": " up ", "↓": " down ", "←": " left ", "→": " right ", "↗": " up right ", "↖": " up left ",
+          "↘": " down right ", "↙": " down left ", "⬆": " up ", "⬇": " down ", "⬅": " left ", "➡": " right "}
 ENGLISH_DIRECTIONS = frozenset("up down left right higher lower upward downward leftward rightward".split())
 
 FINAL_VERBS = ("ends up", "end up", "ended up", "ending up", "wind up", "winds up", "finish up", "finishes up",
@@ -99,6 +104,13 @@ CORNERS = {"upper": "up", "top": "up", "bottom": "down", "northeast": "north eas
 """Corner words, rewritten into the rules' direction words ("upper left" -> "up left")."""
 
 AXIS_TOKEN = {"x": "xaxis", "y": "yaxis"}
+HORIZONTAL = re.compile(r"\b(?:the\s+)?horizontal(?:ly)?(?:\s+(?:position|placement|coordinate|component|offset))?\b")
+VERTICAL = re.compile(r"\b(?:the\s+)?vertical(?:ly)?(?:\s+(?:position|placement|coordinate|component|offset))?\b")
+_TARGET = (r"(?:the\s+|its\s+|my\s+|our\s+)?(?:target|goal|mark|desired\s+(?:position|point|spot|location|end)|"
+           r"where\s+(?:i|we|you)\s+wanted\s+it|where\s+it\s+should\s+(?:be|end|have\s+ended)|set\s*point)")
+REFERENCE = re.compile(rf"\b(below|above|under|over|beneath|left|right|higher|lower|further|farther)\s+"
+                       rf"(?:of\s+|than\s+|from\s+)?{_TARGET}\b")
+RELATIVE_REFERENCE = re.compile(rf"\b(?:relative\s+to|with\s+respect\s+to|from|off)\s+{_TARGET}\b")
 DIRECTION_WORDS = "up|down|left|right|higher|lower|upward|downward|leftward|rightward|north|south|east|west"
 SIGNED_AXIS = {("x", 1): "right", ("x", -1): "left", ("y", 1): "up", ("y", -1): "down"}
 INCREASE = ("increase", "increment", "add to", "raise", "bump up", "bump")
@@ -114,6 +126,9 @@ NOT_INCH = re.compile(r"\s*(?:x|y|the|a|an|this|that|its|it|positive|negative|pl
 QUANTITY = re.compile(
     rf"(?<![\w.])(?P<num>{_NUMBER}|(?:{_WORD_NUMBER}))(?P<half> and a half)?\s*(?P<unit>{_UNIT})(?![\w])",
     re.IGNORECASE)
+LONG_UNITS = sorted(u for u in UNITS if len(u) >= 5)
+MISSPELT_UNIT = re.compile(rf"(?<![\w.])(?P<num>{_NUMBER})\s*(?P<word>[a-z]{{5,}})\b")
+"""A number before a word close to a long unit word ("2 centimetrs")."""
 BARE_NUMBER = re.compile(rf"(?<![\w.]){_NUMBER}(?![\w.])")
 VECTOR = re.compile(rf"[\(\[]\s*(?P<x>{_NUMBER})\s*(?P<ux>{_UNIT})?\s*[,;]\s*(?P<y>{_NUMBER})\s*(?P<uy>{_UNIT})?\s*"
                     rf"[\)\]]\s*(?P<unit>{_UNIT})?(?![\w])")
@@ -124,14 +139,16 @@ BOTH_AXES = re.compile(rf"\b(?:(?P<verb>increase|decrease|raise|lower|reduce|add
                        rf"(?:by\s+|each\s+by\s+)?(?P<num>{_NUMBER})\s*(?P<unit>{_UNIT})?(?![\w])")
 """One size for both axes: "increase both x and y by 1 cm"."""
 PAIR = re.compile(rf"\b(?:delta|offset|displacement|shift|change|move|translation|dxdy|dx,\s*dy)\s*[:=]?\s*"
-                  rf"(?P<x>{_NUMBER})\s*(?P<ux>{_UNIT})?\s*,\s*(?P<y>{_NUMBER})\s*(?P<uy>{_UNIT})?(?P<unit>)(?![\w.])")
+                  rf"(?P<x>{_NUMBER})\s*(?P<ux>{_UNIT})?\s*(?:,\s*|\s+)(?P<y>{_NUMBER})\s*(?P<uy>{_UNIT})?(?P<unit>)(?![\w.])")
 """Two numbers after a word for a change, no brackets: "delta: -1, -1"."""
 AXIS_NUMBER = re.compile(rf"\b(?P<axis>[xy])\s*(?:[=:]\s*)?(?P<num>[+\-](?:\d+(?:\.\d+)?|\.\d+))\s*(?P<unit>{_UNIT})?(?![\w.])")
 """An axis with a signed number: "x+2", "y = -1 cm"."""
-DECLARED_UNIT = re.compile(rf"[\(\[]\s*(?:in\s+)?(?P<unit>{_UNIT})\s*[\)\]]|\bin\s+(?P<unit2>cm|mm|centimet(?:er|re)s|"
+DECLARED_UNIT = re.compile(rf"(?<=[\}}\]\)])\s*(?P<unit4>{_UNIT})\s*$|[\(\[]\s*(?:in\s+)?(?P<unit>{_UNIT})\s*[\)\]]|\bin\s+(?P<unit2>cm|mm|centimet(?:er|re)s|"
                            rf"millimet(?:er|re)s|met(?:er|re)s|inches|cells)\b|_(?P<unit3>cm|mm|m|in|cells?)\b")
 """A unit stated once for the text's numbers: "displacement (cm): [1.2, -0.4]", "dx_cm", "in cm"."""
-HEDGES = re.compile(r"\b(?:more or less|give or take|or so|or thereabouts|something like|circa|approx\.?|approximately|roughly|around|"
+HEDGES = re.compile(r"\b(?:more or less|give or take|or so|or thereabouts|something like|circa|not sure|i think|"
+                    r"i guess|i reckon|i d say|i'd say|i would say|maybe|probably|perhaps|possibly|kinda|kind of|"
+                    r"sort of|sorta|um+|uh+|hmm+|er|erm|abt|approximately|approx\.?|approximately|roughly|around|"
                     r"about|some\s+(?=\d))\b|~|(?<=\d)\s*-?ish\b|\bish\b")
 """Words that hedge a size without changing it ("more or less 2 cm" is 2 cm, and no "less")."""
 PARTICLES = re.compile(r"\b(?:lines?|lined|lining|match(?:es)?|matched|catch(?:es)?|pick(?:s)?|set(?:s)?|make(?:s)?|"
@@ -194,8 +211,9 @@ def _value(num: str, half: bool = False) -> tuple[float, bool]:
 def not_english(text: str) -> str | None:
     """Why ``text`` is not English feedback, or None: letters outside Latin script, or two or more words of
     other languages' direction vocabulary and none of English's."""
-    letters = [c for c in text if c.isalpha()]
-    if letters and any("LATIN" not in unicodedata.name(c, "") for c in letters):
+    letters = [c for c in text if c.isalpha() and c not in MATH_LETTERS]
+    other = [c for c in letters if "LATIN" not in unicodedata.name(c, "")]
+    if len(other) >= 2 and len(other) >= 0.3 * len(letters):
         return "it is not written in English (letters outside the Latin alphabet)"
     ws = re.findall(r"[^\W\d_]+(?:'[^\W\d_]+)?", text.lower())
     foreign = [w for w in ws if w in FOREIGN_WORDS]
@@ -211,7 +229,7 @@ HOLD_LONGER = re.compile(r"\b(?:hold|stay|keep|remain|rest|wait)\b.*\b(?:longer|
 
 def out_of_scope(text: str, point: str) -> str | None:
     """Why ``text`` asks what feedback here cannot change (joints, speed, timing), or None."""
-    t = " " + " ".join(re.findall(r"[a-z]+", text.lower())) + " "
+    t = " " + " ".join(re.findall(r"[a-z]+|\d+", text.lower())) + " "
     if HOLD_LONGER.search(t):
         return f"{SCOPE_REASON['timing'].format(point=point)} ('{HOLD_LONGER.search(t).group(0).strip()}')"
     for kind, phrases in OUT_OF_SCOPE.items():
@@ -229,7 +247,11 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
     if why is not None:
         raise InvalidInput(f"cannot read {text!r}: {why}; write the feedback in English, e.g. 'reach higher'")
     t = unicodedata.normalize("NFKC", text).replace("\u2212", "-").replace("\u2013", "-").replace("\u2019", "'")
+    for arrow, words in ARROWS.items():
+        t = t.replace(arrow, words)
     t = t.lower()
+    # "not 100% sure": a percentage here is a hedge, never a size
+    t = re.sub(r"(?<![\w.])\d+(?:\.\d+)?\s*(?:%|percent\b|per cent\b)", " ", t)
     why = out_of_scope(t, point)
     if why is not None:
         raise InvalidInput(f"cannot carry out {text!r}: it {why}; say where it should end instead, "
@@ -261,12 +283,12 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
             unit, size = unit_of(m.group("u" + axis), m.group("unit"))
             v, _ = _value(m.group(axis))
             parts.append(f"{add(Quantity(m.group(axis), v * size, unit, True))} {AXIS_TOKEN[axis]}")
-        return " and ".join(parts)
+        return " " + " and ".join(parts) + " "
 
     def component(m: re.Match) -> str:
         unit, size = unit_of(m.group("unit"), m.group("key_unit"))
         v, _ = _value(m.group("num"))
-        return f" and {add(Quantity(m.group('num'), v * size, unit, True))} {AXIS_TOKEN[m.group('axis').lower()]} and "
+        return f" {add(Quantity(m.group('num'), v * size, unit, True))} {AXIS_TOKEN[m.group('axis').lower()]} "
 
     t = HEDGES.sub(" ", t)
     # "came up 4 cells short": no "up"
@@ -288,7 +310,16 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
     def axis_number(m: re.Match) -> str:
         unit, size = unit_of(m.group("unit"))
         v, _ = _value(m.group("num"))
-        return f" and {add(Quantity(m.group(0).strip(), v * size, unit, True))} {AXIS_TOKEN[m.group('axis')]} and "
+        return f" {add(Quantity(m.group(0).strip(), v * size, unit, True))} {AXIS_TOKEN[m.group('axis')]} "
+
+    def misspelt(m: re.Match) -> str:
+        close = difflib.get_close_matches(m.group("word"), LONG_UNITS, n=1, cutoff=0.8)
+        if not close:
+            return m.group(0)
+        unit, size = UNITS[close[0]]
+        v, signed = _value(m.group("num"))
+        notes.append(f"{m.group('word')!r} read as {close[0]!r}")
+        return f" {add(Quantity(m.group(0).strip(), v * size, unit, signed))} "
 
     def quantity(m: re.Match) -> str:
         if m.group("unit").lower() == "in" and NOT_INCH.match(m.string, m.end()):
@@ -299,6 +330,7 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
 
     t = AXIS_NUMBER.sub(axis_number, t)
     t = QUANTITY.sub(quantity, t)
+    t = MISSPELT_UNIT.sub(misspelt, t)
 
     def bare(m: re.Match) -> str:
         v, signed = _value(m.group(0))
@@ -317,12 +349,25 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
             t = re.sub(rf"\b{w}\s+(?:the\s+|its\s+)?(?P<axis>[xy])\b(?:[\s-]*(?:axis|coordinate|value|component|"
                        r"position))?", lambda m, s=sign: f" {SIGNED_AXIS[(m.group('axis'), s)]} ", t)
     t = AXIS_RE.sub(lambda m: f" {AXIS_TOKEN[m.group('axis').lower()]} ", t)
+    t = HORIZONTAL.sub(" xaxis ", t)
+    t = VERTICAL.sub(" yaxis ", t)
+    # "2 cm below the target", "left of the goal", "relative to the target": where it is against where it
+    # should be, a correction (the rules reverse "pastref")
+    t = REFERENCE.sub(lambda m: f"{m.group(1)} pastref", t)
+    t = RELATIVE_REFERENCE.sub(" pastref ", t)
     for phrase in FINAL_VERBS:
-        t, n = re.subn(rf"\b{re.escape(phrase)}\b", " ", t)
-        if n and phrase.endswith(" up"):
-            notes.append(f"{phrase!r} says where it ends, not 'up'")
+        if phrase.endswith(" up"):
+            # "end up further right": a particle; "finish up and to the right": a direction
+            t, n = re.subn(rf"\b{re.escape(phrase)}\b(?!\s*(?:and\b|,|\.|;|!|\?|$|to the\b))", " ", t)
+            if n:
+                notes.append(f"{phrase!r} says where it ends, not 'up'")
+            t = re.sub(rf"\b{re.escape(phrase.removesuffix(' up'))}\b(?= up\b)", " ", t)
+        else:
+            t = re.sub(rf"\b{re.escape(phrase)}\b", " ", t)
     for word, repl in CORNERS.items():
         t = re.sub(rf"\b{word}\b", f" {repl} ", t)
+    # components one after the other ("dx=2 dy=-1", "x+2 y-1") are clauses of their own
+    t = re.sub(r"(qty[a-z] [xy]axis)\s+(?=(?:and\s+)?qty[a-z] [xy]axis)", r"\1 and ", t)
     # "1 down 3 left": two sized moves in one run of words are two clauses
     t = re.sub(rf"((?:\d+|qty[a-z])\s+(?:{DIRECTION_WORDS}))\s+(?=(?:\d+|qty[a-z])\s+(?:{DIRECTION_WORDS})\b)", r"\1 and ", t)
     t = re.sub(r"\s+", " ", t).strip()

@@ -38,9 +38,10 @@ from nudge.errors import InvalidInput
 from nudge.feedback import FILLER, NUMBER_WORDS, STAY, SYNONYMS, Move
 from nudge.text.quantities import AXIS_TOKEN, Quantity, index_of
 
-MAX_WORDS = 48
-"""Longest feedback read, in words: feedback is a sentence or two; past this it is a document."""
-MAX_CLAUSES = 4
+MAX_WORDS = 64
+"""Longest feedback read, in words: a language model's feedback runs to two or three sentences (an
+explanation of the error, then the ask); past this it is a document."""
+MAX_CLAUSES = 8
 """Most clauses one feedback may have (each one is at most one encoder row)."""
 COMMENTARY_SIMILARITY = 0.65
 """Beside a clause the lexicon reads, an encoder-read clause scoring below this similarity to every
@@ -73,7 +74,8 @@ NEEDS_CONTEXT = ("opposite", "other way", "reverse", "undo", "as before", "like 
 REVERSING = {"too much": mag.PLAIN, "too far": mag.PLAIN, "too": mag.PLAIN, "overshot": mag.PLAIN,
              "overshoot": mag.PLAIN, "overshooting": mag.PLAIN, "overshoots": mag.PLAIN, "went past": mag.PLAIN,
              "goes past": mag.PLAIN, "past the target": mag.PLAIN, "past the goal": mag.PLAIN,
-             "of the target": mag.PLAIN, "of the goal": mag.PLAIN, "beyond the target": mag.PLAIN, "not so": mag.SMALL,
+             "of the target": mag.PLAIN, "of the goal": mag.PLAIN, "beyond the target": mag.PLAIN,
+             "pastref": mag.PLAIN, "error": mag.PLAIN, "error vector": mag.PLAIN, "current error": mag.PLAIN, "not so": mag.SMALL,
              "not as": mag.SMALL, "not quite so": mag.SMALL, "not that": mag.SMALL,
              "not so far": mag.SMALL, "not as far": mag.SMALL, "not that far": mag.SMALL, "not so much": mag.SMALL,
              "less": mag.SMALL,
@@ -113,7 +115,9 @@ COURTESY = frozenset(
     "time observed error consistently needed necessary feasible if possible ideally so for thank thanks "
     "need needs required requires amount additional additionally extra further more keep keeping while "
     "present final location result resulting expected desired instead new coordinate coordinates value "
-    "component axis towards target goal well come comes close where".split()
+    "component axis towards target goal well come comes close where say like noticeable noticeably visible "
+    "visibly adjustment ideal fix correct correction apply hello hi analysed analyzed analysis last recent most "
+    "worth trying reviewing review after looked reach reaches i we which that".split()
 ) | FILLER
 """Words the lexicon may drop: politeness, pronouns, auxiliaries, the grammar's own fillers."""
 
@@ -258,6 +262,8 @@ class Clause:
     judgement: bool = False
     # size words stood before the direction words ("slightly up and to the right": they size both)
     size_first: bool = False
+    # a word gave the axis its sign ("larger", "reduce")
+    signed: bool = False
 
 
 @dataclass(frozen=True)
@@ -388,13 +394,15 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
                       count=None, notes=("read as stay",), judgement=judged)
     # "the endpoint looks slightly low" says where it is: the ask is the other way
     if STATE.search(f" {text} ") and not MODAL.search(f" {text} "):
-        text = STATE.sub(lambda m: f" {m.group(1)} {m.group(2)}too {m.group(3)} ", f" {text} ").strip()
+        text = STATE.sub(lambda m: f" {m.group(1)} {m.group(2).replace('too ', '')}too {m.group(3)} ", f" {text} ").strip()
     # "not far enough right" asks for more of the same direction
-    text = NOT_ENOUGH.sub(lambda m: "a bit further" if m.group(1) else "further", text)
+    text = NOT_ENOUGH.sub(lambda m: ("a bit further" if m.group(1) else "further") + (f" {m.group(2)}" if m.group(2) in
+                                                                                     ("high", "low") else ""), text)
     # "don't go so far left" corrects a move that went too far: "not so far left"
     text = NOT_SO_FAR.sub(lambda m: f"not so {m.group(1)}", text)
     tokens = text.split()
     tokens, axis = _axis(tokens)
+    axis_signed = False
     if axis is not None and any(t in STAY for t in tokens) and not any(index_of(t) is not None for t in tokens):
         # "keeping x unchanged" holds one axis: a constraint beside a move on the other
         return Clause(text=text, phrase="stay", size=mag.PLAIN, size_words=(), reversed=False, negated=False,
@@ -403,6 +411,7 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
     if axis is not None:
         # "the x coordinate should be 1 cm larger", "reduce the y by 0.5 cm": the word gives the sign
         ups, downs = [t for t in tokens if t in AXIS_UP], [t for t in tokens if t in AXIS_DOWN]
+        axis_signed = bool(ups or downs)
         if ups and downs:
             raise InvalidInput(f"{text!r} both increases and decreases {axis}; say one")
         if downs:
@@ -440,15 +449,16 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
     return Clause(text=text, phrase=" ".join(tokens), size=size, size_words=tuple(sizes),
                   reversed=bool(reversing) and len(reversing) % 2 == 1, negated=bool(negating) and not reversing,
                   count=count, notes=tuple(notes), distance=distance, steps=steps, axis=axis, sign=sign,
-                  quantity_first=quantity_first and distance is not None, size_first=size_first)
+                  quantity_first=quantity_first and distance is not None, size_first=size_first,
+                  signed=axis is not None and axis_signed)
 
 
 NOT_SO_FAR = re.compile(r"\b(?:do not|dont|don t|never|not)\s+(?:go|move|reach|get|be|end|come|travel)?\s*"
                         r"(?:quite\s+)?(?:so|as|that|too)\s+(far|much|high|low)\b")
-NOT_ENOUGH = re.compile(r"\bnot\s+(quite\s+)?(?:far|high|low|much)?\s*enough\b")
-STATE = re.compile(r" (is|looks|seems|appears|sits|was|are|remains|stays|lands|landed|ended) ((?:(?:a|bit|little|"
-                   r"slightly|tad|touch|way|much|far|somewhat|rather|quite|still|just|consistently) )*)"
-                   r"(high|low|higher|lower)\b")
+NOT_ENOUGH = re.compile(r"\bnot\s+(quite\s+)?(far|high|low|much)?\s*enough\b")
+STATE = re.compile(r" (is|looks|seems|appears|sits|was|are|remains|stays|lands|landed|ended|s) ((?:(?:a|bit|little|"
+                   r"slightly|tad|touch|way|much|far|somewhat|rather|quite|still|just|consistently|currently|to|the|"
+                   r"too|already|now) )*)(high|low|higher|lower|above|below|left|right)\b(?! enough)")
 MODAL = re.compile(r" (should|must|needs?|has to|have to|ought|want|wants|would|could|let|make|try|please|can) ")
 AXIS_UP = frozenset("larger bigger greater increase increased increasing add plus more higher".split())
 AXIS_DOWN = frozenset("smaller less lesser decrease decreased decreasing reduce reduced subtract minus lower".split())
@@ -530,7 +540,8 @@ def _count(tokens: list[str]) -> tuple[list[str], int | None, list[str]]:
     return rest, max(n, 0), notes
 
 
-def lexicon_direction(phrase: str, *, keywords: bool = False) -> tuple[Direction | None, str]:
+def lexicon_direction(phrase: str, *, keywords: bool = False, is_word: IsWord | None = None
+                      ) -> tuple[Direction | None, str]:
     """A direction phrase -> (direction, path) when every word is a direction word, a stay word or a filler
     (a word close to a direction word counts as that word: path "rules"); (None, "") otherwise. A phrase
     naming both directions of an axis is refused (never handed to the encoder to pick one).
@@ -544,7 +555,9 @@ def lexicon_direction(phrase: str, *, keywords: bool = False) -> tuple[Direction
     for tok in phrase.split():
         word = tok
         if tok not in SYNONYMS and tok not in STAY and tok not in COURTESY:
-            close = difflib.get_close_matches(tok, vocabulary, n=1, cutoff=TYPO_CUTOFF)
+            # a real word is never a misspelt direction word ("last night" has no "right" in it)
+            close = ([] if is_word is not None and is_word(tok) else
+                     difflib.get_close_matches(tok, vocabulary, n=1, cutoff=TYPO_CUTOFF))
             if not close and keywords:
                 path = "rules"
                 continue
@@ -570,7 +583,8 @@ def lexicon_direction(phrase: str, *, keywords: bool = False) -> tuple[Direction
     return (dx, dy), path
 
 
-def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool) -> ClauseReading:
+def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool, is_word: IsWord | None = None
+                ) -> ClauseReading:
     """A clause -> its direction (lexicon first, then ``read_phrase``), reversed if corrected, and moves."""
     named = clause.count is not None or clause.distance is not None or clause.steps is not None
     if clause.phrase and _courtesy_only(clause.phrase):
@@ -584,17 +598,20 @@ def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool) -> Clau
                                "earlier feedback to refer to; say the direction, e.g. 'you went 1 cm too far right'")
         raise InvalidInput(f"{clause.text!r} names no direction; try for example 'reach higher' or "
                            "'move a bit to the left'")
-    direction, path = lexicon_direction(clause.phrase) if clause.phrase else (None, "")
+    direction, path = lexicon_direction(clause.phrase, is_word=is_word) if clause.phrase else (None, "")
     passed_over: tuple[str, ...] = ()
     if direction is None or direction == (0, 0) and clause.axis is not None:
         direction = None
         if clause.axis is not None and not any(t in SYNONYMS for t in clause.phrase.split()):
+            if not (named or clause.signed):
+                raise InvalidInput(f"{clause.text!r} names the {clause.axis} axis but not which way along it; say "
+                                   f"'+{clause.axis}' or '-{clause.axis}', or give a signed size ('+2 cm in {clause.axis}')")
             # "+3 in x": the axis and the number's sign are the direction (other words are commentary)
             direction, path = ((1, 0) if clause.axis == "x" else (0, 1)), "rules"
             passed_over = tuple(t for t in clause.phrase.split() if t not in COURTESY and t not in STAY)
     if direction is None:
         # the grammar's direction words, when the clause has them, over the encoder's open vocabulary
-        direction, path = lexicon_direction(clause.phrase, keywords=True)
+        direction, path = lexicon_direction(clause.phrase, keywords=True, is_word=is_word)
         if direction == (0, 0):  # a stay word among unknown ones ("still too high") is no reading
             direction = None
         if direction is not None:
@@ -645,7 +662,7 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
     doubtful = []
     for c in clauses:
         try:
-            readings.append(read_clause(c, read_phrase, sized=sized))
+            readings.append(read_clause(c, read_phrase, sized=sized, is_word=is_word))
         except NotADirection as e:
             passed_over.append((c, e))
         except Doubtful as e:
@@ -742,7 +759,8 @@ def _ask(active: list[ClauseReading], *, sized: bool, step: float) -> tuple[Ask,
     with_distance = [r for r in moving if r.clause.distance is not None]
     bare = [r for r in moving if r.clause.distance is None and r.clause.steps is None and not r.clause.size_words
             and not r.clause.reversed]
-    if len(with_distance) == 1 and with_distance[0].clause.quantity_first and len(moving) == len(bare) + 1 and bare:
+    if (len(with_distance) == 1 and with_distance[0].clause.quantity_first and len(moving) == len(bare) + 1 and bare
+            and moving.index(with_distance[0]) == 0):
         d = with_distance[0]
         combined = tuple(d.direction[i] or sum(b.direction[i] for b in bare) for i in (0, 1))
         if all(combined) and not all(d.direction):
@@ -802,13 +820,13 @@ def _lend_sizes(clauses: list[Clause]) -> list[Clause]:
     while len(out) > 1 and i < len(out):
         c = out[i]
         lends_quantity = (_courtesy_only(c.phrase) and c.axis is None and not c.reversed and not c.negated
-                          and (c.distance is not None or c.steps is not None))
+                          and (c.distance is not None or c.steps is not None or c.count is not None))
         if lends_quantity:
             # "higher, by 2 cm": the size goes to the clause before (or after) that has a direction
             j = i - 1 if i > 0 else i + 1
             t = out[j]
-            if t.distance is None and t.steps is None and t.count is None:
-                out[j] = replace(t, distance=c.distance, steps=c.steps, sign=t.sign * c.sign)
+            if t.distance is None and t.steps is None and t.count is None and t.phrase:
+                out[j] = replace(t, distance=c.distance, steps=c.steps, count=c.count, sign=t.sign * c.sign)
                 del out[i]
                 continue
         if not _courtesy_only(c.phrase) or not c.size_words or c.count is not None or c.reversed or c.negated:

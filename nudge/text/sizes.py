@@ -38,7 +38,7 @@ SIZE_WORDS: dict[str, str] = {
         "tiny", "little", "bit", "tad", "touch", "smidge", "fractionally", "half", "half as much", "minimally",
         "just a bit", "only a bit", "ever so slightly", "a tiny amount", "a small amount", "a little way",
         "a bit further", "a little further", "a little farther", "a bit farther", "not much", "not too much",
-        "a hint", "a shade", "a skosh", "not too far", "not too much", "not very far",
+        "a hint", "a shade", "a skosh", "not too far", "not too much", "not very far", "small", "a small",
     )},
     **{w: LARGE for w in (
         "much", "way", "a lot", "far", "lots", "a great deal", "a good deal", "a ton", "tons", "loads",
