@@ -416,7 +416,7 @@ class Engine:
             check_alive(alive)
             out.recording = recording_name(self.recorder.describe(
                 domain=s.domain, before=pair[0], after=pair[1], point_before=points[0],
-                point_after=points[1], text=out.feedback.text, distributions=distributions,
+                point_after=points[1], text=f"{out.feedback.text} (measured: {out.sized_text})", distributions=distributions,
                 confidence=confidence))
         return out
 
@@ -509,7 +509,8 @@ class Engine:
                 check_alive(alive)
                 out.recording = recording_name(self.recorder.describe(
                     domain=s.domain, before=b[i], after=a[i], point_before=points[i], point_after=points[n + i],
-                    text=out.feedback.text, distributions=distributions, confidence=confidence))
+                    text=f"{out.feedback.text} (measured: {out.sized_text})", distributions=distributions,
+                    confidence=confidence))
             outs.append(out)
         return outs
 
@@ -628,11 +629,17 @@ class Engine:
         return out
 
     def _record_adjust(self, s: Served, tau: np.ndarray, out: Adjusted) -> str:
-        v, fb = out.verification, out.feedback
+        v, fb, r = out.verification, out.feedback, out.realization
+        text, summary = fb.text, "" if v is None else v.summary
+        if r is not None:  # a sized ask: draw and say what was asked, and how the loop met it
+            d = s.domain
+            text = f"{render(Ask(*(r.asked * d.display_scale).tolist(), sized=True), d.display_unit, whole=d.sized_moves)}"
+            summary = f"{r.summary}; {summary}" if summary else r.summary
         return recording_name(self.recorder.adjust(
             domain=s.domain, original=tau, adjusted=out.trajectory, realized=None if v is None else v.realized,
             point_before=out.point_before, point_after=out.point_after, feedback_vector=fb.vector,
-            feedback_text=fb.text, words=fb.words, summary="" if v is None else v.summary))
+            feedback_text=text, words=fb.words, summary=summary,
+            asked=None if r is None else r.asked))
 
     def _record_extrapolate(self, s: Served, tau: np.ndarray, out: Extrapolated) -> str:
         fb = out.feedback

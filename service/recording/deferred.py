@@ -54,11 +54,12 @@ class DeferredRecorder:
 
     def adjust(self, *, domain: Domain | str, original: np.ndarray, adjusted: np.ndarray,
                realized: np.ndarray | None, point_before: np.ndarray, point_after: np.ndarray,
-               feedback_vector: np.ndarray, feedback_text: str, words: Sequence, summary: str) -> Path:
+               feedback_vector: np.ndarray, feedback_text: str, words: Sequence, summary: str,
+               asked: np.ndarray | None = None) -> Path:
         return self.get().adjust(domain=domain, original=original, adjusted=adjusted, realized=realized,
                                  point_before=point_before, point_after=point_after,
                                  feedback_vector=feedback_vector, feedback_text=feedback_text, words=words,
-                                 summary=summary)
+                                 summary=summary, asked=asked)
 
     def describe(self, *, domain: Domain | str, before: np.ndarray, after: np.ndarray, point_before: np.ndarray,
                  point_after: np.ndarray, text: str, distributions: dict[str, np.ndarray],

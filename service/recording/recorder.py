@@ -65,7 +65,9 @@ class Recorder:
 
     def adjust(self, *, domain: Domain | str, original: np.ndarray, adjusted: np.ndarray,
                realized: np.ndarray | None, point_before: np.ndarray, point_after: np.ndarray,
-               feedback_vector: np.ndarray, feedback_text: str, words: Sequence, summary: str) -> Path:
+               feedback_vector: np.ndarray, feedback_text: str, words: Sequence, summary: str,
+               asked: np.ndarray | None = None) -> Path:
+        """``asked``: the sized change asked for (plane units), drawn instead of the label's one step."""
         d, ctx = self._domain(domain)
         original, adjusted = _trajectory(d, original, "original"), _trajectory(d, adjusted, "adjusted")
         realized = None if realized is None else _trajectory(d, realized, "realized")
@@ -77,7 +79,7 @@ class Recorder:
             if realized is not None:
                 scene.log_path(rec, d, "realized", realized)
             start = d.final_position(original)
-            asked = scene.requested_change(d, words)
+            asked = scene.requested_change(d, words) if asked is None else np.asarray(asked, np.float64)
             scene.log_plane_arrow(rec, "feedback", start, asked)
             scene.log_legend(rec, d, _legend(("original", "original"), ("adjusted (decoded)", "adjusted"),
                                              *([("realized (executed)", "realized")] if realized is not None else []),
