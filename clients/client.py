@@ -3,6 +3,8 @@
     with NudgeClient("127.0.0.1:50051") as c:
         r = c.adjust(trajectory, "reach higher", verify=True)
         r.trajectory, r.words, r.verification.passed
+        r = c.adjust(trajectory, ask=(-2.0, 0.0), verify=True)   # 2 cm left, met in execution
+        r.reading.ask, r.realization.met
 
 Every call has a deadline (``timeout`` seconds). A call that fails with UNAVAILABLE (no server yet, a
 restart) or CANCELLED (this client never cancels its own calls: a server that shuts down drops the calls it
@@ -165,13 +167,20 @@ class NudgeClient:
         """A feedback text -> its vector E_l(f) and the words it parsed to."""
         return self._call("Encode", self._stub.Encode, pb.EncodeRequest(domain=domain, feedback=text), R.encode_of)
 
-    def adjust(self, trajectory, feedback: str, *, domain: str = "reacher", verify: bool = False,
-               record: bool = False, decoding: str = "anchored") -> R.AdjustResult:
+    def adjust(self, trajectory, feedback: str | None = None, *, ask: R.Ask | tuple[float, float] | None = None,
+               strict: bool = False, domain: str = "reacher", verify: bool = False, record: bool = False,
+               decoding: str = "anchored") -> R.AdjustResult:
         """``trajectory`` changed as ``feedback`` says: anchored at its first state (``decoding="plain"``: the
         paper's D_tau(E_tau(tau) + E_l(f))); ``verify`` executes it from that state (MuJoCo / the grid),
-        ``record`` writes a .rrd."""
-        req = pb.AdjustRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"),
-                               feedback=feedback, verify=verify, record=record, decoding=_decoding(decoding))
+        ``record`` writes a .rrd.
+
+        ``ask`` instead of text (never both): an :class:`~clients.results.Ask`, or ``(dx, dy)`` meaning the
+        sized ask for that change in the domain's display unit (reacher cm, nav2d whole cells), which the
+        server meets in execution within tolerance (the answer's ``realization``). ``strict``: the server
+        refuses text it did not read exactly (its grammar's or rules' own words) nor with confidence >= 0.9."""
+        req = pb.AdjustRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"), verify=verify,
+                               record=record, decoding=_decoding(decoding), strict=strict,
+                               **_text_or_ask(feedback, ask))
         return self._call("Adjust", self._stub.Adjust, req, R.adjust_of, side_effect=record)
 
     def describe(self, before, after, *, domain: str = "reacher", record: bool = False) -> R.DescribeResult:
@@ -180,15 +189,18 @@ class NudgeClient:
                                  after=self._tensor(after, "after"), record=record)
         return self._call("Describe", self._stub.Describe, req, R.describe_of, side_effect=record)
 
-    def extrapolate(self, trajectory, feedback: str, *, lambdas: Sequence[float] | None = None,
-                    range: tuple[float, float, int] | None = None, domain: str = "reacher",
-                    verify: bool = False, record: bool = False, decoding: str = "anchored") -> R.ExtrapolateResult:
+    def extrapolate(self, trajectory, feedback: str | None = None, *, lambdas: Sequence[float] | None = None,
+                    range: tuple[float, float, int] | None = None, ask: R.Ask | tuple[float, float] | None = None,
+                    strict: bool = False, domain: str = "reacher", verify: bool = False, record: bool = False,
+                    decoding: str = "anchored") -> R.ExtrapolateResult:
         """The feedback applied lambda times for each lambda (a list, or ``range=(start, stop, count)``),
-        decoded as in :meth:`adjust`."""
+        decoded as in :meth:`adjust`. ``ask`` and ``strict`` as in :meth:`adjust`: each lambda asks for lambda
+        times the ask (a verified step of a sized ask is judged against that)."""
         if (lambdas is None) == (range is None):
             raise ValueError("pass exactly one of lambdas=[...] or range=(start, stop, count)")
-        req = pb.ExtrapolateRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"),
-                                    feedback=feedback, verify=verify, record=record, decoding=_decoding(decoding))
+        req = pb.ExtrapolateRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"), verify=verify,
+                                    record=record, decoding=_decoding(decoding), strict=strict,
+                                    **_text_or_ask(feedback, ask))
         if lambdas is not None:
             req.lambdas.extend(float(v) for v in lambdas)
         else:
@@ -316,6 +328,30 @@ def _decoding(name: str) -> int:
         return DECODINGS[name]
     except KeyError:
         raise ValueError(f"decoding {name!r}; expected one of {sorted(DECODINGS)}") from None
+
+
+def _text_or_ask(feedback: str | None, ask) -> dict:
+    """A single call's feedback fields: the text, or the structured ask instead (exactly one of them)."""
+    if ask is None:
+        if feedback is None:
+            raise ValueError("pass feedback text (e.g. \"reach higher\") or ask=(dx, dy), a change in the "
+                             "domain's display unit")
+        return {"feedback": feedback}
+    if feedback:
+        raise ValueError(f"pass feedback text or ask=, not both: got {feedback!r} and {ask!r}")
+    return {"ask": ask_message(ask)}
+
+
+def ask_message(ask) -> pb.Ask:
+    """An :class:`~clients.results.Ask`, or ``(dx, dy)`` (the sized ask for that change) -> the wire's Ask."""
+    if not isinstance(ask, R.Ask):
+        try:
+            dx, dy = ask
+            ask = R.Ask.change(float(dx), float(dy))
+        except (TypeError, ValueError):
+            raise ValueError(f"ask is {ask!r}; expected an Ask or (dx, dy), numbers in the domain's display "
+                             "unit") from None
+    return pb.Ask(dx=float(ask.dx), dy=float(ask.dy), sized=bool(ask.sized), steps=float(ask.steps))
 
 
 def _feedback(feedback: str | Sequence[str]) -> dict:
