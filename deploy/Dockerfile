@@ -40,7 +40,7 @@ WORKDIR /tmp
 USER 10001:10001
 EXPOSE 50051 9090
 VOLUME ["/recordings"]
-HEALTHCHECK --interval=10s --timeout=3s --start-period=20s --retries=3 CMD ["python", "-m", "service.healthcheck"]
+HEALTHCHECK --interval=10s --timeout=3s --start-period=20s --retries=3 CMD ["python", "-m", "service.ops.healthcheck"]
 ENTRYPOINT ["python", "-m", "service"]
 
 FROM runtime AS with-models

@@ -1,8 +1,8 @@
 """``python -m service``: serve the exported models over gRPC (see service/config.py for every option).
 
 Every flag can also come from the environment as ``NUDGE_<FLAG>`` (``--max-batch`` -> ``NUDGE_MAX_BATCH``;
-:mod:`service.envflags`); a flag on the command line wins. ``--workers N`` above 1 runs N worker processes
-on the one port under a supervisor (:mod:`service.workers`).
+:mod:`service.ops.envflags`); a flag on the command line wins. ``--workers N`` above 1 runs N worker processes
+on the one port under a supervisor (:mod:`service.ops.workers`).
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from pathlib import Path
 
 from nudge.errors import NudgeError
 from service.config import ServerConfig
-from service.envflags import apply_env, unknown
-from service.memory import fix_malloc_thresholds
+from service.ops.envflags import apply_env, unknown
+from service.ops.memory import fix_malloc_thresholds
 
 TOKEN_ENV = "NUDGE_TOKEN"
 """Environment variable holding the bearer token (instead of --token-file)."""
@@ -89,8 +89,8 @@ def parser() -> argparse.ArgumentParser:
 def parse_args(argv=None) -> ServerConfig:
     p = parser()
     apply_env(p)
-    from service.affinity import WORKER_INDEX_ENV
-    from service.workers import SUPERVISOR_ENV
+    from service.ops.placement import WORKER_INDEX_ENV
+    from service.ops.workers import SUPERVISOR_ENV
 
     # NUDGE_TARGET is the CLI's; a shell that sets it for the CLI also starts servers
     for name in unknown(p, others=(TOKEN_ENV, SUPERVISOR_ENV, WORKER_INDEX_ENV, "NUDGE_TARGET")):
@@ -107,10 +107,10 @@ def parse_args(argv=None) -> ServerConfig:
 
 
 def pin_cpu(config: ServerConfig) -> int | None:
-    """With --pin-cpus, a serving process (not a supervisor) stays on its CPU (service.affinity)."""
+    """With --pin-cpus, a serving process (not a supervisor) stays on its CPU (service.ops.placement)."""
     if not config.pin_cpus or config.workers > 1:
         return None
-    from service.affinity import pin_this_process
+    from service.ops.placement import pin_this_process
 
     return pin_this_process()
 
@@ -127,7 +127,7 @@ def read_token(path: Path | None, env: str) -> str:
 
 def main(argv=None) -> int:
     config = parse_args(argv)
-    from service import logs
+    from service.ops import logs
 
     # before the first thread starts (the log writer's): every thread inherits the pin
     cpu = pin_cpu(config)
@@ -136,11 +136,11 @@ def main(argv=None) -> int:
         logging.getLogger("service").info("pinned to CPU %d (--pin-cpus)", cpu)
     try:
         if config.reuse_port:  # a supervisor's worker
-            from service.workers import die_with_supervisor
+            from service.ops.workers import die_with_supervisor
 
             die_with_supervisor()
         if config.workers > 1:
-            from service.workers import Supervisor
+            from service.ops.workers import Supervisor
 
             return Supervisor(config, sys.argv[1:] if argv is None else list(argv)).run()
         return serve(config)
@@ -175,7 +175,7 @@ def serve(config: ServerConfig) -> int:
         # Python cannot stop a thread: a handler inside one long simulation step would hold the exit (the
         # pool's threads are joined at interpreter exit). Its call was already answered UNAVAILABLE and its
         # recording, if any, is a temporary file that the next start removes.
-        from service import logs
+        from service.ops import logs
 
         logs.stop()  # the queue's lines, written before the exit skips every finaliser
         sys.stdout.flush()

@@ -1,7 +1,7 @@
 """The server's configuration: one dataclass, every field documented and checked.
 
 Every field is a flag of ``python -m service`` (:mod:`service.__main__`) and, through
-:func:`service.envflags.apply_env`, also readable from the environment as ``NUDGE_<FLAG_IN_UPPER_SNAKE>``
+:func:`service.ops.envflags.apply_env`, also readable from the environment as ``NUDGE_<FLAG_IN_UPPER_SNAKE>``
 (``--max-connection-age-s`` -> ``NUDGE_MAX_CONNECTION_AGE_S``): containers configure it either way.
 """
 
@@ -62,7 +62,7 @@ class ServerConfig:
     # beyond it wait for a thread (up to their deadline)
     threads: int = max(2, os.cpu_count() or 1)
     # worker processes serving the one port (SO_REUSEPORT), each with its own models and simulator; more
-    # than 1 starts a supervisor (service.workers). Default: the cores available to this process
+    # than 1 starts a supervisor (service.ops.workers). Default: the cores available to this process
     workers: int = available_cores()
     # largest request or response accepted; bigger ones fail with RESOURCE_EXHAUSTED
     max_message_bytes: int = 4 * 1024 * 1024
@@ -95,7 +95,7 @@ class ServerConfig:
     # seconds after which the server asks a client connection to go away (GOAWAY), so that long-lived
     # clients re-resolve and spread over new replicas; 0 = never
     max_connection_age_s: float = 300.0
-    # keep each worker process on one CPU of those this process may use (service.affinity says when that
+    # keep each worker process on one CPU of those this process may use (service.ops.placement says when that
     # helps and when not); off by default
     pin_cpus: bool = False
     # share the port with sibling processes (SO_REUSEPORT); set by the supervisor for its workers only, so that

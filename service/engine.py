@@ -185,7 +185,7 @@ class Limits:
 
 
 class Observer(Protocol):
-    """Told of each verification's outcome (service.metrics counts the pass rate)."""
+    """Told of each verification's outcome (service.ops.metrics counts the pass rate)."""
 
     def verified(self, domain: str, passed: bool) -> None: ...
 

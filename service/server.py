@@ -3,7 +3,7 @@ shutdown.
 
 It is a grpc.aio server on an event loop of its own thread: every handler runs on that loop
 (:mod:`service.transport.pipeline`), light calls to the end, heavy ones handed to the compute pool
-(:mod:`service.limits`). Measured against grpc's thread-pool server (one more thread hop per call and a
+(:mod:`service.ops.admission`). Measured against grpc's thread-pool server (one more thread hop per call and a
 pool of threads taking turns with the GIL): see docs/scale.md. The class's own methods are synchronous and
 may be called from any other thread.
 
@@ -29,11 +29,12 @@ from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from nudge.errors import NudgeError
 from nudge.v1 import nudge_pb2, nudge_pb2_grpc
-from service import auth, limits, metrics, models, text_encoder
+from service import models, text_encoder
 from service.config import ServerConfig
 from service.engine import Engine, Limits
+from service.ops import admission, auth, metrics
+from service.ops.retention import Retention, RetentionPolicy, clean_leftovers
 from service.recording.deferred import DeferredRecorder
-from service.retention import Retention, RetentionPolicy, clean_leftovers
 from service.transport import reflection_v1
 from service.transport.call_log import CallLog
 from service.transport.pipeline import Pipeline, Registry
@@ -110,7 +111,7 @@ class StartError(NudgeError):
 class Server:
     def __init__(self, config: ServerConfig):
         self.config = config.validate()
-        self.admission = limits.Admission(config.max_concurrent_rpcs, config.threads)
+        self.admission = admission.Admission(config.max_concurrent_rpcs, config.threads)
         self.servicer = NudgeServicer(config.max_message_bytes, self.admission.stopping, config.max_batch,
                                        recordings=config.recordings)
         self.recorder: DeferredRecorder | None = None

@@ -268,7 +268,7 @@ def sigterm(artifacts: Path, graces=(0.0, 0.5, 2.0), in_flight: int = 8, server_
 def sigkill(artifacts: Path, rounds: int = 3, in_flight: int = 4, server_args=()) -> dict:
     """Per round: clients make recorded calls, SIGKILL lands 0.2-1.0 s after the first file; then every .rrd under a final
     name is checked, and a restart on the same directory reports what it cleaned."""
-    from service.retention import is_complete  # here: the other scenarios also run against older trees
+    from service.ops.retention import is_complete  # here: the other scenarios also run against older trees
 
     out = []
     rng = random.Random(0)
@@ -308,7 +308,7 @@ def sigkill(artifacts: Path, rounds: int = 3, in_flight: int = 4, server_args=()
             again = ServerProcess(artifacts, rec)
             try:
                 again.start()
-                again.stop()  # its log lines are queued (service.logs): all written once it has exited
+                again.stop()  # its log lines are queued (service.ops.logs): all written once it has exited
                 log = again.output
             finally:
                 again.close()

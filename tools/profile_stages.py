@@ -29,7 +29,7 @@ from nudge.domains import get_domain
 from nudge.v1 import nudge_pb2 as pb
 from service import models
 from service.engine import Engine
-from service.memory import MMAP_THRESHOLD_BYTES, fix_malloc_thresholds
+from service.ops.memory import MMAP_THRESHOLD_BYTES, fix_malloc_thresholds
 from service.transport import messages
 from service.transport.servicer import NudgeServicer
 from service.verify import verify
@@ -44,7 +44,7 @@ class StagesConfig:
     calls: int = 20000
     # the reacher feedback of every Adjust
     feedback: str = "reach higher"
-    # glibc's mmap threshold, fixed as the server fixes it at start (service.memory); 0 = glibc's default
+    # glibc's mmap threshold, fixed as the server fixes it at start (service.ops.memory); 0 = glibc's default
     mmap_threshold: int = MMAP_THRESHOLD_BYTES
 
     def validate(self) -> "StagesConfig":

@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 from nudge.domains import Domain
+from service.ops.retention import RetentionPolicy
 from service.recording.context import EmbeddingContext
-from service.retention import RetentionPolicy
 
 if TYPE_CHECKING:
     from service.recording.recorder import Recorder

@@ -4,7 +4,7 @@ The server makes one :class:`Recorder` with its recordings directory and the per
 :class:`EmbeddingContext`; each call method writes a complete file (footer included, ``rerun rrd
 verify`` passes) and returns its path. Names are chosen here (``adjust-reacher-20261212T231501-000042.rrd``).
 A file is written under a temporary name (``.NAME.partial``, made with an exclusive create) and linked
-to its final name only once it is complete and verified (:func:`service.retention.is_complete`), after
+to its final name only once it is complete and verified (:func:`service.ops.retention.is_complete`), after
 retention made room for it: a crash leaves no incomplete file under a final name, and concurrent calls and
 servers sharing a directory never collide (the link fails on a taken name). Thread-safe: files are written one at a time, and any number of them leaves threads and
 memory flat (``service.recording.streams`` says how, ``python -m tools.recording_soak`` measures it).
@@ -29,11 +29,11 @@ import numpy as np
 from nudge.domains import Domain, get_domain
 from nudge.errors import InvalidInput, UnknownDomain
 
+from service.ops.retention import PARTIAL_SUFFIX, RecordingsFull, RetentionPolicy, check_free, is_complete
 from service.recording import scene, streams
 from service.recording.blueprint import application_id, blueprint
 from service.recording.context import EmbeddingContext
 from service.recording.errors import RecorderClosed, RecordingCutOff
-from service.retention import PARTIAL_SUFFIX, RecordingsFull, RetentionPolicy, check_free, is_complete
 
 TURN_POLL_S = 0.05
 """How often a call waiting for its turn to write asks whether the shutdown grace is over."""

@@ -1,7 +1,7 @@
 """One log line per call: method, domain, status code and handler latency (``service.transport.pipeline``
 tells it of every finished unary call).
 
-The domain is the client's text: it is written quoted and cut (:func:`service.logs.quoted`), so that no
+The domain is the client's text: it is written quoted and cut (:func:`service.ops.logs.quoted`), so that no
 request can forge a log line or grow the log by more than a line. Health checks are logged at DEBUG:
 an orchestrator probes every few seconds."""
 
@@ -11,7 +11,7 @@ import logging
 
 import grpc
 
-from service.logs import later, quoted
+from service.ops.logs import later, quoted
 
 PROBES = "/grpc.health.v1."
 

@@ -4,7 +4,7 @@ start. The server (grpc.aio) runs every handler on its one event loop; no interc
 A Nudge unary call, in order:
 
 1. the bearer token (when the server has one): UNAUTHENTICATED without it;
-2. admission (:class:`service.limits.Admission`): UNAVAILABLE while shutting down, RESOURCE_EXHAUSTED at
+2. admission (:class:`service.ops.admission.Admission`): UNAVAILABLE while shutting down, RESOURCE_EXHAUSTED at
    the limit;
 3. request bytes that did not parse (:mod:`service.transport.undecodable`): INVALID_ARGUMENT;
 4. the servicer's method, on the loop when light, on the compute pool when heavy
@@ -26,8 +26,8 @@ from collections.abc import Callable
 
 import grpc
 
-from service.auth import UNAUTHENTICATED, TokenCheck
-from service.limits import EXEMPT_PREFIXES, WATCH, Admission, Refusal
+from service.ops.admission import EXEMPT_PREFIXES, WATCH, Admission, Refusal
+from service.ops.auth import UNAUTHENTICATED, TokenCheck
 from service.transport import status
 from service.transport.undecodable import Undecodable, tolerant
 

@@ -15,9 +15,9 @@ import grpc
 
 from nudge.errors import ArtifactError, InvalidInput, NotFound, NudgeError, TooLarge, UnknownDomain, UnknownWord
 from service.engine import CallEnded, NotReady
-from service.limits import NoThread
+from service.ops.admission import NoThread
+from service.ops.retention import RecordingsFull
 from service.recording.errors import RecorderClosed, RecordingCutOff
-from service.retention import RecordingsFull
 
 log = logging.getLogger("service")
 

@@ -13,8 +13,8 @@ import pytest
 import yaml
 
 from service.__main__ import parser
-from service.envflags import env_name
-from service.healthcheck import main as healthcheck
+from service.ops.envflags import env_name
+from service.ops.healthcheck import main as healthcheck
 from tools.server_process import free_port
 
 REPO = Path(__file__).resolve().parents[2]
@@ -47,7 +47,7 @@ def test_grace_probes_and_ports_agree():
     pod = docs["Deployment"]["spec"]["template"]["spec"]
     (c,) = pod["containers"]
     pre_stop = c["lifecycle"]["preStop"]["sleep"]["seconds"]
-    # the supervisor kills a worker grace + 5 s after forwarding SIGTERM (service.workers)
+    # the supervisor kills a worker grace + 5 s after forwarding SIGTERM (service.ops.workers)
     assert pod["terminationGracePeriodSeconds"] >= pre_stop + float(flags["NUDGE_GRACE"]) + 5
     port = int(flags["NUDGE_PORT"])
     for probe in ("startupProbe", "readinessProbe", "livenessProbe"):
@@ -70,7 +70,7 @@ def test_dockerfile_is_hadolint_clean():
 def test_dockerfile_serves_without_torch_as_a_non_root_user():
     text = DOCKERFILE.read_text()
     assert '".[serve]"' in text and "USER 10001:10001" in text
-    assert 'HEALTHCHECK' in text and '"service.healthcheck"' in text
+    assert 'HEALTHCHECK' in text and '"service.ops.healthcheck"' in text
     serve = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["optional-dependencies"]["serve"]
     assert not any(d.startswith("torch") for d in serve) and any(d.startswith("prometheus-client==") for d in serve)
 

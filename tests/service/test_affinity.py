@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from service.affinity import cpu_for
+from service.ops.placement import cpu_for
 from tests.service.test_workers import worker_pids
 from tools.server_process import ServerProcess
 

@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from service.__main__ import parse_args, parser
-from service.envflags import apply_env, env_name
+from service.ops.envflags import apply_env, env_name
 
 
 def test_names_are_upper_snake():
@@ -47,7 +47,7 @@ def test_bad_values_name_the_variable(name, value, needle):
 
 
 def test_a_misspelled_variable_is_named_not_silently_ignored():
-    from service.envflags import unknown
+    from service.ops.envflags import unknown
 
     env = {"NUDGE_MAX_BACTH": "8", "NUDGE_MAX_BATCH": "8", "NUDGE_TOKEN": "t", "HOME": "/root"}
     assert unknown(parser(), env, others=("NUDGE_TOKEN",)) == ["NUDGE_MAX_BACTH"]

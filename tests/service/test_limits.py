@@ -85,7 +85,7 @@ def test_a_streaming_call_counts_while_it_streams():
     ended, its place is free again."""
     import asyncio
 
-    from service.limits import Admission
+    from service.ops.admission import Admission
     from service.transport.pipeline import Pipeline
 
     class Aborted(Exception):

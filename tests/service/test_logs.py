@@ -6,7 +6,7 @@ import io
 import logging
 import threading
 
-from service import logs
+from service.ops import logs
 
 
 def test_records_from_many_threads_arrive_formatted_and_in_order_per_thread():

@@ -1,10 +1,10 @@
-"""The server fixes glibc's mmap and trim thresholds at start (service/memory.py says why and what it measured)."""
+"""The server fixes glibc's mmap and trim thresholds at start (service/ops/memory.py says why and what it measured)."""
 
 import platform
 
 import pytest
 
-from service.memory import fix_malloc_thresholds
+from service.ops.memory import fix_malloc_thresholds
 
 
 @pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="mallopt is glibc's")

@@ -12,8 +12,8 @@ import pytest
 
 from nudge.errors import InvalidInput
 from nudge.v1 import nudge_pb2 as pb
-from service.auth import TokenCheck
-from service.limits import Admission
+from service.ops.admission import Admission
+from service.ops.auth import TokenCheck
 from service.transport.pipeline import Pipeline
 from service.transport.servicer import LIGHT_BATCH, is_heavy
 

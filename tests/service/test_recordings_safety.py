@@ -15,9 +15,9 @@ import pytest
 
 from nudge.domains import get_domain
 from nudge.v1 import nudge_pb2 as pb
-from service import retention
+from service.ops import retention
+from service.ops.retention import Retention, RetentionPolicy, clean_leftovers, is_complete
 from service.recording.recorder import Recorder
-from service.retention import Retention, RetentionPolicy, clean_leftovers, is_complete
 from tests.support.in_process import serving
 from tests.support.rpc import TIMEOUT, example, rpc_error, stub, tensor
 from tools.server_process import ServerProcess
@@ -127,7 +127,7 @@ def test_sigkill_during_writes_leaves_no_incomplete_file_and_the_restart_reports
     again = ServerProcess(artifacts, recordings)
     try:
         again.start()
-        again.stop()  # log lines are queued (service.logs): every one is written once it has exited
+        again.stop()  # log lines are queued (service.ops.logs): every one is written once it has exited
         log = again.output
     finally:
         again.close()

@@ -246,7 +246,7 @@ def test_one_log_line_per_call(server):
     with pytest.raises(grpc.RpcError):
         stub(server).Adjust(pb.AdjustRequest(domain="nav2d", trajectory=tensor(example("nav2d")), feedback="fly"),
                             timeout=TIMEOUT)
-    # the log is written by a thread of its own (service/logs.py), a few tens of ms later
+    # the log is written by a thread of its own (service/ops/logs.py), a few tens of ms later
     deadline = time.monotonic() + 10
     while "Adjust domain=nav2d code=INVALID_ARGUMENT" not in server.output and time.monotonic() < deadline:
         time.sleep(0.01)

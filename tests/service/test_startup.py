@@ -21,7 +21,7 @@ from grpc_health.v1 import health_pb2, health_pb2_grpc
 from nudge import manifest as mf
 from nudge.v1 import nudge_pb2 as pb
 from service.__main__ import main as service_main
-from service import limits
+from service.ops import admission
 from tests.support.rpc import REPO, TIMEOUT, example, stub, tensor
 from tools.server_process import free_port
 
@@ -224,7 +224,7 @@ def test_sigterm_lets_calls_in_flight_finish_and_health_goes_not_serving(artifac
             except grpc.RpcError as e:
                 code = e.code().name
                 # refused before it started (it reached the server after SIGTERM): never ran, safe to retry
-                if e.code() == grpc.StatusCode.UNAVAILABLE and e.details() == limits.NOT_STARTED:
+                if e.code() == grpc.StatusCode.UNAVAILABLE and e.details() == admission.NOT_STARTED:
                     code = "NOT_STARTED"
             results.append((t0, time.monotonic(), code))
             if code != "OK":

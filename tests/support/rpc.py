@@ -52,7 +52,7 @@ def rpc_error(call, request) -> grpc.RpcError:
 
 def settled_output(server) -> str:
     """The server's output once every call made so far has its log line: the log is written by a thread of
-    its own (service/logs.py), so a test that checks what the log does NOT say first makes a marker call (an
+    its own (service/ops/logs.py), so a test that checks what the log does NOT say first makes a marker call (an
     unknown domain, answered with an error the log names) and waits for its line, which comes after all
     earlier ones."""
     import time

@@ -21,7 +21,7 @@ from __future__ import annotations
 import os
 
 WORKER_INDEX_ENV = "NUDGE_WORKER_INDEX"
-"""Set by the supervisor (service.workers) for each worker it starts: 0, 1, ..."""
+"""Set by the supervisor (service.ops.workers) for each worker it starts: 0, 1, ..."""
 
 
 def cpu_for(index: int, allowed: set[int]) -> int:

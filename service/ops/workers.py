@@ -18,7 +18,7 @@ Semantics:
   still alive ``grace + 5`` s later is killed. Exit status 0. A supervisor that is killed outright takes its
   workers with it (Linux: each gets SIGTERM when its parent dies).
 * metrics: with ``--metrics-port``, workers write to a shared directory and the supervisor serves the sum
-  (:mod:`service.metrics`).
+  (:mod:`service.ops.metrics`).
 """
 
 from __future__ import annotations
@@ -37,8 +37,8 @@ import time
 from collections import deque
 from pathlib import Path
 
-from service.affinity import WORKER_INDEX_ENV
 from service.config import ServerConfig
+from service.ops.placement import WORKER_INDEX_ENV
 
 log = logging.getLogger("service.workers")
 
@@ -145,7 +145,7 @@ class Supervisor:
             if not self._wait_started():
                 return 1
             if c.metrics_port:
-                from service import metrics
+                from service.ops import metrics
 
                 http = metrics.serve_workers(c, self.metrics_dir)
             print(f"serving on {c.host}:{port} ({c.workers} workers)", flush=True)

@@ -1,4 +1,4 @@
-"""``python -m service.healthcheck [HOST:PORT]``: exit 0 when the server answers grpc.health.v1 SERVING.
+"""``python -m service.ops.healthcheck [HOST:PORT]``: exit 0 when the server answers grpc.health.v1 SERVING.
 
 The container's HEALTHCHECK (the image holds no grpc_health_probe binary). Default target:
 127.0.0.1:$NUDGE_PORT (50051).
