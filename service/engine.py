@@ -5,6 +5,11 @@ optional verification (``service.verify``) and recording (``service.recording``)
 The transport resolves a request's domain once (:meth:`Engine.served_for`) and hands the :class:`Served`
 to every call; each call checks its trajectories once, against the domain's layout.
 
+This module reads top to bottom: the limits, the results, :class:`Served` (one domain's model and what is
+precomputed for it), then :class:`Engine` with the four calls on one item each and what they share. The
+batched paths (``adjust_batch`` and its siblings, one graph call per network for the whole batch) are
+:class:`service.batches.BatchCalls`, which the engine mixes in.
+
 Adjust and Extrapolate answer with anchored decoding by default (:mod:`nudge.anchoring`): the returned
 trajectories start at the request's first state, so verification executes them from where the caller's
 robot is. Every trajectory a call reads gets a :class:`nudge.familiarity.Familiarity`.
@@ -34,6 +39,7 @@ from nudge.anchoring import anchor
 from nudge.domains import DEFAULT_DOMAIN, Domain, get_domain
 from nudge.errors import InvalidInput, NudgeError, UnknownDomain
 from nudge.vocab import Label
+from service.batches import BatchCalls
 from service.reader import Reader, Reading
 
 if TYPE_CHECKING:  # the engine takes loaded models and a recorder; it needs neither onnxruntime nor rerun
@@ -250,12 +256,17 @@ class Served:
         return fam.score(self.model.familiarity, trajectories, reconstructed, points,
                          self.domain.consistency(trajectories))
 
+    @staticmethod
+    def check_decoding(decoding: str) -> None:
+        """A call's decoding is one of :data:`DECODINGS`."""
+        if decoding not in DECODINGS:
+            raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
+
     def decode(self, tau: np.ndarray, before: np.ndarray, points: np.ndarray, decoding: str
                ) -> tuple[np.ndarray, fam.Familiarity]:
         """tau (T, S), its point (1, D), target points (n, D) -> the n decoded behaviours (n, T, S) and tau's
         familiarity; one decoder call for D_tau(z) and every target point."""
-        if decoding not in DECODINGS:
-            raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
+        self.check_decoding(decoding)
         decoded = self.model.trajectory_decoder(np.concatenate([before, points]).astype(np.float32))  # (1+n, T, S)
         familiarity = self.familiarity(tau[None], decoded[:1], before)[0]
         if decoding == "plain":
@@ -263,7 +274,12 @@ class Served:
         return anchor(self.domain.layout, tau, decoded[0], decoded[1:]), familiarity
 
 
-class Engine:
+class Engine(BatchCalls):
+    """The four calls, each on one item (its batched paths: :class:`service.batches.BatchCalls`)."""
+
+    # what the batched paths answer with (service.batches imports nothing from this module)
+    Adjusted, Described, Extrapolated = Adjusted, Described, Extrapolated
+
     def __init__(self, models: dict[str, DomainModel], *, verify: Verify | None = None,
                  recorder: DeferredRecorder | None = None, record_all: bool = False, allow_recording: bool = True,
                  limits: Limits = Limits(), observer: Observer | None = None,
@@ -309,21 +325,6 @@ class Engine:
     def encode_feedback(self, s: Served, text: str) -> Feedback:
         return self.feedback(s, text)
 
-    def feedback(self, s: Served, text: str) -> Feedback:
-        """The parsed text, length-checked first: nothing longer reaches the parser or the cache."""
-        limit = self.limits.max_feedback_chars
-        if len(text) > limit:
-            raise InvalidInput(f"feedback text has {len(text)} characters; at most {limit} (this server's "
-                               f"--max-feedback-chars), e.g. {s.domain.examples[0]!r}")
-        return s.feedback(text)
-
-    def feedbacks(self, s: Served, texts: list[str], n: int) -> list[Feedback]:
-        """A batch's feedback: one text for all ``n`` items, or one per item (each length-checked)."""
-        if len(texts) not in (1, n):
-            raise InvalidInput(f"{len(texts)} feedback texts for a batch of {n}; expected one for all or {n}")
-        parsed = [self.feedback(s, t) for t in texts]
-        return parsed * n if len(parsed) == 1 else parsed
-
     def adjust(self, s: Served, trajectory: np.ndarray, text: str, *, decoding: str = "anchored",
                verify: bool = False, record: bool = False, alive: Alive | None = None) -> Adjusted:
         tau = s.trajectory(trajectory)
@@ -335,8 +336,7 @@ class Engine:
         if verify:
             check_alive(alive)
             out.verification = self._verify(s, tau, out.trajectory, fb.label, fb.lam)
-        if self._recording(record):
-            check_alive(alive)
+        if self._recording(record, alive):
             out.recording = self._record_adjust(s, tau, out)
         return out
 
@@ -352,12 +352,8 @@ class Engine:
         confidence = math.prod(float(probs[sl][k]) for sl, k in zip(vocab.slices, label))
         out = Described(s.domain.name, s.by_label[label], distributions, confidence, points[0], points[1],
                         *familiarity)
-        if self._recording(record):
-            check_alive(alive)
-            out.recording = recording_name(self.recorder.describe(
-                domain=s.domain, before=pair[0], after=pair[1], point_before=points[0],
-                point_after=points[1], text=out.feedback.text, distributions=distributions,
-                confidence=confidence))
+        if self._recording(record, alive):
+            out.recording = self._record_describe(s, pair[0], pair[1], out)
         return out
 
     def extrapolate(self, s: Served, trajectory: np.ndarray, text: str, *, lambdas=None, lambda_range=None,
@@ -375,115 +371,19 @@ class Engine:
             # the text's own size composes with each λ: "a bit to the left" at λ = 2 asks for 2 x 0.5
             out.verifications = self._verify_all(s, tau, trajectories, [fb.label] * len(lam),
                                                  [float(v) * fb.lam for v in lam], alive)
-        if self._recording(record):
-            check_alive(alive)
+        if self._recording(record, alive):
             out.recording = self._record_extrapolate(s, tau, out)
         return out
 
-    # --- batches: one graph call per network for the whole batch ----------------------------------
+    # --- what the single and the batched calls share ----------------------------------------------
 
-    def encode_trajectories(self, s: Served, trajectories: np.ndarray) -> tuple[np.ndarray, list[fam.Familiarity]]:
-        """(B, T, S) -> points (B, D) and each trajectory's familiarity."""
-        taus = s.trajectories(trajectories, self.limits.max_batch)
-        points = s.model.trajectory_encoder(taus)
-        return points, s.familiarity(taus, s.model.trajectory_decoder(points), points)
-
-    def encode_feedbacks(self, s: Served, texts: list[str]) -> list[Feedback]:
-        if not 1 <= len(texts) <= self.limits.max_batch:
-            raise InvalidInput(f"{len(texts)} feedback texts; expected 1 to {self.limits.max_batch} per call")
-        return [self.feedback(s, t) for t in texts]
-
-    def adjust_batch(self, s: Served, trajectories: np.ndarray, texts: list[str], *, decoding: str = "anchored",
-                     verify: bool = False, record: bool = False, alive: Alive | None = None) -> list[Adjusted]:
-        """Adjust of each (T, S) item of ``trajectories`` (B, T, S) by its feedback (``texts``: one for all or
-        one each): E_tau once on the batch, D_tau once on its 2B points."""
-        taus = s.trajectories(trajectories, self.limits.max_batch)
-        fbs = self.feedbacks(s, texts, len(taus))
-        if decoding not in DECODINGS:
-            raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
-        before = s.model.trajectory_encoder(taus)  # (B, D)
-        after = before + np.stack([fb.vector for fb in fbs])
-        decoded = s.model.trajectory_decoder(np.concatenate([before, after]).astype(np.float32))  # (2B, T, S)
-        n = len(taus)
-        recon, moved = decoded[:n], decoded[n:]
-        familiarity = s.familiarity(taus, recon, before)
-        adjusted = moved if decoding == "plain" else anchor(s.domain.layout, taus, recon, moved)
-        outs = [Adjusted(s.domain.name, fb, adjusted[i], before[i], after[i], familiarity[i], decoding)
-                for i, fb in enumerate(fbs)]
-        if verify:
-            checks = self._verify_all(s, taus, adjusted, [fb.label for fb in fbs], [fb.lam for fb in fbs], alive)
-            for out, v in zip(outs, checks):
-                out.verification = v
-        for tau, out in zip(taus, outs):
-            if self._recording(record):
-                check_alive(alive)
-                out.recording = self._record_adjust(s, tau, out)
-        return outs
-
-    def describe_batch(self, s: Served, befores: np.ndarray, afters: np.ndarray, *, record: bool = False,
-                       alive: Alive | None = None) -> list[Described]:
-        """Describe of each pair: E_tau, D_tau and D_l once each on the whole batch."""
-        b = s.trajectories(befores, self.limits.max_batch, "before")
-        a = s.trajectories(afters, self.limits.max_batch, "after")
-        if len(a) != len(b):
-            raise InvalidInput(f"before holds {len(b)} trajectories and after {len(a)}; expected as many")
-        n = len(b)
-        both = np.concatenate([b, a])  # (2B, T, S)
-        points = s.model.trajectory_encoder(both)
-        familiarity = s.familiarity(both, s.model.trajectory_decoder(points), points)
-        probs = s.model.feedback_decoder(points[n:] - points[:n])  # (B, V)
-        vocab = s.domain.vocab
-        labels = vocab.argmax(probs)
-        outs = []
-        for i in range(n):
-            label = tuple(int(k) for k in labels[i])
-            distributions = {g.name: probs[i, sl] for g, sl in zip(vocab.groups, vocab.slices)}
-            confidence = math.prod(float(probs[i, sl][k]) for sl, k in zip(vocab.slices, label))
-            out = Described(s.domain.name, s.by_label[label], distributions, confidence, points[i], points[n + i],
-                            familiarity[i], familiarity[n + i])
-            if self._recording(record):
-                check_alive(alive)
-                out.recording = recording_name(self.recorder.describe(
-                    domain=s.domain, before=b[i], after=a[i], point_before=points[i], point_after=points[n + i],
-                    text=out.feedback.text, distributions=distributions, confidence=confidence))
-            outs.append(out)
-        return outs
-
-    def extrapolate_batch(self, s: Served, trajectories: np.ndarray, texts: list[str], *, lambdas=None,
-                          lambda_range=None, decoding: str = "anchored", verify: bool = False, record: bool = False,
-                          alive: Alive | None = None) -> list[Extrapolated]:
-        """Extrapolate of each item with the same λ values: one E_tau call and one D_tau call on B(1 + n)
-        points."""
-        taus = s.trajectories(trajectories, self.limits.max_batch)
-        fbs = self.feedbacks(s, texts, len(taus))
-        lam = self.resolve_lambdas(lambdas, lambda_range)
-        if decoding not in DECODINGS:
-            raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
-        before = s.model.trajectory_encoder(taus)  # (B, D)
-        vectors = np.stack([fb.vector for fb in fbs])  # (B, D)
-        points = (before[:, None] + lam[None, :, None].astype(np.float32) * vectors[:, None]).astype(np.float32)
-        b, k = len(taus), len(lam)
-        decoded = s.model.trajectory_decoder(np.concatenate([before, points.reshape(b * k, -1)]).astype(np.float32))
-        recon, moved = decoded[:b], decoded[b:].reshape(b, k, *decoded.shape[1:])
-        familiarity = s.familiarity(taus, recon, before)
-        if decoding == "anchored":
-            moved = anchor(s.domain.layout, taus[:, None], recon[:, None], moved)
-        checks = []
-        if verify:  # every item's every λ executed together
-            checks = self._verify_all(s, np.repeat(taus, k, axis=0), moved.reshape(b * k, *moved.shape[2:]),
-                                      [fb.label for fb in fbs for _ in range(k)],
-                                      [float(v) * fb.lam for fb in fbs for v in lam], alive)
-        outs = []
-        for i, fb in enumerate(fbs):
-            out = Extrapolated(s.domain.name, fb, lam, moved[i], points[i], s.domain.final_position(moved[i]),
-                               checks[i * k:(i + 1) * k], before[i], familiarity[i], decoding)
-            if self._recording(record):
-                check_alive(alive)
-                out.recording = self._record_extrapolate(s, taus[i], out)
-            outs.append(out)
-        return outs
-
-    # --- helpers ------------------------------------------------------------------------------------
+    def feedback(self, s: Served, text: str) -> Feedback:
+        """The parsed text, length-checked first: nothing longer reaches the parser or the cache."""
+        limit = self.limits.max_feedback_chars
+        if len(text) > limit:
+            raise InvalidInput(f"feedback text has {len(text)} characters; at most {limit} (this server's "
+                               f"--max-feedback-chars), e.g. {s.domain.examples[0]!r}")
+        return s.feedback(text)
 
     def resolve_lambdas(self, lambdas, lambda_range) -> np.ndarray:
         """Exactly one of a list or a (start, stop, count) range -> the λ values, checked against limits."""
@@ -543,6 +443,12 @@ class Engine:
             point_before=out.point_before, point_after=out.point_after, feedback_vector=fb.vector,
             feedback_text=fb.text, words=fb.words, summary="" if v is None else v.summary))
 
+    def _record_describe(self, s: Served, before: np.ndarray, after: np.ndarray, out: Described) -> str:
+        return recording_name(self.recorder.describe(
+            domain=s.domain, before=before, after=after, point_before=out.point_before,
+            point_after=out.point_after, text=out.feedback.text, distributions=out.distributions,
+            confidence=out.confidence))
+
     def _record_extrapolate(self, s: Served, tau: np.ndarray, out: Extrapolated) -> str:
         fb = out.feedback
         realized = np.stack([v.realized for v in out.verifications]) if out.verifications else None
@@ -551,7 +457,9 @@ class Engine:
             points=out.points, point_before=out.point_before, feedback_vector=fb.vector, feedback_text=fb.text,
             words=fb.words))
 
-    def _recording(self, asked: bool) -> bool:
+    def _recording(self, asked: bool, alive: Alive | None) -> bool:
+        """Whether this call writes a recording (asked for, or --record-all); when it does, the call must still
+        be alive (:class:`CallEnded` otherwise)."""
         if not (asked or self.record_all):
             return False
         if not (self.allow_recording or self.record_all):
@@ -559,6 +467,7 @@ class Engine:
                              "send the call without `record`")
         if self.recorder is None:
             raise NudgeError("recording was asked for but this server has no recordings directory")
+        check_alive(alive)
         return True
 
 
