@@ -13,7 +13,7 @@ first version: grpc's thread pool queued every call without bound, 200 slow call
   goes on answering while they compute; beyond ``threads`` at once they wait for a turn, up to their
   deadline. Light calls (one trajectory, verified or not: under a millisecond) run on the loop itself, one
   after another: a thread hop costs more than their work, and health checks get their turn between them
-  (``tests/service/test_limits.py``: 500 at once). Per-thread state (allocator arenas, onnxruntime and
+  (``tests/service/ops/test_admission.py``: 500 at once). Per-thread state (allocator arenas, onnxruntime and
   numpy scratch) lives in the loop and ``threads`` threads only;
 * never counts ``grpc.health.v1`` or reflection; at most ``max_watches`` health Watch streams are open at once;
 * at shutdown (:meth:`close`) refuses new calls with UNAVAILABLE, and :meth:`wait_idle` tells (from any

@@ -1,6 +1,6 @@
 """service.transport.pipeline in process, on an event loop of the test's own: where a call runs, what it
 answers, what the finishers hear, and that admission counts an offloaded call until it returned.
-(The same paths over a real socket: test_rpcs, test_limits, test_transport_security.)"""
+(The same paths over a real socket: test_rpcs, ops/test_admission, test_transport_security.)"""
 
 from __future__ import annotations
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from service.ops.placement import cpu_for
-from tests.service.test_workers import worker_pids
+from tests.service.ops.test_workers import worker_pids
 from tools.server_process import ServerProcess
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "sched_getaffinity"), reason="no CPU affinity on this platform")
