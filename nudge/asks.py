@@ -110,3 +110,23 @@ def feedback_steps(domain) -> list:
 
 
 _STEPS: dict[str, list] = {}
+
+
+def measured(domain, before: np.ndarray, after: np.ndarray) -> tuple[Ask, str]:
+    """How the final position moved from ``before`` to ``after`` (T, S each), measured on the plane: the
+    sized ask that asks for it (display units; whole cells on a grid) and its words with the size, "reach
+    higher by about 4.8 cm" (nav2d "move 3 right and 2 up"). Under the sized rule's least tolerance
+    (:data:`nudge.judging.SIZE_TOLERANCE_MIN_DISPLAY`) it is no move."""
+    from nudge.judging import SIZE_TOLERANCE_MIN_DISPLAY
+
+    change = (domain.reference_final(after) - domain.reference_final(before)) * domain.display_scale
+    if domain.sized_moves:
+        change = np.rint(change)
+    ask = Ask(float(change[0]) + 0.0, float(change[1]) + 0.0, sized=True)
+    if domain.sized_moves:
+        return ask, domain.render(domain.label_of_displacement(change / domain.display_scale))
+    if ask.length < SIZE_TOLERANCE_MIN_DISPLAY:
+        return ask, f"stay (the {domain.plane_point} moved {ask.length:.1f} {domain.display_unit})"
+    # the words of the feedback direction the change leans on most (a 1 cm move still has a direction)
+    label = max(decompose(domain, ask), key=lambda part: part[1])[0]
+    return ask, f"{domain.render(label)} by about {ask.length:.1f} {domain.display_unit}"

@@ -5,11 +5,16 @@ optional verification (``service.verify``) and recording (``service.recording``)
 The transport resolves a request's domain once (:meth:`Engine.served_for`) and hands the :class:`Served`
 to every call; each call checks its trajectories once, against the domain's layout.
 
+This module reads top to bottom: the limits, the results, :class:`Served` (one domain's model and what is
+precomputed for it), then :class:`Engine` with the four calls on one item each and what they share. The
+batched paths (``adjust_batch`` and its siblings, one graph call per network for the whole batch) are
+:class:`service.batches.BatchCalls`, which the engine mixes in.
+
 Adjust and Extrapolate answer with anchored decoding by default (:mod:`nudge.anchoring`): the returned
 trajectories start at the request's first state, so verification executes them from where the caller's
 robot is. Every trajectory a call reads gets a :class:`nudge.familiarity.Familiarity`.
 
-Feedback text is read by :class:`nudge.text.reader.Reader` (the grammar, then the rules and the sentence
+Feedback text is read by :class:`service.reader.Reader` (the grammar, then the rules and the sentence
 encoder): a text's :class:`Feedback` carries its reading and its vector already scaled by the λ its size
 words ask for, which Adjust adds as it is and Extrapolate multiplies by each of its own λ.
 
@@ -32,21 +37,21 @@ import numpy as np
 from nudge import familiarity as fam
 from nudge.anchoring import anchor
 from nudge.domains import DEFAULT_DOMAIN, Domain, get_domain
+from nudge.asks import Ask, decompose, measured, render
 from nudge.errors import InvalidInput, NudgeError, UnknownDomain
-from nudge.asks import Ask, decompose, render
 from nudge.feedback import Move
-from nudge.judging import SIZE_TOLERANCE_MIN_DISPLAY
 from nudge.text import sizes as mag
 from nudge.text.reader import STRICT_CONFIDENCE, Reader, Reading
 from nudge.text.rules import WORDS_OF
 from nudge.vocab import Label
+from service.batches import BatchCalls
 from service.realize import LoopLimits, Realization, realize, step_sizes
 from service.verify import judge_execution
 
 if TYPE_CHECKING:  # the engine takes loaded models and a recorder; it needs neither onnxruntime nor rerun
-    from nudge.text.encoder import TextEncoder
     from service.models import DomainModel
     from service.recording.deferred import DeferredRecorder
+    from service.text_encoder import TextEncoder
     from service.verify import Verification
 
 MAX_LAMBDAS = 64
@@ -201,7 +206,7 @@ class Limits:
 
 
 class Observer(Protocol):
-    """Told of each verification's outcome (service.metrics counts the pass rate)."""
+    """Told of each verification's outcome (service.ops.metrics counts the pass rate)."""
 
     def verified(self, domain: str, passed: bool) -> None: ...
 
@@ -224,7 +229,7 @@ class Served:
             label: Feedback(label, self.domain.render(label),
                             tuple((g.name, g.words[k]) for g, k in zip(vocab.groups, label)), vectors[i])
             for i, label in enumerate(labels)}
-        # the grammar first, then the rules and the sentence encoder (nudge.text.reader)
+        # the grammar first, then the rules and the sentence encoder (service.reader)
         self.reader = Reader(self.domain, text_encoder)
         # the one cache of parsed texts (bounded; texts that fail to parse raise and are not cached)
         self.feedback = functools.lru_cache(maxsize=PARSE_CACHE)(self._parse)
@@ -288,12 +293,17 @@ class Served:
         return fam.score(self.model.familiarity, trajectories, reconstructed, points,
                          self.domain.consistency(trajectories))
 
+    @staticmethod
+    def check_decoding(decoding: str) -> None:
+        """A call's decoding is one of :data:`DECODINGS`."""
+        if decoding not in DECODINGS:
+            raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
+
     def decode(self, tau: np.ndarray, before: np.ndarray, points: np.ndarray, decoding: str
                ) -> tuple[np.ndarray, fam.Familiarity]:
         """tau (T, S), its point (1, D), target points (n, D) -> the n decoded behaviours (n, T, S) and tau's
         familiarity; one decoder call for D_tau(z) and every target point."""
-        if decoding not in DECODINGS:
-            raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
+        self.check_decoding(decoding)
         decoded = self.model.trajectory_decoder(np.concatenate([before, points]).astype(np.float32))  # (1+n, T, S)
         familiarity = self.familiarity(tau[None], decoded[:1], before)[0]
         if decoding == "plain":
@@ -301,14 +311,19 @@ class Served:
         return anchor(self.domain.layout, tau, decoded[0], decoded[1:]), familiarity
 
 
-class Engine:
+class Engine(BatchCalls):
+    """The four calls, each on one item (its batched paths: :class:`service.batches.BatchCalls`)."""
+
+    # what the batched paths answer with (service.batches imports nothing from this module)
+    Adjusted, Described, Extrapolated = Adjusted, Described, Extrapolated
+
     def __init__(self, models: dict[str, DomainModel], *, verify: Verify | None = None,
                  recorder: DeferredRecorder | None = None, record_all: bool = False, allow_recording: bool = True,
                  limits: Limits = Limits(), observer: Observer | None = None,
                  text_encoder: TextEncoder | None = None, verify_many: VerifyMany | None = None):
         if not models:
             raise ValueError("the engine needs at least one domain model")
-        # reads free text the grammar cannot (nudge.text.encoder); None: the grammar alone
+        # reads free text the grammar cannot (service.text_encoder); None: the grammar alone
         self.text_encoder = text_encoder
         self.served = {name: Served(m, text_encoder) for name, m in models.items()}
         # service.verify.verify, or None when this server does not verify
@@ -347,21 +362,6 @@ class Engine:
     def encode_feedback(self, s: Served, text: str) -> Feedback:
         return self.feedback(s, text)
 
-    def feedback(self, s: Served, text: str) -> Feedback:
-        """The parsed text, length-checked first: nothing longer reaches the parser or the cache."""
-        limit = self.limits.max_feedback_chars
-        if len(text) > limit:
-            raise InvalidInput(f"feedback text has {len(text)} characters; at most {limit} (this server's "
-                               f"--max-feedback-chars), e.g. {s.domain.examples[0]!r}")
-        return s.feedback(text)
-
-    def feedbacks(self, s: Served, texts: list[str], n: int) -> list[Feedback]:
-        """A batch's feedback: one text for all ``n`` items, or one per item (each length-checked)."""
-        if len(texts) not in (1, n):
-            raise InvalidInput(f"{len(texts)} feedback texts for a batch of {n}; expected one for all or {n}")
-        parsed = [self.feedback(s, t) for t in texts]
-        return parsed * n if len(parsed) == 1 else parsed
-
     def requested(self, s: Served, text: str, ask: Ask | None = None, *, strict: bool = False) -> Feedback:
         """A request's feedback: its text, or the structured ask it sent instead (never both). ``strict``
         refuses a text that was not read exactly (every word from the grammar's or the rules' own tables)
@@ -394,8 +394,7 @@ class Engine:
             if verify:
                 check_alive(alive)
                 out.verification = self._verify(s, tau, out.trajectory, fb.label, fb.lam)
-        if self._recording(record):
-            check_alive(alive)
+        if self._recording(record, alive):
             out.recording = self._record_adjust(s, tau, out)
         return out
 
@@ -411,13 +410,9 @@ class Engine:
         confidence = math.prod(float(probs[sl][k]) for sl, k in zip(vocab.slices, label))
         out = Described(s.domain.name, s.by_label[label], distributions, confidence, points[0], points[1],
                         *familiarity)
-        out.change, out.sized_text = measured_change(s.domain, pair[0], pair[1])
-        if self._recording(record):
-            check_alive(alive)
-            out.recording = recording_name(self.recorder.describe(
-                domain=s.domain, before=pair[0], after=pair[1], point_before=points[0],
-                point_after=points[1], text=f"{out.feedback.text} (measured: {out.sized_text})", distributions=distributions,
-                confidence=confidence))
+        out.change, out.sized_text = measured(s.domain, pair[0], pair[1])
+        if self._recording(record, alive):
+            out.recording = self._record_describe(s, pair[0], pair[1], out)
         return out
 
     def extrapolate(self, s: Served, trajectory: np.ndarray, text: str, *, lambdas=None, lambda_range=None,
@@ -438,117 +433,45 @@ class Engine:
                 float(v) * fb.ask.plane(s.domain.display_scale) for v in lam]
             out.verifications = self._verify_all(s, tau, trajectories, [fb.label] * len(lam),
                                                  [float(v) * fb.lam for v in lam], alive, asked)
-        if self._recording(record):
-            check_alive(alive)
+        if self._recording(record, alive):
             out.recording = self._record_extrapolate(s, tau, out)
         return out
 
-    # --- batches: one graph call per network for the whole batch ----------------------------------
+    # --- what the single and the batched calls share ----------------------------------------------
 
-    def encode_trajectories(self, s: Served, trajectories: np.ndarray) -> tuple[np.ndarray, list[fam.Familiarity]]:
-        """(B, T, S) -> points (B, D) and each trajectory's familiarity."""
-        taus = s.trajectories(trajectories, self.limits.max_batch)
-        points = s.model.trajectory_encoder(taus)
-        return points, s.familiarity(taus, s.model.trajectory_decoder(points), points)
+    def feedback(self, s: Served, text: str) -> Feedback:
+        """The parsed text, length-checked first: nothing longer reaches the parser or the cache."""
+        limit = self.limits.max_feedback_chars
+        if len(text) > limit:
+            raise InvalidInput(f"feedback text has {len(text)} characters; at most {limit} (this server's "
+                               f"--max-feedback-chars), e.g. {s.domain.examples[0]!r}")
+        return s.feedback(text)
 
-    def encode_feedbacks(self, s: Served, texts: list[str]) -> list[Feedback]:
-        if not 1 <= len(texts) <= self.limits.max_batch:
-            raise InvalidInput(f"{len(texts)} feedback texts; expected 1 to {self.limits.max_batch} per call")
-        return [self.feedback(s, t) for t in texts]
-
-    def adjust_batch(self, s: Served, trajectories: np.ndarray, texts: list[str], *, decoding: str = "anchored",
-                     verify: bool = False, record: bool = False, alive: Alive | None = None) -> list[Adjusted]:
-        """Adjust of each (T, S) item of ``trajectories`` (B, T, S) by its feedback (``texts``: one for all or
-        one each): E_tau once on the batch, D_tau once on its 2B points."""
-        taus = s.trajectories(trajectories, self.limits.max_batch)
-        fbs = self.feedbacks(s, texts, len(taus))
-        if decoding not in DECODINGS:
-            raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
-        before = s.model.trajectory_encoder(taus)  # (B, D)
-        after = before + np.stack([fb.vector for fb in fbs])
-        decoded = s.model.trajectory_decoder(np.concatenate([before, after]).astype(np.float32))  # (2B, T, S)
-        n = len(taus)
-        recon, moved = decoded[:n], decoded[n:]
-        familiarity = s.familiarity(taus, recon, before)
-        adjusted = moved if decoding == "plain" else anchor(s.domain.layout, taus, recon, moved)
-        outs = [Adjusted(s.domain.name, fb, adjusted[i], before[i], after[i], familiarity[i], decoding)
-                for i, fb in enumerate(fbs)]
-        if verify:
-            checks = self._verify_all(s, taus, adjusted, [fb.label for fb in fbs], [fb.lam for fb in fbs], alive)
-            for out, v in zip(outs, checks):
-                out.verification = v
-        for tau, out in zip(taus, outs):
-            if self._recording(record):
-                check_alive(alive)
-                out.recording = self._record_adjust(s, tau, out)
-        return outs
-
-    def describe_batch(self, s: Served, befores: np.ndarray, afters: np.ndarray, *, record: bool = False,
-                       alive: Alive | None = None) -> list[Described]:
-        """Describe of each pair: E_tau, D_tau and D_l once each on the whole batch."""
-        b = s.trajectories(befores, self.limits.max_batch, "before")
-        a = s.trajectories(afters, self.limits.max_batch, "after")
-        if len(a) != len(b):
-            raise InvalidInput(f"before holds {len(b)} trajectories and after {len(a)}; expected as many")
-        n = len(b)
-        both = np.concatenate([b, a])  # (2B, T, S)
-        points = s.model.trajectory_encoder(both)
-        familiarity = s.familiarity(both, s.model.trajectory_decoder(points), points)
-        probs = s.model.feedback_decoder(points[n:] - points[:n])  # (B, V)
-        vocab = s.domain.vocab
-        labels = vocab.argmax(probs)
-        outs = []
-        for i in range(n):
-            label = tuple(int(k) for k in labels[i])
-            distributions = {g.name: probs[i, sl] for g, sl in zip(vocab.groups, vocab.slices)}
-            confidence = math.prod(float(probs[i, sl][k]) for sl, k in zip(vocab.slices, label))
-            out = Described(s.domain.name, s.by_label[label], distributions, confidence, points[i], points[n + i],
-                            familiarity[i], familiarity[n + i])
-            out.change, out.sized_text = measured_change(s.domain, b[i], a[i])
-            if self._recording(record):
-                check_alive(alive)
-                out.recording = recording_name(self.recorder.describe(
-                    domain=s.domain, before=b[i], after=a[i], point_before=points[i], point_after=points[n + i],
-                    text=f"{out.feedback.text} (measured: {out.sized_text})", distributions=distributions,
-                    confidence=confidence))
-            outs.append(out)
-        return outs
-
-    def extrapolate_batch(self, s: Served, trajectories: np.ndarray, texts: list[str], *, lambdas=None,
-                          lambda_range=None, decoding: str = "anchored", verify: bool = False, record: bool = False,
-                          alive: Alive | None = None) -> list[Extrapolated]:
-        """Extrapolate of each item with the same λ values: one E_tau call and one D_tau call on B(1 + n)
-        points."""
-        taus = s.trajectories(trajectories, self.limits.max_batch)
-        fbs = self.feedbacks(s, texts, len(taus))
-        lam = self.resolve_lambdas(lambdas, lambda_range)
-        if decoding not in DECODINGS:
-            raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
-        before = s.model.trajectory_encoder(taus)  # (B, D)
-        vectors = np.stack([fb.vector for fb in fbs])  # (B, D)
-        points = (before[:, None] + lam[None, :, None].astype(np.float32) * vectors[:, None]).astype(np.float32)
-        b, k = len(taus), len(lam)
-        decoded = s.model.trajectory_decoder(np.concatenate([before, points.reshape(b * k, -1)]).astype(np.float32))
-        recon, moved = decoded[:b], decoded[b:].reshape(b, k, *decoded.shape[1:])
-        familiarity = s.familiarity(taus, recon, before)
-        if decoding == "anchored":
-            moved = anchor(s.domain.layout, taus[:, None], recon[:, None], moved)
-        checks = []
-        if verify:  # every item's every λ executed together
-            checks = self._verify_all(s, np.repeat(taus, k, axis=0), moved.reshape(b * k, *moved.shape[2:]),
-                                      [fb.label for fb in fbs for _ in range(k)],
-                                      [float(v) * fb.lam for fb in fbs for v in lam], alive)
-        outs = []
-        for i, fb in enumerate(fbs):
-            out = Extrapolated(s.domain.name, fb, lam, moved[i], points[i], s.domain.final_position(moved[i]),
-                               checks[i * k:(i + 1) * k], before[i], familiarity[i], decoding)
-            if self._recording(record):
-                check_alive(alive)
-                out.recording = self._record_extrapolate(s, taus[i], out)
-            outs.append(out)
-        return outs
-
-    # --- helpers ------------------------------------------------------------------------------------
+    def resolve_lambdas(self, lambdas, lambda_range) -> np.ndarray:
+        """Exactly one of a list or a (start, stop, count) range -> the λ values, checked against limits."""
+        lim = self.limits
+        expected = (f"set either `lambdas` (1 to {lim.max_lambdas} values) or `range` (start, stop, count with "
+                    f"1 <= count <= {lim.max_lambdas}), each |lambda| <= {lim.max_abs_lambda}")
+        has_list = lambdas is not None and len(lambdas) > 0
+        if has_list == (lambda_range is not None):
+            raise InvalidInput(("both lambdas and range are set" if has_list else "no lambdas given") + f"; {expected}")
+        if has_list:
+            lam = np.asarray(lambdas, np.float64)
+            if len(lam) > lim.max_lambdas:
+                raise InvalidInput(f"{len(lam)} lambdas asked for; at most {lim.max_lambdas} per call")
+        else:
+            start, stop, count = lambda_range
+            if not 1 <= count <= lim.max_lambdas:
+                raise InvalidInput(f"range count is {count}; expected 1 <= count <= {lim.max_lambdas}")
+            if not (math.isfinite(start) and math.isfinite(stop)):
+                raise InvalidInput(f"range start/stop are {start}, {stop}; expected finite numbers, {expected}")
+            lam = np.linspace(start, stop, int(count))
+        bad = ~np.isfinite(lam) | (np.abs(lam) > lim.max_abs_lambda)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise InvalidInput(f"lambda {lam[i]} (index {i}) is out of range; expected finite with |lambda| <= "
+                               f"{lim.max_abs_lambda}")
+        return lam
 
     def _realize(self, s: Served, tau: np.ndarray, before: np.ndarray, fb: Feedback, decoding: str, verify: bool,
                  alive: Alive | None) -> Adjusted:
@@ -641,6 +564,13 @@ class Engine:
             feedback_text=text, words=fb.words, summary=summary,
             asked=None if r is None else r.asked))
 
+    def _record_describe(self, s: Served, before: np.ndarray, after: np.ndarray, out: Described) -> str:
+        return recording_name(self.recorder.describe(
+            domain=s.domain, before=before, after=after, point_before=out.point_before,
+            point_after=out.point_after, text=f"{out.feedback.text} (measured: {out.sized_text})",
+            distributions=out.distributions,
+            confidence=out.confidence))
+
     def _record_extrapolate(self, s: Served, tau: np.ndarray, out: Extrapolated) -> str:
         fb = out.feedback
         realized = np.stack([v.realized for v in out.verifications]) if out.verifications else None
@@ -649,7 +579,9 @@ class Engine:
             points=out.points, point_before=out.point_before, feedback_vector=fb.vector, feedback_text=fb.text,
             words=fb.words))
 
-    def _recording(self, asked: bool) -> bool:
+    def _recording(self, asked: bool, alive: Alive | None) -> bool:
+        """Whether this call writes a recording (asked for, or --record-all); when it does, the call must still
+        be alive (:class:`CallEnded` otherwise)."""
         if not (asked or self.record_all):
             return False
         if not (self.allow_recording or self.record_all):
@@ -657,26 +589,8 @@ class Engine:
                              "send the call without `record`")
         if self.recorder is None:
             raise NudgeError("recording was asked for but this server has no recordings directory")
+        check_alive(alive)
         return True
-
-
-def measured_change(domain: Domain, before: np.ndarray, after: np.ndarray) -> tuple[Ask, str]:
-    """How the final position moved from ``before`` to ``after`` (T, S each), measured on the plane: the
-    sized ask that asks for it (display units; nav2d whole cells) and its words with the size, "reach higher
-    by about 4.8 cm" (nav2d "move 3 right and 2 up")."""
-    change = (domain.reference_final(after) - domain.reference_final(before)) * domain.display_scale
-    if domain.sized_moves:
-        change = np.rint(change)
-    ask = Ask(float(change[0]) + 0.0, float(change[1]) + 0.0, sized=True)
-    label = domain.label_of_displacement(change / domain.display_scale)
-    if domain.sized_moves:
-        return ask, domain.render(label)
-    if ask.length * 1.0 < SIZE_TOLERANCE_MIN_DISPLAY:
-        return ask, f"stay (the {domain.plane_point} moved {ask.length:.1f} {domain.display_unit})"
-    # the words of the nearest of the feedback directions, so that a 1 cm move still has a direction
-    parts = decompose(domain, ask)
-    words = domain.render(max(parts, key=lambda p: p[1])[0])
-    return ask, f"{words} by about {ask.length:.1f} {domain.display_unit}"
 
 
 def recording_name(path) -> str:
