@@ -14,7 +14,7 @@ Adjust and Extrapolate answer with anchored decoding by default (:mod:`nudge.anc
 trajectories start at the request's first state, so verification executes them from where the caller's
 robot is. Every trajectory a call reads gets a :class:`nudge.familiarity.Familiarity`.
 
-Feedback text is read by :class:`service.reader.Reader` (the grammar, then the rules and the sentence
+Feedback text is read by :class:`nudge.text.reader.Reader` (the grammar, then the rules and the sentence
 encoder): a text's :class:`Feedback` carries its reading and its vector already scaled by the λ its size
 words ask for, which Adjust adds as it is and Extrapolate multiplies by each of its own λ.
 
@@ -51,7 +51,7 @@ from service.verify import judge_execution
 if TYPE_CHECKING:  # the engine takes loaded models and a recorder; it needs neither onnxruntime nor rerun
     from service.models import DomainModel
     from service.recording.deferred import DeferredRecorder
-    from service.text_encoder import TextEncoder
+    from nudge.text.encoder import TextEncoder
     from service.verify import Verification
 
 MAX_LAMBDAS = 64
@@ -229,7 +229,7 @@ class Served:
             label: Feedback(label, self.domain.render(label),
                             tuple((g.name, g.words[k]) for g, k in zip(vocab.groups, label)), vectors[i])
             for i, label in enumerate(labels)}
-        # the grammar first, then the rules and the sentence encoder (service.reader)
+        # the grammar first, then the rules and the sentence encoder (nudge.text.reader)
         self.reader = Reader(self.domain, text_encoder)
         # the one cache of parsed texts (bounded; texts that fail to parse raise and are not cached)
         self.feedback = functools.lru_cache(maxsize=PARSE_CACHE)(self._parse)
@@ -323,7 +323,7 @@ class Engine(BatchCalls):
                  text_encoder: TextEncoder | None = None, verify_many: VerifyMany | None = None):
         if not models:
             raise ValueError("the engine needs at least one domain model")
-        # reads free text the grammar cannot (service.text_encoder); None: the grammar alone
+        # reads free text the grammar cannot (nudge.text.encoder); None: the grammar alone
         self.text_encoder = text_encoder
         self.served = {name: Served(m, text_encoder) for name, m in models.items()}
         # service.verify.verify, or None when this server does not verify
