@@ -1,6 +1,6 @@
 """service.transport.pipeline in process, on an event loop of the test's own: where a call runs, what it
 answers, what the finishers hear, and that admission counts an offloaded call until it returned.
-(The same paths over a real socket: test_rpcs, test_limits, test_transport_security.)"""
+(The same paths over a real socket: test_rpcs, ops/test_admission, test_transport_security.)"""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ import pytest
 
 from nudge.errors import InvalidInput
 from nudge.v1 import nudge_pb2 as pb
-from service.auth import TokenCheck
-from service.limits import Admission
+from service.ops.admission import Admission
+from service.ops.auth import TokenCheck
 from service.transport.pipeline import Pipeline
 from service.transport.servicer import LIGHT_BATCH, is_heavy
 
