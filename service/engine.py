@@ -369,6 +369,8 @@ class Engine(BatchCalls):
         if ask is not None:
             if text:
                 raise InvalidInput("the request sets both feedback text and a structured ask; send one")
+            if ask.sized:
+                s.reader.check_reach(ask, f"ask ({ask.dx:g}, {ask.dy:g})")
             return s.feedback_of_ask(ask)
         fb = self.feedback(s, text)
         r = fb.reading

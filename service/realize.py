@@ -151,6 +151,11 @@ def _score(j: AskJudgement) -> float:
 
 def _blend_loop(s: Served, tau, z, recon, goal, decoding, limits: LoopLimits, checkpoint, t0):
     d = s.domain
+    if not goal.any():  # a sized "stay": the stay label's own vector, judged against no change
+        stay = d.label_of_displacement(np.zeros(2))
+        vector = s.by_label[stay].vector.astype(np.float32)
+        decoded = _decode(s, tau, recon, (z + vector)[None], decoding)
+        return (decoded[0], d.execute_many(decoded)[0], z + vector, vector, ((stay, 1.0),)), 1
     start = d.reference_final(tau)
     la, lb, lam = _bracket(d, goal)
     basis = np.stack([s.by_label[la].vector, s.by_label[lb].vector]).astype(np.float64)  # (2, D)

@@ -137,12 +137,21 @@ def run(artifacts: Path, docs: Path) -> dict:
     out = {"encoder": {"version": m.version, "weights": m.weights, "threshold": m.threshold, "min_score": m.min_score,
                        "temperature": m.temperature, "calibration": m.calibration},
            "domains": {d: score_domain(engine, d) for d in ("reacher", "nav2d")},
-           "magnitude": magnitude_ordering(engine)}
+           "magnitude": magnitude_ordering(engine),
+           "units": {d: units_of(engine, d) for d in ("reacher", "nav2d")}}
     docs = Path(docs)
     docs.mkdir(parents=True, exist_ok=True)
     (docs / "feedback.json").write_text(json.dumps(out, indent=2) + "\n")
     (docs / "feedback.md").write_text(markdown(out))
     return out
+
+
+def units_of(engine, domain: str) -> dict:
+    """The domain's display unit and each direction's one-step size (nominal, and as the served decoder
+    makes it: ``service.realize.step_sizes``), as Info states them."""
+    s = engine.served_for(domain)
+    return {"unit": s.domain.display_unit, "plane_point": s.domain.plane_point,
+            "steps": [{"label": t, "nominal": round(n, 3), "decoded_median": round(m, 3)} for t, n, m in s.step_sizes]}
 
 
 def _pct(a: int, n: int) -> str:
@@ -174,7 +183,8 @@ def markdown(out: dict) -> str:
     g = out["magnitude"]
     lines += ["## Size words on verified reacher Adjusts", "",
               f"Triples (a bit X, X, a lot X) from {STARTS} starts x {len(MAGNITUDE_DIRECTIONS)} directions, each "
-              f"verified in MuJoCo: realized change along the request ordered small < plain < large in "
+              f"verified (executed on the arm's dynamics): realized change along the request ordered small < "
+              f"plain < large in "
               f"**{_pct(g['ordered'], g['triples'])}**; among the triples whose large move stays inside the arm's "
               f"reach (the start's final fingertip plus λ = 2 steps), {_pct(g['with_room_ordered'], g['with_room'])}. "
               "Mean realized change along the request: "
@@ -185,6 +195,20 @@ def markdown(out: dict) -> str:
         lines.append(f"| {cls} | {mag.LAMBDA[cls]:g} | {', '.join(ws)} |")
     lines += ["", "nav2d counts cells exactly instead: no number is one cell, a large size word "
               f"{mag.NAV2D_LARGE_CELLS} cells, \"a bit more than 5\" is 6.", ""]
+    from nudge import judging
+    lines += ["## Units, one step, and sized asks", "",
+              "A text is read into an ask in the domain's display unit (the answer's `reading.ask`): reacher cm of "
+              "the final fingertip, nav2d whole cells. An ask that names a size (\"2 cm left\", \"+3 in x\") is "
+              "realized in execution to tolerance: reacher within max("
+              f"{judging.SIZE_TOLERANCE_FRACTION:.0%} of the ask, {judging.SIZE_TOLERANCE_MIN_DISPLAY:g} cm) in length "
+              f"and {judging.DIRECTION_TOLERANCE_DEG:g}° in direction, nav2d the exact cells (`docs/asks.md` has the "
+              "figures). An ask without a size keeps the one-step meaning at λ; one step's size differs by direction "
+              "(Info's `step_sizes`, from this export):", ""]
+    for domain, u in out.get("units", {}).items():
+        lines += [f"| {domain} step ({u['unit']}) | nominal | decoded, median over training behaviours |",
+                  "| --- | --- | --- |"]
+        lines += [f"| {st['label']} | {st['nominal']:g} | {st['decoded_median']:.2f} |" for st in u["steps"]]
+        lines.append("")
     return "\n".join(lines)
 
 

@@ -74,6 +74,7 @@ class Reader:
         # the longest change any start allows, in display units: the workspace's diameter
         outline = np.asarray(domain.workspace(), np.float64)
         self.reach = float(np.max(np.linalg.norm(outline[:, None] - outline[None], axis=-1))) * domain.display_scale
+        self.extent = tuple(float(v) * domain.display_scale for v in np.ptp(outline, axis=0))
 
     def read(self, text: str) -> Reading:
         prepared = prepare(text, point=self.domain.plane_point)
@@ -109,9 +110,8 @@ class Reader:
         sizes = {c.clause.size for c in active} or {mag.PLAIN}
         lams = {c.lam for c in active} or {1.0}
         ask = tr.ask
-        if ask is not None and ask.sized and ask.length > self.reach:
-            raise InvalidInput(f"{text!r} asks for {ask.length:.3g} {d.display_unit}, more than the {d.plane_point} can "
-                               f"move from any start (the workspace is {self.reach:.3g} {d.display_unit} across)")
+        if ask is not None and ask.sized:
+            self.check_reach(ask, repr(text))
         if ask is not None and ask.sized and not d.sized_moves:
             parts = decompose(d, ask)
             label = parts[0][0] if parts else label
@@ -130,6 +130,15 @@ class Reader:
             notes += (f"the word-by-word grammar reads {d.render(grammar)!r}; the clauses' reading stands",)
         return Reading(label, parts, sizes.pop() if len(sizes) == 1 else "mixed", tr.size_words, tr.confidence,
                        tr.path, clauses, notes, ask, exact)
+
+    def check_reach(self, ask: Ask, what: str) -> None:
+        """A sized ask no start allows (longer than the workspace is across, or wider along an axis) is
+        refused before anything runs."""
+        d = self.domain
+        if ask.length > self.reach + 1e-9 or abs(ask.dx) > self.extent[0] + 1e-9 or abs(ask.dy) > self.extent[1] + 1e-9:
+            raise InvalidInput(f"{what} asks for {ask.length:.3g} {d.display_unit}, more than the {d.plane_point} can "
+                               f"move from any start (the workspace is {self.reach:.3g} {d.display_unit} across, "
+                               f"{self.extent[0]:.3g} by {self.extent[1]:.3g} along x and y)")
 
     def _ask_of_label(self, label: Label, text: str) -> Ask:
         """The grammar's label as an ask: its displacement in display units; sized where the domain's

@@ -79,8 +79,9 @@ def generalization_section(summary: dict) -> str:
     b = summary.get("behaviour", {})
     lofo = b.get("leave_one_out_file")
     head = ["Scores of anchored decoding (what the service returns; `plain` is the paper's D_tau(E_tau(tau)+E_l(f)),"
-            " in `artifacts/summary.json`). Describe: all word groups right. Adjust pass: executed (reacher: MuJoCo "
-            "tracking from the caller's start; nav2d: the grid follower) and judged by the service's rule "
+            " in `artifacts/summary.json`). Describe: all word groups right. Adjust pass: executed (reacher: tracked on "
+            "the arm's dynamics (identified from MuJoCo; MuJoCo near the elbow's limit) from the caller's start; "
+            "nav2d: the grid follower) and judged by the service's rule "
             "(`nudge/judging.py`). stay error: final position moved by Adjust \"stay\". D(E(τ)) final error: the "
             "bare reconstruction's. Clear pairs: those whose label a 20% shorter or longer change would keep "
             "(\"nan (0%)\": not measured in that run). Test sets are fresh groups from seeds no training run uses; below the matrix, "
