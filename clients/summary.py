@@ -1,9 +1,11 @@
 """Readable text for people at the CLI: each result as a few aligned lines.
 
 Units are the domain's own facts (``Domain.display_unit``, ``rmse_unit``...: the client ships the contract
-package ``nudge``, and Info carries no display units); a domain this build does not know (a newer server)
-is shown in its raw plane units. Changes on the plane are told in the domain's natural unit (reacher: cm of fingertip travel, nav2d: grid
-cells) and as a compass word, with +y as north and +x as east.
+package ``nudge``; Info states the same units, step sizes and tolerances, and ``info`` prints them); a
+domain this build does not know (a newer server) is shown in its raw plane units. Changes on the plane are
+told in the domain's natural unit (reacher: cm of fingertip travel, nav2d: grid cells) and as a compass
+word, with +y as north and +x as east; structured asks and their realization as the server words them
+("2.0 cm left and 1.0 cm up", nav2d "3 cells right").
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from clients import results as R
+from nudge.asks import Ask, render
 from nudge.domains import DOMAINS, get_domain
 
 COMPASS = ("east", "north-east", "north", "north-west", "west", "south-west", "south", "south-east")
@@ -33,6 +36,49 @@ def movement(vector, domain: str) -> str:
     # rounding first, then + 0.0, shows -0.04 as +0.0 rather than -0.0
     v = np.round(raw, 1) + 0.0
     return f"{np.hypot(*raw):.1f} {unit} {compass(raw)} (dx {v[0]:+.1f}, dy {v[1]:+.1f})"
+
+
+def units(domain: str) -> tuple[str, float, bool]:
+    """The domain's display unit, display units per plane unit, and whether moves are whole units; a domain
+    this build does not know: its raw plane units."""
+    d = DOMAINS.get(domain)
+    return ("units", 1.0, False) if d is None else (d.display_unit, d.display_scale, d.sized_moves)
+
+
+def change_words(xy, domain: str) -> str:
+    """A change in display units -> the server's words for it: "2.0 cm left and 1.0 cm up"."""
+    unit, _, whole = units(domain)
+    return render(Ask(float(xy[0]), float(xy[1]), sized=True), unit, whole=whole)
+
+
+def _steps(steps: float) -> str:
+    return "one step" if steps == 1 else f"{steps:g} steps"
+
+
+def asked_line(a: R.Ask | None, label: str, domain: str) -> str:
+    """What will be executed: "2.0 cm left (sized)", "reach higher: one step, about 5.0 cm (unsized)"."""
+    if a is None:
+        return ""
+    if a.sized:
+        return f"{change_words((a.dx, a.dy), domain)} (sized)"
+    unit, _, whole = units(domain)
+    return f"{label}: {_steps(a.steps)}, about {a.length:{'g' if whole else '.1f'}} {unit} (unsized)"
+
+
+def asked_rows(r) -> list[tuple[str, str]]:
+    reading = getattr(r, "reading", None)
+    line = "" if reading is None else asked_line(reading.ask, reading.label_text, r.domain)
+    return [("asked", line)] if line else []
+
+
+def realization_line(z: R.Realization, domain: str) -> str:
+    """How a sized ask was met: "1.9 cm left (met, 2 iterations)"; not met, why: the workspace's limit
+    ("... (not met, 1 iteration: beyond the reach: at most 3.1 cm right from this start)") or the tolerance."""
+    done = "nothing measured" if z.realized is None else change_words(z.realized, domain)
+    n = f"{z.iterations} iteration{'s' * (z.iterations != 1)}"
+    if z.met:
+        return f"{done} (met, {n})"
+    return f"{done} (not met, {n}: {z.limit or 'outside the tolerance'})"
 
 
 def _rows(rows: list[tuple[str, str]]) -> str:
@@ -64,8 +110,29 @@ def info_text(info: R.Info) -> str:
              f"{d.familiarity.validation_flag_rate:.1%} of validation, {d.familiarity.random_actions_flag_rate:.1%} "
              f"of random-action and {d.familiarity.wrong_layout_flag_rate:.1%} of wrong-layout behaviour"),
             ("free text", understanding_line(d.understanding)),
+            *ask_rows(d),
         ])]
     return "\n".join(out)
+
+
+def ask_rows(d: R.DomainInfo) -> list[tuple[str, str]]:
+    """What a structured ask speaks (Info's display unit), one unsized step per direction, and how a sized ask
+    is judged."""
+    if not d.display_unit:
+        return [("asks", "not stated (a server from before structured asks)")]
+    unit = d.display_unit
+    rows = [("ask unit", f"{unit} of the final {d.plane_point or 'point'} (dx right, dy up; {d.display_scale:g} per "
+                         f"plane unit{'; whole ' + unit + ' only' if d.whole_units else ''})")]
+    if d.step_sizes:
+        nominal = {s.nominal for s in d.step_sizes}
+        decoded = ", ".join(f"{s.label_text} {s.decoded_median:.1f}" for s in d.step_sizes)
+        sizes = (f"{nominal.pop():g} {unit} each" if len(nominal) == 1 else
+                 ", ".join(f"{s.label_text} {s.nominal:g}" for s in d.step_sizes) + f" {unit}")
+        rows.append(("one step", f"{sizes} in the data; as decoded (median, {unit}): {decoded}"))
+    rows.append(("sized asks", f"met exactly, in whole {unit}" if d.whole_units else
+                 f"met within max({d.length_tolerance_fraction:.0%} of the asked length, "
+                 f"{d.length_tolerance_min:g} {unit}) and {d.direction_tolerance_deg:g}° of its direction"))
+    return rows
 
 
 def understanding_line(u: R.Understanding | None) -> str:
@@ -81,7 +148,7 @@ def understanding_line(u: R.Understanding | None) -> str:
 
 def reading_line(r: R.FeedbackReading | None) -> str:
     """How the server read the text, in one line: "'move left' at λ 0.5 (small: 'a bit'), by the rules"."""
-    if r is None:
+    if r is None or r.path == "ask":  # no text: the "asked" row says what was sent
         return ""
     size = f"λ {r.lam:.3g} ({r.size}" + (f": {', '.join(repr(w) for w in r.size_words)})" if r.size_words else ")")
     how = {"grammar": "by the grammar", "rules": "by the rules",
@@ -99,7 +166,7 @@ def encode_text(r: R.EncodeResult) -> str:
     rows = [("domain", r.domain)]
     if r.feedback is not None:
         rows.append(("parsed", f"{r.feedback.text!r} ({words(r.feedback)})"))
-        rows += reading_rows(r)
+        rows += reading_rows(r) + asked_rows(r)
     rows.append(("vector" if r.feedback is not None else "point", np.array2string(r.embedding, precision=3, max_line_width=100)))
     rows.append(("norm", f"{np.linalg.norm(r.embedding):.4f}"))
     rows += familiarity_row(r.familiarity, "trajectory")
@@ -126,32 +193,43 @@ def familiarity_row(f, what: str = "input") -> list[tuple[str, str]]:
                         "treat the answer as a guess")]
 
 
-def verification_rows(v: R.VerificationResult | None, domain: str) -> list[tuple[str, str]]:
-    if v is None:
-        return [("verified", "not asked (--no-verify)")]
-    rows = []
-    if v.realized_change is not None:
+def verification_rows(v: R.VerificationResult | None, domain: str,
+                      realization: R.Realization | None = None) -> list[tuple[str, str]]:
+    """The "realized" row (a sized ask's realization first: how it was met) and the verdict."""
+    parts = [] if realization is None else [realization_line(realization, domain)]
+    if v is not None and v.realized_change is not None:
         d = DOMAINS.get(domain)
         how, factor, unit = ("executed", 1.0, "") if d is None else (d.executed_as, d.rmse_scale, d.rmse_unit)
-        rows.append(("realized", f"{movement(v.realized_change, domain)} {how}, "
-                                 f"tracking RMSE {v.tracking_rmse * factor:.4f} {unit}"))
-    rows.append(("verified", f"{'PASSED' if v.passed else 'FAILED'}: {v.summary}"))
-    return rows
+        moved = "" if realization is not None else f"{movement(v.realized_change, domain)} "
+        parts.append(f"{moved}{how}, tracking RMSE {v.tracking_rmse * factor:.4f} {unit}")
+    rows = [("realized", "; ".join(parts))] if parts else []
+    if v is None:
+        return rows + [("verified", "not asked (--no-verify)")]
+    return rows + [("verified", f"{'PASSED' if v.passed else 'FAILED'}: {v.summary}")]
 
 
 def adjust_text(r: R.AdjustResult, original: np.ndarray) -> str:
     domain = get_domain(r.domain)
     change = domain.final_position(r.trajectory) - domain.final_position(original)
-    rows = [("parsed", f"{r.text!r} ({words(r.feedback)})"), *reading_rows(r),
+    rows = [("parsed", f"{r.text!r} ({words(r.feedback)})"), *reading_rows(r), *asked_rows(r),
             ("decoded", f"final {domain.plane_point} moves {movement(change, r.domain)} ({r.decoding})")]
     rows += familiarity_row(r.familiarity, "trajectory")
-    rows += verification_rows(r.verification, r.domain)
+    rows += verification_rows(r.verification, r.domain, r.realization)
     rows.append(("recording", r.recording or "not asked (--no-record)"))
     return _rows(rows)
 
 
 def describe_text(r: R.DescribeResult) -> str:
     rows = [("description", f"{r.text!r} ({words(r.feedback)}), confidence {r.confidence:.3f}")]
+    if r.sized_text:
+        rows.append(("measured", r.sized_text))
+    if r.change is not None:
+        _, _, whole = units(r.domain)
+        # rounded first, then + 0.0: -0.04 shows as 0.0, not -0.0
+        digits = 0 if whole else 1
+        dx, dy = (f"{round(v, digits) + 0.0:.{digits}f}" for v in (r.change.dx, r.change.dy))
+        rows.append(("change", f"{change_words((r.change.dx, r.change.dy), r.domain)} "
+                               f"(adjust --dx {dx} --dy {dy} asks for it)"))
     rows += familiarity_row(r.familiarity_before, "before trajectory")
     rows += familiarity_row(r.familiarity_after, "after trajectory")
     for d in r.distributions:
@@ -166,6 +244,9 @@ def extrapolate_text(r: R.ExtrapolateResult, original: np.ndarray) -> str:
     start = domain.final_position(original)
     lines = [f"parsed {r.feedback.text!r} ({words(r.feedback)}), decoding {r.decoding}"]
     lines += [f"read as {line}" for line in [reading_line(r.reading)] if line]
+    ask = None if r.reading is None else r.reading.ask
+    if ask is not None:
+        lines.append(f"asked {asked_line(ask, r.reading.label_text, r.domain)}, times each lambda")
     lines += [f"{k}: {v}" for k, v in familiarity_row(r.familiarity, "trajectory")]
     for s in r.steps:
         change = domain.final_position(s.trajectory) - start
@@ -175,6 +256,10 @@ def extrapolate_text(r: R.ExtrapolateResult, original: np.ndarray) -> str:
             line += f"  | {'PASSED' if v.passed else 'FAILED'}"
             if v.realized_change is not None:
                 line += f", realized {movement(v.realized_change, r.domain)}"
+            if v.asked_change is not None:
+                line += f" for the asked {change_words(np.asarray(v.asked_change) * units(r.domain)[1], r.domain)}"
+            if v.limit:
+                line += f" ({v.limit})"
         lines.append(line)
     lines.append(f"recording {r.recording or 'not asked (--no-record)'}")
     return "\n".join(lines)

@@ -32,10 +32,11 @@ def part(label: str, lam: float) -> pb.LabelLambda:
 
 
 def realization() -> pb.Realization:
-    return pb.Realization(met=True, iterations=2, seconds=0.25, parts=[part("move left", 0.375), part("move down", 0.125)],
+    return pb.Realization(met=True, iterations=2, seconds=0.25,
+                          parts=[part("move left", 0.375), part("move down", 0.125)],
                           asked=pb.Point2(x=-2.0, y=-1.0), realized=pb.Point2(x=-1.875, y=-0.875),
                           closest=pb.Point2(x=-2.0, y=-1.0), limit="",
-                          summary="asked 2.0 cm left and 1.0 cm up, realized 1.9 cm left and 0.9 cm down")
+                          summary="asked 2.0 cm left and 1.0 cm down, realized 1.9 cm left and 0.9 cm down")
 
 
 def test_an_ask_and_its_helpers():
