@@ -6,6 +6,8 @@
     python clients/cli.py describe --before a.npy --after b.npy
     python clients/cli.py extrapolate --feedback "move right" --lambdas 0,1,2   # or --range 0 2 5
     python clients/cli.py adjust --feedback "reach higher" --save adjust.rrd  # the recording, copied here
+    python clients/cli.py adjust --dx -2 --dy 1        # a sized ask: 2 cm left and 1 cm up, met in execution
+    python clients/cli.py adjust --dx 0 --dy 1 --unsized --steps 0.5   # half a step up, direction only
 
 Common options (before or after the subcommand): --target HOST:PORT (default $NUDGE_TARGET, else
 127.0.0.1:50051; dns:///HOST:PORT spreads calls over every address), --domain
@@ -13,13 +15,17 @@ Common options (before or after the subcommand): --target HOST:PORT (default $NU
 Trajectories come from --trajectory FILE (.npy, or .json holding a list of states or {"trajectory": [...]});
 without one, the domain's built-in example (clients/examples/) is used. ``--batch FILE.npy`` (encode,
 adjust, extrapolate) sends a (batch, length, state_dim) array as one call and prints one result per item. adjust, describe and extrapolate
-verify and record by default (--no-verify, --no-record).
+verify and record by default (--no-verify, --no-record). adjust and extrapolate take --feedback TEXT, or a
+structured ask instead: --dx/--dy, a change of the final position in the domain's display unit (`info`
+shows it: reacher cm, nav2d whole cells), realized to tolerance; --unsized sends only its direction, at
+--steps feedback steps.
 
 Security: --tls-ca FILE (PEM roots: TLS), --tls-cert/--tls-key (client certificate: mutual TLS),
 --token-file FILE or env NUDGE_TOKEN (bearer token).
 
 Exit status: 0 on success, 1 when the server refuses or cannot be reached (one line on stderr), or with
---strict when a verification failed; 2 for a bad command line or trajectory file. Output cut short by a
+--strict when a verification failed or a sized ask was not met; 2 for a bad command line or trajectory
+file. --strict also has the server refuse feedback text it did not read exactly nor surely. Output cut short by a
 closed pipe (``| head``) ends quietly.
 """
 
@@ -43,7 +49,8 @@ import numpy as np
 from clients import summary
 from clients.client import DEFAULT_TARGET, NudgeClient, NudgeClientError
 from clients.examples import TrajectoryFileError, example_trajectory, load_trajectory
-from clients.results import as_json
+from clients.results import Ask, as_json
+from nudge.domains import DOMAINS
 
 
 @dataclass(frozen=True)
@@ -67,7 +74,8 @@ class CliConfig:
     tls_key: str | None = None
     # file holding the bearer token (else env NUDGE_TOKEN)
     token_file: str | None = None
-    # exit 1 when a verification failed (adjust, extrapolate)
+    # adjust, extrapolate: the server refuses text not read exactly (its grammar's or rules' own words) nor
+    # with confidence >= 0.9, and the CLI exits 1 when a verification failed or a sized ask was not met
     strict: bool = False
 
     def validate(self) -> "CliConfig":
@@ -170,19 +178,53 @@ def cmd_encode(c: NudgeClient, args) -> Output:
     return Output(as_json(r), summary.encode_text(r))
 
 
+def _feedback_or_ask(args) -> dict:
+    """The call's feedback: {"feedback": TEXT}, or {"ask": Ask} from --dx/--dy (--unsized, --steps)."""
+    asked = args.dx is not None or args.dy is not None
+    if asked and args.feedback is not None:
+        raise argparse.ArgumentTypeError("--feedback or --dx/--dy, not both: the ask is sent instead of text")
+    if not asked:
+        if args.unsized or args.steps is not None:
+            raise argparse.ArgumentTypeError("--unsized and --steps shape an ask: give --dx/--dy with them")
+        if args.feedback is None:
+            raise argparse.ArgumentTypeError(f"{args.command} needs --feedback TEXT, or --dx/--dy (a change in the "
+                                             f"domain's display unit: {_display_units()})")
+        return {"feedback": args.feedback}
+    if args.steps is not None and not args.unsized:
+        raise argparse.ArgumentTypeError("--steps sizes an --unsized ask; a sized ask's --dx/--dy are its size")
+    dx, dy = args.dx or 0.0, args.dy or 0.0
+    return {"ask": Ask.direction(dx, dy, args.steps if args.steps is not None else 1.0) if args.unsized
+            else Ask.change(dx, dy)}
+
+
+def _display_units() -> str:
+    return ", ".join(f"{d.name} {d.display_unit}" for d in DOMAINS.values())
+
+
+def _one_trajectory_only(args) -> None:
+    if args.dx is not None or args.dy is not None or args.strict:
+        raise argparse.ArgumentTypeError("--batch takes --feedback only: --dx/--dy and --strict are for one "
+                                         "trajectory")
+
+
 def cmd_adjust(c: NudgeClient, args) -> Output:
     if args.batch:
+        _one_trajectory_only(args)
+        if args.feedback is None:
+            raise argparse.ArgumentTypeError("--batch needs --feedback TEXT")
         originals = _batch(args.batch)
         rs = c.adjust_batch(originals, args.feedback, domain=args.domain, verify=args.verify, record=args.record,
                             decoding=args.decoding)
         _save(args.out, np.stack([r.trajectory for r in rs]))
         return Output([as_json(r) for r in rs], "\n\n".join(
             f"[{i}]\n{summary.adjust_text(r, o)}" for i, (r, o) in enumerate(zip(rs, originals))))
+    what = _feedback_or_ask(args)
     original = _trajectory(args)
-    r = c.adjust(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record,
-                 decoding=args.decoding)
+    r = c.adjust(original, domain=args.domain, verify=args.verify, record=args.record, decoding=args.decoding,
+                 strict=args.strict, **what)
     _save(args.out, r.trajectory)
-    failed = r.verification is not None and not r.verification.passed
+    failed = (r.verification is not None and not r.verification.passed) or \
+        (r.realization is not None and not r.realization.met)
     return _save_recording(c, args, Output(as_json(r), summary.adjust_text(r, original),
                                            ok=not (args.strict and failed)))
 
@@ -194,6 +236,7 @@ def cmd_describe(c: NudgeClient, args) -> Output:
 
 
 def cmd_extrapolate(c: NudgeClient, args) -> Output:
+    what = _feedback_or_ask(args)
     original = _trajectory(args)
     if args.range is not None:
         start, stop, count = args.range
@@ -202,8 +245,8 @@ def cmd_extrapolate(c: NudgeClient, args) -> Output:
         kw = {"range": (start, stop, int(count))}
     else:
         kw = {"lambdas": args.lambdas}
-    r = c.extrapolate(original, args.feedback, domain=args.domain, verify=args.verify, record=args.record,
-                      decoding=args.decoding, **kw)
+    r = c.extrapolate(original, domain=args.domain, verify=args.verify, record=args.record, decoding=args.decoding,
+                      strict=args.strict, **what, **kw)
     failed = any(s.verification is not None and not s.verification.passed for s in r.steps)
     return _save_recording(c, args, Output(as_json(r), summary.extrapolate_text(r, original),
                                            ok=not (args.strict and failed)))
@@ -227,7 +270,8 @@ def _common(p: argparse.ArgumentParser, defaults: bool) -> None:
     p.add_argument("--tls-key", default=d(c.tls_key), help="PEM key of --tls-cert")
     p.add_argument("--token-file", default=d(c.token_file), help="file with the bearer token (or env NUDGE_TOKEN)")
     p.add_argument("--strict", action="store_true", default=d(c.strict),
-                   help="exit 1 when a verification failed")
+                   help="adjust, extrapolate: the server refuses text it did not read exactly nor surely, and "
+                        "exit 1 when a verification failed or a sized ask was not met")
 
 
 def _run_flags(p: argparse.ArgumentParser, verify: bool = True) -> None:
@@ -238,6 +282,19 @@ def _run_flags(p: argparse.ArgumentParser, verify: bool = True) -> None:
     p.add_argument("--no-record", dest="record", action="store_false", help="write no Rerun recording")
     p.add_argument("--save", metavar="FILE.rrd",
                    help="copy the call's recording from the server to FILE.rrd (open it with rerun FILE.rrd)")
+
+
+def _ask_flags(p: argparse.ArgumentParser, example: str) -> None:
+    """--feedback TEXT, or a structured ask instead (--dx/--dy, --unsized, --steps)."""
+    p.add_argument("--feedback", help=f'e.g. "{example}"; or a structured ask instead (--dx/--dy)')
+    p.add_argument("--dx", type=float, metavar="X",
+                   help=f"a sized ask instead of text: the final position moves X right (negative: left), in the "
+                        f"domain's display unit ({_display_units()}), met in execution within tolerance")
+    p.add_argument("--dy", type=float, metavar="Y",
+                   help="... and Y up (negative: down); either one may be left out (0)")
+    p.add_argument("--unsized", action="store_true",
+                   help="send only the direction of --dx/--dy, at --steps feedback steps")
+    p.add_argument("--steps", type=float, metavar="N", help="feedback steps of an --unsized ask (default 1)")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -261,8 +318,8 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--feedback", help="feedback text to encode")
     g.add_argument("--trajectory", help="trajectory file (.npy/.json); default: the built-in example")
     g.add_argument("--batch", help="a .npy of shape [batch, length, state_dim]: one call, one point each")
-    p = add("adjust", cmd_adjust, "apply feedback to a trajectory; verify and record by default")
-    p.add_argument("--feedback", required=True, help='e.g. "reach higher"')
+    p = add("adjust", cmd_adjust, "apply feedback (or a structured ask) to a trajectory; verify and record by default")
+    _ask_flags(p, "reach higher")
     p.add_argument("--trajectory", help="trajectory file (.npy/.json); default: the built-in example")
     p.add_argument("--batch", help="a .npy of shape [batch, length, state_dim]: one call, one result each")
     p.add_argument("--out", help="write the adjusted trajectory (or batch) to this .npy or .json file")
@@ -271,8 +328,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--before", help="trajectory file; default: the built-in example")
     p.add_argument("--after", help="trajectory file; default: the built-in example moved by the domain's first example feedback")
     _run_flags(p, verify=False)
-    p = add("extrapolate", cmd_extrapolate, "apply feedback scaled by each lambda")
-    p.add_argument("--feedback", required=True, help='e.g. "move right"')
+    p = add("extrapolate", cmd_extrapolate, "apply feedback (or a structured ask) scaled by each lambda")
+    _ask_flags(p, "move right")
     p.add_argument("--trajectory", help="trajectory file (.npy/.json); default: the built-in example")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--lambdas", type=_lambdas, default=[0.0, 1.0, 2.0], help="comma-separated, default 0,1,2")
