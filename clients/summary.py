@@ -73,12 +73,14 @@ def asked_rows(r) -> list[tuple[str, str]]:
 
 def realization_line(z: R.Realization, domain: str) -> str:
     """How a sized ask was met: "1.9 cm left (met, 2 iterations)"; not met, why: the workspace's limit
-    ("... (not met, 1 iteration: beyond the reach: at most 3.1 cm right from this start)") or the tolerance."""
+    ("... (not met, 1 iteration: beyond the reach: at most 3.1 cm right from this start)"), or the tolerance
+    (whole units: not the exact ask)."""
     done = "nothing measured" if z.realized is None else change_words(z.realized, domain)
     n = f"{z.iterations} iteration{'s' * (z.iterations != 1)}"
     if z.met:
         return f"{done} (met, {n})"
-    return f"{done} (not met, {n}: {z.limit or 'outside the tolerance'})"
+    missed = f"not the exact {units(domain)[0]} asked" if units(domain)[2] else "outside the tolerance"
+    return f"{done} (not met, {n}: {z.limit or missed})"
 
 
 def _rows(rows: list[tuple[str, str]]) -> str:

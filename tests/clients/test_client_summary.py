@@ -49,6 +49,8 @@ def test_how_a_sized_ask_was_realized():
     assert summary.realization_line(realization(True), "reacher") == "1.9 cm left (met, 2 iterations)"
     assert summary.realization_line(realization(False, (-0.5, 0.0), 1), "reacher") == \
         "0.5 cm left (not met, 1 iteration: outside the tolerance)"
+    assert summary.realization_line(realization(False, (2.0, 0.0), 6), "nav2d") == \
+        "2 cells right (not met, 6 iterations: not the exact cells asked)"
     limited = realization(False, (0.0, 18.0), 3, "beyond the walls: at most 18 cells up from this start")
     assert summary.realization_line(limited, "nav2d") == \
         "18 cells up (not met, 3 iterations: beyond the walls: at most 18 cells up from this start)"
