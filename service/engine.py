@@ -374,7 +374,8 @@ class Engine(BatchCalls):
             return s.feedback_of_ask(ask)
         fb = self.feedback(s, text)
         r = fb.reading
-        if strict and r is not None and not r.exact and r.confidence < STRICT_CONFIDENCE:
+        # strict takes an exact reading, or the encoder's at high confidence; never words passed over or guessed
+        if strict and r is not None and not r.exact and not (r.path == "encoder" and r.confidence >= STRICT_CONFIDENCE):
             raise InvalidInput(
                 f"strict reading refuses {text!r}: read as {fb.text!r} by the {r.path} at confidence "
                 f"{r.confidence:.2f} (strict needs every word read exactly or confidence >= {STRICT_CONFIDENCE}); "

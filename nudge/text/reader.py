@@ -17,6 +17,7 @@ the (label, λ) terms whose feedback vectors the engine sums (one term unless cl
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
@@ -25,7 +26,7 @@ import numpy as np
 from nudge.asks import Ask, decompose
 from nudge.domains import Domain
 from nudge.errors import InvalidInput
-from nudge.feedback import NUMBER_WORDS, Move
+from nudge.feedback import MAX_NUMBER_DIGITS, NUMBER_WORDS, Move, clip
 from nudge.text import sizes as mag
 from nudge.text.quantities import Prepared, prepare, token
 from nudge.text.rules import (WORDS_OF, ClauseReading, Direction, Doubtful, NotADirection, PhraseReading, Unsure,
@@ -60,6 +61,7 @@ class Reading:
     exact: bool = True
 
 
+LONG_NUMBER = re.compile(rf"\d{{{MAX_NUMBER_DIGITS + 1},}}")
 STRICT_CONFIDENCE = 0.9
 """Least confidence a reading needs when a request asks for strict reading (and is not exact)."""
 
@@ -77,6 +79,7 @@ class Reader:
         self.extent = tuple(float(v) * domain.display_scale for v in np.ptp(outline, axis=0))
 
     def read(self, text: str) -> Reading:
+        self._check_numbers(text)
         prepared = prepare(text, point=self.domain.plane_point)
         try:
             return self._read(text, prepared)
@@ -130,6 +133,17 @@ class Reader:
             notes += (f"the word-by-word grammar reads {d.render(grammar)!r}; the clauses' reading stands",)
         return Reading(label, parts, sizes.pop() if len(sizes) == 1 else "mixed", tr.size_words, tr.confidence,
                        tr.path, clauses, notes, ask, exact)
+
+    def _check_numbers(self, text: str) -> None:
+        """A number of more digits than any size has is refused before it is parsed (Python's int parsing
+        has a digit limit; no move needs five digits)."""
+        m = LONG_NUMBER.search(text) if isinstance(text, str) else None
+        if m is not None:
+            d = self.domain
+            accepted = (f"0..{self.extent[0]:.0f} {d.display_unit}" if d.sized_moves else
+                        f"at most {self.reach:.0f} {d.display_unit} with its unit")
+            raise InvalidInput(f"the number {clip(m.group(0), 12)} has {len(m.group(0))} digits; a move's size must be "
+                               f"{accepted}, e.g. {d.examples[0]!r}")
 
     def check_reach(self, ask: Ask, what: str) -> None:
         """A sized ask no start allows (longer than the workspace is across, or wider along an axis) is

@@ -94,7 +94,7 @@ CASES = {
                          ["100000 characters", "served domains are ['nav2d', 'reacher']"]),
     "no direction": ("Adjust", adjust(feedback="please"), INVALID, ["names no direction", "reach higher"]),
     "contradiction": ("Adjust", adjust(feedback="move left and right"), INVALID, ["left", "right"]),
-    "size on the reacher": ("Adjust", adjust(feedback="move 3 right"), INVALID, ["no sizes", "'3'"]),
+    "size on the reacher": ("Adjust", adjust(feedback="move 3 right"), INVALID, ["has no unit", "'3'", "cm"]),
     "nav2d move too long": ("Adjust", pb.AdjustRequest(domain="nav2d", trajectory=tensor(example("nav2d")),
                                                        feedback="move 40 right"), INVALID, ["at most 30"]),
     "encode with nothing": ("Encode", pb.EncodeRequest(), INVALID, ["`trajectory`", "`feedback`", "[51, 4]"]),

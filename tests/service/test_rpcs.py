@@ -140,9 +140,13 @@ def test_verified_nav2d_adjust_walks_the_grid(server):
                                              verify=True), timeout=TIMEOUT)
     v = r.verification
     assert r.HasField("verification") and v.summary and not v.HasField("actions")
+    # the walk is the grid follower's own walk of the answer's trajectory
     want = verify(NAV2D, x, array(r.trajectory), NAV2D.parse("move 3 left"))
     np.testing.assert_array_equal(array(v.realized), want.realized)
-    assert (v.passed, v.direction_ok, v.summary) == (want.passed, want.direction_ok, want.summary)
+    # "move 3 left" names its cells: a sized ask, passed only by exactly 3 cells left of the start's final cell
+    cells = lambda t: np.rint(np.asarray(t)[-1] * 30).astype(int)  # noqa: E731
+    moved = cells(array(v.realized)) - cells(x)
+    assert v.sized and v.passed == (tuple(moved) == (-3, 0)) and v.passed == r.realization.met
     assert v.executed_by == pb.EXECUTOR_GRID_WALK
 
 

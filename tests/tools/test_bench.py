@@ -19,7 +19,7 @@ def test_bench_smoke(artifacts, tmp_path):
     assert r.returncode == 0, r.stderr
     f = json.loads(r.stdout)
     assert set(f["checks"]) == {"adjust_echo_p50_ratio", "adjust_echo_throughput_ratio", "server_adjust_us",
-                                "verified_adjust_p50_ms", "cold_start_s"}
+                                "sized_adjust_p50_ms", "verified_adjust_p50_ms", "cold_start_s"}
     for key in ("echo_latency_s", "adjust_latency_s", "verified_adjust_latency_s", "server_adjust_latency_s"):
         assert 0 < f[key]["p50"] <= f[key]["p90"] <= f[key]["p99"]
     assert f["echo_throughput"] > 0 and f["adjust_throughput"] > 0 and 0 < f["cold_start_s"] < 60
