@@ -497,32 +497,6 @@ class Engine(BatchCalls):
                 self.observer.verified(s.domain.name, bool(out.verification.passed))
         return out
 
-    def resolve_lambdas(self, lambdas, lambda_range) -> np.ndarray:
-        """Exactly one of a list or a (start, stop, count) range -> the λ values, checked against limits."""
-        lim = self.limits
-        expected = (f"set either `lambdas` (1 to {lim.max_lambdas} values) or `range` (start, stop, count with "
-                    f"1 <= count <= {lim.max_lambdas}), each |lambda| <= {lim.max_abs_lambda}")
-        has_list = lambdas is not None and len(lambdas) > 0
-        if has_list == (lambda_range is not None):
-            raise InvalidInput(("both lambdas and range are set" if has_list else "no lambdas given") + f"; {expected}")
-        if has_list:
-            lam = np.asarray(lambdas, np.float64)
-            if len(lam) > lim.max_lambdas:
-                raise InvalidInput(f"{len(lam)} lambdas asked for; at most {lim.max_lambdas} per call")
-        else:
-            start, stop, count = lambda_range
-            if not 1 <= count <= lim.max_lambdas:
-                raise InvalidInput(f"range count is {count}; expected 1 <= count <= {lim.max_lambdas}")
-            if not (math.isfinite(start) and math.isfinite(stop)):
-                raise InvalidInput(f"range start/stop are {start}, {stop}; expected finite numbers, {expected}")
-            lam = np.linspace(start, stop, int(count))
-        bad = ~np.isfinite(lam) | (np.abs(lam) > lim.max_abs_lambda)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            raise InvalidInput(f"lambda {lam[i]} (index {i}) is out of range; expected finite with |lambda| <= "
-                               f"{lim.max_abs_lambda}")
-        return lam
-
     def _verify(self, s: Served, original, decoded, label, scale: float):
         if self.verify_fn is None:
             raise NudgeError("verification is not available on this server")
