@@ -131,6 +131,11 @@ class Reader:
             # the grammar reads words one by one ("right by 2 and up" gives the 2 to "up"); the rules read
             # clauses, and stand
             notes += (f"the word-by-word grammar reads {d.render(grammar)!r}; the clauses' reading stands",)
+        if ask is not None and not ask.sized and ask.length > 0:
+            size = f"{ask.length:.0f}" if d.sized_moves else f"{ask.length:.1f}"
+            notes += (f"no size named: {ask.steps:g} feedback step{'s' * (ask.steps != 1)} (nominally {size} "
+                      f"{d.display_unit}; Info's step_sizes has each direction's); name a distance to have it met "
+                      "to tolerance",)
         return Reading(label, parts, sizes.pop() if len(sizes) == 1 else "mixed", tr.size_words, tr.confidence,
                        tr.path, clauses, notes, ask, exact)
 
