@@ -25,8 +25,8 @@ Security: --tls-ca FILE (PEM roots: TLS), --tls-cert/--tls-key (client certifica
 
 Exit status: 0 on success, 1 when the server refuses or cannot be reached (one line on stderr), or with
 --strict when a verification failed or a sized ask was not met; 2 for a bad command line or trajectory
-file. --strict also has the server refuse feedback text it did not read exactly nor surely. Output cut short by a
-closed pipe (``| head``) ends quietly.
+file. --strict also has the server refuse feedback text it did not read exactly (short of a sure reading
+by its sentence encoder). Output cut short by a closed pipe (``| head``) ends quietly.
 """
 
 from __future__ import annotations
@@ -74,8 +74,8 @@ class CliConfig:
     tls_key: str | None = None
     # file holding the bearer token (else env NUDGE_TOKEN)
     token_file: str | None = None
-    # adjust, extrapolate: the server refuses text not read exactly (its grammar's or rules' own words) nor
-    # with confidence >= 0.9, and the CLI exits 1 when a verification failed or a sized ask was not met
+    # adjust, extrapolate: the server refuses text not read exactly (its grammar's or rules' own words) short
+    # of a sure encoder reading, and the CLI exits 1 when a verification failed or a sized ask was not met
     strict: bool = False
 
     def validate(self) -> "CliConfig":
@@ -270,8 +270,8 @@ def _common(p: argparse.ArgumentParser, defaults: bool) -> None:
     p.add_argument("--tls-key", default=d(c.tls_key), help="PEM key of --tls-cert")
     p.add_argument("--token-file", default=d(c.token_file), help="file with the bearer token (or env NUDGE_TOKEN)")
     p.add_argument("--strict", action="store_true", default=d(c.strict),
-                   help="adjust, extrapolate: the server refuses text it did not read exactly nor surely, and "
-                        "exit 1 when a verification failed or a sized ask was not met")
+                   help="adjust, extrapolate: the server refuses text it did not read exactly (short of a sure "
+                        "encoder reading), and exit 1 when a verification failed or a sized ask was not met")
 
 
 def _run_flags(p: argparse.ArgumentParser, verify: bool = True) -> None:

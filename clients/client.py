@@ -177,7 +177,8 @@ class NudgeClient:
         ``ask`` instead of text (never both): an :class:`~clients.results.Ask`, or ``(dx, dy)`` meaning the
         sized ask for that change in the domain's display unit (reacher cm, nav2d whole cells), which the
         server meets in execution within tolerance (the answer's ``realization``). ``strict``: the server
-        refuses text it did not read exactly (its grammar's or rules' own words) nor with confidence >= 0.9."""
+        refuses text it did not read exactly (its grammar's or rules' own words), short of a sure reading by
+        its sentence encoder; the refusal names what it read."""
         req = pb.AdjustRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"), verify=verify,
                                record=record, decoding=_decoding(decoding), strict=strict,
                                **_text_or_ask(feedback, ask))

@@ -86,7 +86,7 @@ def test_a_grid_ask_beyond_the_walls_names_the_limit(client):
 
 
 STRICT_CONFIDENCE = 0.9
-"""The least confidence strict takes from a reading that is not exact (nudge.text.reader)."""
+"""Below it strict takes no reading that is not exact (nudge.text.reader)."""
 
 
 @pytest.fixture(scope="module")
@@ -96,22 +96,24 @@ def text_client(text_artifacts, start_server):
         yield c
 
 
-def test_strict_refuses_exactly_the_texts_not_read_exactly_nor_surely(text_client):
+def test_strict_takes_exact_readings_and_refuses_unsure_ones(text_client):
     tau = example_trajectory("reacher")
-    texts = ("move 2 cm to the left", "could you lift it a little", "scoot over", "zorble it left")
+    texts = ("move 2 cm to the left", "go up", "could you lift it a little", "scoot over", "zorble it left")
     refused = []
     for text in texts:
         r = text_client.adjust(tau, text).reading
-        sure = r.exact or r.confidence >= STRICT_CONFIDENCE
         for call in (lambda: text_client.adjust(tau, text, strict=True),
                      lambda: text_client.extrapolate(tau, text, lambdas=[1.0], strict=True)):
-            if sure:
-                assert call().reading.label_text == r.label_text, text
+            try:
+                taken = call().reading
+            except NudgeClientError as e:
+                # refused: never an exact reading, always naming what it was read as
+                assert not r.exact and e.code == grpc.StatusCode.INVALID_ARGUMENT, text
+                assert "strict reading refuses" in e.details and r.label_text in e.details
+                refused.append(text)
                 continue
-            with pytest.raises(NudgeClientError, match="strict reading refuses") as e:
-                call()
-            assert e.value.code == grpc.StatusCode.INVALID_ARGUMENT and r.label_text in e.value.details
-            refused.append(text)
+            # taken: read as without strict, and never unsure and inexact at once
+            assert taken.label_text == r.label_text and (r.exact or r.confidence >= STRICT_CONFIDENCE), text
     # the encoder reads "scoot over" as "move right", but not surely: strict is sent, and refuses it
     assert "scoot over" in refused, refused
     exact = text_client.adjust(tau, "move 2 cm to the left", strict=True).reading

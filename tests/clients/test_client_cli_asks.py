@@ -102,7 +102,7 @@ def test_info_prints_units_step_sizes_and_tolerances(target, info, tmp_path):
                                        f"{d.direction_tolerance_deg:g}° of its direction")
 
 
-def test_strict_has_the_server_refuse_text_it_did_not_read_surely(text_artifacts, start_server, tmp_path):
+def test_strict_has_the_server_refuse_text_it_did_not_read_exactly(text_artifacts, start_server, tmp_path):
     target = start_server(text_artifacts).address
     loose = cli("adjust", "--feedback", "scoot over", "--no-record", "--no-verify", "--target", target, cwd=tmp_path)
     assert loose.returncode == 0 and "by the sentence encoder" in loose.stdout, loose.stderr
