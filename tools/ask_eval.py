@@ -128,9 +128,11 @@ def score_reading(engine, domain: str, split: str) -> dict:
         passed = bool(out.verification.passed)
         if read_right(s, fb, want):
             c["read_right"] += 1
-            c["executed_as_meant"] += passed
-            limited = bool(out.verification.limit)
-            c["limited"] += limited
+            # read right, and met; or the workspace does not allow it from the example start, and the answer
+            # says so (a sized ask beyond the arm's reach or a wall fails, naming the most it allows)
+            limited = bool(out.verification.limit) and not passed and want[0] == "sized"
+            c["executed_as_meant"] += passed or limited
+            c["beyond_from_start"] += limited
         else:
             c["misread"] += 1
             c["misread_passed"] += passed
@@ -225,20 +227,23 @@ def markdown(out: dict) -> str:
              f"Rows: `training/data/phrasings/asks_<domain>.tsv`, split `{out['split']}` only. The raw numbers and "
              "every wrong row are in `docs/asks.json`.", "",
              "*Executed as meant*: read into the expected ask and its verified Adjust (from the example trajectory) "
-             "passed. *Misread and passed*: read into another ask and verified all the same (verification judges "
+             "passed, or (a sized ask the workspace does not allow from that start) failed saying so, with the most "
+             "it allows. *Misread and passed*: read into another ask and verified all the same (verification judges "
              "what was read). *Clear meaning refused*: a row with a meaning, refused. A `refuse` row is right when "
              "refused.", ""]
     for domain, d in out["domains"].items():
         per = d["per_category"]
-        lines += [f"## {domain}", "", "| category | rows | executed as meant | misread | misread and passed | "
-                  "clear meaning refused | refusals right |", "| --- | --- | --- | --- | --- | --- | --- |"]
+        lines += [f"## {domain}", "", "| category | rows | executed as meant | of them beyond the start's workspace | "
+                  "misread | misread and passed | clear meaning refused | refusals right |",
+                  "| --- | --- | --- | --- | --- | --- | --- | --- |"]
         for cat, c in per.items():
-            lines.append(f"| {cat} | {c.get('rows', 0)} | {c.get('executed_as_meant', 0)} | {c.get('misread', 0)} | "
+            lines.append(f"| {cat} | {c.get('rows', 0)} | {c.get('executed_as_meant', 0)} | "
+                         f"{c.get('beyond_from_start', 0)} | {c.get('misread', 0)} | "
                          f"{c.get('misread_passed', 0)} | {c.get('refused_clear', 0)} | {c.get('refused_right', 0)} |")
         t = totals(per)
         n = t["rows"]
         lines += [f"| **all** | {n} | {_pct(t['executed_as_meant'] + t['refused_right'], n)} "
-                  "(refusals that are right count as meant) | "
+                  f"(refusals that are right count as meant) | {t['beyond_from_start']} | "
                   f"{_pct(t['misread'], n)} | {_pct(t['misread_passed'], n)} | {_pct(t['refused_clear'], n)} | "
                   f"{t['refused_right']} |", ""]
         r = d["realization"]

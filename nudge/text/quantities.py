@@ -38,8 +38,8 @@ for _words, _unit, _size in (
         (("m", "meter", "meters", "metre", "metres"), "cm", 100.0),
         (("in", "inch", "inches", '"', "″"), "cm", 2.54),
         (("ft", "foot", "feet"), "cm", 30.48),
-        (("cell", "cells", "square", "squares", "tile", "tiles", "grid cell", "grid cells", "block", "blocks",
-          "space", "spaces"), "cell", 1.0),
+        (("cell", "cells", "square", "squares", "sq", "sqs", "tile", "tiles", "grid cell", "grid cells", "block",
+          "blocks", "space", "spaces"), "cell", 1.0),
         (("step", "steps", "notch", "notches", "times"), "step", 1.0),
         (("unit", "units"), "", 1.0)):
     for _w in _words:
@@ -48,7 +48,9 @@ for _words, _unit, _size in (
 NUMBER_WORDS = {w: float(i) for i, w in enumerate(
     "zero one two three four five six seven eight nine ten eleven twelve thirteen fourteen fifteen sixteen "
     "seventeen eighteen nineteen twenty".split())}
-NUMBER_WORDS.update({"thirty": 30.0, "forty": 40.0, "fifty": 50.0, "a": 1.0, "an": 1.0, "one single": 1.0,
+NUMBER_WORDS.update({"thirty": 30.0, "forty": 40.0, "fifty": 50.0, "a hundred": 100.0, "hundred": 100.0,
+                     "three quarters of a": 0.75, "three quarters of an": 0.75, "three quarters": 0.75,
+                     "a": 1.0, "an": 1.0, "one single": 1.0,
                      "half a": 0.5, "half an": 0.5, "a half": 0.5, "half": 0.5, "a quarter": 0.25,
                      "quarter of a": 0.25, "a quarter of a": 0.25, "a couple of": 2.0, "a couple": 2.0,
                      "couple of": 2.0, "a few": 3.0, "few": 3.0, "a pair of": 2.0})
@@ -62,9 +64,9 @@ OUT_OF_SCOPE: dict[str, tuple[str, ...]] = {
     "speed": ("faster", "slower", "quicker", "quickly", "slowly", "speed", "speeds", "velocity", "velocities",
               "accelerate", "decelerate", "acceleration", "hurry", "rapidly", "pace", "gently slow",
               "speed up", "slow down", "more quickly", "less quickly", "rush", "jerk", "smoother", "smoothly"),
-    "timing": ("earlier", "later", "sooner", "delay", "delayed", "timing", "second", "seconds", "ms",
-               "millisecond", "milliseconds", "wait", "pause", "duration", "in half the time", "on time",
-               "hold it there", "linger", "time"),
+    "timing": ("earlier", "later", "sooner", "delay", "delayed", "timing", "millisecond", "milliseconds", "wait",
+               "pause", "duration", "in half the time", "on time", "hold it there", "linger", "more time",
+               "less time", "in time", "take longer", "takes longer", "quicker finish"),
 }
 """Asks about joints, speed or timing: refused, since feedback here changes where the plane point ends."""
 SCOPE_REASON = {
@@ -110,6 +112,10 @@ _TARGET = (r"(?:the\s+|its\s+|my\s+|our\s+)?(?:target|goal|mark|desired\s+(?:pos
            r"where\s+(?:i|we|you)\s+wanted\s+it|where\s+it\s+should\s+(?:be|end|have\s+ended)|set\s*point)")
 REFERENCE = re.compile(rf"\b(below|above|under|over|beneath|left|right|higher|lower|further|farther)\s+"
                        rf"(?:of\s+|than\s+|from\s+)?{_TARGET}\b")
+COORDINATED_REFERENCE = re.compile(
+    rf"\b(below|above|under|over|beneath|left|right|higher|lower)\s+and\s+((?:\S+\s+){{0,4}}?)"
+    rf"(below|above|under|over|beneath|left|right|higher|lower)\s+(?:of\s+|than\s+|from\s+)?{_TARGET}\b")
+"""Two sides against one reference ("1 cm above and 2 cm right of the goal"): both are corrections."""
 RELATIVE_REFERENCE = re.compile(rf"\b(?:relative\s+to|with\s+respect\s+to|from|off)\s+{_TARGET}\b")
 DIRECTION_WORDS = "up|down|left|right|higher|lower|upward|downward|leftward|rightward|north|south|east|west"
 SIGNED_AXIS = {("x", 1): "right", ("x", -1): "left", ("y", 1): "up", ("y", -1): "down"}
@@ -124,8 +130,21 @@ _UNIT = "|".join(sorted((re.escape(u) for u in UNITS), key=len, reverse=True))
 NOT_INCH = re.compile(r"\s*(?:x|y|the|a|an|this|that|its|it|positive|negative|plus|minus|[+\-]|total|each|both|one|"
                       r"front|place)\b")
 QUANTITY = re.compile(
-    rf"(?<![\w.])(?P<num>{_NUMBER}|(?:{_WORD_NUMBER}))(?P<half> and a half)?\s*(?P<unit>{_UNIT})(?![\w])",
-    re.IGNORECASE)
+    rf"(?<![\w.])(?P<num>{_NUMBER}|(?:{_WORD_NUMBER}))(?P<half> and a half)?\s*(?P<unit>{_UNIT})(?![\w])"
+    rf"(?P<after_half>\s+and\s+a\s+half\b)?", re.IGNORECASE)
+RANGE = re.compile(rf"(?<![\w.])(?:between\s+(?P<lo>{_NUMBER})\s*(?:{_UNIT})?\s+and\s+(?P<hi>{_NUMBER})|"
+                   rf"(?P<lo2>\d+(?:\.\d+)?)\s*(?:-|to)\s*(?P<hi2>\d+(?:\.\d+)?))\s*(?P<unit>{_UNIT})?(?![\w])")
+"""A range of sizes ("2-3 cm", "between 4 and 6 mm", "1 to 2 cm"): its middle."""
+INDEXED = re.compile(rf"\b(?:attempt|episode|rollout|trial|run|iteration|step|test|case|sample|figure|fig|frame|"
+                     rf"turn|round|epoch|version|row|column|col|line|item|no)\s*(?:#|no\.?|number)?\s*\d+\b"
+                     rf"(?!\s*(?:{_UNIT})\b)(?:\s*:)?")
+"""An index in commentary ("on attempt 3", "episode 12", "Step 1:"): no size."""
+GRID_SIZE = re.compile(r"\b\d+\s*(?:x|by|×)\s*\d+(?:\s+grid)?\b")
+LIST_MARK = re.compile(r"(?:^|(?<=[\s,;:.]))\d+[.)](?=\s)")
+ORDINAL = re.compile(r"\b(?:\d+(?:st|nd|rd|th)|first(?:ly)?|second(?:ly)?|third(?:ly)?|finally|lastly)\b\s*[:,]?")
+BULLET = re.compile(r"(?:^|(?<=\s))[-*•](?=\s)")
+DIRECTION_COLON = re.compile(r"\b(up|down|left|right|x|y)\s*:")
+PRONOUN_ONE = re.compile(r"\b(close|good|nice|great|that|this|the|which|last|other|another|each|any|no)\s+one\b")
 LONG_UNITS = sorted(u for u in UNITS if len(u) >= 5)
 MISSPELT_UNIT = re.compile(rf"(?<![\w.])(?P<num>{_NUMBER})\s*(?P<word>[a-z]{{5,}})\b")
 """A number before a word close to a long unit word ("2 centimetrs")."""
@@ -230,6 +249,11 @@ HOLD_LONGER = re.compile(r"\b(?:hold|stay|keep|remain|rest|wait)\b.*\b(?:longer|
 def out_of_scope(text: str, point: str) -> str | None:
     """Why ``text`` asks what feedback here cannot change (joints, speed, timing), or None."""
     t = " " + " ".join(re.findall(r"[a-z]+|\d+", text.lower())) + " "
+    # "my earlier wording", "the later steps": no timing asked
+    t = re.sub(r" (?:my|our|your|the|an|that|this) (?:earlier|later) ", " ", t)
+    seconds = re.search(r" \d+ (?:s|sec|secs|second|seconds|ms) ", t)
+    if seconds:
+        return f"{SCOPE_REASON['timing'].format(point=point)} ({seconds.group(0).strip()!r})"
     if HOLD_LONGER.search(t):
         return f"{SCOPE_REASON['timing'].format(point=point)} ('{HOLD_LONGER.search(t).group(0).strip()}')"
     for kind, phrases in OUT_OF_SCOPE.items():
@@ -312,6 +336,13 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
         v, _ = _value(m.group("num"))
         return f" {add(Quantity(m.group(0).strip(), v * size, unit, True))} {AXIS_TOKEN[m.group('axis')]} "
 
+    def ranged(m: re.Match) -> str:
+        unit, size = unit_of(m.group("unit"))
+        lo, _ = _value(m.group("lo") or m.group("lo2"))
+        hi, _ = _value(m.group("hi") or m.group("hi2"))
+        notes.append(f"{m.group(0).strip()!r}: the middle of the range")
+        return f" {add(Quantity(m.group(0).strip(), (lo + hi) / 2 * size, unit, False))} "
+
     def misspelt(m: re.Match) -> str:
         close = difflib.get_close_matches(m.group("word"), LONG_UNITS, n=1, cutoff=0.8)
         if not close:
@@ -325,10 +356,18 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
         if m.group("unit").lower() == "in" and NOT_INCH.match(m.string, m.end()):
             return m.group(0)
         unit, size = unit_of(m.group("unit"))
-        v, signed = _value(m.group("num"), bool(m.group("half")))
+        v, signed = _value(m.group("num"), bool(m.group("half") or m.group("after_half")))
         return f" {add(Quantity(m.group(0).strip(), v * size, unit, signed))} "
 
+    t = INDEXED.sub(" ", t)
+    t = GRID_SIZE.sub(" ", t)
+    t = LIST_MARK.sub(" , ", t)
+    t = ORDINAL.sub(" , ", t)
+    t = BULLET.sub(" , ", t)
+    t = DIRECTION_COLON.sub(r"\1 ", t)
+    t = PRONOUN_ONE.sub(r"\1", t)
     t = AXIS_NUMBER.sub(axis_number, t)
+    t = RANGE.sub(ranged, t)
     t = QUANTITY.sub(quantity, t)
     t = MISSPELT_UNIT.sub(misspelt, t)
 
@@ -353,6 +392,7 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
     t = VERTICAL.sub(" yaxis ", t)
     # "2 cm below the target", "left of the goal", "relative to the target": where it is against where it
     # should be, a correction (the rules reverse "pastref")
+    t = COORDINATED_REFERENCE.sub(lambda m: f"{m.group(1)} pastref and {m.group(2)}{m.group(3)} pastref", t)
     t = REFERENCE.sub(lambda m: f"{m.group(1)} pastref", t)
     t = RELATIVE_REFERENCE.sub(" pastref ", t)
     for phrase in FINAL_VERBS:

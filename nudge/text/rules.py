@@ -117,7 +117,9 @@ COURTESY = frozenset(
     "present final location result resulting expected desired instead new coordinate coordinates value "
     "component axis towards target goal well come comes close where say like noticeable noticeably visible "
     "visibly adjustment ideal fix correct correction apply hello hi analysed analyzed analysis last recent most "
-    "worth trying reviewing review after looked reach reaches i we which that".split()
+    "worth trying reviewing review after looked reach reaches i we which that distance magnitude size length dist "
+    "somewhere cheers next noticed notice apologies sorry meant what wording unclear anything know "
+    "change changes changed only".split()
 ) | FILLER
 """Words the lexicon may drop: politeness, pronouns, auxiliaries, the grammar's own fillers."""
 
@@ -264,6 +266,8 @@ class Clause:
     size_first: bool = False
     # a word gave the axis its sign ("larger", "reduce")
     signed: bool = False
+    # size words came after the direction words ("up and to the left by a small amount": they size both)
+    size_last: bool = False
 
 
 @dataclass(frozen=True)
@@ -403,7 +407,8 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
     tokens = text.split()
     tokens, axis = _axis(tokens)
     axis_signed = False
-    if axis is not None and any(t in STAY for t in tokens) and not any(index_of(t) is not None for t in tokens):
+    if axis is not None and any(t in STAY or t in AXIS_FINE for t in tokens) and not any(
+            index_of(t) is not None for t in tokens):
         # "keeping x unchanged" holds one axis: a constraint beside a move on the other
         return Clause(text=text, phrase="stay", size=mag.PLAIN, size_words=(), reversed=False, negated=False,
                       count=None, notes=(f"{axis} held",), judgement=True)
@@ -420,6 +425,8 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
     first_direction = next((i for i, t in enumerate(tokens) if t in SYNONYMS), len(tokens))
     quantity_first = any(index_of(t) is not None for t in tokens[:first_direction])
     size_first = first_direction < len(tokens) and bool(_take(tokens[:first_direction], tuple(mag.SIZE_WORDS))[1])
+    last_direction = max((i for i, t in enumerate(tokens) if t in SYNONYMS), default=-1)
+    size_last = last_direction >= 0 and bool(_take(tokens[last_direction + 1:], tuple(mag.SIZE_WORDS))[1])
     tokens, distance, steps, sign, qnotes = _quantity(tokens, quantities, sized=sized)
     sign *= axis_sign
     notes += qnotes
@@ -430,6 +437,9 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
     # "not too far" is a size; then "too far" is a correction, not the size "far"
     tokens, sizes = _take(tokens, _NOT_SIZES)
     tokens, reversing = _take(tokens, tuple(REVERSING))
+    if "pastref" in reversing and len(reversing) > 1:
+        # "four cells too far up relative to the target": one correction, said twice
+        reversing = [r for r in reversing if r != "pastref"]
     tokens, more = _take(tokens, tuple(mag.SIZE_WORDS))
     sizes += more
     tokens, negating = _take(tokens, tuple(NEGATING))
@@ -447,19 +457,22 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
         notes.append(f"{negating[0]!r}: says what not to do")
     notes = typo_notes + notes
     return Clause(text=text, phrase=" ".join(tokens), size=size, size_words=tuple(sizes),
-                  reversed=bool(reversing) and len(reversing) % 2 == 1, negated=bool(negating) and not reversing,
+                  reversed=bool(reversing) and len(reversing) % 2 == 1,
+                  negated=bool(negating) and not [r for r in reversing if r != "pastref"],
                   count=count, notes=tuple(notes), distance=distance, steps=steps, axis=axis, sign=sign,
-                  quantity_first=quantity_first and distance is not None, size_first=size_first,
+                  quantity_first=quantity_first and distance is not None, size_first=size_first, size_last=size_last,
                   signed=axis is not None and axis_signed)
 
 
 NOT_SO_FAR = re.compile(r"\b(?:do not|dont|don t|never|not)\s+(?:go|move|reach|get|be|end|come|travel)?\s*"
                         r"(?:quite\s+)?(?:so|as|that|too)\s+(far|much|high|low)\b")
-NOT_ENOUGH = re.compile(r"\bnot\s+(quite\s+)?(far|high|low|much)?\s*enough\b")
+NOT_ENOUGH = re.compile(r"\bnot\s+(?:go|get|reach|come|move|end|travel)?\s*(quite\s+)?(far|high|low|much)?\s*enough\b")
 STATE = re.compile(r" (is|looks|seems|appears|sits|was|are|remains|stays|lands|landed|ended|s) ((?:(?:a|bit|little|"
                    r"slightly|tad|touch|way|much|far|somewhat|rather|quite|still|just|consistently|currently|to|the|"
                    r"too|already|now) )*)(high|low|higher|lower|above|below|left|right)\b(?! enough)")
 MODAL = re.compile(r" (should|must|needs?|has to|have to|ought|want|wants|would|could|let|make|try|please|can) ")
+AXIS_FINE = frozenset("accurate correct fine good ok okay perfect spot-on unchanged same".split())
+"""Words that judge an axis as it is ("the reach is accurate horizontally"): the clause holds that axis."""
 AXIS_UP = frozenset("larger bigger greater increase increased increasing add plus more higher".split())
 AXIS_DOWN = frozenset("smaller less lesser decrease decreased decreasing reduce reduced subtract minus lower".split())
 AXIS_OF_TOKEN = {v: k for k, v in AXIS_TOKEN.items()}
@@ -594,7 +607,8 @@ def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool, is_word
                            "3 down' or 'move 2 cm to the left'")
     if not clause.phrase and clause.axis is None:
         if clause.reversed:
-            raise InvalidInput(f"{clause.text!r} says it went too far but not which way, and this call has no "
+            # commentary beside a clause that reads ("given the observed error, ..."); alone, refused
+            raise NotADirection(f"{clause.text!r} says it went too far but not which way, and this call has no "
                                "earlier feedback to refer to; say the direction, e.g. 'you went 1 cm too far right'")
         raise InvalidInput(f"{clause.text!r} names no direction; try for example 'reach higher' or "
                            "'move a bit to the left'")
@@ -604,7 +618,7 @@ def read_clause(clause: Clause, read_phrase: ReadPhrase, *, sized: bool, is_word
         direction = None
         if clause.axis is not None and not any(t in SYNONYMS for t in clause.phrase.split()):
             if not (named or clause.signed):
-                raise InvalidInput(f"{clause.text!r} names the {clause.axis} axis but not which way along it; say "
+                raise NotADirection(f"{clause.text!r} names the {clause.axis} axis but not which way along it; say "
                                    f"'+{clause.axis}' or '-{clause.axis}', or give a signed size ('+2 cm in {clause.axis}')")
             # "+3 in x": the axis and the number's sign are the direction (other words are commentary)
             direction, path = ((1, 0) if clause.axis == "x" else (0, 1)), "rules"
@@ -803,12 +817,17 @@ def _scope_sizes(clauses: list[Clause]) -> list[Clause]:
     to the right", "a lot down and left")."""
     out = list(clauses)
     for i, c in enumerate(out):
-        if not (c.size_first and c.size_words and c.distance is None):
-            continue
-        for j in range(i + 1, len(out)):
-            if not _bare(out[j]):
-                break
-            out[j] = replace(out[j], size=c.size, size_words=c.size_words)
+        if c.size_first and c.size_words and c.distance is None:
+            for j in range(i + 1, len(out)):
+                if not _bare(out[j]):
+                    break
+                out[j] = replace(out[j], size=c.size, size_words=c.size_words)
+        if c.size_last and c.size_words and c.distance is None and i > 0 and not c.size_first:
+            # "up and to the left by a small amount": the trailing size words size the bare clauses before
+            for j in range(i - 1, -1, -1):
+                if not _bare(out[j]):
+                    break
+                out[j] = replace(out[j], size=c.size, size_words=c.size_words)
     return out
 
 
