@@ -144,6 +144,10 @@ LIST_MARK = re.compile(r"(?:^|(?<=[\s,;:.]))\d+[.)](?=\s)")
 ORDINAL = re.compile(r"\b(?:\d+(?:st|nd|rd|th)|first(?:ly)?|second(?:ly)?|third(?:ly)?|finally|lastly)\b\s*[:,]?")
 BULLET = re.compile(r"(?:^|(?<=\s))[-*•](?=\s)")
 DIRECTION_COLON = re.compile(r"\b(up|down|left|right|x|y)\s*:")
+COUNTED_NOUN = re.compile(r"\b(?:one|two|three|four|five|a couple of|a few|several|\d+)\s+(?:small\s+|minor\s+|quick\s+)?"
+                          r"(?:adjustments?|changes?|things?|points?|tweaks?|corrections?|issues?|problems?|"
+                          r"suggestions?|notes?|remarks?|attempts?|tries|episodes?|rollouts?|trials?|runs?)\b")
+"""A count of things in commentary ("two small adjustments"): no size."""
 PRONOUN_ONE = re.compile(r"\b(close|good|nice|great|that|this|the|which|last|other|another|each|any|no)\s+one\b")
 LONG_UNITS = sorted(u for u in UNITS if len(u) >= 5)
 MISSPELT_UNIT = re.compile(rf"(?<![\w.])(?P<num>{_NUMBER})\s*(?P<word>[a-z]{{5,}})\b")
@@ -366,6 +370,7 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
     t = BULLET.sub(" , ", t)
     t = DIRECTION_COLON.sub(r"\1 ", t)
     t = PRONOUN_ONE.sub(r"\1", t)
+    t = COUNTED_NOUN.sub(" ", t)
     t = AXIS_NUMBER.sub(axis_number, t)
     t = RANGE.sub(ranged, t)
     t = QUANTITY.sub(quantity, t)

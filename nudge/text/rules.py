@@ -467,9 +467,11 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
 NOT_SO_FAR = re.compile(r"\b(?:do not|dont|don t|never|not)\s+(?:go|move|reach|get|be|end|come|travel)?\s*"
                         r"(?:quite\s+)?(?:so|as|that|too)\s+(far|much|high|low)\b")
 NOT_ENOUGH = re.compile(r"\bnot\s+(?:go|get|reach|come|move|end|travel)?\s*(quite\s+)?(far|high|low|much)?\s*enough\b")
-STATE = re.compile(r" (is|looks|seems|appears|sits|was|are|remains|stays|lands|landed|ended|s) ((?:(?:a|bit|little|"
-                   r"slightly|tad|touch|way|much|far|somewhat|rather|quite|still|just|consistently|currently|to|the|"
-                   r"too|already|now) )*)(high|low|higher|lower|above|below|left|right)\b(?! enough)")
+STATE = re.compile(r" ((?:is|are|was|keeps|kept) (?:landing|ending|stopping|finishing|sitting|coming out|coming in)|is|looks|"
+                   r"seems|appears|sits|was|are|remains|stays|lands|landed|ended|s) ((?:(?:a|bit|little|slightly|tad|"
+                   r"touch|way|much|far|somewhat|rather|quite|still|just|consistently|currently|to|the|too|already|"
+                   r"now|noticeably|visibly|clearly|a lot|bit) )*)(high|low|higher|lower|above|below|left|right)\b"
+                   r"(?! enough)")
 MODAL = re.compile(r" (should|must|needs?|has to|have to|ought|want|wants|would|could|let|make|try|please|can) ")
 AXIS_FINE = frozenset("accurate correct fine good ok okay perfect spot-on unchanged same".split())
 """Words that judge an axis as it is ("the reach is accurate horizontally"): the clause holds that axis."""
