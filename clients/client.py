@@ -65,7 +65,7 @@ RETRIED = (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.CANCELLED)
 _TRANSPORT_WORDS = ("connect", "resolv", "socket", "dns")
 _NEVER_RAN = ("failed to connect", "did not start this call", "errors resolving", "dns resolution")
 # UNAVAILABLE messages after which a call certainly did not run on a server: no connection was made, or
-# the server refused it at shutdown before starting it (service.limits.NOT_STARTED)
+# the server refused it at shutdown before starting it (service.ops.admission.NOT_STARTED)
 # words of gRPC's own UNAVAILABLE messages ("failed to connect to all addresses", "errors resolving", "Socket
 # closed"); the server's own UNAVAILABLE ("still loading its models") has none of them
 

@@ -202,6 +202,8 @@ def verification_rows(v: R.VerificationResult | None, domain: str,
     if v is not None and v.realized_change is not None:
         d = DOMAINS.get(domain)
         how, factor, unit = ("executed", 1.0, "") if d is None else (d.executed_as, d.rmse_scale, d.rmse_unit)
+        if d is not None and v.executed_by in d.executors:  # what ran it, as the server says
+            how = d.executors[v.executed_by]
         moved = "" if realization is not None else f"{movement(v.realized_change, domain)} "
         parts.append(f"{moved}{how}, tracking RMSE {v.tracking_rmse * factor:.4f} {unit}")
     rows = [("realized", "; ".join(parts))] if parts else []

@@ -70,7 +70,9 @@ def render(ask: Ask, unit: str, *, whole: bool) -> str:
     for v, pos, neg in ((ask.dx, "right", "left"), (ask.dy, "up", "down")):
         n = f"{abs(v):.0f}" if whole else f"{abs(v):.1f}"
         if float(n) != 0.0:
-            parts.append(f"{n} {unit} {pos if v > 0 else neg}")
+            # "1 cell", "3 cells"
+            shown = unit[:-1] if n == "1" and unit.endswith("s") else unit
+            parts.append(f"{n} {shown} {pos if v > 0 else neg}")
     return " and ".join(parts) or ("no change" if whole else f"no change (under 0.05 {unit})")
 
 

@@ -193,7 +193,9 @@ def _judge_sized(domain: Domain, original_final, decoded, ex, change, asked, tra
         rule = "the exact cells wanted"
     else:
         rule = f"tolerance {domain.display(j.length_tolerance)} and {j.angle_tolerance_deg:.0f}°"
-    summary = f"{domain.plane_point} moved {shown(change)} for the asked {shown(asked)} ({rule})"
+    moved = shown(change)
+    summary = (f"{domain.plane_point} {'did not move' if moved.startswith('no change') else 'moved ' + moved} for "
+               f"the asked {shown(asked)} ({rule})")
     if j.angle_deg is not None and not domain.sized_moves:
         summary += f", {domain.display(abs(j.length_error))} {'long' if j.length_error > 0 else 'short'} at {j.angle_deg:.0f}°"
     summary += f", {ex.moves}" if ex.moves else ""

@@ -10,6 +10,7 @@ import numpy as np
 
 from clients.results.convert import Point2, point2, tensor
 from nudge.v1 import nudge_pb2 as pb
+from nudge.wire import EXECUTOR_NAMES
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,6 +59,9 @@ class VerificationResult:
     saturated: bool = False
     # "" when the workspace allows the ask from this start; else why not (a sized ask with a limit fails)
     limit: str = ""
+    # what executed it: "identified-dynamics" (the reacher's C loop or batch over MuJoCo's identified dynamics),
+    # "mujoco" (MuJoCo stepped it: near the elbow's limit), "grid-walk" (nav2d); None from an older server
+    executed_by: str | None = None
 
 
 def verification_of(v: pb.Verification) -> VerificationResult:
@@ -70,7 +74,7 @@ def verification_of(v: pb.Verification) -> VerificationResult:
         illegal_steps=tuple(v.illegal_steps), off_grid_states=tuple(v.off_grid_states),
         sized=v.sized, asked_change=point2(v, "asked_change"), size_ok=v.size_ok,
         length_tolerance=v.length_tolerance, direction_tolerance_deg=v.direction_tolerance_deg,
-        saturated=v.saturated, limit=v.limit,
+        saturated=v.saturated, limit=v.limit, executed_by=EXECUTOR_NAMES.get(v.executed_by),
     )
 
 
