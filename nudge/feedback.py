@@ -43,7 +43,7 @@ NUMBER_WORDS = {
 }
 NUMBER_WORDS.update({"thirty": 30})
 
-STAY = frozenset({"stay", "same", "nothing", "unchanged", "still"})
+STAY = frozenset({"stay", "same", "nothing", "unchanged", "still", "noop", "nop"})
 
 MAX_TEXT_CHARS = 4096
 """Longest text :func:`read_moves` reads at all, whatever the caller allows (the service caps lower, with

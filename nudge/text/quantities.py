@@ -112,6 +112,7 @@ _TARGET = (r"(?:the\s+|its\s+|my\s+|our\s+)?(?:target|goal|mark|desired\s+(?:pos
            r"where\s+(?:i|we|you)\s+wanted\s+it|where\s+it\s+should\s+(?:be|end|have\s+ended)|set\s*point)")
 REFERENCE = re.compile(rf"\b(below|above|under|over|beneath|left|right|higher|lower|further|farther)\s+"
                        rf"(?:of\s+|than\s+|from\s+)?{_TARGET}\b")
+REFERENCE_IT = re.compile(r"\b(below|above|under|over|beneath|left|right|higher|lower)\s+(?:of\s+|than\s+)?it\b")
 COORDINATED_REFERENCE = re.compile(
     rf"\b(below|above|under|over|beneath|left|right|higher|lower)\s+and\s+((?:\S+\s+){{0,4}}?)"
     rf"(below|above|under|over|beneath|left|right|higher|lower)\s+(?:of\s+|than\s+|from\s+)?{_TARGET}\b")
@@ -130,7 +131,7 @@ _UNIT = "|".join(sorted((re.escape(u) for u in UNITS), key=len, reverse=True))
 NOT_INCH = re.compile(r"\s*(?:x|y|the|a|an|this|that|its|it|positive|negative|plus|minus|[+\-]|total|each|both|one|"
                       r"front|place)\b")
 QUANTITY = re.compile(
-    rf"(?<![\w.])(?P<num>{_NUMBER}|(?:{_WORD_NUMBER}))(?P<half> and a half)?\s*(?P<unit>{_UNIT})(?![\w])"
+    rf"(?<![\w.])(?P<num>{_NUMBER}|(?:{_WORD_NUMBER}))(?P<half> and a half)?(?:\s*|-)(?P<unit>{_UNIT})(?![\w])"
     rf"(?P<after_half>\s+and\s+a\s+half\b)?", re.IGNORECASE)
 RANGE = re.compile(rf"(?<![\w.])(?:between\s+(?P<lo>{_NUMBER})\s*(?:{_UNIT})?\s+and\s+(?P<hi>{_NUMBER})|"
                    rf"(?P<lo2>\d+(?:\.\d+)?)\s*(?:-|to)\s*(?P<hi2>\d+(?:\.\d+)?))\s*(?P<unit>{_UNIT})?(?![\w])")
@@ -155,7 +156,7 @@ MISSPELT_UNIT = re.compile(rf"(?<![\w.])(?P<num>{_NUMBER})\s*(?P<word>[a-z]{{5,}
 BARE_NUMBER = re.compile(rf"(?<![\w.]){_NUMBER}(?![\w.])")
 VECTOR = re.compile(rf"[\(\[]\s*(?P<x>{_NUMBER})\s*(?P<ux>{_UNIT})?\s*[,;]\s*(?P<y>{_NUMBER})\s*(?P<uy>{_UNIT})?\s*"
                     rf"[\)\]]\s*(?P<unit>{_UNIT})?(?![\w])")
-COMPONENT = re.compile(rf"(?:\b(?:d|delta\s*)|Δ)(?P<axis>[xy])(?:_(?P<key_unit>{_UNIT}))?\b\s*[\"']?\s*[=:]\s*(?P<num>{_NUMBER})"
+COMPONENT = re.compile(rf"(?:\b(?:d|delta\s*)|Δ)(?P<axis>[xy])(?:_(?P<key_unit>{_UNIT}))?\b\s*[\"']?\s*[=:]?\s*(?P<num>{_NUMBER})"
                        rf"\s*(?P<unit>{_UNIT})?(?![\w])", re.IGNORECASE)
 BOTH_AXES = re.compile(rf"\b(?:(?P<verb>increase|decrease|raise|lower|reduce|add to|subtract from|shift|move)\s+)?"
                        rf"(?:both\s+)?(?:the\s+)?x\s+and\s+y(?:\s+(?:coordinates?|values?|components?))?\s+"
@@ -164,11 +165,20 @@ BOTH_AXES = re.compile(rf"\b(?:(?P<verb>increase|decrease|raise|lower|reduce|add
 PAIR = re.compile(rf"\b(?:delta|offset|displacement|shift|change|move|translation|dxdy|dx,\s*dy)\s*[:=]?\s*"
                   rf"(?P<x>{_NUMBER})\s*(?P<ux>{_UNIT})?\s*(?:,\s*|\s+)(?P<y>{_NUMBER})\s*(?P<uy>{_UNIT})?(?P<unit>)(?![\w.])")
 """Two numbers after a word for a change, no brackets: "delta: -1, -1"."""
-AXIS_NUMBER = re.compile(rf"\b(?P<axis>[xy])\s*(?:[=:]\s*)?(?P<num>[+\-](?:\d+(?:\.\d+)?|\.\d+))\s*(?P<unit>{_UNIT})?(?![\w.])")
+AXIS_NUMBER = re.compile(rf"\b(?P<axis>[xy])\s*(?:[=:]\s*(?P<num>{_NUMBER})|(?P<snum>[+\-](?:\d+(?:\.\d+)?|\.\d+)))\s*"
+                         rf"(?P<unit>{_UNIT})?(?![\w.])")
 """An axis with a signed number: "x+2", "y = -1 cm"."""
 DECLARED_UNIT = re.compile(rf"(?<=[\}}\]\)])\s*(?P<unit4>{_UNIT})\s*$|[\(\[]\s*(?:in\s+)?(?P<unit>{_UNIT})\s*[\)\]]|\bin\s+(?P<unit2>cm|mm|centimet(?:er|re)s|"
-                           rf"millimet(?:er|re)s|met(?:er|re)s|inches|cells)\b|_(?P<unit3>cm|mm|m|in|cells?)\b")
+                           rf"millimet(?:er|re)s|met(?:er|re)s|inches|cells)\b|_(?P<unit3>cm|mm|m|in|cells?)\b|\bunits?\s*[=:]\s*[\"']?(?P<unit5>{_UNIT})\b[\"']?")
 """A unit stated once for the text's numbers: "displacement (cm): [1.2, -0.4]", "dx_cm", "in cm"."""
+XML_TAG = re.compile(r"<[^<>]{0,64}>")
+XML_ELEMENT = re.compile(rf"<(dx|dy|x|y)\b[^<>]{{0,48}}>\s*({_NUMBER})\s*</\1\s*>")
+POSITION = re.compile(rf"\b(?:at|position|located|coordinates?|pos|is)\s*[:=]?\s*[\(\[]\s*{_NUMBER}\s*(?:{_UNIT})?\s*[,;]\s*"
+                      rf"{_NUMBER}\s*(?:{_UNIT})?\s*[\)\]]\s*(?:{_UNIT})?(?![\w])")
+RIGHT_ADVERB = re.compile(r"\bright(?=\s+(?:next to|at (?:the|its|a|my)|on (?:the|target)|there|here|now|away|where|"
+                          r"beside|in front|behind|before|after|into|onto|up against|against)\b)")
+RIGHT_JUDGED = re.compile(r"\b(exactly|just|quite|perfectly|all|looks|is|s|are|was|seems|spot|that's|thats)\s+right\b"
+                          r"(?!\s*(?:of|side|hand|-hand|by|\d|qty|\+|-))")
 HEDGES = re.compile(r"\b(?:more or less|give or take|or so|or thereabouts|something like|circa|not sure|i think|"
                     r"i guess|i reckon|i d say|i'd say|i would say|maybe|probably|perhaps|possibly|kinda|kind of|"
                     r"sort of|sorta|um+|uh+|hmm+|er|erm|abt|approximately|approx\.?|approximately|roughly|around|"
@@ -253,9 +263,14 @@ HOLD_LONGER = re.compile(r"\b(?:hold|stay|keep|remain|rest|wait)\b.*\b(?:longer|
 def out_of_scope(text: str, point: str) -> str | None:
     """Why ``text`` asks what feedback here cannot change (joints, speed, timing), or None."""
     t = " " + " ".join(re.findall(r"[a-z]+|\d+", text.lower())) + " "
-    # "my earlier wording", "the later steps": no timing asked
-    t = re.sub(r" (?:my|our|your|the|an|that|this) (?:earlier|later) ", " ", t)
-    seconds = re.search(r" \d+ (?:s|sec|secs|second|seconds|ms) ", t)
+    # "earlier" asks for timing after a verb of motion ("arrive earlier"), not "the confusion earlier"
+    for word in ("earlier", "later", "sooner"):
+        if f" {word} " in t and not re.search(rf" (?:go|move|reach|arrive|get|stop|finish|end|start|happen|come|be|"
+                                               rf"react|respond)(?: \w+){{0,3}} {word} ", t):
+            t = t.replace(f" {word} ", " ")
+    seconds = re.search(r" (?:\d+|a|an|one|two|three|half a|a half|a couple of) (?:s|sec|secs|second|seconds|ms) ", t)
+    if seconds and re.search(r" (?:a|one) (?:second|sec) (?:time|try|attempt|go|pass|round|look) ", t):
+        seconds = None
     if seconds:
         return f"{SCOPE_REASON['timing'].format(point=point)} ({seconds.group(0).strip()!r})"
     if HOLD_LONGER.search(t):
@@ -324,12 +339,21 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
     # "short of the target" has not reached it: no correction of a move past it
     t = re.sub(r"\b(?:short|shy) of (?:the |its )?(?:target|goal|mark)\b", " short ", t)
     t = PARTICLES.sub(" ", t)
+    # "that's exactly right", "right next to the target": no direction "right"
+    t = RIGHT_ADVERB.sub(" ", t)
+    t = RIGHT_JUDGED.sub(lambda m: f"{m.group(1)} fine", t)
     declared = DECLARED_UNIT.search(t)
     default = ""
     if declared is not None:
         default = next(u for u in declared.groups() if u)
         t = t[:declared.start()] + " " + t[declared.end():]
     t = re.sub(r"[\(\[]\s*(?:dx|x|Δx|delta x)\s*,\s*(?:dy|y|Δy|delta y)\s*[\)\]]\s*[=:]?", " ", t)  # "(dx, dy) = (4, 0)"
+    t = XML_ELEMENT.sub(lambda m: f" {m.group(1)}={m.group(2)} ", t)
+    t = XML_TAG.sub(" ", t)
+    # "ended at (2.0, 6.0) cm, target at (4.0, 3.0)": positions, not changes
+    t, positions = POSITION.subn(" ", t)
+    if positions:
+        notes.append("a position (x, y) is no change: passed over")
     t = BOTH_AXES.sub(both, t)
     t = VECTOR.sub(vector, t)
     t = PAIR.sub(vector, t)
@@ -337,7 +361,7 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
 
     def axis_number(m: re.Match) -> str:
         unit, size = unit_of(m.group("unit"))
-        v, _ = _value(m.group("num"))
+        v, _ = _value(m.group("num") or m.group("snum"))
         return f" {add(Quantity(m.group(0).strip(), v * size, unit, True))} {AXIS_TOKEN[m.group('axis')]} "
 
     def ranged(m: re.Match) -> str:
@@ -399,6 +423,8 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
     # should be, a correction (the rules reverse "pastref")
     t = COORDINATED_REFERENCE.sub(lambda m: f"{m.group(1)} pastref and {m.group(2)}{m.group(3)} pastref", t)
     t = REFERENCE.sub(lambda m: f"{m.group(1)} pastref", t)
+    if "pastref" in t:  # "3 cm right of the target and 2 cm above it": "it" is the target
+        t = REFERENCE_IT.sub(lambda m: f"{m.group(1)} pastref", t)
     t = RELATIVE_REFERENCE.sub(" pastref ", t)
     for phrase in FINAL_VERBS:
         if phrase.endswith(" up"):

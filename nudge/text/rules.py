@@ -84,7 +84,8 @@ REVERSING = {"too much": mag.PLAIN, "too far": mag.PLAIN, "too": mag.PLAIN, "ove
 named ("less to the right" undoes a little of a right move; "you went too high" asks for a plain step down)."""
 
 JUDGEMENTS = ("is fine", "is good", "is perfect", "looks good", "looks fine", "looks right", "is ok", "is okay",
-              "is right", "is correct", "are fine", "are good", "is spot on")
+              "is right", "is correct", "are fine", "are good", "is spot on", "s fine", "was fine", "was good",
+              "looked fine", "looked good", "is accurate", "was correct", "was accurate")
 """Stay phrases that judge one part of the behaviour: set aside when another clause asks for a move ("the
 height is good, but move 2 cm left")."""
 STAY_PHRASES = ("where it is", "in place", "right where", *JUDGEMENTS, "no change", "do not move", "do not change", "leave it", "keep it", "is fine", "is good",
@@ -119,7 +120,7 @@ COURTESY = frozenset(
     "visibly adjustment ideal fix correct correction apply hello hi analysed analyzed analysis last recent most "
     "worth trying reviewing review after looked reach reaches i we which that distance magnitude size length dist "
     "somewhere cheers next noticed notice apologies sorry meant what wording unclear anything know "
-    "change changes changed only".split()
+    "change changes changed only mag dir region area zone mid trajectory compensate".split()
 ) | FILLER
 """Words the lexicon may drop: politeness, pronouns, auxiliaries, the grammar's own fillers."""
 
@@ -391,6 +392,16 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
             raise InvalidInput(f"{p!r} refers to an earlier feedback, which this server does not keep (each call "
                                "stands alone); name the direction instead, e.g. 'move left' or 'reach higher'")
     notes: list[str] = []
+    held = HOLD_AXIS.search(joined)
+    if held:
+        # "it must not move left or right": one axis held, a constraint beside a move on the other
+        return Clause(text=text, phrase="stay", size=mag.PLAIN, size_words=(), reversed=False, negated=False,
+                      count=None, notes=("an axis held",), judgement=True)
+    if (any(f" {p} " in joined for p in JUDGEMENTS) and tokens and tokens[0] not in IMPERATIVES
+            and not any(index_of(t) is not None for t in tokens)):
+        # "the swing to the left is fine": a judgement of what is, not a move
+        return Clause(text=text, phrase="stay", size=mag.PLAIN, size_words=(), reversed=False, negated=False,
+                      count=None, notes=("judged fine",), judgement=True)
     if any(f" {p} " in joined for p in STAY_PHRASES) and not any(t in SYNONYMS for t in tokens):
         # "keeping x unchanged" holds one axis: a constraint beside a move on the other, like a judgement
         judged = any(f" {p} " in joined for p in JUDGEMENTS) or any(t in AXIS_OF_TOKEN for t in tokens)
@@ -473,6 +484,10 @@ STATE = re.compile(r" ((?:is|are|was|keeps|kept) (?:landing|ending|stopping|fini
                    r"now|noticeably|visibly|clearly|a lot|bit) )*)(high|low|higher|lower|above|below|left|right)\b"
                    r"(?! enough)")
 MODAL = re.compile(r" (should|must|needs?|has to|have to|ought|want|wants|would|could|let|make|try|please|can) ")
+HOLD_AXIS = re.compile(r" (?:not|never|no|without) (?:\w+ ){0,3}(?:left or right|right or left|up or down|down or up|"
+                       r"sideways|horizontally|vertically) ")
+IMPERATIVES = frozenset("move go shift reach raise lower push pull bring put nudge adjust set drop lift make get end "
+                        "finish try please".split())
 AXIS_FINE = frozenset("accurate correct fine good ok okay perfect spot-on unchanged same".split())
 """Words that judge an axis as it is ("the reach is accurate horizontally"): the clause holds that axis."""
 AXIS_UP = frozenset("larger bigger greater increase increased increasing add plus more higher".split())
