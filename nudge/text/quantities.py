@@ -36,6 +36,7 @@ for _words, _unit, _size in (
         (("cm", "cms", "centimeter", "centimeters", "centimetre", "centimetres", "centi"), "cm", 1.0),
         (("mm", "millimeter", "millimeters", "millimetre", "millimetres", "mil", "mils"), "cm", 0.1),
         (("m", "meter", "meters", "metre", "metres"), "cm", 100.0),
+        (("dm", "decimeter", "decimeters", "decimetre", "decimetres"), "cm", 10.0),
         (("in", "inch", "inches", '"', "″"), "cm", 2.54),
         (("ft", "foot", "feet"), "cm", 30.48),
         (("cell", "cells", "square", "squares", "sq", "sqs", "tile", "tiles", "grid cell", "grid cells", "block",
@@ -50,7 +51,7 @@ NUMBER_WORDS = {w: float(i) for i, w in enumerate(
     "seventeen eighteen nineteen twenty".split())}
 NUMBER_WORDS.update({"thirty": 30.0, "forty": 40.0, "fifty": 50.0, "a hundred": 100.0, "hundred": 100.0,
                      "three quarters of a": 0.75, "three quarters of an": 0.75, "three quarters": 0.75,
-                     "a": 1.0, "an": 1.0, "one single": 1.0,
+                     "a": 1.0, "an": 1.0, "one single": 1.0, "a full": 1.0, "one full": 1.0, "a whole": 1.0,
                      "half a": 0.5, "half an": 0.5, "a half": 0.5, "half": 0.5, "a quarter": 0.25,
                      "quarter of a": 0.25, "a quarter of a": 0.25, "a couple of": 2.0, "a couple": 2.0,
                      "couple of": 2.0, "a few": 3.0, "few": 3.0, "a pair of": 2.0})
@@ -66,7 +67,8 @@ OUT_OF_SCOPE: dict[str, tuple[str, ...]] = {
               "speed up", "slow down", "more quickly", "less quickly", "rush", "jerk", "smoother", "smoothly"),
     "timing": ("earlier", "later", "sooner", "delay", "delayed", "timing", "millisecond", "milliseconds", "wait",
                "pause", "duration", "in half the time", "on time", "hold it there", "linger", "more time",
-               "less time", "in time", "take longer", "takes longer", "quicker finish"),
+               "less time", "in time", "take longer", "takes longer", "quicker finish", "too long", "timesteps",
+               "time steps", "fewer steps", "fewer timesteps"),
 }
 """Asks about joints, speed or timing: refused, since feedback here changes where the plane point ends."""
 SCOPE_REASON = {
@@ -101,8 +103,8 @@ FINAL_VERBS = ("ends up", "end up", "ended up", "ending up", "wind up", "winds u
 
 CORNERS = {"upper": "up", "top": "up", "bottom": "down", "northeast": "north east", "northwest": "north west",
            "southeast": "south east", "southwest": "south west", "ne": "north east", "nw": "north west",
-           "se": "south east", "sw": "south west", "corner": "", "corners": "", "diagonal": "",
-           "diagonally": "", "quadrant": "", "side": ""}
+           "se": "south east", "sw": "south west", "corner": "", "corners": "", "diagonal": " diagmark ",
+           "diagonally": " diagmark ", "quadrant": "", "side": ""}
 """Corner words, rewritten into the rules' direction words ("upper left" -> "up left")."""
 
 AXIS_TOKEN = {"x": "xaxis", "y": "yaxis"}
@@ -112,7 +114,7 @@ _TARGET = (r"(?:the\s+|its\s+|my\s+|our\s+)?(?:target|goal|mark|desired\s+(?:pos
            r"where\s+(?:i|we|you)\s+wanted\s+it|where\s+it\s+should\s+(?:be|end|have\s+ended)|set\s*point)")
 REFERENCE = re.compile(rf"\b(below|above|under|over|beneath|left|right|higher|lower|further|farther)\s+"
                        rf"(?:of\s+|than\s+|from\s+)?{_TARGET}\b")
-REFERENCE_IT = re.compile(r"\b(below|above|under|over|beneath|left|right|higher|lower)\s+(?:of\s+|than\s+)?it\b")
+REFERENCE_IT = re.compile(r"\b(below|above|under|beneath|(?:left|right)\s+of)\s+it\b")
 COORDINATED_REFERENCE = re.compile(
     rf"\b(below|above|under|over|beneath|left|right|higher|lower)\s+and\s+((?:\S+\s+){{0,4}}?)"
     rf"(below|above|under|over|beneath|left|right|higher|lower)\s+(?:of\s+|than\s+|from\s+)?{_TARGET}\b")
@@ -142,6 +144,8 @@ INDEXED = re.compile(rf"\b(?:attempt|episode|rollout|trial|run|iteration|step|te
 """An index in commentary ("on attempt 3", "episode 12", "Step 1:"): no size."""
 GRID_SIZE = re.compile(r"\b\d+\s*(?:x|by|×)\s*\d+(?:\s+grid)?\b")
 LIST_MARK = re.compile(r"(?:^|(?<=[\s,;:.]))\d+[.)](?=\s)")
+LIST_MARK_AFTER_PUNCTUATION = re.compile(r"(?:^|(?<=[,;:.!?]\s))\d+[.)](?=\s)")
+NUMBERED_LIST = re.compile(r"\s*(?:1[.)]|\(1\))\s")
 ORDINAL = re.compile(r"\b(?:\d+(?:st|nd|rd|th)|first(?:ly)?|second(?:ly)?|third(?:ly)?|finally|lastly)\b\s*[:,]?")
 BULLET = re.compile(r"(?:^|(?<=\s))[-*•](?=\s)")
 DIRECTION_COLON = re.compile(r"\b(up|down|left|right|x|y)\s*:")
@@ -156,7 +160,7 @@ MISSPELT_UNIT = re.compile(rf"(?<![\w.])(?P<num>{_NUMBER})\s*(?P<word>[a-z]{{5,}
 BARE_NUMBER = re.compile(rf"(?<![\w.]){_NUMBER}(?![\w.])")
 VECTOR = re.compile(rf"[\(\[]\s*(?P<x>{_NUMBER})\s*(?P<ux>{_UNIT})?\s*[,;]\s*(?P<y>{_NUMBER})\s*(?P<uy>{_UNIT})?\s*"
                     rf"[\)\]]\s*(?P<unit>{_UNIT})?(?![\w])")
-COMPONENT = re.compile(rf"(?:\b(?:d|delta\s*)|Δ)(?P<axis>[xy])(?:_(?P<key_unit>{_UNIT}))?\b\s*[\"']?\s*[=:]?\s*(?P<num>{_NUMBER})"
+COMPONENT = re.compile(rf"(?:\b(?:d|delta\s*)|Δ)(?P<axis>[xy])(?:_(?P<key_unit>{_UNIT}))?\b\s*[\"']?\s*[=:]?\s*[\"']?\s*(?P<num>{_NUMBER})"
                        rf"\s*(?P<unit>{_UNIT})?(?![\w])", re.IGNORECASE)
 BOTH_AXES = re.compile(rf"\b(?:(?P<verb>increase|decrease|raise|lower|reduce|add to|subtract from|shift|move)\s+)?"
                        rf"(?:both\s+)?(?:the\s+)?x\s+and\s+y(?:\s+(?:coordinates?|values?|components?))?\s+"
@@ -172,6 +176,7 @@ DECLARED_UNIT = re.compile(rf"(?<=[\}}\]\)])\s*(?P<unit4>{_UNIT})\s*$|[\(\[]\s*(
                            rf"millimet(?:er|re)s|met(?:er|re)s|inches|cells)\b|_(?P<unit3>cm|mm|m|in|cells?)\b|\bunits?\s*[=:]\s*[\"']?(?P<unit5>{_UNIT})\b[\"']?")
 """A unit stated once for the text's numbers: "displacement (cm): [1.2, -0.4]", "dx_cm", "in cm"."""
 XML_TAG = re.compile(r"<[^<>]{0,64}>")
+XML_ATTRIBUTE = re.compile(rf"\b(dx|dy|x|y)\s*=\s*[\"']\s*({_NUMBER})\s*({_UNIT})?\s*[\"']")
 XML_ELEMENT = re.compile(rf"<(dx|dy|x|y)\b[^<>]{{0,48}}>\s*({_NUMBER})\s*</\1\s*>")
 POSITION = re.compile(rf"\b(?:at|position|located|coordinates?|pos|is)\s*[:=]?\s*[\(\[]\s*{_NUMBER}\s*(?:{_UNIT})?\s*[,;]\s*"
                       rf"{_NUMBER}\s*(?:{_UNIT})?\s*[\)\]]\s*(?:{_UNIT})?(?![\w])")
@@ -349,7 +354,8 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
         t = t[:declared.start()] + " " + t[declared.end():]
     t = re.sub(r"[\(\[]\s*(?:dx|x|Δx|delta x)\s*,\s*(?:dy|y|Δy|delta y)\s*[\)\]]\s*[=:]?", " ", t)  # "(dx, dy) = (4, 0)"
     t = XML_ELEMENT.sub(lambda m: f" {m.group(1)}={m.group(2)} ", t)
-    t = XML_TAG.sub(" ", t)
+    # a tag keeps only its components: <move dx="7" dy="0"/> is dx=7 dy=0
+    t = XML_TAG.sub(lambda m: " " + " ".join(f"{a}={v}{u}" for a, v, u in XML_ATTRIBUTE.findall(m.group(0))) + " ", t)
     # "ended at (2.0, 6.0) cm, target at (4.0, 3.0)": positions, not changes
     t, positions = POSITION.subn(" ", t)
     if positions:
@@ -389,7 +395,8 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
 
     t = INDEXED.sub(" ", t)
     t = GRID_SIZE.sub(" ", t)
-    t = LIST_MARK.sub(" , ", t)
+    # "1. go left 2. then down": list markers, when the text is a numbered list (else "by 3." ends a sentence)
+    t = (LIST_MARK if NUMBERED_LIST.match(t) else LIST_MARK_AFTER_PUNCTUATION).sub(" , ", t)
     t = ORDINAL.sub(" , ", t)
     t = BULLET.sub(" , ", t)
     t = DIRECTION_COLON.sub(r"\1 ", t)

@@ -66,6 +66,7 @@ CLAUSE_BREAK = re.compile(r"[,;.!?:]+|\b(?:and then|and|then|but|plus|while|also
 CONJUNCTION_ONLY = frozenset({"and", "then", "but", "plus", "while", "also", "and then"})
 
 NEEDS_CONTEXT = ("opposite", "other way", "reverse", "undo", "as before", "like before", "last time", "of the same",
+                 "same amount", "same distance", "as much as before", "as far as before",
                  "same again", "same thing", "one more time", "once more", "repeat", "keep going", "carry on",
                  "that amount again", "do it again", "do that again",
                  "previous", "where it was", "go back", "the way it was", "same as", "other direction")
@@ -120,7 +121,8 @@ COURTESY = frozenset(
     "visibly adjustment ideal fix correct correction apply hello hi analysed analyzed analysis last recent most "
     "worth trying reviewing review after looked reach reaches i we which that distance magnitude size length dist "
     "somewhere cheers next noticed notice apologies sorry meant what wording unclear anything know "
-    "change changes changed only mag dir region area zone mid trajectory compensate".split()
+    "change changes changed only mag dir region area zone mid trajectory compensate diagmark each way apiece "
+    "matches match aligns align lines fits".split()
 ) | FILLER
 """Words the lexicon may drop: politeness, pronouns, auxiliaries, the grammar's own fillers."""
 
@@ -269,6 +271,8 @@ class Clause:
     signed: bool = False
     # size words came after the direction words ("up and to the left by a small amount": they size both)
     size_last: bool = False
+    # its size is one axis's of several ("4 each way"), never a diagonal's length
+    each: bool = False
 
 
 @dataclass(frozen=True)
@@ -408,11 +412,13 @@ def parse_clause(text: str, *, sized: bool, is_word: IsWord | None = None,
         return Clause(text=text, phrase="stay", size=mag.PLAIN, size_words=(), reversed=False, negated=False,
                       count=None, notes=("read as stay",), judgement=judged)
     # "the endpoint looks slightly low" says where it is: the ask is the other way
-    if STATE.search(f" {text} ") and not MODAL.search(f" {text} "):
+    if (STATE.search(f" {text} ") and not MODAL.search(f" {text} ") and not TARGET_STATE.search(f" {text} ")
+            and not any(f" {p} " in f" {text} " for p in REVERSING)):
         text = STATE.sub(lambda m: f" {m.group(1)} {m.group(2).replace('too ', '')}too {m.group(3)} ", f" {text} ").strip()
     # "not far enough right" asks for more of the same direction
     text = NOT_ENOUGH.sub(lambda m: ("a bit further" if m.group(1) else "further") + (f" {m.group(2)}" if m.group(2) in
                                                                                      ("high", "low") else ""), text)
+    text = re.sub(r"\b(?:stay|keep|steer|stay well) (?:well )?(?:away|clear) (?:from|of)\b", "avoid", text)
     # "don't go so far left" corrects a move that went too far: "not so far left"
     text = NOT_SO_FAR.sub(lambda m: f"not so {m.group(1)}", text)
     tokens = text.split()
@@ -483,6 +489,8 @@ STATE = re.compile(r" ((?:is|are|was|keeps|kept) (?:landing|ending|stopping|fini
                    r"touch|way|much|far|somewhat|rather|quite|still|just|consistently|currently|to|the|too|already|"
                    r"now|noticeably|visibly|clearly|a lot|bit) )*)(high|low|higher|lower|above|below|left|right)\b"
                    r"(?! enough)")
+TARGET_STATE = re.compile(r" (?:which|where|target|goal|pastref|it s target) (?:is|s|lies|sits) ")
+"""The target's own place ("the goal, which is below you"): the way to go, not a state to correct."""
 MODAL = re.compile(r" (should|must|needs?|has to|have to|ought|want|wants|would|could|let|make|try|please|can) ")
 HOLD_AXIS = re.compile(r" (?:not|never|no|without) (?:\w+ ){0,3}(?:left or right|right or left|up or down|down or up|"
                        r"sideways|horizontally|vertically) ")
@@ -743,7 +751,8 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
         for axis in (0, 1):
             seen = by_axis.get(axis)
             if (seen is not None and seen is not r and r.direction[axis] and _sized_clause(r.clause)
-                    and not _sized_clause(seen.clause) and not any(seen.direction[a] for a in (0, 1) if a != axis)):
+                    and (not _sized_clause(seen.clause) or _measured(r.clause) and not _measured(seen.clause))
+                    and not any(seen.direction[a] for a in (0, 1) if a != axis)):
                 by_axis[axis] = r
                 j = active.index(seen)
                 active[j] = seen = replace(seen, moves=())
@@ -763,11 +772,12 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
         f"{c.text!r} reads as commentary beside the directions: passed over" for c, e in passed_over)
     kept = {id(r.clause): r for r in active}
     readings = [kept.get(id(r.clause), r) for r in readings]
-    ask, ask_notes = _ask(active, sized=sized, step=step)
+    ask, ask_notes = _ask(active, sized=sized, step=step, diagonal="diagmark" in text.split())
     return TextReading(tuple(readings), tuple(moves), confidence, path, notes + ask_notes, ask)
 
 
-def _ask(active: list[ClauseReading], *, sized: bool, step: float) -> tuple[Ask, tuple[str, ...]]:
+def _ask(active: list[ClauseReading], *, sized: bool, step: float, diagonal: bool = False
+         ) -> tuple[Ask, tuple[str, ...]]:
     """The clauses' change in display units. A distance sizes its clause's direction (a diagonal's
     distance is its length); a clause without one makes ``step`` times its λ when another clause is sized,
     and the ask stays unsized (one feedback step at λ) when none is. One sized clause beside bare
@@ -794,7 +804,17 @@ def _ask(active: list[ClauseReading], *, sized: bool, step: float) -> tuple[Ask,
             and moving.index(with_distance[0]) == 0):
         d = with_distance[0]
         combined = tuple(d.direction[i] or sum(b.direction[i] for b in bare) for i in (0, 1))
-        if all(combined) and not all(d.direction):
+        if all(combined) and not all(d.direction) and not d.clause.each:
+            # the grammar's own diagonal words ("3 cm up and to the right") or a diagonal named say it
+            canonical = d.direction[0] == 0 and all(b.clause.text.split()[:2] == ["to", "the"] for b in bare)
+            if not (diagonal or canonical):
+                # "2 cm right and up": 2 cm along the diagonal, or 2 cm right and one step up? callers write both
+                b = bare[0]
+                raise InvalidInput(
+                    f"{d.clause.text!r} with {b.clause.text!r} is ambiguous: did you mean {d.clause.distance:g} along the "
+                    f"diagonal ('{d.clause.distance:g} diagonally {direction_name(combined)}'), or "
+                    f"{d.clause.distance:g} {direction_name(d.direction)} and one step {direction_name(b.direction)}? "
+                    "Name each axis's size, e.g. '2 cm right and 1 cm up'")
             notes.append(f"{d.clause.distance:g} is the length of the diagonal move")
             moving = [replace(d, direction=combined)]
     dx = dy = 0.0
@@ -857,6 +877,13 @@ def _lend_sizes(clauses: list[Clause]) -> list[Clause]:
         c = out[i]
         lends_quantity = (_courtesy_only(c.phrase) and c.axis is None and not c.reversed and not c.negated
                           and (c.distance is not None or c.steps is not None or c.count is not None))
+        if lends_quantity and "each" in c.phrase.split() and i > 0 and all(_bare(out[k]) for k in range(i)):
+            # "up and left, 4 each way": the size of every axis named before
+            for k in range(i):
+                out[k] = replace(out[k], distance=c.distance, steps=c.steps, count=c.count, sign=out[k].sign * c.sign,
+                                 each=True)
+            del out[i]
+            continue
         if lends_quantity:
             # "higher, by 2 cm": the size goes to the clause before (or after) that has a direction
             j = i - 1 if i > 0 else i + 1
@@ -877,6 +904,11 @@ def _lend_sizes(clauses: list[Clause]) -> list[Clause]:
                              size_words=t.size_words + c.size_words)
         del out[i]
     return out
+
+
+def _measured(c: Clause) -> bool:
+    """The clause names a number: a distance, a count or steps (more than size words)."""
+    return c.distance is not None or c.count is not None or c.steps is not None
 
 
 def _sized_clause(c: Clause) -> bool:

@@ -50,6 +50,16 @@ SIZED_REACHER = [
     ("more or less 2 cm up", (0, 2)),
     ("stopped 2 cm short on the right", (2, 0)),
     ("Suggestion: relocate the end point 3 cm in the negative y direction while keeping x unchanged.", (0, -3)),
+    ("move toward negative x and positive y, 2 cm each", (-2, 2)),
+    ("raise it 1 dm", (0, 10)),
+    ("offset_to_target_cm: x=-2.5 y=1.0", (-2.5, 1)),
+    ("2-3 cm to the right", (2.5, 0)),
+    ("three quarters of a centimetre higher", (0, 0.75)),
+    ("fingertip finished 1 cm above and 2 cm right of the goal", (-2, -1)),
+    ("Observation: fingertip ended at (2.0, 6.0) cm, target at (4.0, 3.0) cm. Requested correction: +2 cm in x and -3 cm "
+     "in y.", (2, -3)),
+    ("On attempt 3 the fingertip stopped 1.5 cm below the target; could you raise the end point by 1.5 cm, please?",
+     (0, 1.5)),
 ]
 
 
@@ -93,6 +103,11 @@ NAV2D_ASKS = [
     ("1 down 3 left", (-3, -1)),
     ("move right by 2 and up a bit", (2, 1)),
     ("(dx, dy) = (4, 0)", (4, 0)),
+    ('<move dx="7" dy="0"/>', (7, 0)),
+    ("The agent ended 5 cells left of the goal and 2 cells above it. Please move it 5 cells right and 2 cells down.",
+     (5, -2)),
+    ("Step 1: check the final cell. Step 2: it is too far left by 3. Step 3: correct it.", (3, 0)),
+    ("diagonally up and left, 4 each way", (-4, 4)),
 ]
 
 
@@ -114,6 +129,10 @@ REFUSED = [
     (NAV2D, "go 2.5 cells up", "whole cells"),
     (NAV2D, "move 3 cm left", "whole cells"),
     (NAV2D, "nach links bitte", "English"),
+    (REACHER, "2 cm right and up", "ambiguous"),
+    (REACHER, "reach the target in under a second", "timing"),
+    (NAV2D, "stay away from the top", "not to do"),
+    (REACHER, "avoid ending to the right of the target", "not to do"),
 ]
 
 
