@@ -481,11 +481,10 @@ class Engine(BatchCalls):
         """A sized ask met in execution (service.realize); its last execution is the verification's."""
         if decoding not in DECODINGS:
             raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
-        recon = s.model.trajectory_decoder(before)  # (1, T, S)
-        familiarity = s.familiarity(tau[None], recon, before)[0]
-        r = realize(s, tau, before, recon[0], fb.ask, decoding=decoding,
+        r = realize(s, tau, before, fb.ask, decoding=decoding,
                     limits=LoopLimits(max_abs_lambda=self.limits.max_abs_lambda),
                     checkpoint=lambda: check_alive(alive))
+        familiarity = s.familiarity(tau[None], r.recon[None], before)[0]
         lam = float(np.linalg.norm(r.vector)) / max(float(np.linalg.norm(s.by_label[fb.label].vector)), 1e-12)
         moved = Feedback(fb.label, fb.text, fb.words, r.vector, fb.reading, lam, fb.ask)
         out = Adjusted(s.domain.name, moved, r.trajectory, before[0], r.point, familiarity, decoding,

@@ -38,8 +38,9 @@ from nudge.judging import AskJudgement, judge_ask, reachable_along
 if TYPE_CHECKING:
     from service.engine import Served
 
-ITERATIONS = 6
-"""Most iterations of the loop (each: one decoder call and one batched execution of three candidates)."""
+ITERATIONS = 8
+"""Most iterations of the loop, each one decoder call and one batched execution: the first candidate alone,
+then its two probes, then each Newton step's candidate with its probes."""
 SECONDS = 0.05
 """Most wall-clock seconds the loop may take; the best candidate so far answers after it."""
 PROBE = 0.25
@@ -98,12 +99,15 @@ class Realized:
     # (D,) the offset itself
     vector: np.ndarray
     realization: Realization
+    # (T, S) D_tau(z): the reconstruction the anchoring used (familiarity reads it too)
+    recon: np.ndarray
 
 
-def realize(s: Served, tau: np.ndarray, before: np.ndarray, recon: np.ndarray, ask: Ask, *, decoding: str,
+def realize(s: Served, tau: np.ndarray, before: np.ndarray, ask: Ask, *, decoding: str,
             limits: LoopLimits = LoopLimits(), checkpoint: Callable[[], None] | None = None) -> Realized:
-    """Meet the sized ``ask`` from ``tau`` (T, S), whose point is ``before`` (1, D) and reconstruction
-    D_tau(z) ``recon`` (T, S); see the module docstring."""
+    """Meet the sized ``ask`` from ``tau`` (T, S), whose point is ``before`` (1, D); see the module docstring.
+    The first candidate is decoded with D_tau(z) in one decoder call, and executed alone: most asks are met by
+    it, so a met ask costs what an unsized verified Adjust does."""
     d = s.domain
     t0 = time.perf_counter()
     asked = ask.plane(d.display_scale)
@@ -121,7 +125,8 @@ def realize(s: Served, tau: np.ndarray, before: np.ndarray, recon: np.ndarray, a
     else:
         closest = asked
     loop = _grid_loop if d.sized_moves else _blend_loop
-    best, iterations = loop(s, tau, before[0], recon, goal, decoding, limits, checkpoint, t0)
+    decoder = _Decoder(s, tau, before[0], decoding)
+    best, iterations = loop(s, tau, before[0], decoder, goal, limits, checkpoint, t0)
     trajectory, execution, point, vector, parts = best
     realized = execution.final - start
     j = judge_ask(d, realized, asked)
@@ -134,12 +139,25 @@ def realize(s: Served, tau: np.ndarray, before: np.ndarray, recon: np.ndarray, a
     if limit:
         summary += f"; {limit}"
     return Realized(trajectory, execution, point, vector,
-                    Realization(met, iterations, seconds, parts, asked, realized, closest, limit, j, summary))
+                    Realization(met, iterations, seconds, parts, asked, realized, closest, limit, j, summary),
+                    decoder.recon)
 
 
-def _decode(s: Served, tau, recon, points: np.ndarray, decoding: str) -> np.ndarray:
-    decoded = s.model.trajectory_decoder(points.astype(np.float32))  # (n, T, S)
-    return decoded if decoding == "plain" else anchor(s.domain.layout, tau, recon, decoded)
+class _Decoder:
+    """Decodes candidate points as the answer will be (anchored or plain); the first call also decodes
+    D_tau(z), in the same batch, and keeps it for anchoring and familiarity."""
+
+    def __init__(self, s: Served, tau: np.ndarray, z: np.ndarray, decoding: str):
+        self.s, self.tau, self.z, self.decoding = s, tau, z, decoding
+        self.recon: np.ndarray | None = None
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        first = self.recon is None
+        batch = np.concatenate([self.z[None], points]) if first else points
+        decoded = self.s.model.trajectory_decoder(batch.astype(np.float32))  # (n, T, S)
+        if first:
+            self.recon, decoded = decoded[0], decoded[1:]
+        return decoded if self.decoding == "plain" else anchor(self.s.domain.layout, self.tau, self.recon, decoded)
 
 
 def _score(j: AskJudgement) -> float:
@@ -149,28 +167,35 @@ def _score(j: AskJudgement) -> float:
     return max(length, angle)
 
 
-def _blend_loop(s: Served, tau, z, recon, goal, decoding, limits: LoopLimits, checkpoint, t0):
+def _blend_loop(s: Served, tau, z, decode: _Decoder, goal, limits: LoopLimits, checkpoint, t0):
     d = s.domain
     if not goal.any():  # a sized "stay": the stay label's own vector, judged against no change
         stay = d.label_of_displacement(np.zeros(2))
         vector = s.by_label[stay].vector.astype(np.float32)
-        decoded = _decode(s, tau, recon, (z + vector)[None], decoding)
+        decoded = decode((z + vector)[None])
         return (decoded[0], d.execute_many(decoded)[0], z + vector, vector, ((stay, 1.0),)), 1
     start = d.reference_final(tau)
     la, lb, lam = _bracket(d, goal)
     basis = np.stack([s.by_label[la].vector, s.by_label[lb].vector]).astype(np.float64)  # (2, D)
     probes = np.array([[0.0, 0.0], [PROBE, 0.0], [0.0, PROBE]])
     best, best_score, iterations = None, math.inf, 0
+    known = None  # the candidate already run at this λ (decoded, execution, change), when probes are still owed
     while iterations < limits.iterations:
         if checkpoint is not None:
             checkpoint()
         iterations += 1
-        lams = lam[None] + probes  # (3, 2)
-        vectors = (lams @ basis).astype(np.float32)  # (3, D)
+        # the first candidate runs alone (most asks are met by it); later ones with the two probes
+        offsets = probes[1:] if known is not None else probes[:1] if iterations == 1 else probes
+        vectors = ((lam[None] + offsets) @ basis).astype(np.float32)  # (k, D)
         points = z[None] + vectors
-        decoded = _decode(s, tau, recon, points, decoding)
+        decoded = decode(points)
         ex = d.execute_many(decoded)
-        changes = np.stack([e.final - start for e in ex])  # (3, 2)
+        changes = np.stack([e.final - start for e in ex])  # (k, 2)
+        if known is not None:  # the probes of the candidate run before
+            decoded, ex = np.concatenate([known[0][None], decoded]), [known[1], *ex]
+            changes = np.concatenate([known[2][None], changes])
+            points, vectors = np.concatenate([known[3][None], points]), np.concatenate([known[4][None], vectors])
+            known = None
         j = judge_ask(d, changes[0], goal)
         score = _score(j)
         if score < best_score:
@@ -178,6 +203,9 @@ def _blend_loop(s: Served, tau, z, recon, goal, decoding, limits: LoopLimits, ch
             best, best_score = (decoded[0], ex[0], points[0], vectors[0], parts), score
         if j.ok or time.perf_counter() - t0 > limits.seconds:
             break
+        if len(changes) == 1:  # no Jacobian yet: the next call runs the probes of this same λ
+            known = (decoded[0], ex[0], changes[0], points[0], vectors[0])
+            continue
         jac = (changes[1:] - changes[0]).T / PROBE  # (2, 2): d change / d λ
         step, *_ = np.linalg.lstsq(jac, goal - changes[0], rcond=1e-6)
         norm = float(np.linalg.norm(step))
@@ -202,7 +230,7 @@ def _bracket(d, goal: np.ndarray):
     return la, lb, np.array([lam_a, lam_b], np.float64)
 
 
-def _grid_loop(s: Served, tau, z, recon, goal, decoding, limits: LoopLimits, checkpoint, t0):
+def _grid_loop(s: Served, tau, z, decode: _Decoder, goal, limits: LoopLimits, checkpoint, t0):
     d = s.domain
     start = d.reference_final(tau)
     scale = d.display_scale
@@ -217,7 +245,7 @@ def _grid_loop(s: Served, tau, z, recon, goal, decoding, limits: LoopLimits, che
         tried.add(label)
         vector = s.by_label[label].vector.astype(np.float32)
         point = z + vector
-        decoded = _decode(s, tau, recon, point[None], decoding)
+        decoded = decode(point[None])
         ex = d.execute_many(decoded)[0]
         got = np.rint((ex.final - start) * scale)
         miss = float(np.abs(got - want).sum())
