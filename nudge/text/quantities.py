@@ -51,7 +51,7 @@ NUMBER_WORDS = {w: float(i) for i, w in enumerate(
     "seventeen eighteen nineteen twenty".split())}
 NUMBER_WORDS.update({"thirty": 30.0, "forty": 40.0, "fifty": 50.0, "a hundred": 100.0, "hundred": 100.0,
                      "three quarters of a": 0.75, "three quarters of an": 0.75, "three quarters": 0.75,
-                     "a": 1.0, "an": 1.0, "one single": 1.0, "a full": 1.0, "one full": 1.0, "a whole": 1.0,
+                     "a": 1.0, "an": 1.0, "one single": 1.0, "a full": 1.0, "a thousand": 1000.0, "thousand": 1000.0, "one full": 1.0, "a whole": 1.0,
                      "half a": 0.5, "half an": 0.5, "a half": 0.5, "half": 0.5, "a quarter": 0.25,
                      "quarter of a": 0.25, "a quarter of a": 0.25, "a couple of": 2.0, "a couple": 2.0,
                      "couple of": 2.0, "a few": 3.0, "few": 3.0, "a pair of": 2.0})
@@ -64,7 +64,8 @@ OUT_OF_SCOPE: dict[str, tuple[str, ...]] = {
               "degrees", "deg", "angle", "angles", "qpos", "link", "links"),
     "speed": ("faster", "slower", "quicker", "quickly", "slowly", "speed", "speeds", "velocity", "velocities",
               "accelerate", "decelerate", "acceleration", "hurry", "rapidly", "pace", "gently slow",
-              "speed up", "slow down", "more quickly", "less quickly", "rush", "jerk", "smoother", "smoothly"),
+              "speed up", "slow down", "more quickly", "less quickly", "rush", "jerk", "smoother",
+              "per second", "per sec", "a second"),
     "timing": ("earlier", "later", "sooner", "delay", "delayed", "timing", "millisecond", "milliseconds", "wait",
                "pause", "duration", "in half the time", "on time", "hold it there", "linger", "more time",
                "less time", "in time", "take longer", "takes longer", "quicker finish", "too long", "timesteps",
@@ -100,6 +101,9 @@ FINAL_VERBS = ("ends up", "end up", "ended up", "ending up", "wind up", "winds u
                "halts", "halt", "arrives", "arrive", "final", "finally", "end point", "endpoint",
                "end position", "final position", "resting")
 """Words that say where the point ends: dropped, since "end up" is no "up"."""
+PAST_FINAL = frozenset(("ended", "finished", "landed", "stopped", "settled", "terminated", "arrived", "halted"))
+"""Of those, the past tense says where it is ("it finished a bit high"): kept as "ended" for the rules' state
+reading (a state is corrected: the ask is the other way)."""
 
 CORNERS = {"upper": "up", "top": "up", "bottom": "down", "northeast": "north east", "northwest": "north west",
            "southeast": "south east", "southwest": "south west", "ne": "north east", "nw": "north west",
@@ -116,7 +120,7 @@ REFERENCE = re.compile(rf"\b(below|above|under|over|beneath|left|right|higher|lo
                        rf"(?:of\s+|than\s+|from\s+)?{_TARGET}\b")
 REFERENCE_IT = re.compile(r"\b(below|above|under|beneath|(?:left|right)\s+of)\s+it\b")
 COORDINATED_REFERENCE = re.compile(
-    rf"\b(below|above|under|over|beneath|left|right|higher|lower)\s+and\s+((?:\S+\s+){{0,4}}?)"
+    rf"\b(below|above|under|over|beneath|left|right|higher|lower)(?:\s+of)?\s+and\s+((?:\S+\s+){{0,4}}?)"
     rf"(below|above|under|over|beneath|left|right|higher|lower)\s+(?:of\s+|than\s+|from\s+)?{_TARGET}\b")
 """Two sides against one reference ("1 cm above and 2 cm right of the goal"): both are corrections."""
 RELATIVE_REFERENCE = re.compile(rf"\b(?:relative\s+to|with\s+respect\s+to|from|off)\s+{_TARGET}\b")
@@ -138,12 +142,17 @@ QUANTITY = re.compile(
 RANGE = re.compile(rf"(?<![\w.])(?:between\s+(?P<lo>{_NUMBER})\s*(?:{_UNIT})?\s+and\s+(?P<hi>{_NUMBER})|"
                    rf"(?P<lo2>\d+(?:\.\d+)?)\s*(?:-|to)\s*(?P<hi2>\d+(?:\.\d+)?))\s*(?P<unit>{_UNIT})?(?![\w])")
 """A range of sizes ("2-3 cm", "between 4 and 6 mm", "1 to 2 cm"): its middle."""
+CLOCK = re.compile(r"\b(?:at\s+)?t\s*=\s*\d+(?:\.\d+)?\s*s\b|\b\d{1,2}(?::\d\d)?\s*(?:am|pm)\b|\b\d+\s*/\s*\d+\b|"
+                   r"#\s*\d+\b|\bseed\s*\d+\b")
+"""Numbers that are no size: a timestamp ("t=3.2 s"), a time of day ("3am"), a score ("9/10"), an id ("#204")."""
 INDEXED = re.compile(rf"\b(?:attempt|episode|rollout|trial|run|iteration|step|test|case|sample|figure|fig|frame|"
                      rf"turn|round|epoch|version|row|column|col|line|item|no)\s*(?:#|no\.?|number)?\s*\d+\b"
                      rf"(?!\s*(?:{_UNIT})\b)(?:\s*:)?")
 """An index in commentary ("on attempt 3", "episode 12", "Step 1:"): no size."""
 GRID_SIZE = re.compile(r"\b\d+\s*(?:x|by|×)\s*\d+(?:\s+grid)?\b")
-LIST_MARK = re.compile(r"(?:^|(?<=[\s,;:.]))\d+[.)](?=\s)")
+LIST_MARK = re.compile(r"(?:^|(?<=[\s,;:.]))\(?\d+[.)](?=\s)")
+FIRST_MARK = re.compile(r"(?:^|[\s(:])\(?1[.)]\s")
+SECOND_MARK = re.compile(r"[\s(,;]\(?2[.)]\s")
 LIST_MARK_AFTER_PUNCTUATION = re.compile(r"(?:^|(?<=[,;:.!?]\s))\d+[.)](?=\s)")
 NUMBERED_LIST = re.compile(r"\s*(?:1[.)]|\(1\))\s")
 ORDINAL = re.compile(r"\b(?:\d+(?:st|nd|rd|th)|first(?:ly)?|second(?:ly)?|third(?:ly)?|finally|lastly)\b\s*[:,]?")
@@ -173,8 +182,10 @@ AXIS_NUMBER = re.compile(rf"\b(?P<axis>[xy])\s*(?:[=:]\s*(?P<num>{_NUMBER})|(?P<
                          rf"(?P<unit>{_UNIT})?(?![\w.])")
 """An axis with a signed number: "x+2", "y = -1 cm"."""
 DECLARED_UNIT = re.compile(rf"(?<=[\}}\]\)])\s*(?P<unit4>{_UNIT})\s*$|[\(\[]\s*(?:in\s+)?(?P<unit>{_UNIT})\s*[\)\]]|\bin\s+(?P<unit2>cm|mm|centimet(?:er|re)s|"
-                           rf"millimet(?:er|re)s|met(?:er|re)s|inches|cells)\b|_(?P<unit3>cm|mm|m|in|cells?)\b|\bunits?\s*[=:]\s*[\"']?(?P<unit5>{_UNIT})\b[\"']?")
+                           rf"millimet(?:er|re)s|met(?:er|re)s|inches|cells)\b|_(?P<unit3>cm|mm|m|in|cells?)\b|\bunits?[\"']?\s*[=:]\s*[\"']?(?P<unit5>{_UNIT})\b[\"']?")
 """A unit stated once for the text's numbers: "displacement (cm): [1.2, -0.4]", "dx_cm", "in cm"."""
+COMMA_DECIMAL = re.compile(rf"(?<![\d(\[,.])(\d+),(\d{{1,2}})(?=\s*(?:{_UNIT})\b)")
+"""A decimal comma before a unit ("1,5 cm"); never inside a vector "(2,3)"."""
 XML_TAG = re.compile(r"<[^<>]{0,64}>")
 XML_ATTRIBUTE = re.compile(rf"\b(dx|dy|x|y)\s*=\s*[\"']\s*({_NUMBER})\s*({_UNIT})?\s*[\"']")
 XML_ELEMENT = re.compile(rf"<(dx|dy|x|y)\b[^<>]{{0,48}}>\s*({_NUMBER})\s*</\1\s*>")
@@ -267,7 +278,7 @@ HOLD_LONGER = re.compile(r"\b(?:hold|stay|keep|remain|rest|wait)\b.*\b(?:longer|
 
 def out_of_scope(text: str, point: str) -> str | None:
     """Why ``text`` asks what feedback here cannot change (joints, speed, timing), or None."""
-    t = " " + " ".join(re.findall(r"[a-z]+|\d+", text.lower())) + " "
+    t = " " + " ".join(re.findall(r"[a-z]+|\d+", CLOCK.sub(" ", text.lower()))) + " "
     # "earlier" asks for timing after a verb of motion ("arrive earlier"), not "the confusion earlier"
     for word in ("earlier", "later", "sooner"):
         if f" {word} " in t and not re.search(rf" (?:go|move|reach|arrive|get|stop|finish|end|start|happen|come|be|"
@@ -360,6 +371,7 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
     t, positions = POSITION.subn(" ", t)
     if positions:
         notes.append("a position (x, y) is no change: passed over")
+    t = COMMA_DECIMAL.sub(r"\1.\2", t)
     t = BOTH_AXES.sub(both, t)
     t = VECTOR.sub(vector, t)
     t = PAIR.sub(vector, t)
@@ -393,10 +405,12 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
         v, signed = _value(m.group("num"), bool(m.group("half") or m.group("after_half")))
         return f" {add(Quantity(m.group(0).strip(), v * size, unit, signed))} "
 
+    t = CLOCK.sub(" ", t)
     t = INDEXED.sub(" ", t)
     t = GRID_SIZE.sub(" ", t)
     # "1. go left 2. then down": list markers, when the text is a numbered list (else "by 3." ends a sentence)
-    t = (LIST_MARK if NUMBERED_LIST.match(t) else LIST_MARK_AFTER_PUNCTUATION).sub(" , ", t)
+    numbered = NUMBERED_LIST.match(t) or (FIRST_MARK.search(t) and SECOND_MARK.search(t))
+    t = (LIST_MARK if numbered else LIST_MARK_AFTER_PUNCTUATION).sub(" , ", t)
     t = ORDINAL.sub(" , ", t)
     t = BULLET.sub(" , ", t)
     t = DIRECTION_COLON.sub(r"\1 ", t)
@@ -440,6 +454,8 @@ def prepare(text: str, *, point: str = "fingertip") -> Prepared:
             if n:
                 notes.append(f"{phrase!r} says where it ends, not 'up'")
             t = re.sub(rf"\b{re.escape(phrase.removesuffix(' up'))}\b(?= up\b)", " ", t)
+        elif phrase in PAST_FINAL:
+            t = re.sub(rf"\b{re.escape(phrase)}\b", " ended ", t)
         else:
             t = re.sub(rf"\b{re.escape(phrase)}\b", " ", t)
     for word, repl in CORNERS.items():

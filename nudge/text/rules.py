@@ -122,7 +122,7 @@ COURTESY = frozenset(
     "worth trying reviewing review after looked reach reaches i we which that distance magnitude size length dist "
     "somewhere cheers next noticed notice apologies sorry meant what wording unclear anything know "
     "change changes changed only mag dir region area zone mid trajectory compensate diagmark each way apiece "
-    "matches match aligns align lines fits".split()
+    "matches match aligns align lines fits ended".split()
 ) | FILLER
 """Words the lexicon may drop: politeness, pronouns, auxiliaries, the grammar's own fillers."""
 
@@ -757,6 +757,21 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
                 j = active.index(seen)
                 active[j] = seen = replace(seen, moves=())
                 moves[:] = [m for m in moves if (0 if m.direction in ("left", "right") else 1) != axis]
+        for axis in (0, 1):
+            seen = by_axis.get(axis)
+            if (seen is not None and seen is not r and r.direction[axis] and r.direction == seen.direction
+                    and _measured(r.clause) and _measured(seen.clause) and ANOTHER.search(f" {r.clause.text} ")):
+                # "2 cm right, then another 1 cm right": the sizes add up
+                merged = replace(seen.clause, distance=(seen.clause.distance or 0) + (r.clause.distance or 0)
+                                 if seen.clause.distance is not None else None,
+                                 count=(seen.clause.count or 0) + (r.clause.count or 0) if seen.clause.count is not None
+                                 else None)
+                j = active.index(seen)
+                moves[:] = [m for m in moves if (0 if m.direction in ("left", "right") else 1) != axis]
+                merged_moves = tuple(Move(m.direction, merged.count if sized else None) for m in seen.moves)
+                active[j] = by_axis[axis] = replace(seen, clause=merged, moves=merged_moves)
+                moves.extend(merged_moves)
+                notes.append(f"{r.clause.text!r} adds to {seen.clause.text!r}")
         own = tuple(m for m in r.moves if by_axis.get(0 if m.direction in ("left", "right") else 1) is r)
         if len(own) < len(r.moves):
             notes.append(f"{r.clause.text!r} repeats a direction already read")
@@ -804,7 +819,7 @@ def _ask(active: list[ClauseReading], *, sized: bool, step: float, diagonal: boo
             and moving.index(with_distance[0]) == 0):
         d = with_distance[0]
         combined = tuple(d.direction[i] or sum(b.direction[i] for b in bare) for i in (0, 1))
-        if all(combined) and not all(d.direction) and not d.clause.each:
+        if all(combined) and not all(d.direction) and not d.clause.each and not d.clause.reversed:
             # the grammar's own diagonal words ("3 cm up and to the right") or a diagonal named say it
             canonical = d.direction[0] == 0 and all(b.clause.text.split()[:2] == ["to", "the"] for b in bare)
             if not (diagonal or canonical):
@@ -904,6 +919,9 @@ def _lend_sizes(clauses: list[Clause]) -> list[Clause]:
                              size_words=t.size_words + c.size_words)
         del out[i]
     return out
+
+
+ANOTHER = re.compile(r" (?:another|an additional|additional|an extra|extra|a further) ")
 
 
 def _measured(c: Clause) -> bool:
