@@ -41,7 +41,7 @@ def test_what_was_asked():
     assert summary.asked_line(R.Ask(-2.5, 0.0, False, 0.5), "move left", "reacher") == \
         "move left: 0.5 steps, about 2.5 cm (unsized)"
     assert summary.asked_line(R.Ask.change(3, -1), "move 3 right and 1 down", "nav2d") == \
-        "3 cells right and 1 cells down (sized)"
+        "3 cells right and 1 cell down (sized)"
     assert summary.asked_line(None, "move left", "reacher") == ""
 
 
