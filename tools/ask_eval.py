@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
 import sys
 from collections import Counter, defaultdict
@@ -84,6 +85,17 @@ def expected(row: Row):
     return ("unsized", DIRECTIONS[direction], STEPS[size])
 
 
+def direction_right(fb, want) -> bool:
+    """The reading's direction (the signs of its ask) is the expected one."""
+    a = fb.ask
+    if a is None:
+        return False
+    if want[0] == "sized":
+        dx, dy = want[1]
+        return a.signs() == (int(math.copysign(1, dx)) if dx else 0, int(math.copysign(1, dy)) if dy else 0)
+    return a.signs() == want[1]
+
+
 def read_right(s, fb, want) -> bool:
     a = fb.ask
     if a is None:
@@ -126,6 +138,8 @@ def score_reading(engine, domain: str, split: str) -> dict:
             continue
         out = engine.adjust(s, tau, row.text, verify=True)
         passed = bool(out.verification.passed)
+        c["direction_right"] += direction_right(fb, want)
+        c["direction_rows"] += 1
         if read_right(s, fb, want):
             c["read_right"] += 1
             # read right, and met; or the workspace does not allow it from the example start, and the answer
@@ -234,16 +248,19 @@ def markdown(out: dict) -> str:
     for domain, d in out["domains"].items():
         per = d["per_category"]
         lines += [f"## {domain}", "", "| category | rows | executed as meant | of them beyond the start's workspace | "
-                  "misread | misread and passed | clear meaning refused | refusals right |",
-                  "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+                  "direction right (read rows) | direction and size right (read rows) | misread | misread and passed | "
+                  "clear meaning refused | refusals right |",
+                  "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         for cat, c in per.items():
             lines.append(f"| {cat} | {c.get('rows', 0)} | {c.get('executed_as_meant', 0)} | "
-                         f"{c.get('beyond_from_start', 0)} | {c.get('misread', 0)} | "
+                         f"{c.get('beyond_from_start', 0)} | {_pct(c.get('direction_right', 0), c.get('direction_rows', 0))} | "
+                         f"{_pct(c.get('read_right', 0), c.get('direction_rows', 0))} | {c.get('misread', 0)} | "
                          f"{c.get('misread_passed', 0)} | {c.get('refused_clear', 0)} | {c.get('refused_right', 0)} |")
         t = totals(per)
         n = t["rows"]
         lines += [f"| **all** | {n} | {_pct(t['executed_as_meant'] + t['refused_right'], n)} "
                   f"(refusals that are right count as meant) | {t['beyond_from_start']} | "
+                  f"{_pct(t['direction_right'], t['direction_rows'])} | {_pct(t['read_right'], t['direction_rows'])} | "
                   f"{_pct(t['misread'], n)} | {_pct(t['misread_passed'], n)} | {_pct(t['refused_clear'], n)} | "
                   f"{t['refused_right']} |", ""]
         r = d["realization"]
