@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nudge.errors import InvalidInput
+from nudge.judging import SIZE_TOLERANCE_MIN_DISPLAY
 
 MAX_ASK_DISPLAY = 1000.0
 """Largest |dx| or |dy| read from a request, in display units: far beyond either domain's workspace, and
@@ -119,8 +120,6 @@ def measured(domain, before: np.ndarray, after: np.ndarray) -> tuple[Ask, str]:
     sized ask that asks for it (display units; whole cells on a grid) and its words with the size, "reach
     higher by about 4.8 cm" (nav2d "move 3 right and 2 up"). Under the sized rule's least tolerance
     (:data:`nudge.judging.SIZE_TOLERANCE_MIN_DISPLAY`) it is no move."""
-    from nudge.judging import SIZE_TOLERANCE_MIN_DISPLAY
-
     change = (domain.reference_final(after) - domain.reference_final(before)) * domain.display_scale
     if domain.sized_moves:
         change = np.rint(change)

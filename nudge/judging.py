@@ -53,7 +53,7 @@ def judge(domain: Domain, change: np.ndarray, label: Label, scale: float = 1.0) 
     # plain floats: two numbers each, and every verification judges (numpy calls on 2-vectors cost more
     # than their arithmetic, most of all when a server's call finds the caches cold)
     cx, cy = np.asarray(change, np.float64).tolist()
-    ax, ay, asked_len = _asked(domain, tuple(label))
+    ax, ay, asked_len = asked_step(domain, tuple(label))
     if asked_len == 0.0 or scale == 0.0:
         ok = domain.label_of_displacement(np.array([cx, cy])) == domain.label_of_displacement(np.zeros(2))
         return Judgement(ok, np.zeros(2), None, 0.0, 0.0)
@@ -67,8 +67,8 @@ def judge(domain: Domain, change: np.ndarray, label: Label, scale: float = 1.0) 
 
 
 @functools.lru_cache(maxsize=None)
-def _asked(domain: Domain, label: Label) -> tuple[float, float, float]:
-    """``domain.direction_of(label)`` as floats, and its length (bounded by the labels: 9 for reacher, 3600
+def asked_step(domain: Domain, label: Label) -> tuple[float, float, float]:
+    """``domain.direction_of(label)`` (one step of the label) as floats, and its length (bounded by the labels: 9 for reacher, 3600
     for nav2d, three floats each)."""
     ax, ay = np.asarray(domain.direction_of(label), np.float64).tolist()
     return ax, ay, math.hypot(ax, ay)
@@ -167,9 +167,9 @@ def _outline(domain: Domain) -> tuple[str, tuple[float, ...]]:
     raise ValueError(f"{domain.name}'s workspace outline is neither a disk nor a box")
 
 
-def within_workspace(domain: Domain, point: np.ndarray) -> bool:
-    """Is the plane ``point`` inside the domain's workspace (``Domain.workspace``)?"""
-    return reachable_along(domain, point, np.zeros(2)) == 1.0
+def boundary(domain: Domain) -> str:
+    """What bounds the workspace, for people: a grid's walls, an arm's reach."""
+    return "walls" if domain.sized_moves else "reach"
 
 
 def reachable_along(domain: Domain, start: np.ndarray, asked: np.ndarray) -> float:

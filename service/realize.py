@@ -33,7 +33,7 @@ import numpy as np
 from nudge.anchoring import anchor
 from nudge.asks import Ask, decompose, feedback_steps, render
 from nudge.domains.base import Execution
-from nudge.judging import AskJudgement, judge_ask, reachable_along
+from nudge.judging import AskJudgement, boundary, judge_ask, reachable_along
 
 if TYPE_CHECKING:
     from service.engine import Served
@@ -118,7 +118,7 @@ def realize(s: Served, tau: np.ndarray, before: np.ndarray, ask: Ask, *, decodin
         closest = fraction * asked
         if d.sized_moves:  # whole cells inside the walls
             closest = np.trunc(closest * d.display_scale) / d.display_scale
-        limit = (f"beyond the {'walls' if d.sized_moves else 'reach'}: at most "
+        limit = (f"beyond the {boundary(d)}: at most "
                  f"{render(Ask(*(closest * d.display_scale).tolist(), sized=True), d.display_unit, whole=d.sized_moves)} "
                  f"from this start")
         goal = closest if d.sized_moves else closest * EDGE_MARGIN

@@ -24,7 +24,8 @@ import numpy as np
 from nudge.domains.base import Domain
 from nudge.errors import InvalidInput
 from nudge.asks import Ask, render
-from nudge.judging import ANGLE_THRESHOLD_DEG, Judgement, judge, judge_ask, reachable_along, saturated
+from nudge.judging import (ANGLE_THRESHOLD_DEG, Judgement, asked_step, boundary, judge, judge_ask, reachable_along,
+                           saturated)
 from nudge.vocab import Label
 
 
@@ -147,16 +148,14 @@ def judge_execution(domain: Domain, original: np.ndarray, decoded: np.ndarray, l
     does not allow the ask from this start, when the caller has found so already."""
     original_final = domain.reference_final(original)
     change = ex.final - original_final
-    rmse_max = domain.tracking_rmse_max
     tracked = domain.tracked(ex)
     if asked is not None:
         return _judge_sized(domain, original_final, decoded, ex, change, np.asarray(asked, np.float64), tracked,
                             limit)
     j = judge(domain, change, label, float(scale))
-    nominal = np.asarray(domain.direction_of(label), np.float64) * float(scale)
-    if not limit and nominal.any() and reachable_along(domain, original_final, nominal) < 1.0:
-        limit = f"λ {float(scale):g} steps reach beyond the {'walls' if domain.sized_moves else 'reach'} from this start"
-    step = float(np.hypot(*np.asarray(domain.direction_of(label), np.float64)))
+    ax, ay, step = asked_step(domain, label)
+    if not limit and step and reachable_along(domain, original_final, (ax * scale, ay * scale)) < 1.0:
+        limit = f"λ {float(scale):g} steps reach beyond the {boundary(domain)} from this start"
     sat = j.angle_deg is not None and saturated(j.along, float(scale), step)
     passed = j.ok and tracked
     summary = f"{domain.plane_point} {_describe(domain, change, label, float(scale), j)}"
@@ -167,10 +166,7 @@ def judge_execution(domain: Domain, original: np.ndarray, decoded: np.ndarray, l
                     " that λ steps would make")
     if limit:
         summary += f"; {limit}"
-    if rmse_max is not None:  # a domain that tracks: say with what, a trajectory at a time
-        summary += (f"; tracking RMSE {ex.rmse * domain.rmse_scale:.4f} {domain.rmse_unit}"
-                    + ("" if tracked else f" > {rmse_max} {domain.rmse_unit}")
-                    + f" ({domain.executors[ex.executed_by]})")
+    summary += _tracking(domain, ex, tracked)
     return Verification(
         passed=passed, summary=summary, realized=ex.states, actions=ex.actions, tracking_rmse=ex.rmse,
         decoded_final=domain.final_position(decoded), realized_final=ex.final, original_final=original_final,
@@ -179,11 +175,20 @@ def judge_execution(domain: Domain, original: np.ndarray, decoded: np.ndarray, l
         executed_by=ex.executed_by)
 
 
+def _tracking(domain: Domain, ex, tracked: bool) -> str:
+    """The summary's tracking clause, for a domain that tracks: the RMSE and what ran it; "" for one that walks."""
+    rmse_max = domain.tracking_rmse_max
+    if rmse_max is None:
+        return ""
+    return (f"; tracking RMSE {ex.rmse * domain.rmse_scale:.4f} {domain.rmse_unit}"
+            + ("" if tracked else f" > {rmse_max} {domain.rmse_unit}") + f" ({domain.executors[ex.executed_by]})")
+
+
 def _judge_sized(domain: Domain, original_final, decoded, ex, change, asked, tracked: bool, limit: str
                  ) -> Verification:
     """The verdict on a sized ask: the realized change within tolerance of ``asked`` (judging.judge_ask)."""
     if not limit and asked.any() and reachable_along(domain, original_final, asked) < 1.0:
-        limit = f"beyond the {'walls' if domain.sized_moves else 'reach'} from this start"
+        limit = f"beyond the {boundary(domain)} from this start"
     j = judge_ask(domain, change, asked)
     passed = j.ok and tracked and not limit
     unit = domain.display_unit
@@ -202,10 +207,7 @@ def _judge_sized(domain: Domain, original_final, decoded, ex, change, asked, tra
     summary += f": {'passed' if passed else 'failed'}"
     if limit:
         summary += f"; {limit}"
-    if domain.tracking_rmse_max is not None:
-        summary += (f"; tracking RMSE {ex.rmse * domain.rmse_scale:.4f} {domain.rmse_unit}"
-                    + ("" if tracked else f" > {domain.tracking_rmse_max} {domain.rmse_unit}")
-                    + f" ({domain.executors[ex.executed_by]})")
+    summary += _tracking(domain, ex, tracked)
     n = float(np.hypot(*asked))
     return Verification(
         passed=passed, summary=summary, realized=ex.states, actions=ex.actions, tracking_rmse=ex.rmse,

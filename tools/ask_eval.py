@@ -218,8 +218,6 @@ def run(cfg: Config) -> dict:
     from tools.feedback_eval import engine_for
 
     engine = engine_for(cfg.artifacts)
-    from service.verify import verify_many
-    engine.verify_many_fn = verify_many
     if engine.text_encoder is None:
         raise SystemExit(f"no sentence encoder in {cfg.artifacts}/text; run `python -m training text --out "
                          f"{cfg.artifacts}`")

@@ -31,6 +31,7 @@ if __package__ in (None, ""):  # run as a script: find the repository, and its .
     prepare(__file__)
 
 import argparse
+import itertools
 import json
 import os
 import re
@@ -168,9 +169,10 @@ def grpc_phase(cfg: BenchConfig, server: ServerProcess) -> dict:
         # sized asks met in execution (the closed loop), verified: latency and the loop's iterations
         sized = [pb.AdjustRequest(domain=DOMAIN, trajectory=to_tensor(traj), ask=pb.Ask(dx=dx, dy=dy, sized=True),
                                   verify=True) for dx, dy in SIZED_ASKS]
-        answers, k = [], iter(range(10 ** 9))
+        answers, requests = [], itertools.cycle(sized)
+
         def one():
-            answers.append(stub.Adjust(sized[next(k) % len(sized)], timeout=10))
+            answers.append(stub.Adjust(next(requests), timeout=10))
         out["sized_adjust_latency_s"] = timing.percentiles(timing.per_call(one, cfg.verified_calls, warmup=5))
         out["sized_adjust_iterations_median"] = statistics.median(a.realization.iterations for a in answers)
         out["sized_adjust_met_rate"] = sum(a.realization.met for a in answers) / len(answers)
@@ -278,7 +280,7 @@ def table(f: dict, cfg: BenchConfig) -> str:
         ("  Echo handler in the server, from its call log p50/p90/p99 (us)", us(f["echo_handler_in_situ_s"]), "", ""),
         check("verified_adjust_p50_ms", "verified Adjust p50 (ms)"),
         check("sized_adjust_p50_ms", "verified sized Adjust p50, closed loop (ms)"),
-        (f"  its loop: median iterations, asks met", f"{f['sized_adjust_iterations_median']:g}, "
+        ("  its loop: median iterations, asks met", f"{f['sized_adjust_iterations_median']:g}, "
          f"{100 * f['sized_adjust_met_rate']:.0f}%", "", ""),
         check("cold_start_s", f"cold start to SERVING (s, median of {cfg.starts})"),
         ("typed client Adjust p50/p90/p99 (us), for information", us(f["typed_client_adjust_latency_s"]), "", ""),

@@ -43,9 +43,10 @@ def engine_for(artifacts: Path):
     from nudge.text.encoder import load_optional
     from service.engine import Engine
     from service.models import load_all, session_options
-    from service.verify import verify
+    from service.verify import verify, verify_many
 
-    return Engine(load_all(artifacts), verify=verify, text_encoder=load_optional(artifacts, session_options()))
+    return Engine(load_all(artifacts), verify=verify, verify_many=verify_many,
+                  text_encoder=load_optional(artifacts, session_options()))
 
 
 def read_row(engine, domain: str, p: phrasings.Phrasing) -> dict:

@@ -26,7 +26,7 @@ import numpy as np
 from nudge.asks import Ask, decompose
 from nudge.domains import Domain
 from nudge.errors import InvalidInput
-from nudge.feedback import MAX_NUMBER_DIGITS, NUMBER_WORDS, Move, clip
+from nudge.feedback import MAX_NUMBER_DIGITS, Move, clip
 from nudge.text import sizes as mag
 from nudge.text.quantities import Prepared, prepare, token
 from nudge.text.rules import (WORDS_OF, ClauseReading, Direction, Doubtful, NotADirection, PhraseReading, Unsure,
@@ -158,15 +158,6 @@ class Reader:
             raise InvalidInput(f"{what} asks for {ask.length:.3g} {d.display_unit}, more than the {d.plane_point} can "
                                f"move from any start (the workspace is {self.reach:.3g} {d.display_unit} across, "
                                f"{self.extent[0]:.3g} by {self.extent[1]:.3g} along x and y)")
-
-    def _ask_of_label(self, label: Label, text: str) -> Ask:
-        """The grammar's label as an ask: its displacement in display units; sized where the domain's
-        moves carry sizes and the text named a number."""
-        d = self.domain
-        dx, dy = (d.direction_of(label) * d.display_scale).tolist()
-        named = d.sized_moves and any(ch.isdigit() for ch in text) or any(
-            w in NUMBER_WORDS for w in text.lower().split())
-        return Ask(round(dx, 9), round(dy, 9), sized=bool(d.sized_moves and named))
 
     def _check_passed_over(self, tr, text: str) -> None:
         """A clause whose direction words were read among words the lexicon does not know ("toward the

@@ -7,7 +7,7 @@ import pytest
 
 from nudge.domains import NAV2D, REACHER
 from nudge.judging import (DIRECTION_TOLERANCE_DEG, SIZE_TOLERANCE_FRACTION, judge_ask, reachable_along,
-                           saturated, within_workspace)
+                           saturated)
 
 CM = 0.01
 CELL = 1 / 30
@@ -64,7 +64,9 @@ def test_the_grids_walls_bound_an_ask():
     start = np.array([12 * CELL, 12 * CELL])
     assert reachable_along(NAV2D, start, np.array([0.0, 25 * CELL])) == pytest.approx(18 / 25)
     assert reachable_along(NAV2D, start, np.array([-12 * CELL, 0.0])) == pytest.approx(1.0)
-    assert within_workspace(NAV2D, np.array([1.0, 0.0])) and not within_workspace(NAV2D, np.array([1.01, 0.5]))
+    # a start on the wall may stay; one outside the arena allows nothing
+    assert reachable_along(NAV2D, np.array([1.0, 0.0]), np.zeros(2)) == 1.0
+    assert reachable_along(NAV2D, np.array([1.01, 0.5]), np.array([-0.1, 0.0])) == 0.0
 
 
 def test_saturation_is_a_multi_step_move_that_fell_short():

@@ -10,7 +10,6 @@ import grpc
 import numpy as np
 import pytest
 
-from nudge.domains import NAV2D, REACHER
 from nudge.v1 import nudge_pb2 as pb
 from tests.support.rpc import TIMEOUT, example, rpc_error, stub, tensor
 
@@ -123,8 +122,3 @@ def test_a_batch_does_not_take_an_ask(server):
                                                         ask=pb.Ask(dx=1, sized=True)))
     assert e.code() == grpc.StatusCode.INVALID_ARGUMENT and "single trajectory" in e.details()
 
-
-def test_step_sizes_match_the_domains_nominal_step():
-    # the nominal sizes Info states are the domains' own facts: 5 cm along every reacher direction, 1 cell
-    assert np.linalg.norm(REACHER.direction_of((2, 2))) * REACHER.display_scale == pytest.approx(5.0)
-    assert np.linalg.norm(NAV2D.direction_of((31, 30))) * NAV2D.display_scale == pytest.approx(1.0)
