@@ -38,6 +38,7 @@ from nudge import familiarity as fam
 from nudge.anchoring import anchor
 from nudge.domains import DEFAULT_DOMAIN, Domain, get_domain
 from nudge.asks import Ask, decompose, measured, render
+from nudge.conversation import MAX_CONVERSATION_BYTES, MAX_TURNS
 from nudge.errors import InvalidInput, NudgeError, UnknownDomain
 from nudge.feedback import Move
 from nudge.text import sizes as mag
@@ -53,6 +54,7 @@ if TYPE_CHECKING:  # the engine takes loaded models and a recorder; it needs nei
     from service.recording.deferred import DeferredRecorder
     from nudge.text.encoder import TextEncoder
     from service.verify import Verification
+    from nudge.conversation import Turn
 
 MAX_LAMBDAS = 64
 """Most λ values one Extrapolate call may ask for (each one is a decode, and a simulation when verified)."""
@@ -141,6 +143,8 @@ class Adjusted:
     recording: str = ""
     # how a sized ask was met in execution (service.realize); None for an unsized ask
     realization: Realization | None = None
+    # a conversation's turn, for the client to append (service.turns); None outside a conversation
+    turn: Turn | None = None
 
 
 @dataclass
@@ -203,6 +207,10 @@ class Limits:
     max_feedback_chars: int = MAX_FEEDBACK_CHARS
     # most trajectories (or pairs) in one batched call; the server's --max-batch
     max_batch: int = MAX_BATCH
+    # most earlier turns one conversation turn may carry (nudge.conversation)
+    max_turns: int = MAX_TURNS
+    # largest encoded conversation one turn may carry, bytes
+    max_conversation_bytes: int = MAX_CONVERSATION_BYTES
 
 
 class Observer(Protocol):

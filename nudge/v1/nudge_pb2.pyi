@@ -19,6 +19,7 @@ class ReadingPath(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
     READING_PATH_RULES: _ClassVar[ReadingPath]
     READING_PATH_ENCODER: _ClassVar[ReadingPath]
     READING_PATH_ASK: _ClassVar[ReadingPath]
+    READING_PATH_CONVERSATION: _ClassVar[ReadingPath]
 
 class Decoding(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
     __slots__ = ()
@@ -32,6 +33,16 @@ class Executor(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
     EXECUTOR_MUJOCO: _ClassVar[Executor]
     EXECUTOR_IDENTIFIED_DYNAMICS: _ClassVar[Executor]
     EXECUTOR_GRID_WALK: _ClassVar[Executor]
+
+class TurnKind(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
+    __slots__ = ()
+    TURN_KIND_UNSPECIFIED: _ClassVar[TurnKind]
+    TURN_KIND_NEW: _ClassVar[TurnKind]
+    TURN_KIND_MORE: _ClassVar[TurnKind]
+    TURN_KIND_LESS: _ClassVar[TurnKind]
+    TURN_KIND_UNDO: _ClassVar[TurnKind]
+    TURN_KIND_RESTART: _ClassVar[TurnKind]
+    TURN_KIND_REPLACE: _ClassVar[TurnKind]
 DTYPE_UNSPECIFIED: DType
 DTYPE_FLOAT32: DType
 READING_PATH_UNSPECIFIED: ReadingPath
@@ -39,6 +50,7 @@ READING_PATH_GRAMMAR: ReadingPath
 READING_PATH_RULES: ReadingPath
 READING_PATH_ENCODER: ReadingPath
 READING_PATH_ASK: ReadingPath
+READING_PATH_CONVERSATION: ReadingPath
 DECODING_UNSPECIFIED: Decoding
 DECODING_ANCHORED: Decoding
 DECODING_PLAIN: Decoding
@@ -46,6 +58,13 @@ EXECUTOR_UNSPECIFIED: Executor
 EXECUTOR_MUJOCO: Executor
 EXECUTOR_IDENTIFIED_DYNAMICS: Executor
 EXECUTOR_GRID_WALK: Executor
+TURN_KIND_UNSPECIFIED: TurnKind
+TURN_KIND_NEW: TurnKind
+TURN_KIND_MORE: TurnKind
+TURN_KIND_LESS: TurnKind
+TURN_KIND_UNDO: TurnKind
+TURN_KIND_RESTART: TurnKind
+TURN_KIND_REPLACE: TurnKind
 
 class Tensor(_message.Message):
     __slots__ = ("shape", "dtype", "data", "values")
@@ -317,7 +336,7 @@ class FamiliarityCalibration(_message.Message):
     def __init__(self, threshold_percentile: _Optional[float] = ..., reconstruction_threshold: _Optional[float] = ..., nearest_threshold: _Optional[float] = ..., validation_flag_rate: _Optional[float] = ..., random_actions_flag_rate: _Optional[float] = ..., wrong_layout_flag_rate: _Optional[float] = ..., consistency_threshold: _Optional[float] = ...) -> None: ...
 
 class Limits(_message.Message):
-    __slots__ = ("max_lambdas", "max_abs_lambda", "max_message_bytes", "max_feedback_chars", "max_concurrent_rpcs", "recording_allowed", "max_batch")
+    __slots__ = ("max_lambdas", "max_abs_lambda", "max_message_bytes", "max_feedback_chars", "max_concurrent_rpcs", "recording_allowed", "max_batch", "max_turns", "max_conversation_bytes")
     MAX_LAMBDAS_FIELD_NUMBER: _ClassVar[int]
     MAX_ABS_LAMBDA_FIELD_NUMBER: _ClassVar[int]
     MAX_MESSAGE_BYTES_FIELD_NUMBER: _ClassVar[int]
@@ -325,6 +344,8 @@ class Limits(_message.Message):
     MAX_CONCURRENT_RPCS_FIELD_NUMBER: _ClassVar[int]
     RECORDING_ALLOWED_FIELD_NUMBER: _ClassVar[int]
     MAX_BATCH_FIELD_NUMBER: _ClassVar[int]
+    MAX_TURNS_FIELD_NUMBER: _ClassVar[int]
+    MAX_CONVERSATION_BYTES_FIELD_NUMBER: _ClassVar[int]
     max_lambdas: int
     max_abs_lambda: float
     max_message_bytes: int
@@ -332,7 +353,9 @@ class Limits(_message.Message):
     max_concurrent_rpcs: int
     recording_allowed: bool
     max_batch: int
-    def __init__(self, max_lambdas: _Optional[int] = ..., max_abs_lambda: _Optional[float] = ..., max_message_bytes: _Optional[int] = ..., max_feedback_chars: _Optional[int] = ..., max_concurrent_rpcs: _Optional[int] = ..., recording_allowed: _Optional[bool] = ..., max_batch: _Optional[int] = ...) -> None: ...
+    max_turns: int
+    max_conversation_bytes: int
+    def __init__(self, max_lambdas: _Optional[int] = ..., max_abs_lambda: _Optional[float] = ..., max_message_bytes: _Optional[int] = ..., max_feedback_chars: _Optional[int] = ..., max_concurrent_rpcs: _Optional[int] = ..., recording_allowed: _Optional[bool] = ..., max_batch: _Optional[int] = ..., max_turns: _Optional[int] = ..., max_conversation_bytes: _Optional[int] = ...) -> None: ...
 
 class InfoResponse(_message.Message):
     __slots__ = ("domains", "default_domain", "server_version", "limits")
@@ -440,8 +463,44 @@ class Verification(_message.Message):
     limit: str
     def __init__(self, passed: _Optional[bool] = ..., summary: _Optional[str] = ..., realized: _Optional[_Union[Tensor, _Mapping]] = ..., actions: _Optional[_Union[Tensor, _Mapping]] = ..., tracking_rmse: _Optional[float] = ..., decoded_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_final: _Optional[_Union[Point2, _Mapping]] = ..., original_final: _Optional[_Union[Point2, _Mapping]] = ..., realized_change: _Optional[_Union[Point2, _Mapping]] = ..., requested_direction: _Optional[_Union[Point2, _Mapping]] = ..., angle_deg: _Optional[float] = ..., angle_threshold_deg: _Optional[float] = ..., direction_ok: _Optional[bool] = ..., illegal_steps: _Optional[_Iterable[int]] = ..., off_grid_states: _Optional[_Iterable[int]] = ..., executed_by: _Optional[_Union[Executor, str]] = ..., sized: _Optional[bool] = ..., asked_change: _Optional[_Union[Point2, _Mapping]] = ..., size_ok: _Optional[bool] = ..., length_tolerance: _Optional[float] = ..., direction_tolerance_deg: _Optional[float] = ..., saturated: _Optional[bool] = ..., limit: _Optional[str] = ...) -> None: ...
 
+class Turn(_message.Message):
+    __slots__ = ("domain", "feedback", "ask", "intended_total", "executed", "read_as", "kind", "refers_to", "total", "verified", "passed", "started_from")
+    DOMAIN_FIELD_NUMBER: _ClassVar[int]
+    FEEDBACK_FIELD_NUMBER: _ClassVar[int]
+    ASK_FIELD_NUMBER: _ClassVar[int]
+    INTENDED_TOTAL_FIELD_NUMBER: _ClassVar[int]
+    EXECUTED_FIELD_NUMBER: _ClassVar[int]
+    READ_AS_FIELD_NUMBER: _ClassVar[int]
+    KIND_FIELD_NUMBER: _ClassVar[int]
+    REFERS_TO_FIELD_NUMBER: _ClassVar[int]
+    TOTAL_FIELD_NUMBER: _ClassVar[int]
+    VERIFIED_FIELD_NUMBER: _ClassVar[int]
+    PASSED_FIELD_NUMBER: _ClassVar[int]
+    STARTED_FROM_FIELD_NUMBER: _ClassVar[int]
+    domain: str
+    feedback: str
+    ask: Ask
+    intended_total: Ask
+    executed: Tensor
+    read_as: str
+    kind: TurnKind
+    refers_to: _containers.RepeatedScalarFieldContainer[int]
+    total: Ask
+    verified: bool
+    passed: bool
+    started_from: int
+    def __init__(self, domain: _Optional[str] = ..., feedback: _Optional[str] = ..., ask: _Optional[_Union[Ask, _Mapping]] = ..., intended_total: _Optional[_Union[Ask, _Mapping]] = ..., executed: _Optional[_Union[Tensor, _Mapping]] = ..., read_as: _Optional[str] = ..., kind: _Optional[_Union[TurnKind, str]] = ..., refers_to: _Optional[_Iterable[int]] = ..., total: _Optional[_Union[Ask, _Mapping]] = ..., verified: _Optional[bool] = ..., passed: _Optional[bool] = ..., started_from: _Optional[int] = ...) -> None: ...
+
+class Conversation(_message.Message):
+    __slots__ = ("start", "turns")
+    START_FIELD_NUMBER: _ClassVar[int]
+    TURNS_FIELD_NUMBER: _ClassVar[int]
+    start: Tensor
+    turns: _containers.RepeatedCompositeFieldContainer[Turn]
+    def __init__(self, start: _Optional[_Union[Tensor, _Mapping]] = ..., turns: _Optional[_Iterable[_Union[Turn, _Mapping]]] = ...) -> None: ...
+
 class AdjustRequest(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "verify", "record", "decoding", "ask", "strict", "feedbacks")
+    __slots__ = ("domain", "trajectory", "feedback", "verify", "record", "decoding", "ask", "strict", "conversation", "feedbacks")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -450,6 +509,7 @@ class AdjustRequest(_message.Message):
     DECODING_FIELD_NUMBER: _ClassVar[int]
     ASK_FIELD_NUMBER: _ClassVar[int]
     STRICT_FIELD_NUMBER: _ClassVar[int]
+    CONVERSATION_FIELD_NUMBER: _ClassVar[int]
     FEEDBACKS_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
@@ -459,11 +519,12 @@ class AdjustRequest(_message.Message):
     decoding: Decoding
     ask: Ask
     strict: bool
+    conversation: Conversation
     feedbacks: _containers.RepeatedScalarFieldContainer[str]
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., ask: _Optional[_Union[Ask, _Mapping]] = ..., strict: _Optional[bool] = ..., feedbacks: _Optional[_Iterable[str]] = ...) -> None: ...
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., ask: _Optional[_Union[Ask, _Mapping]] = ..., strict: _Optional[bool] = ..., conversation: _Optional[_Union[Conversation, _Mapping]] = ..., feedbacks: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class AdjustResponse(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording", "familiarity", "decoding", "items", "reading", "realization")
+    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording", "familiarity", "decoding", "items", "reading", "realization", "turn")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -476,6 +537,7 @@ class AdjustResponse(_message.Message):
     ITEMS_FIELD_NUMBER: _ClassVar[int]
     READING_FIELD_NUMBER: _ClassVar[int]
     REALIZATION_FIELD_NUMBER: _ClassVar[int]
+    TURN_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: ParsedFeedback
@@ -488,7 +550,8 @@ class AdjustResponse(_message.Message):
     items: _containers.RepeatedCompositeFieldContainer[AdjustResponse]
     reading: FeedbackReading
     realization: Realization
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., items: _Optional[_Iterable[_Union[AdjustResponse, _Mapping]]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ..., realization: _Optional[_Union[Realization, _Mapping]] = ...) -> None: ...
+    turn: Turn
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., items: _Optional[_Iterable[_Union[AdjustResponse, _Mapping]]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ..., realization: _Optional[_Union[Realization, _Mapping]] = ..., turn: _Optional[_Union[Turn, _Mapping]] = ...) -> None: ...
 
 class DescribeRequest(_message.Message):
     __slots__ = ("domain", "before", "after", "record")

@@ -45,7 +45,7 @@ def fill_parsed(out: pb.ParsedFeedback, fb: Feedback) -> pb.ParsedFeedback:
 
 
 PATHS = {"grammar": pb.READING_PATH_GRAMMAR, "rules": pb.READING_PATH_RULES, "encoder": pb.READING_PATH_ENCODER,
-         "ask": pb.READING_PATH_ASK}
+         "ask": pb.READING_PATH_ASK, "conversation": pb.READING_PATH_CONVERSATION}
 """The reader's path names -> the proto's ReadingPath."""
 
 
@@ -97,6 +97,56 @@ def fill_realization(out: pb.Realization, r, s: Served) -> pb.Realization:
         xy = getattr(r, name) * d.display_scale
         point = getattr(out, name)
         point.x, point.y = float(xy[0]) + 0.0, float(xy[1]) + 0.0
+    return out
+
+
+TURN_KINDS = {"new": pb.TURN_KIND_NEW, "more": pb.TURN_KIND_MORE, "less": pb.TURN_KIND_LESS,
+              "undo": pb.TURN_KIND_UNDO, "restart": pb.TURN_KIND_RESTART, "replace": pb.TURN_KIND_REPLACE}
+"""nudge.conversation.KINDS -> the proto's TurnKind."""
+KIND_NAMES = {v: k for k, v in TURN_KINDS.items()}
+
+
+def conversation_of(msg: pb.Conversation, s: Served, trajectory, limits):
+    """A request's Conversation -> nudge.conversation.Conversation, checked against the request (bounds first,
+    from the encoded size, before any tensor is decoded)."""
+    from nudge.asks import Ask
+    from nudge.conversation import Conversation, Turn, check, check_bounds
+
+    d = s.domain
+    shape = d.layout.shape
+    check_bounds(len(msg.turns), msg.ByteSize(), max_turns=limits.max_turns, max_bytes=limits.max_conversation_bytes)
+    start = wire.to_array(msg.start, "conversation.start", shape) if msg.HasField("start") else trajectory
+    turns = []
+    for k, t in enumerate(msg.turns, 1):
+        if t.kind not in KIND_NAMES:
+            raise InvalidInput(f"conversation turn {k} has kind {t.kind}; expected a TurnKind (send the turn as "
+                               "its answer returned it)")
+        if not t.HasField("executed"):
+            raise InvalidInput(f"conversation turn {k} has no executed behaviour; send the turn as its answer "
+                               "returned it")
+        executed = wire.to_array(t.executed, f"conversation.turns[{k - 1}].executed", shape)
+        turns.append(Turn(t.domain, t.feedback, Ask(t.ask.dx, t.ask.dy, t.ask.sized, t.ask.steps or 1.0),
+                          Ask(t.intended_total.dx, t.intended_total.dy, t.intended_total.sized),
+                          executed, KIND_NAMES[t.kind], t.read_as, tuple(t.refers_to),
+                          Ask(t.total.dx, t.total.dy, True), t.passed if t.verified else None, t.started_from))
+    conv = Conversation(start, tuple(turns))
+    check(conv, domain=d.name, shape=shape, trajectory=trajectory)
+    for k, t in enumerate(turns, 1):
+        s.trajectory(t.executed, f"conversation turn {k}'s executed behaviour")
+    s.trajectory(start, "conversation.start")
+    return conv
+
+
+def fill_turn(out: pb.Turn, t, values: bool) -> pb.Turn:
+    """nudge.conversation.Turn -> the (empty) wire message ``out``, in place."""
+    out.domain, out.feedback, out.read_as, out.kind = t.domain, t.feedback, t.read_as, TURN_KINDS[t.kind]
+    fill_ask(out.ask, t.ask)
+    fill_ask(out.intended_total, t.intended)
+    if t.total is not None:
+        fill_ask(out.total, t.total)
+    wire.fill(out.executed, t.executed, values)
+    out.refers_to.extend(t.refers_to)
+    out.verified, out.passed, out.started_from = t.passed is not None, bool(t.passed), int(t.started_from)
     return out
 
 
@@ -158,6 +208,8 @@ def adjust_response(r: Adjusted, values: bool, out: pb.AdjustResponse | None = N
     wire.fill(out.point_after, r.point_after, values)
     if r.verification is not None:
         fill_verification(out.verification, r.verification, values)
+    if r.turn is not None:
+        fill_turn(out.turn, r.turn, values)
     return out
 
 

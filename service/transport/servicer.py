@@ -20,6 +20,7 @@ from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc as pb_grpc
 from service.engine import Engine, NotReady
 from service.recording import fetch
+from service import turns
 from service.transport import messages
 
 
@@ -111,6 +112,12 @@ class NudgeServicer(pb_grpc.NudgeServicer):
             return messages.batch(pb.AdjustResponse(domain=s.domain.name), rs, messages.adjust_response, values)
         single(request)
         ask = messages.ask_of(request.ask, s) if request.HasField("ask") else None
+        if request.HasField("conversation"):
+            conv = messages.conversation_of(request.conversation, s, x, engine.limits)
+            r = turns.take_turn(engine, s, x, request.feedback, conv, ask=ask, decoding=decoding,
+                                verify=request.verify, record=request.record, strict=request.strict,
+                                alive=self.alive(context))
+            return messages.adjust_response(r, values, s=s)
         r = engine.adjust(s, x, request.feedback, decoding=decoding, verify=request.verify, record=request.record,
                           alive=self.alive(context), ask=ask, strict=request.strict)
         return messages.adjust_response(r, values, s=s)
@@ -216,9 +223,9 @@ def texts(request) -> list[str]:
 
 
 def no_ask(request) -> None:
-    if request.HasField("ask") or request.strict:
-        raise InvalidInput("a batched request carries feedback texts; `ask` and `strict` are read for a single "
-                           "trajectory")
+    if request.HasField("ask") or request.strict or request.HasField("conversation"):
+        raise InvalidInput("a batched request carries feedback texts; `ask`, `strict` and `conversation` are read "
+                           "for a single trajectory")
 
 
 def single(request) -> None:
@@ -289,4 +296,5 @@ def info_response(engine: Engine, max_message_bytes: int, max_concurrent_rpcs: i
                          max_message_bytes=max_message_bytes, max_feedback_chars=engine.limits.max_feedback_chars,
                          max_concurrent_rpcs=max_concurrent_rpcs,
                          recording_allowed=engine.allow_recording or engine.record_all,
-                         max_batch=engine.limits.max_batch))
+                         max_batch=engine.limits.max_batch, max_turns=engine.limits.max_turns,
+                         max_conversation_bytes=engine.limits.max_conversation_bytes))
