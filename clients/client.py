@@ -39,6 +39,7 @@ import random
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import grpc
 from grpc_health.v1 import health_pb2, health_pb2_grpc
@@ -48,6 +49,9 @@ from clients.arrays import TensorError, to_tensor
 from nudge.v1 import nudge_pb2 as pb
 from nudge.wire import DECODINGS
 from nudge.v1 import nudge_pb2_grpc
+
+if TYPE_CHECKING:
+    from clients.session import Session
 
 DEFAULT_TARGET = "127.0.0.1:50051"
 
@@ -184,6 +188,14 @@ class NudgeClient:
                                **_text_or_ask(feedback, ask))
         return self._call("Adjust", self._stub.Adjust, req, R.adjust_of, side_effect=record)
 
+    def session(self, trajectory=None, *, domain: str = "reacher", verify: bool = True) -> "Session":
+        """A conversation starting from ``trajectory`` (None: the domain's built-in example): each
+        ``session.adjust("a bit more")`` is a turn read against the earlier ones, and moves the session on
+        (:class:`clients.session.Session`; the server keeps nothing between turns)."""
+        from clients.session import Session
+
+        return Session(self, trajectory, domain=domain, verify=verify)
+
     def describe(self, before, after, *, domain: str = "reacher", record: bool = False) -> R.DescribeResult:
         """The feedback that takes ``before`` to ``after``: D_l(E_tau(after) - E_tau(before))."""
         req = pb.DescribeRequest(domain=domain, before=self._tensor(before, "before"),
@@ -252,6 +264,11 @@ class NudgeClient:
         return fetch_to_file(self, name, path, max_bytes)
 
     # ---- plumbing ----------------------------------------------------------------------------------------
+
+    def _turn(self, request: pb.AdjustRequest) -> tuple[R.AdjustResult, pb.Turn]:
+        """A conversation's Adjust (``request.conversation`` set) -> its result and the wire Turn to send back."""
+        return self._call("Adjust", self._stub.Adjust, request, lambda r: (R.adjust_of(r), r.turn),
+                          side_effect=request.record)
 
     def _tensor(self, array, what: str) -> pb.Tensor:
         try:

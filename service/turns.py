@@ -57,7 +57,8 @@ def take_turn(engine: Engine, s: Served, trajectory: np.ndarray, text: str, conv
         own, intended = totals.of(base, current), conv.intended_after(plan.base)
     else:
         out, own, intended = _change(engine, s, conv, plan, base, totals, decoding, verify, strict, alive)
-    executed = out.verification.realized if out.verification is not None else out.trajectory
+    # a return is the earlier behaviour itself, exactly (its verification re-executes it and reports)
+    executed = base if plan.returns else out.verification.realized if out.verification is not None else out.trajectory
     total = totals.of(executed)
     met = out.realization.met if out.realization is not None else True
     if not (intended.sized and met and (out.verification is None or out.verification.passed)):

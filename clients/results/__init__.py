@@ -15,6 +15,7 @@ them from the wire; every name is also importable from here:
 - :mod:`~clients.results.familiarity`: how familiar an input is, and the calibration behind the flag
 - :mod:`~clients.results.reading`: what free text a domain reads, what a text parsed to, how it was read
 - :mod:`~clients.results.verification`: what executing a decoded trajectory showed
+- :mod:`~clients.results.turn`: a conversation's turn (how it was read against the turns before it)
 - :mod:`~clients.results.encode`, :mod:`~clients.results.adjust`, :mod:`~clients.results.describe`,
   :mod:`~clients.results.extrapolate`: each call's answer
 - :mod:`~clients.results.convert`: what they share (optional wire fields, results -> JSON)
@@ -30,6 +31,7 @@ from clients.results.familiarity import Familiarity, FamiliarityCalibration
 from clients.results.info import DomainInfo, Info, Limits, info_of
 from clients.results.reading import (PATH_NAMES, ClauseReading, FeedbackReading, ParsedFeedback, Understanding,
                                      feedback_of, reading_of)
+from clients.results.turn import TurnResult, turn_of
 from clients.results.verification import VerificationResult, verification_of
 from nudge.layout import StateField  # the types of DomainInfo's fields, from the shared contract
 from nudge.vocab import WordGroup
@@ -45,6 +47,8 @@ __all__ = [
     "Understanding", "ParsedFeedback", "ClauseReading", "FeedbackReading", "PATH_NAMES", "feedback_of", "reading_of",
     # verification
     "VerificationResult", "verification_of",
+    # conversations
+    "TurnResult", "turn_of",
     # each call's answer
     "EncodeResult", "encode_of",
     "AdjustResult", "adjust_of",

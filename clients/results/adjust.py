@@ -13,6 +13,7 @@ from clients.results.ask import Realization, realization_in
 from clients.results.convert import decoding, recording
 from clients.results.familiarity import Familiarity, familiarity_of
 from clients.results.reading import FeedbackReading, ParsedFeedback, feedback_of, reading_of
+from clients.results.turn import TurnResult, turn_in
 from clients.results.verification import VerificationResult, verification_in
 from nudge.v1 import nudge_pb2 as pb
 
@@ -41,6 +42,8 @@ class AdjustResult:
     reading: FeedbackReading | None = None
     # how a sized ask was met in execution; None for an unsized one (or an older server)
     realization: Realization | None = None
+    # a conversation's turn (clients.session keeps them); None outside a conversation
+    turn: TurnResult | None = None
 
     @property
     def words(self) -> tuple[tuple[str, str], ...]:
@@ -57,5 +60,5 @@ def adjust_of(r: pb.AdjustResponse) -> AdjustResult:
         point_before=from_tensor(r.point_before), point_after=from_tensor(r.point_after),
         verification=verification_in(r), recording=recording(r),
         familiarity=familiarity_of(r, "familiarity"), decoding=decoding(r), reading=reading_of(r),
-        realization=realization_in(r),
+        realization=realization_in(r), turn=turn_in(r),
     )

@@ -78,6 +78,10 @@ class Limits:
     max_message_bytes: int
     # most trajectories one batched call may carry (0: a server from before batches)
     max_batch: int = 0
+    # most earlier turns one conversation turn may carry (0: a server from before conversations)
+    max_turns: int = 0
+    # largest encoded conversation one turn may carry, bytes
+    max_conversation_bytes: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,5 +119,6 @@ def info_of(r: pb.InfoResponse) -> Info:
         )
         for d in r.domains
     )
-    limits = Limits(r.limits.max_lambdas, r.limits.max_abs_lambda, r.limits.max_message_bytes, r.limits.max_batch)
+    limits = Limits(r.limits.max_lambdas, r.limits.max_abs_lambda, r.limits.max_message_bytes, r.limits.max_batch,
+                    r.limits.max_turns, r.limits.max_conversation_bytes)
     return Info(domains, r.default_domain, r.server_version, limits)

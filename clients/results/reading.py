@@ -90,7 +90,7 @@ class FeedbackReading:
 # ---- wire -> results -------------------------------------------------------------------------------------
 
 PATH_NAMES = {pb.READING_PATH_GRAMMAR: "grammar", pb.READING_PATH_RULES: "rules", pb.READING_PATH_ENCODER: "encoder",
-              pb.READING_PATH_ASK: "ask"}
+              pb.READING_PATH_ASK: "ask", pb.READING_PATH_CONVERSATION: "conversation"}
 
 
 def understanding_of(d: pb.DomainInfo) -> Understanding | None:
