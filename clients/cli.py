@@ -8,6 +8,9 @@
     python clients/cli.py adjust --feedback "reach higher" --save adjust.rrd  # the recording, copied here
     python clients/cli.py adjust --dx -2 --dy 1        # a sized ask: 2 cm left and 1 cm up, met in execution
     python clients/cli.py adjust --dx 0 --dy 1 --unsized --steps 0.5   # half a step up, direction only
+    python clients/cli.py adjust --session s.json --feedback "move 3 cm left"   # a conversation's turns:
+    python clients/cli.py adjust --session s.json --feedback "a bit more"       # read against the earlier ones
+    python clients/cli.py session show --session s.json      # or: session reset --session s.json
 
 Common options (before or after the subcommand): --target HOST:PORT (default $NUDGE_TARGET, else
 127.0.0.1:50051; dns:///HOST:PORT spreads calls over every address), --domain
@@ -50,6 +53,7 @@ from clients import summary
 from clients.client import DEFAULT_TARGET, NudgeClient, NudgeClientError
 from clients.examples import TrajectoryFileError, example_trajectory, load_trajectory
 from clients.results import Ask, as_json
+from clients.session import Session
 from nudge.domains import DOMAINS
 
 
@@ -202,6 +206,9 @@ def _display_units() -> str:
 
 
 def _one_trajectory_only(args) -> None:
+    if args.session:
+        raise argparse.ArgumentTypeError("--batch and --session do not go together: a session's turns are one "
+                                         "trajectory's")
     if args.dx is not None or args.dy is not None or args.strict:
         raise argparse.ArgumentTypeError("--batch takes --feedback only: --dx/--dy and --strict are for one "
                                          "trajectory")
@@ -219,6 +226,8 @@ def cmd_adjust(c: NudgeClient, args) -> Output:
         return Output([as_json(r) for r in rs], "\n\n".join(
             f"[{i}]\n{summary.adjust_text(r, o)}" for i, (r, o) in enumerate(zip(rs, originals))))
     what = _feedback_or_ask(args)
+    if args.session:
+        return _adjust_turn(c, args, what)
     original = _trajectory(args)
     r = c.adjust(original, domain=args.domain, verify=args.verify, record=args.record, decoding=args.decoding,
                  strict=args.strict, **what)
@@ -227,6 +236,57 @@ def cmd_adjust(c: NudgeClient, args) -> Output:
         (r.realization is not None and not r.realization.met)
     return _save_recording(c, args, Output(as_json(r), summary.adjust_text(r, original),
                                            ok=not (args.strict and failed)))
+
+
+def _session(c: NudgeClient, args, create: bool) -> Session:
+    """The session in ``--session FILE``: loaded when the file exists (its domain stands), else a new one
+    from --trajectory (or the built-in example) when ``create``."""
+    path = Path(args.session)
+    if path.exists():
+        try:
+            s = Session.load(c, path)
+        except ValueError as e:
+            raise argparse.ArgumentTypeError(str(e)) from None
+        if getattr(args, "trajectory", None):
+            raise argparse.ArgumentTypeError(f"--trajectory starts a session, and {path} holds one already: its "
+                                             "turns go on from their last behaviour (`session reset` to start over)")
+        if args.domain_given and args.domain != s.domain:
+            raise argparse.ArgumentTypeError(f"{path} is a {s.domain} session; --domain {args.domain} does not fit it")
+        return s
+    if not create:
+        raise argparse.ArgumentTypeError(f"no session file {path}: `adjust --session {path} --feedback ...` starts one")
+    return Session(c, _trajectory(args), domain=args.domain, verify=args.verify)
+
+
+def _adjust_turn(c: NudgeClient, args, what: dict) -> Output:
+    """One turn of the conversation in --session FILE, which moves on (the file is rewritten) when the server
+    answers."""
+    if args.decoding != "anchored":
+        raise argparse.ArgumentTypeError("a session's turns are decoded anchored; drop --decoding plain")
+    s = _session(c, args, create=True)
+    before = s.trajectory
+    r = s.adjust(verify=args.verify, record=args.record, strict=args.strict, **what)
+    s.save(args.session)
+    _save(args.out, s.trajectory)
+    failed = (r.verification is not None and not r.verification.passed) or \
+        (r.realization is not None and not r.realization.met)
+    text = summary.adjust_text(r, before) + "\n" + summary.turn_text(r.turn, len(s.history), s.domain)
+    return _save_recording(c, args, Output({**as_json(r), "session": args.session}, text,
+                                           ok=not (args.strict and failed)))
+
+
+def cmd_session(c: NudgeClient, args) -> Output:
+    if not args.session:
+        raise argparse.ArgumentTypeError("session needs --session FILE")
+    s = _session(c, args, create=False)
+    if args.action == "reset":
+        s.reset()
+        s.save(args.session)
+        return Output({"session": args.session, "turns": 0},
+                      f"{args.session}: turns cleared; the next turn starts from the session's start")
+    history = s.history
+    return Output({"session": args.session, "domain": s.domain, "turns": [as_json(t) for t in history]},
+                  summary.session_text(history, s.domain))
 
 
 def cmd_describe(c: NudgeClient, args) -> Output:
@@ -323,7 +383,13 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--trajectory", help="trajectory file (.npy/.json); default: the built-in example")
     p.add_argument("--batch", help="a .npy of shape [batch, length, state_dim]: one call, one result each")
     p.add_argument("--out", help="write the adjusted trajectory (or batch) to this .npy or .json file")
+    p.add_argument("--session", metavar="FILE.json",
+                   help="a conversation's turn: the feedback may refer to the earlier turns in FILE ('a bit more', "
+                        "'undo', 'no, I meant left'); the first call starts FILE from --trajectory (or the example)")
     _run_flags(p)
+    p = add("session", cmd_session, "show a --session file's turns, or reset it to its start")
+    p.add_argument("action", choices=("show", "reset"))
+    p.add_argument("--session", metavar="FILE.json", help="the session file")
     p = add("describe", cmd_describe, "the feedback that takes one trajectory to another")
     p.add_argument("--before", help="trajectory file; default: the built-in example")
     p.add_argument("--after", help="trajectory file; default: the built-in example moved by the domain's first example feedback")
@@ -367,6 +433,8 @@ def _print(text: str) -> None:
 def main(argv=None) -> int:
     ap = parser()
     args = ap.parse_args(argv)
+    # a session file's own domain stands unless --domain was given explicitly
+    args.domain_given = any(a == "--domain" or a.startswith("--domain=") for a in (sys.argv[1:] if argv is None else argv))
     try:
         cfg = CliConfig(**{f.name: getattr(args, f.name) for f in fields(CliConfig)}).validate()
     except ValueError as e:

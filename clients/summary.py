@@ -223,6 +223,30 @@ def adjust_text(r: R.AdjustResult, original: np.ndarray) -> str:
     return _rows(rows)
 
 
+def turn_rows(t: R.TurnResult, number: int, domain: str) -> list[tuple[str, str]]:
+    """A conversation's turn: how it was read against the earlier turns, and where the conversation stands."""
+    verdict = "" if t.passed is None else ("; passed" if t.passed else "; FAILED")
+    return [(f"turn {number}", f"{t.kind}: {t.read_as}"),
+            ("since the start", f"{change_words((t.total.dx, t.total.dy), domain)}{verdict}")]
+
+
+def turn_text(t: R.TurnResult, number: int, domain: str) -> str:
+    return _rows(turn_rows(t, number, domain))
+
+
+def session_text(history: list[R.TurnResult], domain: str) -> str:
+    """Every turn of a session, oldest first."""
+    if not history:
+        return "no turns yet: the next `adjust --session` starts from the session's start"
+    rows = []
+    for k, t in enumerate(history, 1):
+        said = repr(t.feedback) if t.feedback else "(a structured ask)"
+        rows.append((f"turn {k}", f"{said} -> {t.kind}: {t.read_as}"))
+        verdict = "" if t.passed is None else (" (passed)" if t.passed else " (FAILED)")
+        rows.append(("", f"since the start: {change_words((t.total.dx, t.total.dy), domain)}{verdict}"))
+    return _rows(rows)
+
+
 def describe_text(r: R.DescribeResult) -> str:
     rows = [("description", f"{r.text!r} ({words(r.feedback)}), confidence {r.confidence:.3f}")]
     if r.sized_text:
