@@ -42,7 +42,6 @@ from nudge.conversation import Conversation
 from nudge.errors import InvalidInput
 from nudge.text import sizes as mag
 from nudge.text.quantities import NUMBER_WORDS, UNITS
-from nudge.text.rules import CLAUSE_BREAK
 
 MORE_FACTOR = {mag.SMALL: 0.5, mag.PLAIN: 1.0, mag.LARGE: 2.0}
 """Of the last change that "a bit more", "more" and "much more" add: the size words' own λ."""
@@ -52,7 +51,7 @@ without a size halves the last change (it went too far, not the wrong way), and 
 
 ACKS = frozenset("perfect great good nice ok okay yes yeah yep cool thanks thank you excellent awesome better "
                  "lovely alright fine much that s is that's it almost close closer nearly getting there well done "
-                 "job wow super brilliant".split())
+                 "job wow super brilliant hmm hm um uh ah oh right sure fantastic".split())
 """Words of a clause that only acknowledges ("perfect", "that's better", "good job"): set aside."""
 FILLER = frozenset("a an the please now just go move it that this you went was were is bit still even some by "
                    "again please can could would do make then also ok so only little tiny way one s".split())
@@ -86,6 +85,11 @@ RESTART = re.compile(r"^(?:(?:go |get )?back to (?:the )?(?:start|beginning|orig
 OPPOSITE = re.compile(r"^(?:(?:go |move )?(?:the )?(?:other|opposite) (?:way|direction)(?: round)?|the opposite|"
                       r"reverse(?: it| that| (?:the )?direction)?|wrong (?:way|direction)|(?:go )?in reverse|"
                       r"(?:the )?(?:other|opposite) (?:way|direction) instead)$")
+LEADING = re.compile(r"^(?:(?:hmm+|hm|um+|uh+|ok(?:ay)?|alright|well|so|now|then|and|just|please|let s|lets|let us|"
+                     r"can you|could you|would you|will you|can we|could we|i d like you to|i want you to|"
+                     r"i would like you to|you should|try to|go ahead and|kindly|maybe|perhaps)\s+)+")
+TRAILING = re.compile(r"(?:\s+(?:please|thanks|thank you|for me|now|then|again please|ok|okay))+$")
+"""Courtesy around a referring clause ("hmm, let's go back to the start", "reset please")."""
 REPLACE_CLAUSE = frozenset({"no", "nope", "wrong", "not that", "not that way", "not like that", "sorry", "oops",
                             "no no", "that s wrong", "that is wrong", "that s not it", "not quite"})
 """A clause that says the last turn was misread; the clauses after it replace the last turn's change."""
@@ -144,7 +148,8 @@ def read_turn(text: str, conv: Conversation, units: Units, read_plain: Callable[
     """How ``text`` reads against ``conv`` (see the module docstring); a text that refers to nothing earlier
     is a ``new`` plan whose ``plain`` is the text itself. Refers back with no history: InvalidInput."""
     n = len(conv.turns)
-    clauses = [c for c in _clauses(text) if not _is_ack(c)]
+    said = _clauses(text)
+    clauses = [c for c in said if not _is_ack(c)]
     if not clauses:
         return TurnPlan("new", n, Ask(0.0, 0.0, sized=True), "an acknowledgement: no change", ())
     replacing = False
@@ -174,7 +179,8 @@ def read_turn(text: str, conv: Conversation, units: Units, read_plain: Callable[
                         f"{_shown(flipped, units)}, from the behaviour before it", (n,))
     kinds = [_referring(c, units) for c in clauses]
     if not any(kinds):
-        plain = ", ".join(clauses)
+        # nothing set aside: the caller's own words, as any feedback is read
+        plain = text if clauses == said and not replacing else ", ".join(clauses)
         if replacing:
             return _replace(text, plain, conv, units, read_plain)
         return TurnPlan("new", n, None, "", (), plain=with_unit(plain, units) if n else plain)
@@ -203,13 +209,18 @@ def read_turn(text: str, conv: Conversation, units: Units, read_plain: Callable[
 
 # --- the pieces ------------------------------------------------------------------------------------------
 
+BREAK = re.compile(r"[,;!?:]+|\.(?!\d)|\b(?:and then|and|then|but|plus|while|also)\b")
+"""Where a turn's clauses break: the rules' breaks, but a decimal point is no full stop ("1.5 cm")."""
+
+
 def _clauses(text: str) -> list[str]:
     t = text.lower().replace("\u2019", "'").replace("'", " ")
     t = re.sub(r"[^\w\s.,;:!?+-]", " ", t)
     out = []
-    for part in CLAUSE_BREAK.split(t):
+    for part in BREAK.split(t):
         words = " ".join((part or "").split())
-        if words and words not in ("and", "then", "but", "plus", "while", "also", "and then"):
+        words = TRAILING.sub("", LEADING.sub("", words)).strip()
+        if words:
             out.append(words)
     return out
 
