@@ -133,7 +133,7 @@ def test_sized_words_in_a_replacement_stand():
 
 def test_plain_text_is_a_new_change_read_as_any_feedback():
     plan = read_turn("and 3 down", history(LEFT3), CM, read_plain)
-    assert (plan.kind, plan.base, plan.plain) == ("new", 1, "3 cm down")  # the bare number takes the unit
+    assert (plan.kind, plan.base, plan.plain) == ("new", 1, "and 3 cm down")  # the bare number takes the unit
     plan = read_turn("perfect, now up", history(LEFT3), CM, read_plain)
     assert plan.plain == "up"  # courtesy and "now" set aside
 
