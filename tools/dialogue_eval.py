@@ -240,18 +240,33 @@ def main(argv=None) -> int:
     if cfg.docs is not None:
         cfg.docs.mkdir(parents=True, exist_ok=True)
         (cfg.docs / "conversations.json").write_text(json.dumps(r, indent=1) + "\n")
-        (cfg.docs / "conversations.md").write_text(DOC_HEAD + text + "\n")
+        (cfg.docs / "conversations.md").write_text(doc(text))
     return 0
 
 
-DOC_HEAD = """# Conversations: corrections in turns
+def doc(table_text: str) -> str:
+    """docs/conversations.md: what each kind of turn means (nudge.text.turns' own table) and the figures."""
+    import nudge.text.turns as turns
 
-Each turn of a scripted dialogue is read against the earlier turns (`nudge.text.turns`: again/more/less,
-undo, back to the start, replacements, new changes), executed and verified from where the last turn left the
-robot, and scored on where the conversation stands after it. Made by `python -m tools.dialogue_eval --docs docs`
-(see its docstring for the rule); the dialogues are `training/data/dialogues/`, written blind from the
-semantics table.
+    semantics = turns.__doc__.split("\n\n", 1)[1].split("\nPure:")[0].strip()
+    return f"""# Conversations: corrections in turns
 
+A request may carry its conversation's earlier turns (`AdjustRequest.conversation`; `client.session(...)`,
+`cli.py adjust --session FILE`); the server keeps nothing between calls. Each turn's words are read against
+the turns before it (`nudge/text/turns.py`), executed from where the last turn left the robot and verified
+(`service/turns.py`); a sized turn aims at the conversation's total.
+
+## What a turn means
+
+{semantics}
+
+## How dialogues fare
+
+Each turn of a scripted dialogue is scored on where the conversation stands after it (the rule is in
+`tools/dialogue_eval.py`'s docstring). The dialogues, `training/data/dialogues/`, were written blind from the
+table above (tune and held-out by different wordings). Made by `python -m tools.dialogue_eval --docs docs`.
+
+{table_text}
 """
 
 if __name__ == "__main__":

@@ -147,8 +147,9 @@ CLOCK = re.compile(r"\b(?:at\s+)?t\s*=\s*\d+(?:\.\d+)?\s*s\b|\b\d{1,2}(?::\d\d)?
 """Numbers that are no size: a timestamp ("t=3.2 s"), a time of day ("3am"), a score ("9/10"), an id ("#204")."""
 INDEXED = re.compile(rf"\b(?:attempt|episode|rollout|trial|run|iteration|step|test|case|sample|figure|fig|frame|"
                      rf"turn|round|epoch|version|row|column|col|line|item|no)\s*(?:#|no\.?|number)?\s*\d+\b"
-                     rf"(?!\s*(?:{_UNIT})\b)(?:\s*:)?")
-"""An index in commentary ("on attempt 3", "episode 12", "Step 1:"): no size."""
+                     rf"(?!\s*(?:{_UNIT}|{DIRECTION_WORDS})\b)(?:\s*:)?")
+"""An index in commentary ("on attempt 3", "episode 12", "Step 1:"): no size. A direction after it makes it a
+move ("step 2 right")."""
 GRID_SIZE = re.compile(r"\b\d+\s*(?:x|by|×)\s*\d+(?:\s+grid)?\b")
 LIST_MARK = re.compile(r"(?:^|(?<=[\s,;:.]))\(?\d+[.)](?=\s)")
 FIRST_MARK = re.compile(r"(?:^|[\s(:])\(?1[.)]\s")

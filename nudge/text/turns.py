@@ -51,7 +51,7 @@ without a size halves the last change (it went too far, not the wrong way), and 
 
 ACKS = frozenset("perfect great good nice ok okay yes yeah yep cool thanks thank you excellent awesome better "
                  "lovely alright fine much that s is that's it almost close closer nearly getting there well done "
-                 "job wow super brilliant hmm hm um uh ah oh right sure fantastic".split())
+                 "job wow super brilliant hmm hm um uh ah oh sure fantastic please thx cheers".split())
 """Words of a clause that only acknowledges ("perfect", "that's better", "good job"): set aside."""
 FILLER = frozenset("a an the please now just go move it that this you went was were is bit still even some by "
                    "again please can could would do make then also ok so only little tiny way one s".split())
@@ -91,7 +91,10 @@ LEADING = re.compile(r"^(?:(?:hmm+|hm|um+|uh+|ok(?:ay)?|alright|well|so|now|then
 TRAILING = re.compile(r"(?:\s+(?:please|thanks|thank you|for me|now|then|again please|ok|okay))+$")
 """Courtesy around a referring clause ("hmm, let's go back to the start", "reset please")."""
 REPLACE_CLAUSE = frozenset({"no", "nope", "wrong", "not that", "not that way", "not like that", "sorry", "oops",
-                            "no no", "that s wrong", "that is wrong", "that s not it", "not quite"})
+                            "no no", "that s wrong", "that is wrong", "that s not it", "not quite", "wait", "no wait",
+                            "hold on", "no hold on", "actually", "no actually", "sorry no", "no sorry", "oops no",
+                            "my bad", "my mistake", "correction", "whoops", "no no no", "that s not what i meant",
+                            "that is not what i meant", "not what i meant", "wrong direction", "wrong way"})
 """A clause that says the last turn was misread; the clauses after it replace the last turn's change."""
 REPLACE_PREFIX = re.compile(r"^(?:no |nope |sorry )?(?:i meant|i mean|i said|i wanted|i asked for|what i meant (?:was|is)|"
                             r"make it|it should be|it should have been|should be|rather|instead)\b\s*")
@@ -153,7 +156,7 @@ def read_turn(text: str, conv: Conversation, units: Units, read_plain: Callable[
     if not clauses:
         return TurnPlan("new", n, Ask(0.0, 0.0, sized=True), "an acknowledgement: no change", ())
     replacing = False
-    if clauses[0] in REPLACE_CLAUSE:
+    while clauses and clauses[0] in REPLACE_CLAUSE and not (len(clauses) == 1 and OPPOSITE.match(clauses[0])):
         replacing, clauses = True, clauses[1:]
     if clauses:
         m = REPLACE_PREFIX.match(clauses[0])
