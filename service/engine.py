@@ -392,12 +392,13 @@ class Engine(BatchCalls):
 
     def adjust(self, s: Served, trajectory: np.ndarray, text: str, *, decoding: str = "anchored",
                verify: bool = False, record: bool = False, alive: Alive | None = None, ask: Ask | None = None,
-               strict: bool = False) -> Adjusted:
+               strict: bool = False, aim: float = 1.0) -> Adjusted:
+        """``aim``: a sized ask's realization stops early only within this fraction of its tolerance."""
         tau = s.trajectory(trajectory)
         fb = self.requested(s, text, ask, strict=strict)
         before = s.model.trajectory_encoder(tau[None])  # (1, D)
         if fb.ask is not None and fb.ask.sized and self.verify_fn is not None:
-            out = self._realize(s, tau, before, fb, decoding, verify, alive)
+            out = self._realize(s, tau, before, fb, decoding, verify, alive, aim)
         else:
             after = before + fb.vector
             adjusted, familiarity = s.decode(tau, before, after, decoding)
@@ -485,12 +486,12 @@ class Engine(BatchCalls):
         return lam
 
     def _realize(self, s: Served, tau: np.ndarray, before: np.ndarray, fb: Feedback, decoding: str, verify: bool,
-                 alive: Alive | None) -> Adjusted:
+                 alive: Alive | None, aim: float = 1.0) -> Adjusted:
         """A sized ask met in execution (service.realize); its last execution is the verification's."""
         if decoding not in DECODINGS:
             raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
         r = realize(s, tau, before, fb.ask, decoding=decoding,
-                    limits=LoopLimits(max_abs_lambda=self.limits.max_abs_lambda),
+                    limits=LoopLimits(max_abs_lambda=self.limits.max_abs_lambda, aim=aim),
                     checkpoint=lambda: check_alive(alive))
         familiarity = s.familiarity(tau[None], r.recon[None], before)[0]
         lam = float(np.linalg.norm(r.vector)) / max(float(np.linalg.norm(s.by_label[fb.label].vector)), 1e-12)

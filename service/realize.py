@@ -62,6 +62,9 @@ class LoopLimits:
     seconds: float = SECONDS
     # largest |λ| of the offset (the engine's Limits.max_abs_lambda)
     max_abs_lambda: float = 10.0
+    # stop early once a candidate is within this fraction of the tolerance (1: as soon as it passes); a
+    # conversation aims closer, since its later turns build on this one
+    aim: float = 1.0
 
 
 @dataclass
@@ -201,7 +204,7 @@ def _blend_loop(s: Served, tau, z, decode: _Decoder, goal, limits: LoopLimits, c
         if score < best_score:
             parts = tuple((label, float(v)) for label, v in ((la, lam[0]), (lb, lam[1])) if abs(v) > 1e-9)
             best, best_score = (decoded[0], ex[0], points[0], vectors[0], parts), score
-        if j.ok or time.perf_counter() - t0 > limits.seconds:
+        if (j.ok and score <= limits.aim) or time.perf_counter() - t0 > limits.seconds:
             break
         if len(changes) == 1:  # no Jacobian yet: the next call runs the probes of this same λ
             known = (decoded[0], ex[0], changes[0], points[0], vectors[0])

@@ -28,6 +28,8 @@ from nudge.text.turns import TurnPlan, Units, read_turn
 from service.engine import Adjusted, Alive, Engine, Served, check_alive
 from service.verify import judge_execution
 
+AIM = 0.5
+"""A sized turn's realization stops early only within half its tolerance: later turns build on it."""
 LEFT_OVER_NOTE = 0.05
 """Least change (display units) that earlier turns left over and a sized turn makes up, worth a note."""
 
@@ -118,7 +120,7 @@ def _change(engine: Engine, s: Served, conv: Conversation, plan: TurnPlan, base:
                 notes.append(f"makes up {render(left, d.display_unit, whole=d.sized_moves)} that earlier turns "
                              "left over")
         s.reader.check_reach(executed, f"the turn's change ({render(executed, d.display_unit, whole=d.sized_moves)})")
-        out = engine.adjust(s, base, "", decoding=decoding, verify=verify, alive=alive, ask=executed)
+        out = engine.adjust(s, base, "", decoding=decoding, verify=verify, alive=alive, ask=executed, aim=AIM)
     elif fb_text is not None:
         # an unsized text keeps its own reading (clauses of different sizes are more than one ask)
         out = engine.adjust(s, base, plan.plain, decoding=decoding, verify=verify, alive=alive, strict=strict)
