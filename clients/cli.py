@@ -355,6 +355,13 @@ def _token(cfg: CliConfig) -> str | None:
     return os.environ.get("NUDGE_TOKEN", "").strip() or None
 
 
+def open_client(cfg: CliConfig) -> NudgeClient:
+    """The client ``cfg`` describes: its target, deadline, retries, TLS and token (``clients.mcp`` opens
+    its own the same way)."""
+    return NudgeClient(cfg.target, timeout=cfg.timeout, retries=cfg.retries, root_certificates=cfg.tls_ca,
+                       client_certificate=cfg.tls_cert, client_key=cfg.tls_key, token=_token(cfg))
+
+
 def _print(text: str) -> None:
     """Print, quietly stopping when the reader went away (``| head``): no BrokenPipeError traceback."""
     try:
@@ -372,8 +379,7 @@ def main(argv=None) -> int:
     except ValueError as e:
         ap.error(str(e))
     try:
-        with NudgeClient(cfg.target, timeout=cfg.timeout, retries=cfg.retries, root_certificates=cfg.tls_ca,
-                         client_certificate=cfg.tls_cert, client_key=cfg.tls_key, token=_token(cfg)) as c:
+        with open_client(cfg) as c:
             out = args.fn(c, args)
     except NudgeClientError as e:
         print(error_line(e, cfg.target, args), file=sys.stderr)

@@ -27,7 +27,7 @@ if ! "$VENV/bin/python" -c 'import torch, sys; sys.exit(torch.__version__.split(
   echo "[setup] installing torch==2.13.0"
   pip install torch==2.13.0
 fi
-echo "[setup] installing nudge[serve,train,dev]"
-pip install -e ".[serve,train,dev]"
+echo "[setup] installing nudge[serve,train,dev,mcp]"
+pip install -e ".[serve,train,dev,mcp]"
 echo "$want" > "$STAMP"
 echo "[setup] done"
