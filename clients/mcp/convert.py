@@ -24,8 +24,13 @@ def change(xy, domain: str) -> O.Change | None:
     if xy is None:
         return None
     dx, dy = float(xy[0]), float(xy[1])
-    return O.Change(dx=round(dx, DECIMALS), dy=round(dy, DECIMALS), length=round(math.hypot(dx, dy), DECIMALS),
+    return O.Change(dx=_round(dx), dy=_round(dy), length=_round(math.hypot(dx, dy)),
                     words=summary.change_words((dx, dy), domain))
+
+
+def _round(v: float) -> float:
+    # + 0.0 turns the -0.0 of a rounded tiny negative into 0.0
+    return round(v, DECIMALS) + 0.0
 
 
 def plane_change(xy, domain: str) -> O.Change | None:

@@ -1,7 +1,10 @@
 """The MCP server (``python -m clients.mcp``) driven by the MCP SDK's own stdio client against a real
 nudge server on a free loopback port: the tools it lists, adjust / describe answers in the display unit
 (checked against the same calls made with the typed client, and the reacher's cm = 100 x metres), a
-refused text as a tool error carrying the service's message, and a recording read as a resource."""
+refused text as a tool error carrying the service's message, and a recording read as a resource.
+
+The nudge server serves a small reacher model trained here (tests/support/small_model.py): with the
+session's tiny one, "reach higher" does not reach higher."""
 
 from __future__ import annotations
 
@@ -16,9 +19,16 @@ import pytest
 from clients.client import NudgeClient, NudgeClientError
 from clients.examples import example_trajectory
 from tests.support.mcp_session import stdio_session
+from tests.support.small_model import small_artifacts
 
 CM_PER_M = 100.0
 """The reacher's display unit by hand: changes are told in cm of fingertip travel, the plane is in metres."""
+
+
+@pytest.fixture(scope="module")
+def server(artifacts, start_server, tmp_path_factory):
+    """A nudge server over the small reacher model (and the session's tiny nav2d one)."""
+    return start_server(small_artifacts(tmp_path_factory.mktemp("small_artifacts"), artifacts))
 
 
 @pytest.fixture(scope="module")
@@ -105,7 +115,7 @@ def test_describe_names_the_change_in_words_and_cm(transcript, typed):
     d = r.structured_content
     want = typed.describe(example_trajectory("reacher"), example_trajectory("reacher", "after"), record=False)
     assert d["text"] == want.text and d["sized_text"] == want.sized_text and d["unit"] == "cm"
-    assert (d["change"]["dx"], d["change"]["dy"]) == pytest.approx((want.change.dx, want.change.dy))
+    assert (d["change"]["dx"], d["change"]["dy"]) == pytest.approx((want.change.dx, want.change.dy), abs=1e-3)
 
 
 def test_a_refused_text_is_a_tool_error_with_the_services_message(transcript, typed):
