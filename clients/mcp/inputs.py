@@ -12,13 +12,18 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from clients.examples import example_trajectory
+from clients.examples import TrajectoryFileError, example_trajectory
 from clients.results import Ask
 
 EXAMPLES = {"example": "before", "example_after": "after"}
 """Example names a trajectory argument takes -> the client's name for the file (clients/examples.py)."""
 
 States = list[list[float]]
+
+
+class ArgumentError(ValueError):
+    """Arguments refused here, before any call: the schema cannot say them (exactly one of two fields, ...)."""
+
 
 Trajectory = Annotated[
     States | Literal["example", "example_after"],
@@ -51,22 +56,25 @@ class AskIn(BaseModel):
         return Ask.change(self.dx, self.dy) if self.sized else Ask.direction(self.dx, self.dy, self.steps)
 
 
-def states(trajectory: States | str, domain: str, default: str = "example") -> np.ndarray:
+def states(trajectory: States | str, domain: str) -> np.ndarray:
     """A trajectory argument -> a float32 array; the service checks its shape and ranges (and says what it
     expected), so a list is sent as given."""
     if isinstance(trajectory, str):
-        return example_trajectory(domain, EXAMPLES[trajectory or default])
+        try:
+            return example_trajectory(domain, EXAMPLES[trajectory])
+        except TrajectoryFileError as e:
+            raise ArgumentError(str(e)) from None
     widths = sorted({len(s) for s in trajectory})
     if len(widths) > 1:
-        raise ValueError(f"the trajectory's states hold {widths[0]} to {widths[-1]} numbers; every state holds "
-                         f"the same number (the domain's state_fields, from `info`)")
+        raise ArgumentError(f"the trajectory's states hold {widths[0]} to {widths[-1]} numbers; every state holds "
+                            f"the same number (the domain's state_fields, from `info`)")
     return np.asarray(trajectory, dtype=np.float32)
 
 
 def text_or_ask(feedback: str | None, ask: AskIn | None) -> dict:
     """The call's feedback keywords: exactly one of the text and the ask."""
     if (feedback is None) == (ask is None):
-        raise ValueError("give exactly one of `feedback` (text such as \"reach higher\") and `ask` "
+        raise ArgumentError("give exactly one of `feedback` (text such as \"reach higher\") and `ask` "
                          "({\"dx\": ..., \"dy\": ...} in the domain's display unit)"
                          + ("; both were given" if feedback is not None else "; neither was given"))
     return {"feedback": feedback} if ask is None else {"ask": ask.ask()}

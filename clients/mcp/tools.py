@@ -17,12 +17,11 @@ from mcp.types import CallToolResult, TextContent, ToolAnnotations
 from pydantic import BaseModel, Field
 
 from clients.client import NudgeClient, NudgeClientError
-from clients.examples import TrajectoryFileError
 from clients.mcp import convert, descriptions
 from clients.mcp import outputs as O
 from clients.mcp.arrays import ArrayStore
 from clients.mcp.errors import invalid, refused
-from clients.mcp.inputs import AskIn, Domain, Trajectory, states, text_or_ask
+from clients.mcp.inputs import ArgumentError, AskIn, Domain, Trajectory, states, text_or_ask
 
 Feedback = Annotated[str | None, Field(description="Feedback text, e.g. \"reach higher\", \"move a bit to the "
                                                    "left\", \"move 2 cm left\". Give this or `ask`, not both.")]
@@ -62,7 +61,7 @@ class NudgeTools:
             return make()
         except NudgeClientError as e:
             return refused(e)
-        except (TrajectoryFileError, ValueError) as e:
+        except ArgumentError as e:
             return invalid(str(e))
 
     def info(self) -> Annotated[CallToolResult, O.InfoOutput]:
@@ -94,7 +93,7 @@ class NudgeTools:
     def extrapolate(self, trajectory: Trajectory = "example", feedback: Feedback = None, ask: AskArg = None,
                     lambdas: Annotated[list[float], Field(min_length=1, description="The λ values, e.g. [0, 1, 2, 3].")]
                     = [0.0, 1.0, 2.0],
-                    domain: Domain = "reacher", verify: Verify = True, record: Record = False,
+                    domain: Domain = "reacher", verify: Verify = True, record: Record = True,
                     strict: Strict = False, decoding: Decoding = "anchored"
                     ) -> Annotated[CallToolResult, O.ExtrapolateOutput]:
         def make():
