@@ -33,7 +33,8 @@ ADJUST = (
 DESCRIBE = (
     "Say in words how one behaviour differs from another: the feedback that takes `before` to `after` "
     "(\"reach higher\"), with its size (\"reach higher by about 4.8 cm\") and the measured change {dx, dy} "
-    "in the display unit, which `adjust` accepts back as `ask` to reproduce it. `confidence` below about "
+    "in the display unit; send its dx and dy back as adjust's `ask` ({\"dx\": ..., \"dy\": ...}) to "
+    "reproduce the change from another start. `confidence` below about "
     "0.5 means the change lies between directions. Defaults: before \"example\", after \"example_after\". "
     + UNITS
 )

@@ -108,8 +108,8 @@ class DescribeOutput(BaseModel):
     unit: str
     text: str = Field(description="the feedback that takes `before` to `after`, e.g. \"reach higher\"")
     sized_text: str = Field(description="it with its size, e.g. \"reach higher by about 4.8 cm\"")
-    change: Change | None = Field(description="the measured change of the final position; send it back as "
-                                              "adjust's `ask` to reproduce it")
+    change: Change | None = Field(description="the measured change of the final position; its dx and dy "
+                                              "are an `ask` adjust takes back")
     words: dict[str, str] = Field(description="the word chosen per vocabulary group")
     confidence: float = Field(description="product over groups of the chosen word's probability")
     familiarity_before: Familiarity | None
