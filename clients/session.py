@@ -17,6 +17,8 @@ CLI's ``--session``).
 
 from __future__ import annotations
 
+import base64
+import binascii
 import json
 from pathlib import Path
 
@@ -90,6 +92,23 @@ class Session:
         partial = path.with_name(f".{path.name}.part")
         partial.write_text(json.dumps(self.to_json(), indent=1))
         partial.replace(path)
+
+    def token(self) -> str:
+        """The whole conversation (its start and turns) as one opaque string, for callers that keep state as
+        text (an MCP client): :meth:`from_token` rebuilds the session from it."""
+        conv = pb.Conversation(start=self.client._tensor(self.start, "session start"), turns=self._turns)
+        return base64.urlsafe_b64encode(conv.SerializeToString()).decode("ascii")
+
+    @classmethod
+    def from_token(cls, client, token: str, *, domain: str, verify: bool = True) -> "Session":
+        """A session from :meth:`token`'s string; anything else is refused, saying what was expected."""
+        try:
+            conv = pb.Conversation.FromString(base64.urlsafe_b64decode(token.encode("ascii")))
+            start = from_tensor(conv.start, "conversation start")
+        except (ValueError, binascii.Error, UnicodeError) as e:
+            raise ValueError(f"the conversation token is not one an earlier answer returned ({e}); pass the "
+                             "`conversation` string of the last answer unchanged, or none to start anew") from None
+        return cls(client, start, domain=domain, verify=verify, turns=list(conv.turns))
 
     @classmethod
     def load(cls, client, path) -> "Session":

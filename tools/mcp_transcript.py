@@ -31,6 +31,9 @@ CALLS = [
                                                          "verify": True}}),
 ]
 """The session after initialize and tools/list: what an agent would do first, a refusal included."""
+TURNS = [{"trajectory": "example", "feedback": "move 3 cm left", "record": False},
+         {"feedback": "a bit more", "record": False}]
+"""Then a conversation of two turns (adjust_turn), the second referring to the first."""
 
 
 @dataclass(frozen=True)
@@ -67,6 +70,11 @@ def record_session(target: str, log: Path) -> list[tuple[dict, dict | None]]:
         s.request("tools/list")
         s.request("resources/templates/list")
         answers = [s.request(method, params) for method, params in CALLS]
+        # a conversation: the second turn passes back the first answer's `conversation` string
+        first = s.request("tools/call", {"name": "adjust_turn", "arguments": TURNS[0]})
+        token = first.get("result", {}).get("structuredContent", {}).get("conversation")
+        if token:
+            s.request("tools/call", {"name": "adjust_turn", "arguments": {**TURNS[1], "conversation": token}})
         recording = answers[0].get("result", {}).get("structuredContent", {}).get("recording")
         if recording:
             s.request("resources/read", {"uri": recording["uri"]})
@@ -136,7 +144,9 @@ snippet for an MCP client is in the README.
 - **Resources**: `nudge://recordings/NAME` is the Rerun recording of a call (`recording.uri` in an answer),
   fetched from the service through FetchRecording; `nudge://arrays/ID` holds an array too large to come
   inline (`--inline-values`, 4096 numbers by default).
-- **Conversations** (earlier turns carried in the call) are not offered yet.
+- **Conversations**: `adjust_turn` reads feedback against the earlier turns ("a bit more", "undo", "no, I
+  meant left"); each answer's `conversation` string carries the whole history, and the next turn passes it
+  back unchanged (the service keeps nothing between calls).
 
 Regenerate this file with `python -m tools.mcp_transcript` (it serves `artifacts/` itself).
 """

@@ -128,6 +128,14 @@ def adjust_output(r: R.AdjustResult, arrays: ArrayStore) -> O.AdjustOutput:
     )
 
 
+def turn_output(r: R.AdjustResult, number: int, token: str, arrays: ArrayStore) -> O.TurnOutput:
+    t = r.turn
+    out = adjust_output(r, arrays)
+    turn = O.TurnOut(number=number, kind=t.kind, read_as=t.read_as, refers_to=list(t.refers_to),
+                     own_change=change((t.ask.dx, t.ask.dy), r.domain), total=change((t.total.dx, t.total.dy), r.domain))
+    return O.TurnOutput(**dict(out), turn=turn, conversation=token)
+
+
 def describe_output(r: R.DescribeResult) -> O.DescribeOutput:
     notes = familiarity_notes(r.familiarity_before, "`before`") + familiarity_notes(r.familiarity_after, "`after`")
     if r.confidence < 0.5:

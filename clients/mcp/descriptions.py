@@ -30,6 +30,17 @@ ADJUST = (
     "Rerun recording is at `recording.uri`. " + UNITS
 )
 
+ADJUST_TURN = (
+    "One turn of a conversation of corrections: like adjust, but the feedback may refer to the earlier turns "
+    "(\"again\", \"a bit more\", \"2 cm more\", \"less\", \"too far, back a little\", \"undo\", \"back to "
+    "the start\", \"no, I meant left\", \"the other way\", \"and 3 down\"). The first turn gives the "
+    "`trajectory` (or \"example\") and no `conversation`; every later turn passes the previous answer's "
+    "`conversation` string unchanged (the service keeps nothing: the whole history travels in it) and starts "
+    "where the last turn left the robot. Read `turn.read_as` (how the words were read against the history), "
+    "`turn.total` (the change since the start) and `passed`. A refusal that says there is nothing to refer "
+    "to means the turn needs an earlier one: say the change itself (\"move 2 cm left\"). " + UNITS
+)
+
 DESCRIBE = (
     "Say in words how one behaviour differs from another: the feedback that takes `before` to `after` "
     "(\"reach higher\"), with its size (\"reach higher by about 4.8 cm\") and the measured change {dx, dy} "

@@ -103,6 +103,24 @@ class AdjustOutput(BaseModel):
     notes: list[str] = Field(description="what to make of the answer and what to do next")
 
 
+class TurnOut(BaseModel):
+    """How a conversation's turn was read against the turns before it."""
+
+    number: int = Field(description="this turn's number, 1 for the first")
+    kind: str = Field(description="new, more, less, undo, restart or replace")
+    read_as: str = Field(description="how it was read in terms of the history, e.g. \"0.5 times the last change "
+                                     "more: 1.5 cm left (turn 1 asked 3.0 cm left)\" or \"undoes turn 2\"")
+    refers_to: list[int] = Field(description="the turns (1-based) it refers to")
+    own_change: Change = Field(description="the turn's own change, from the behaviour it started from")
+    total: Change = Field(description="the measured change since the conversation's start, after this turn")
+
+
+class TurnOutput(AdjustOutput):
+    turn: TurnOut
+    conversation: str = Field(description="the whole conversation so far: pass it unchanged as the next "
+                                          "adjust_turn's `conversation`")
+
+
 class DescribeOutput(BaseModel):
     domain: str
     unit: str

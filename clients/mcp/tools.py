@@ -4,8 +4,8 @@ A tool returns a ``CallToolResult`` it builds itself: ``structuredContent`` (che
 schema by the SDK), a one-line summary and the same JSON as text for clients that read only text; or an
 ``isError`` result carrying the service's message (:mod:`clients.mcp.errors`).
 
-Adding an argument, such as a conversation's earlier turns, is a parameter of the tool function passed
-on to its client call: the schemas follow from the signatures.
+The schemas follow from the signatures. ``adjust_turn`` carries a conversation stateless: each answer returns
+the whole conversation as one string (:meth:`clients.session.Session.token`) that the next turn passes back.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from clients.mcp import outputs as O
 from clients.mcp.arrays import ArrayStore
 from clients.mcp.errors import invalid, refused
 from clients.mcp.inputs import ArgumentError, AskIn, Domain, Trajectory, states, text_or_ask
+from clients.session import Session
 
 Feedback = Annotated[str | None, Field(description="Feedback text, e.g. \"reach higher\", \"move a bit to the "
                                                    "left\", \"move 2 cm left\". Give this or `ask`, not both.")]
@@ -31,6 +32,9 @@ Verify = Annotated[bool, Field(description="Execute the result (MuJoCo / the gri
 Record = Annotated[bool, Field(description="Have the service write a Rerun recording (recording.uri).")]
 Strict = Annotated[bool, Field(description="Refuse text the service did not read exactly (its grammar's or "
                                            "rules' own words) short of a sure paraphrase reading.")]
+ConversationArg = Annotated[str | None, Field(description="The previous answer's `conversation` string, unchanged; "
+                                                          "omit it for a conversation's first turn (then "
+                                                          "`trajectory` is where it starts).")]
 Decoding = Annotated[Literal["anchored", "plain"],
                      Field(description="anchored: the result starts where the input starts; plain: the "
                                        "paper's D(E(τ) + E(f)).")]
@@ -82,6 +86,23 @@ class NudgeTools:
                                f"{_verdict_line(out.passed, out.realized)}")
         return self._call(make)
 
+    def adjust_turn(self, trajectory: Trajectory = "example", feedback: Feedback = None, ask: AskArg = None,
+                    conversation: ConversationArg = None, domain: Domain = "reacher", verify: Verify = True,
+                    record: Record = True, strict: Strict = False) -> Annotated[CallToolResult, O.TurnOutput]:
+        def make():
+            if conversation:
+                try:
+                    session = Session.from_token(self.client, conversation, domain=domain, verify=verify)
+                except ValueError as e:
+                    raise ArgumentError(str(e)) from None
+            else:
+                session = Session(self.client, states(trajectory, domain), domain=domain, verify=verify)
+            r = session.adjust(verify=verify, record=record, strict=strict, **text_or_ask(feedback, ask))
+            out = convert.turn_output(r, len(session.history), session.token(), self.arrays)
+            return answer(out, f"turn {out.turn.number} ({out.turn.kind}): {out.turn.read_as}; since the start "
+                               f"{out.turn.total.words}; {_verdict_line(out.passed, out.realized)}")
+        return self._call(make)
+
     def describe(self, before: Trajectory = "example", after: Trajectory = "example_after",
                  domain: Domain = "reacher", record: Record = True) -> Annotated[CallToolResult, O.DescribeOutput]:
         def make():
@@ -112,6 +133,8 @@ class NudgeTools:
                         annotations=read_only)
         server.add_tool(self.adjust, name="adjust", title="Change a behaviour by feedback",
                         description=descriptions.ADJUST, annotations=acting)
+        server.add_tool(self.adjust_turn, name="adjust_turn", title="One turn of a conversation of corrections",
+                        description=descriptions.ADJUST_TURN, annotations=acting)
         server.add_tool(self.describe, name="describe", title="Say how two behaviours differ",
                         description=descriptions.DESCRIBE, annotations=acting)
         server.add_tool(self.extrapolate, name="extrapolate", title="Apply feedback λ times",

@@ -59,6 +59,13 @@ def transcript(server):
         out["bad_states"] = await s.call_tool("adjust", {"trajectory": [[0.0, 0.0]], "feedback": "reach higher"})
         name = out["adjust"].structured_content["recording"]["uri"]
         out["recording"] = await s.read_resource(name)
+        first = await s.call_tool("adjust_turn", {"trajectory": "example", "domain": "nav2d",
+                                                   "feedback": "move 2 right", "record": False})
+        token = first.structured_content["conversation"] if not first.is_error else ""
+        out["turns"] = [first, await s.call_tool("adjust_turn", {"conversation": token, "domain": "nav2d",
+                                                                 "feedback": "again", "record": False})]
+        out["first_undo"] = await s.call_tool("adjust_turn", {"trajectory": "example", "feedback": "undo"})
+        out["bad_token"] = await s.call_tool("adjust_turn", {"conversation": "not a token!", "feedback": "again"})
         out["missing"] = None
         try:
             await s.read_resource("nudge://recordings/adjust-reacher-nothing.rrd")
@@ -70,7 +77,7 @@ def transcript(server):
 
 def test_lists_the_tools_with_input_and_output_schemas(transcript):
     tools = {t.name: t for t in transcript["tools"]}
-    assert set(tools) == {"info", "adjust", "describe", "extrapolate"}
+    assert set(tools) == {"info", "adjust", "adjust_turn", "describe", "extrapolate"}
     for t in tools.values():
         assert t.input_schema["type"] == "object" and t.output_schema["type"] == "object", t.name
         assert "cm" in t.description or t.name == "info"
@@ -141,3 +148,22 @@ def test_the_recording_is_a_resource_with_the_services_bytes(transcript, server)
     (contents,) = transcript["recording"].contents
     assert base64.b64decode(contents.blob) == (Path(server.recordings) / name).read_bytes()
     assert "no recording" in str(transcript["missing"]).lower() or "not" in str(transcript["missing"]).lower()
+
+
+def test_a_conversation_carries_its_turns_in_the_call(transcript):
+    first, second = transcript["turns"]
+    assert not first.is_error and not second.is_error, (first.content, second.content)
+    a, b = first.structured_content, second.structured_content
+    assert a["turn"]["number"] == 1 and a["turn"]["kind"] == "new" and a["unit"] == "cells"
+    assert (a["turn"]["own_change"]["dx"], a["turn"]["own_change"]["dy"]) == (2.0, 0.0)
+    # "again" is the last change again, read against the history the token carried
+    assert b["turn"]["number"] == 2 and b["turn"]["kind"] == "more" and b["turn"]["refers_to"] == [1]
+    assert (b["turn"]["own_change"]["dx"], b["turn"]["own_change"]["dy"]) == (2.0, 0.0)
+    assert "again" in b["turn"]["read_as"] and len(b["conversation"]) > len(a["conversation"])
+
+
+def test_a_turn_with_nothing_to_refer_to_or_a_bad_token_is_a_tool_error(transcript):
+    undo = transcript["first_undo"]
+    assert undo.is_error and "INVALID_ARGUMENT" in undo.content[0].text and "first" in undo.content[0].text
+    bad = transcript["bad_token"]
+    assert bad.is_error and "conversation token" in bad.content[0].text

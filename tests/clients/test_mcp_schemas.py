@@ -15,6 +15,7 @@ from clients.mcp.server import build
 CALLS = {
     "info": {},
     "adjust": {"trajectory": "example", "feedback": "reach higher", "record": False},
+    "adjust_turn": {"trajectory": "example", "domain": "nav2d", "feedback": "move 1 up", "record": False},
     "describe": {"before": "example", "after": "example_after", "record": False},
     "extrapolate": {"feedback": "move right", "lambdas": [0, 1, 2]},
 }
