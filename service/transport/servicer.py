@@ -223,7 +223,8 @@ def texts(request) -> list[str]:
 
 
 def no_ask(request) -> None:
-    if request.HasField("ask") or request.strict or request.HasField("conversation"):
+    conversation = "conversation" in request.DESCRIPTOR.fields_by_name and request.HasField("conversation")
+    if request.HasField("ask") or request.strict or conversation:
         raise InvalidInput("a batched request carries feedback texts; `ask`, `strict` and `conversation` are read "
                            "for a single trajectory")
 

@@ -49,7 +49,7 @@ def test_streamable_http_on_a_loopback_port(server):
     finally:
         proc.terminate()
         proc.wait(timeout=30)
-    assert names == {"info", "adjust", "describe", "extrapolate"}
+    assert names == {"info", "adjust", "adjust_turn", "describe", "extrapolate"}
     assert not info.is_error and {d["name"] for d in info.structured_content["domains"]} == {"reacher", "nav2d"}
     assert {d["unit"] for d in info.structured_content["domains"]} == {"cm", "cells"}
 
