@@ -62,6 +62,13 @@ def parser() -> argparse.ArgumentParser:
                    help="largest request/response (default %(default)s)")
     p.add_argument("--max-batch", type=int, default=d.max_batch,
                    help="most trajectories in one batched call (default %(default)s)")
+    p.add_argument("--max-recorded-batch", type=int, default=d.max_recorded_batch,
+                   help="most items of a batched call that asks for recordings, one file each (default %(default)s)")
+    p.add_argument("--max-fetch-streams", type=int, default=d.max_fetch_streams,
+                   help="FetchRecording streams at once, apart from --max-concurrent-rpcs (default %(default)s)")
+    p.add_argument("--fetch-stream-s", type=float, default=d.fetch_stream_s,
+                   help="seconds a FetchRecording stream may take to be read; slower readers are cut off "
+                        "(default %(default)s)")
     p.add_argument("--grace", type=float, default=d.grace_s, dest="grace_s",
                    help=f"seconds calls in flight get at shutdown; calls still running then get UNAVAILABLE "
                    f"(default {d.grace_s})")

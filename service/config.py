@@ -68,6 +68,15 @@ class ServerConfig:
     max_message_bytes: int = 4 * 1024 * 1024
     # most trajectories one batched Encode, Adjust, Describe or Extrapolate call may carry (Info reports it)
     max_batch: int = 64
+    # most items of a batched call that asks for recordings (each item is one file): one call must not push
+    # every other caller's recordings out of recordings_max_files (Info reports it)
+    max_recorded_batch: int = 8
+    # FetchRecording streams open at once (counted apart from max_concurrent_rpcs); beyond it
+    # RESOURCE_EXHAUSTED (Info reports it)
+    max_fetch_streams: int = 4
+    # seconds one FetchRecording stream may take to be read to its end; a slower reader is cut off with
+    # DEADLINE_EXCEEDED (Info reports it)
+    fetch_stream_s: float = 60.0
     # on SIGTERM/SIGINT, seconds that calls in flight get to finish before they are cancelled
     grace_s: float = 5.0
     # one log line per call (method, domain, status code, latency), written off the serving threads;
@@ -136,6 +145,12 @@ class ServerConfig:
             problems.append(f"max_message_bytes is {self.max_message_bytes}; expected 1024..{2**31 - 1}")
         if not 1 <= self.max_batch <= 4096:
             problems.append(f"max_batch is {self.max_batch}; expected 1..4096 trajectories")
+        if not 1 <= self.max_recorded_batch <= 4096:
+            problems.append(f"max_recorded_batch is {self.max_recorded_batch}; expected 1..4096 items")
+        if not 1 <= self.max_fetch_streams <= 1024:
+            problems.append(f"max_fetch_streams is {self.max_fetch_streams}; expected 1..1024")
+        if not 0 < self.fetch_stream_s <= 86400:
+            problems.append(f"fetch_stream_s is {self.fetch_stream_s}; expected 0 < seconds <= 86400")
         if not 0 <= self.grace_s <= 600:
             problems.append(f"grace_s is {self.grace_s}; expected 0..600 seconds")
         if not 0 <= self.metrics_port <= 65535:

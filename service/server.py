@@ -34,6 +34,7 @@ from service import models
 from service.config import ServerConfig
 from service.engine import Engine, Limits
 from service.ops import admission, auth, metrics
+from service.ops.readiness import Readiness
 from service.ops.retention import Retention, RetentionPolicy, clean_leftovers
 from service.recording.deferred import DeferredRecorder
 from service.transport import reflection_v1
@@ -112,9 +113,13 @@ class StartError(NudgeError):
 class Server:
     def __init__(self, config: ServerConfig):
         self.config = config.validate()
-        self.admission = admission.Admission(config.max_concurrent_rpcs, config.threads)
+        self.admission = admission.Admission(config.max_concurrent_rpcs, config.threads,
+                                             max_streams=config.max_fetch_streams)
         self.servicer = NudgeServicer(config.max_message_bytes, self.admission.stopping, config.max_batch,
-                                       recordings=config.recordings)
+                                       recordings=config.recordings, max_recorded_batch=config.max_recorded_batch,
+                                       max_fetch_streams=config.max_fetch_streams,
+                                       fetch_stream_s=config.fetch_stream_s)
+        self._readiness: asyncio.Future | None = None
         self.recorder: DeferredRecorder | None = None
         self.stopped = threading.Event()
         self.metrics = metrics.for_server(config)
@@ -136,7 +141,8 @@ class Server:
         self.health = Health()
         finishers = ([CallLog().finisher] if c.log_calls else []) + ([self.metrics.finisher] if self.metrics else [])
         pipeline = Pipeline(self.admission, self.servicer.heavy, self.admission.stopping,
-                            auth.TokenCheck(c.token) if c.token else None, tuple(finishers))
+                            auth.TokenCheck(c.token) if c.token else None, tuple(finishers),
+                            max_answer_bytes=c.max_message_bytes, stream_limit_s=c.fetch_stream_s)
         registry = Registry()
         nudge_pb2_grpc.add_NudgeServicer_to_server(self.servicer, registry)
         health_pb2_grpc.add_HealthServicer_to_server(self.health, registry)
@@ -186,7 +192,14 @@ class Server:
             self.metrics.serve(self.recorder)
         for name in ("", SERVICE_NAME):
             self._run(self.health.set(name, STATUS.SERVING))
+        ready = Readiness(self.recorder.stalled_for, self.config.recordings, self.config.record_all)
+        self._readiness = asyncio.run_coroutine_threadsafe(ready.watch(self._set_serving), self._loop)
         return self
+
+    async def _set_serving(self, serving: bool) -> None:
+        """Health of this server as it can do its work (service.ops.readiness); ignored once it stops."""
+        for name in ("", SERVICE_NAME):
+            await self.health.set(name, STATUS.SERVING if serving else STATUS.NOT_SERVING)
 
     def _load(self) -> Engine:
         c = self.config
@@ -211,6 +224,8 @@ class Server:
         if self.stopped.is_set():
             return 0
         grace = self.config.grace_s if grace is None else grace
+        if self._readiness is not None:
+            self._readiness.cancel()
         self._run(self.health.enter_graceful_shutdown())  # watchers hear NOT_SERVING now
         self.admission.close()  # new Nudge calls: UNAVAILABLE "did not start"
         self._run(self.health.end_watches())  # open Watch streams would otherwise hold the whole grace period

@@ -96,7 +96,7 @@ class WordGroup(_message.Message):
     def __init__(self, name: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class DomainInfo(_message.Message):
-    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics", "familiarity", "understanding", "display_unit", "display_scale", "plane_point", "step_sizes", "length_tolerance_fraction", "length_tolerance_min", "direction_tolerance_deg", "whole_units")
+    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics", "familiarity", "understanding", "display_unit", "display_scale", "plane_point", "step_sizes", "length_tolerance_fraction", "length_tolerance_min", "direction_tolerance_deg", "whole_units", "max_answer_trajectories")
     class MetricsEntry(_message.Message):
         __slots__ = ("key", "value")
         KEY_FIELD_NUMBER: _ClassVar[int]
@@ -125,6 +125,7 @@ class DomainInfo(_message.Message):
     LENGTH_TOLERANCE_MIN_FIELD_NUMBER: _ClassVar[int]
     DIRECTION_TOLERANCE_DEG_FIELD_NUMBER: _ClassVar[int]
     WHOLE_UNITS_FIELD_NUMBER: _ClassVar[int]
+    MAX_ANSWER_TRAJECTORIES_FIELD_NUMBER: _ClassVar[int]
     name: str
     description: str
     trajectory_length: int
@@ -146,7 +147,8 @@ class DomainInfo(_message.Message):
     length_tolerance_min: float
     direction_tolerance_deg: float
     whole_units: bool
-    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ..., familiarity: _Optional[_Union[FamiliarityCalibration, _Mapping]] = ..., understanding: _Optional[_Union[FeedbackUnderstanding, _Mapping]] = ..., display_unit: _Optional[str] = ..., display_scale: _Optional[float] = ..., plane_point: _Optional[str] = ..., step_sizes: _Optional[_Iterable[_Union[StepSize, _Mapping]]] = ..., length_tolerance_fraction: _Optional[float] = ..., length_tolerance_min: _Optional[float] = ..., direction_tolerance_deg: _Optional[float] = ..., whole_units: _Optional[bool] = ...) -> None: ...
+    max_answer_trajectories: int
+    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ..., familiarity: _Optional[_Union[FamiliarityCalibration, _Mapping]] = ..., understanding: _Optional[_Union[FeedbackUnderstanding, _Mapping]] = ..., display_unit: _Optional[str] = ..., display_scale: _Optional[float] = ..., plane_point: _Optional[str] = ..., step_sizes: _Optional[_Iterable[_Union[StepSize, _Mapping]]] = ..., length_tolerance_fraction: _Optional[float] = ..., length_tolerance_min: _Optional[float] = ..., direction_tolerance_deg: _Optional[float] = ..., whole_units: _Optional[bool] = ..., max_answer_trajectories: _Optional[int] = ...) -> None: ...
 
 class StepSize(_message.Message):
     __slots__ = ("label_text", "nominal", "decoded_median")
@@ -317,7 +319,7 @@ class FamiliarityCalibration(_message.Message):
     def __init__(self, threshold_percentile: _Optional[float] = ..., reconstruction_threshold: _Optional[float] = ..., nearest_threshold: _Optional[float] = ..., validation_flag_rate: _Optional[float] = ..., random_actions_flag_rate: _Optional[float] = ..., wrong_layout_flag_rate: _Optional[float] = ..., consistency_threshold: _Optional[float] = ...) -> None: ...
 
 class Limits(_message.Message):
-    __slots__ = ("max_lambdas", "max_abs_lambda", "max_message_bytes", "max_feedback_chars", "max_concurrent_rpcs", "recording_allowed", "max_batch")
+    __slots__ = ("max_lambdas", "max_abs_lambda", "max_message_bytes", "max_feedback_chars", "max_concurrent_rpcs", "recording_allowed", "max_batch", "max_recorded_batch", "max_fetch_streams", "fetch_stream_seconds")
     MAX_LAMBDAS_FIELD_NUMBER: _ClassVar[int]
     MAX_ABS_LAMBDA_FIELD_NUMBER: _ClassVar[int]
     MAX_MESSAGE_BYTES_FIELD_NUMBER: _ClassVar[int]
@@ -325,6 +327,9 @@ class Limits(_message.Message):
     MAX_CONCURRENT_RPCS_FIELD_NUMBER: _ClassVar[int]
     RECORDING_ALLOWED_FIELD_NUMBER: _ClassVar[int]
     MAX_BATCH_FIELD_NUMBER: _ClassVar[int]
+    MAX_RECORDED_BATCH_FIELD_NUMBER: _ClassVar[int]
+    MAX_FETCH_STREAMS_FIELD_NUMBER: _ClassVar[int]
+    FETCH_STREAM_SECONDS_FIELD_NUMBER: _ClassVar[int]
     max_lambdas: int
     max_abs_lambda: float
     max_message_bytes: int
@@ -332,7 +337,10 @@ class Limits(_message.Message):
     max_concurrent_rpcs: int
     recording_allowed: bool
     max_batch: int
-    def __init__(self, max_lambdas: _Optional[int] = ..., max_abs_lambda: _Optional[float] = ..., max_message_bytes: _Optional[int] = ..., max_feedback_chars: _Optional[int] = ..., max_concurrent_rpcs: _Optional[int] = ..., recording_allowed: _Optional[bool] = ..., max_batch: _Optional[int] = ...) -> None: ...
+    max_recorded_batch: int
+    max_fetch_streams: int
+    fetch_stream_seconds: float
+    def __init__(self, max_lambdas: _Optional[int] = ..., max_abs_lambda: _Optional[float] = ..., max_message_bytes: _Optional[int] = ..., max_feedback_chars: _Optional[int] = ..., max_concurrent_rpcs: _Optional[int] = ..., recording_allowed: _Optional[bool] = ..., max_batch: _Optional[int] = ..., max_recorded_batch: _Optional[int] = ..., max_fetch_streams: _Optional[int] = ..., fetch_stream_seconds: _Optional[float] = ...) -> None: ...
 
 class InfoResponse(_message.Message):
     __slots__ = ("domains", "default_domain", "server_version", "limits")

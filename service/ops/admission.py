@@ -16,6 +16,8 @@ first version: grpc's thread pool queued every call without bound, 200 slow call
   (``tests/service/ops/test_admission.py``: 500 at once). Per-thread state (allocator arenas, onnxruntime and
   numpy scratch) lives in the loop and ``threads`` threads only;
 * never counts ``grpc.health.v1`` or reflection; at most ``max_watches`` health Watch streams are open at once;
+* counts FetchRecording streams apart (at most ``max_streams``, each bounded in time by the pipeline), so
+  that slow readers never take a computing call's place;
 * at shutdown (:meth:`close`) refuses new calls with UNAVAILABLE, and :meth:`wait_idle` tells (from any
   thread) when the admitted ones are done.
 """
@@ -51,10 +53,16 @@ class NoThread(Exception):
     """A heavy call found no free compute thread within its deadline (it never started)."""
 
 
+class StreamExpired(Exception):
+    """A server-streaming call (FetchRecording) was not read to its end within the server's limit for one
+    stream (gRPC DEADLINE_EXCEEDED): its place goes to the next."""
+
+
 class Admission:
-    def __init__(self, max_calls: int, threads: int, max_watches: int = MAX_WATCHES):
+    def __init__(self, max_calls: int, threads: int, max_watches: int = MAX_WATCHES, max_streams: int = 4):
         self.max_calls = max_calls
         self.max_watches = max_watches
+        self.max_streams = max_streams
         # where heavy calls run; beyond ``threads`` at once they queue (bounded: at most max_calls)
         self._compute = futures.ThreadPoolExecutor(max_workers=threads, thread_name_prefix="nudge-compute")
         # a plain lock, not a Condition: notifying on every call's end cost more than the admission itself;
@@ -63,8 +71,9 @@ class Admission:
         # guarded by _lock
         self._in_flight = 0
         self._closed = False
-        # only the loop thread touches it
+        # only the loop thread touches these two
         self._watches = 0
+        self._streams = 0
         # set at the end of the grace period: handlers stop at their next check (service.engine.Alive)
         self.stopping = threading.Event()
 
@@ -130,6 +139,22 @@ class Admission:
             if work.cancel():
                 self.leave()
             raise
+
+    def open_stream(self) -> Refusal | None:
+        """One more FetchRecording stream (None), or refused: shutting down, or too many open. Streams are
+        counted apart from ``max_calls``: a reader that takes its pieces slowly holds a stream's place, never
+        the place of a computing call (33 slow readers once refused every call, Info included)."""
+        with self._lock:
+            if self._closed:
+                return grpc.StatusCode.UNAVAILABLE, NOT_STARTED
+        if self._streams >= self.max_streams:
+            return (grpc.StatusCode.RESOURCE_EXHAUSTED, f"the server already streams {self.max_streams} recordings "
+                    "(--max-fetch-streams); retry with backoff")
+        self._streams += 1
+        return None
+
+    def close_stream(self) -> None:
+        self._streams -= 1
 
     def open_watch(self) -> Refusal | None:
         """One more health Watch stream (None), or refused: too many open."""

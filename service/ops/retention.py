@@ -9,13 +9,17 @@ is removed and reported by :func:`clean_leftovers`.
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import logging
+import math
 import os
 import shutil
 import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 log = logging.getLogger("service.recordings")
 
@@ -64,8 +68,51 @@ def check_free(directory: Path, min_free: int | None = None) -> None:
     min_free = MIN_FREE_BYTES if min_free is None else min_free
     free = shutil.disk_usage(directory).free
     if free < min_free:
-        raise RecordingsFull(f"the recordings disk has {free / 1e6:.0f} MB free (under {min_free / 1e6:.0f} MB); "
-                             "no recording was written; retry without record, or free space on the server")
+        raise RecordingsFull(f"the recordings disk has {mib(free, math.floor)} MiB free, under the "
+                             f"{mib(min_free, math.ceil)} MiB it keeps free; no recording was written; retry "
+                             "without record, or free space on the server")
+
+
+def disk_full(directory: Path) -> bool:
+    """Whether :func:`check_free` would refuse a recording now."""
+    try:
+        return shutil.disk_usage(directory).free < MIN_FREE_BYTES
+    except OSError:
+        return True
+
+
+def mib(n: int, rounding) -> str:
+    """``n`` bytes in MiB to one decimal, rounded down (math.floor) or up (math.ceil): a free figure rounded
+    down and a threshold rounded up can never print equal while one is under the other."""
+    return f"{rounding(n / 2**20 * 10) / 10:.1f}"
+
+
+class DirectoryTurn:
+    """One writer at a time in a recordings directory, across the processes sharing it (the workers of
+    ``--workers N``): an exclusive ``flock`` on the directory itself (no lock file to serve, count or
+    clean up) held from the room made for a file to its final name, so that the room one worker made is
+    not taken by another's file (two workers, each making room for its own file only, kept 20.06 MB
+    against a 20 MB cap)."""
+
+    def __init__(self, directory: Path):
+        self.path = Path(directory)
+
+    @contextlib.contextmanager
+    def held(self, waiting: Callable[[], None], poll_s: float = 0.002):
+        """Hold the directory's turn; while it is taken, ``waiting()`` is called every ``poll_s`` and may
+        raise to give up."""
+        fd = os.open(self.path, os.O_RDONLY | os.O_DIRECTORY)
+        try:
+            while True:
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                    break
+                except BlockingIOError:
+                    waiting()
+                    time.sleep(poll_s)
+            yield
+        finally:
+            os.close(fd)  # closing the descriptor releases the lock
 
 
 def clean_leftovers(directory: Path) -> list[str]:
@@ -88,7 +135,9 @@ def clean_leftovers(directory: Path) -> list[str]:
 
 class RetentionPolicy:
     """Keeps the directory's ``*.rrd`` within the limits; :meth:`make_room` runs before each file is
-    published, so the directory never holds more than its limits."""
+    written, for its exact size, under the directory's :class:`DirectoryTurn`, so that the directory (the
+    file being written included) never holds more than its limits, whatever the number of processes
+    writing to it."""
 
     def __init__(self, directory: Path, limits: Retention):
         self.directory = Path(directory)

@@ -76,6 +76,10 @@ class DeferredRecorder:
                                       realized=realized, points=points, point_before=point_before,
                                       feedback_vector=feedback_vector, feedback_text=feedback_text, words=words)
 
+    def stalled_for(self) -> float:
+        """Seconds the write in progress has held the turn (0 while the import runs: nothing writes yet)."""
+        return self._recorder.stalled_for() if self._recorder is not None else 0.0
+
     def close(self) -> None:
         self._ready.wait()
         if self._recorder is not None:

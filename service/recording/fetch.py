@@ -15,6 +15,8 @@ from nudge.errors import InvalidInput, NotFound, TooLarge
 
 MAX_BYTES = 256 * 1024 * 1024
 """The largest recording handed out; a training run's recording is well under 1 MiB, a call's under 1 MiB."""
+MAX_NAME_BYTES = 255
+"""Longest name accepted (UTF-8 bytes): a file name's limit on Linux (NAME_MAX); the server's names are ~50."""
 PIECE_BYTES = 1024 * 1024
 """Bytes per streamed piece, at most (and at most half the server's message limit)."""
 
@@ -24,19 +26,30 @@ def resolve(root: Path, name: str) -> Path:
     if not name:
         raise InvalidInput("name is empty; expected the `recording` of a response, e.g. "
                            "adjust-reacher-20261212T231501-000042.rrd")
-    if "\x00" in name or len(name) > 4096:
-        raise InvalidInput(f"name {name[:80]!r} is not a file name (NUL or longer than 4096 characters)")
+    if "\x00" in name or len(name.encode()) > MAX_NAME_BYTES:
+        raise InvalidInput(f"name {shown(name)} is not a recording's name (a NUL, or longer than "
+                           f"{MAX_NAME_BYTES} bytes); expected the `recording` of a response")
     root = Path(root).resolve()
     given = Path(name)
-    path = (given if given.is_absolute() else root / given).resolve()
-    if root not in path.parents:
-        raise InvalidInput(f"recording {name!r} is outside the server's recordings directory; expected a "
+    try:
+        path = (given if given.is_absolute() else root / given).resolve()
+        inside = root in path.parents
+        if inside and path.suffix == ".rrd" and path.is_file():
+            return path
+    except OSError as e:  # a name the file system cannot take (too long a part, a loop of links)
+        raise InvalidInput(f"name {shown(name)} is not a recording's name ({e.strerror}); expected the "
+                           "`recording` of a response") from None
+    if not inside:
+        raise InvalidInput(f"recording {shown(name)} is outside the server's recordings directory; expected a "
                            "file name a response gave")
     if path.suffix != ".rrd":
-        raise InvalidInput(f"recording {name!r} is not a .rrd file")
-    if not path.is_file():
-        raise NotFound(f"no recording {path.relative_to(root)} on this server (it may have been removed)")
-    return path
+        raise InvalidInput(f"recording {shown(name)} is not a .rrd file")
+    raise NotFound(f"no recording {shown(str(path.relative_to(root)))} on this server (it may have been removed)")
+
+
+def shown(name: str) -> str:
+    """A client's name as messages and logs show it: quoted, and cut to its first 80 characters."""
+    return repr(name) if len(name) <= 80 else f"{name[:80]!r}... ({len(name)} characters)"
 
 
 def pieces(path: Path, max_bytes: int = MAX_BYTES, piece_bytes: int = PIECE_BYTES

@@ -3,10 +3,13 @@
 The server makes one :class:`Recorder` with its recordings directory and the per-domain
 :class:`EmbeddingContext`; each call method writes a complete file (footer included, ``rerun rrd
 verify`` passes) and returns its path. Names are chosen here (``adjust-reacher-20261212T231501-000042.rrd``).
-A file is written under a temporary name (``.NAME.partial``, made with an exclusive create) and linked
-to its final name only once it is complete and verified (:func:`service.ops.retention.is_complete`), after
-retention made room for it: a crash leaves no incomplete file under a final name, and concurrent calls and
-servers sharing a directory never collide (the link fails on a taken name). Thread-safe: files are written one at a time, and any number of them leaves threads and
+A file is built in memory, written under a temporary name (``.NAME.partial``, made with an exclusive
+create) and linked to its final name only once it is complete and verified
+(:func:`service.ops.retention.is_complete`), after retention made room for its exact size under the
+directory's turn (:class:`service.ops.retention.DirectoryTurn`): a crash leaves no incomplete file under a
+final name, a full disk fails the write with RESOURCE_EXHAUSTED and no file, and concurrent calls and
+servers sharing a directory never collide (the link fails on a taken name) nor exceed its limits together.
+Thread-safe: files are written one at a time, and any number of them leaves threads and
 memory flat (``service.recording.streams`` says how, ``python -m tools.recording_soak`` measures it).
 
 What a file shows is in ``service.recording.scene``, its default layout in ``service.recording.blueprint``.
@@ -20,6 +23,7 @@ import errno
 import os
 import secrets
 import threading
+import time
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Sequence
@@ -29,14 +33,17 @@ import numpy as np
 from nudge.domains import Domain, get_domain
 from nudge.errors import InvalidInput, UnknownDomain
 
-from service.ops.retention import PARTIAL_SUFFIX, RecordingsFull, RetentionPolicy, check_free, is_complete
+from service.ops import deadlines, readiness
+from service.ops.retention import (PARTIAL_SUFFIX, DirectoryTurn, RecordingsFull, RetentionPolicy, check_free,
+                                   is_complete)
 from service.recording import scene, streams
 from service.recording.blueprint import application_id, blueprint
 from service.recording.context import EmbeddingContext
-from service.recording.errors import RecorderClosed, RecordingCutOff
+from service.recording.errors import RecorderClosed, RecordingCutOff, RecordingStalled, TurnExpired
 
 TURN_POLL_S = 0.05
-"""How often a call waiting for its turn to write asks whether the shutdown grace is over."""
+"""How often a call waiting for its turn to write asks whether it must stop waiting (see Recorder._waiting)."""
+
 
 
 class Recorder:
@@ -49,17 +56,19 @@ class Recorder:
         self.contexts = dict(contexts)
         # keeps the directory within its limits; None: no limits
         self.retention = retention
-        # opens one file's stream (an attribute so that the soak script can swap in the leaking pattern)
-        self._open = streams.open_file
+        # opens one file's stream into memory (an attribute so that the soak script can swap in the leaking
+        # pattern)
+        self._open = streams.open_memory
         self._blueprints: dict[tuple[str, str], object] = {}
         # guards the counter, the blueprint cache and the closed flag
         self._lock = threading.Lock()
         self._counter = 0
         self._closed = False
-        # held while a file is written, from the room made for it to its final name
+        # held while a file is built and written, up to its final name; _writing_since: since when
         self._write_lock = threading.Lock()
-        # (domain, kind) -> bytes to make room for before writing one more (a little above the last one's)
-        self._expected_bytes: dict[tuple[str, str], int] = {}
+        self._writing_since: float | None = None
+        # the same, across the processes writing to the directory, from the room made to the final name
+        self._directory_turn = DirectoryTurn(self.directory)
 
     # --- the three calls -----------------------------------------------------------------------------
 
@@ -224,51 +233,74 @@ class Recorder:
         os.link(partial, final)
         partial.unlink()
 
-    @contextlib.contextmanager
-    def _file(self, d: Domain, kind: str):
-        """A fresh stream bound to a temporary file, published complete under its final name when the body
-        ends; a body or a write that fails leaves no file behind. One file at a time (rerun-sdk writes one at
-        a time anyway, see streams._lock), so that at most one temporary file exists and retention's room
-        for it holds."""
-        while not self._write_lock.acquire(timeout=TURN_POLL_S):
-            if self.stopping is not None and self.stopping.is_set():
-                raise RecordingCutOff(f"the server shut down while this call waited to write its {kind} recording")
-        try:
-            with self._file_unlocked(d, kind) as opened:
-                yield opened
-        finally:
-            self._write_lock.release()
+    def stalled_for(self) -> float:
+        """Seconds the write now in progress has held the turn (0: none is)."""
+        since = self._writing_since
+        return 0.0 if since is None else time.monotonic() - since
 
     @contextlib.contextmanager
-    def _file_unlocked(self, d: Domain, kind: str):
-        check_free(self.directory)
-        if self.retention is not None:
-            # room for the file being written too, so that the directory (temporary file included) stays
-            # within its limits: estimated from the last file of the same kind
-            self.retention.make_room(self._expected_bytes.get((d.name, kind), 0))
-        final, partial = self._reserve(d, kind)
+    def _turn(self, kind: str):
+        """This process's turn to write (one file at a time: rerun-sdk builds one at a time anyway, see
+        streams._lock). A call waiting for it gives up at the end of the shutdown grace, at its own deadline
+        (its compute thread goes back to the pool) and at once when the write ahead has stalled."""
+        while not self._write_lock.acquire(timeout=TURN_POLL_S):
+            self._waiting(kind)
+        self._writing_since = time.monotonic()
         try:
+            yield
+        finally:
+            self._writing_since = None
+            self._write_lock.release()
+
+    def _waiting(self, kind: str) -> None:
+        """Raise when a call waiting to write its ``kind`` recording must stop waiting."""
+        if self.stopping is not None and self.stopping.is_set():
+            raise RecordingCutOff(f"the server shut down while this call waited to write its {kind} recording")
+        left = deadlines.remaining()
+        if left is not None and left <= 0:
+            raise TurnExpired(f"the call's deadline passed while it waited to write its {kind} recording")
+        stalled = self.stalled_for()
+        if stalled > readiness.STALLED_S:
+            raise RecordingStalled(f"the recording being written ahead of this call has taken {stalled:.0f} s "
+                                   f"(a write takes milliseconds; the recordings disk may be hung); no recording "
+                                   "was written; retry without record, or on another server")
+
+    @contextlib.contextmanager
+    def _file(self, d: Domain, kind: str):
+        """A fresh stream into memory, written to a temporary file and published complete under its final
+        name when the body ends; a body or a write that fails leaves no file behind."""
+        with self._turn(kind):
+            check_free(self.directory)
+            final, partial = self._reserve(d, kind)
             try:
-                with self._open(partial, application_id=application_id(d, kind),
-                                blueprint=self._blueprint(d, kind), name=final.stem) as rec:
+                with self._open(application_id=application_id(d, kind), blueprint=self._blueprint(d, kind),
+                                name=final.stem) as (rec, built):
                     yield rec, final
-                with open(partial, "rb") as f:
+                self._store(partial, final, built.data, kind)
+            finally:
+                partial.unlink(missing_ok=True)
+
+    def _store(self, partial: Path, final: Path, data: bytes, kind: str) -> None:
+        """Write ``data`` to ``partial`` and publish it as ``final``, within the directory's limits: under
+        the directory's turn (shared with the other processes writing there), room is made for exactly
+        ``len(data)`` bytes first."""
+        with self._directory_turn.held(lambda: self._waiting(kind)):
+            if self.retention is not None:
+                self.retention.make_room(len(data))
+            try:
+                with open(partial, "r+b") as f:
+                    f.write(data)
+                    f.flush()
                     os.fsync(f.fileno())
             except OSError as e:
                 if e.errno in (errno.ENOSPC, errno.EDQUOT):
                     raise RecordingsFull(f"the recordings disk is full ({e.strerror}); no recording was "
-                                         "written") from None
+                                         "written; retry without record, or free space on the server") from None
                 raise
             if not is_complete(partial):
                 check_free(self.directory)  # a full disk is the usual cause: say so
                 raise RuntimeError(f"the recording {final.name} did not verify after writing")
-            size = partial.stat().st_size
-            self._expected_bytes[(d.name, kind)] = int(size * 1.25)
-            if self.retention is not None:
-                self.retention.make_room(size)
             self._publish(partial, final)
-        finally:
-            partial.unlink(missing_ok=True)
 
 
 def _legend(*entries: tuple[str, str]) -> list[tuple[str, tuple]]:

@@ -10,15 +10,17 @@ threads and about 1.6 MB alive per file for the life of the process (rerun issue
 2. ``save(default_blueprint=...)`` and ``send_blueprint`` each build a fresh *blueprint* stream that no
    cleanup call ever frees.
 
-So :func:`open_file` keeps **one blueprint stream per application id** for the life of the process
+So :func:`open_memory` keeps **one blueprint stream per application id** for the life of the process
 and, for each file, logs the blueprint into a fresh in-memory sink of that stream (a sink is drained by the
 file that takes it, so it cannot be reused). The **data stream is new per file**, so every file is its
 own recording with its own recording id (files written by one re-pointed stream would share an id and
 merge when opened together in one viewer), and it is freed right after the file is finalized.
 Threads then stay flat at the blueprint streams' count, whatever the number of files.
 
-Files are written one at a time, process-wide (``_lock``): freeing streams while another file is being
-written deadlocks rerun-sdk 0.41 (see ``_lock``).
+Files are built one at a time, process-wide (``_lock``): freeing streams while another file is being
+written deadlocks rerun-sdk 0.41 (see ``_lock``). A file is built in memory (a call's is well under a few
+MB) and written to disk by :mod:`service.recording.recorder`, which then knows its exact size before the
+first byte lands.
 """
 
 from __future__ import annotations
@@ -26,7 +28,6 @@ from __future__ import annotations
 import contextlib
 import threading
 import uuid
-from pathlib import Path
 from typing import Iterator
 
 import rerun as rr
@@ -46,24 +47,37 @@ _blueprint_streams: dict[str, RecordingStream] = {}
 # application id, however many Recorders come and go.
 
 
+class Built:
+    """What :func:`open_memory` made: the complete file's bytes, set when its ``with`` block ends."""
+
+    def __init__(self):
+        self.data = b""
+
+
 @contextlib.contextmanager
-def open_file(path: Path, *, application_id: str, blueprint: rrb.Blueprint,
-              name: str) -> Iterator[rr.RecordingStream]:
-    """A fresh stream writing to ``path`` with ``blueprint`` as the default layout; on exit the file is
-    complete (footer written) and the stream's threads are gone. Thread-safe: callers take turns."""
+def open_memory(*, application_id: str, blueprint: rrb.Blueprint,
+                name: str) -> Iterator[tuple[rr.RecordingStream, Built]]:
+    """A fresh stream into memory with ``blueprint`` as the default layout; on exit ``Built.data`` holds
+    the complete file (footer written) and the stream's threads are gone. No rerun thread touches a disk:
+    the caller writes the bytes itself, so a full disk is an ``OSError`` in its own write (a rerun file
+    sink whose writer thread met ENOSPC raised "File-writer thread shut down prematurely" and could leave
+    a call blocked in it for good). Thread-safe: callers take turns."""
     with _lock:
         rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
+        built = Built()
         try:
+            storage = rerun_bindings.memory_recording(rec.to_native())
             sink = _blueprint_sink(application_id, blueprint)
-            rerun_bindings.save(path=str(path), default_blueprint=sink.storage, recording=rec.to_native())
+            rerun_bindings.send_blueprint(sink.storage, make_active=False, make_default=True,
+                                          recording=rec.to_native())
             del sink
             rec.send_recording_name(name)
             # the wall clock would add a `log_time` time line to every entity logged with set_time
             rec.set_log_time_enabled(False)
-            yield rec
+            yield rec, built
             rec.flush()
+            built.data = storage.drain_as_bytes()
         finally:
-            # disconnect() finalizes the file (footer) before its path goes to a client
             rec.disconnect()
             del rec
             release_orphans()

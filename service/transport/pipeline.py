@@ -12,13 +12,16 @@ A Nudge unary call, in order:
 5. an exception becomes a status code and message (:func:`service.transport.status.answer`);
 6. the finishers (call log, metrics) are told the request, the final code and the seconds taken.
 
-FetchRecording (server streaming) passes 1-3 and 5 and counts as a call in flight while it streams: a slow
-reader holds its place. Health Check passes 6 only; health Watch streams are bounded in number;
+FetchRecording (server streaming) passes 1, 3 and 5; it is counted apart from the calls in flight (at most
+``--max-fetch-streams`` at once) and cut off when it is not read to its end within ``--fetch-stream-s``, so
+that a slow reader holds a stream's place for a bounded time and never a computing call's. Every unary
+answer is checked against the send limit before it leaves (:mod:`service.transport.reply_size`). Health Check passes 6 only; health Watch streams are bounded in number;
 reflection passes the token check only; undecodable health requests get INVALID_ARGUMENT too. Methods the servicers do not name are grpc's: UNIMPLEMENTED.
 """
 
 from __future__ import annotations
 
+import asyncio
 import functools
 import threading
 import time
@@ -26,9 +29,10 @@ from collections.abc import Callable
 
 import grpc
 
-from service.ops.admission import EXEMPT_PREFIXES, WATCH, Admission, Refusal
+from service.ops import deadlines
+from service.ops.admission import EXEMPT_PREFIXES, NO_DEADLINE_S, WATCH, Admission, Refusal, StreamExpired
 from service.ops.auth import UNAUTHENTICATED, TokenCheck
-from service.transport import status
+from service.transport import reply_size, status
 from service.transport.undecodable import Undecodable, tolerant
 
 Finished = Callable[[object, grpc.StatusCode, float], None]
@@ -58,12 +62,17 @@ class Registry:
 
 class Pipeline:
     def __init__(self, admission: Admission, heavy: Heavy, stopping: threading.Event,
-                 token: TokenCheck | None = None, finishers: tuple[Finisher, ...] = ()):
+                 token: TokenCheck | None = None, finishers: tuple[Finisher, ...] = (),
+                 max_answer_bytes: int = 4 * 1024 * 1024, stream_limit_s: float = 60.0):
         self.admission = admission
         self.heavy = heavy
         self.stopping = stopping
         self.token = token
         self.finishers = finishers
+        # the send limit gRPC applies after the handler: checked before, so the log says what the client got
+        self.max_answer_bytes = max_answer_bytes
+        # seconds one server-streaming call may take to be read to its end
+        self.stream_limit_s = stream_limit_s
 
     def install(self, registry: Registry, server: grpc.aio.Server) -> None:
         """Every method of ``registry``, wrapped, on ``server``."""
@@ -108,6 +117,7 @@ class Pipeline:
         name = method.rsplit("/", 1)[-1]
         finished = tuple(f(method) for f in self.finishers)
         admission, heavy, stopping, refusal_of = self.admission, self.heavy, self.stopping, self._refusal
+        max_answer = self.max_answer_bytes
         clock = time.perf_counter
 
         async def call(request, context):
@@ -123,10 +133,13 @@ class Pipeline:
                             raise request.problem()
                         if heavy(name, request):
                             offloaded = True  # from here the pool thread leaves admission
-                            response = await admission.offload(functools.partial(inner, request, context),
-                                                               context.time_remaining())
+                            remaining = context.time_remaining()
+                            bounded = None if remaining is None or remaining > NO_DEADLINE_S else remaining
+                            work = deadlines.bound(functools.partial(inner, request, context), bounded)
+                            response = await admission.offload(work, remaining)
                         else:
                             response = inner(request, context)
+                        reply_size.check_answer(response, max_answer, name)
                     except Exception as e:  # noqa: BLE001 - every error leaves as a status code
                         refusal = status.answer(e, name, stopping.is_set(), context.time_remaining())
                     finally:
@@ -144,24 +157,38 @@ class Pipeline:
         return call
 
     def _stream(self, method: str, inner) -> Callable:
+        """A coroutine writing each piece with ``context.write``, each write bounded by what is left of the
+        stream's time limit: a reader that stalls is cut off then (DEADLINE_EXCEEDED), not at its own
+        deadline or at --max-connection-age-s."""
         name = method.rsplit("/", 1)[-1]
-        admission, stopping, refusal_of = self.admission, self.stopping, self._refusal
+        admission, stopping, limit_s = self.admission, self.stopping, self.stream_limit_s
+        token = self.token
 
         async def stream(request, context):
-            refusal = refusal_of(context)
+            if token is not None and not token.passes(context.invocation_metadata()):
+                await context.abort(grpc.StatusCode.UNAUTHENTICATED, UNAUTHENTICATED)
+            refusal = admission.open_stream()
             if refusal is not None:
                 await context.abort(*refusal)
+            end = time.monotonic() + limit_s
             try:
                 try:
                     if type(request) is Undecodable:
                         raise request.problem()
-                    pieces = inner(request, context)  # checks the request before the first piece
-                    for piece in pieces:
-                        yield piece
+                    for piece in inner(request, context):  # checks the request before the first piece
+                        left = end - time.monotonic()
+                        try:
+                            if left <= 0:
+                                raise asyncio.TimeoutError
+                            await asyncio.wait_for(context.write(piece), left)
+                        except asyncio.TimeoutError:
+                            raise StreamExpired(f"the stream was not read to its end within {limit_s:g} s, this "
+                                                "server's limit for one stream (--fetch-stream-s); read it "
+                                                "faster, or fetch it again") from None
                 except Exception as e:  # noqa: BLE001
                     refusal = status.answer(e, name, stopping.is_set(), context.time_remaining())
             finally:
-                admission.leave()
+                admission.close_stream()
             if refusal is not None:
                 await context.abort(*refusal)
 

@@ -20,16 +20,21 @@ from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc as pb_grpc
 from service.engine import Engine, NotReady
 from service.recording import fetch
-from service.transport import messages
+from service.transport import messages, reply_size
 
 
 class NudgeServicer(pb_grpc.NudgeServicer):
     def __init__(self, max_message_bytes: int, stopping: threading.Event | None = None, max_batch: int = 64,
-                 recordings: Path | None = None):
+                 recordings: Path | None = None, max_recorded_batch: int = 8, max_fetch_streams: int = 4,
+                 fetch_stream_s: float = 60.0):
         self.engine: Engine | None = None
         self.info: pb.InfoResponse | None = None
         self.max_message_bytes = max_message_bytes
         self.max_batch = max_batch
+        # most items of a batched call with `record` (one file each)
+        self.max_recorded_batch = max_recorded_batch
+        # reported by Info (the pipeline applies them)
+        self.max_fetch_streams, self.fetch_stream_s = max_fetch_streams, fetch_stream_s
         # set when the shutdown grace is over: calls stop at their next check and answer UNAVAILABLE
         self.stopping = stopping or threading.Event()
         # the directory FetchRecording reads from (None: it answers FAILED_PRECONDITION)
@@ -49,6 +54,9 @@ class NudgeServicer(pb_grpc.NudgeServicer):
     def ready(self, engine: Engine, max_concurrent_rpcs: int = 0) -> None:
         """Start answering: called once the models are loaded."""
         self.info = info_response(engine, self.max_message_bytes, max_concurrent_rpcs)
+        limits = self.info.limits
+        limits.max_recorded_batch = self.max_recorded_batch
+        limits.max_fetch_streams, limits.fetch_stream_seconds = self.max_fetch_streams, self.fetch_stream_s
         self.engine = engine
 
     def _engine(self) -> Engine:
@@ -106,6 +114,7 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         decoding = messages.decoding_of(request.decoding)
         if batched(s, x):
             no_ask(request)
+            self._recorded_batch(request, x)
             rs = engine.adjust_batch(s, x, texts(request), decoding=decoding, verify=request.verify,
                                      record=request.record, alive=self.alive(context))
             return messages.batch(pb.AdjustResponse(domain=s.domain.name), rs, messages.adjust_response, values)
@@ -123,6 +132,7 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         after = wire.to_array(request.after, "after", shape)
         values = wire.uses_values(request.before)
         if batched(s, before) or batched(s, after):
+            self._recorded_batch(request, before if batched(s, before) else after)
             rs = engine.describe_batch(s, before, after, record=request.record, alive=self.alive(context))
             return messages.batch(pb.DescribeResponse(domain=s.domain.name), rs,
                                   lambda r, v, item, memo: item.CopyFrom(messages.describe_response(s, r, v)), values)
@@ -138,8 +148,13 @@ class NudgeServicer(pb_grpc.NudgeServicer):
                   decoding=messages.decoding_of(request.decoding), verify=request.verify, record=request.record,
                   alive=self.alive(context))
         values = wire.uses_values(request.trajectory)
+        n = len(request.lambdas) or (lr.count if lr is not None else 0)
+        if 1 <= n <= engine.limits.max_lambdas:  # else the engine says what a valid count is
+            reply_size.check_extrapolate(s.domain.layout.shape, len(x) if batched(s, x) else 1, n, request.verify,
+                                         self.max_message_bytes)
         if batched(s, x):
             no_ask(request)
+            self._recorded_batch(request, x)
             rs = engine.extrapolate_batch(s, x, texts(request), **kw)
             return messages.batch(pb.ExtrapolateResponse(domain=s.domain.name), rs, messages.extrapolate_response,
                                   values)
@@ -147,6 +162,14 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         ask = messages.ask_of(request.ask, s) if request.HasField("ask") else None
         r = engine.extrapolate(s, x, request.feedback, ask=ask, strict=request.strict, **kw)
         return messages.extrapolate_response(r, values)
+
+    def _recorded_batch(self, request, x) -> None:
+        """A batch that asks for recordings writes one file per item: at most ``max_recorded_batch`` of them
+        (64 files per call let 16 calls push every other caller's recordings out of a 1000-file cap)."""
+        if request.record and len(x) > self.max_recorded_batch:
+            raise InvalidInput(f"a batch of {len(x)} with `record` would write {len(x)} recordings; at most "
+                               f"{self.max_recorded_batch} per call (Info: limits.max_recorded_batch); send "
+                               "`record` on smaller batches, or the batch without it")
 
     def Echo(self, request, context):
         return pb.EchoResponse(payload=request.payload)
@@ -282,7 +305,8 @@ def info_response(engine: Engine, max_message_bytes: int, max_concurrent_rpcs: i
             length_tolerance_fraction=0.0 if d.sized_moves else judging.SIZE_TOLERANCE_FRACTION,
             length_tolerance_min=0.0 if d.sized_moves else judging.SIZE_TOLERANCE_MIN_DISPLAY,
             direction_tolerance_deg=0.0 if d.sized_moves else judging.DIRECTION_TOLERANCE_DEG,
-            whole_units=d.sized_moves))
+            whole_units=d.sized_moves,
+            max_answer_trajectories=reply_size.trajectories_per_answer(d.layout.shape, max_message_bytes)))
     return pb.InfoResponse(
         domains=domains, default_domain=DEFAULT_DOMAIN, server_version=version("nudge"),
         limits=pb.Limits(max_lambdas=engine.limits.max_lambdas, max_abs_lambda=engine.limits.max_abs_lambda,

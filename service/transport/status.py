@@ -15,9 +15,9 @@ import grpc
 
 from nudge.errors import ArtifactError, InvalidInput, NotFound, NudgeError, TooLarge, UnknownDomain, UnknownWord
 from service.engine import CallEnded, NotReady
-from service.ops.admission import NoThread
+from service.ops.admission import NoThread, StreamExpired
 from service.ops.retention import RecordingsFull
-from service.recording.errors import RecorderClosed, RecordingCutOff
+from service.recording.errors import RecorderClosed, RecordingCutOff, RecordingStalled, TurnExpired
 
 log = logging.getLogger("service")
 
@@ -35,6 +35,9 @@ CODES: tuple[tuple[type[BaseException], grpc.StatusCode], ...] = (
     (RecordingsFull, grpc.StatusCode.RESOURCE_EXHAUSTED),
     (RecorderClosed, grpc.StatusCode.UNAVAILABLE),
     (NoThread, grpc.StatusCode.DEADLINE_EXCEEDED),
+    (TurnExpired, grpc.StatusCode.DEADLINE_EXCEEDED),
+    (RecordingStalled, grpc.StatusCode.UNAVAILABLE),
+    (StreamExpired, grpc.StatusCode.DEADLINE_EXCEEDED),
 )
 SHUT_DOWN = ("the server shut down before this call finished (cut off at the end of its --grace period); "
              "it was not completed and no recording was kept")
@@ -73,7 +76,8 @@ def answer(error: BaseException, method: str, stopping: bool, remaining: float |
     ``stopping``: the shutdown grace is over; ``remaining``: the call's seconds left, None = no deadline)."""
     if isinstance(error, RecordingCutOff):
         return grpc.StatusCode.UNAVAILABLE, SHUT_DOWN
-    if isinstance(error, (NudgeError, NotReady, RecordingsFull, RecorderClosed, NoThread)):
+    if isinstance(error, (NudgeError, NotReady, RecordingsFull, RecorderClosed, NoThread, TurnExpired,
+                          RecordingStalled, StreamExpired)):
         return code_of(error), details(error)
     if isinstance(error, CallEnded):
         if stopping:

@@ -79,10 +79,11 @@ def test_a_call_without_a_deadline_is_admitted(server):
     assert r.feedback.text == "reach higher"
 
 
-def test_a_streaming_call_counts_while_it_streams():
-    """FetchRecording holds its place for as long as its reader takes; uncounted, slow readers could take
-    the whole limit unseen. While one streams at a limit of 1, the next Nudge call is refused; once it
-    ended, its place is free again."""
+def test_a_streaming_call_holds_a_streams_place_not_a_calls():
+    """FetchRecording streams are counted apart: 33 slow readers once held every place of the call limit,
+    so that every Nudge call, Info included, got RESOURCE_EXHAUSTED. While one streams at a call limit of 1
+    and a stream limit of 1, a unary call still runs and a second stream is refused; once the first ended,
+    its place is free again."""
     import asyncio
 
     from service.ops.admission import Admission
@@ -92,8 +93,15 @@ def test_a_streaming_call_counts_while_it_streams():
         pass
 
     class Context:  # the part of grpc.aio.ServicerContext the pipeline uses
+        def __init__(self):
+            self.written = []
+
         async def abort(self, code, details):
             raise Aborted(code, details)
+
+        async def write(self, piece):
+            self.written.append(piece)
+            await asyncio.sleep(0)
 
         def time_remaining(self):
             return 10.0
@@ -101,24 +109,34 @@ def test_a_streaming_call_counts_while_it_streams():
         def invocation_metadata(self):
             return ()
 
+    first_written = None
+
     def pieces(request, context):
         yield b"first"
+        first_written.set()
         yield b"last"
 
-    admission = Admission(max_calls=1, threads=1)
+    admission = Admission(max_calls=1, threads=1, max_streams=1)
     pipeline = Pipeline(admission, heavy=lambda method, request: False, stopping=threading.Event())
     stream = pipeline.wrap("/nudge.v1.Nudge/FetchRecording", grpc.unary_stream_rpc_method_handler(pieces))
     echo = pipeline.wrap("/nudge.v1.Nudge/Echo",
                          grpc.unary_unary_rpc_method_handler(lambda request, context: b"echo"))
 
     async def scenario():
-        reading = stream.unary_stream(None, Context())
-        assert await reading.__anext__() == b"first"  # streaming: counted
+        nonlocal first_written
+        first_written = asyncio.Event()
+        held = Context()
+        reading = asyncio.ensure_future(stream.unary_stream(None, held))
+        await first_written.wait()  # the first stream is open
+        assert await echo.unary_unary(None, Context()) == b"echo"  # a call is not refused for it
         with pytest.raises(Aborted) as refused:
-            await echo.unary_unary(None, Context())
-        assert refused.value.args[0] == grpc.StatusCode.RESOURCE_EXHAUSTED
-        assert [piece async for piece in reading] == [b"last"]  # the stream ended: its place is free again
-        assert await echo.unary_unary(None, Context()) == b"echo"
+            await stream.unary_stream(None, Context())
+        assert refused.value.args[0] == grpc.StatusCode.RESOURCE_EXHAUSTED and "--max-fetch-streams" in refused.value.args[1]
+        await reading
+        assert held.written == [b"first", b"last"]
+        again = Context()
+        await stream.unary_stream(None, again)  # the stream ended: its place is free again
+        assert again.written == [b"first", b"last"]
 
     asyncio.run(scenario())
     admission.shutdown()
