@@ -104,7 +104,8 @@ class Manifest:
     def model_version(self) -> str:
         """A short id derived from everything served: the whole manifest (metrics, thresholds, projection,
         ...) and through its ``files`` the sha256 of every graph and data file (each one is required and
-        checked at load), so no served byte can change under the same version."""
+        checked at load), so no served byte can change under the same version; :func:`load` refuses a file
+        whose stated version is not this one."""
         canonical = json.dumps(self.content(), sort_keys=True, separators=(",", ":"))
         return f"{self.domain}-{hashlib.sha256(canonical.encode()).hexdigest()[:12]}"
 
@@ -194,7 +195,17 @@ def load(directory: Path, *, verify_files: bool = True) -> Manifest:
                             "sha256); re-export the model")
     if verify_files:
         check_files(directory, m.files, path, "re-run the training pipeline")
+    check_version(m, d.get("model_version"), path)
     return m
+
+
+def check_version(m: Manifest, stated, path: Path) -> None:
+    """The file's own ``model_version`` must be the one its content hashes to: an edit after export (a
+    forged ``metrics.val_desc_accuracy``, a loosened threshold) was served under a new, plausible version."""
+    if stated != m.model_version:
+        raise ArtifactError(f"{path} states model_version {stated!r}, but its content hashes to "
+                            f"{m.model_version!r}: the manifest was changed after export (metrics, thresholds, "
+                            "projection, ...); re-export the model rather than editing its manifest")
 
 
 def check_files(directory: Path, files: dict[str, str], manifest_path: Path, remedy: str) -> None:

@@ -4,7 +4,9 @@
     python tools/fuzz.py --requests 300 --json    # the bounded run the test suite makes
 
 Starts ``python -m service`` on a free loopback port (a temporary recordings directory capped at 20 MB),
-then sends ``--requests`` requests over Info, Encode, Adjust, Describe, Extrapolate, Echo and health Check:
+then sends ``--requests`` requests over Info, Encode, Adjust, Describe, Extrapolate, Echo, FetchRecording
+(names of a file planted in the recordings directory, and hostile ones: too long, outside it, NUL, ...)
+and health Check:
 
 * structured: requests with one field (half of them) or any number of fields replaced by hostile values (negative, zero, huge and too many
   dimensions; wrong dtypes; data of the wrong length; NaN/inf; long, unicode and digit-laden feedback; long
@@ -52,8 +54,15 @@ METHODS = {
     "Describe": ("/nudge.v1.Nudge/Describe", pb.DescribeRequest, pb.DescribeResponse),
     "Extrapolate": ("/nudge.v1.Nudge/Extrapolate", pb.ExtrapolateRequest, pb.ExtrapolateResponse),
     "Echo": ("/nudge.v1.Nudge/Echo", pb.EchoRequest, pb.EchoResponse),
+    "FetchRecording": ("/nudge.v1.Nudge/FetchRecording", pb.FetchRecordingRequest, pb.RecordingPiece),
     "Check": ("/grpc.health.v1.Health/Check", health_pb2.HealthCheckRequest, health_pb2.HealthCheckResponse),
 }
+STREAMING = {"FetchRecording"}
+"""Server-streaming methods: every piece is read before the answer counts."""
+PLANTED = "fuzz-planted.rrd"
+"""A file put in the recordings directory once the server serves (3 MiB: several pieces), so that some
+FetchRecording names find a file; the server hands out any .rrd of its directory."""
+PLANTED_BYTES = 3 << 20
 TARGET_RSS_GROWTH_MB = 50.0
 MIN_WARMUP_FOR_RSS = 200
 """Below this many warm-up requests the RSS growth is not judged: it then measures the first large
@@ -206,7 +215,16 @@ class Mutator:
             return pb.EchoRequest(payload=self.rng.randbytes(self.rng.choice([0, 10, 100_000])))
         if name == "Check":
             return health_pb2.HealthCheckRequest(service=self.pick("", "nudge.v1.Nudge", "foo", "\n"))
+        if name == "FetchRecording":
+            return pb.FetchRecordingRequest(name=self.recording_name())
         return pb.InfoRequest()
+
+    def recording_name(self) -> str:
+        """A FetchRecording name: the planted file (several ways of naming it), or one that must be refused."""
+        return self.pick(PLANTED, PLANTED, f"./{PLANTED}", f"sub/../{PLANTED}", "", ".", "..", "/", "/etc/passwd",
+                         "../../etc/passwd", "a" * 300 + ".rrd", "a" * self.rng.choice([255, 256, 4096, 70000]),
+                         "x.rrd", f".{PLANTED}.partial", "x\x00.rrd", "\n.rrd", "🙂.rrd", "a/" * 2000 + "b.rrd",
+                         "%2e%2e/x.rrd", self.text() + ".rrd")
 
     def bytes_of(self, message) -> bytes:
         raw = bytearray(message.SerializeToString())
@@ -246,9 +264,12 @@ def run(cfg: FuzzConfig) -> dict:
                                                            "--no-call-log", *cfg.server_args)) as server:
             channel = grpc.insecure_channel(server.target, options=[("grpc.max_send_message_length", 64 << 20),
                                                                     ("grpc.max_receive_message_length", 64 << 20)])
-            calls = {n: channel.unary_unary(m) for n, (m, _, _) in METHODS.items()}  # bytes in, bytes out
+            # bytes in, bytes out; a stream's pieces are read to the end
+            calls = {n: (channel.unary_stream(m) if n in STREAMING else channel.unary_unary(m))
+                     for n, (m, _, _) in METHODS.items()}
             lock = threading.Lock()
             rss_start = rss_mb(server.proc.pid)
+            (Path(rec) / PLANTED).write_bytes(np.random.default_rng(cfg.seed).bytes(PLANTED_BYTES))
 
             def send(batch, counts: Counter, per_method: dict | None):
                 it = iter(batch)
@@ -266,7 +287,10 @@ def run(cfg: FuzzConfig) -> dict:
                         return
                     name, raw = job
                     try:
-                        calls[name](raw, timeout=30)
+                        answer = calls[name](raw, timeout=30)
+                        if name in STREAMING:
+                            for _ in answer:
+                                pass
                         code = "OK"
                     except grpc.RpcError as e:
                         code = e.code().name

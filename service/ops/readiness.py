@@ -44,11 +44,11 @@ class Readiness:
             return f"the recordings disk ({self.directory}) is full and this server records every call"
         return None
 
-    async def watch(self, set_serving: Callable[[bool], Awaitable[None]], poll_s: float = POLL_S) -> None:
+    async def watch(self, set_serving: Callable[[bool], Awaitable[None]]) -> None:
         """Until cancelled: ``set_serving(False)`` when a problem starts, ``set_serving(True)`` when it ends."""
         last: str | None = None
         while True:
-            await asyncio.sleep(poll_s)
+            await asyncio.sleep(POLL_S)
             try:
                 now = self.problem()
             except Exception:  # noqa: BLE001 - a failed look must not end the watch

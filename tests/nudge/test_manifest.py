@@ -92,15 +92,17 @@ def test_mismatched_contract(tmp_path):
 
 
 def test_model_version_covers_the_whole_manifest(tmp_path):
-    """An export whose `metrics` were edited was served under the same model_version."""
+    """An export whose `metrics` were edited was served under the same model_version; then under a new one
+    (the file's own version was never compared): now it refuses to load."""
     m = _export(tmp_path)
     before = M.load(tmp_path).model_version
     path = tmp_path / M.MANIFEST
     d = json.loads(path.read_text())
     d["metrics"]["val_pred_mse"] = 0.0001
     path.write_text(json.dumps(d))
-    after = M.load(tmp_path).model_version
-    assert before == m.model_version and after != before and after.startswith("reacher-")
+    assert before == m.model_version and before.startswith("reacher-")
+    with pytest.raises(ArtifactError, match="changed after export"):
+        M.load(tmp_path)
 
 
 def test_a_graph_missing_from_files_refuses_to_load(tmp_path):
