@@ -96,7 +96,7 @@ class WordGroup(_message.Message):
     def __init__(self, name: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class DomainInfo(_message.Message):
-    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics", "familiarity", "understanding", "display_unit", "display_scale", "plane_point", "step_sizes", "length_tolerance_fraction", "length_tolerance_min", "direction_tolerance_deg", "whole_units", "max_answer_trajectories")
+    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics", "familiarity", "understanding", "display_unit", "display_scale", "plane_point", "step_sizes", "length_tolerance_fraction", "length_tolerance_min", "direction_tolerance_deg", "whole_units", "max_extrapolate_steps", "max_verified_extrapolate_steps")
     class MetricsEntry(_message.Message):
         __slots__ = ("key", "value")
         KEY_FIELD_NUMBER: _ClassVar[int]
@@ -125,7 +125,8 @@ class DomainInfo(_message.Message):
     LENGTH_TOLERANCE_MIN_FIELD_NUMBER: _ClassVar[int]
     DIRECTION_TOLERANCE_DEG_FIELD_NUMBER: _ClassVar[int]
     WHOLE_UNITS_FIELD_NUMBER: _ClassVar[int]
-    MAX_ANSWER_TRAJECTORIES_FIELD_NUMBER: _ClassVar[int]
+    MAX_EXTRAPOLATE_STEPS_FIELD_NUMBER: _ClassVar[int]
+    MAX_VERIFIED_EXTRAPOLATE_STEPS_FIELD_NUMBER: _ClassVar[int]
     name: str
     description: str
     trajectory_length: int
@@ -147,8 +148,9 @@ class DomainInfo(_message.Message):
     length_tolerance_min: float
     direction_tolerance_deg: float
     whole_units: bool
-    max_answer_trajectories: int
-    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ..., familiarity: _Optional[_Union[FamiliarityCalibration, _Mapping]] = ..., understanding: _Optional[_Union[FeedbackUnderstanding, _Mapping]] = ..., display_unit: _Optional[str] = ..., display_scale: _Optional[float] = ..., plane_point: _Optional[str] = ..., step_sizes: _Optional[_Iterable[_Union[StepSize, _Mapping]]] = ..., length_tolerance_fraction: _Optional[float] = ..., length_tolerance_min: _Optional[float] = ..., direction_tolerance_deg: _Optional[float] = ..., whole_units: _Optional[bool] = ..., max_answer_trajectories: _Optional[int] = ...) -> None: ...
+    max_extrapolate_steps: int
+    max_verified_extrapolate_steps: int
+    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ..., familiarity: _Optional[_Union[FamiliarityCalibration, _Mapping]] = ..., understanding: _Optional[_Union[FeedbackUnderstanding, _Mapping]] = ..., display_unit: _Optional[str] = ..., display_scale: _Optional[float] = ..., plane_point: _Optional[str] = ..., step_sizes: _Optional[_Iterable[_Union[StepSize, _Mapping]]] = ..., length_tolerance_fraction: _Optional[float] = ..., length_tolerance_min: _Optional[float] = ..., direction_tolerance_deg: _Optional[float] = ..., whole_units: _Optional[bool] = ..., max_extrapolate_steps: _Optional[int] = ..., max_verified_extrapolate_steps: _Optional[int] = ...) -> None: ...
 
 class StepSize(_message.Message):
     __slots__ = ("label_text", "nominal", "decoded_median")

@@ -150,8 +150,9 @@ class NudgeServicer(pb_grpc.NudgeServicer):
         values = wire.uses_values(request.trajectory)
         n = len(request.lambdas) or (lr.count if lr is not None else 0)
         if 1 <= n <= engine.limits.max_lambdas:  # else the engine says what a valid count is
-            reply_size.check_extrapolate(s.domain.layout.shape, len(x) if batched(s, x) else 1, n, request.verify,
-                                         self.max_message_bytes)
+            reply_size.check_extrapolate(s.domain.layout.shape, s.model.manifest.embedding_dim,
+                                         len(x) if batched(s, x) else 1, n, request.verify, self.max_message_bytes,
+                                         self.max_batch)
         if batched(s, x):
             no_ask(request)
             self._recorded_batch(request, x)
@@ -306,7 +307,10 @@ def info_response(engine: Engine, max_message_bytes: int, max_concurrent_rpcs: i
             length_tolerance_min=0.0 if d.sized_moves else judging.SIZE_TOLERANCE_MIN_DISPLAY,
             direction_tolerance_deg=0.0 if d.sized_moves else judging.DIRECTION_TOLERANCE_DEG,
             whole_units=d.sized_moves,
-            max_answer_trajectories=reply_size.trajectories_per_answer(d.layout.shape, max_message_bytes)))
+            max_extrapolate_steps=reply_size.max_steps(d.layout.shape, m.embedding_dim, False, max_message_bytes,
+                                                       engine.limits.max_batch),
+            max_verified_extrapolate_steps=reply_size.max_steps(d.layout.shape, m.embedding_dim, True,
+                                                                max_message_bytes, engine.limits.max_batch)))
     return pb.InfoResponse(
         domains=domains, default_domain=DEFAULT_DOMAIN, server_version=version("nudge"),
         limits=pb.Limits(max_lambdas=engine.limits.max_lambdas, max_abs_lambda=engine.limits.max_abs_lambda,
