@@ -178,17 +178,16 @@ def serve(config: ServerConfig) -> int:
     log.info("shutting down: health NOT_SERVING, up to %.1f s for calls in flight", config.grace_s)
     left = server.stop()
     log.info("stopped" if not left else f"stopped with {left} handler(s) still running; exiting without them")
-    if left:
-        # Python cannot stop a thread: a handler inside one long simulation step would hold the exit (the
-        # pool's threads are joined at interpreter exit). Its call was already answered UNAVAILABLE and its
-        # recording, if any, is a temporary file that the next start removes.
-        from service.ops import logs
+    # out at once: Python cannot stop a thread, and a handler inside one long simulation step would hold the
+    # exit (the pool's threads are joined at interpreter exit; its call was already answered UNAVAILABLE and
+    # its recording, if any, is a temporary file that the next start removes); the interpreter's own
+    # teardown (onnxruntime, MuJoCo, rerun) took 0.3-1.2 s more, past the documented grace + 1 s
+    from service.ops import logs
 
-        logs.stop()  # the queue's lines, written before the exit skips every finaliser
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(0)
-    return 0
+    logs.stop()  # the queue's lines, written before the exit skips every finaliser
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 if __name__ == "__main__":

@@ -12,9 +12,10 @@ every model (a bad file stops the start with an :class:`ArtifactError`), clean t
 of what an interrupted run left, then flip health to SERVING and print ``serving on HOST:PORT``.
 
 Shutdown (:meth:`Server.stop`): health NOT_SERVING and new Nudge calls UNAVAILABLE ("did not start": safe
-to retry); calls in flight get ``grace_s`` to finish; then every handler still running stops at its next
-check and answers UNAVAILABLE (``status.SHUT_DOWN``); new calls go on getting "did not start" for
-``DRAIN_S`` more, then grpc closes the port; the recorder is closed only once no handler runs.
+to retry); calls in flight get ``grace_s`` to finish; then every call still on the compute pool is answered
+UNAVAILABLE at once (``status.SHUT_DOWN``; one still waiting for a thread: "did not start") and its thread
+stops at its next check; new calls go on getting "did not start" for ``DRAIN_S`` more, then grpc closes
+the port; the recorder is closed only once no handler runs. All within grace + 0.6 s.
 """
 
 from __future__ import annotations
@@ -43,8 +44,11 @@ from service.transport.pipeline import Pipeline, Registry
 from service.transport.servicer import NudgeServicer
 from service.verify import verify, verify_many
 
-STOP_WAIT_S = 0.5
-"""After the grace: how long handlers get to reach their next check and answer UNAVAILABLE."""
+STOP_WAIT_S = 0.1
+"""After the grace: how long compute threads get to reach their next check (their calls are answered at
+once, see Admission.cut_off); one still inside a step is left running, and the recorder is not closed."""
+GRPC_STOP_S = 0.25
+"""The grace of grpc's own stop: answers already given are on their way out; it returns once they are."""
 DRAIN_S = 0.25
 """After the last call in flight ended, how long new calls still get the documented UNAVAILABLE ("did not
 start this call") before grpc closes the port: a client whose call just ended sends its next one within
@@ -231,12 +235,14 @@ class Server:
         self._run(self.health.end_watches())  # open Watch streams would otherwise hold the whole grace period
         self.admission.wait_idle(grace)
         self.admission.stopping.set()  # the grace is over: handlers stop at their next check
+        # and the calls awaiting the compute pool are answered now (UNAVAILABLE, cut off), not cancelled later
+        self._loop.call_soon_threadsafe(self.admission.cut_off)
         left = self.admission.wait_idle(STOP_WAIT_S)
         if grace > 0:
             time.sleep(DRAIN_S)
         # a grace even when no handler runs: an answered call's status may still be on its way out, and
         # stop(0) would cancel it; stop returns as soon as every call has ended
-        self._run(self.grpc.stop(STOP_WAIT_S))
+        self._run(self.grpc.stop(GRPC_STOP_S))
         if left == 0 and self.recorder is not None:
             self.recorder.close()  # never under a running handler: it would fail that call
         if self.metrics is not None:

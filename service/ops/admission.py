@@ -53,6 +53,15 @@ class NoThread(Exception):
     """A heavy call found no free compute thread within its deadline (it never started)."""
 
 
+class CutOff(Exception):
+    """The shutdown grace ended while the call computed on the pool (gRPC UNAVAILABLE, cut off)."""
+
+
+class NotStarted(Exception):
+    """The shutdown grace ended while the call waited for a compute thread (gRPC UNAVAILABLE, "did not
+    start": safe to retry)."""
+
+
 class StreamExpired(Exception):
     """A server-streaming call (FetchRecording) was not read to its end within the server's limit for one
     stream (gRPC DEADLINE_EXCEEDED): its place goes to the next."""
@@ -76,6 +85,8 @@ class Admission:
         self._streams = 0
         # set at the end of the grace period: handlers stop at their next check (service.engine.Alive)
         self.stopping = threading.Event()
+        # the same on the loop, for the handlers awaiting the pool (see cut_off)
+        self._cut: asyncio.Event | None = None
 
     @property
     def in_flight(self) -> int:
@@ -127,18 +138,43 @@ class Admission:
                 self.leave()
 
         work = self._compute.submit(run)
+        done = asyncio.wrap_future(work)
+        cut = asyncio.ensure_future(self._cut_event().wait())
         try:
-            return await asyncio.wait_for(asyncio.shield(asyncio.wrap_future(work)), remaining)
-        except asyncio.TimeoutError:
-            if work.cancel():  # never started: nothing runs on, and ``run`` will not leave for it
+            finished, _ = await asyncio.wait({done, cut}, timeout=remaining, return_when=asyncio.FIRST_COMPLETED)
+            if done not in finished and work.cancel():  # never started: nothing runs on, ``run`` will not leave
                 self.leave()
-                raise NoThread(f"no free compute thread within the call's deadline ({remaining:.3f} s)") from None
-            # started: it sees its deadline at its next check and ends
-            return await asyncio.wrap_future(work)
+                if cut in finished:
+                    raise NotStarted(NOT_STARTED)
+                raise NoThread(f"no free compute thread within the call's deadline ({remaining:.3f} s)")
+            if done not in finished and cut not in finished:
+                # started, past its deadline: it sees the deadline at its next check and ends
+                finished, _ = await asyncio.wait({done, cut}, return_when=asyncio.FIRST_COMPLETED)
+            if done in finished:
+                return done.result()
+            # the grace is over and the thread is inside a step Python cannot interrupt: the call is answered
+            # now (UNAVAILABLE, cut off) and the thread runs on, still counted, until the step ends
+            raise CutOff()
         except asyncio.CancelledError:
             if work.cancel():
                 self.leave()
             raise
+        finally:
+            cut.cancel()
+
+    def _cut_event(self) -> asyncio.Event:
+        """Set (on the loop) by :meth:`cut_off`; made on the loop at the first offload."""
+        if self._cut is None:
+            self._cut = asyncio.Event()
+            if self.stopping.is_set():
+                self._cut.set()
+        return self._cut
+
+    def cut_off(self) -> None:
+        """On the loop, at the end of the grace: every call awaiting the compute pool is answered now (see
+        :meth:`offload`) rather than cancelled by gRPC's own shutdown (bare CANCELLED, or "Cancelling all
+        calls")."""
+        self._cut_event().set()
 
     def open_stream(self) -> Refusal | None:
         """One more FetchRecording stream (None), or refused: shutting down, or too many open. Streams are

@@ -300,6 +300,9 @@ class Recorder:
             if not is_complete(partial):
                 check_free(self.directory)  # a full disk is the usual cause: say so
                 raise RuntimeError(f"the recording {final.name} did not verify after writing")
+            if self.stopping is not None and self.stopping.is_set():
+                # its call was answered "cut off, no recording kept" at the end of the grace
+                raise RecordingCutOff(f"the server shut down while this call wrote its {kind} recording")
             self._publish(partial, final)
 
 

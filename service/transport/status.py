@@ -15,7 +15,7 @@ import grpc
 
 from nudge.errors import ArtifactError, InvalidInput, NotFound, NudgeError, TooLarge, UnknownDomain, UnknownWord
 from service.engine import CallEnded, NotReady
-from service.ops.admission import NoThread, StreamExpired
+from service.ops.admission import NOT_STARTED, CutOff, NoThread, NotStarted, StreamExpired
 from service.ops.retention import RecordingsFull
 from service.recording.errors import RecorderClosed, RecordingCutOff, RecordingStalled, TurnExpired
 
@@ -74,8 +74,10 @@ def details(error: BaseException) -> str:
 def answer(error: BaseException, method: str, stopping: bool, remaining: float | None) -> tuple[grpc.StatusCode, str]:
     """The code and message a call that raised ``error`` ends with (``method``: its name, for the log;
     ``stopping``: the shutdown grace is over; ``remaining``: the call's seconds left, None = no deadline)."""
-    if isinstance(error, RecordingCutOff):
+    if isinstance(error, (RecordingCutOff, CutOff)):
         return grpc.StatusCode.UNAVAILABLE, SHUT_DOWN
+    if isinstance(error, NotStarted):
+        return grpc.StatusCode.UNAVAILABLE, NOT_STARTED
     if isinstance(error, (NudgeError, NotReady, RecordingsFull, RecorderClosed, NoThread, TurnExpired,
                           RecordingStalled, StreamExpired)):
         return code_of(error), details(error)
