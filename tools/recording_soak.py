@@ -58,14 +58,20 @@ class NaiveRecorder:
 
         import rerun as rr
 
+        from service.recording.streams import Built
+
         @contextlib.contextmanager
-        def open_(path, *, application_id, blueprint, name):
-            rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
-            rec.save(path, default_blueprint=blueprint)
-            yield rec
-            rec.flush()
-            rec.disconnect()
-            del rec
+        def open_(*, application_id, blueprint, name):
+            built = Built()
+            with tempfile.TemporaryDirectory() as tmp:
+                path = Path(tmp) / "naive.rrd"
+                rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
+                rec.save(path, default_blueprint=blueprint)
+                yield rec, built
+                rec.flush()
+                rec.disconnect()
+                del rec
+                built.data = path.read_bytes()
 
         recorder._open = open_
 
