@@ -161,6 +161,8 @@ class Admission:
             raise
         finally:
             cut.cancel()
+            if not done.done():  # the thread runs on after its call was answered: its outcome is dropped
+                done.add_done_callback(lambda f: f.cancelled() or f.exception())
 
     def _cut_event(self) -> asyncio.Event:
         """Set (on the loop) by :meth:`cut_off`; made on the loop at the first offload."""

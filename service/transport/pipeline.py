@@ -148,6 +148,10 @@ class Pipeline:
                 code = OK if refusal is None else refusal[0]
             finally:
                 seconds = clock() - t0
+                if code is CANCELLED:  # grpc cancelled the handler: at the call's deadline, the client's code
+                    remaining = context.time_remaining()
+                    if remaining is not None and remaining < status.DEADLINE_SLACK_S:
+                        code = grpc.StatusCode.DEADLINE_EXCEEDED
                 for f in finished:
                     f(request, code, seconds)
             if refusal is not None:
