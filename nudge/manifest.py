@@ -160,8 +160,10 @@ def read_json(directory: Path, name: str, schema_version: int, remedy: str) -> t
     return path, d
 
 
-def load(directory: Path, *, verify_files: bool = True) -> Manifest:
-    """Read and check ``directory/manifest.json``; raises :class:`ArtifactError` saying what is wrong."""
+def load(directory: Path, *, verify_files: bool = True, verify_version: bool = True) -> Manifest:
+    """Read and check ``directory/manifest.json``; raises :class:`ArtifactError` saying what is wrong.
+    ``verify_version=False``: the caller checks the stated version itself (:func:`check_version`) once its
+    own, more specific checks of the files have run."""
     directory = Path(directory)
     path, d = read_json(directory, MANIFEST, SCHEMA_VERSION, "run the training pipeline first (see README)")
     try:
@@ -195,13 +197,17 @@ def load(directory: Path, *, verify_files: bool = True) -> Manifest:
                             "sha256); re-export the model")
     if verify_files:
         check_files(directory, m.files, path, "re-run the training pipeline")
-    check_version(m, d.get("model_version"), path)
+    if verify_version:
+        check_version(m, directory)
     return m
 
 
-def check_version(m: Manifest, stated, path: Path) -> None:
+def check_version(m: Manifest, directory: Path) -> None:
     """The file's own ``model_version`` must be the one its content hashes to: an edit after export (a
     forged ``metrics.val_desc_accuracy``, a loosened threshold) was served under a new, plausible version."""
+    path = Path(directory) / MANIFEST
+    _, d = read_json(directory, MANIFEST, SCHEMA_VERSION, "run the training pipeline first (see README)")
+    stated = d.get("model_version")
     if stated != m.model_version:
         raise ArtifactError(f"{path} states model_version {stated!r}, but its content hashes to "
                             f"{m.model_version!r}: the manifest was changed after export (metrics, thresholds, "

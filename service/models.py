@@ -106,14 +106,17 @@ class DomainModel:
 
 def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> DomainModel:
     directory = Path(directory)
-    m = mf.load(directory)
+    m = mf.load(directory, verify_version=False)
     options = options or session_options()
     graphs = {name: Graph(directory / spec.file, spec, options, m.files[spec.file]) for name, spec in m.graphs.items()}
-    return DomainModel(domain=get_domain(m.domain), manifest=m, directory=directory,
-                       manifest_sha256=mf.sha256(directory / mf.MANIFEST),
-                       context=EmbeddingContext.from_artifacts(m, directory),
-                       familiarity=Calibration.load(directory / FAMILIARITY, state_dim=m.layout.state_dim,
-                                                    embedding_dim=m.embedding_dim), **graphs)
+    model = DomainModel(domain=get_domain(m.domain), manifest=m, directory=directory,
+                        manifest_sha256=mf.sha256(directory / mf.MANIFEST),
+                        context=EmbeddingContext.from_artifacts(m, directory),
+                        familiarity=Calibration.load(directory / FAMILIARITY, state_dim=m.layout.state_dim,
+                                                     embedding_dim=m.embedding_dim), **graphs)
+    # last: a file or projection that is wrong in itself is named as such, before the edit that made it so
+    mf.check_version(m, directory)
+    return model
 
 
 def load_all(artifacts: Path) -> dict[str, DomainModel]:
