@@ -104,7 +104,8 @@ class Manifest:
     def model_version(self) -> str:
         """A short id derived from everything served: the whole manifest (metrics, thresholds, projection,
         ...) and through its ``files`` the sha256 of every graph and data file (each one is required and
-        checked at load), so no served byte can change under the same version."""
+        checked at load), so no served byte can change under the same version; :func:`load` refuses a file
+        whose stated version is not this one."""
         canonical = json.dumps(self.content(), sort_keys=True, separators=(",", ":"))
         return f"{self.domain}-{hashlib.sha256(canonical.encode()).hexdigest()[:12]}"
 
@@ -159,8 +160,10 @@ def read_json(directory: Path, name: str, schema_version: int, remedy: str) -> t
     return path, d
 
 
-def load(directory: Path, *, verify_files: bool = True) -> Manifest:
-    """Read and check ``directory/manifest.json``; raises :class:`ArtifactError` saying what is wrong."""
+def load(directory: Path, *, verify_files: bool = True, verify_version: bool = True) -> Manifest:
+    """Read and check ``directory/manifest.json``; raises :class:`ArtifactError` saying what is wrong.
+    ``verify_version=False``: the caller checks the stated version itself (:func:`check_version`) once its
+    own, more specific checks of the files have run."""
     directory = Path(directory)
     path, d = read_json(directory, MANIFEST, SCHEMA_VERSION, "run the training pipeline first (see README)")
     try:
@@ -194,7 +197,21 @@ def load(directory: Path, *, verify_files: bool = True) -> Manifest:
                             "sha256); re-export the model")
     if verify_files:
         check_files(directory, m.files, path, "re-run the training pipeline")
+    if verify_version:
+        check_version(m, directory)
     return m
+
+
+def check_version(m: Manifest, directory: Path) -> None:
+    """The file's own ``model_version`` must be the one its content hashes to: an edit after export (a
+    forged ``metrics.val_desc_accuracy``, a loosened threshold) was served under a new, plausible version."""
+    path = Path(directory) / MANIFEST
+    _, d = read_json(directory, MANIFEST, SCHEMA_VERSION, "run the training pipeline first (see README)")
+    stated = d.get("model_version")
+    if stated != m.model_version:
+        raise ArtifactError(f"{path} states model_version {stated!r}, but its content hashes to "
+                            f"{m.model_version!r}: the manifest was changed after export (metrics, thresholds, "
+                            "projection, ...); re-export the model rather than editing its manifest")
 
 
 def check_files(directory: Path, files: dict[str, str], manifest_path: Path, remedy: str) -> None:

@@ -12,9 +12,10 @@ every model (a bad file stops the start with an :class:`ArtifactError`), clean t
 of what an interrupted run left, then flip health to SERVING and print ``serving on HOST:PORT``.
 
 Shutdown (:meth:`Server.stop`): health NOT_SERVING and new Nudge calls UNAVAILABLE ("did not start": safe
-to retry); calls in flight get ``grace_s`` to finish; then every handler still running stops at its next
-check and answers UNAVAILABLE (``status.SHUT_DOWN``); new calls go on getting "did not start" for
-``DRAIN_S`` more, then grpc closes the port; the recorder is closed only once no handler runs.
+to retry); calls in flight get ``grace_s`` to finish; then every call still on the compute pool is answered
+UNAVAILABLE at once (``status.SHUT_DOWN``; one still waiting for a thread: "did not start") and its thread
+stops at its next check; new calls go on getting "did not start" for ``DRAIN_S`` more, then grpc closes
+the port; the recorder is closed only once no handler runs. All within grace + 0.6 s.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from service import models
 from service.config import ServerConfig
 from service.engine import Engine, Limits
 from service.ops import admission, auth, metrics
+from service.ops.readiness import Readiness
 from service.ops.retention import Retention, RetentionPolicy, clean_leftovers
 from service.recording.deferred import DeferredRecorder
 from service.transport import reflection_v1
@@ -42,8 +44,11 @@ from service.transport.pipeline import Pipeline, Registry
 from service.transport.servicer import NudgeServicer
 from service.verify import verify, verify_many
 
-STOP_WAIT_S = 0.5
-"""After the grace: how long handlers get to reach their next check and answer UNAVAILABLE."""
+STOP_WAIT_S = 0.1
+"""After the grace: how long compute threads get to reach their next check (their calls are answered at
+once, see Admission.cut_off); one still inside a step is left running, and the recorder is not closed."""
+GRPC_STOP_S = 0.25
+"""The grace of grpc's own stop: answers already given are on their way out; it returns once they are."""
 DRAIN_S = 0.25
 """After the last call in flight ended, how long new calls still get the documented UNAVAILABLE ("did not
 start this call") before grpc closes the port: a client whose call just ended sends its next one within
@@ -112,9 +117,13 @@ class StartError(NudgeError):
 class Server:
     def __init__(self, config: ServerConfig):
         self.config = config.validate()
-        self.admission = admission.Admission(config.max_concurrent_rpcs, config.threads)
+        self.admission = admission.Admission(config.max_concurrent_rpcs, config.threads,
+                                             max_streams=config.max_fetch_streams)
         self.servicer = NudgeServicer(config.max_message_bytes, self.admission.stopping, config.max_batch,
-                                       recordings=config.recordings)
+                                       recordings=config.recordings, max_recorded_batch=config.max_recorded_batch,
+                                       max_fetch_streams=config.max_fetch_streams,
+                                       fetch_stream_s=config.fetch_stream_s)
+        self._readiness: asyncio.Future | None = None
         self.recorder: DeferredRecorder | None = None
         self.stopped = threading.Event()
         self.metrics = metrics.for_server(config)
@@ -136,7 +145,8 @@ class Server:
         self.health = Health()
         finishers = ([CallLog().finisher] if c.log_calls else []) + ([self.metrics.finisher] if self.metrics else [])
         pipeline = Pipeline(self.admission, self.servicer.heavy, self.admission.stopping,
-                            auth.TokenCheck(c.token) if c.token else None, tuple(finishers))
+                            auth.TokenCheck(c.token) if c.token else None, tuple(finishers),
+                            max_answer_bytes=c.max_message_bytes, stream_limit_s=c.fetch_stream_s)
         registry = Registry()
         nudge_pb2_grpc.add_NudgeServicer_to_server(self.servicer, registry)
         health_pb2_grpc.add_HealthServicer_to_server(self.health, registry)
@@ -186,7 +196,14 @@ class Server:
             self.metrics.serve(self.recorder)
         for name in ("", SERVICE_NAME):
             self._run(self.health.set(name, STATUS.SERVING))
+        ready = Readiness(self.recorder.stalled_for, self.config.recordings, self.config.record_all)
+        self._readiness = asyncio.run_coroutine_threadsafe(ready.watch(self._set_serving), self._loop)
         return self
+
+    async def _set_serving(self, serving: bool) -> None:
+        """Health of this server as it can do its work (service.ops.readiness); ignored once it stops."""
+        for name in ("", SERVICE_NAME):
+            await self.health.set(name, STATUS.SERVING if serving else STATUS.NOT_SERVING)
 
     def _load(self) -> Engine:
         c = self.config
@@ -211,17 +228,21 @@ class Server:
         if self.stopped.is_set():
             return 0
         grace = self.config.grace_s if grace is None else grace
+        if self._readiness is not None:
+            self._readiness.cancel()
         self._run(self.health.enter_graceful_shutdown())  # watchers hear NOT_SERVING now
         self.admission.close()  # new Nudge calls: UNAVAILABLE "did not start"
         self._run(self.health.end_watches())  # open Watch streams would otherwise hold the whole grace period
         self.admission.wait_idle(grace)
         self.admission.stopping.set()  # the grace is over: handlers stop at their next check
+        # and the calls awaiting the compute pool are answered now (UNAVAILABLE, cut off), not cancelled later
+        self._loop.call_soon_threadsafe(self.admission.cut_off)
         left = self.admission.wait_idle(STOP_WAIT_S)
         if grace > 0:
             time.sleep(DRAIN_S)
         # a grace even when no handler runs: an answered call's status may still be on its way out, and
         # stop(0) would cancel it; stop returns as soon as every call has ended
-        self._run(self.grpc.stop(STOP_WAIT_S))
+        self._run(self.grpc.stop(GRPC_STOP_S))
         if left == 0 and self.recorder is not None:
             self.recorder.close()  # never under a running handler: it would fail that call
         if self.metrics is not None:

@@ -16,6 +16,8 @@ first version: grpc's thread pool queued every call without bound, 200 slow call
   (``tests/service/ops/test_admission.py``: 500 at once). Per-thread state (allocator arenas, onnxruntime and
   numpy scratch) lives in the loop and ``threads`` threads only;
 * never counts ``grpc.health.v1`` or reflection; at most ``max_watches`` health Watch streams are open at once;
+* counts FetchRecording streams apart (at most ``max_streams``, each bounded in time by the pipeline), so
+  that slow readers never take a computing call's place;
 * at shutdown (:meth:`close`) refuses new calls with UNAVAILABLE, and :meth:`wait_idle` tells (from any
   thread) when the admitted ones are done.
 """
@@ -51,10 +53,25 @@ class NoThread(Exception):
     """A heavy call found no free compute thread within its deadline (it never started)."""
 
 
+class CutOff(Exception):
+    """The shutdown grace ended while the call computed on the pool (gRPC UNAVAILABLE, cut off)."""
+
+
+class NotStarted(Exception):
+    """The shutdown grace ended while the call waited for a compute thread (gRPC UNAVAILABLE, "did not
+    start": safe to retry)."""
+
+
+class StreamExpired(Exception):
+    """A server-streaming call (FetchRecording) was not read to its end within the server's limit for one
+    stream (gRPC DEADLINE_EXCEEDED): its place goes to the next."""
+
+
 class Admission:
-    def __init__(self, max_calls: int, threads: int, max_watches: int = MAX_WATCHES):
+    def __init__(self, max_calls: int, threads: int, max_watches: int = MAX_WATCHES, max_streams: int = 4):
         self.max_calls = max_calls
         self.max_watches = max_watches
+        self.max_streams = max_streams
         # where heavy calls run; beyond ``threads`` at once they queue (bounded: at most max_calls)
         self._compute = futures.ThreadPoolExecutor(max_workers=threads, thread_name_prefix="nudge-compute")
         # a plain lock, not a Condition: notifying on every call's end cost more than the admission itself;
@@ -63,10 +80,13 @@ class Admission:
         # guarded by _lock
         self._in_flight = 0
         self._closed = False
-        # only the loop thread touches it
+        # only the loop thread touches these two
         self._watches = 0
+        self._streams = 0
         # set at the end of the grace period: handlers stop at their next check (service.engine.Alive)
         self.stopping = threading.Event()
+        # the same on the loop, for the handlers awaiting the pool (see cut_off)
+        self._cut: asyncio.Event | None = None
 
     @property
     def in_flight(self) -> int:
@@ -118,18 +138,61 @@ class Admission:
                 self.leave()
 
         work = self._compute.submit(run)
+        done = asyncio.wrap_future(work)
+        cut = asyncio.ensure_future(self._cut_event().wait())
         try:
-            return await asyncio.wait_for(asyncio.shield(asyncio.wrap_future(work)), remaining)
-        except asyncio.TimeoutError:
-            if work.cancel():  # never started: nothing runs on, and ``run`` will not leave for it
+            finished, _ = await asyncio.wait({done, cut}, timeout=remaining, return_when=asyncio.FIRST_COMPLETED)
+            if done not in finished and work.cancel():  # never started: nothing runs on, ``run`` will not leave
                 self.leave()
-                raise NoThread(f"no free compute thread within the call's deadline ({remaining:.3f} s)") from None
-            # started: it sees its deadline at its next check and ends
-            return await asyncio.wrap_future(work)
+                if cut in finished:
+                    raise NotStarted(NOT_STARTED)
+                raise NoThread(f"no free compute thread within the call's deadline ({remaining:.3f} s)")
+            if done not in finished and cut not in finished:
+                # started, past its deadline: it sees the deadline at its next check and ends
+                finished, _ = await asyncio.wait({done, cut}, return_when=asyncio.FIRST_COMPLETED)
+            if done in finished:
+                return done.result()
+            # the grace is over and the thread is inside a step Python cannot interrupt: the call is answered
+            # now (UNAVAILABLE, cut off) and the thread runs on, still counted, until the step ends
+            raise CutOff()
         except asyncio.CancelledError:
             if work.cancel():
                 self.leave()
             raise
+        finally:
+            cut.cancel()
+            if not done.done():  # the thread runs on after its call was answered: its outcome is dropped
+                done.add_done_callback(lambda f: f.cancelled() or f.exception())
+
+    def _cut_event(self) -> asyncio.Event:
+        """Set (on the loop) by :meth:`cut_off`; made on the loop at the first offload."""
+        if self._cut is None:
+            self._cut = asyncio.Event()
+            if self.stopping.is_set():
+                self._cut.set()
+        return self._cut
+
+    def cut_off(self) -> None:
+        """On the loop, at the end of the grace: every call awaiting the compute pool is answered now (see
+        :meth:`offload`) rather than cancelled by gRPC's own shutdown (bare CANCELLED, or "Cancelling all
+        calls")."""
+        self._cut_event().set()
+
+    def open_stream(self) -> Refusal | None:
+        """One more FetchRecording stream (None), or refused: shutting down, or too many open. Streams are
+        counted apart from ``max_calls``: a reader that takes its pieces slowly holds a stream's place, never
+        the place of a computing call (33 slow readers once refused every call, Info included)."""
+        with self._lock:
+            if self._closed:
+                return grpc.StatusCode.UNAVAILABLE, NOT_STARTED
+        if self._streams >= self.max_streams:
+            return (grpc.StatusCode.RESOURCE_EXHAUSTED, f"the server already streams {self.max_streams} recordings "
+                    "(--max-fetch-streams); retry with backoff")
+        self._streams += 1
+        return None
+
+    def close_stream(self) -> None:
+        self._streams -= 1
 
     def open_watch(self) -> Refusal | None:
         """One more health Watch stream (None), or refused: too many open."""

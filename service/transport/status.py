@@ -15,9 +15,9 @@ import grpc
 
 from nudge.errors import ArtifactError, InvalidInput, NotFound, NudgeError, TooLarge, UnknownDomain, UnknownWord
 from service.engine import CallEnded, NotReady
-from service.ops.admission import NoThread
+from service.ops.admission import NOT_STARTED, CutOff, NoThread, NotStarted, StreamExpired
 from service.ops.retention import RecordingsFull
-from service.recording.errors import RecorderClosed, RecordingCutOff
+from service.recording.errors import RecorderClosed, RecordingCutOff, RecordingStalled, TurnExpired
 
 log = logging.getLogger("service")
 
@@ -35,6 +35,9 @@ CODES: tuple[tuple[type[BaseException], grpc.StatusCode], ...] = (
     (RecordingsFull, grpc.StatusCode.RESOURCE_EXHAUSTED),
     (RecorderClosed, grpc.StatusCode.UNAVAILABLE),
     (NoThread, grpc.StatusCode.DEADLINE_EXCEEDED),
+    (TurnExpired, grpc.StatusCode.DEADLINE_EXCEEDED),
+    (RecordingStalled, grpc.StatusCode.UNAVAILABLE),
+    (StreamExpired, grpc.StatusCode.DEADLINE_EXCEEDED),
 )
 SHUT_DOWN = ("the server shut down before this call finished (cut off at the end of its --grace period); "
              "it was not completed and no recording was kept")
@@ -71,9 +74,12 @@ def details(error: BaseException) -> str:
 def answer(error: BaseException, method: str, stopping: bool, remaining: float | None) -> tuple[grpc.StatusCode, str]:
     """The code and message a call that raised ``error`` ends with (``method``: its name, for the log;
     ``stopping``: the shutdown grace is over; ``remaining``: the call's seconds left, None = no deadline)."""
-    if isinstance(error, RecordingCutOff):
+    if isinstance(error, (RecordingCutOff, CutOff)):
         return grpc.StatusCode.UNAVAILABLE, SHUT_DOWN
-    if isinstance(error, (NudgeError, NotReady, RecordingsFull, RecorderClosed, NoThread)):
+    if isinstance(error, NotStarted):
+        return grpc.StatusCode.UNAVAILABLE, NOT_STARTED
+    if isinstance(error, (NudgeError, NotReady, RecordingsFull, RecorderClosed, NoThread, TurnExpired,
+                          RecordingStalled, StreamExpired)):
         return code_of(error), details(error)
     if isinstance(error, CallEnded):
         if stopping:
