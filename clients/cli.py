@@ -6,6 +6,7 @@
     python clients/cli.py describe --before a.npy --after b.npy
     python clients/cli.py extrapolate --feedback "move right" --lambdas 0,1,2   # or --range 0 2 5
     python clients/cli.py adjust --feedback "reach higher" --save adjust.rrd  # the recording, copied here
+    python clients/cli.py adjust --feedback "reach higher" --connect   # ... shown live in a running `rerun`
     python clients/cli.py adjust --dx -2 --dy 1        # a sized ask: 2 cm left and 1 cm up, met in execution
     python clients/cli.py adjust --dx 0 --dy 1 --unsized --steps 0.5   # half a step up, direction only
 
@@ -49,6 +50,7 @@ import numpy as np
 from clients import summary
 from clients.client import DEFAULT_TARGET, NudgeClient, NudgeClientError
 from clients.examples import TrajectoryFileError, example_trajectory, load_trajectory
+from clients.live import DEFAULT_VIEWER, ViewerError
 from clients.results import Ask, as_json
 from nudge.domains import DOMAINS
 
@@ -120,16 +122,24 @@ def _lambdas(text: str) -> list[float]:
 
 
 def _save_recording(c: NudgeClient, args, out: Output) -> Output:
-    """With --save: the call's recording, fetched from the server (FetchRecording) into the named file."""
-    if not getattr(args, "save", None):
+    """With --save: the call's recording, fetched from the server (FetchRecording) into the named file.
+    With --connect: fetched the same way and streamed to a running Rerun viewer (clients.live)."""
+    save, connect = getattr(args, "save", None), getattr(args, "connect", None)
+    if not save and connect is None:
         return out
     name = out.data.get("recording") if isinstance(out.data, dict) else None
     if not name:
-        raise argparse.ArgumentTypeError("--save needs a recording; drop --no-record")
-    size = c.fetch_recording(name, args.save)
-    data = {**out.data, "saved_recording": args.save}
-    return Output(data, f"{out.text}\nsaved the recording to {args.save} ({size} bytes): "
-                        f"open it with `.venv/bin/rerun {args.save}`", out.ok)
+        raise argparse.ArgumentTypeError("--save and --connect need a recording; drop --no-record")
+    data, text = dict(out.data), out.text
+    if save:
+        size = c.fetch_recording(name, save)
+        data["saved_recording"] = save
+        text += f"\nsaved the recording to {save} ({size} bytes): open it with `.venv/bin/rerun {save}`"
+    if connect is not None:
+        streamed = c.stream_recording(name, connect or None)
+        data["streamed_to"] = streamed.url
+        text += f"\nstreamed the recording to the Rerun viewer at {streamed.url}"
+    return Output(data, text, out.ok)
 
 
 def _save(path: str | None, trajectory: np.ndarray) -> None:
@@ -282,6 +292,9 @@ def _run_flags(p: argparse.ArgumentParser, verify: bool = True) -> None:
     p.add_argument("--no-record", dest="record", action="store_false", help="write no Rerun recording")
     p.add_argument("--save", metavar="FILE.rrd",
                    help="copy the call's recording from the server to FILE.rrd (open it with rerun FILE.rrd)")
+    p.add_argument("--connect", metavar="URL", nargs="?", const="",
+                   help="stream the call's recording to a running Rerun viewer (`rerun`, or `rerun --serve-web`): "
+                        f"the default {DEFAULT_VIEWER}, a port, or a rerun+http://HOST:PORT/proxy URL")
 
 
 def _ask_flags(p: argparse.ArgumentParser, example: str) -> None:
@@ -377,6 +390,9 @@ def main(argv=None) -> int:
             out = args.fn(c, args)
     except NudgeClientError as e:
         print(error_line(e, cfg.target, args), file=sys.stderr)
+        return 1
+    except ViewerError as e:
+        print(f"cli.py {args.command}: {e}", file=sys.stderr)
         return 1
     except (TrajectoryFileError, argparse.ArgumentTypeError, OSError) as e:
         print(f"cli.py {args.command}: {e}", file=sys.stderr)

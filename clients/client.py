@@ -251,6 +251,22 @@ class NudgeClient:
         when every piece has come), and the server's stated size must match what came."""
         return fetch_to_file(self, name, path, max_bytes)
 
+    def stream_recording(self, name: str, url: str | None = None, *, max_bytes: int = 256 * 1024 * 1024):
+        """Show the recording ``name`` live in a running Rerun viewer: fetched as :meth:`fetch_recording`
+        does, then forwarded to ``url`` (None: the default viewer, ``rerun+http://127.0.0.1:9876/proxy``; a
+        port; or a ``rerun+http://HOST:PORT/proxy`` URL). Returns :class:`clients.live.Streamed`; raises
+        :class:`clients.live.ViewerError` when no viewer listens there. The server connects nowhere: see
+        :mod:`clients.live`."""
+        import tempfile
+
+        from clients.live import send_to_viewer, viewer_url
+
+        url = viewer_url(url)  # a bad address fails before the fetch
+        with tempfile.TemporaryDirectory(prefix="nudge-live-") as tmp:
+            local = Path(tmp) / "recording.rrd"
+            self.fetch_recording(name, local, max_bytes=max_bytes)
+            return send_to_viewer(local, url)
+
     # ---- plumbing ----------------------------------------------------------------------------------------
 
     def _tensor(self, array, what: str) -> pb.Tensor:

@@ -538,7 +538,7 @@ class Engine(BatchCalls):
             domain=s.domain, original=tau, adjusted=out.trajectory, realized=None if v is None else v.realized,
             point_before=out.point_before, point_after=out.point_after, feedback_vector=fb.vector,
             feedback_text=text, words=fb.words, summary=summary,
-            asked=None if r is None else r.asked))
+            asked=None if r is None else r.asked, actions=None if v is None else v.actions))
 
     def _record_describe(self, s: Served, before: np.ndarray, after: np.ndarray, out: Described) -> str:
         return recording_name(self.recorder.describe(
@@ -553,7 +553,7 @@ class Engine(BatchCalls):
         return recording_name(self.recorder.extrapolate(
             domain=s.domain, original=tau, lambdas=out.lambdas, trajectories=out.trajectories, realized=realized,
             points=out.points, point_before=out.point_before, feedback_vector=fb.vector, feedback_text=fb.text,
-            words=fb.words))
+            words=fb.words, actions=[v.actions for v in out.verifications] if out.verifications else None))
 
     def _recording(self, asked: bool, alive: Alive | None) -> bool:
         """Whether this call writes a recording (asked for, or --record-all); when it does, the call must still

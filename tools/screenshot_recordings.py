@@ -5,12 +5,18 @@ Chromium, saved as PNG (docs/screenshots/).
     python tools/screenshot_recordings.py --files a.rrd b.rrd --out /tmp/shots   # any recordings
 
 Without ``--files`` it makes the recordings as a caller would: starts the service on the given artifacts
-(loopback, a free port), calls Adjust (reacher and nav2d), Describe and Extrapolate with ``record``, copies
-each file back with FetchRecording, and takes the run's training recording (``ARTIFACTS/reacher/training.rrd``).
+(loopback, a free port), calls Adjust (reacher and nav2d), Describe and Extrapolate with ``record`` on the
+CLI's built-in examples, copies each file back with FetchRecording, writes beside each picture the text the
+CLI prints for that very call (``NAME.txt``: the numbers a user's run shows), records a three-turn
+conversation (each turn an Adjust of the last one's answer, executed; ``Recorder.conversation`` on the
+answers) and takes the run's training recording (``ARTIFACTS/reacher/training.rrd``). ``live-reacher``
+is a live session: a ``rerun --serve-web`` viewer opened first, then ``cli.py adjust --connect`` streams
+the call into it.
 Each file is served by ``rerun --web-viewer`` on loopback and opened by Chromium (Debian's ``chromium``:
 ``apt-get install -y chromium``), which renders WebGL in software with ``--use-angle=swiftshader
 --enable-unsafe-swiftshader``. A picture is taken once two captures a few seconds apart are the same and
-not blank (software rendering takes from about 10 to 60 s).
+not blank (software rendering takes from about 10 to 60 s). The recordings' blueprints hide the viewer's
+top bar, so the "software rasterizer" banner of a GPU-less machine is not in the pictures.
 """
 
 from __future__ import annotations
@@ -41,6 +47,10 @@ from tools.server_process import ROOT, ServerProcess, free_port
 
 WINDOW = (1600, 1000)
 """The browser's viewport, CSS pixels: a laptop screen."""
+CALL_TIMEOUT_S = 240.0
+"""Longest wait for one DevTools answer (a capture renders a frame in software)."""
+CONVERSATION = ("reach higher", "move right", "move a bit to the left")
+"""The asks of the conversation pictured: each turn adjusts the last one's answer."""
 
 
 @dataclass(frozen=True)
@@ -180,7 +190,8 @@ class Browser:
         self._id += 1
         self._ws.send(json.dumps({"id": self._id, "method": method, "params": params}))
         while True:
-            message = json.loads(self._ws.recv(timeout=60))
+            # a software-rendered frame of a busy page on a loaded 2-core machine took over a minute
+            message = json.loads(self._ws.recv(timeout=CALL_TIMEOUT_S))
             if message.get("id") == self._id:
                 if "error" in message:
                     raise RuntimeError(f"{method}: {message['error']}")
@@ -190,15 +201,24 @@ class Browser:
         return base64.b64decode(self.call("Page.captureScreenshot", format="png")["data"])
 
     def shoot(self, url: str, path: Path, min_wait: float = 8.0, max_wait: float = 120.0,
-              every: float = 4.0) -> Shot:
-        """Open ``url``; save the first picture that is not blank and equals the one before it."""
-        self.call("Page.navigate", url=url)
+              every: float = 4.0, attempts: int = 3) -> Shot:
+        """Open ``url``; save the first picture that is not blank and equals the one before it, opening the
+        page again when none came (a loaded machine's viewer sometimes stays on its welcome page)."""
+        for _ in range(attempts):
+            self.call("Page.navigate", url=url)
+            shot = self.wait_stable(path, min_wait, max_wait, every)
+            if shot.stable:
+                return shot
+        return shot
+
+    def wait_stable(self, path: Path, min_wait: float = 8.0, max_wait: float = 120.0, every: float = 4.0) -> Shot:
+        """Save the first picture of the open page that is not blank and equals the one before it."""
         start = time.monotonic()
         time.sleep(min_wait)
         previous, png, stable = None, b"", False
         while time.monotonic() - start < max_wait:
             png = self.capture()
-            if png == previous and colours(png) > 64:
+            if png == previous and colours(png) > 64 and not top_bar(png):
                 stable = True
                 break
             previous = png
@@ -222,6 +242,17 @@ def pixels(png: bytes) -> np.ndarray:
     return np.asarray(iio.imread(io.BytesIO(png)))[..., :3]
 
 
+BANNER = (255, 122, 12)
+"""The orange of the viewer's "software rasterizer" banner, in its top bar."""
+
+
+def top_bar(png: bytes) -> bool:
+    """Whether the viewer's top bar shows: the recordings' blueprints hide it, so a picture with it is of
+    the welcome page or of a recording whose layout has not arrived yet."""
+    top = pixels(png)[:40].astype(np.int16)
+    return int((np.abs(top - np.asarray(BANNER, np.int16)).max(axis=-1) <= 20).sum()) > 10
+
+
 def colours(png: bytes) -> int:
     """Distinct colours of a picture (a blank page has one, a loading one a few)."""
     p = pixels(png).reshape(-1, 3)
@@ -235,29 +266,95 @@ def share_near(png: bytes, rgb, tolerance: int = 30) -> float:
 
 
 def make_recordings(artifacts: Path, workdir: Path, training: Path | None = None) -> dict[str, Path]:
-    """{name: .rrd} of every kind, made through the service as a caller makes them and fetched back, and
-    the training recording (``training``; default: the one beside the reacher model)."""
+    """{name: .rrd} of every kind, made through the service as a caller makes them and fetched back (with
+    ``NAME.txt``: what the CLI prints for the call), a conversation, and the training recording
+    (``training``; default: the one beside the reacher model)."""
+    from clients import summary
     from clients.client import NudgeClient
     from clients.examples import example_trajectory
 
+    before, after = example_trajectory("reacher"), example_trajectory("reacher", "after")
+    nav = example_trajectory("nav2d")
     calls = {
-        "adjust-reacher": lambda c: c.adjust(example_trajectory("reacher"), "reach higher", verify=True, record=True),
-        "adjust-nav2d": lambda c: c.adjust(example_trajectory("nav2d"), "move 7 right and 3 down", domain="nav2d",
-                                           verify=True, record=True),
-        "describe-reacher": lambda c: c.describe(example_trajectory("reacher"), example_trajectory("reacher", "after"),
-                                                 record=True),
-        "extrapolate-reacher": lambda c: c.extrapolate(example_trajectory("reacher"), "move right",
-                                                       lambdas=[0, 1, 2, 3, 4], verify=True, record=True),
+        "adjust-reacher": (lambda c: c.adjust(before, "reach higher", verify=True, record=True),
+                           lambda r: summary.adjust_text(r, before)),
+        "adjust-nav2d": (lambda c: c.adjust(nav, "move 7 right and 3 down", domain="nav2d", verify=True, record=True),
+                         lambda r: summary.adjust_text(r, nav)),
+        "describe-reacher": (lambda c: c.describe(before, after, record=True), summary.describe_text),
+        "extrapolate-reacher": (lambda c: c.extrapolate(before, "move right", lambdas=[0, 1, 2, 3, 4], verify=True,
+                                                        record=True),
+                                lambda r: summary.extrapolate_text(r, before)),
     }
     files = {}
     with ServerProcess(artifacts, workdir / "server-recordings") as server, NudgeClient(server.target, timeout=60) as c:
-        for name, make in calls.items():
+        for name, (make, text) in calls.items():
             files[name] = workdir / f"{name}.rrd"
-            c.fetch_recording(make(c).recording, files[name])
+            r = make(c)
+            c.fetch_recording(r.recording, files[name])
+            files[name].with_suffix(".txt").write_text(text(r) + "\n")
+        files["conversation-reacher"] = conversation(c, Path(artifacts), workdir)
     training = Path(training or Path(artifacts) / "reacher" / "training.rrd")
     if training.is_file():
         files["training-reacher"] = Path(shutil.copyfile(training, workdir / "training-reacher.rrd"))
     return files
+
+
+def conversation(c, artifacts: Path, workdir: Path) -> Path:
+    """A conversation of :data:`CONVERSATION`'s turns on the reacher's example, each turn verified (its
+    executed states drawn), recorded with the service's Recorder and the model's embedding context."""
+    from clients.examples import example_trajectory
+    from nudge import manifest as mf
+    from service.recording.context import EmbeddingContext
+    from service.recording.recorder import Recorder
+
+    current = original = example_trajectory("reacher")
+    turns, lines = [], []
+    for k, ask in enumerate(CONVERSATION, start=1):
+        r = c.adjust(current, ask, verify=True)
+        v = r.verification
+        turns.append((f"turn {k}", ask, v.realized, ("passed: " if v.passed else "failed: ") + v.summary))
+        lines.append(f"turn {k}: {ask!r}: {turns[-1][3]}")
+        current = v.realized
+    directory = artifacts / "reacher"
+    ctx = EmbeddingContext.from_artifacts(mf.load(directory), directory)
+    recorder = Recorder(workdir / "conversation", {"reacher": ctx})
+    try:
+        path = Path(shutil.copyfile(recorder.conversation(domain="reacher", original=original, turns=turns),
+                                    workdir / "conversation-reacher.rrd"))
+    finally:
+        recorder.close()
+    path.with_suffix(".txt").write_text("\n".join(lines) + "\n")
+    return path
+
+
+def live(artifacts: Path, out: Path, workdir: Path, max_wait: float) -> Shot:
+    """A live session: ``rerun --serve-web`` listening first, its page open in Chromium, then a
+    ``cli.py adjust --connect`` call streams its recording into it; the picture is that page."""
+    from clients.cli import main as cli
+
+    grpc_port, web_port = free_port(), free_port()
+    log = (workdir / "viewer-live.log").open("w")
+    viewer = _start([rerun_cli(), "--serve-web", "--bind", "127.0.0.1", "--port", str(grpc_port),
+                     "--web-viewer-port", str(web_port)], log)
+    browser = None
+    try:
+        _wait_port(web_port, 30, viewer)
+        _wait_port(grpc_port, 30, viewer)
+        browser = Browser(chromium(), workdir)
+        source = urllib.parse.quote(f"rerun+http://127.0.0.1:{grpc_port}/proxy", safe="")
+        browser.call("Page.navigate", url=f"http://127.0.0.1:{web_port}/?url={source}")
+        time.sleep(8)  # the viewer is up and waiting before the call is made
+        with ServerProcess(artifacts, workdir / "live-recordings") as server:
+            status = cli(["adjust", "--feedback", "reach higher", "--target", server.target,
+                          "--connect", f"rerun+http://127.0.0.1:{grpc_port}/proxy"])
+        if status != 0:
+            raise RuntimeError(f"cli.py adjust --connect exited with {status}")
+        return browser.wait_stable(out / "live-reacher.png", max_wait=max_wait)
+    finally:
+        if browser is not None:
+            browser.close()
+        _stop(viewer)
+        log.close()
 
 
 def screenshot(files: dict[str, Path], out: Path, workdir: Path, max_wait: float = 120.0) -> list[Shot]:
@@ -289,6 +386,11 @@ def main(argv=None) -> int:
         files = {f.stem: f for f in a.files} if a.files else make_recordings(a.artifacts, workdir, a.training)
         files = {k: v for k, v in files.items() if not a.only or k in a.only}
         shots = screenshot(files, a.out, workdir, a.max_wait)
+        for name, f in files.items():
+            if f.with_suffix(".txt").is_file():
+                shutil.copyfile(f.with_suffix(".txt"), a.out / f"{name}.txt")
+        if not a.files and (not a.only or "live-reacher" in a.only):
+            shots.append(live(a.artifacts, a.out, workdir, a.max_wait))
     for s in shots:
         print(f"{s.path}  {s.seconds:6.1f} s  {s.colours:6d} colours  {'stable' if s.stable else 'NOT STABLE'}")
     return 0 if all(s.stable for s in shots) else 1

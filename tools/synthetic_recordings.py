@@ -29,11 +29,16 @@ def call(recorder: Recorder, kind: str, d: Domain, rng: np.random.Generator, dim
     """One recording of ``kind`` with synthetic inputs."""
     z = lambda *s: rng.normal(size=(*s, dim)).astype(np.float32)  # noqa: E731
     words = tuple(g.words[rng.integers(len(g.words))] for g in d.vocab.groups)
+    actions = lambda: rng.uniform(-1, 1, size=(d.layout.length - 1, 2)).astype(np.float32)  # noqa: E731
     if kind == "adjust":
         return recorder.adjust(domain=d, original=random_trajectory(rng, d), adjusted=random_trajectory(rng, d),
                                realized=random_trajectory(rng, d), point_before=z(), point_after=z(),
                                feedback_vector=z(), feedback_text="move left", words=words,
-                               summary="fingertip moved 4.8 cm at 3° (≤ 45°): passed")
+                               summary="fingertip moved 4.8 cm at 3° (≤ 45°): passed", actions=actions())
+    if kind == "conversation":
+        turns = [(f"turn {k + 1}", "move left", random_trajectory(rng, d), "passed", rng.normal(size=2) * 0.05)
+                 for k in range(3)]
+        return recorder.conversation(domain=d, original=random_trajectory(rng, d), turns=turns)
     if kind == "describe":
         return recorder.describe(domain=d, before=random_trajectory(rng, d), after=random_trajectory(rng, d),
                                  point_before=z(), point_after=z(), text="move left",
@@ -44,4 +49,4 @@ def call(recorder: Recorder, kind: str, d: Domain, rng: np.random.Generator, dim
                                 trajectories=random_trajectory(rng, d, len(lam)),
                                 realized=random_trajectory(rng, d, len(lam)),
                                 points=z(len(lam)), point_before=z(), feedback_vector=z(), feedback_text="move left",
-                                words=words)
+                                words=words, actions=[actions() for _ in lam])

@@ -119,8 +119,9 @@ def train(cfg: TrainConfig, train_pairs: Pairs, val_pairs: Pairs, recording: Pat
     model.eval()
     if recorder is not None:
         # the same view the export fixes in the manifest
-        _, _, points3 = context_points(model, val_pairs.trajectories[val_pairs.used_trajectories()])
-        recorder.points(best_step, points3)
+        used = val_pairs.trajectories[val_pairs.used_trajectories()]
+        _, _, points3 = context_points(model, used)
+        recorder.points(best_step, points3, domain.final_position(used), domain.display_scale)
         recorder.close()
     return RunResult(cfg, model, best_step, best_metrics, history, time.perf_counter() - started,
                      {"train_pairs": len(train_pairs), "val_pairs": len(val_pairs),

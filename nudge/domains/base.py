@@ -80,6 +80,9 @@ class Domain(ABC):
     tracking_rmse_max: float | None = None
     # moves carry a size in the text ("move 7 right": nav2d) rather than being one fixed step scaled by λ
     sized_moves: bool = False
+    # the side of one grid cell in plane units, centred on the positions the plane point can hold (nav2d:
+    # 1/30); None for a continuous plane. Recordings draw the cell lines and snap goals to a cell.
+    cell_size: float | None = None
 
     @abstractmethod
     def consistency(self, trajectories: np.ndarray) -> np.ndarray:
@@ -146,6 +149,16 @@ class Domain(ABC):
         """(T, k, 2) points of the body per state, joined by lines in recordings (an arm's links); None
         for a domain whose body is just the plane point."""
         return None
+
+    def body_model(self):
+        """The MuJoCo model (``mujoco.MjModel``) the body is simulated with, drawn in 3-D by recordings; None
+        for a domain with no such model. Imports MuJoCo: call it only where a 3-D body is wanted."""
+        return None
+
+    def body_qpos(self, trajectories: np.ndarray, target=None) -> np.ndarray:
+        """(T, S) trajectory -> (T, nq) ``qpos`` of :meth:`body_model` per state, with the model's target (if
+        it has one) at ``target`` (2,) plane units; only for a domain with a body model."""
+        raise NotImplementedError(f"the {self.name} domain has no body model")
 
     def display(self, distance: float) -> str:
         """A plane distance for people, e.g. "4.8 cm"."""

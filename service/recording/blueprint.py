@@ -2,63 +2,118 @@
 
 A blueprint belongs to an application id in the viewer, so each (domain, call) pair has its own
 application id (``nudge-reacher-adjust``...) and its own layout; recordings of one kind share it.
+
+Columns, left to right: the plane (with its axes), the time series (``service.recording.series``: one plot
+per group, only the groups the call has data for), then the body in 3-D (where the domain has a body
+model), the embedding framed on the call's own points, and the text.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import numpy as np
 import rerun.blueprint as rrb
 
 from nudge.domains import Domain
 
-from service.recording.scene import EMBEDDING, LAMBDA, LEGEND_ROW, LEGEND_WIDTH, PLANE, STEP, TEXT, WORDS
+from service.recording import plane_axes, series
+from service.recording.arm import ARM
+from service.recording.scene import EMBEDDING, LEGEND_ROW, LEGEND_WIDTH, PLANE, STEP, TEXT, TURN, WORDS, bar_height
 
-KINDS = ("adjust", "describe", "extrapolate")
+KINDS = ("adjust", "describe", "extrapolate", "conversation")
+
+
+@dataclass(frozen=True)
+class Layout:
+    """What of a call's layout depends on the call, not only on its kind."""
+
+    # the call executed its trajectories: torques and tracking error have plots
+    verified: bool = False
+    # (k, 3) the call's own points in the embedding view (before, after, every λ): the camera frames them
+    focus: tuple | None = None
+    # the body in 3-D has data (a domain with a body model)
+    body: bool = False
 
 
 def application_id(domain: Domain, kind: str) -> str:
     return f"nudge-{domain.name}-{kind}"
 
 
-def blueprint(domain: Domain, kind: str) -> rrb.Blueprint:
+def blueprint(domain: Domain, kind: str, layout: Layout = Layout()) -> rrb.Blueprint:
     if kind not in KINDS:
         raise ValueError(f"no layout for recording kind {kind!r}; kinds are {KINDS}")
+    texts = {"adjust": [("request", "request")], "describe": [("description", "description")],
+             "extrapolate": [("request", "request"), ("lambdas", "every λ")],
+             "conversation": [("turn", "this turn"), ("turns", "every turn")]}[kind]
+    # the plane and the text under it (the plane view is wider than tall: the text fills the room below),
+    # the plots, then the body and the embedding
+    left = [_plane_view(domain)] + [rrb.TextDocumentView(origin=f"{TEXT}/{name}", name=title) for name, title in texts]
+    right = ([_body_view()] if layout.body else []) + ([] if kind == "conversation" else [_embedding_view(layout.focus)])
     if kind == "describe":
-        words = rrb.Horizontal(*(rrb.BarChartView(origin=f"{WORDS}/{g.name}",
-                                                  name=f"{g.name}: {g.words[0]} … none = 0 … {g.words[-1]}")
-                                 for g in domain.vocab.groups))
-        side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/description", name="description"),
-                            words, row_shares=[2, 3, 2])
-    elif kind == "extrapolate":
-        side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/request", name="request"),
-                            rrb.TextDocumentView(origin=f"{TEXT}/lambdas", name="every λ"), row_shares=[3, 2, 2])
+        right.append(rrb.Horizontal(*(_words_view(domain, g) for g in domain.vocab.groups)))
+    if kind == "conversation":
+        plots = [rrb.TimeSeriesView(origin=f"/{series.SERIES}/turn_end", name=f"where each turn ends ({domain.display_unit})",
+                                    plot_legend=rrb.PlotLegend(corner="LeftTop"))]
     else:
-        side = rrb.Vertical(_embedding_view(), rrb.TextDocumentView(origin=f"{TEXT}/request", name="request"),
-                            row_shares=[3, 2])
+        plots = [_series_view(g) for g in series.groups(domain, layout.verified)]
+    columns = [rrb.Vertical(*left, row_shares=[3] + [1] * (len(left) - 1)), rrb.Vertical(*plots)]
+    if right:
+        columns.append(rrb.Vertical(*right))
     return rrb.Blueprint(
-        rrb.Horizontal(_plane_view(domain), side, column_shares=[3, 2]),
+        rrb.Horizontal(*columns, column_shares=[4, 3, 3][:len(columns)]),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
+        # hidden: the viewer's top bar holds only its menu and, under a software renderer, a banner
+        rrb.TopPanel(state="hidden"),
         # collapsed: the play bar and the cursor, without the streams tree that took a third of the window
-        rrb.TimePanel(state="collapsed", timeline=LAMBDA if kind == "extrapolate" else STEP),
+        rrb.TimePanel(state="collapsed", timeline=TURN if kind == "conversation" else STEP),
     )
+
+
+def _series_view(group: series.Group) -> rrb.TimeSeriesView:
+    return rrb.TimeSeriesView(origin=f"/{series.SERIES}/{group.key}", name=group.title,
+                              plot_legend=rrb.PlotLegend(corner="LeftTop"))
 
 
 def _plane_view(domain: Domain) -> rrb.Spatial2DView:
     # The view sits at the root so that the transform logged on `plane` (y flipped, scaled to the CLI's
-    # units) applies; bounds are in the view's frame: the domain's workspace with a margin, and room on the
-    # right for the legend (service.recording.scene.log_legend).
+    # units) applies; bounds are in the view's frame: the drawn frame with room for the axes' values left
+    # and under it, and on the right for the legend (service.recording.scene.log_legend).
     s = float(domain.display_scale)
-    outline = domain.workspace()
-    lo, hi = outline.min(axis=0) * s, outline.max(axis=0) * s
+    lo, hi = plane_axes.frame(domain)
+    left, under = plane_axes.margins(domain)
     size = float((hi - lo).max())
-    margin = 0.08 * size
     return rrb.Spatial2DView(
         origin="/", contents=f"+ /{PLANE}/**", name=f"{domain.name} plane ({domain.display_unit})",
-        visual_bounds=rrb.VisualBounds2D(x_range=[lo[0] - margin, hi[0] + (LEGEND_WIDTH + LEGEND_ROW) * size],
-                                         y_range=[-hi[1] - margin, -lo[1] + margin]))
+        visual_bounds=rrb.VisualBounds2D(x_range=[(lo[0] - left) * s, (hi[0] + (LEGEND_WIDTH + LEGEND_ROW) * size) * s],
+                                         y_range=[-(hi[1] + 0.04 * size) * s, -(lo[1] - under) * s]))
 
 
-def _embedding_view() -> rrb.Spatial3DView:
-    # the camera follows z before: the call's point, not the middle of the validation cloud
-    return rrb.Spatial3DView(origin=f"/{EMBEDDING}", name="embedding (fixed 3-D projection)",
-                             eye_controls=rrb.EyeControls3D(tracking_entity=f"/{EMBEDDING}/before"))
+def _body_view() -> rrb.Spatial3DView:
+    return rrb.Spatial3DView(origin=f"/{ARM}", name="arm in 3-D (its MJCF), replaying the executed motion",
+                             background=(250, 250, 250),
+                             eye_controls=rrb.EyeControls3D(position=(0.0, -0.3, 0.36), look_target=(0.0, 0.02, 0.0),
+                                                            eye_up=(0.0, 0.0, 1.0)))
+
+
+def camera(focus) -> rrb.EyeControls3D | None:
+    """An orbit camera on the call's points: looking at their middle from a few times their spread."""
+    if focus is None:
+        return None
+    p = np.asarray(focus, np.float64).reshape(-1, 3)
+    centre = p.mean(axis=0)
+    spread = max(float(np.ptp(p, axis=0).max()) if len(p) > 1 else 0.0, 1e-3)
+    eye = centre + 2.2 * spread * np.array([0.55, -0.7, 0.45]) / np.linalg.norm([0.55, -0.7, 0.45])
+    return rrb.EyeControls3D(kind="Orbital", position=eye.tolist(), look_target=centre.tolist(), eye_up=(0.0, 0.0, 1.0))
+
+
+def _embedding_view(focus) -> rrb.Spatial3DView:
+    return rrb.Spatial3DView(origin=f"/{EMBEDDING}", name="embedding (fixed 3-D projection), framed on this call",
+                             eye_controls=camera(focus))
+
+
+def _words_view(domain: Domain, group) -> rrb.Spatial2DView:
+    n, h = len(group.words), bar_height(group)
+    return rrb.Spatial2DView(origin=f"/{WORDS}/{group.name}", name=f"{group.name}: probability of each word",
+                             visual_bounds=rrb.VisualBounds2D(x_range=[-1.0, n], y_range=[-1.25 * h, 0.35 * h]))

@@ -55,11 +55,11 @@ class DeferredRecorder:
     def adjust(self, *, domain: Domain | str, original: np.ndarray, adjusted: np.ndarray,
                realized: np.ndarray | None, point_before: np.ndarray, point_after: np.ndarray,
                feedback_vector: np.ndarray, feedback_text: str, words: Sequence, summary: str,
-               asked: np.ndarray | None = None) -> Path:
+               asked: np.ndarray | None = None, actions: np.ndarray | None = None) -> Path:
         return self.get().adjust(domain=domain, original=original, adjusted=adjusted, realized=realized,
                                  point_before=point_before, point_after=point_after,
                                  feedback_vector=feedback_vector, feedback_text=feedback_text, words=words,
-                                 summary=summary, asked=asked)
+                                 summary=summary, asked=asked, actions=actions)
 
     def describe(self, *, domain: Domain | str, before: np.ndarray, after: np.ndarray, point_before: np.ndarray,
                  point_after: np.ndarray, text: str, distributions: dict[str, np.ndarray],
@@ -71,10 +71,14 @@ class DeferredRecorder:
     def extrapolate(self, *, domain: Domain | str, original: np.ndarray, lambdas: np.ndarray,
                     trajectories: np.ndarray, realized: np.ndarray | None, points: np.ndarray,
                     point_before: np.ndarray, feedback_vector: np.ndarray, feedback_text: str,
-                    words: Sequence) -> Path:
+                    words: Sequence, actions: Sequence | None = None) -> Path:
         return self.get().extrapolate(domain=domain, original=original, lambdas=lambdas, trajectories=trajectories,
                                       realized=realized, points=points, point_before=point_before,
-                                      feedback_vector=feedback_vector, feedback_text=feedback_text, words=words)
+                                      feedback_vector=feedback_vector, feedback_text=feedback_text, words=words,
+                                      actions=actions)
+
+    def conversation(self, *, domain: Domain | str, original: np.ndarray, turns: Sequence) -> Path:
+        return self.get().conversation(domain=domain, original=original, turns=turns)
 
     def close(self) -> None:
         self._ready.wait()

@@ -30,8 +30,8 @@ from nudge.domains import Domain, get_domain
 from nudge.errors import InvalidInput, UnknownDomain
 
 from service.ops.retention import PARTIAL_SUFFIX, RecordingsFull, RetentionPolicy, check_free, is_complete
-from service.recording import scene, streams
-from service.recording.blueprint import application_id, blueprint
+from service.recording import conversation, motion, scene, streams
+from service.recording.blueprint import Layout, application_id, blueprint
 from service.recording.context import EmbeddingContext
 from service.recording.errors import RecorderClosed, RecordingCutOff
 
@@ -66,13 +66,15 @@ class Recorder:
     def adjust(self, *, domain: Domain | str, original: np.ndarray, adjusted: np.ndarray,
                realized: np.ndarray | None, point_before: np.ndarray, point_after: np.ndarray,
                feedback_vector: np.ndarray, feedback_text: str, words: Sequence, summary: str,
-               asked: np.ndarray | None = None) -> Path:
-        """``asked``: the sized change asked for (plane units), drawn instead of the label's one step."""
+               asked: np.ndarray | None = None, actions: np.ndarray | None = None) -> Path:
+        """``asked``: the sized change asked for (plane units), drawn instead of the label's one step;
+        ``actions``: (T-1, A) the controls that executed ``realized`` (the reacher's torques)."""
         d, ctx = self._domain(domain)
         original, adjusted = _trajectory(d, original, "original"), _trajectory(d, adjusted, "adjusted")
         realized = None if realized is None else _trajectory(d, realized, "realized")
         words = scene.words_by_group(d, words)
-        with self._file(d, "adjust") as (rec, path):
+        layout = _layout(d, ctx, realized is not None, [point_before, point_after])
+        with self._file(d, "adjust", layout) as (rec, path):
             scene.log_plane_frame(rec, d)
             scene.log_path(rec, d, "original", original)
             scene.log_path(rec, d, "adjusted", adjusted)
@@ -81,9 +83,13 @@ class Recorder:
             start = d.final_position(original)
             asked = scene.requested_change(d, words) if asked is None else np.asarray(asked, np.float64)
             scene.log_plane_arrow(rec, "feedback", start, asked)
+            goal = scene.target(d, original, asked)
+            scene.log_target(rec, d, goal)
+            motion.log_adjust(rec, d, original, adjusted, realized, actions, goal)
             scene.log_legend(rec, d, _legend(("original", "original"), ("adjusted (decoded)", "adjusted"),
-                                             *([("realized (executed)", "realized")] if realized is not None else []),
-                                             (f"asked: {feedback_text}", "feedback")))
+                                             *([("realized (executed), dots", "realized")] if realized is not None else []),
+                                             (f"asked: {feedback_text}", "feedback"),
+                                             ("target: original's end + the ask", "target")))
             scene.log_embedding_context(rec, ctx)
             scene.log_point(rec, ctx, "before", point_before)
             scene.log_point(rec, ctx, "after", point_after)
@@ -95,6 +101,7 @@ class Recorder:
                 scene.words_table(words),
                 f"**asked**: the end moves by {scene.fmt_point(d, asked)} {d.display_unit}; "
                 f"**decoded**: it moved by {scene.fmt_point(d, moved)} {d.display_unit}",
+                f"**target**: {scene.fmt_point(d, goal)} {d.display_unit}, {scene.TARGET_NOTE}",
                 f"**verification**: {scene.markdown_summary(summary)}",
                 scene.embedding_key(["grey = z before (the caller's trajectory)", "blue = z after (adjusted)",
                                      "red arrow = the feedback's vector"]),
@@ -106,10 +113,12 @@ class Recorder:
                  confidence: float) -> Path:
         d, ctx = self._domain(domain)
         before, after = _trajectory(d, before, "before"), _trajectory(d, after, "after")
-        with self._file(d, "describe") as (rec, path):
+        with self._file(d, "describe", _layout(d, ctx, False, [point_before, point_after], body=False)) as (rec, path):
             scene.log_plane_frame(rec, d)
             scene.log_path(rec, d, "before", before)
             scene.log_path(rec, d, "after", after)
+            motion.series.log_states(rec, d, [("before", "before", before, scene.COLORS["before"]),
+                                              ("after", "after", after, scene.COLORS["after"])])
             start = d.final_position(before)
             scene.log_plane_arrow(rec, "change", start, d.final_position(after) - start)
             scene.log_legend(rec, d, _legend(("before", "before"), ("after", "after"),
@@ -133,7 +142,8 @@ class Recorder:
     def extrapolate(self, *, domain: Domain | str, original: np.ndarray, lambdas: np.ndarray,
                     trajectories: np.ndarray, realized: np.ndarray | None, points: np.ndarray,
                     point_before: np.ndarray, feedback_vector: np.ndarray, feedback_text: str,
-                    words: Sequence) -> Path:
+                    words: Sequence, actions: Sequence | None = None) -> Path:
+        """``actions``: per λ, the (T-1, A) controls that executed its realized trajectory, or None."""
         d, ctx = self._domain(domain)
         original = _trajectory(d, original, "original")
         lambdas = np.asarray(lambdas, np.float64).reshape(-1)
@@ -144,16 +154,24 @@ class Recorder:
         if points.shape != (n, ctx.dim):
             raise InvalidInput(f"points have shape {points.shape}; expected ({n}, {ctx.dim}), one per lambda")
         words = scene.words_by_group(d, words)
-        with self._file(d, "extrapolate") as (rec, path):
+        verified = any(r is not None for r in realized)
+        with self._file(d, "extrapolate", _layout(d, ctx, verified, [point_before, *points])) as (rec, path):
             scene.log_plane_frame(rec, d)
             scene.log_path(rec, d, "original", original)
             start = d.final_position(original)
-            scene.log_plane_arrow(rec, "feedback", start, scene.requested_change(d, words))
-            scene.log_lambda_fan(rec, d, trajectories)
-            verified = any(r is not None for r in realized)
-            scene.log_legend(rec, d, _legend(("original", "original"), ("this λ (time line lambda_index)", "extrapolated"),
+            step = scene.requested_change(d, words)
+            scene.log_plane_arrow(rec, "feedback", start, step)
+            colours = motion.lambda_colours(n)
+            scene.log_lambda_fan(rec, d, trajectories, colours)
+            goals = np.stack([scene.target(d, original, float(lam) * step) for lam in lambdas])
+            scene.log_target(rec, d, goals[int(np.argmin(np.abs(lambdas - 1.0)))])
+            motion.log_extrapolate(rec, d, original, lambdas, trajectories, realized, actions, goals)
+            scene.log_legend(rec, d, _legend(("original", "original"),
+                                             *[(f"λ = {lam:.3g}", colours[k]) for k, lam in enumerate(lambdas)
+                                               if k in (0, n - 1)],
                                              *([("realized (executed)", "realized")] if verified else []),
-                                             (f"asked (λ = 1): {feedback_text}", "feedback")))
+                                             (f"asked (λ = 1): {feedback_text}", "feedback"),
+                                             ("target at λ = 1", "target")))
             scene.log_embedding_context(rec, ctx)
             scene.log_point(rec, ctx, "before", point_before)
             scene.log_embedding_arrow(rec, ctx, "feedback", point_before, feedback_vector)
@@ -170,6 +188,24 @@ class Recorder:
             for k, lam in enumerate(lambdas):
                 rec.set_time(scene.LAMBDA, sequence=k)
                 scene.log_lambda(rec, d, ctx, lam, trajectories[k], realized[k], points[k])
+        return path
+
+    def conversation(self, *, domain: Domain | str, original: np.ndarray, turns: Sequence) -> Path:
+        """One recording of a whole conversation: ``original`` (T, S) then ``turns`` in order on the ``turn``
+        time line; each turn a :class:`service.recording.conversation.Turn` or a (label, ask, executed
+        states (T, S), verdict[, asked change (2,) plane units]) tuple."""
+        d, _ = self._domain(domain)
+        original = _trajectory(d, original, "original")
+        turns = [conversation.Turn(t.label, str(t.ask), _trajectory(d, t.states, f"turn {k} states"), str(t.verdict or ""),
+                                   None if t.asked is None else np.asarray(t.asked, np.float64).reshape(2))
+                 for k, t in enumerate(conversation.turns_of(turns))]
+        with self._file(d, "conversation", Layout(body=d.body_model() is not None)) as (rec, path):
+            scene.log_plane_frame(rec, d)
+            conversation.log_conversation(rec, d, original, turns)
+            shades = motion.lambda_colours(len(turns))
+            scene.log_legend(rec, d, [("original", scene.COLORS["original"]), ("turn 1", shades[0]),
+                                      *([(f"turn {len(turns)}", shades[-1])] if len(turns) > 1 else []),
+                                      ("this turn's ask", scene.COLORS["feedback"])])
         return path
 
     def close(self) -> None:
@@ -189,11 +225,14 @@ class Recorder:
                                 f"{sorted(self.contexts)}")
         return d, ctx
 
-    def _blueprint(self, d: Domain, kind: str):
-        key = (d.name, kind)
+    def _blueprint(self, d: Domain, kind: str, layout: Layout | None = None):
+        layout = layout or Layout()
+        if layout.focus is not None:  # framed on this call's points: its own
+            return blueprint(d, kind, layout)
+        key = (d.name, kind, layout)
         with self._lock:
             if key not in self._blueprints:
-                self._blueprints[key] = blueprint(d, kind)
+                self._blueprints[key] = blueprint(d, kind, layout)
             return self._blueprints[key]
 
     def _name(self, d: Domain, kind: str) -> Path:
@@ -225,7 +264,7 @@ class Recorder:
         partial.unlink()
 
     @contextlib.contextmanager
-    def _file(self, d: Domain, kind: str):
+    def _file(self, d: Domain, kind: str, layout: Layout | None = None):
         """A fresh stream bound to a temporary file, published complete under its final name when the body
         ends; a body or a write that fails leaves no file behind. One file at a time (rerun-sdk writes one at
         a time anyway, see streams._lock), so that at most one temporary file exists and retention's room
@@ -234,13 +273,13 @@ class Recorder:
             if self.stopping is not None and self.stopping.is_set():
                 raise RecordingCutOff(f"the server shut down while this call waited to write its {kind} recording")
         try:
-            with self._file_unlocked(d, kind) as opened:
+            with self._file_unlocked(d, kind, layout) as opened:
                 yield opened
         finally:
             self._write_lock.release()
 
     @contextlib.contextmanager
-    def _file_unlocked(self, d: Domain, kind: str):
+    def _file_unlocked(self, d: Domain, kind: str, layout: Layout | None = None):
         check_free(self.directory)
         if self.retention is not None:
             # room for the file being written too, so that the directory (temporary file included) stays
@@ -250,7 +289,7 @@ class Recorder:
         try:
             try:
                 with self._open(partial, application_id=application_id(d, kind),
-                                blueprint=self._blueprint(d, kind), name=final.stem) as rec:
+                                blueprint=self._blueprint(d, kind, layout), name=final.stem) as rec:
                     yield rec, final
                 with open(partial, "rb") as f:
                     os.fsync(f.fileno())
@@ -271,9 +310,16 @@ class Recorder:
             partial.unlink(missing_ok=True)
 
 
-def _legend(*entries: tuple[str, str]) -> list[tuple[str, tuple]]:
-    """(text, colour name) -> (text, colour) rows of a plane legend."""
-    return [(text, scene.COLORS[name]) for text, name in entries]
+def _legend(*entries: tuple[str, str | tuple]) -> list[tuple[str, tuple]]:
+    """(text, colour name or colour) -> (text, colour) rows of a plane legend."""
+    return [(text, scene.COLORS[c] if isinstance(c, str) else c) for text, c in entries]
+
+
+def _layout(d: Domain, ctx: EmbeddingContext, verified: bool, points, body: bool = True) -> Layout:
+    """The call's layout: its plots, the body in 3-D (``body``: where the call draws one and the domain has
+    a model), and the embedding camera framed on the call's own points."""
+    focus = tuple(map(tuple, ctx.project(np.stack([np.asarray(p, np.float32) for p in points])).tolist()))
+    return Layout(verified=verified, focus=focus, body=body and d.body_model() is not None)
 
 
 def _trajectory(d: Domain, x, what: str) -> np.ndarray:

@@ -25,31 +25,34 @@ import rerun as rr
 from nudge.domains import Domain
 from nudge.errors import InvalidInput
 
+from service.recording import plane_axes
 from service.recording.context import EmbeddingContext
 
-STEP, TIME, LAMBDA = "step", "time", "lambda_index"
-"""Time line names: state index, seconds, index into an Extrapolate call's λ values."""
+STEP, TIME, LAMBDA, TURN = "step", "time", "lambda_index", "turn"
+"""Time line names: state index, seconds, index into an Extrapolate call's λ values, a conversation's turn."""
 
 COLORS = {
-    "original": (150, 150, 150),
+    "original": (70, 70, 70),
     "adjusted": (40, 120, 230),
     "realized": (240, 140, 30),
-    "before": (150, 150, 150),
+    "before": (70, 70, 70),
     "after": (40, 120, 230),
     "extrapolated": (40, 120, 230),
     "feedback": (220, 40, 60),
     "context": (170, 170, 170, 120),
     "workspace": (90, 90, 90),
+    "target": (200, 30, 30),
 }
 
-WIDTH = {"original": 1.5, "before": 1.5, "adjusted": 3.0, "after": 3.0, "extrapolated": 3.0, "realized": 1.2}
+WIDTH = {"original": 2.0, "before": 2.0, "adjusted": 3.0, "after": 3.0, "extrapolated": 3.0, "realized": 1.2}
 """Line radii (UI points) per path: the executed path is drawn thin over the thick decoded one it tracks,
 so both stay visible where they coincide (they do, to a fraction of a millimetre, when tracking works)."""
-DRAW_ORDER = {"workspace": 0.0, "all_lambdas": 5.0, "original": 10.0, "before": 10.0, "adjusted": 20.0, "after": 20.0,
+DRAW_ORDER = {"workspace": 0.0, "target": 2.0, "all_lambdas": 5.0, "original": 10.0, "before": 10.0, "adjusted": 20.0, "after": 20.0,
               "extrapolated": 20.0, "realized": 30.0, "feedback": 40.0, "legend": 50.0}
 """What is drawn over what on the plane: the feedback arrow over every path, the executed over the decoded."""
 
 PLANE, EMBEDDING, TEXT, WORDS = "plane", "embedding", "text", "words"
+REALIZED = "realized"
 
 
 # --- the plane -----------------------------------------------------------------------------------------
@@ -60,6 +63,32 @@ def log_plane_frame(rec: rr.RecordingStream, domain: Domain) -> None:
     rec.log(PLANE, rr.Transform3D(scale=[s, -s, 1.0]), static=True)
     rec.log(f"{PLANE}/workspace", rr.LineStrips2D([domain.workspace()], colors=[COLORS["workspace"]],
                                                   radii=[-0.5]), static=True)
+    plane_axes.log_axes(rec, domain)
+
+
+def target(domain: Domain, original: np.ndarray, asked) -> np.ndarray:
+    """Where the ask sends the end (plane units): the original's reached end (:meth:`Domain.reference_final`)
+    moved by the asked change, snapped to a cell on a grid. The recording's target: a Reacher-v5 episode's
+    own target is in neither the trajectory (its layout holds the joints only) nor the request, so the
+    one target a call knows is the one its feedback names."""
+    goal = domain.reference_final(original) + np.asarray(asked, np.float64)
+    if domain.cell_size:
+        lo, hi = domain.workspace().min(axis=0), domain.workspace().max(axis=0)
+        goal = np.clip(np.rint(goal / domain.cell_size) * domain.cell_size, lo, hi)
+    return goal
+
+
+def log_target(rec: rr.RecordingStream, domain: Domain, goal) -> None:
+    """The target as a bullseye (nav2d: its cell outlined too), under the paths."""
+    goal = np.asarray(goal, np.float64)
+    order = DRAW_ORDER["target"]
+    if domain.cell_size:
+        rec.log(f"{PLANE}/target/cell", rr.Boxes2D(centers=[goal], sizes=[(domain.cell_size,) * 2],
+                                                   colors=[COLORS["target"]], radii=[-2.0], draw_order=order),
+                static=True)
+    rec.log(f"{PLANE}/target/mark", rr.Points2D([goal, goal, goal], radii=[-11.0, -7.5, -3.5],
+                                                colors=[COLORS["target"], (255, 255, 255), COLORS["target"]],
+                                                draw_order=[order, order + 0.1, order + 0.2]), static=True)
 
 
 def log_legend(rec: rr.RecordingStream, domain: Domain, entries: Sequence[tuple[str, tuple]]) -> None:
@@ -99,6 +128,15 @@ def log_path(rec: rr.RecordingStream, domain: Domain, name: str, trajectory: np.
     rec.send_columns(f"{PLANE}/{name}/position", indexes=times,
                      columns=rr.Points2D.columns(positions=path, colors=[color] * len(path),
                                                  radii=[-5.0] * len(path), draw_order=[order] * len(path)))
+    if name == REALIZED:
+        # the executed states as dots over the decoded line they track (the two coincide when tracking
+        # works), and the walk so far at each step: the motion move by move
+        rec.log(f"{PLANE}/{name}/states", rr.Points2D(path, colors=[color], radii=[-2.5], draw_order=order + 1),
+                static=True)
+        rec.send_columns(f"{PLANE}/{name}/trail", indexes=times,
+                         columns=rr.LineStrips2D.columns(strips=[path[:t + 1] for t in steps],
+                                                         colors=[color] * len(path), radii=[-2.0] * len(path),
+                                                         draw_order=[order] * len(path)))
     links = domain.links(trajectory)
     if links is not None:
         rec.send_columns(f"{PLANE}/{name}/arm", indexes=times,
@@ -107,9 +145,9 @@ def log_path(rec: rr.RecordingStream, domain: Domain, name: str, trajectory: np.
                                                          draw_order=[order] * len(path)))
 
 
-def log_plane_arrow(rec: rr.RecordingStream, name: str, origin, vector) -> None:
+def log_plane_arrow(rec: rr.RecordingStream, name: str, origin, vector, static: bool = True) -> None:
     rec.log(f"{PLANE}/{name}", rr.Arrows2D(origins=[origin], vectors=[vector], colors=[COLORS["feedback"]],
-                                           radii=[-2.0], draw_order=DRAW_ORDER["feedback"]), static=True)
+                                           radii=[-2.0], draw_order=DRAW_ORDER["feedback"]), static=static)
 
 
 def requested_change(domain: Domain, words: Mapping[str, str]) -> np.ndarray:
@@ -128,7 +166,7 @@ def log_embedding_context(rec: rr.RecordingStream, ctx: EmbeddingContext) -> Non
 def log_point(rec: rr.RecordingStream, ctx: EmbeddingContext, name: str, z) -> None:
     """Unlabelled: the points before and after sit close together in 3-D and their labels would overlap
     whatever the camera; the text panel's key (:func:`embedding_key`) names the colours."""
-    rec.log(f"{EMBEDDING}/{name}", rr.Points3D(ctx.project(z)[None], colors=[COLORS[name]], radii=[-7.0]),
+    rec.log(f"{EMBEDDING}/{name}", rr.Points3D(ctx.project(z)[None], colors=[COLORS[name]], radii=[-9.0]),
             static=True)
 
 
@@ -146,11 +184,15 @@ def log_lambda_line(rec: rr.RecordingStream, ctx: EmbeddingContext, points) -> N
 
 # --- one λ of an Extrapolate call, at the current `lambda_index` ----------------------------------------
 
-def log_lambda_fan(rec: rr.RecordingStream, domain: Domain, trajectories: Sequence[np.ndarray]) -> None:
-    """Every λ's decoded path, faint and static: the whole answer is on the plane at the first frame."""
-    faint = (160, 195, 240)  # the λ colour, paler (line colours with alpha drew darker, not fainter)
-    rec.log(f"{PLANE}/all_lambdas", rr.LineStrips2D([domain.plane_path(t) for t in trajectories], colors=[faint],
-                                                    radii=[-1.0], draw_order=DRAW_ORDER["all_lambdas"]), static=True)
+def log_lambda_fan(rec: rr.RecordingStream, domain: Domain, trajectories: Sequence[np.ndarray],
+                   colours: Sequence[tuple]) -> None:
+    """Every λ's decoded path and end, static and shaded by λ (``colours``, one each): the whole answer is on
+    the plane at the first frame, and the order of the λ values reads off the shade."""
+    paths = [domain.plane_path(t) for t in trajectories]
+    rec.log(f"{PLANE}/all_lambdas", rr.LineStrips2D(paths, colors=list(colours), radii=[-1.6],
+                                                    draw_order=DRAW_ORDER["all_lambdas"]), static=True)
+    rec.log(f"{PLANE}/all_lambdas_ends", rr.Points2D([p[-1] for p in paths], colors=list(colours), radii=[-3.5],
+                                                     draw_order=DRAW_ORDER["all_lambdas"]), static=True)
 
 
 def log_lambda(rec: rr.RecordingStream, domain: Domain, ctx: EmbeddingContext, lam: float, trajectory,
@@ -165,7 +207,7 @@ def log_lambda(rec: rr.RecordingStream, domain: Domain, ctx: EmbeddingContext, l
     rec.log(f"{PLANE}/extrapolated/position", rr.Points2D(final[None], colors=[color], radii=[-5.0], draw_order=order))
     links = domain.links(trajectory[-1:])
     if links is not None:
-        rec.log(f"{PLANE}/extrapolated/arm", rr.LineStrips2D(links, colors=[color], radii=[-1.5 * width],
+        rec.log(f"{PLANE}/extrapolated/arm", rr.LineStrips2D(links, colors=[color], radii=[-0.6 * width],
                                                              draw_order=order))
     if realized is not None:
         rec.log(f"{PLANE}/realized/path", rr.LineStrips2D([domain.plane_path(realized)], radii=[-WIDTH["realized"]],
@@ -219,6 +261,11 @@ def markdown_summary(summary) -> str:
     return str(summary)
 
 
+TARGET_NOTE = ("the original's reached end moved by the asked change (the episode's own target, e.g. Reacher-v5's, "
+               "is in neither its states nor the request)")
+"""What the drawn target is, for the request's text."""
+
+
 def log_document(rec: rr.RecordingStream, name: str, markdown: str) -> None:
     rec.log(f"{TEXT}/{name}", rr.TextDocument(markdown, media_type=rr.MediaType.MARKDOWN), static=True)
 
@@ -227,9 +274,19 @@ def words_table(words: Mapping[str, str]) -> str:
     return "| group | word |\n|---|---|\n" + "\n".join(f"| {g} | {w} |" for g, w in words.items())
 
 
+def bar_height(group) -> float:
+    """Screen units of a probability of 1 in a group's bar chart: the bars stand a unit apart, so a
+    group of many words gets taller bars, or its chart would be a strip."""
+    return max(1.0, len(group.words) / 3.0)
+
+
+LABELLED_WORDS = 5
+"""A group's bars labelled with their word: the most likely ones and "none" (60 labels would overlap)."""
+
+
 def log_distributions(rec: rr.RecordingStream, domain: Domain, distributions: Mapping[str, np.ndarray]) -> str:
-    """A bar chart per word group (word k of the group at k minus the index of "none"); returns the most
-    likely words as markdown."""
+    """A bar chart per word group, each bar named by its word (word k of the group at x = k, y up) and
+    the likeliest ones valued; returns the most likely words as markdown."""
     lines = []
     for g in domain.vocab.groups:
         if g.name not in distributions:
@@ -238,13 +295,23 @@ def log_distributions(rec: rr.RecordingStream, domain: Domain, distributions: Ma
         p = np.asarray(distributions[g.name], np.float32)
         if p.shape != (len(g.words),):
             raise InvalidInput(f"the distribution of group {g.name!r} has shape {p.shape}; expected ({len(g.words)},)")
-        # bars centred on signed positions, "none" at 0: the chart reads as a direction (nav2d: cells); a
-        # bar's abscissa is its left edge
-        zero = g.words.index("none") if "none" in g.words else 0
-        rec.log(f"{WORDS}/{g.name}", rr.BarChart(p, color=COLORS["adjusted"],
-                                                 abscissa=np.arange(len(g.words), dtype=np.float64) - zero - 0.5),
-                static=True)
+        h = bar_height(g)
+        k = np.arange(len(g.words), dtype=np.float64)
         top = np.argsort(p)[::-1][:5]
+        # a 2-D view draws y downwards: bars go from 0 to -p·h so that they stand up
+        rec.log(f"{WORDS}/{g.name}/bars", rr.Boxes2D(mins=np.stack([k - 0.4, -p * h], axis=1),
+                                                     sizes=np.stack([np.full_like(k, 0.8), p * h], axis=1),
+                                                     colors=[COLORS["adjusted"]], radii=[-0.5]), static=True)
+        shown = sorted(set(top[:LABELLED_WORDS].tolist()) | ({g.words.index("none")} if "none" in g.words else set()))
+        rec.log(f"{WORDS}/{g.name}/words", rr.Points2D([(float(j), 0.12 * h) for j in shown], radii=[0.0],
+                                                       colors=[(40, 40, 40)], labels=[g.words[j] for j in shown],
+                                                       show_labels=True), static=True)
+        rec.log(f"{WORDS}/{g.name}/values", rr.Points2D([(float(j), -float(p[j]) * h - 0.1 * h) for j in top[:3]],
+                                                        radii=[0.0], colors=[(40, 40, 40)],
+                                                        labels=[f"{p[j]:.2f}" for j in top[:3]], show_labels=True),
+                static=True)
+        rec.log(f"{WORDS}/{g.name}/axis", rr.LineStrips2D([[(-0.6, 0.0), (len(g.words) - 0.4, 0.0)]],
+                                                          colors=[(110, 110, 110)], radii=[-0.8]), static=True)
         lines.append(f"**{g.name}**: " + ", ".join(f"{g.words[k]} {p[k]:.2f}" for k in top))
     return "\n\n".join(lines)
 

@@ -29,6 +29,7 @@ class Nav2D(Domain):
     rmse_scale = 1.0 / CELL
     tracking_rmse_max = None
     sized_moves = True
+    cell_size = CELL
 
     def parse(self, text: str) -> Label:
         return self.label_of_moves(read_moves(text, with_numbers=True, example=self.examples[0],

@@ -108,6 +108,26 @@ class Reacher(Domain):
         elbow = LINK0 * np.stack([np.cos(theta1), np.sin(theta1)], axis=1)  # (T, 2)
         return np.stack([np.zeros_like(elbow), elbow, self.plane_path(trajectories)], axis=1)
 
+    def body_model(self):
+        """Reacher-v5's MJCF (:data:`nudge.domains.reacher.sim.MJCF`), compiled once per process."""
+        from nudge.domains.reacher.sim import load_model
+
+        return load_model()
+
+    def body_qpos(self, trajectories: np.ndarray, target=None) -> np.ndarray:
+        """Reacher-v5's ``qpos = [joint0, joint1, target_x, target_y]``: the layout's angles and the target
+        (its slide joints' ``ref`` equals the body's rest position, so qpos is the target's x, y in metres);
+        the target sits at the origin when none is given, as :meth:`ReacherSim.reset` puts it."""
+        model = self.body_model()
+        t = np.asarray(trajectories, np.float64)
+        qpos = np.zeros((len(t), model.nq))
+        for joint, column in (("joint0", self._theta[0]), ("joint1", self._theta[1])):
+            qpos[:, model.joint(joint).qposadr[0]] = t[:, column]
+        if target is not None:
+            for joint, v in zip(("target_x", "target_y"), np.asarray(target, np.float64)):
+                qpos[:, model.joint(joint).qposadr[0]] = v
+        return qpos
+
     def execute(self, desired: np.ndarray) -> Execution:
         """Track ``desired`` with the computed-torque controller of :func:`nudge.domains.reacher.sim.track`
         on a pooled :class:`nudge.domains.reacher.single.SingleTracker`: a C loop over the dynamics
