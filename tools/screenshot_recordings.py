@@ -361,15 +361,17 @@ def screenshot(files: dict[str, Path], out: Path, workdir: Path, max_wait: float
     exe = chromium()
     if exe is None:
         raise RuntimeError("no chromium on PATH; install Debian's: apt-get update && apt-get install -y chromium")
-    browser = Browser(exe, workdir)
-    try:
-        shots = []
-        for name, rrd in files.items():
+    shots = []
+    for name, rrd in files.items():
+        # a browser per picture: under software rendering a page that drew a big recording sometimes
+        # detached ("Not attached to an active page") on the next navigation
+        browser = Browser(exe, workdir)
+        try:
             with WebViewer(rrd, workdir / f"viewer-{name}.log") as viewer:
                 shots.append(browser.shoot(viewer.url, out / f"{name}.png", max_wait=max_wait))
-        return shots
-    finally:
-        browser.close()
+        finally:
+            browser.close()
+    return shots
 
 
 def main(argv=None) -> int:

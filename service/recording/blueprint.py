@@ -34,6 +34,8 @@ class Layout:
     focus: tuple | None = None
     # the body in 3-D has data (a domain with a body model)
     body: bool = False
+    # the call came with the controls that executed it: the motor torques have a plot, on this y range (N·m)
+    torques: tuple[float, float] | None = None
 
 
 def application_id(domain: Domain, kind: str) -> str:
@@ -56,8 +58,9 @@ def blueprint(domain: Domain, kind: str, layout: Layout = Layout()) -> rrb.Bluep
         plots = [rrb.TimeSeriesView(origin=f"/{series.SERIES}/turn_end", name=f"where each turn ends ({domain.display_unit})",
                                     plot_legend=rrb.PlotLegend(corner="LeftTop"))]
     else:
-        plots = [_series_view(g) for g in series.groups(domain, layout.verified)]
-    columns = [rrb.Vertical(*left, row_shares=[3] + [1] * (len(left) - 1)), rrb.Vertical(*plots)]
+        plots = [_series_view(g, layout.torques if g.key == series.TORQUE else None)
+                 for g in series.groups(domain, layout.verified, layout.torques is not None)]
+    columns = [rrb.Vertical(*left, row_shares=[5] + [3] * (len(left) - 1)), rrb.Vertical(*plots)]
     if right:
         columns.append(rrb.Vertical(*right))
     return rrb.Blueprint(
@@ -71,9 +74,10 @@ def blueprint(domain: Domain, kind: str, layout: Layout = Layout()) -> rrb.Bluep
     )
 
 
-def _series_view(group: series.Group) -> rrb.TimeSeriesView:
+def _series_view(group: series.Group, y_range: tuple[float, float] | None = None) -> rrb.TimeSeriesView:
     return rrb.TimeSeriesView(origin=f"/{series.SERIES}/{group.key}", name=group.title,
-                              plot_legend=rrb.PlotLegend(corner="LeftTop"))
+                              plot_legend=rrb.PlotLegend(corner="LeftTop"),
+                              axis_y=None if y_range is None else rrb.ScalarAxis(range=y_range))
 
 
 def _plane_view(domain: Domain) -> rrb.Spatial2DView:
@@ -93,7 +97,7 @@ def _plane_view(domain: Domain) -> rrb.Spatial2DView:
 def _body_view() -> rrb.Spatial3DView:
     return rrb.Spatial3DView(origin=f"/{ARM}", name="arm in 3-D (its MJCF), replaying the executed motion",
                              background=(250, 250, 250),
-                             eye_controls=rrb.EyeControls3D(position=(0.0, -0.3, 0.36), look_target=(0.0, 0.02, 0.0),
+                             eye_controls=rrb.EyeControls3D(position=(0.0, -0.36, 0.42), look_target=(0.0, 0.02, 0.0),
                                                             eye_up=(0.0, 0.0, 1.0)))
 
 

@@ -73,7 +73,8 @@ class Recorder:
         original, adjusted = _trajectory(d, original, "original"), _trajectory(d, adjusted, "adjusted")
         realized = None if realized is None else _trajectory(d, realized, "realized")
         words = scene.words_by_group(d, words)
-        layout = _layout(d, ctx, realized is not None, [point_before, point_after])
+        layout = _layout(d, ctx, realized is not None, [point_before, point_after],
+                         actions=None if actions is None or realized is None else [actions])
         with self._file(d, "adjust", layout) as (rec, path):
             scene.log_plane_frame(rec, d)
             scene.log_path(rec, d, "original", original)
@@ -155,7 +156,9 @@ class Recorder:
             raise InvalidInput(f"points have shape {points.shape}; expected ({n}, {ctx.dim}), one per lambda")
         words = scene.words_by_group(d, words)
         verified = any(r is not None for r in realized)
-        with self._file(d, "extrapolate", _layout(d, ctx, verified, [point_before, *points])) as (rec, path):
+        executed = None if actions is None else [a for a, r in zip(actions, realized) if r is not None]
+        with self._file(d, "extrapolate", _layout(d, ctx, verified, [point_before, *points],
+                                                  actions=executed)) as (rec, path):
             scene.log_plane_frame(rec, d)
             scene.log_path(rec, d, "original", original)
             start = d.final_position(original)
@@ -315,11 +318,14 @@ def _legend(*entries: tuple[str, str | tuple]) -> list[tuple[str, tuple]]:
     return [(text, scene.COLORS[c] if isinstance(c, str) else c) for text, c in entries]
 
 
-def _layout(d: Domain, ctx: EmbeddingContext, verified: bool, points, body: bool = True) -> Layout:
-    """The call's layout: its plots, the body in 3-D (``body``: where the call draws one and the domain has
-    a model), and the embedding camera framed on the call's own points."""
-    focus = tuple(map(tuple, ctx.project(np.stack([np.asarray(p, np.float32) for p in points])).tolist()))
-    return Layout(verified=verified, focus=focus, body=body and d.body_model() is not None)
+def _layout(d: Domain, ctx: EmbeddingContext, verified: bool, points, body: bool = True,
+            actions: Sequence | None = None) -> Layout:
+    """The call's layout: its plots (``actions``: the controls that executed each verified trajectory, for
+    the torque plot), the body in 3-D (``body``: where the call draws one and the domain has a model), and
+    the embedding camera framed on the call's own points."""
+    focus = tuple(tuple(ctx.project(p).tolist()) for p in points)
+    torques = motion.series.torque_range(d, actions) if verified and actions else None
+    return Layout(verified=verified, focus=focus, body=body and d.body_model() is not None, torques=torques)
 
 
 def _trajectory(d: Domain, x, what: str) -> np.ndarray:

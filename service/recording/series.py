@@ -18,6 +18,7 @@ import numpy as np
 import rerun as rr
 
 from nudge.domains import Domain
+from nudge.errors import InvalidInput
 
 SERIES = "series"
 TORQUE, TRACKING, TRACKING_TIP = "torque", "tracking", "tracking_tip"
@@ -58,18 +59,34 @@ def _positional(domain: Domain) -> list[int]:
     return [k for k, f in enumerate(domain.layout.fields) if not f.rate_of]
 
 
-def groups(domain: Domain, verified: bool) -> list[Group]:
-    """Every plot a recording of ``domain`` shows: the state groups, and for a verified call the torques
-    (a domain with a body model and actuators) and the tracking error."""
+def groups(domain: Domain, verified: bool, torques: bool = True) -> list[Group]:
+    """Every plot a recording of ``domain`` shows: the state groups, and for a verified call the tracking
+    error and (``torques``: the call came with its controls; a domain with a body model's actuators) the
+    torques."""
     out = [g for g, _ in state_groups(domain)]
     if verified:
-        if _has_torques(domain):
+        if torques and _has_torques(domain):
             out.append(Group(TORQUE, "motor torques (N·m), realized"))
         units = {_shown(domain, domain.layout.fields[k].unit)[0] for k in _positional(domain)}
         out.append(Group(TRACKING, f"tracking error: realized − decoded ({', '.join(sorted(units))})"))
         if domain.display_unit not in units:
             out.append(Group(TRACKING_TIP, f"{domain.plane_point} tracking error ({domain.display_unit})"))
     return out
+
+
+def torque_range(domain: Domain, actions) -> tuple[float, float] | None:
+    """The torque plot's y range (N·m): the torques of every given ``actions`` (T-1, A) with a margin; the
+    viewer's own fit of that plot drew it zoomed in on a sliver of the curves. None without torques."""
+    actions = [a for a in actions if a is not None]
+    if not actions or not _has_torques(domain):
+        return None
+    model = domain.body_model()
+    low = np.where(model.actuator_ctrllimited, model.actuator_ctrlrange[:, 0], -np.inf)
+    high = np.where(model.actuator_ctrllimited, model.actuator_ctrlrange[:, 1], np.inf)
+    torques = np.concatenate([np.clip(np.asarray(a, np.float64), low, high) * model.actuator_gear[:, 0] for a in actions])
+    lo, hi = float(torques.min()), float(torques.max())
+    pad = max(0.1 * (hi - lo), 1e-3)
+    return (lo - pad, hi + pad)
 
 
 def _has_torques(domain: Domain) -> bool:
@@ -118,8 +135,9 @@ def log_torques(rec: rr.RecordingStream, domain: Domain, actions: np.ndarray, *,
         return False
     model = domain.body_model()
     actions = np.asarray(actions, np.float64)
-    if actions.ndim != 2 or actions.shape[1] != model.nu:
-        return False
+    if actions.shape != (domain.layout.length - 1, model.nu):
+        raise InvalidInput(f"actions have shape {actions.shape}; expected ({domain.layout.length - 1}, {model.nu}): "
+                           "one control per motor for each step")
     for a in range(model.nu):
         low, high = model.actuator_ctrlrange[a] if model.actuator_ctrllimited[a] else (-np.inf, np.inf)
         torque = np.clip(actions[:, a], low, high) * model.actuator_gear[a, 0]

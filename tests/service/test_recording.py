@@ -140,7 +140,9 @@ def test_adjust_reacher_recording(recorder, rng):
     text = column("/text/request", "TextDocument:text")[0]
     text = text[0] if isinstance(text, list) else text
     assert "reach higher" in text and "| y | up |" in text and "passed" in text
-    assert views == sorted(["2D", "3D", "TextDocument"])
+    # the plane; angles, rates and the two tracking errors over time (no torques: no actions came); the arm
+    # and the embedding in 3-D; the request
+    assert views == sorted(["2D", "3D", "3D", "TextDocument"] + ["TimeSeries"] * 4)
     assert "cm" in text and "plane units" not in text
 
 
@@ -151,7 +153,10 @@ def test_labels_only_in_the_legend(recorder, rng):
         for d in (REACHER, NAV2D):
             rows, _, column = read(call(recorder, kind, d, rng, D))
             labelled = sorted(e for e, names in column.names.items() if any(n.endswith(":labels") for n in names))
-            assert labelled == (["/embedding/extrapolated"] if kind == "extrapolate" else []) + ["/plane/legend"]
+            words = [f"/words/{g.name}/{w}" for g in d.vocab.groups for w in ("values", "words")]
+            assert labelled == sorted((["/embedding/extrapolated"] if kind == "extrapolate" else [])
+                                      + ["/plane/axes/titles", "/plane/axes/values", "/plane/legend"]
+                                      + (words if kind == "describe" else []))
             legend = column("/plane/legend", "Points2D:positions")
             x = np.array(legend).reshape(-1, 2)[:, 0]
             assert (x > d.workspace()[:, 0].max()).all(), "the legend sits right of the workspace"
@@ -178,12 +183,12 @@ def test_describe_recording(recorder, rng):
     verify(path)
     rows, views, column = read(path)
     for g in REACHER.vocab.groups:
-        values = column(f"/words/{g.name}", "BarChart:values")
-        assert rows[f"/words/{g.name}"] == 1 and len(values) == 1
+        bars = column(f"/words/{g.name}/bars", "Boxes2D:half_sizes")
+        assert rows[f"/words/{g.name}/bars"] == 1 and len(bars[0]) == len(g.words)
     assert rows["/plane/before/position"] == rows["/plane/after/position"] == REACHER.layout.length
     text = str(column("/text/description", "TextDocument:text")[0])
     assert "move right" in text and "0.420" in text
-    assert views.count("BarChart") == len(REACHER.vocab.groups) and "2D" in views and "3D" in views
+    assert views.count("2D") == 1 + len(REACHER.vocab.groups) and "3D" in views and "TimeSeries" in views
 
 
 def test_extrapolate_recording_has_lambda_timeline(recorder, rng):

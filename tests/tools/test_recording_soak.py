@@ -7,7 +7,10 @@ from tools import recording_soak
 
 def test_recording_soak_smoke(tmp_path, capsys):
     recording_soak.main(["-n", "6", "--embedding-dim", "8", "--directory", str(tmp_path)])
-    assert len(list(tmp_path.glob("*.rrd"))) == 6 + 6  # one warm-up file per (domain, kind), then 6 more
+    from service.recording.blueprint import KINDS
+
+    # one warm-up file per (domain, kind), then 6 more
+    assert len(list(tmp_path.glob("*.rrd"))) == 2 * len(KINDS) + 6
     out = capsys.readouterr().out
     assert "growth over 6 files" in out
     assert all(f"median {kind}" in out for kind in ("adjust", "describe", "extrapolate"))

@@ -34,4 +34,22 @@ def test_series_are_written_as_columns(tmp_path):
         rb = c.to_record_batch()
         if "ViewBlueprint:class_identifier" in rb.schema.names:
             views += [v[0] if isinstance(v, list) else v for v in rb.column("ViewBlueprint:class_identifier").to_pylist()]
-    assert sorted(views) == ["3D", "TimeSeries", "TimeSeries", "TimeSeries"]
+    # one plot per quantity, training beside validation: loss, pred, desc, pred_mse; and the accuracy
+    assert sorted(views) == ["3D"] + ["TimeSeries"] * 5
+
+
+def test_validation_points_are_coloured_by_final_position(tmp_path):
+    """Points whose trajectories end apart get colours apart, ends close together share one; a 2-D key
+    shows the ends themselves in the same colours."""
+    path = tmp_path / "training.rrd"
+    r = Recorder(path, "colours")
+    r.scalars(1, "train", {"loss": 1.0})
+    finals = np.array([[0.1, 0.0], [0.1001, 0.0], [-0.1, 0.0], [0.0, 0.1]])
+    r.points(1, np.random.default_rng(0).normal(size=(4, 3)), finals, display_scale=100.0)
+    r.close()
+    batches = {c.entity_path: c.to_record_batch() for c in RrdReader(path).stream().to_chunks()
+               if c.entity_path in ("/embedding/validation", "/final_position")}
+    colours = np.array(batches["/embedding/validation"].column("Points3D:colors").to_pylist()[0], np.int64)
+    assert colours[0] == colours[1] and colours[0] != colours[2] and colours[2] != colours[3]
+    key = np.array(batches["/final_position"].column("Points2D:positions").to_pylist()[0])
+    np.testing.assert_allclose(key, finals * [100, -100], atol=1e-5)  # cm, y up in a y-down view
