@@ -312,7 +312,7 @@ def conversation(c, artifacts: Path, workdir: Path) -> Path:
     for k, ask in enumerate(CONVERSATION, start=1):
         r = c.adjust(current, ask, verify=True)
         v = r.verification
-        turns.append((f"turn {k}", ask, v.realized, ("passed: " if v.passed else "failed: ") + v.summary))
+        turns.append((f"turn {k}", ask, v.realized, v.summary))
         lines.append(f"turn {k}: {ask!r}: {turns[-1][3]}")
         current = v.realized
     directory = artifacts / "reacher"

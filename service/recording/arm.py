@@ -24,8 +24,8 @@ ARM = "arm"
 GEOMS, TRACES = f"{ARM}/geoms", f"{ARM}/traces"
 
 PLANE_HALF_SIZE_MAX = 1.5
-"""A plane geom is drawn no larger than this many times the reach of the other geoms: the MJCF's ground
-(1 m half-size around a 0.21 m arm) would make the arm a speck when the view frames the scene."""
+"""A plane geom is drawn no larger than this many times the reach of the world's fixed geoms: the MJCF's
+ground (1 m half-size around a 0.21 m arm in a 0.3 m arena) would make the arm a speck."""
 
 
 def log_body(rec: rr.RecordingStream, domain: Domain, trajectory: np.ndarray, *, target=None,
@@ -42,22 +42,18 @@ def log_body(rec: rr.RecordingStream, domain: Domain, trajectory: np.ndarray, *,
     data = mujoco.MjData(model)
     steps = len(qpos)
     xpos = np.empty((steps, model.ngeom, 3))
-    quat = np.empty((steps, model.ngeom, 4))  # rerun's order: x, y, z, w
-    q = np.empty(4)
+    xmat = np.empty((steps, model.ngeom, 9))
     for t in range(steps):
         data.qpos[:] = qpos[t]
         mujoco.mj_kinematics(model, data)
-        xpos[t] = data.geom_xpos
-        for g in range(model.ngeom):
-            mujoco.mju_mat2Quat(q, data.geom_xmat[g])
-            quat[t, g] = (q[1], q[2], q[3], q[0])
-    reach = _reach(model, xpos)
+        xpos[t], xmat[t] = data.geom_xpos, data.geom_xmat
+    quat = quaternions(xmat.reshape(steps, model.ngeom, 3, 3))
     index = np.arange(steps)
     if times is None:
         times = [rr.TimeColumn("step", sequence=index), rr.TimeColumn("time", duration=index * domain.layout.dt)]
     for g in range(model.ngeom):
         path = f"{GEOMS}/{model.geom(g).name or f'geom{g}'}"
-        rec.log(path, _shape(model, g, reach), static=True)
+        rec.log(path, _shapes(model)[g], static=True)
         if np.allclose(xpos[:, g], xpos[0, g]) and np.allclose(quat[:, g], quat[0, g]):
             rec.log(path, rr.Transform3D(translation=xpos[0, g], quaternion=quat[0, g]), static=True)
         else:
@@ -71,15 +67,44 @@ def log_body(rec: rr.RecordingStream, domain: Domain, trajectory: np.ndarray, *,
     return True
 
 
-def _reach(model, xpos: np.ndarray) -> float:
-    """How far from the origin the non-plane geoms ever come (their positions plus their size), metres."""
+def quaternions(m: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions in rerun's order (x, y, z, w), each from
+    its largest diagonal case (Shepperd's method: no division by a small number)."""
+    m = np.asarray(m, np.float64)
+    t = np.stack([1 + m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2], 1 + m[..., 0, 0] - m[..., 1, 1] - m[..., 2, 2],
+                  1 - m[..., 0, 0] + m[..., 1, 1] - m[..., 2, 2], 1 - m[..., 0, 0] - m[..., 1, 1] + m[..., 2, 2]], -1)
+    case = t.argmax(-1)
+    r = np.sqrt(np.maximum(np.take_along_axis(t, case[..., None], -1)[..., 0], 1e-300))
+    a, b, c = m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]
+    d, e, f = m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1]
+    cases = [np.stack([a / r, b / r, c / r, r], -1), np.stack([r, d / r, e / r, a / r], -1),
+             np.stack([d / r, r, f / r, b / r], -1), np.stack([e / r, f / r, r, c / r], -1)]
+    q = np.choose(case[..., None], cases) * 0.5
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+_SHAPES: dict[int, tuple] = {}
+"""id(model) -> each geom's shape, built once per model (models are compiled once per process)."""
+
+
+def _shapes(model) -> tuple:
+    shapes = _SHAPES.get(id(model))
+    if shapes is None:
+        reach = _reach(model)
+        shapes = _SHAPES[id(model)] = tuple(_shape(model, g, reach) for g in range(model.ngeom))
+    return shapes
+
+
+def _reach(model) -> float:
+    """How far from the origin the world's fixed solid geoms come (the reacher's arena walls), metres; 1 m
+    where there are none."""
     import mujoco
 
-    solid = [g for g in range(model.ngeom) if model.geom_type[g] != mujoco.mjtGeom.mjGEOM_PLANE]
-    if not solid:
+    fixed = [g for g in range(model.ngeom)
+             if model.geom_bodyid[g] == 0 and model.geom_type[g] != mujoco.mjtGeom.mjGEOM_PLANE]
+    if not fixed:
         return 1.0
-    extent = np.abs(xpos[:, solid, :2]).max(axis=0).max(axis=-1) + model.geom_size[solid].max(axis=-1)
-    return float(extent.max())
+    return float((np.abs(model.geom_pos[fixed, :2]).max(axis=-1) + model.geom_size[fixed].max(axis=-1)).max())
 
 
 def _shape(model, g: int, reach: float):

@@ -3,16 +3,16 @@
 A blueprint belongs to an application id in the viewer, so each (domain, call) pair has its own
 application id (``nudge-reacher-adjust``...) and its own layout; recordings of one kind share it.
 
-Columns, left to right: the plane (with its axes), the time series (``service.recording.series``: one plot
-per group, only the groups the call has data for), then the body in 3-D (where the domain has a body
-model), the embedding framed on the call's own points, and the text.
+Columns, left to right: the plane (with its axes) and the text, the time series
+(``service.recording.series``: one plot per group, only the groups the call has data for), then the body
+in 3-D (where the domain has a body model) and the embedding. Layouts are cached by what they depend on
+(:class:`Layout`): a handful per kind.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
 import rerun.blueprint as rrb
 
 from nudge.domains import Domain
@@ -30,8 +30,6 @@ class Layout:
 
     # the call executed its trajectories: torques and tracking error have plots
     verified: bool = False
-    # (k, 3) the call's own points in the embedding view (before, after, every λ): the camera frames them
-    focus: tuple | None = None
     # the body in 3-D has data (a domain with a body model)
     body: bool = False
     # the call came with the controls that executed it: the motor torques have a plot, on this y range (N·m)
@@ -51,7 +49,7 @@ def blueprint(domain: Domain, kind: str, layout: Layout = Layout()) -> rrb.Bluep
     # the plane and the text under it (the plane view is wider than tall: the text fills the room below),
     # the plots, then the body and the embedding
     left = [_plane_view(domain)] + [rrb.TextDocumentView(origin=f"{TEXT}/{name}", name=title) for name, title in texts]
-    right = ([_body_view()] if layout.body else []) + ([] if kind == "conversation" else [_embedding_view(layout.focus)])
+    right = ([_body_view()] if layout.body else []) + ([] if kind == "conversation" else [_embedding_view()])
     if kind == "describe":
         right.append(rrb.Horizontal(*(_words_view(domain, g) for g in domain.vocab.groups)))
     if kind == "conversation":
@@ -101,20 +99,11 @@ def _body_view() -> rrb.Spatial3DView:
                                                             eye_up=(0.0, 0.0, 1.0)))
 
 
-def camera(focus) -> rrb.EyeControls3D | None:
-    """An orbit camera on the call's points: looking at their middle from a few times their spread."""
-    if focus is None:
-        return None
-    p = np.asarray(focus, np.float64).reshape(-1, 3)
-    centre = p.mean(axis=0)
-    spread = max(float(np.ptp(p, axis=0).max()) if len(p) > 1 else 0.0, 1e-3)
-    eye = centre + 2.2 * spread * np.array([0.55, -0.7, 0.45]) / np.linalg.norm([0.55, -0.7, 0.45])
-    return rrb.EyeControls3D(kind="Orbital", position=eye.tolist(), look_target=centre.tolist(), eye_up=(0.0, 0.0, 1.0))
-
-
-def _embedding_view(focus) -> rrb.Spatial3DView:
-    return rrb.Spatial3DView(origin=f"/{EMBEDDING}", name="embedding (fixed 3-D projection), framed on this call",
-                             eye_controls=camera(focus))
+def _embedding_view() -> rrb.Spatial3DView:
+    # the view frames what it holds: the call's points and the validation points near them
+    # (service.recording.scene.log_embedding_context)
+    return rrb.Spatial3DView(origin=f"/{EMBEDDING}", name="embedding (fixed 3-D projection): this call, the "
+                                                          "validation points near it")
 
 
 def _words_view(domain: Domain, group) -> rrb.Spatial2DView:

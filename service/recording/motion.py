@@ -50,7 +50,7 @@ def log_extrapolate(rec: rr.RecordingStream, d: Domain, original: np.ndarray, la
     for k, lam in enumerate(lambdas):
         if realized[k] is not None:
             series.log_tracking(rec, d, trajectories[k], realized[k], colours[k], line=(names[k], f"λ={lam:.3g}"))
-            series.log_torques(rec, d, actions[k], line=(names[k], f"λ={lam:.3g}"), colour=colours[k])
+            series.log_torques(rec, d, actions[k], line=(names[k], f" λ={lam:.3g}"), colour=colours[k])
     shown = int(np.argmin(np.abs(np.asarray(lambdas, np.float64) - 1.0)))
     body = trajectories[shown] if realized[shown] is None else realized[shown]
     arm.log_body(rec, d, body, target=goals[shown],

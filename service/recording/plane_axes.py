@@ -6,6 +6,7 @@ plane can be read off it. Static, under ``plane/axes``; values in plane units li
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -54,6 +55,25 @@ def ticks(domain: Domain) -> tuple[float, np.ndarray, np.ndarray]:
 
 
 def log_axes(rec: rr.RecordingStream, domain: Domain) -> None:
+    for path, archetype in _axes(domain):
+        rec.log(path, archetype, static=True)
+
+
+@functools.lru_cache(maxsize=None)
+def _axes(domain: Domain) -> tuple:
+    """(entity, archetype) pairs of the axes, built once per domain: converting them to Arrow took a tenth
+    of a recording's time, and they are the same in every recording of the domain."""
+    out = []
+
+    class _Collect:
+        def log(self, path, archetype, static):
+            out.append((path, archetype))
+
+    _build(_Collect(), domain)
+    return tuple(out)
+
+
+def _build(rec, domain: Domain) -> None:
     lo, hi = frame(domain)
     size = float((hi - lo).max())
     step, xs, ys = ticks(domain)

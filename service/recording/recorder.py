@@ -91,7 +91,7 @@ class Recorder:
                                              *([("realized (executed), dots", "realized")] if realized is not None else []),
                                              (f"asked: {feedback_text}", "feedback"),
                                              ("target: original's end + the ask", "target")))
-            scene.log_embedding_context(rec, ctx)
+            scene.log_embedding_context(rec, ctx, [point_before, point_after])
             scene.log_point(rec, ctx, "before", point_before)
             scene.log_point(rec, ctx, "after", point_after)
             scene.log_embedding_arrow(rec, ctx, "feedback", point_before, feedback_vector)
@@ -124,7 +124,7 @@ class Recorder:
             scene.log_plane_arrow(rec, "change", start, d.final_position(after) - start)
             scene.log_legend(rec, d, _legend(("before", "before"), ("after", "after"),
                                              (f"change: {text}", "feedback")))
-            scene.log_embedding_context(rec, ctx)
+            scene.log_embedding_context(rec, ctx, [point_before, point_after])
             scene.log_point(rec, ctx, "before", point_before)
             scene.log_point(rec, ctx, "after", point_after)
             delta = np.asarray(point_after, np.float32) - np.asarray(point_before, np.float32)
@@ -175,7 +175,7 @@ class Recorder:
                                              *([("realized (executed)", "realized")] if verified else []),
                                              (f"asked (λ = 1): {feedback_text}", "feedback"),
                                              ("target at λ = 1", "target")))
-            scene.log_embedding_context(rec, ctx)
+            scene.log_embedding_context(rec, ctx, [point_before, *points])
             scene.log_point(rec, ctx, "before", point_before)
             scene.log_embedding_arrow(rec, ctx, "feedback", point_before, feedback_vector)
             scene.log_lambda_line(rec, ctx, points)
@@ -230,8 +230,6 @@ class Recorder:
 
     def _blueprint(self, d: Domain, kind: str, layout: Layout | None = None):
         layout = layout or Layout()
-        if layout.focus is not None:  # framed on this call's points: its own
-            return blueprint(d, kind, layout)
         key = (d.name, kind, layout)
         with self._lock:
             if key not in self._blueprints:
@@ -322,10 +320,11 @@ def _layout(d: Domain, ctx: EmbeddingContext, verified: bool, points, body: bool
             actions: Sequence | None = None) -> Layout:
     """The call's layout: its plots (``actions``: the controls that executed each verified trajectory, for
     the torque plot), the body in 3-D (``body``: where the call draws one and the domain has a model), and
-    the embedding camera framed on the call's own points."""
-    focus = tuple(tuple(ctx.project(p).tolist()) for p in points)
+    checks the call's points against the embedding."""
+    for p in points:
+        ctx.project(p)  # a point of the wrong size fails here, before a file is opened
     torques = motion.series.torque_range(d, actions) if verified and actions else None
-    return Layout(verified=verified, focus=focus, body=body and d.body_model() is not None, torques=torques)
+    return Layout(verified=verified, body=body and d.body_model() is not None, torques=torques)
 
 
 def _trajectory(d: Domain, x, what: str) -> np.ndarray:

@@ -158,9 +158,26 @@ def requested_change(domain: Domain, words: Mapping[str, str]) -> np.ndarray:
 
 # --- the embedding -------------------------------------------------------------------------------------
 
-def log_embedding_context(rec: rr.RecordingStream, ctx: EmbeddingContext) -> None:
-    rec.log(f"{EMBEDDING}/validation", rr.Points3D(ctx.points, colors=[COLORS["context"]], radii=[-1.0]),
-            static=True)
+NEAREST_CONTEXT = 60
+"""Validation points kept around a call at least: the embedding view frames what it holds, and the whole
+cloud made the call's own points specks at its middle."""
+CONTEXT_REACH = 2.5
+"""Validation points within this many times the call's own spread (of its projected points) are kept too."""
+
+
+def log_embedding_context(rec: rr.RecordingStream, ctx: EmbeddingContext, focus=None) -> None:
+    """The validation points, static: around the call's points ``focus`` (k, D) only (the nearest
+    :data:`NEAREST_CONTEXT`, and all within :data:`CONTEXT_REACH` times the call's spread), so that the view,
+    which frames everything it holds, frames the call; all of them without ``focus``."""
+    points = ctx.points
+    if focus is not None:
+        call = ctx.project(np.stack([np.asarray(z, np.float32) for z in focus]))
+        distance = np.linalg.norm(points - call.mean(axis=0), axis=1)
+        spread = float(np.ptp(call, axis=0).max()) if len(call) > 1 else 0.0
+        k = min(NEAREST_CONTEXT, len(points))
+        reach = max(CONTEXT_REACH * spread, float(np.partition(distance, k - 1)[k - 1]) if k else 0.0)
+        points = points[distance <= reach]
+    rec.log(f"{EMBEDDING}/validation", rr.Points3D(points, colors=[COLORS["context"]], radii=[-1.5]), static=True)
 
 
 def log_point(rec: rr.RecordingStream, ctx: EmbeddingContext, name: str, z) -> None:

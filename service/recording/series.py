@@ -2,9 +2,12 @@
 angles in rad, joint rates in rad/s; nav2d: x and y in cells), the motor torques that executed the
 realized one, and the tracking error (realized minus decoded), each group on its own plot with its unit.
 
-Entity tree, on the ``step`` and ``time`` time lines: ``series/<group>/<field>/<line>`` (``<line>`` is a
-trajectory: original, adjusted, realized, or one λ), ``series/torque/<joint>``, ``series/tracking/<field>``
-and ``series/tracking_tip/<plane point>``. :func:`groups` names the plots; the blueprint shows one view per
+Entity tree, on the ``step`` and ``time`` time lines, one entity per plot and trajectory (``<line>``:
+original, adjusted, realized, or one λ such as ``lambda_2``) holding one scalar per field of the group, in
+layout order (reacher ``series/rad/adjusted``: theta1, theta2): ``series/<group>/<line>``,
+``series/torque/<line>`` (one per motor, in actuator order), ``series/tracking/<line>`` (one per
+positional field) and ``series/tracking_tip/<line>``. A trajectory's second field is drawn in a deeper
+shade of its colour, so that theta1 and theta2 tell apart without reading the legend. :func:`groups` names the plots; the blueprint shows one view per
 group it returns, and a group is only logged where the call has its data (torques and tracking error need
 a verified call).
 """
@@ -75,8 +78,9 @@ def groups(domain: Domain, verified: bool, torques: bool = True) -> list[Group]:
 
 
 def torque_range(domain: Domain, actions) -> tuple[float, float] | None:
-    """The torque plot's y range (N·m): the torques of every given ``actions`` (T-1, A) with a margin; the
-    viewer's own fit of that plot drew it zoomed in on a sliver of the curves. None without torques."""
+    """The torque plot's y range (N·m): symmetric, the largest torque of every given ``actions`` (T-1, A)
+    rounded up to 1, 2 or 5 x 10^k (the viewer's own fit of that plot drew it zoomed in on a sliver of the
+    curves; a few rounded ranges keep the layouts few). None without torques."""
     actions = [a for a in actions if a is not None]
     if not actions or not _has_torques(domain):
         return None
@@ -84,9 +88,10 @@ def torque_range(domain: Domain, actions) -> tuple[float, float] | None:
     low = np.where(model.actuator_ctrllimited, model.actuator_ctrlrange[:, 0], -np.inf)
     high = np.where(model.actuator_ctrllimited, model.actuator_ctrlrange[:, 1], np.inf)
     torques = np.concatenate([np.clip(np.asarray(a, np.float64), low, high) * model.actuator_gear[:, 0] for a in actions])
-    lo, hi = float(torques.min()), float(torques.max())
-    pad = max(0.1 * (hi - lo), 1e-3)
-    return (lo - pad, hi + pad)
+    top = max(float(np.abs(torques).max()) * 1.1, 1e-3)
+    base = 10 ** np.floor(np.log10(top))
+    bound = float(next(m * base for m in (1, 2, 5, 10) if m * base >= top))
+    return (-bound, bound)
 
 
 def _has_torques(domain: Domain) -> bool:
@@ -99,12 +104,21 @@ def _times(domain: Domain, n: int) -> list:
     return [rr.TimeColumn("step", sequence=steps), rr.TimeColumn("time", duration=steps * domain.layout.dt)]
 
 
-def _line(rec: rr.RecordingStream, path: str, name: str, colour, values: np.ndarray, times, *,
-          points: bool = False) -> None:
-    style = (rr.SeriesPoints(names=name, colors=[colour], marker_sizes=[2.5]) if points
-             else rr.SeriesLines(names=name, colors=[colour], widths=[2.0]))
+def shades(colour, n: int) -> list[tuple[int, int, int]]:
+    """``colour`` for the first of ``n`` fields, deeper ones after it."""
+    c = np.asarray(colour[:3], np.float64)
+    return [tuple(int(v) for v in c * (1.0 - 0.45 * k / max(n - 1, 1))) for k in range(n)]
+
+
+def _lines(rec: rr.RecordingStream, path: str, names: Sequence[str], colours: Sequence, values: np.ndarray, times,
+           *, points: bool = False) -> None:
+    """One entity, ``values`` (T, k): k series over the time columns ``times``, named and coloured each."""
+    values = np.asarray(values, np.float64).reshape(len(values), -1)
+    k = values.shape[1]
+    style = (rr.SeriesPoints(names=list(names), colors=list(colours), marker_sizes=[2.5] * k) if points
+             else rr.SeriesLines(names=list(names), colors=list(colours), widths=[2.0] * k))
     rec.log(path, style, static=True)
-    rec.send_columns(path, indexes=times, columns=rr.Scalars.columns(scalars=np.asarray(values, np.float64)))
+    rec.send_columns(path, indexes=times, columns=rr.Scalars.columns(scalars=values))
 
 
 def log_states(rec: rr.RecordingStream, domain: Domain, lines: Sequence[tuple[str, str, np.ndarray, tuple]],
@@ -112,13 +126,12 @@ def log_states(rec: rr.RecordingStream, domain: Domain, lines: Sequence[tuple[st
     """Every field of each trajectory over time. ``lines``: (entity name, legend name, (T, S) trajectory,
     colour); the names in ``points`` are drawn as dots (the realized one, over the decoded line it tracks)."""
     for group, cols in state_groups(domain):
-        for k in cols:
-            f = domain.layout.fields[k]
-            factor = _shown(domain, f.unit)[1]
-            for name, legend, trajectory, colour in lines:
-                values = np.asarray(trajectory, np.float64)[:, k] * factor
-                _line(rec, f"{SERIES}/{group.key}/{f.name}/{name}", f"{f.name} {legend}", colour, values,
-                      _times(domain, len(values)), points=name in points)
+        factor = _shown(domain, domain.layout.fields[cols[0]].unit)[1]
+        names = [domain.layout.fields[k].name for k in cols]
+        for name, legend, trajectory, colour in lines:
+            values = np.asarray(trajectory, np.float64)[:, cols] * factor
+            _lines(rec, f"{SERIES}/{group.key}/{name}", [f"{n} {legend}" for n in names], shades(colour, len(cols)),
+                   values, _times(domain, len(values)), points=name in points)
 
 
 TORQUE_COLOURS = ((200, 60, 40), (60, 140, 60), (120, 70, 180), (30, 150, 170))
@@ -126,11 +139,11 @@ TORQUE_COLOURS = ((200, 60, 40), (60, 140, 60), (120, 70, 180), (30, 150, 170))
 
 
 def log_torques(rec: rr.RecordingStream, domain: Domain, actions: np.ndarray, *,
-                line: tuple[str, str] | None = None, colour=None) -> bool:
+                line: tuple[str, str] = ("realized", ""), colour=None) -> bool:
     """The joint torques each motor applied, ``actions`` (T-1, A) being the controls held for each step:
     control (clipped to its range) x gear, from the body model's actuators. ``line``: (entity name, legend
-    name) of the trajectory when a call has several (Extrapolate's λ), drawn in ``colour``; one colour per
-    joint otherwise. False where the domain has no actuators or no actions came."""
+    suffix) of the trajectory (Extrapolate's λ); one colour per joint, or shades of ``colour``. False where
+    the domain has no actuators or no actions came."""
     if actions is None or not _has_torques(domain):
         return False
     model = domain.body_model()
@@ -138,33 +151,32 @@ def log_torques(rec: rr.RecordingStream, domain: Domain, actions: np.ndarray, *,
     if actions.shape != (domain.layout.length - 1, model.nu):
         raise InvalidInput(f"actions have shape {actions.shape}; expected ({domain.layout.length - 1}, {model.nu}): "
                            "one control per motor for each step")
-    for a in range(model.nu):
-        low, high = model.actuator_ctrlrange[a] if model.actuator_ctrllimited[a] else (-np.inf, np.inf)
-        torque = np.clip(actions[:, a], low, high) * model.actuator_gear[a, 0]
-        joint = model.joint(int(model.actuator_trnid[a, 0])).name
-        path, legend = f"{SERIES}/{TORQUE}/{joint}", f"{joint} ({model.actuator(a).name})"
-        if line is not None:
-            path, legend = f"{path}/{line[0]}", f"{joint} {line[1]}"
-        _line(rec, path, legend, colour or TORQUE_COLOURS[a % len(TORQUE_COLOURS)], torque,
-              _times(domain, len(torque)))
+    low = np.where(model.actuator_ctrllimited, model.actuator_ctrlrange[:, 0], -np.inf)
+    high = np.where(model.actuator_ctrllimited, model.actuator_ctrlrange[:, 1], np.inf)
+    torques = np.clip(actions, low, high) * model.actuator_gear[:, 0]
+    names = [f"{model.joint(int(model.actuator_trnid[a, 0])).name} ({model.actuator(a).name}){line[1]}"
+             for a in range(model.nu)]
+    colours = shades(colour, model.nu) if colour is not None else [TORQUE_COLOURS[a % len(TORQUE_COLOURS)]
+                                                                   for a in range(model.nu)]
+    _lines(rec, f"{SERIES}/{TORQUE}/{line[0]}", names, colours, torques, _times(domain, len(torques)))
     return True
 
 
 def log_tracking(rec: rr.RecordingStream, domain: Domain, decoded: np.ndarray, realized: np.ndarray,
                  colour, *, line: tuple[str, str] | None = None) -> None:
     """Realized minus decoded, per positional field and (where those are not plane units) as the plane
-    point's distance, in the units shown. ``line`` as for :func:`log_torques`."""
+    point's distance, in the units shown. ``line`` as for :func:`log_torques`: one colour per field without
+    it, shades of ``colour`` with it."""
     decoded, realized = np.asarray(decoded, np.float64), np.asarray(realized, np.float64)
-    sub, tag = ("", "") if line is None else (f"/{line[0]}", f" {line[1]}")
-    units = set()
-    for i, k in enumerate(_positional(domain)):
-        f = domain.layout.fields[k]
-        unit, factor = _shown(domain, f.unit)
-        units.add(unit)
-        _line(rec, f"{SERIES}/{TRACKING}/{f.name}{sub}", f"{f.name} error{tag}",
-              colour if line is not None else TORQUE_COLOURS[i % len(TORQUE_COLOURS)],
-              (realized[:, k] - decoded[:, k]) * factor, _times(domain, len(decoded)))
+    name, tag = ("realized", "") if line is None else (line[0], f" {line[1]}")
+    cols = _positional(domain)
+    factors = [_shown(domain, domain.layout.fields[k].unit)[1] for k in cols]
+    units = {_shown(domain, domain.layout.fields[k].unit)[0] for k in cols}
+    colours = shades(colour, len(cols)) if line is not None else [TORQUE_COLOURS[i % len(TORQUE_COLOURS)]
+                                                                  for i in range(len(cols))]
+    _lines(rec, f"{SERIES}/{TRACKING}/{name}", [f"{domain.layout.fields[k].name} error{tag}" for k in cols], colours,
+           (realized[:, cols] - decoded[:, cols]) * factors, _times(domain, len(decoded)))
     if domain.display_unit not in units:
         gap = np.linalg.norm(domain.plane_path(realized) - domain.plane_path(decoded), axis=-1) * domain.display_scale
-        _line(rec, f"{SERIES}/{TRACKING_TIP}/{domain.plane_point}{sub}",
-              f"|{domain.plane_point} realized − decoded|{tag}", colour, gap, _times(domain, len(gap)))
+        _lines(rec, f"{SERIES}/{TRACKING_TIP}/{name}", [f"|{domain.plane_point} realized − decoded|{tag}"], [colour],
+               gap[:, None], _times(domain, len(gap)))

@@ -115,7 +115,7 @@ def test_cli_connect_streams_a_verified_adjust_into_a_running_viewer(server, tmp
     # the call's own recording (its ids: its layout applies, two calls are two recordings), and its layout
     assert [(s.application_id, s.recording_id) for s in recordings] == [("nudge-reacher-adjust", saved.recording_id)]
     assert [b.application_id for b in blueprints] == ["nudge-reacher-adjust"]
-    for e in ("/series/rad/theta1/realized", "/series/torque/joint0", "/series/tracking/theta1", "/plane/target/mark",
+    for e in ("/series/rad/realized", "/series/torque/realized", "/series/tracking/realized", "/plane/target/mark",
               "/arm/geoms/link0", "/arm/geoms/fingertip"):
         assert e in entities, e
 
@@ -127,7 +127,7 @@ def test_the_python_client_streams_a_recording_it_names(server, tmp_path):
         assert streamed.application_id == "nudge-reacher-extrapolate"
     recordings, _, entities = stores(received)
     assert [s.recording_id for s in recordings] == [streamed.recording_id]
-    assert "/series/rad/theta1/lambda_1" in entities
+    assert "/series/rad/lambda_1" in entities
 
 
 def test_no_viewer_and_a_bad_address_exit_1_with_one_line(server, tmp_path):

@@ -35,11 +35,11 @@ def values(batches, component: str) -> list:
     return [v for rb in batches if component in rb.schema.names for v in rb.column(component).to_pylist()]
 
 
-def scalars(batches) -> np.ndarray:
-    """A series' values in step order."""
+def scalars(batches, k: int = 0) -> np.ndarray:
+    """Series ``k`` of an entity (one per field of its plot), in step order."""
     rows = [(s, v) for rb in batches if "Scalars:scalars" in rb.schema.names
             for s, v in zip(rb.column("step").to_pylist(), rb.column("Scalars:scalars").to_pylist())]
-    return np.array([v[0] for _, v in sorted(rows)])
+    return np.array([v[k] for _, v in sorted(rows)])
 
 
 @pytest.fixture
@@ -69,17 +69,21 @@ def test_adjust_holds_joint_series_torques_tracking_error_target_and_arm(recorde
     c = columns(path)
     # joint angles (rad) and rates (rad/s) of every trajectory, over 51 steps
     for name, tr in (("original", original), ("adjusted", adjusted), ("realized", realized)):
-        np.testing.assert_allclose(scalars(c[f"/series/rad/theta1/{name}"]), tr[:, 0], atol=1e-6)
-        np.testing.assert_allclose(scalars(c[f"/series/rad/theta2/{name}"]), tr[:, 1], atol=1e-6)
-        np.testing.assert_allclose(scalars(c[f"/series/rad_s/theta2_dot/{name}"]), tr[:, 3], atol=1e-6)
+        np.testing.assert_allclose(scalars(c[f"/series/rad/{name}"], 0), tr[:, 0], atol=1e-6)  # theta1
+        np.testing.assert_allclose(scalars(c[f"/series/rad/{name}"], 1), tr[:, 1], atol=1e-6)  # theta2
+        np.testing.assert_allclose(scalars(c[f"/series/rad_s/{name}"], 1), tr[:, 3], atol=1e-6)  # theta2_dot
+    names = values(c["/series/rad/realized"], "SeriesPoints:names")[0]
+    assert names == ["theta1 realized", "theta2 realized"]
     # torques: the control clipped to ±1, times the gear
-    np.testing.assert_allclose(scalars(c["/series/torque/joint0"]), np.clip(actions[:, 0], -1, 1) * GEAR, rtol=1e-5)
-    np.testing.assert_allclose(scalars(c["/series/torque/joint1"]), np.clip(actions[:, 1], -1, 1) * GEAR, rtol=1e-5)
+    np.testing.assert_allclose(scalars(c["/series/torque/realized"], 0), np.clip(actions[:, 0], -1, 1) * GEAR, rtol=1e-5)
+    np.testing.assert_allclose(scalars(c["/series/torque/realized"], 1), np.clip(actions[:, 1], -1, 1) * GEAR, rtol=1e-5)
+    assert values(c["/series/torque/realized"], "SeriesLines:names")[0] == ["joint0 (motor0)", "joint1 (motor1)"]
     # tracking error: realized minus decoded, per joint angle, and the fingertip's distance in cm
-    np.testing.assert_allclose(scalars(c["/series/tracking/theta1"]), realized[:, 0] - adjusted[:, 0], atol=1e-6)
+    np.testing.assert_allclose(scalars(c["/series/tracking/realized"], 0), realized[:, 0] - adjusted[:, 0], atol=1e-6)
+    np.testing.assert_allclose(scalars(c["/series/tracking/realized"], 1), realized[:, 1] - adjusted[:, 1], atol=1e-6)
     tip = lambda t: np.stack([LINK0 * np.cos(t[:, 0]) + LINK1 * np.cos(t[:, 0] + t[:, 1]),  # noqa: E731
                               LINK0 * np.sin(t[:, 0]) + LINK1 * np.sin(t[:, 0] + t[:, 1])], axis=1)
-    np.testing.assert_allclose(scalars(c["/series/tracking_tip/fingertip"]),
+    np.testing.assert_allclose(scalars(c["/series/tracking_tip/realized"]),
                                100 * np.linalg.norm(tip(realized.astype(np.float64)) - tip(adjusted.astype(np.float64)), axis=1),
                                rtol=1e-4, atol=1e-6)
     # the target: where the original ends, 5 cm up ("reach higher" is one STEP along +y)
@@ -108,7 +112,7 @@ def test_an_unverified_adjust_has_no_torques_nor_tracking_error(recorder):
                            summary=None)
     c = columns(path)
     assert not any(e.startswith(("/series/torque", "/series/tracking")) for e in c)
-    assert "/series/rad/theta1/adjusted" in c and "/arm/geoms/link1" in c  # the decoded one replays
+    assert "/series/rad/adjusted" in c and "/arm/geoms/link1" in c  # the decoded one replays
 
 
 def test_nav2d_draws_its_cells_the_goal_cell_and_the_walk_move_by_move(recorder):
@@ -131,7 +135,7 @@ def test_nav2d_draws_its_cells_the_goal_cell_and_the_walk_move_by_move(recorder)
     np.testing.assert_allclose(values(c["/plane/target/cell"], "Boxes2D:half_sizes")[0][0], [cell / 2] * 2, atol=1e-9)
     trail = values(c["/plane/realized/trail"], "LineStrips2D:strips")
     assert [len(s[0]) for s in trail] == list(range(1, 62)), "step t shows the walk up to t"
-    np.testing.assert_allclose(scalars(c["/series/arena/x/realized"]), walk[:, 0] * 30, atol=1e-4)  # in cells
+    np.testing.assert_allclose(scalars(c["/series/arena/realized"], 0), walk[:, 0] * 30, atol=1e-4)  # x, in cells
     assert not any(e.startswith("/arm") or e.startswith("/series/torque") for e in c), "nav2d has no body model"
 
 
@@ -171,12 +175,29 @@ def test_extrapolate_draws_every_lambda_over_time(recorder):
                                 actions=[None, np.zeros((50, 2)), np.ones((50, 2))])
     c = columns(path)
     for k in range(3):
-        np.testing.assert_allclose(scalars(c[f"/series/rad/theta1/lambda_{k}"]), trajectories[k][:, 0], atol=1e-6)
-    assert "/series/tracking/theta1/lambda_0" not in c and "/series/tracking/theta1/lambda_2" in c
-    np.testing.assert_allclose(scalars(c["/series/torque/joint1/lambda_2"]), np.full(50, GEAR))
+        np.testing.assert_allclose(scalars(c[f"/series/rad/lambda_{k}"]), trajectories[k][:, 0], atol=1e-6)
+    assert "/series/tracking/lambda_0" not in c and "/series/tracking/lambda_2" in c
+    np.testing.assert_allclose(scalars(c["/series/torque/lambda_2"], 1), np.full(50, GEAR))
+    assert values(c["/series/torque/lambda_2"], "SeriesLines:names")[0] == ["joint0 (motor0) λ=2", "joint1 (motor1) λ=2"]
     # the body replays λ = 1, the ask itself, as it was executed
     fingertip = np.array(values(c["/arm/geoms/fingertip"], "Transform3D:translation"))[:, 0]
     t = trajectories[1].astype(np.float64)
     np.testing.assert_allclose(fingertip[-1, :2], [LINK0 * np.cos(t[-1, 0]) + LINK1 * np.cos(t[-1, 0] + t[-1, 1]),
                                                    LINK0 * np.sin(t[-1, 0]) + LINK1 * np.sin(t[-1, 0] + t[-1, 1])],
                                atol=1e-5)
+
+
+def test_rotation_matrices_become_the_quaternions_they_are():
+    from service.recording.arm import quaternions
+
+    rng = np.random.default_rng(8)
+    q = rng.normal(size=(200, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    x, y, z, w = q.T
+    # the rotation matrix of (x, y, z, w), written out
+    m = np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+                  np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+                  np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], -2)
+    got = quaternions(m)
+    # q and -q are the same rotation
+    np.testing.assert_allclose(np.abs((got * q).sum(axis=1)), 1.0, atol=1e-9)
