@@ -161,7 +161,7 @@ def requested_change(domain: Domain, words: Mapping[str, str]) -> np.ndarray:
 NEAREST_CONTEXT = 60
 """Validation points kept around a call at least: the embedding view frames what it holds, and the whole
 cloud made the call's own points specks at its middle."""
-CONTEXT_REACH = 2.5
+CONTEXT_REACH = 1.0
 """Validation points within this many times the call's own spread (of its projected points) are kept too."""
 
 
