@@ -84,12 +84,12 @@ def _plane_view(domain: Domain) -> rrb.Spatial2DView:
     # and under it, and on the right for the legend (service.recording.scene.log_legend).
     s = float(domain.display_scale)
     lo, hi = plane_axes.frame(domain)
-    left, under = plane_axes.margins(domain)
+    left, under, over = plane_axes.margins(domain)
     size = float((hi - lo).max())
     return rrb.Spatial2DView(
         origin="/", contents=f"+ /{PLANE}/**", name=f"{domain.name} plane ({domain.display_unit})",
         visual_bounds=rrb.VisualBounds2D(x_range=[(lo[0] - left) * s, (hi[0] + (LEGEND_WIDTH + LEGEND_ROW) * size) * s],
-                                         y_range=[-(hi[1] + 0.04 * size) * s, -(lo[1] - under) * s]))
+                                         y_range=[-(hi[1] + over) * s, -(lo[1] - under) * s]))
 
 
 def _body_view() -> rrb.Spatial3DView:

@@ -104,14 +104,15 @@ def _build(rec, domain: Domain) -> None:
     rec.log(f"{AXES}/scale", rr.LineStrips2D([bar], colors=[(40, 40, 40)], radii=[-2.0], draw_order=DRAW_ORDER),
             static=True)
     rec.log(f"{AXES}/titles", rr.Points2D([((lo[0] + hi[0]) / 2, lo[1] - 2.2 * gap), (bar[0][0] - 0.5 * gap, bar[0][1]),
-                                          (lo[0] - 2.2 * gap, (lo[1] + hi[1]) / 2)],
+                                          (lo[0] - 0.4 * gap, hi[1] + 1.0 * gap)],
                                          radii=[0.0], colors=[(40, 40, 40)],
                                          labels=[f"x ({unit})", f"{step:g} {unit}", f"y ({unit})"], show_labels=True,
                                          draw_order=DRAW_ORDER), static=True)
 
 
-def margins(domain: Domain) -> tuple[float, float]:
-    """Room (plane units) the axes need left of and under the frame, for the plane view's bounds."""
+def margins(domain: Domain) -> tuple[float, float, float]:
+    """Room (plane units) the axes need left of, under and over the frame (the y axis' title sits over
+    it), for the plane view's bounds."""
     lo, hi = frame(domain)
     size = float((hi - lo).max())
-    return 3.2 * LABEL_GAP * size, 3.0 * LABEL_GAP * size
+    return 2.4 * LABEL_GAP * size, 3.0 * LABEL_GAP * size, 1.8 * LABEL_GAP * size
