@@ -123,7 +123,7 @@ class Recorder:
             start = d.final_position(before)
             scene.log_plane_arrow(rec, "change", start, d.final_position(after) - start)
             scene.log_legend(rec, d, _legend(("before", "before"), ("after", "after"),
-                                             (f"change: {text}", "feedback")))
+                                             ("change of the end (described in the text)", "feedback")))
             scene.log_embedding_context(rec, ctx, [point_before, point_after])
             scene.log_point(rec, ctx, "before", point_before)
             scene.log_point(rec, ctx, "after", point_after)

@@ -323,9 +323,10 @@ def log_distributions(rec: rr.RecordingStream, domain: Domain, distributions: Ma
         rec.log(f"{WORDS}/{g.name}/words", rr.Points2D([(float(j), 0.12 * h) for j in shown], radii=[0.0],
                                                        colors=[(40, 40, 40)], labels=[g.words[j] for j in shown],
                                                        show_labels=True), static=True)
-        rec.log(f"{WORDS}/{g.name}/values", rr.Points2D([(float(j), -float(p[j]) * h - 0.1 * h) for j in top[:3]],
+        valued = [j for j in top[:3] if p[j] >= 0.005]  # a "0.00" over an empty bar only hides its word
+        rec.log(f"{WORDS}/{g.name}/values", rr.Points2D([(float(j), -float(p[j]) * h - 0.1 * h) for j in valued],
                                                         radii=[0.0], colors=[(40, 40, 40)],
-                                                        labels=[f"{p[j]:.2f}" for j in top[:3]], show_labels=True),
+                                                        labels=[f"{p[j]:.2f}" for j in valued], show_labels=True),
                 static=True)
         rec.log(f"{WORDS}/{g.name}/axis", rr.LineStrips2D([[(-0.6, 0.0), (len(g.words) - 0.4, 0.0)]],
                                                           colors=[(110, 110, 110)], radii=[-0.8]), static=True)
