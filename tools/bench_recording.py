@@ -3,6 +3,7 @@ figures; not a test).
 
     python -m tools.bench_recording                       # artifacts/, 100 calls each
     python -m tools.bench_recording --calls 40 --json
+    python -m tools.bench_recording --root ../main      # the same against another checkout's service
 
 Starts its own server (``python -m service``, default flags, a temporary recordings directory) on a free
 loopback port, then calls Adjust on the reacher's example with ``verify`` and with ``verify`` + ``record``,
@@ -49,10 +50,14 @@ class BenchRecordingConfig:
     feedback: str = "reach higher"
     # print JSON instead of the table
     json: bool = False
+    # the checkout whose service runs (another one, such as the main branch's, for a baseline)
+    root: Path = ROOT
 
     def validate(self) -> "BenchRecordingConfig":
         if self.calls < 1 or self.warmup < 0:
             raise ValueError(f"calls is {self.calls} and warmup {self.warmup}; expected calls >= 1, warmup >= 0")
+        if not (Path(self.root) / "service" / "__main__.py").is_file():
+            raise ValueError(f"root {self.root} holds no service/__main__.py; expected a checkout of this repository")
         if not (Path(self.artifacts) / "reacher" / "manifest.json").is_file():
             raise ValueError(f"{self.artifacts} holds no reacher model (reacher/manifest.json); train or pass "
                              "--artifacts")
@@ -63,7 +68,7 @@ def run(cfg: BenchRecordingConfig) -> dict:
     tensor = to_tensor(example_trajectory("reacher"))
     off = pb.AdjustRequest(domain="reacher", trajectory=tensor, feedback=cfg.feedback, verify=True)
     on = pb.AdjustRequest(domain="reacher", trajectory=tensor, feedback=cfg.feedback, verify=True, record=True)
-    with ServerProcess(cfg.artifacts) as server, grpc.insecure_channel(server.target) as channel:
+    with ServerProcess(cfg.artifacts, root=cfg.root) as server, grpc.insecure_channel(server.target) as channel:
         stub = nudge_pb2_grpc.NudgeStub(channel)
         calls = {"recording_off": lambda: stub.Adjust(off, timeout=30),
                  "recording_on": lambda: stub.Adjust(on, timeout=30)}
@@ -95,8 +100,9 @@ def parse_args(argv=None) -> BenchRecordingConfig:
     p.add_argument("--warmup", type=int, default=d.warmup, help=f"warm-up calls of each kind (default {d.warmup})")
     p.add_argument("--feedback", default=d.feedback, help=f"feedback of every call (default {d.feedback!r})")
     p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--root", type=Path, default=d.root, help="the checkout whose service runs (default: this one)")
     a = p.parse_args(argv)
-    return BenchRecordingConfig(a.artifacts, a.calls, a.warmup, a.feedback, a.json).validate()
+    return BenchRecordingConfig(a.artifacts, a.calls, a.warmup, a.feedback, a.json, a.root).validate()
 
 
 def main(argv=None) -> int:

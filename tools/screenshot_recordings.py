@@ -49,6 +49,8 @@ WINDOW = (1600, 1000)
 """The browser's viewport, CSS pixels: a laptop screen."""
 CALL_TIMEOUT_S = 240.0
 """Longest wait for one DevTools answer (a capture renders a frame in software)."""
+BROWSER_ATTEMPTS = 3
+"""Browsers started for one picture at most."""
 CONVERSATION = ("reach higher", "move right", "move a bit to the left")
 """The asks of the conversation pictured: each turn adjusts the last one's answer."""
 
@@ -363,14 +365,19 @@ def screenshot(files: dict[str, Path], out: Path, workdir: Path, max_wait: float
         raise RuntimeError("no chromium on PATH; install Debian's: apt-get update && apt-get install -y chromium")
     shots = []
     for name, rrd in files.items():
-        # a browser per picture: under software rendering a page that drew a big recording sometimes
-        # detached ("Not attached to an active page") on the next navigation
-        browser = Browser(exe, workdir)
-        try:
-            with WebViewer(rrd, workdir / f"viewer-{name}.log") as viewer:
-                shots.append(browser.shoot(viewer.url, out / f"{name}.png", max_wait=max_wait))
-        finally:
-            browser.close()
+        # a browser per picture, and a fresh one when its page goes: under software rendering a page
+        # drawing a big recording sometimes detached ("Not attached to an active page")
+        for attempt in range(BROWSER_ATTEMPTS):
+            browser = Browser(exe, workdir)
+            try:
+                with WebViewer(rrd, workdir / f"viewer-{name}.log") as viewer:
+                    shots.append(browser.shoot(viewer.url, out / f"{name}.png", max_wait=max_wait))
+                break
+            except RuntimeError as e:
+                if "Not attached" not in str(e) or attempt == BROWSER_ATTEMPTS - 1:
+                    raise
+            finally:
+                browser.close()
     return shots
 
 
