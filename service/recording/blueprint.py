@@ -95,7 +95,7 @@ def _plane_view(domain: Domain) -> rrb.Spatial2DView:
 def _body_view() -> rrb.Spatial3DView:
     return rrb.Spatial3DView(origin=f"/{ARM}", name="arm in 3-D (its MJCF), replaying the executed motion",
                              background=(250, 250, 250),
-                             eye_controls=rrb.EyeControls3D(position=(0.0, -0.36, 0.42), look_target=(0.0, 0.02, 0.0),
+                             eye_controls=rrb.EyeControls3D(position=(0.0, -0.42, 0.48), look_target=(0.0, 0.0, 0.0),
                                                             eye_up=(0.0, 0.0, 1.0)))
 
 

@@ -69,7 +69,7 @@ def log_conversation(rec: rr.RecordingStream, d: Domain, original: np.ndarray, t
     ends = [d.final_position(original)] + [d.final_position(t.states) for t in turns]
     rows = ["| turn | ask | end (" + d.display_unit + ") | verdict |", "|---|---|---|---|",
             f"| 0 | (the original) | {scene.fmt_point(d, ends[0])} | |"]
-    rows += [f"| {k} · {t.label} | {t.ask} | {scene.fmt_point(d, ends[k])} | {t.verdict or 'not verified'} |"
+    rows += [f"| {k}{'' if t.label == f'turn {k}' else ' · ' + t.label} | {t.ask} | {scene.fmt_point(d, ends[k])} | {t.verdict or 'not verified'} |"
              for k, t in enumerate(turns, start=1)]
     scene.log_document(rec, "turns", f"## Conversation · {d.name}\n\n" + "\n".join(rows))
     for axis, name in enumerate(("x", "y")):
@@ -91,8 +91,9 @@ def log_conversation(rec: rr.RecordingStream, d: Domain, original: np.ndarray, t
             scene.log_plane_arrow(rec, "turn/asked", ends[k - 1], np.asarray(t.asked, np.float64), static=False)
         else:
             rec.log(f"{PLANE}/turn/asked", rr.Clear(recursive=False))
+        named = "" if t is None or t.label == f"turn {k}" else f": {t.label}"
         text = ("### turn 0: the original" if t is None else
-                f"### turn {k}: {t.label}\n\n**ask**: {t.ask}\n\n**verdict**: {t.verdict or 'not verified'}")
+                f"### turn {k}{named}\n\n**ask**: {t.ask}\n\n**verdict**: {t.verdict or 'not verified'}")
         rec.log(f"{TEXT}/turn", rr.TextDocument(f"{text}\n\n**end**: {scene.fmt_point(d, ends[k])} {d.display_unit}",
                                                 media_type=rr.MediaType.MARKDOWN))
     finals = np.stack([original[-1]] + [t.states[-1] for t in turns])

@@ -208,7 +208,8 @@ class Recorder:
             shades = motion.lambda_colours(len(turns))
             scene.log_legend(rec, d, [("original", scene.COLORS["original"]), ("turn 1", shades[0]),
                                       *([(f"turn {len(turns)}", shades[-1])] if len(turns) > 1 else []),
-                                      ("this turn's ask", scene.COLORS["feedback"])])
+                                      *([("this turn's ask", scene.COLORS["feedback"])]
+                                        if any(t.asked is not None for t in turns) else [])])
         return path
 
     def close(self) -> None:
