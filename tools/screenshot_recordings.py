@@ -205,11 +205,13 @@ class Browser:
     def shoot(self, url: str, path: Path, min_wait: float = 8.0, max_wait: float = 120.0,
               every: float = 4.0, attempts: int = 3) -> Shot:
         """Open ``url``; save the first picture that is not blank and equals the one before it, opening the
-        page again when none came (a loaded machine's viewer sometimes stays on its welcome page)."""
+        page again when the recording was never drawn (a loaded machine's viewer sometimes stays on its
+        welcome page)."""
         for _ in range(attempts):
             self.call("Page.navigate", url=url)
             shot = self.wait_stable(path, min_wait, max_wait, every)
-            if shot.stable:
+            # drawn but still changing (a loaded machine's frames): kept, and reported as not stable
+            if shot.stable or (shot.colours > 64 and not top_bar(path.read_bytes())):
                 return shot
         return shot
 

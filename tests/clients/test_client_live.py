@@ -112,6 +112,12 @@ def test_cli_connect_streams_a_verified_adjust_into_a_running_viewer(server, tmp
         assert json.loads(out)["streamed_to"] == f"rerun+http://127.0.0.1:{port}/proxy"
     recordings, blueprints, entities = stores(received)
     saved = RrdReader(tmp_path / "call.rrd").recordings()[0]
+    # what --save fetched: a verified Adjust's joint angles, torques, tracking error, target and arm
+    fetched = {c.entity_path: c.num_rows for c in RrdReader(tmp_path / "call.rrd").stream().to_chunks()}
+    for e in ("/series/rad/realized", "/series/rad/adjusted", "/series/torque/realized", "/series/tracking/realized",
+              "/series/tracking_tip/realized", "/arm/geoms/link1"):
+        assert e in fetched, e
+    assert fetched["/series/torque/realized"] >= 50 and fetched["/plane/target/mark"] == 1
     # the call's own recording (its ids: its layout applies, two calls are two recordings), and its layout
     assert [(s.application_id, s.recording_id) for s in recordings] == [("nudge-reacher-adjust", saved.recording_id)]
     assert [b.application_id for b in blueprints] == ["nudge-reacher-adjust"]
