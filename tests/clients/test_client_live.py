@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+from collections import Counter
 import json
 import os
 import signal
@@ -113,7 +114,9 @@ def test_cli_connect_streams_a_verified_adjust_into_a_running_viewer(server, tmp
     recordings, blueprints, entities = stores(received)
     saved = RrdReader(tmp_path / "call.rrd").recordings()[0]
     # what --save fetched: a verified Adjust's joint angles, torques, tracking error, target and arm
-    fetched = {c.entity_path: c.num_rows for c in RrdReader(tmp_path / "call.rrd").stream().to_chunks()}
+    fetched = Counter()
+    for c in RrdReader(tmp_path / "call.rrd").stream().to_chunks():
+        fetched[c.entity_path] += c.num_rows
     for e in ("/series/rad/realized", "/series/rad/adjusted", "/series/torque/realized", "/series/tracking/realized",
               "/series/tracking_tip/realized", "/arm/geoms/link1"):
         assert e in fetched, e
