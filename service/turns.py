@@ -25,7 +25,7 @@ from nudge.asks import Ask, render
 from nudge.conversation import Conversation, Turn
 from nudge.errors import InvalidInput, NudgeError
 from nudge.text.turns import TurnPlan, Units, read_turn
-from service.engine import Adjusted, Alive, Engine, Served, check_alive
+from service.engine import Adjusted, Alive, Engine, Served, check_alive, recording_name
 from service.verify import judge_execution
 
 AIM = 0.5
@@ -72,8 +72,23 @@ def take_turn(engine: Engine, s: Served, trajectory: np.ndarray, text: str, conv
                     plan.refers_to, total, None if out.verification is None else bool(out.verification.passed),
                     n if plan.returns else plan.base)
     if engine._recording(record, alive):
-        out.recording = engine._record_adjust(s, current, out)
+        out.recording = _record(engine, s, conv, out.turn)
     return out
+
+
+def _record(engine: Engine, s: Served, conv: Conversation, last: Turn) -> str:
+    """One recording of the conversation so far: the start, then every turn in order on one time line, each
+    with what it said, how it was read, what it executed and its verdict."""
+    d = s.domain
+    turns = []
+    for k, t in enumerate(conv.turns + (last,), 1):
+        said = repr(t.feedback) if t.feedback else "a structured ask"
+        verdict = "" if t.passed is None else ("passed" if t.passed else "failed")
+        total = render(t.total, d.display_unit, whole=d.sized_moves) if t.total is not None else ""
+        verdict = f"{verdict}; since the start {total}" if verdict else f"since the start {total}"
+        asked = None if t.kind in ("undo", "restart") else t.ask.plane(d.display_scale)
+        turns.append((f"turn {k}", f"{said}: {t.read_as}", t.executed, verdict, asked))
+    return recording_name(engine.recorder.conversation(domain=d, original=conv.start, turns=turns))
 
 
 class _Totals:
