@@ -113,3 +113,72 @@ def test_a_graph_missing_from_files_refuses_to_load(tmp_path):
     (tmp_path / "trajectory_decoder.onnx").write_bytes(b"replaced")
     with pytest.raises(ArtifactError, match="trajectory_decoder.onnx missing from `files`"):
         M.load(tmp_path)
+
+
+@pytest.mark.parametrize("name", [M.FAMILIARITY, M.CONTEXT_POINTS, "feedback_decoder.onnx"])
+def test_every_served_file_must_carry_its_hash(tmp_path, name):
+    """A calibration or context file dropped from `files` (and then replaced) would be served unchecked."""
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    del d["files"][name]
+    path.write_text(json.dumps(d))
+    (tmp_path / name).write_bytes(b"replaced")
+    with pytest.raises(ArtifactError, match=f"{name} missing from `files`"):
+        M.load(tmp_path, verify_files=False)
+
+
+def test_a_replaced_calibration_file_is_caught(tmp_path):
+    _export(tmp_path)
+    (tmp_path / M.FAMILIARITY).write_bytes(b"another npz")
+    with pytest.raises(ArtifactError, match="familiarity.npz does not match its sha256"):
+        M.load(tmp_path)
+    assert M.load(tmp_path, verify_files=False).domain == "reacher"
+
+
+def test_a_layout_unlike_the_builds_refuses_to_load(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    d["layout"] = get_domain("nav2d").layout.to_json()
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match="the reacher export's trajectory layout differs from this build's"):
+        M.load(tmp_path)
+
+
+def test_a_graph_set_unlike_the_builds_refuses_to_load(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    del d["graphs"]["feedback_decoder"]
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match="has graphs .*expected"):
+        M.load(tmp_path)
+
+
+def test_an_unknown_domain_or_a_malformed_field_is_named(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    good = json.loads(path.read_text())
+    path.write_text(json.dumps({**good, "domain": "mars"}))
+    with pytest.raises(ArtifactError, match="domain 'mars', which this build does not know"):
+        M.load(tmp_path)
+    path.write_text(json.dumps({k: v for k, v in good.items() if k != "files"}))
+    with pytest.raises(ArtifactError, match="missing or has a malformed field"):
+        M.load(tmp_path)
+    path.write_text(json.dumps({**good, "familiarity": {**good["familiarity"], "nearest_threshold": "0.5"}}))
+    with pytest.raises(ArtifactError, match="numeric threshold_percentile, reconstruction_threshold"):
+        M.load(tmp_path)
+
+
+def test_the_graph_interfaces_are_fixed_here():
+    d = get_domain("reacher")
+    g = M.expected_graphs(d.layout, d.vocab, 32)
+    assert list(g) == ["trajectory_encoder", "trajectory_decoder", "feedback_encoder", "feedback_decoder"]
+    assert g["trajectory_encoder"] == M.GraphSpec("trajectory_encoder.onnx",
+                                                  (M.TensorSpec("trajectory", ("batch", 51, 4)),),
+                                                  (M.TensorSpec("point", ("batch", 32)),))
+    assert g["feedback_decoder"].outputs == (M.TensorSpec("probabilities", ("batch", 6)),)
+    assert g["feedback_encoder"].inputs == (M.TensorSpec("words", ("batch", 6)),)
+    assert g["trajectory_decoder"].outputs[0].shape == ("batch", 51, 4)
+    assert g["feedback_encoder"].outputs[0].dtype == "float32"

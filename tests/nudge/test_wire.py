@@ -2,6 +2,9 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from nudge import wire
 from nudge.errors import InvalidInput
@@ -61,3 +64,41 @@ def test_every_executor_has_its_wire_enum():
     assert {wire.EXECUTOR_NAMES[v] for v in wire.EXECUTORS.values()} == set(EXECUTORS)
     named = {v.number for v in pb.Executor.DESCRIPTOR.values} - {pb.EXECUTOR_UNSPECIFIED}
     assert set(wire.EXECUTORS.values()) == named  # every value the proto names is one a server sends
+
+
+def test_eight_dimensions_are_read_and_nine_are_not():
+    assert wire.MAX_DIMS == 8
+    a = np.arange(2.0 ** 8, dtype=np.float32).reshape((2,) * 8)
+    for values in (False, True):
+        np.testing.assert_array_equal(wire.to_array(wire.to_tensor(a, values)), a)
+        with pytest.raises(wire.WireError, match="declares 9 dimensions; at most 8"):
+            wire.to_array(wire.to_tensor(a[None], values))
+
+
+def test_a_payload_one_float_short_or_long_is_refused():
+    for n in (11, 13):
+        with pytest.raises(wire.WireError, match=f"holds {4 * n} bytes"):
+            wire.to_array(pb.Tensor(shape=[3, 4], dtype=F32, data=b"\0" * (4 * n)))
+        with pytest.raises(wire.WireError, match=f"holds {n} values"):
+            wire.to_array(pb.Tensor(shape=[3, 4], dtype=F32, values=[0.0] * n))
+
+
+def test_two_negative_dimensions_are_not_a_positive_size():
+    with pytest.raises(wire.WireError, match=r"negative dimensions \[-51, -4\]"):
+        wire.to_array(pb.Tensor(shape=[-51, -4], dtype=F32, data=b"\0" * 4 * 204))
+
+
+any_valid = hnp.arrays(np.float32, hnp.array_shapes(min_dims=1, max_dims=wire.MAX_DIMS, min_side=1, max_side=3),
+                       elements=st.floats(width=32, allow_nan=True, allow_infinity=True))
+
+
+@settings(max_examples=150, deadline=None)
+@given(a=any_valid, values=st.booleans())
+def test_any_valid_tensor_round_trips(a, values):
+    t = pb.Tensor.FromString(wire.to_tensor(a, values).SerializeToString())
+    b = wire.to_array(t)
+    assert b.shape == a.shape and b.dtype == np.float32 and not b.flags.writeable
+    np.testing.assert_array_equal(b, a)  # NaN where NaN
+    np.testing.assert_array_equal(np.signbit(b), np.signbit(a))  # -0.0 stays -0.0
+    if not values:  # raw bytes: bit for bit
+        assert b.tobytes() == a.astype("<f4").tobytes()

@@ -246,3 +246,24 @@ def load_pairs_for_pool():
 
     x = example_trajectory("reacher").astype(np.float32)
     return x, x
+
+
+def test_verify_many_wants_one_label_scale_and_ask_per_trajectory():
+    from nudge.domains.nav2d.grid import walk
+    from service.verify import verify_many
+
+    before = walk((3, 4), (10, 10), np.random.default_rng(1))
+    afters = [walk((3, 4), (7, 10), np.random.default_rng(1)), walk((3, 4), (13, 10), np.random.default_rng(1))]
+    left3, right3 = NAV2D.parse("move 3 left"), NAV2D.parse("move 3 right")
+    got = verify_many(N, before, afters, [left3, right3], [1.0, 1.0])
+    assert [v.passed for v in got] == [True, True]
+    assert [v.passed for v in verify_many(N, before, afters, [right3, left3], [1.0, 1.0])] == [False, False]
+    for labels, scales, message in [([left3], [1.0, 1.0], "1 labels and 2 scales"),
+                                    ([left3, right3], [1.0], "2 labels and 1 scales"),
+                                    ([left3, right3, left3], [1.0] * 3, "2 decoded trajectories for 2 originals, 3")]:
+        with pytest.raises(InvalidInput, match=message):
+            verify_many(N, before, afters, labels, scales)
+    with pytest.raises(InvalidInput, match="3 decoded trajectories for 2 originals"):
+        verify_many(N, np.stack([before, before]), afters + afters[:1], [left3] * 3, [1.0] * 3)
+    with pytest.raises(InvalidInput, match="1 sized asks for 2 decoded trajectories"):
+        verify_many(N, before, afters, [left3, right3], [1.0, 1.0], asked=[None])

@@ -1,0 +1,105 @@
+"""service.ops.admission.Admission's bounds counted call by call, with no server: exactly max_calls calls
+in flight and exactly max_watches Watch streams, the next one refused with its message, a slot freed by
+each leave; after close every new call is refused UNAVAILABLE."""
+
+from __future__ import annotations
+
+import asyncio
+import threading
+
+import grpc
+import pytest
+
+from service.ops.admission import MAX_WATCHES, NOT_STARTED, Admission, NoThread
+
+
+@pytest.fixture
+def admission():
+    made = []
+
+    def make(max_calls=3, threads=1, **kw):
+        a = Admission(max_calls, threads, **kw)
+        made.append(a)
+        return a
+
+    yield make
+    for a in made:
+        a.shutdown()
+
+
+@pytest.mark.parametrize("limit", [1, 2, 5])
+def test_exactly_max_calls_are_admitted(admission, limit):
+    a = admission(limit)
+    assert [a.enter() for _ in range(limit)] == [None] * limit
+    assert a.in_flight == limit
+    code, message = a.enter()
+    assert code == grpc.StatusCode.RESOURCE_EXHAUSTED
+    assert f"limit of {limit} calls in flight" in message and "--max-concurrent-rpcs" in message
+    assert a.in_flight == limit  # a refusal takes no slot
+    a.leave()
+    assert a.enter() is None and a.in_flight == limit
+    assert a.enter()[0] == grpc.StatusCode.RESOURCE_EXHAUSTED
+
+
+def test_closed_refuses_every_new_call_and_keeps_the_admitted(admission):
+    a = admission(3)
+    assert a.enter() is None
+    a.close()
+    assert a.enter() == (grpc.StatusCode.UNAVAILABLE, NOT_STARTED)
+    assert a.in_flight == 1
+    a.leave()
+    assert a.in_flight == 0 and a.enter() == (grpc.StatusCode.UNAVAILABLE, NOT_STARTED)
+
+
+@pytest.mark.parametrize("limit", [1, 3])
+def test_exactly_max_watches_are_open(admission, limit):
+    a = admission(max_watches=limit)
+    assert [a.open_watch() for _ in range(limit)] == [None] * limit
+    code, message = a.open_watch()
+    assert code == grpc.StatusCode.RESOURCE_EXHAUSTED and f"already streams {limit} health Watch" in message
+    a.close_watch()
+    assert a.open_watch() is None
+    assert a.open_watch()[0] == grpc.StatusCode.RESOURCE_EXHAUSTED
+
+
+def test_the_default_watch_bound(admission):
+    a = admission()
+    assert MAX_WATCHES == 16 and a.max_watches == 16
+    assert all(a.open_watch() is None for _ in range(16)) and a.open_watch() is not None
+
+
+def test_wait_idle_counts_the_calls_still_running(admission):
+    a = admission(3)
+    assert a.wait_idle(0.0) == 0
+    a.enter(), a.enter()
+    assert a.wait_idle(0.02) == 2
+    threading.Timer(0.05, a.leave).start()
+    threading.Timer(0.05, a.leave).start()
+    assert a.wait_idle(5.0) == 0
+
+
+def test_offload_runs_on_the_pool_and_leaves_once(admission):
+    a = admission(3, threads=1)
+    assert a.enter() is None
+    names = []
+    result = asyncio.run(a.offload(lambda: names.append(threading.current_thread().name) or 42, remaining=5.0))
+    assert result == 42 and names[0].startswith("nudge-compute") and a.in_flight == 0
+
+
+def test_offload_without_a_free_thread_within_the_deadline_never_starts(admission):
+    a = admission(3, threads=1)
+    release = threading.Event()
+
+    async def main():
+        a.enter(), a.enter()
+        busy = asyncio.ensure_future(a.offload(release.wait, remaining=None))
+        await asyncio.sleep(0.05)
+        ran = []
+        with pytest.raises(NoThread, match="no free compute thread within the call's deadline"):
+            await a.offload(lambda: ran.append(1), remaining=0.05)
+        assert a.in_flight == 1 and not ran  # the refused one left; the busy one still counts
+        release.set()
+        await busy
+
+    asyncio.run(main())
+    assert a.in_flight == 0
