@@ -1,6 +1,7 @@
-"""Familiarity over a real server: every response's numbers are nudge.familiarity.score of the artifacts'
-own calibration and graphs (computed here with onnxruntime), Info states the calibration, and the client,
-its summary and the CLI say so (the CLI warns about a foreign trajectory)."""
+"""Familiarity over a real server: every response's numbers are the documented measures of the artifacts'
+own calibration and graphs (computed here from first principles, with onnxruntime for the graphs and
+numpy for the rest), Info states the calibration, and the client, its summary and the CLI say so (the CLI
+warns about a foreign trajectory)."""
 
 from __future__ import annotations
 
@@ -27,23 +28,46 @@ def models(artifacts):
 
 
 @pytest.fixture(scope="module")
-def calibrations(artifacts, models):
-    return {d: fam.Calibration.load(artifacts / d / fam.FAMILIARITY, state_dim=get_domain(d).layout.state_dim,
-                                    embedding_dim=models[d].manifest.embedding_dim) for d in DOMAINS}
+def calibrations(artifacts):
+    """Each domain's calibration arrays as shipped (``familiarity.npz``), read with numpy alone."""
+    out = {}
+    for d in DOMAINS:
+        with np.load(artifacts / d / fam.FAMILIARITY) as f:
+            out[d] = {k: f[k].astype(np.float64) for k in f.files}
+    return out
+
+
+def percentile(reference, value):
+    """Share of the reference below the value, ties counted half, by counting."""
+    reference = np.asarray(reference)
+    return 100.0 * (np.count_nonzero(reference < value) + 0.5 * np.count_nonzero(reference == value)) / len(reference)
 
 
 def expected(models, calibrations, domain, tau) -> fam.Familiarity:
-    m = models[domain]
-    z = m.trajectory_encoder(np.asarray(tau, np.float32)[None])
+    """The documented measures from first principles (nudge.familiarity's docstring), not its code: the mean
+    squared standardised reconstruction error of the artifacts' own graphs, the brute-force distance to the
+    nearest training point, the domain's consistency; each against the reference by counting, and
+    unfamiliar when any exceeds the reference's threshold percentile."""
+    m, c = models[domain], calibrations[domain]
     tau = np.asarray(tau, np.float32)[None]
-    return fam.score(calibrations[domain], tau, m.trajectory_decoder(z), z, get_domain(domain).consistency(tau))[0]
+    z = m.trajectory_encoder(tau)
+    rec = np.mean(((m.trajectory_decoder(z)[0].astype(np.float64) - tau[0]) / c["scale"]) ** 2)
+    near = np.sqrt(((c["points"] - z[0].astype(np.float64)) ** 2).sum(axis=1)).min()
+    cons = float(get_domain(domain).consistency(tau)[0])
+    pct = float(c["threshold_percentile"])
+    familiar = all(v <= np.percentile(c[k], pct) for k, v in
+                   (("reconstruction", rec), ("nearest", near), ("consistency", cons)))
+    return fam.Familiarity(float(rec), percentile(c["reconstruction"], rec), float(near),
+                           percentile(c["nearest"], near), familiar, cons, percentile(c["consistency"], cons))
 
 
 def assert_same(got, want: fam.Familiarity):
     assert got.reconstruction_error == pytest.approx(want.reconstruction_error, rel=1e-5, abs=1e-5)
-    assert got.nearest_distance == pytest.approx(want.nearest_distance, rel=1e-5, abs=1e-5)
+    assert got.nearest_distance == pytest.approx(want.nearest_distance, rel=1e-4, abs=1e-4)
+    assert got.consistency_error == pytest.approx(want.consistency_error, rel=1e-5, abs=1e-6)
     assert got.reconstruction_percentile == pytest.approx(want.reconstruction_percentile, abs=1e-5)
     assert got.nearest_percentile == pytest.approx(want.nearest_percentile, abs=1e-5)
+    assert got.consistency_percentile == pytest.approx(want.consistency_percentile, abs=1e-5)
     assert got.familiar == want.familiar
 
 
@@ -85,8 +109,12 @@ def test_info_states_the_calibration(server, artifacts, calibrations):
         assert f.nearest_threshold == pytest.approx(entry["nearest_threshold"], rel=1e-12)
         # the manifest's raw thresholds are those of the calibration file it ships with
         c = calibrations[d.name]
-        assert f.reconstruction_threshold == pytest.approx(c.threshold("reconstruction"), rel=1e-9)
-        assert f.nearest_threshold == pytest.approx(c.threshold("nearest"), rel=1e-9)
+        assert f.reconstruction_threshold == pytest.approx(np.percentile(c["reconstruction"], f.threshold_percentile),
+                                                           rel=1e-9)
+        assert f.nearest_threshold == pytest.approx(np.percentile(c["nearest"], f.threshold_percentile), rel=1e-9)
+        assert f.consistency_threshold == pytest.approx(entry["consistency_threshold"], rel=1e-12)
+        assert f.consistency_threshold == pytest.approx(np.percentile(c["consistency"], f.threshold_percentile),
+                                                        rel=1e-9)
         rates = entry["flag_rates"]
         assert f.validation_flag_rate == pytest.approx(rates["validation_held_out"]["flagged"])
         assert f.random_actions_flag_rate == pytest.approx(rates["random_actions"]["flagged"])

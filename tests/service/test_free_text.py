@@ -82,11 +82,21 @@ def test_what_cannot_be_read_is_invalid_argument(stub, text, needles):
 
 
 def test_a_hostile_text_is_refused_quickly(stub):
+    # over the service's 256 characters: refused before any reading; under it, each of the reader's own
+    # bounds is reached: 65 words, 9 clauses, and 40 made-up words that each cost a typo search until the
+    # clause's budget of 8 is spent
+    cases = [("lift " * 100_000, "500000 characters"), ("zq" * 200_000, "400000 characters"),
+             (("xy " * 40 + ", ") * 20, "2440 characters"),
+             ("up " * 65, "feedback has 65 words; at most 64 are read"),
+             ("up, " * 9, "feedback has 9 clauses; at most 8 are read"),
+             (" ".join(f"zqx{a}{b}" for a in "bcdfghjk" for b in "mnprt"), "")]
+    assert all(len(text) <= 256 for text, _ in cases[3:])
     t0 = time.perf_counter()
-    for text in ("lift " * 100_000, "zq" * 200_000, ("xy " * 40 + ", ") * 20):
+    for text, message in cases:
         with pytest.raises(grpc.RpcError) as e:
             stub.Encode(pb.EncodeRequest(feedback=text))
         assert e.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+        assert message in e.value.details(), (message, e.value.details())
     assert time.perf_counter() - t0 < 10.0  # generous: a bound on the cost, not a timing
 
 

@@ -4,7 +4,9 @@ Extrapolate, Echo; reflection; the per-call log line."""
 from __future__ import annotations
 
 import json
+import re
 import time
+import uuid
 
 import grpc
 import numpy as np
@@ -233,14 +235,22 @@ def test_a_deadline_ends_a_long_call_and_the_server_keeps_serving(server):
         t0 = time.monotonic()
         s.Extrapolate(request, timeout=TIMEOUT)
         full = min(full, time.monotonic() - t0)  # 64 trackings
+    seen = len(server.output)
     with pytest.raises(grpc.RpcError) as info:
         s.Extrapolate(request, timeout=full / 4)
     assert info.value.code() == grpc.StatusCode.DEADLINE_EXCEEDED
-    # the server notices between simulations and stops working on it (its log line says so)
+    # the server notices between simulations and stops working on it: its log line says the call ended
+    # before it finished, DEADLINE_EXCEEDED or (when the client gave up a moment before the server's clock
+    # reached the deadline: service.transport.status.DEADLINE_SLACK_S) CANCELLED, never OK
+    # (the three calls before it may be logged after `seen`, with OK)
+    def ended():
+        return [m.group(1) for m in re.finditer(r"Extrapolate domain=- code=(\w+) ", server.output[seen:])
+                if m.group(1) != "OK"]
+
     deadline = time.monotonic() + 10
-    while "Extrapolate domain=- code=DEADLINE_EXCEEDED" not in server.output and time.monotonic() < deadline:
+    while not ended() and time.monotonic() < deadline:
         time.sleep(0.01)
-    assert "Extrapolate domain=- code=DEADLINE_EXCEEDED" in server.output
+    assert ended() and ended()[0] in ("DEADLINE_EXCEEDED", "CANCELLED"), server.output[seen:]
     assert s.Echo(pb.EchoRequest(payload=b"still here"), timeout=TIMEOUT).payload == b"still here"
     assert server.health() == "SERVING"
 
@@ -261,19 +271,35 @@ def test_health_knows_the_service_by_name(server):
     assert server.health("nudge.v1.Nudge") == "SERVING"
 
 
+def _log_mark(server) -> str:
+    """A call whose log line is unique (its domain is), waited for: the log is written by a thread of its own
+    (service/ops/logs.py) in the order calls end, so the lines after a mark are those of later calls."""
+    mark = f"log-mark-{uuid.uuid4().hex}"
+    with pytest.raises(grpc.RpcError):
+        stub(server).Adjust(pb.AdjustRequest(domain=mark, trajectory=tensor(example("nav2d")), feedback="stay"),
+                            timeout=TIMEOUT)
+    line = f"Adjust domain={mark!r} code="
+    deadline = time.monotonic() + 10
+    while line not in server.output and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert line in server.output
+    return line
+
+
 def test_one_log_line_per_call(server):
+    first = _log_mark(server)
     stub(server).Adjust(pb.AdjustRequest(domain="nav2d", trajectory=tensor(example("nav2d")), feedback="stay"),
                         timeout=TIMEOUT)
     with pytest.raises(grpc.RpcError):
         stub(server).Adjust(pb.AdjustRequest(domain="nav2d", trajectory=tensor(example("nav2d")), feedback="fly"),
                             timeout=TIMEOUT)
-    # the log is written by a thread of its own (service/ops/logs.py), a few tens of ms later
-    deadline = time.monotonic() + 10
-    while "Adjust domain=nav2d code=INVALID_ARGUMENT" not in server.output and time.monotonic() < deadline:
-        time.sleep(0.01)
-    lines = server.output.splitlines()
-    assert any("Adjust domain='nav2d' code=OK" in line and line.endswith(" ms") for line in lines)
-    assert any("Adjust domain='nav2d' code=INVALID_ARGUMENT" in line for line in lines)
+    last = _log_mark(server)
+    output = server.output
+    between = output[output.index(first):output.index(last)].splitlines()[1:]
+    lines = [line for line in between if "Adjust domain='nav2d'" in line]
+    assert len(lines) == 2, between  # one line per call, in the order they ended
+    assert "Adjust domain='nav2d' code=OK " in lines[0] and lines[0].endswith(" ms"), lines
+    assert "Adjust domain='nav2d' code=INVALID_ARGUMENT " in lines[1] and lines[1].endswith(" ms"), lines
 
 
 def test_record_all_records_calls_that_did_not_ask(artifacts, tmp_path):

@@ -11,6 +11,7 @@ import pytest
 from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from nudge.v1 import nudge_pb2 as pb
+from nudge.v1 import nudge_pb2_grpc as nudge_grpc
 from tests.support.rpc import TIMEOUT, example, stub, tensor
 
 SLOW = pb.ExtrapolateRequest(trajectory=tensor(example()), feedback="move right",
@@ -18,36 +19,54 @@ SLOW = pb.ExtrapolateRequest(trajectory=tensor(example()), feedback="move right"
 """64 verified trackings: a call that holds its thread for a while (~8 ms of compute in process)."""
 
 
-def test_calls_beyond_the_limit_are_refused_at_once_and_health_answers(artifacts, start_server):
-    server = start_server(artifacts, "--max-concurrent-rpcs", "2", "--threads", "1")
-    nudge = stub(server)
-    results: list[tuple[str, str, float]] = []
+def test_calls_beyond_the_limit_are_refused_at_once_and_health_answers(artifacts, tmp_path, monkeypatch):
+    """At --max-concurrent-rpcs 2 with one compute thread: two heavy calls are held inside the engine (one
+    computing, one waiting for the thread), so exactly two are in flight; each further call is refused
+    RESOURCE_EXHAUSTED at once and health answers; once the two are let go, a slot is free again."""
+    from service.config import ServerConfig
+    from service.engine import Engine
+    from service.server import Server
 
-    def call():
-        t0 = time.monotonic()
-        try:
-            nudge.Extrapolate(SLOW, timeout=TIMEOUT)
-            results.append(("OK", "", time.monotonic() - t0))
-        except grpc.RpcError as e:
-            results.append((e.code().name, e.details(), time.monotonic() - t0))
+    release, entered = threading.Event(), threading.Semaphore(0)
+    extrapolate = Engine.extrapolate
 
-    threads = [threading.Thread(target=call) for _ in range(8)]
-    for t in threads:
-        t.start()
-    health = health_pb2_grpc.HealthStub(server.channel())
-    statuses = []
-    while any(t.is_alive() for t in threads):
-        statuses.append(health.Check(health_pb2.HealthCheckRequest(), timeout=TIMEOUT).status)
-        time.sleep(0.02)
-    for t in threads:
-        t.join()
-    codes = sorted(r[0] for r in results)
-    assert set(codes) == {"OK", "RESOURCE_EXHAUSTED"} and codes.count("OK") >= 2, results
-    refused = [r for r in results if r[0] == "RESOURCE_EXHAUSTED"]
-    assert all("limit of 2 calls in flight" in r[1] and "--max-concurrent-rpcs" in r[1] for r in refused)
-    # refused without waiting for a slot: faster than the fastest call that ran
-    assert max(r[2] for r in refused) < min(r[2] for r in results if r[0] == "OK")
-    assert statuses and set(statuses) == {health_pb2.HealthCheckResponse.SERVING}
+    def held(self, *args, **kwargs):
+        entered.release()
+        assert release.wait(TIMEOUT)
+        return extrapolate(self, *args, **kwargs)
+
+    monkeypatch.setattr(Engine, "extrapolate", held)
+    server = Server(ServerConfig(port=0, artifacts=artifacts, recordings=tmp_path, log_calls=False,
+                                 max_concurrent_rpcs=2, threads=1)).start()
+    channel = grpc.insecure_channel(server.address)
+    try:
+        nudge = nudge_grpc.NudgeStub(channel)
+        health = health_pb2_grpc.HealthStub(channel)
+        admitted = [nudge.Extrapolate.future(SLOW, timeout=TIMEOUT) for _ in range(2)]
+        assert entered.acquire(timeout=TIMEOUT)  # one computes (held); the other waits for the one thread
+        deadline = time.monotonic() + TIMEOUT
+        while server.admission.in_flight < 2 and time.monotonic() < deadline:
+            time.sleep(0.005)
+        assert server.admission.in_flight == 2
+        refused = []
+        for _ in range(6):
+            t0 = time.monotonic()
+            with pytest.raises(grpc.RpcError) as e:
+                nudge.Extrapolate(SLOW, timeout=5.0)  # a call admitted past the limit would hang to its deadline
+            refused.append((e.value.code(), e.value.details(), time.monotonic() - t0))
+            assert health.Check(health_pb2.HealthCheckRequest(), timeout=TIMEOUT).status == \
+                health_pb2.HealthCheckResponse.SERVING
+        assert all(code == grpc.StatusCode.RESOURCE_EXHAUSTED for code, _, _ in refused), refused
+        assert all("limit of 2 calls in flight" in d and "--max-concurrent-rpcs" in d for _, d, _ in refused)
+        assert max(t for _, _, t in refused) < 2.0  # at once: not after the held calls (they wait for us)
+        assert server.admission.in_flight == 2
+        release.set()
+        assert all(len(c.result(timeout=TIMEOUT).steps) == 64 for c in admitted)
+        assert len(nudge.Extrapolate(SLOW, timeout=TIMEOUT).steps) == 64  # a slot is free again
+    finally:
+        release.set()
+        channel.close()
+        server.stop(0)
 
 
 def test_a_flood_of_light_calls_leaves_health_answering(server):
