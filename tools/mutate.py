@@ -57,6 +57,20 @@ TARGETS = {
 }
 """The rule modules and the tests that judge them."""
 
+CLEAR_CACHES = """
+
+@pytest.fixture(autouse=True)
+def _mutation_clears_caches():
+    import importlib
+
+    module = importlib.import_module("{module}")
+    for value in list(vars(module).values()):
+        if callable(getattr(value, "cache_clear", None)) and getattr(value, "__module__", None) == module.__name__:
+            value.cache_clear()
+    yield
+"""
+"""Appended to the scratch copy's tests/conftest.py (which imports pytest)."""
+
 KILLED = ("killed", "timeout", "segfault")
 """mutmut's verdicts that count as killed (a timeout or a crash is a test run the mutant broke)."""
 
@@ -134,6 +148,11 @@ def scratch_copy(target: Target, into: Path) -> None:
             shutil.copy2(src, into / name)
     module = into / target.source
     module.write_text(undecorate_caches(module.read_text()))
+    # mutmut forks each mutant's run from a process that has run the tests once: a cache filled there would
+    # answer for the mutant, so every cache of the module is emptied before each test
+    name = target.source.removesuffix(".py").replace("/", ".")
+    with open(into / "tests" / "conftest.py", "a") as f:
+        f.write(CLEAR_CACHES.format(module=name))
     lines = ["[mutmut]", "source_paths =", "    nudge/", "    service/", "only_mutate =", f"    {target.source}",
              "also_copy =", "    tools/", "    clients/", "pytest_add_cli_args_test_selection ="]
     lines += [f"    {t}" for t in target.tests]

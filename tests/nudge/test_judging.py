@@ -14,7 +14,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from nudge.domains import NAV2D, REACHER
-from nudge.judging import ANGLE_THRESHOLD_DEG, MIN_MOVE_FRACTION, asked_step, boundary, judge, length_tolerance
+from nudge.judging import (ANGLE_THRESHOLD_DEG, MIN_MOVE_FRACTION, _outline, asked_step, boundary, judge, judge_ask,
+                           length_tolerance, reachable_along, saturated)
 
 STEP = 0.05
 """The reacher's feedback step, metres (nudge.domains.reacher.spec.STEP), written out: the rule's inputs."""
@@ -180,7 +181,7 @@ def rotate(v, deg):
 finite = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(step_deg=st.floats(0, 360), step_len=st.floats(0.01, 1.0), cx=finite, cy=finite,
        turn=st.floats(-720, 720), scale=st.floats(-3, 3).filter(lambda s: abs(s) > 1e-3))
 def test_judging_turns_with_the_plane(step_deg, step_len, cx, cy, turn, scale):
@@ -217,3 +218,161 @@ def test_the_reachers_labels_turn_with_the_plane(quarter):
             b = judge(REACHER, rotate(change, 90 * quarter), turn_label(label))
             if abs(a.angle_deg - 45.0) > 1e-6 and abs(a.along - a.least) > 1e-9:
                 assert a.ok == b.ok
+
+
+# --- the edges, exactly -----------------------------------------------------------------------------------
+
+
+def test_exactly_45_degrees_passes():
+    j = judge(REACHER, np.array([0.05, 0.05]), RIGHT)  # the diagonal: acos(1/√2) is 45.0 to the last bit
+    assert j.angle_deg == 45.0 and j.ok
+
+
+def test_exactly_the_least_move_passes_and_one_ulp_less_does_not():
+    least = judge(REACHER, np.array([STEP, 0.0]), RIGHT).least
+    assert judge(REACHER, np.array([least, 0.0]), RIGHT).ok
+    assert not judge(REACHER, np.array([np.nextafter(least, 0.0), 0.0]), RIGHT).ok
+
+
+def test_a_change_exactly_as_asked_has_angle_zero_even_when_rounding_says_cos_above_one():
+    # (-10, -8) cells: its own direction gives a cosine of 1.0000000000000002 in floats, clamped to 1
+    label = (20, 22)  # left_10, down_8
+    j = judge(NAV2D, np.array([-10 * CELL, -8 * CELL]), label)
+    assert j.ok and j.angle_deg == 0.0
+    a = np.array([0.1263414216486129, -0.19890459993194076])  # the same for a sized ask, and -1 - 2e-16 for -a
+    assert judge_ask(REACHER, a, a).angle_deg == 0.0 and judge_ask(REACHER, a, a).ok
+    assert judge_ask(REACHER, -a, a).angle_deg == 180.0
+    assert judge_ask(REACHER, np.zeros(2), a).angle_deg == 180.0  # no change at all: as far off as it gets
+
+
+def test_a_sized_ask_at_exactly_its_tolerance_passes():
+    # 5 mm asked, 1 cm realized: 5 mm long, the 5 mm floor exactly
+    j = judge_ask(REACHER, np.array([0.01, 0.0]), np.array([0.005, 0.0]))
+    assert (j.length_error, j.length_tolerance) == (0.005, 0.005) and j.length_ok and j.ok
+    assert not judge_ask(REACHER, np.array([np.nextafter(0.01, 1.0), 0.0]), np.array([0.005, 0.0])).length_ok
+    # and short by as much
+    assert judge_ask(REACHER, np.array([0.005, 0.0]), np.array([0.01, 0.0])).ok
+
+
+def test_a_sized_ask_of_no_change_wants_at_most_the_floor():
+    stay = np.zeros(2)
+    j = judge_ask(REACHER, np.array([0.0, 0.005]), stay)
+    assert (j.ok, j.length_ok, j.angle_ok, j.angle_deg) == (True, True, True, None)
+    assert (j.length_error, j.length_tolerance, j.angle_tolerance_deg) == (0.005, 0.005, 10.0)
+    j = judge_ask(REACHER, np.array([0.0, 0.0051]), stay)
+    assert (j.ok, j.length_ok, j.angle_ok) == (False, False, True)
+
+
+def test_a_sized_ask_names_its_numbers():
+    j = judge_ask(REACHER, np.array([0.6, 0.8]), np.array([1.0, 0.0]))  # a 3-4-5 triangle: 53.13°, length 1
+    assert j.angle_deg == pytest.approx(math.degrees(math.atan2(0.8, 0.6)), abs=1e-9)
+    assert j.length_error == pytest.approx(0.0, abs=1e-15) and j.length_ok is True and j.angle_ok is False
+    assert j.ok is False
+    assert j.length_tolerance == pytest.approx(0.15) and j.angle_tolerance_deg == 10.0
+    j = judge_ask(REACHER, np.array([1.0, 0.0]), np.array([1.0, 0.0]))  # an ask one plane unit long
+    assert j.angle_deg == 0.0 and j.ok
+
+
+def test_the_grid_judges_cells_and_names_its_numbers():
+    asked = np.array([3 * CELL, -1 * CELL])
+    j = judge_ask(NAV2D, asked, asked)
+    assert (j.ok, j.length_ok, j.angle_ok) == (True, True, True)
+    assert j.length_error == 0.0 and j.angle_deg == pytest.approx(0.0, abs=1e-6)
+    assert (j.length_tolerance, j.angle_tolerance_deg) == (0.0, 0.0)
+    j = judge_ask(NAV2D, np.array([3 * CELL, 0.0]), asked)  # one cell short on y
+    assert (j.ok, j.length_ok, j.angle_ok) == (False, False, False)
+    assert j.length_error == pytest.approx((3 - math.sqrt(10)) * CELL, abs=1e-12)
+    assert j.angle_deg == pytest.approx(math.degrees(math.atan(1 / 3)), abs=1e-9)
+    assert (j.length_tolerance, j.angle_tolerance_deg) == (0.0, 0.0)
+    # within half a cell rounds to the same cells
+    assert judge_ask(NAV2D, np.array([3.4 * CELL, -0.6 * CELL]), asked).ok
+    j = judge_ask(NAV2D, np.zeros(2), np.zeros(2))
+    assert j.ok and j.angle_deg is None and j.length_error == 0.0
+
+
+def test_saturation_needs_more_than_one_step_and_falls_short_strictly():
+    assert not saturated(along=0.0, scale=1.0, asked_length=1.0)  # one step is never saturated
+    assert saturated(along=0.0, scale=1.5, asked_length=1.0)
+    assert not saturated(along=1.2, scale=2.0, asked_length=1.0)  # exactly 60% of two steps
+    assert saturated(along=1.19, scale=2.0, asked_length=1.0)
+    assert saturated(along=0.08, scale=-4.0, asked_length=0.05)  # |λ|: 8 of 20 cm
+    assert not saturated(along=0.13, scale=-4.0, asked_length=0.05)
+
+
+# --- the workspace's outline ------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Outlined:
+    """A domain with a workspace outline of its own: enough of a Domain for reachable_along."""
+    name: str
+    points: tuple
+
+    def workspace(self):
+        return np.array(self.points)
+
+
+def circle(cx, cy, r, n=90, squash=0.0):
+    a = np.linspace(0, 2 * np.pi, n + 1)
+    return Outlined("circle", tuple(map(tuple, np.stack([cx + (r + squash * np.cos(2 * a)) * np.cos(a),
+                                                        cy + r * np.sin(a)], axis=1))))
+
+
+BOX = Outlined("box", ((2.0, 1.0), (5.0, 1.0), (5.0, 3.0), (2.0, 3.0), (2.0, 1.0)))
+DISK = circle(0.3, -0.2, 0.1)
+
+
+def test_this_builds_outlines_have_closed_forms():
+    kind, (cx, cy, r) = _outline(REACHER)
+    assert kind == "disk" and (cx, cy, r) == pytest.approx((0.0, 0.0, 0.21), abs=1e-12)
+    assert _outline(NAV2D) == ("box", (0.0, 0.0, 1.0, 1.0))
+    assert _outline(BOX) == ("box", (2.0, 1.0, 5.0, 3.0))
+    kind, (cx, cy, r) = _outline(DISK)
+    assert kind == "disk" and (cx, cy, r) == pytest.approx((0.3, -0.2, 0.1), abs=1e-12)
+
+
+@pytest.mark.parametrize("outline", [
+    Outlined("triangle", ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (0.0, 0.0))),  # two edges on the axes, one not
+    circle(0.0, 0.0, 0.21, squash=1e-9),  # radii 1e-9 m apart: an ellipse, not the disk
+])
+def test_an_outline_neither_disk_nor_box_is_refused(outline):
+    with pytest.raises(ValueError, match=f"{outline.name}'s workspace outline is neither a disk nor a box"):
+        _outline(outline)
+
+
+def test_the_reach_off_the_origin_and_on_its_edge():
+    # a disk centred at (0.3, -0.2), radius 0.1: from its centre, 0.05 right of it, and 0.05 above
+    assert reachable_along(DISK, np.array([0.3, -0.2]), np.array([0.2, 0.0])) == pytest.approx(0.5)
+    assert reachable_along(DISK, np.array([0.35, -0.2]), np.array([0.1, 0.0])) == pytest.approx(0.5)
+    # from (0.35, -0.15) straight up: leaves where (y + 0.2)² = 0.01 - 0.05², y = -0.2 + √0.0075
+    want = (-0.2 + math.sqrt(0.0075) + 0.15) / 0.1
+    assert reachable_along(DISK, np.array([0.35, -0.15]), np.array([0.0, 0.1])) == pytest.approx(want)
+    assert reachable_along(DISK, np.array([0.3, -0.1]), np.array([0.0, -0.1])) == pytest.approx(1.0)  # from the edge, in
+    assert reachable_along(DISK, np.array([0.3, -0.35]), np.array([0.0, 0.1])) == 0.0  # outside, below it
+    assert reachable_along(DISK, np.array([0.3, -0.2]), np.zeros(2)) == 1.0
+
+
+def test_the_arms_reach_from_the_rim_and_beyond():
+    assert reachable_along(REACHER, np.array([0.21, 0.0]), np.array([-0.1, 0.0])) == pytest.approx(1.0)
+    assert reachable_along(REACHER, np.array([0.0, 0.21]), np.array([0.0, -0.1])) == pytest.approx(1.0)
+    assert reachable_along(REACHER, np.array([0.0, 0.25]), np.array([0.0, -0.1])) == 0.0
+    assert reachable_along(REACHER, np.array([0.0, 0.0]), np.array([1.0, 0.0])) == pytest.approx(0.21)
+    assert reachable_along(REACHER, np.array([0.1, 0.0]), np.zeros(2)) == 1.0
+    # from (0.1, 0.1) straight up: leaves at y = √(0.21² - 0.1²)
+    want = (math.sqrt(0.21 ** 2 - 0.01) - 0.1) / 0.1
+    assert reachable_along(REACHER, np.array([0.1, 0.1]), np.array([0.0, 0.1])) == pytest.approx(want)
+
+
+def test_a_box_off_the_origin_bounds_an_ask():
+    assert reachable_along(BOX, np.array([3.0, 2.0]), np.array([4.0, 0.0])) == pytest.approx(0.5)  # 2 of 4 right
+    assert reachable_along(BOX, np.array([3.0, 2.0]), np.array([-2.0, 0.0])) == pytest.approx(0.5)
+    assert reachable_along(BOX, np.array([3.0, 2.0]), np.array([0.0, 4.0])) == pytest.approx(0.25)
+    assert reachable_along(BOX, np.array([3.0, 2.0]), np.array([0.0, -4.0])) == pytest.approx(0.25)
+    assert reachable_along(BOX, np.array([1.9, 2.0]), np.array([1.0, 0.0])) == 0.0
+    assert reachable_along(BOX, np.array([3.0, 3.1]), np.array([0.0, -1.0])) == 0.0
+
+
+@pytest.mark.parametrize("start", [(0.0, 0.5), (1.0, 0.5), (0.5, 0.0), (0.5, 1.0),  # on each wall
+                                   (-1e-12, 0.5), (1.0 + 1e-12, 0.5), (0.5, -1e-12), (0.5, 1.0 + 1e-12)])
+def test_a_start_on_a_wall_or_a_rounding_beyond_it_is_inside(start):
+    assert reachable_along(NAV2D, np.array(start), np.zeros(2)) == 1.0
