@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import fnmatch
 import json
 import os
 import shutil
@@ -40,6 +41,8 @@ class Target:
     source: str
     # the fast unit tests that judge its mutants (no server, no training)
     tests: tuple[str, ...]
+    # the functions mutated, as mutmut names them ("nudge.text.rules.x_edit_distance*"); empty: all of them
+    functions: tuple[str, ...] = ()
 
 
 TARGETS = {
@@ -52,8 +55,10 @@ TARGETS = {
     "wire": Target("nudge/wire.py", ("tests/nudge/test_wire.py",)),
     "admission": Target("service/ops/admission.py", ("tests/service/ops/test_admission_bounds.py",)),
     "sizes": Target("nudge/text/sizes.py", ("tests/nudge/text/test_rules.py", "tests/nudge/text/test_rules_bounds.py")),
-    "rules": Target("nudge/text/rules.py", ("tests/nudge/text/test_rules.py", "tests/nudge/text/test_rules_bounds.py",
-                                            "tests/nudge/text/test_asks_reading.py")),
+    # the reader's limits and typo rule (the whole 950-line module takes hours against its corpus)
+    "rules": Target("nudge/text/rules.py", ("tests/nudge/text/test_rules.py", "tests/nudge/text/test_rules_bounds.py"),
+                    tuple(f"nudge.text.rules.x_{f}__mutmut_*" for f in ("words", "clauses_of", "edit_distance",
+                                                                       "correct_typos", "direction_name"))),
 }
 """The rule modules and the tests that judge them."""
 
@@ -173,14 +178,17 @@ def run_module(name: str, config: MutateConfig, scratch: Path) -> Outcome:
     work.mkdir(parents=True)
     scratch_copy(target, work)
     t0 = time.monotonic()
-    r = mutmut(["run", "--max-children", str(config.workers)], work, config, config.timeout_s)
+    r = mutmut(["run", "--max-children", str(config.workers), *target.functions], work, config, config.timeout_s)
     seconds = time.monotonic() - t0
     if r.returncode != 0:
         raise RuntimeError(f"mutmut run on {target.source} failed ({r.returncode}):\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}")
-    mutmut(["export-cicd-stats"], work, config, 600)
-    counts = json.loads((work / "mutants" / "mutmut-cicd-stats.json").read_text())
-    listing = mutmut(["results"], work, config, 600).stdout.splitlines()
+    listing = mutmut(["results", "--all", "true"], work, config, 600).stdout.splitlines()
     status = dict(tuple(part.strip() for part in line.rsplit(":", 1)) for line in listing if ":" in line)
+    if target.functions:
+        status = {m: v for m, v in status.items() if any(fnmatch.fnmatch(m, f) for f in target.functions)}
+    counts = {"total": len(status)}
+    for v in status.values():
+        counts[v] = counts.get(v, 0) + 1
     survivors = [m for m, v in status.items() if v in ("survived", "no tests")]
     diffs = [f"### {m} ({status[m]})\n{mutmut(['show', m], work, config, 600).stdout.strip()}\n" for m in survivors]
     config.out.mkdir(parents=True, exist_ok=True)

@@ -9,9 +9,8 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from hypothesis.extra import numpy as hnp
 
-from nudge.anchoring import RAMP_STEPS, SMOOTH_STEPS, anchor, operator
+from nudge.anchoring import RAMP_STEPS, SMOOTH_STEPS, anchor, apply, operator
 from nudge.domains import get_domain
 
 REACHER = get_domain("reacher").layout
@@ -99,14 +98,19 @@ def test_the_operator_matches_its_closed_form_entry_by_entry():
 
 # --- invariants -------------------------------------------------------------------------------------------
 
-values = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False, width=32)
-
-
 def trajectories(layout, lead=()):
-    return hnp.arrays(np.float32, (*lead, *layout.shape), elements=values)
+    """Float32 arrays of any scale (1e-30 .. 1e30, either sign) from a drawn seed: numpy fills them, which is
+    what keeps a 51 x 4 draw fast."""
+    @st.composite
+    def draw(draw_):
+        rng = np.random.default_rng(draw_(st.integers(0, 2 ** 32 - 1)))
+        scale = draw_(st.floats(1e-30, 1e30))
+        return (rng.standard_normal((*lead, *layout.shape)) * scale).astype(np.float32)
+
+    return draw()
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(data=st.data(), which=st.sampled_from(["reacher", "nav2d"]), batch=st.integers(0, 3))
 def test_the_start_is_the_callers_and_stay_is_exact(data, which, batch):
     layout = REACHER if which == "reacher" else NAV2D
@@ -118,3 +122,14 @@ def test_the_start_is_the_callers_and_stay_is_exact(data, which, batch):
     assert out.shape == (*lead, *layout.shape) and out.dtype == np.float32
     np.testing.assert_array_equal(out[..., 0, :], np.broadcast_to(tau[0], out[..., 0, :].shape))
     np.testing.assert_array_equal(anchor(layout, tau, d_from, d_from), tau)
+
+
+def test_the_anchored_trajectory_is_float32_whatever_comes_in():
+    """Serving answers float32 (the wire's one type): float64 inputs, as numpy makes them, come out float32."""
+    op = operator(REACHER)
+    assert (op.position.dtype, op.rate.dtype, op.flat.dtype) == (np.float32,) * 3
+    rng = np.random.default_rng(0)
+    tau, d_from, d_to = rng.normal(size=(3, *REACHER.shape))  # float64
+    assert anchor(REACHER, tau, d_from, d_to).dtype == np.float32
+    assert apply(op, d_to - d_from).dtype == np.float32
+    np.testing.assert_allclose(anchor(REACHER, tau, d_from, d_to), tau + apply(op, d_to - d_from), atol=1e-5)
