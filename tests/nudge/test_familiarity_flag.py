@@ -77,3 +77,28 @@ def test_percentiles_by_hand():
         assert percentile_of_one(ref, v) == want
         assert percentile_of(np.array(ref), np.array([v]))[0] == want
     assert percentile_of_one(ref, float("nan")) == 100.0
+
+
+def test_the_nearest_training_point_by_hand():
+    # training points (3, 4), (-1, 0), (10, 10); inputs (0, 0) -> 1 (to (-1, 0)), (3, 0) -> 4 (to (3, 4))
+    c = Calibration(scale=np.ones(1, np.float32), reconstruction=SQUARES, nearest=ONE_TO_FIVE,
+                    points=np.array([[3, 4], [-1, 0], [10, 10]], np.float32), consistency=ONE_TO_FIVE,
+                    threshold_percentile=50.0)
+    tau, rec, _, cons = inputs([(0.0, 0.0, 0.0), (0.0, 0.0, 0.0)])
+    points = np.array([[0.0, 0.0], [3.0, 0.0]], np.float32)
+    batch = score(c, tau, rec, points, cons)
+    assert len(batch) == 2  # two inputs, two answers
+    assert [f.nearest_distance for f in batch] == pytest.approx([1.0, 4.0], abs=1e-6)
+    assert [f.familiar for f in batch] == [True, False]  # 4 > the nearest threshold 3
+    one = score(c, tau[1:], rec[1:], points[1:], cons[1:])
+    assert len(one) == 1 and one[0].nearest_distance == pytest.approx(4.0, abs=1e-6) and not one[0].familiar
+
+
+def test_a_calibration_holding_pickled_objects_is_refused(tmp_path):
+    from nudge.errors import ArtifactError
+
+    path = tmp_path / "familiarity.npz"
+    np.savez(path, scale=np.array([1.0, 1.0, 1.0, 1.0], dtype=object), reconstruction=SQUARES, nearest=ONE_TO_FIVE,
+             points=np.zeros((3, 6), np.float32), consistency=ONE_TO_FIVE, threshold_percentile=np.float64(50.0))
+    with pytest.raises(ArtifactError, match="not a readable familiarity calibration"):
+        Calibration.load(path, state_dim=4, embedding_dim=6)
