@@ -182,3 +182,65 @@ def test_the_graph_interfaces_are_fixed_here():
     assert g["feedback_encoder"].inputs == (M.TensorSpec("words", ("batch", 6)),)
     assert g["trajectory_decoder"].outputs[0].shape == ("batch", 51, 4)
     assert g["feedback_encoder"].outputs[0].dtype == "float32"
+
+
+def test_what_the_written_manifest_holds(tmp_path):
+    m = _export(tmp_path)
+    text = (tmp_path / M.MANIFEST).read_text()
+    d = json.loads(text)
+    assert d["model_version"] == m.model_version and d["normalization"].startswith("inside the graphs")
+    assert text.startswith('{\n  "model_version"') and text.endswith("}\n")  # indented by two, one per line
+    assert d["graphs"]["feedback_encoder"]["outputs"] == [{"name": "vector", "shape": ["batch", 32],
+                                                           "dtype": "float32"}]
+
+
+def test_optional_fields_default_to_empty(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    for k in ("training", "metrics", "examples"):
+        del d[k]
+    path.write_text(json.dumps(d))
+    m = M.load(tmp_path)
+    assert (m.training, m.metrics, m.examples) == ({}, {}, [])
+
+
+def test_a_graph_of_another_dtype_or_a_manifest_not_an_object_is_refused(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    good = json.loads(path.read_text())
+    d = json.loads(path.read_text())
+    d["graphs"]["trajectory_decoder"]["outputs"][0]["dtype"] = "float16"
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match="trajectory_decoder interface"):
+        M.load(tmp_path)
+    path.write_text(json.dumps([good]))
+    with pytest.raises(ArtifactError, match="has schema_version None; this build reads 2"):
+        M.load(tmp_path)
+
+
+def test_refusals_name_the_manifest_and_the_remedy(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    with pytest.raises(ArtifactError, match="no manifest.json in .*; run the training pipeline first \\(see README\\)"):
+        M.load(tmp_path / "elsewhere")
+    (tmp_path / "point.onnx").write_bytes(b"x")
+    (tmp_path / M.CONTEXT_POINTS).write_bytes(b"changed")
+    with pytest.raises(ArtifactError) as e:
+        M.load(tmp_path)
+    assert str(path) in str(e.value) and "does not match its sha256" in str(e.value)
+    (tmp_path / M.CONTEXT_POINTS).unlink()
+    with pytest.raises(ArtifactError) as e:
+        M.load(tmp_path)
+    assert str(path) in str(e.value) and str(e.value).endswith("re-run the training pipeline")
+    d = json.loads(path.read_text())
+    del d["files"][M.FAMILIARITY], d["files"][M.CONTEXT_POINTS]
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError) as e:
+        M.load(tmp_path)
+    assert f"{path}: validation_points.npy, familiarity.npz missing from `files`" in str(e.value)
+    assert str(e.value).endswith("(every file served must carry its sha256); re-export the model")
+    d["domain"] = "mars"
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match=f"{path} is for domain 'mars'"):
+        M.load(tmp_path)
