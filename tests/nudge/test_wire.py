@@ -102,3 +102,12 @@ def test_any_valid_tensor_round_trips(a, values):
     np.testing.assert_array_equal(np.signbit(b), np.signbit(a))  # -0.0 stays -0.0
     if not values:  # raw bytes: bit for bit
         assert b.tobytes() == a.astype("<f4").tobytes()
+
+
+def test_one_value_is_values_and_the_default_encoding_is_bytes():
+    one = wire.to_tensor(np.array([2.5], np.float32), values=True)
+    assert wire.uses_values(one) and not wire.uses_values(wire.to_tensor(np.array([2.5])))
+    t = wire.to_tensor(np.array([[1.0, 2.0]]))
+    assert t.data == np.array([1.0, 2.0], "<f4").tobytes() and len(t.values) == 0
+    a = wire.to_array(pb.Tensor(shape=[1, 2], values=[1.0, 2.0]))
+    assert a.dtype == np.float32 and a.shape == (1, 2) and not a.flags.writeable
