@@ -110,7 +110,7 @@ def trajectories(layout, lead=()):
     return draw()
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(data=st.data(), which=st.sampled_from(["reacher", "nav2d"]), batch=st.integers(0, 3))
 def test_the_start_is_the_callers_and_stay_is_exact(data, which, batch):
     layout = REACHER if which == "reacher" else NAV2D

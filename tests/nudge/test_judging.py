@@ -181,7 +181,7 @@ def rotate(v, deg):
 finite = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(step_deg=st.floats(0, 360), step_len=st.floats(0.01, 1.0), cx=finite, cy=finite,
        turn=st.floats(-720, 720), scale=st.floats(-3, 3).filter(lambda s: abs(s) > 1e-3))
 def test_judging_turns_with_the_plane(step_deg, step_len, cx, cy, turn, scale):

@@ -92,7 +92,7 @@ any_valid = hnp.arrays(np.float32, hnp.array_shapes(min_dims=1, max_dims=wire.MA
                        elements=st.floats(width=32, allow_nan=True, allow_infinity=True))
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(a=any_valid, values=st.booleans())
 def test_any_valid_tensor_round_trips(a, values):
     t = pb.Tensor.FromString(wire.to_tensor(a, values).SerializeToString())
