@@ -115,3 +115,134 @@ def test_a_graph_missing_from_files_refuses_to_load(tmp_path):
     (tmp_path / "trajectory_decoder.onnx").write_bytes(b"replaced")
     with pytest.raises(ArtifactError, match="trajectory_decoder.onnx missing from `files`"):
         M.load(tmp_path)
+
+
+@pytest.mark.parametrize("name", [M.FAMILIARITY, M.CONTEXT_POINTS, "feedback_decoder.onnx"])
+def test_every_served_file_must_carry_its_hash(tmp_path, name):
+    """A calibration or context file dropped from `files` (and then replaced) would be served unchecked."""
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    del d["files"][name]
+    path.write_text(json.dumps(d))
+    (tmp_path / name).write_bytes(b"replaced")
+    with pytest.raises(ArtifactError, match=f"{name} missing from `files`"):
+        M.load(tmp_path, verify_files=False)
+
+
+def test_a_replaced_calibration_file_is_caught(tmp_path):
+    _export(tmp_path)
+    (tmp_path / M.FAMILIARITY).write_bytes(b"another npz")
+    with pytest.raises(ArtifactError, match="familiarity.npz does not match its sha256"):
+        M.load(tmp_path)
+    assert M.load(tmp_path, verify_files=False).domain == "reacher"
+
+
+def test_a_layout_unlike_the_builds_refuses_to_load(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    d["layout"] = get_domain("nav2d").layout.to_json()
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match="the reacher export's trajectory layout differs from this build's"):
+        M.load(tmp_path)
+
+
+def test_a_graph_set_unlike_the_builds_refuses_to_load(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    del d["graphs"]["feedback_decoder"]
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match="has graphs .*expected"):
+        M.load(tmp_path)
+
+
+def test_an_unknown_domain_or_a_malformed_field_is_named(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    good = json.loads(path.read_text())
+    path.write_text(json.dumps({**good, "domain": "mars"}))
+    with pytest.raises(ArtifactError, match="domain 'mars', which this build does not know"):
+        M.load(tmp_path)
+    path.write_text(json.dumps({k: v for k, v in good.items() if k != "files"}))
+    with pytest.raises(ArtifactError, match="missing or has a malformed field"):
+        M.load(tmp_path)
+    path.write_text(json.dumps({**good, "familiarity": {**good["familiarity"], "nearest_threshold": "0.5"}}))
+    with pytest.raises(ArtifactError, match="numeric threshold_percentile, reconstruction_threshold"):
+        M.load(tmp_path)
+
+
+def test_the_graph_interfaces_are_fixed_here():
+    d = get_domain("reacher")
+    g = M.expected_graphs(d.layout, d.vocab, 32)
+    assert list(g) == ["trajectory_encoder", "trajectory_decoder", "feedback_encoder", "feedback_decoder"]
+    assert g["trajectory_encoder"] == M.GraphSpec("trajectory_encoder.onnx",
+                                                  (M.TensorSpec("trajectory", ("batch", 51, 4)),),
+                                                  (M.TensorSpec("point", ("batch", 32)),))
+    assert g["feedback_decoder"].outputs == (M.TensorSpec("probabilities", ("batch", 6)),)
+    assert g["feedback_encoder"].inputs == (M.TensorSpec("words", ("batch", 6)),)
+    assert g["trajectory_decoder"].outputs[0].shape == ("batch", 51, 4)
+    assert g["feedback_encoder"].outputs[0].dtype == "float32"
+
+
+def test_what_the_written_manifest_holds(tmp_path):
+    m = _export(tmp_path)
+    text = (tmp_path / M.MANIFEST).read_text()
+    d = json.loads(text)
+    assert d["model_version"] == m.model_version and d["normalization"].startswith("inside the graphs")
+    assert text.startswith('{\n  "model_version"') and text.endswith("}\n")  # indented by two, one per line
+    assert d["graphs"]["feedback_encoder"]["outputs"] == [{"name": "vector", "shape": ["batch", 32],
+                                                           "dtype": "float32"}]
+
+
+def test_optional_fields_default_to_empty(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    for k in ("training", "metrics", "examples"):
+        del d[k]
+    path.write_text(json.dumps(d))
+    m = M.load(tmp_path)
+    assert (m.training, m.metrics, m.examples) == ({}, {}, [])
+
+
+def test_a_graph_of_another_dtype_or_a_manifest_not_an_object_is_refused(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    good = json.loads(path.read_text())
+    d = json.loads(path.read_text())
+    d["graphs"]["trajectory_decoder"]["outputs"][0]["dtype"] = "float16"
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match="trajectory_decoder interface"):
+        M.load(tmp_path)
+    path.write_text(json.dumps([good]))
+    with pytest.raises(ArtifactError, match="has schema_version None; this build reads 2"):
+        M.load(tmp_path)
+
+
+def test_refusals_name_the_manifest_and_the_remedy(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    with pytest.raises(ArtifactError, match="no manifest.json in .*; run the training pipeline first \\(see README\\)"):
+        M.load(tmp_path / "elsewhere")
+    (tmp_path / "point.onnx").write_bytes(b"x")
+    (tmp_path / M.CONTEXT_POINTS).write_bytes(b"changed")
+    with pytest.raises(ArtifactError) as e:
+        M.load(tmp_path)
+    assert str(path) in str(e.value) and "does not match its sha256" in str(e.value)
+    (tmp_path / M.CONTEXT_POINTS).unlink()
+    with pytest.raises(ArtifactError) as e:
+        M.load(tmp_path)
+    assert str(path) in str(e.value) and str(e.value).endswith("re-run the training pipeline")
+    d = json.loads(path.read_text())
+    del d["files"][M.FAMILIARITY], d["files"][M.CONTEXT_POINTS]
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError) as e:
+        M.load(tmp_path)
+    assert f"{path}: validation_points.npy, familiarity.npz missing from `files`" in str(e.value)
+    assert str(e.value).endswith("(every file served must carry its sha256); re-export the model")
+    d["domain"] = "mars"
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match=f"{path} is for domain 'mars'"):
+        M.load(tmp_path)
