@@ -142,3 +142,19 @@ def test_plain_decoding_and_batches_are_refused(server):
     details = refused(server, pb.AdjustRequest(domain="nav2d", trajectory=tensor(np.stack([nav, nav])),
                                                feedback="move 1 up", conversation=pb.Conversation()))
     assert "conversation" in details
+
+
+def test_a_recorded_turn_writes_the_whole_conversation_on_one_time_line(server, tmp_path):
+    from rerun.chunk import RrdReader
+
+    from clients.client import NudgeClient
+
+    tau = example("nav2d")
+    t1 = turn(server, "nav2d", tau, "move 2 right", tau, [], verify=True)
+    t2 = turn(server, "nav2d", array(t1.turn.executed), "again", tau, [t1.turn], verify=True, record=True)
+    assert t2.recording.startswith("conversation-nav2d-")
+    with NudgeClient(server.address, timeout=TIMEOUT) as c:  # fetched like any other recording
+        c.fetch_recording(t2.recording, tmp_path / "c.rrd")
+    turns = [v for ch in RrdReader(tmp_path / "c.rrd").stream().to_chunks() if ch.entity_path == "/text/turn"
+             for rb in [ch.to_record_batch()] if "turn" in rb.schema.names for v in rb.column("turn").to_pylist()]
+    assert turns == [0, 1, 2]  # the start, then both turns in order
