@@ -57,6 +57,10 @@ class DomainInfo:
     direction_tolerance_deg: float = 0.0
     # a sized ask must be whole display units (nav2d cells)
     whole_units: bool = False
+    # the most Extrapolate steps (λ values) one answer can carry within max_message_bytes, unverified and
+    # verified (0: a server that does not say)
+    max_extrapolate_steps: int = 0
+    max_verified_extrapolate_steps: int = 0
 
     @property
     def state_shape(self) -> tuple[int, int]:
@@ -82,6 +86,11 @@ class Limits:
     max_turns: int = 0
     # largest encoded conversation one turn may carry, bytes
     max_conversation_bytes: int = 0
+    # most items of a batched call with `record` set
+    max_recorded_batch: int = 0
+    # FetchRecording streams served at once, and the seconds one may take to be read to its end
+    max_fetch_streams: int = 0
+    fetch_stream_seconds: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,9 +125,11 @@ def info_of(r: pb.InfoResponse) -> Info:
             step_sizes=tuple(step_size_of(s) for s in d.step_sizes),
             length_tolerance_fraction=d.length_tolerance_fraction, length_tolerance_min=d.length_tolerance_min,
             direction_tolerance_deg=d.direction_tolerance_deg, whole_units=d.whole_units,
+            max_extrapolate_steps=d.max_extrapolate_steps, max_verified_extrapolate_steps=d.max_verified_extrapolate_steps,
         )
         for d in r.domains
     )
     limits = Limits(r.limits.max_lambdas, r.limits.max_abs_lambda, r.limits.max_message_bytes, r.limits.max_batch,
-                    r.limits.max_turns, r.limits.max_conversation_bytes)
+                    r.limits.max_turns, r.limits.max_conversation_bytes, r.limits.max_recorded_batch,
+                    r.limits.max_fetch_streams, r.limits.fetch_stream_seconds)
     return Info(domains, r.default_domain, r.server_version, limits)

@@ -203,7 +203,8 @@ def test_optional_fields_default_to_empty(tmp_path):
     for k in ("training", "metrics", "examples"):
         del d[k]
     path.write_text(json.dumps(d))
-    m = M.load(tmp_path)
+    # the version is checked apart (an edited manifest is refused under its old version): read the fields only
+    m = M.load(tmp_path, verify_version=False)
     assert (m.training, m.metrics, m.examples) == ({}, {}, [])
 
 
