@@ -27,6 +27,23 @@ spec:
         runAsGroup: 10001
         fsGroup: 10001
         seccompProfile: {type: RuntimeDefault}
+      # the models reach the pod as an image: the init container copies the model image's verified serving
+      # subset (deploy/models.Dockerfile, tagged by its manifests' digest) into an emptyDir, which the server
+      # mounts read-only and verifies again at start (manifest and every file's sha256). A model update is a
+      # new tag here: a rolling update, and `kubectl rollout undo` goes back (docs/deploy.md)
+      initContainers:
+        - name: models
+          image: nudge-models:34f1b2f10a15
+          imagePullPolicy: IfNotPresent
+          resources:
+            requests: {cpu: 100m, memory: 32Mi}
+            limits: {cpu: "1", memory: 64Mi, ephemeral-storage: 64Mi}
+          securityContext:
+            allowPrivilegeEscalation: false
+            readOnlyRootFilesystem: true
+            capabilities: {drop: [ALL]}
+          volumeMounts:
+            - {name: models, mountPath: /mnt/models}
       containers:
         - name: nudge
           image: nudge:0.1.0
@@ -64,8 +81,9 @@ spec:
             - {name: recordings, mountPath: /recordings}
             - {name: tmp, mountPath: /tmp}
       volumes:
+        # filled by the init container (26 MB for both domains and the sentence encoder)
         - name: models
-          persistentVolumeClaim: {claimName: nudge-models, readOnly: true}
+          emptyDir: {sizeLimit: 256Mi}
         # per pod; NUDGE_RECORDINGS_MAX_BYTES keeps it below the limit
         - name: recordings
           emptyDir: {sizeLimit: 2Gi}

@@ -1,5 +1,7 @@
-"""deploy/: the Dockerfile is hadolint clean and serves without torch as a non-root user; the Kubernetes
-manifests validate against the 1.37 schemas (strict) and agree with the server's flags and grace period."""
+"""deploy/: the Dockerfiles are hadolint clean and the serving image has no torch and no training code and runs
+as a non-root user; the Kubernetes manifests validate against the 1.37 schemas (strict), agree with the
+server's flags and grace period, and bring the models into the pod (init container from the model image,
+read-only at the server's artifacts path; the training Job writes what that image is built from)."""
 
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ from tools.server_process import free_port
 REPO = Path(__file__).resolve().parents[2]
 K8S = REPO / "deploy" / "k8s"
 DOCKERFILE = REPO / "deploy" / "Dockerfile"
+MODELS_DOCKERFILE = REPO / "deploy" / "models.Dockerfile"
 KUBERNETES = "1.37.0"
 def manifests() -> dict[str, dict]:
     docs = {}
@@ -61,18 +64,76 @@ def test_grace_probes_and_ports_agree():
     assert int(flags["NUDGE_WORKERS"]) <= int(c["resources"]["limits"]["cpu"])
 
 
-def test_dockerfile_is_hadolint_clean():
+@pytest.mark.parametrize("path", [DOCKERFILE, MODELS_DOCKERFILE], ids=lambda p: p.name)
+def test_dockerfile_is_hadolint_clean(path):
     hadolint = Path(sys.executable).parent / "hadolint"
-    r = subprocess.run([str(hadolint), str(DOCKERFILE)], capture_output=True, text=True, timeout=60)
+    r = subprocess.run([str(hadolint), str(path)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stdout + r.stderr
 
 
-def test_dockerfile_serves_without_torch_as_a_non_root_user():
+def stage(name: str) -> str:
+    """The lines of one stage of deploy/Dockerfile (from its FROM to the next)."""
     text = DOCKERFILE.read_text()
-    assert '".[serve]"' in text and "USER 10001:10001" in text
-    assert 'HEALTHCHECK' in text and '"service.ops.healthcheck"' in text
-    serve = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["optional-dependencies"]["serve"]
-    assert not any(d.startswith("torch") for d in serve) and any(d.startswith("prometheus-client==") for d in serve)
+    start = next(i for i, line in enumerate(text.splitlines()) if line.startswith("FROM ") and line.endswith(f" AS {name}"))
+    lines = text.splitlines()[start:]
+    end = next((i for i, line in enumerate(lines[1:], 1) if line.startswith("FROM ")), len(lines))
+    return "\n".join(lines[:end])
+
+
+def test_the_serving_image_has_no_torch_and_no_training_and_runs_as_a_non_root_user():
+    build, serve = stage("build"), stage("serve")
+    # its dependencies are the base's and the serve extra's, and the sources copied are not training's
+    assert '["dependencies"] + p["optional-dependencies"]["serve"]' in build
+    assert "COPY training" not in build and "COPY nudge nudge" in build
+    assert DOCKERFILE.read_text().rstrip().splitlines()[-1].startswith("ENTRYPOINT"), "serve must be the last stage"
+    assert "FROM runtime AS serve" in serve and "USER 10001:10001" in serve
+    assert "HEALTHCHECK" in serve and '"service.ops.healthcheck"' in serve
+    assert 'ENTRYPOINT ["nudge", "serve"]' in serve
+    serve_deps = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["optional-dependencies"]["serve"]
+    assert not any(d.startswith("torch") for d in serve_deps)
+    assert any(d.startswith("prometheus-client==") for d in serve_deps)
+
+
+def test_the_build_context_leaves_out_venv_models_and_git():
+    ignored = (REPO / ".dockerignore").read_text().splitlines()
+    rules = [line for line in ignored if line and not line.startswith("#")]
+    assert rules[0] == "*", "everything is ignored first, then the sources are let in"
+    allowed = {line[1:].rstrip("/") for line in rules if line.startswith("!")}
+    assert allowed == {"pyproject.toml", "nudge", "service", "clients", "training", "deploy/stage_models.py"}
+    copied = {line.split()[1] for line in DOCKERFILE.read_text().splitlines() if line.startswith("COPY ") and "--from" not in line}
+    assert copied <= allowed, copied - allowed
+
+
+def test_the_init_container_fills_the_servers_models_read_only():
+    docs = manifests()
+    pod = docs["Deployment"]["spec"]["template"]["spec"]
+    (init,) = pod["initContainers"]
+    (server,) = pod["containers"]
+    volumes = {v["name"]: v for v in pod["volumes"]}
+    assert init["image"].startswith("nudge-models:") and "command" not in init, "the model image's own copy runs"
+    (init_mount,) = init["volumeMounts"]
+    # the model image copies into /mnt/models (its ENTRYPOINT); the server reads that volume at NUDGE_ARTIFACTS
+    assert init_mount["mountPath"] == "/mnt/models" in MODELS_DOCKERFILE.read_text()
+    served = next(m for m in server["volumeMounts"] if m["name"] == init_mount["name"])
+    assert served["mountPath"] == docs["ConfigMap"]["data"]["NUDGE_ARTIFACTS"] and served["readOnly"] is True
+    assert "emptyDir" in volumes[init_mount["name"]], "no storage class needed (ReadOnlyMany is rare)"
+    assert init["securityContext"]["readOnlyRootFilesystem"] and not init["securityContext"]["allowPrivilegeEscalation"]
+
+
+def test_the_training_job_keeps_the_verified_serving_subset():
+    job = manifests()["Job"]
+    pod = job["spec"]["template"]["spec"]
+    (c,) = pod["containers"]
+    assert c["image"].startswith("nudge-train:") and pod["restartPolicy"] == "Never"
+    script = "\n".join(c["args"])
+    # staged (and so verified) by the same program the model image is built from, written under its version
+    assert "/opt/nudge/share/stage_models.py" in script and "COPY deploy/stage_models.py /opt/nudge/share/stage_models.py" \
+        in stage("train-build")
+    assert '"/out/$version"' in script and "/out/LATEST" in script
+    out = next(m for m in c["volumeMounts"] if m["mountPath"] == "/out")
+    claim = next(v for v in pod["volumes"] if v["name"] == out["name"])["persistentVolumeClaim"]["claimName"]
+    assert claim == manifests()["PersistentVolumeClaim"]["metadata"]["name"]
+    assert manifests()["PersistentVolumeClaim"]["spec"]["accessModes"] == ["ReadWriteOnce"]
 
 
 def test_healthcheck_exit_status(server, capsys):

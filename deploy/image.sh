@@ -1,0 +1,181 @@
+#!/usr/bin/env bash
+# Builds nudge's images and proves the serving one works, with podman (preferred) or docker.
+#
+#   bash deploy/image.sh build    # base images (cached), localhost/nudge:VERSION and, from $ARTIFACTS,
+#                                 # the model image localhost/nudge-models:MODELS_VERSION
+#   bash deploy/image.sh smoke    # build, then run both as production does (init copy -> read-only /models),
+#                                 # wait for SERVING, Info + a verified recorded Adjust + FetchRecording
+#   bash deploy/image.sh models   # the model image alone
+#   bash deploy/image.sh train    # the training image localhost/nudge-train:VERSION (torch CPU; large)
+#
+# Environment: ARTIFACTS (default artifacts: what `bash deploy/up.sh` trained), ENGINE (podman | docker; default
+# podman when installed, else docker with a running daemon), PYTHON (for staging the models and the smoke
+# client; default .venv/bin/python), SMOKE_PORT (default: a free port). Stages build one at a time (podman's default).
+# As root on Debian without podman it installs podman, runc and mmdebstrap from Debian's packages.
+#
+# Without a registry for base images, the bases are made here from Debian's packages with mmdebstrap:
+# localhost/nudge-base:bookworm (python3 alone: the runtime of the serving and model images) and
+# localhost/nudge-build:bookworm (python3-venv, python3-dev, gcc: the build stage). Where a registry is
+# reachable, `docker build --build-arg BASE=python:3.11-slim-bookworm --build-arg BUILD_BASE=python:3.11-slim-bookworm
+# -f deploy/Dockerfile .` builds the same image from the official Python image instead.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+
+VERSION=$(sed -n 's/^version = "\(.*\)"/\1/p' pyproject.toml | head -n1)
+IMAGE=localhost/nudge:$VERSION
+TRAIN_IMAGE=localhost/nudge-train:$VERSION
+MODELS_REPO=localhost/nudge-models
+BASE=localhost/nudge-base:bookworm
+BUILD_BASE=localhost/nudge-build:bookworm
+ARTIFACTS=${ARTIFACTS:-artifacts}
+PYTHON=${PYTHON:-.venv/bin/python}
+WORK=${ROOT}/build/image
+CA_BUNDLE=/etc/ssl/certs/ca-certificates.crt
+
+log() { echo "[image] $*" >&2; }
+die() { echo "[image] $*" >&2; exit 1; }
+
+install_podman() {
+  [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null || return 1
+  log "installing podman, runc and mmdebstrap (Debian packages)"
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq podman runc mmdebstrap >/dev/null
+}
+
+pick_engine() {
+  if [ -n "${ENGINE:-}" ]; then :
+  elif command -v podman >/dev/null; then ENGINE=podman
+  elif command -v docker >/dev/null && docker info >/dev/null 2>&1; then ENGINE=docker
+  elif install_podman; then ENGINE=podman
+  else die "no container engine: install podman (apt-get install podman runc) or start a docker daemon"
+  fi
+  if [ "$ENGINE" = podman ]; then
+    # crun refuses hybrid cgroups (as on the development machine): runc with cgroupfs runs everywhere as root;
+    # no default ulimits (a sandbox may refuse to raise the file-descriptor limit). Used only by this script.
+    mkdir -p "$WORK"
+    printf '[containers]\ndefault_ulimits = []\n[engine]\nruntime = "runc"\ncgroup_manager = "cgroupfs"\nevents_logger = "file"\n' \
+      > "$WORK/containers.conf"
+    export CONTAINERS_CONF=$WORK/containers.conf
+  fi
+}
+
+engine() { "$ENGINE" "$@"; }
+have_image() { engine image inspect "$1" >/dev/null 2>&1; }
+
+# the proxy's CA is in this machine's bundle, not in Debian's: lend it to the build, never bake it in
+build_mounts() {
+  if [ "$ENGINE" = podman ] && [ -f "$CA_BUNDLE" ]; then echo "-v $CA_BUNDLE:$CA_BUNDLE:ro"; fi
+}
+
+debian_base() {  # TAG PACKAGES VARIANT: a Debian bookworm root filesystem imported as an image, made once
+  local tag=$1 packages=$2 variant=$3
+  have_image "$tag" && return 0
+  command -v mmdebstrap >/dev/null || install_podman || die "mmdebstrap is needed to make $tag"
+  log "making $tag from Debian's packages ($packages)"
+  local tar=$WORK/${tag##*/}.tar
+  tar=${tar//:/-}
+  # no man pages, docs or translations; the essential variant has no apt, and usrmerge would bring all of
+  # perl (50 MB) for a conversion the image never runs
+  mmdebstrap --variant="$variant" --include="$packages" \
+    --dpkgopt='path-exclude=/usr/share/man/*' --dpkgopt='path-exclude=/usr/share/doc/*' \
+    --dpkgopt='path-exclude=/usr/share/locale/*' --dpkgopt='path-exclude=/usr/share/info/*' \
+    --customize-hook='chroot "$1" dpkg --purge --force-depends usrmerge libfile-find-rule-perl libnumber-compare-perl libtext-glob-perl perl perl-modules-5.36 libperl5.36 >/dev/null 2>&1 || true' \
+    --customize-hook='rm -rf "$1"/var/cache/apt/* "$1"/var/lib/apt/lists/*' \
+    bookworm "$tar" >"$tar.log" 2>&1 || { tail -n 20 "$tar.log" >&2; die "mmdebstrap failed for $tag"; }
+  engine import "$tar" "$tag" >/dev/null
+  rm -f "$tar"
+}
+
+bases() {
+  debian_base "$BASE" python3 essential
+  debian_base "$BUILD_BASE" python3,python3-venv,python3-dev,gcc,libc6-dev,ca-certificates minbase
+}
+
+build_serving() {
+  bases
+  log "building $IMAGE (deploy/Dockerfile)"
+  # shellcheck disable=SC2046
+  engine build --network=host $(build_mounts) -f deploy/Dockerfile --target serve \
+    --build-arg BASE="$BASE" --build-arg BUILD_BASE="$BUILD_BASE" \
+    -t "$IMAGE" . >&2
+}
+
+build_train() {
+  bases
+  log "building $TRAIN_IMAGE (deploy/Dockerfile --target train)"
+  # shellcheck disable=SC2046
+  engine build --network=host $(build_mounts) -f deploy/Dockerfile --target train \
+    --build-arg BASE="$BASE" --build-arg BUILD_BASE="$BUILD_BASE" \
+    -t "$TRAIN_IMAGE" . >&2
+}
+
+# prints the model image's name: staged (verified) from $ARTIFACTS, tagged by the manifests' digest
+build_models() {
+  have_image "$BASE" || bases
+  [ -x "$PYTHON" ] || command -v "$PYTHON" >/dev/null || die "$PYTHON not found: run bash deploy/setup.sh or set PYTHON"
+  local stage=$WORK/models
+  rm -rf "$stage"
+  local version
+  version=$("$PYTHON" deploy/stage_models.py "$ARTIFACTS" "$stage" | tail -n1) \
+    || die "the models in $ARTIFACTS/ do not verify (above); train with bash deploy/up.sh"
+  local image=$MODELS_REPO:$version
+  if ! have_image "$image"; then
+    log "building $image from $ARTIFACTS/ (deploy/models.Dockerfile)"
+    engine build -f "$ROOT/deploy/models.Dockerfile" --build-arg BASE="$BASE" --build-arg MODELS_VERSION="$version" -t "$image" "$stage" >&2
+  fi
+  echo "$image"
+}
+
+free_port() { "$PYTHON" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+
+smoke() {
+  build_serving  # layer-cached: seconds when the sources did not change, and never a stale image
+  local models
+  models=$(build_models)
+  local id
+  id=smoke-$$-$(date +%s)
+  local port=${SMOKE_PORT:-$(free_port)}
+  local models_volume=nudge-models-$id recordings_volume=nudge-recordings-$id
+  # shellcheck disable=SC2317  # invoked by the trap
+  cleanup() {
+    engine rm -f -t 5 "nudge-$id" >/dev/null 2>&1 || engine rm -f "nudge-$id" >/dev/null 2>&1 || true
+    engine volume rm -f "$models_volume" "$recordings_volume" >/dev/null 2>&1 || true
+  }
+  trap cleanup EXIT
+  engine volume create "$models_volume" >/dev/null
+  engine volume create "$recordings_volume" >/dev/null
+  log "init: $models copies the models into a fresh volume (the pod's emptyDir)"
+  engine run --rm --user 10001:10001 --read-only -v "$models_volume:/mnt/models" "$models" >&2
+  log "starting $IMAGE on 127.0.0.1:$port (read-only root, /models read-only, non-root)"
+  local t0
+  t0=$(date +%s.%N)
+  engine run -d --name "nudge-$id" --network=host --read-only --tmpfs /tmp \
+    -v "$models_volume:/models:ro" -v "$recordings_volume:/recordings" \
+    -e NUDGE_PORT="$port" -e NUDGE_WORKERS=1 "$IMAGE" >/dev/null
+  "$PYTHON" deploy/smoke_client.py --target "127.0.0.1:$port" --started-at "$t0" \
+    --container-state "$ENGINE inspect -f {{.State.Status}} nudge-$id" || {
+      log "the smoke test failed; the server's log:"; engine logs "nudge-$id" 2>&1 | tail -n 30 >&2; exit 1; }
+  log "stopping the container (SIGTERM)"
+  engine stop -t 10 "nudge-$id" >/dev/null
+  local code
+  code=$(engine inspect -f '{{.State.ExitCode}}' "nudge-$id")
+  [ "$code" = 0 ] || { engine logs "nudge-$id" 2>&1 | tail -n 20 >&2; die "the server exited $code on SIGTERM"; }
+  log "image size: $(engine image inspect -f '{{.Size}}' "$IMAGE" | awk '{printf "%.0f MB", $1/1e6}') ($IMAGE)," \
+    "models $(engine image inspect -f '{{.Size}}' "$models" | awk '{printf "%.0f MB", $1/1e6}') ($models, the base shared)"
+  log "smoke passed"
+}
+
+main() {
+  local cmd=${1:-}
+  pick_engine
+  case "$cmd" in
+    bases) bases;;
+    build) build_serving; build_models >/dev/null; log "built $IMAGE";;
+    models) build_models;;
+    train) build_train; log "built $TRAIN_IMAGE";;
+    smoke) smoke;;
+    *) die "usage: bash deploy/image.sh build | smoke | models | train | bases";;
+  esac
+}
+
+main "$@"
