@@ -38,15 +38,10 @@ COPY nudge nudge
 COPY service service
 COPY clients clients
 # no training/ in the context of this install: setuptools finds only the packages present, so the wheel has
-# nudge, service and clients. Then what serving never runs goes: pip and setuptools (nothing installs at run
-# time), Rerun's viewer (280 MB: the server writes .rrd files, a caller views them), the debug symbols of
-# Rerun's and MuJoCo's libraries (30 MB); the import line proves what stays still loads
+# nudge, service and clients. Then what serving never loads goes (deploy/prune.sh says what and why).
+COPY deploy/prune.sh /tmp/prune.sh
 RUN /opt/nudge/bin/pip install --no-cache-dir --no-deps . \
-    && /opt/nudge/bin/pip uninstall -y -q pip setuptools \
-    && SITE=/opt/nudge/lib/python3.11/site-packages \
-    && rm -f "$SITE/rerun_cli/rerun" \
-    && strip --strip-unneeded "$SITE"/rerun_bindings/*.so "$SITE"/mujoco/libmujoco.so.* \
-    && /opt/nudge/bin/python -c 'import nudge.domains.reacher._kernel, service.server, rerun, onnxruntime, mujoco, tokenizers'
+    && SITE=/opt/nudge/lib/python3.11/site-packages sh /tmp/prune.sh
 
 FROM ${BASE} AS runtime
 # uid and gid 10001 by number (the Debian base has no useradd); no home, no shell

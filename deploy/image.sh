@@ -67,9 +67,13 @@ build_mounts() {
   if [ "$ENGINE" = podman ] && [ -f "$CA_BUNDLE" ]; then echo "-v $CA_BUNDLE:$CA_BUNDLE:ro"; fi
 }
 
+# podman writes OCI images by default, which have no HEALTHCHECK: the docker format keeps it
+build_format() { if [ "$ENGINE" = podman ]; then echo "--format docker"; fi; }
+
 debian_base() {  # TAG PACKAGES VARIANT: a Debian bookworm root filesystem imported as an image, made once
   local tag=$1 packages=$2 variant=$3
-  have_image "$tag" && return 0
+  # made again when the package list changed (it is the image's label)
+  [ "$(engine image inspect -f '{{index .Config.Labels "nudge.packages"}}' "$tag" 2>/dev/null)" = "$packages" ] && return 0
   command -v mmdebstrap >/dev/null || install_podman || die "mmdebstrap is needed to make $tag"
   log "making $tag from Debian's packages ($packages)"
   local tar=$WORK/${tag##*/}.tar
@@ -82,12 +86,13 @@ debian_base() {  # TAG PACKAGES VARIANT: a Debian bookworm root filesystem impor
     --customize-hook='chroot "$1" dpkg --purge --force-depends usrmerge libfile-find-rule-perl libnumber-compare-perl libtext-glob-perl perl perl-modules-5.36 libperl5.36 >/dev/null 2>&1 || true' \
     --customize-hook='rm -rf "$1"/var/cache/apt/* "$1"/var/lib/apt/lists/*' \
     bookworm "$tar" >"$tar.log" 2>&1 || { tail -n 20 "$tar.log" >&2; die "mmdebstrap failed for $tag"; }
-  engine import "$tar" "$tag" >/dev/null
+  engine import --change "LABEL nudge.packages=$packages" "$tar" "$tag" >/dev/null
   rm -f "$tar"
 }
 
 bases() {
-  debian_base "$BASE" python3 essential
+  # python3, and the C++ runtime that grpc, onnxruntime and MuJoCo link
+  debian_base "$BASE" python3,libstdc++6 essential
   debian_base "$BUILD_BASE" python3,python3-venv,python3-dev,gcc,libc6-dev,ca-certificates minbase
 }
 
@@ -95,7 +100,7 @@ build_serving() {
   bases
   log "building $IMAGE (deploy/Dockerfile)"
   # shellcheck disable=SC2046
-  engine build --network=host $(build_mounts) -f deploy/Dockerfile --target serve \
+  engine build --network=host $(build_mounts) $(build_format) -f deploy/Dockerfile --target serve \
     --build-arg BASE="$BASE" --build-arg BUILD_BASE="$BUILD_BASE" \
     -t "$IMAGE" . >&2
 }
@@ -104,7 +109,7 @@ build_train() {
   bases
   log "building $TRAIN_IMAGE (deploy/Dockerfile --target train)"
   # shellcheck disable=SC2046
-  engine build --network=host $(build_mounts) -f deploy/Dockerfile --target train \
+  engine build --network=host $(build_mounts) $(build_format) -f deploy/Dockerfile --target train \
     --build-arg BASE="$BASE" --build-arg BUILD_BASE="$BUILD_BASE" \
     -t "$TRAIN_IMAGE" . >&2
 }
@@ -128,40 +133,45 @@ build_models() {
 
 free_port() { "$PYTHON" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 
+# the smoke run's container and volumes, removed on exit whatever happened (globals: the EXIT trap runs after
+# smoke has returned)
+SMOKE=nudge-smoke-$$
+cleanup_smoke() {
+  engine rm -f -t 5 "$SMOKE" >/dev/null 2>&1 || engine rm -f "$SMOKE" >/dev/null 2>&1 || true
+  engine volume rm -f "$SMOKE-models" "$SMOKE-recordings" >/dev/null 2>&1 || true
+}
+
+size_mb() { engine image inspect -f '{{.Size}}' "$1" | awk '{printf "%.0f", $1/1e6}'; }
+
 smoke() {
   build_serving  # layer-cached: seconds when the sources did not change, and never a stale image
-  local models
+  local models port t0 code
   models=$(build_models)
-  local id
-  id=smoke-$$-$(date +%s)
-  local port=${SMOKE_PORT:-$(free_port)}
-  local models_volume=nudge-models-$id recordings_volume=nudge-recordings-$id
-  # shellcheck disable=SC2317  # invoked by the trap
-  cleanup() {
-    engine rm -f -t 5 "nudge-$id" >/dev/null 2>&1 || engine rm -f "nudge-$id" >/dev/null 2>&1 || true
-    engine volume rm -f "$models_volume" "$recordings_volume" >/dev/null 2>&1 || true
-  }
-  trap cleanup EXIT
-  engine volume create "$models_volume" >/dev/null
-  engine volume create "$recordings_volume" >/dev/null
+  port=${SMOKE_PORT:-$(free_port)}
+  trap cleanup_smoke EXIT
+  cleanup_smoke
+  engine volume create "$SMOKE-models" >/dev/null
+  engine volume create "$SMOKE-recordings" >/dev/null
   log "init: $models copies the models into a fresh volume (the pod's emptyDir)"
-  engine run --rm --user 10001:10001 --read-only -v "$models_volume:/mnt/models" "$models" >&2
+  engine run --rm --user 10001:10001 --read-only -v "$SMOKE-models:/mnt/models" "$models" >&2
   log "starting $IMAGE on 127.0.0.1:$port (read-only root, /models read-only, non-root)"
-  local t0
   t0=$(date +%s.%N)
-  engine run -d --name "nudge-$id" --network=host --read-only --tmpfs /tmp \
-    -v "$models_volume:/models:ro" -v "$recordings_volume:/recordings" \
+  # --no-healthcheck: podman runs HEALTHCHECK through systemd timers, absent here; the check's command runs below
+  engine run -d --name "$SMOKE" --network=host --read-only --tmpfs /tmp --no-healthcheck \
+    -v "$SMOKE-models:/models:ro" -v "$SMOKE-recordings:/recordings" \
     -e NUDGE_PORT="$port" -e NUDGE_WORKERS=1 "$IMAGE" >/dev/null
-  "$PYTHON" deploy/smoke_client.py --target "127.0.0.1:$port" --started-at "$t0" \
-    --container-state "$ENGINE inspect -f {{.State.Status}} nudge-$id" || {
-      log "the smoke test failed; the server's log:"; engine logs "nudge-$id" 2>&1 | tail -n 30 >&2; exit 1; }
+  "$PYTHON" deploy/smoke_client.py --target "127.0.0.1:$port" --models "$WORK/models" --started-at "$t0" \
+    --alive "$ENGINE inspect -f {{.State.Running}} $SMOKE" || {
+      log "the smoke test failed; the server's log:"; engine logs "$SMOKE" 2>&1 | tail -n 30 >&2; exit 1; }
+  engine exec "$SMOKE" python -m service.ops.healthcheck >/dev/null \
+    || die "the image's HEALTHCHECK command (python -m service.ops.healthcheck) failed on a serving container"
+  log "HEALTHCHECK command: healthy"
   log "stopping the container (SIGTERM)"
-  engine stop -t 10 "nudge-$id" >/dev/null
-  local code
-  code=$(engine inspect -f '{{.State.ExitCode}}' "nudge-$id")
-  [ "$code" = 0 ] || { engine logs "nudge-$id" 2>&1 | tail -n 20 >&2; die "the server exited $code on SIGTERM"; }
-  log "image size: $(engine image inspect -f '{{.Size}}' "$IMAGE" | awk '{printf "%.0f MB", $1/1e6}') ($IMAGE)," \
-    "models $(engine image inspect -f '{{.Size}}' "$models" | awk '{printf "%.0f MB", $1/1e6}') ($models, the base shared)"
+  engine stop -t 10 "$SMOKE" >/dev/null
+  code=$(engine inspect -f '{{.State.ExitCode}}' "$SMOKE")
+  [ "$code" = 0 ] || { engine logs "$SMOKE" 2>&1 | tail -n 20 >&2; die "the server exited $code on SIGTERM"; }
+  log "image size: $(size_mb "$IMAGE") MB ($IMAGE); the model image adds $(( $(size_mb "$models") - $(size_mb "$BASE") )) MB" \
+    "to the base it shares ($models)"
   log "smoke passed"
 }
 

@@ -99,7 +99,8 @@ def test_the_build_context_leaves_out_venv_models_and_git():
     rules = [line for line in ignored if line and not line.startswith("#")]
     assert rules[0] == "*", "everything is ignored first, then the sources are let in"
     allowed = {line[1:].rstrip("/") for line in rules if line.startswith("!")}
-    assert allowed == {"pyproject.toml", "nudge", "service", "clients", "training", "deploy/stage_models.py"}
+    assert allowed == {"pyproject.toml", "nudge", "service", "clients", "training", "deploy/stage_models.py",
+                       "deploy/prune.sh"}
     copied = {line.split()[1] for line in DOCKERFILE.read_text().splitlines() if line.startswith("COPY ") and "--from" not in line}
     assert copied <= allowed, copied - allowed
 
