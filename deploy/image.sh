@@ -10,7 +10,8 @@
 #
 # Environment: ARTIFACTS (default artifacts: what `bash deploy/up.sh` trained), ENGINE (podman | docker; default
 # podman when installed, else docker with a running daemon), PYTHON (for staging the models and the smoke
-# client; default .venv/bin/python), SMOKE_PORT (default: a free port). Stages build one at a time (podman's default).
+# client; default .venv/bin/python), SMOKE_PORT (default: a free port), SMOKE_VERDICT (passed: the Adjust
+# must pass verification, the default; any: it must give a verdict, for barely trained test models). Stages build one at a time (podman's default).
 # As root on Debian without podman it installs podman, runc and mmdebstrap from Debian's packages.
 #
 # Without a registry for base images, the bases are made here from Debian's packages with mmdebstrap:
@@ -161,7 +162,7 @@ smoke() {
     -v "$SMOKE-models:/models:ro" -v "$SMOKE-recordings:/recordings" \
     -e NUDGE_PORT="$port" -e NUDGE_WORKERS=1 "$IMAGE" >/dev/null
   "$PYTHON" deploy/smoke_client.py --target "127.0.0.1:$port" --models "$WORK/models" --started-at "$t0" \
-    --alive "$ENGINE inspect -f {{.State.Running}} $SMOKE" || {
+    --alive "$ENGINE inspect -f {{.State.Running}} $SMOKE" --verdict "${SMOKE_VERDICT:-passed}" || {
       log "the smoke test failed; the server's log:"; engine logs "$SMOKE" 2>&1 | tail -n 30 >&2; exit 1; }
   engine exec "$SMOKE" python -m service.ops.healthcheck >/dev/null \
     || die "the image's HEALTHCHECK command (python -m service.ops.healthcheck) failed on a serving container"

@@ -6,8 +6,8 @@ as a user would, through :class:`clients.NudgeClient`, and exits 0 only when eve
 
 Steps: health SERVING (the cold start, from ``--started-at``, is printed); Info serves every domain of the
 model directory with the very model versions its manifests define; a verified, recorded Adjust of the
-built-in reacher example ("reach higher") passes verification; FetchRecording copies its .rrd, which must be
-a Rerun file of the size the server stated.
+built-in reacher example ("reach higher") passes verification (``--verdict any``: gives a verdict);
+FetchRecording copies its .rrd, which must be a Rerun file of the size the server stated.
 """
 
 from __future__ import annotations
@@ -44,10 +44,15 @@ class SmokeConfig:
     alive: str | None = None
     # seconds the container may take to serve
     start_timeout: float = 120.0
+    # "passed": the Adjust's verification must pass (real models); "any": it must have run and given a
+    # verdict (the test suite's tiny models are not trained well enough to pass it)
+    verdict: str = "passed"
 
     def __post_init__(self):
         if not (self.models / "reacher" / mf.MANIFEST).is_file():
             raise ValueError(f"--models {self.models} holds no reacher/{mf.MANIFEST}; expected a staged model directory")
+        if self.verdict not in ("passed", "any"):
+            raise ValueError(f"--verdict must be passed or any, got {self.verdict!r}")
         if not self.start_timeout > 0:
             raise ValueError(f"--start-timeout must be > 0 seconds, got {self.start_timeout}")
 
@@ -86,10 +91,12 @@ def check_info(client: NudgeClient, models: Path) -> None:
     print(f"info: serves {', '.join(f'{k} {v}' for k, v in served.items())} (the model image's versions)")
 
 
-def check_adjust(client: NudgeClient) -> str:
+def check_adjust(client: NudgeClient, verdict: str) -> str:
     r = client.adjust(example_trajectory("reacher"), "reach higher", domain="reacher", verify=True, record=True)
-    if r.verification is None or not r.verification.passed:
-        raise SmokeFailure(f"Adjust 'reach higher' was not verified: {r.verification}")
+    if r.verification is None or not r.verification.summary:
+        raise SmokeFailure("Adjust 'reach higher' asked to verify came back without a verification")
+    if verdict == "passed" and not r.verification.passed:
+        raise SmokeFailure(f"Adjust 'reach higher' did not pass verification: {r.verification.summary}")
     if not r.recording:
         raise SmokeFailure("Adjust asked to record named no recording")
     print(f"adjust: 'reach higher' verified: {r.verification.summary}")
@@ -112,7 +119,7 @@ def smoke(config: SmokeConfig) -> None:
         cold = wait_serving(client, config)
         print(f"cold start: SERVING {cold:.1f} s after the container was started")
         check_info(client, config.models)
-        check_fetch(client, check_adjust(client))
+        check_fetch(client, check_adjust(client, config.verdict))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -122,9 +129,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--started-at", type=float, required=True)
     p.add_argument("--alive")
     p.add_argument("--start-timeout", type=float, default=120.0)
+    p.add_argument("--verdict", default="passed", help="passed (default) or any")
     a = p.parse_args(argv)
     try:
-        smoke(SmokeConfig(a.target, a.models, a.started_at, a.alive, a.start_timeout))
+        smoke(SmokeConfig(a.target, a.models, a.started_at, a.alive, a.start_timeout, a.verdict))
     except ValueError as e:
         p.error(str(e))
     except (SmokeFailure, NudgeClientError) as e:

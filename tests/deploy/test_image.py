@@ -52,11 +52,14 @@ def test_the_image_serves_the_shipped_models(text_artifacts):
     reason = why_not()
     if reason:
         pytest.skip(reason)
-    env = {**os.environ, "ARTIFACTS": str(text_artifacts), "PYTHON": sys.executable, "ENGINE": engine()}
+    # the suite's tiny models are barely trained: the Adjust must be verified (a verdict), not pass
+    env = {**os.environ, "ARTIFACTS": str(text_artifacts), "PYTHON": sys.executable, "ENGINE": engine(),
+           "SMOKE_VERDICT": "any"}
     r = subprocess.run(["bash", "deploy/image.sh", "smoke"], cwd=REPO, env=env, capture_output=True, text=True,
                        timeout=1700)
-    out = r.stdout + r.stderr
-    assert r.returncode == 0, out[-4000:]
+    steps = [line for line in r.stderr.splitlines() if line.startswith(("[image]", "smoke:"))]
+    said = r.stdout + "\n".join(steps) + "\n--- last of stderr:\n" + r.stderr[-2000:]
+    assert r.returncode == 0, said
     for step in ("cold start: SERVING", "info: serves", "adjust: 'reach higher' verified", "fetch: ",
-                 "smoke passed"):
-        assert step in out, f"{step!r} missing from the smoke's output:\n{out[-4000:]}"
+                 "HEALTHCHECK command: healthy", "smoke passed"):
+        assert step in r.stdout + r.stderr, f"{step!r} missing from the smoke's output:\n{said}"
