@@ -49,9 +49,15 @@ RUN echo 'nudge:x:10001:10001::/nonexistent:/usr/sbin/nologin' >> /etc/passwd &&
     && mkdir -p /models /recordings && chown 10001:10001 /recordings
 
 FROM build-base AS train-build
+# where torch's CPU build comes from: TORCH_WHEELS, a directory of wheels mounted into the build (bash
+# deploy/image.sh train passes the machine's), or TORCH_INDEX, an index such as PyTorch's CPU one
+ARG TORCH_WHEELS=
+ARG TORCH_INDEX=
 # torch first, pinned to the CPU build (the train extra pins the same version): a resolver left to pick
 # another torch pulls a multi-GB CUDA build
-RUN python3 -m venv /opt/nudge && /opt/nudge/bin/pip install --no-cache-dir torch==2.13.0 \
+RUN python3 -m venv /opt/nudge \
+    && /opt/nudge/bin/pip install --no-cache-dir ${TORCH_WHEELS:+--find-links "$TORCH_WHEELS"} \
+       ${TORCH_INDEX:+--index-url "$TORCH_INDEX"} torch==2.13.0 \
     && python3 -c 'import tomllib; p = tomllib.load(open("pyproject.toml", "rb"))["project"]; \
 print("\n".join(p["dependencies"] + p["optional-dependencies"]["train"]))' > /tmp/requirements.txt \
     && /opt/nudge/bin/pip install --no-cache-dir -r /tmp/requirements.txt
@@ -65,7 +71,7 @@ RUN /opt/nudge/bin/pip install --no-cache-dir --no-deps . && /opt/nudge/bin/pip 
 FROM runtime AS train
 LABEL org.opencontainers.image.title="nudge-train" org.opencontainers.image.description="nudge training (CPU)"
 COPY --from=train-build /opt/nudge /opt/nudge
-ENV PATH=/opt/nudge/bin:$PATH PYTHONUNBUFFERED=1 HOME=/tmp
+ENV PATH=/opt/nudge/bin:$PATH PYTHONUNBUFFERED=1 HOME=/tmp MPLCONFIGDIR=/tmp/matplotlib
 WORKDIR /tmp
 USER 10001:10001
 ENTRYPOINT ["nudge", "train"]

@@ -10,7 +10,8 @@
 #
 # Environment: ARTIFACTS (default artifacts: what `bash deploy/up.sh` trained), ENGINE (podman | docker; default
 # podman when installed, else docker with a running daemon), PYTHON (for staging the models and the smoke
-# client; default .venv/bin/python), SMOKE_PORT (default: a free port), SMOKE_VERDICT (passed: the Adjust
+# client; default .venv/bin/python), TORCH_WHEELS / TORCH_INDEX (train: where torch 2.13.0 CPU comes from;
+# default /opt/wheels when it exists), SMOKE_PORT (default: a free port), SMOKE_VERDICT (passed: the Adjust
 # must pass verification, the default; any: it must give a verdict, for barely trained test models). Stages build one at a time (podman's default).
 # As root on Debian without podman it installs podman, runc and mmdebstrap from Debian's packages.
 #
@@ -109,8 +110,14 @@ build_serving() {
 build_train() {
   bases
   log "building $TRAIN_IMAGE (deploy/Dockerfile --target train)"
-  # shellcheck disable=SC2046
-  engine build --network=host $(build_mounts) $(build_format) -f deploy/Dockerfile --target train \
+  # torch's CPU wheel: from this machine's wheel directory when it has one (podman lends it to the build)
+  local wheels=""
+  if [ "$ENGINE" = podman ] && [ -d "${TORCH_WHEELS:-/opt/wheels}" ]; then
+    wheels="-v ${TORCH_WHEELS:-/opt/wheels}:/opt/wheels:ro --build-arg TORCH_WHEELS=/opt/wheels"
+  fi
+  # shellcheck disable=SC2046,SC2086
+  engine build --network=host $(build_mounts) $(build_format) $wheels ${TORCH_INDEX:+--build-arg TORCH_INDEX=$TORCH_INDEX} \
+    -f deploy/Dockerfile --target train \
     --build-arg BASE="$BASE" --build-arg BUILD_BASE="$BUILD_BASE" \
     -t "$TRAIN_IMAGE" . >&2
 }
