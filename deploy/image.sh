@@ -126,7 +126,7 @@ build_train() {
 build_models() {
   have_image "$BASE" || bases
   [ -x "$PYTHON" ] || command -v "$PYTHON" >/dev/null || die "$PYTHON not found: run bash deploy/setup.sh or set PYTHON"
-  local stage=$WORK/models
+  local stage=$STAGE
   rm -rf "$stage"
   local version
   version=$("$PYTHON" deploy/stage_models.py "$ARTIFACTS" "$stage" | tail -n1) \
@@ -141,13 +141,19 @@ build_models() {
 
 free_port() { "$PYTHON" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 
-# the smoke run's container and volumes, removed on exit whatever happened (globals: the EXIT trap runs after
-# smoke has returned)
+# this run's staged models, and the smoke run's container and volumes: removed on exit whatever happened
+# (globals, as the EXIT trap runs after the functions returned; per process, so that runs side by side
+# do not meet)
+STAGE=$WORK/models.$$
 SMOKE=nudge-smoke-$$
-cleanup_smoke() {
+SMOKING=
+on_exit() {
+  rm -rf "$STAGE"
+  [ -n "$SMOKING" ] || return 0
   engine rm -f -t 5 "$SMOKE" >/dev/null 2>&1 || engine rm -f "$SMOKE" >/dev/null 2>&1 || true
   engine volume rm -f "$SMOKE-models" "$SMOKE-recordings" >/dev/null 2>&1 || true
 }
+trap on_exit EXIT
 
 size_mb() { engine image inspect -f '{{.Size}}' "$1" | awk '{printf "%.0f", $1/1e6}'; }
 
@@ -156,8 +162,7 @@ smoke() {
   local models port t0 code
   models=$(build_models)
   port=${SMOKE_PORT:-$(free_port)}
-  trap cleanup_smoke EXIT
-  cleanup_smoke
+  SMOKING=1
   engine volume create "$SMOKE-models" >/dev/null
   engine volume create "$SMOKE-recordings" >/dev/null
   log "init: $models copies the models into a fresh volume (the pod's emptyDir)"
@@ -168,7 +173,7 @@ smoke() {
   engine run -d --name "$SMOKE" --network=host --read-only --tmpfs /tmp --no-healthcheck \
     -v "$SMOKE-models:/models:ro" -v "$SMOKE-recordings:/recordings" \
     -e NUDGE_PORT="$port" -e NUDGE_WORKERS=1 "$IMAGE" >/dev/null
-  "$PYTHON" deploy/smoke_client.py --target "127.0.0.1:$port" --models "$WORK/models" --started-at "$t0" \
+  "$PYTHON" deploy/smoke_client.py --target "127.0.0.1:$port" --models "$STAGE" --started-at "$t0" \
     --alive "$ENGINE inspect -f {{.State.Running}} $SMOKE" --verdict "${SMOKE_VERDICT:-passed}" || {
       log "the smoke test failed; the server's log:"; engine logs "$SMOKE" 2>&1 | tail -n 30 >&2; exit 1; }
   engine exec "$SMOKE" python -m service.ops.healthcheck >/dev/null \
