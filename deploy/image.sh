@@ -132,10 +132,10 @@ build_models() {
   version=$("$PYTHON" deploy/stage_models.py "$ARTIFACTS" "$stage" | tail -n1) \
     || die "the models in $ARTIFACTS/ do not verify (above); train with bash deploy/up.sh"
   local image=$MODELS_REPO:$version
-  if ! have_image "$image"; then
-    log "building $image from $ARTIFACTS/ (deploy/models.Dockerfile)"
-    engine build -f "$ROOT/deploy/models.Dockerfile" --build-arg BASE="$BASE" --build-arg MODELS_VERSION="$version" -t "$image" "$stage" >&2
-  fi
+  # built every time (layer-cached: seconds), so that it always sits on the current base
+  log "building $image from $ARTIFACTS/ (deploy/models.Dockerfile)"
+  engine build -f "$ROOT/deploy/models.Dockerfile" --build-arg BASE="$BASE" --build-arg MODELS_VERSION="$version" \
+    -t "$image" "$stage" >&2
   echo "$image"
 }
 
