@@ -67,6 +67,11 @@ def test_the_version_follows_the_manifests(training_output, tmp_path):
     m = json.loads(manifest.read_text())
     m["examples"] = [*m["examples"], "reach a bit higher"]
     manifest.write_text(json.dumps(m, indent=2))
+    # a re-export states the version its new content hashes to (serving refuses any other)
+    from nudge import manifest as M
+
+    m["model_version"] = M.load(manifest.parent, verify_version=False).model_version
+    manifest.write_text(json.dumps(m, indent=2))
     assert stage_models.stage(config("c")) != first
 
 
