@@ -13,8 +13,9 @@ from clients.arrays import from_tensor
 from clients.results.ask import Ask, ask_of
 from nudge.v1 import nudge_pb2 as pb
 
-KIND_NAMES = {pb.TURN_KIND_NEW: "new", pb.TURN_KIND_MORE: "more", pb.TURN_KIND_LESS: "less",
-              pb.TURN_KIND_UNDO: "undo", pb.TURN_KIND_RESTART: "restart", pb.TURN_KIND_REPLACE: "replace"}
+KIND_NAMES = {v.number: v.name.removeprefix("TURN_KIND_").lower() for v in pb.TurnKind.DESCRIPTOR.values
+              if v.number != pb.TURN_KIND_UNSPECIFIED}
+"""The wire's TurnKind -> its name ("more", "undo", ...), from the proto itself."""
 
 
 @dataclass(frozen=True, eq=False)

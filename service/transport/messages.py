@@ -8,6 +8,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from nudge import wire
+from nudge.conversation import KINDS
 from nudge.errors import InvalidInput
 from nudge.v1 import nudge_pb2 as pb
 
@@ -100,9 +101,8 @@ def fill_realization(out: pb.Realization, r, s: Served) -> pb.Realization:
     return out
 
 
-TURN_KINDS = {"new": pb.TURN_KIND_NEW, "more": pb.TURN_KIND_MORE, "less": pb.TURN_KIND_LESS,
-              "undo": pb.TURN_KIND_UNDO, "restart": pb.TURN_KIND_RESTART, "replace": pb.TURN_KIND_REPLACE}
-"""nudge.conversation.KINDS -> the proto's TurnKind."""
+TURN_KINDS = {kind: pb.TurnKind.Value(f"TURN_KIND_{kind.upper()}") for kind in KINDS}
+"""nudge.conversation.KINDS -> the proto's TurnKind (a kind the proto lacks fails at import)."""
 KIND_NAMES = {v: k for k, v in TURN_KINDS.items()}
 
 
