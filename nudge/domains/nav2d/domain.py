@@ -94,7 +94,8 @@ class Nav2D(Domain):
 
     @staticmethod
     def _bin(cells: int) -> int:
-        return int(np.clip(cells - LOWEST, 0, BINS - 1))
+        # plain ints: np.clip on one scalar costs ~40 us (3 us this way), a large share of reading a nav2d text
+        return min(max(int(cells) - LOWEST, 0), BINS - 1)
 
 
 NAV2D = Nav2D()
