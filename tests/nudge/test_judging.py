@@ -245,6 +245,15 @@ def test_a_change_exactly_as_asked_has_angle_zero_even_when_rounding_says_cos_ab
     assert judge_ask(REACHER, np.zeros(2), a).angle_deg == 180.0  # no change at all: as far off as it gets
 
 
+def test_a_change_exactly_against_the_ask_has_angle_180_even_when_rounding_says_cos_below_minus_one():
+    # -1.34 times the step of nav2d's label (0, 1): the cosine comes out as -1.0000000000000002, clamped to -1
+    ax, ay, _ = asked_step(NAV2D, (0, 1))
+    change = np.array([1.3361017165948652, 1.2915649927083697])
+    assert change[0] * ax < 0 and change[1] * ay < 0 and math.isclose(change[0] / ax, change[1] / ay)
+    j = judge(NAV2D, change, (0, 1))
+    assert j.angle_deg == 180.0 and not j.ok
+
+
 def test_a_sized_ask_at_exactly_its_tolerance_passes():
     # 5 mm asked, 1 cm realized: 5 mm long, the 5 mm floor exactly
     j = judge_ask(REACHER, np.array([0.01, 0.0]), np.array([0.005, 0.0]))
