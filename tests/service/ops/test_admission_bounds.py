@@ -1,16 +1,19 @@
 """service.ops.admission.Admission's bounds counted call by call, with no server: exactly max_calls calls
 in flight and exactly max_watches Watch streams, the next one refused with its message, a slot freed by
-each leave; after close every new call is refused UNAVAILABLE."""
+each leave; after close every new call is refused UNAVAILABLE. And its ends: shutdown cancels the queued
+work without waiting for the running; a call past its deadline once started is waited for; the end of the
+grace answers the waiting (not started) and the computing (cut off) at once."""
 
 from __future__ import annotations
 
 import asyncio
 import threading
+import time
 
 import grpc
 import pytest
 
-from service.ops.admission import MAX_WATCHES, NOT_STARTED, Admission, NoThread
+from service.ops.admission import MAX_WATCHES, NO_DEADLINE_S, NOT_STARTED, Admission, CutOff, NoThread, NotStarted
 
 
 @pytest.fixture
@@ -103,3 +106,89 @@ def test_offload_without_a_free_thread_within_the_deadline_never_starts(admissio
 
     asyncio.run(main())
     assert a.in_flight == 0
+
+
+def test_shutdown_returns_at_once_cancels_the_queued_and_lets_the_running_finish(admission):
+    a = admission(3, threads=1)
+    release, ran = threading.Event(), []
+
+    async def main():
+        a.enter(), a.enter()
+        running = asyncio.ensure_future(a.offload(lambda: release.wait(5) and ran.append("running"), remaining=None))
+        await asyncio.sleep(0.05)  # it holds the one thread
+        queued = asyncio.ensure_future(a.offload(lambda: ran.append("queued"), remaining=None))
+        await asyncio.sleep(0.05)
+        t0 = time.monotonic()
+        a.shutdown()
+        assert time.monotonic() - t0 < 0.5  # it did not wait for the running call
+        with pytest.raises(asyncio.CancelledError):
+            await queued  # cancelled in the queue: it never runs
+        release.set()
+        await running
+
+    asyncio.run(main())
+    assert ran == ["running"]
+
+
+def test_wait_idle_waits_for_calls_that_end_within_its_timeout(admission):
+    a = admission(3)
+    a.enter()
+    threading.Timer(0.05, a.leave).start()
+    assert a.wait_idle(0.5) == 0  # under a second: it still waits
+
+
+def test_a_call_without_a_deadline_waits_as_long_as_it_takes(admission):
+    a = admission(3, threads=1)
+    a.enter()
+    # grpc reports "no deadline" as ~forever: a wait of that length would overflow the loop's timer
+    assert asyncio.run(a.offload(lambda: 7, remaining=NO_DEADLINE_S * 10)) == 7 and a.in_flight == 0
+
+
+def test_a_started_call_past_its_deadline_is_waited_for_and_answered(admission):
+    a = admission(3, threads=1)
+    a.enter()
+    assert asyncio.run(a.offload(lambda: time.sleep(0.2) or "done", remaining=0.02)) == "done"
+    assert a.in_flight == 0
+
+
+def test_the_grace_ending_answers_waiting_and_computing_calls_at_once(admission):
+    a = admission(3, threads=1)
+    release = threading.Event()
+    assert not a.stopping.is_set()
+
+    async def main():
+        a.enter(), a.enter()
+        computing = asyncio.ensure_future(a.offload(lambda: release.wait(5), remaining=None))
+        await asyncio.sleep(0.05)
+        waiting = asyncio.ensure_future(a.offload(lambda: None, remaining=None))
+        await asyncio.sleep(0.05)
+        a.cut_off()
+        with pytest.raises(CutOff):
+            await computing
+        with pytest.raises(NotStarted, match="did not start this call"):
+            await waiting
+        assert a.in_flight == 1  # the computing thread runs on, still counted, until its step ends
+        release.set()
+        deadline = time.monotonic() + 5
+        while a.in_flight and time.monotonic() < deadline:
+            await asyncio.sleep(0.01)
+        assert a.in_flight == 0
+
+    asyncio.run(main())
+
+
+def test_a_call_offloaded_after_the_grace_ended_is_answered_at_once(admission):
+    a = admission(3, threads=1)
+    release = threading.Event()
+    a.stopping.set()  # the server sets it at the end of the grace, before the loop's event exists
+
+    async def main():
+        a.enter()
+        t0 = time.monotonic()
+        # whether the thread took it before the answer (cut off) or not (not started) is a race; never waited for
+        with pytest.raises((CutOff, NotStarted)):
+            await a.offload(lambda: release.wait(5), remaining=None)
+        assert time.monotonic() - t0 < 2
+        release.set()
+
+    asyncio.run(main())
