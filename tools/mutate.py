@@ -3,6 +3,7 @@
     python -m tools.mutate                       # every module of TARGETS, one after another
     python -m tools.mutate judging anchoring     # some of them
     python -m tools.mutate --workers 2 --out /tmp/mutation
+    python -m tools.mutate rules --again /tmp/mutation/summary.json --out /tmp/mutation2   # its survivors only
 
 For each module the repository is copied into a scratch directory (the work tree is never touched), the
 module's ``functools.lru_cache`` decorators are moved below their functions there (mutmut 3 leaves decorated
@@ -55,10 +56,10 @@ TARGETS = {
     "wire": Target("nudge/wire.py", ("tests/nudge/test_wire.py",)),
     "admission": Target("service/ops/admission.py", ("tests/service/ops/test_admission_bounds.py",)),
     "sizes": Target("nudge/text/sizes.py", ("tests/nudge/text/test_rules.py", "tests/nudge/text/test_rules_bounds.py")),
-    # the reader's limits and typo rule (the whole 950-line module takes hours against its corpus)
-    "rules": Target("nudge/text/rules.py", ("tests/nudge/text/test_rules.py", "tests/nudge/text/test_rules_bounds.py"),
-                    tuple(f"nudge.text.rules.x_{f}__mutmut_*" for f in ("words", "clauses_of", "edit_distance",
-                                                                       "correct_typos", "direction_name"))),
+    # the free-text reader's rules as a whole, against its fast tests (the 3600-text grammar corpus,
+    # tests/nudge/text/test_reader_grammar_regression.py, takes ~20 s a run: hours over every mutant)
+    "rules": Target("nudge/text/rules.py", ("tests/nudge/text/test_rules.py", "tests/nudge/text/test_rules_bounds.py",
+                                            "tests/nudge/text/test_asks_reading.py", "tests/nudge/text/test_turns.py")),
 }
 """The rule modules and the tests that judge them."""
 
@@ -94,6 +95,9 @@ class MutateConfig:
     keep: bool = False
     # niceness of the mutmut processes: other people's tests go first
     nice: int = 10
+    # a summary.json of an earlier run: only its survivors are run again, against today's tests, and the
+    # score counts its killed ones as killed (tests were only added since; a killed mutant stays killed)
+    again: Path | None = None
 
     def validate(self) -> "MutateConfig":
         unknown = [m for m in self.modules if m not in TARGETS]
@@ -103,6 +107,12 @@ class MutateConfig:
             raise ValueError(f"workers is {self.workers}; expected 1..{os.cpu_count()}")
         if self.timeout_s <= 0:
             raise ValueError(f"timeout_s is {self.timeout_s}; expected > 0")
+        if self.again is not None:
+            if not self.again.is_file():
+                raise ValueError(f"again is {self.again}; expected the summary.json of an earlier run")
+            missing = [m for m in self.modules if m not in json.loads(self.again.read_text())]
+            if missing:
+                raise ValueError(f"{self.again} has no run of {missing}; run them whole first")
         return self
 
 
@@ -177,8 +187,12 @@ def run_module(name: str, config: MutateConfig, scratch: Path) -> Outcome:
     work = scratch / name
     work.mkdir(parents=True)
     scratch_copy(target, work)
+    earlier = json.loads(config.again.read_text())[name] if config.again is not None else None
+    selection = earlier["survivors"] if earlier is not None else list(target.functions)
+    if earlier is not None and not selection:
+        return Outcome(name, {k: v for k, v in earlier.items() if isinstance(v, int)}, 0.0, [])
     t0 = time.monotonic()
-    r = mutmut(["run", "--max-children", str(config.workers), *target.functions], work, config, config.timeout_s)
+    r = mutmut(["run", "--max-children", str(config.workers), *selection], work, config, config.timeout_s)
     seconds = time.monotonic() - t0
     if r.returncode != 0:
         raise RuntimeError(f"mutmut run on {target.source} failed ({r.returncode}):\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}")
@@ -186,10 +200,14 @@ def run_module(name: str, config: MutateConfig, scratch: Path) -> Outcome:
     status = dict(tuple(part.strip() for part in line.rsplit(":", 1)) for line in listing if ":" in line)
     if target.functions:
         status = {m: v for m, v in status.items() if any(fnmatch.fnmatch(m, f) for f in target.functions)}
-    counts = {"total": len(status)}
+    if earlier is not None:
+        status = {m: status.get(m, "not checked") for m in earlier["survivors"]}
+        counts = {"total": earlier["total"], "killed": earlier["killed_total"]}
+    else:
+        counts = {"total": len(status)}
     for v in status.values():
         counts[v] = counts.get(v, 0) + 1
-    survivors = [m for m, v in status.items() if v in ("survived", "no tests")]
+    survivors = [m for m, v in status.items() if v not in KILLED]
     diffs = [f"### {m} ({status[m]})\n{mutmut(['show', m], work, config, 600).stdout.strip()}\n" for m in survivors]
     config.out.mkdir(parents=True, exist_ok=True)
     (config.out / f"{name}.survivors.txt").write_text("\n".join(diffs))
@@ -230,8 +248,10 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--out", type=Path, default=Path("mutation-results"), help="where counts and survivors go")
     p.add_argument("--timeout", type=float, default=3600.0, help="seconds one module's run may take")
     p.add_argument("--keep", action="store_true", help="keep the scratch copies")
+    p.add_argument("--again", type=Path, default=None,
+                   help="summary.json of an earlier run: run only its survivors again (default: every mutant)")
     a = p.parse_args(argv)
-    run(MutateConfig(tuple(a.modules), a.workers, a.out, a.timeout, a.keep))
+    run(MutateConfig(tuple(a.modules), a.workers, a.out, a.timeout, a.keep, again=a.again))
 
 
 if __name__ == "__main__":

@@ -43,3 +43,17 @@ def test_every_target_and_seeded_bug_names_what_exists():
             tree = ast.parse((REPO / path).read_text())
             assert name in {f.name for f in tree.body if isinstance(f, ast.FunctionDef)}, node
     MutateConfig().validate()
+
+
+def test_a_rerun_of_survivors_needs_an_earlier_run_of_each_module(tmp_path):
+    import json
+
+    import pytest
+
+    summary = tmp_path / "summary.json"
+    with pytest.raises(ValueError, match="expected the summary.json of an earlier run"):
+        MutateConfig(("wire",), again=summary).validate()
+    summary.write_text(json.dumps({"wire": {"total": 96, "killed_total": 88, "survivors": []}}))
+    MutateConfig(("wire",), again=summary).validate()
+    with pytest.raises(ValueError, match=r"has no run of \['judging'\]"):
+        MutateConfig(("wire", "judging"), again=summary).validate()
