@@ -899,6 +899,13 @@ def _lend_sizes(clauses: list[Clause]) -> list[Clause]:
                                  each=True)
             del out[i]
             continue
+        if ("each" in c.phrase.split() and _measured(c) and not c.reversed and not c.negated and i > 0
+                and all(_bare(out[k]) for k in range(i))):
+            # "up and left 2 cm each": the clause keeps its size and gives it to the bare directions before it
+            for k in range(i):
+                out[k] = replace(out[k], distance=c.distance, steps=c.steps, count=c.count, each=True)
+            i += 1
+            continue
         if lends_quantity:
             # "higher, by 2 cm": the size goes to the clause before (or after) that has a direction
             j = i - 1 if i > 0 else i + 1
