@@ -59,7 +59,8 @@ TARGETS = {
     # the free-text reader's rules as a whole, against its fast tests (the 3600-text grammar corpus,
     # tests/nudge/text/test_reader_grammar_regression.py, takes ~20 s a run: hours over every mutant)
     "rules": Target("nudge/text/rules.py", ("tests/nudge/text/test_rules.py", "tests/nudge/text/test_rules_bounds.py",
-                                            "tests/nudge/text/test_asks_reading.py", "tests/nudge/text/test_turns.py")),
+                                            "tests/nudge/text/test_asks_reading.py", "tests/nudge/text/test_turns.py",
+                                            "tests/nudge/text/test_rules_clauses.py")),
 }
 """The rule modules and the tests that judge them."""
 

@@ -1,0 +1,120 @@
+"""How the reader's rules combine clauses (nudge.text.rules.read_text), each expectation read off the English
+by hand: a size given to the clauses it speaks of, a sized clause repeating an unsized one's direction
+replacing it, contradictions refused naming each clause and the direction it asks on that axis, and the
+directions' names in those messages. Read without a sentence encoder: the rules alone decide these."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from nudge.domains import NAV2D, REACHER
+from nudge.errors import InvalidInput
+from nudge.text.reader import Reader
+from nudge.text.rules import direction_name
+
+STEP_CM = 5.0
+"""One unsized reacher feedback step, in cm (its nominal size)."""
+
+
+class NoEncoder:
+    is_word = staticmethod(lambda token: False)
+
+    def read(self, phrase):
+        raise AssertionError(f"the encoder was consulted for {phrase!r}")
+
+
+def ask(domain, text):
+    a = Reader(domain, NoEncoder()).read(text).ask
+    return a.dx, a.dy, a.sized
+
+
+def refusal(domain, text) -> str:
+    with pytest.raises(InvalidInput) as e:
+        Reader(domain, NoEncoder()).read(text)
+    return str(e.value)
+
+
+@pytest.mark.parametrize("d, name", [
+    ((1, 0), "right"), ((-1, 0), "left"), ((0, 1), "up"), ((0, -1), "down"), ((0, 0), "stay"),
+    ((1, 1), "up and to the right"), ((-1, 1), "up and to the left"), ((1, -1), "down and to the right"),
+    ((-1, -1), "down and to the left")])
+def test_every_direction_has_its_name(d, name):
+    assert direction_name(d) == name
+
+
+@pytest.mark.parametrize("text, first, first_asks, second, second_asks", [
+    ("move up, then down", "move up", "up", "down", "down"),
+    ("move left and then right", "move left", "left", "right", "right"),
+    # a diagonal clause is named by its direction on the contradicted axis only
+    ("move up and to the left, then right", "to the left", "left", "right", "right"),
+    ("go higher and to the right, then lower", "go higher", "up", "lower", "down"),
+])
+def test_a_contradiction_names_each_clause_and_what_it_asks_on_that_axis(text, first, first_asks, second,
+                                                                         second_asks):
+    assert refusal(REACHER, text).endswith(f"contradicts itself: {first!r} asks {first_asks}, {second!r} asks "
+                                           f"{second_asks}")
+
+
+def test_a_contradiction_on_the_grid_names_the_cells_clauses():
+    assert refusal(NAV2D, "left 2, up 2, right 1").endswith("'left 2' asks left, 'right 1' asks right")
+
+
+@pytest.mark.parametrize("domain, text, want", [
+    # "each": every bare direction named before gets the size, whether the size is its own clause or not
+    (REACHER, "move up and left, 2 cm each", (-2.0, 2.0)),
+    (REACHER, "move up and left 2 cm each", (-2.0, 2.0)),
+    (REACHER, "go left and down 1 cm each way", (-1.0, -1.0)),
+    (NAV2D, "left and up 2 each", (-2.0, 2.0)),
+    (NAV2D, "up and right, 4 each way", (4.0, 4.0)),
+    (NAV2D, "right and down 4 each way", (4.0, -4.0)),
+])
+def test_each_sizes_every_direction_named_before(domain, text, want):
+    assert ask(domain, text) == (*want, True)
+
+
+@pytest.mark.parametrize("text", ["higher, by 2 cm", "by 2 cm, higher"])
+def test_a_distance_alone_sizes_the_clause_beside_it(text):
+    assert ask(REACHER, text) == (0.0, 2.0, True)
+
+
+@pytest.mark.parametrize("text", ["slightly up and to the right", "up and to the right, a bit",
+                                  "up and to the right by a small amount"])
+def test_size_words_before_or_after_size_every_bare_direction(text):
+    # half a step along the diagonal: 2.5 cm, 2.5/√2 on each axis, still an unsized ask
+    dx, dy, sized = ask(REACHER, text)
+    assert math.isclose(dx, STEP_CM / 2 / math.sqrt(2)) and math.isclose(dy, STEP_CM / 2 / math.sqrt(2))
+    assert not sized
+
+
+def test_size_words_before_a_clause_stop_at_a_clause_with_its_own_size():
+    dx, dy, sized = ask(REACHER, "a lot down, and left 1 cm")
+    assert (dx, sized) == (-1.0, True) and math.isclose(dy, -2 * STEP_CM)  # "a lot" = 2 steps, down only
+
+
+@pytest.mark.parametrize("domain, text, want", [
+    # a measured clause replaces an unsized one of the same direction ("too far left" asks right, one step)
+    (REACHER, "too far left, move 1 cm right", (1.0, 0.0)),
+    (REACHER, "it is too high; lower it by 2 cm", (0.0, -2.0)),
+    # two measured clauses of one direction: the first stands, unless the second says "another"
+    (REACHER, "move 2 cm up, then 3 cm up", (0.0, 2.0)),
+    (NAV2D, "move 3 up and 2 up", (0.0, 3.0)),
+])
+def test_the_clause_that_names_the_size_decides_a_repeated_direction(domain, text, want):
+    assert ask(domain, text) == (*want, True)
+
+
+def test_a_direction_judged_fine_beside_a_move_asks_nothing():
+    assert ask(REACHER, "the height is fine, move left") == (-STEP_CM, 0.0, False)
+
+
+@pytest.mark.parametrize("text", ["left, then stay", "stay, and move up"])
+def test_staying_and_moving_at_once_is_refused(text):
+    assert "asks both to stay and to move" in refusal(REACHER, text)
+
+
+def test_an_unsized_clause_beside_a_sized_one_makes_one_step():
+    assert ask(REACHER, "move right 2 cm, then up") == (2.0, STEP_CM, True)
+    assert ask(REACHER, "move right 2 cm and up 3 cm") == (2.0, 3.0, True)
+    assert ask(NAV2D, "move 2 right, then up") == (2.0, 1.0, True)
