@@ -1,7 +1,8 @@
 """How the reader's rules combine clauses (nudge.text.rules.read_text), each expectation read off the English
 by hand: a size given to the clauses it speaks of, a sized clause repeating an unsized one's direction
 replacing it, contradictions refused naming each clause and the direction it asks on that axis, and the
-directions' names in those messages. Read without a sentence encoder: the rules alone decide these."""
+directions' names in those messages; and the lexicon that reads a clause's direction words. Read without a
+sentence encoder: the rules alone decide these."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import pytest
 from nudge.domains import NAV2D, REACHER
 from nudge.errors import InvalidInput
 from nudge.text.reader import Reader
-from nudge.text.rules import direction_name
+from nudge.text.rules import direction_name, lexicon_direction
 
 STEP_CM = 5.0
 """One unsized reacher feedback step, in cm (its nominal size)."""
@@ -118,3 +119,28 @@ def test_an_unsized_clause_beside_a_sized_one_makes_one_step():
     assert ask(REACHER, "move right 2 cm, then up") == (2.0, STEP_CM, True)
     assert ask(REACHER, "move right 2 cm and up 3 cm") == (2.0, 3.0, True)
     assert ask(NAV2D, "move 2 right, then up") == (2.0, 1.0, True)
+
+
+@pytest.mark.parametrize("phrase, kw, want", [
+    ("move up", {}, ((0, 1), "grammar")),
+    ("hgher to the lefft", {}, ((-1, 1), "rules")),  # two typos of direction words, corrected
+    ("move rigth", {}, ((1, 0), "rules")),
+    ("move rigth", {"is_word": lambda t: t == "rigth"}, (None, "")),  # a real word is never corrected
+    ("move right", {"is_word": lambda t: True}, ((1, 0), "grammar")),  # direction words need no correcting
+    ("banana higher", {}, (None, "")),  # a word the lexicon has not: the encoder's to read
+    ("banana higher", {"keywords": True}, ((0, 1), "rules")),  # ... unless other words are passed over
+    ("higher banana banana", {"keywords": True}, ((0, 1), "rules")),
+    ("banana banana higher", {"keywords": True}, ((0, 1), "rules")),
+    ("xyzzy", {"keywords": True}, (None, "")),
+    ("stay up", {}, (None, "")),
+    ("please", {}, (None, "")),
+    ("", {}, (None, "")),
+])
+def test_the_lexicon_reads_direction_words_and_their_typos_only(phrase, kw, want):
+    assert lexicon_direction(phrase, **kw) == want
+
+
+@pytest.mark.parametrize("phrase, axis", [("left right", "left and right"), ("higher lower", "up and down")])
+def test_the_lexicon_refuses_both_ways_of_an_axis(phrase, axis):
+    with pytest.raises(InvalidInput, match=f"names both {axis}; say one"):
+        lexicon_direction(phrase)
