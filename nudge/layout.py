@@ -7,7 +7,7 @@ inside the graphs.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -28,6 +28,17 @@ class StateField:
     high: float = 1e3
     # the field this one is the time derivative of (e.g. "theta1" for "theta1_dot"); "" for none
     rate_of: str = ""
+    # The fields below say how a caller's own trajectory is brought into the layout (nudge.inputs), not what
+    # the graphs were trained on: they take no part in comparing an export's layout with this build's.
+    # values this far apart are the same physical state (an angle: 2π); 0 for none. A caller's series is
+    # unwrapped (made continuous) and shifted by whole periods so that its first state is within ±period/2
+    period: float = field(default=0.0, compare=False)
+    # after that shift, every value must be within ±wrap_limit (what the model covers); 0 for no limit
+    # beyond [low, high]
+    wrap_limit: float = field(default=0.0, compare=False)
+    # other units a request may state for this field: (name, how many of it make one of ``unit``), e.g.
+    # ("cells", 30.0) for nav2d's arena units
+    input_units: tuple[tuple[str, float], ...] = field(default=(), compare=False)
 
 
 @dataclass(frozen=True)
@@ -97,3 +108,7 @@ class TrajectoryLayout:
     @classmethod
     def from_json(cls, d: dict) -> "TrajectoryLayout":
         return cls(tuple(StateField(**f) for f in d["fields"]), int(d["length"]), float(d["dt"]))
+
+    def rate_pairs(self) -> list[tuple[int, int]]:
+        """(column of a field, column of its time derivative) for every field whose rate the layout holds."""
+        return [(self.column(f.rate_of), j) for j, f in enumerate(self.fields) if f.rate_of]

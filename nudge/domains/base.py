@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nudge.layout import TrajectoryLayout
+from nudge.resampling import TimeRules
 from nudge.vocab import Label, Vocabulary
 
 MUJOCO = "mujoco"
@@ -55,6 +56,8 @@ class Domain(ABC):
     description: str
     # what a trajectory is
     layout: TrajectoryLayout
+    # how a caller's trajectory of another length or rate is brought onto the layout's (nudge.resampling)
+    input_time: TimeRules
     # the feedback word groups
     vocab: Vocabulary
     # feedback texts a person might send

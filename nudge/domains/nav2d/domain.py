@@ -10,6 +10,7 @@ from nudge.domains.nav2d.grid import cells_of, follow
 from nudge.domains.nav2d.spec import AXES, BINS, CELL, EXAMPLES, GRID, LAYOUT, LOWEST, VOCAB
 from nudge.errors import InvalidInput
 from nudge.feedback import AXIS_OF, SIGN_OF, read_moves
+from nudge.resampling import TimeRules
 from nudge.vocab import Label
 
 
@@ -17,6 +18,9 @@ class Nav2D(Domain):
     name = "nav2d"
     description = "a point agent on a 31x31 grid moving one cell per step to a target"
     layout = LAYOUT
+    # states are moves: a shorter walk is held where its agent stopped, a longer one cut only after its last
+    # move (within half a cell: the same cell), and no other dt is read
+    input_time = TimeRules(continuous=False, rest=CELL / 2)
     vocab = VOCAB
     examples = EXAMPLES
     plane_point = "agent"

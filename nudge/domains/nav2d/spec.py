@@ -11,6 +11,9 @@ target it stays. A trajectory is ``STEPS + 1`` states:
  1     y      arena       vertical position, cell / (GRID - 1), in [0, 1]
 =====  =====  ==========  ===============================================
 
+A request may send positions in cells (0..30) instead, stating its unit (``InputLayout.unit = "cells"``,
+:mod:`nudge.inputs`); Info lists the units each field accepts.
+
 Feedback describes the difference of final positions of two trajectories that share a start, in cells,
 as two mutually exclusive word groups of ``BINS`` words each: group ``x`` holds ``left_30 .. left_1,
 none, right_1 .. right_29`` and group ``y`` the same with ``down`` / ``up``. The 61 possible differences
@@ -49,8 +52,10 @@ def _group(name: str, neg: str, pos: str) -> WordGroup:
 
 LAYOUT = TrajectoryLayout(
     fields=(
-        StateField("x", "arena", "horizontal position, 0 = left wall, 1 = right wall", 0.0, 1.0),
-        StateField("y", "arena", "vertical position, 0 = bottom wall, 1 = top wall", 0.0, 1.0),
+        StateField("x", "arena", "horizontal position, 0 = left wall, 1 = right wall", 0.0, 1.0,
+                   input_units=(("cells", GRID - 1.0),)),
+        StateField("y", "arena", "vertical position, 0 = bottom wall, 1 = top wall", 0.0, 1.0,
+                   input_units=(("cells", GRID - 1.0),)),
     ),
     length=STEPS + 1,
     dt=1.0,

@@ -15,6 +15,7 @@ import numpy as np
 from nudge.domains.base import IDENTIFIED_DYNAMICS, MUJOCO, Domain, Execution
 from nudge.domains.reacher.spec import EXAMPLES, LAYOUT, LINK0, LINK1, STEP, TEXTS, THRESHOLD, VOCAB, fingertip
 from nudge.feedback import AXIS_OF, read_moves
+from nudge.resampling import TimeRules
 from nudge.vocab import Label
 
 
@@ -22,6 +23,10 @@ class Reacher(Domain):
     name = "reacher"
     description = "the 2-DoF arm of Gymnasium Reacher-v5 (MuJoCo), 50 torque-controlled steps"
     layout = LAYOUT
+    # states up to 0.05 s apart are interpolated: the fastest reach of the training families lasts 0.16 s, so
+    # it keeps at least 3 samples; a held or cut stretch may move the fingertip 2 mm, under half of the
+    # 5 mm that judging a sized ask tolerates
+    input_time = TimeRules(continuous=True, max_dt=0.05, rest=0.002)
     vocab = VOCAB
     examples = EXAMPLES
     plane_point = "fingertip"

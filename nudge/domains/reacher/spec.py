@@ -55,16 +55,24 @@ JOINT1_ACCEPT = 3.3
 """Largest |theta2| (rad) a trajectory may hold: the range plus the overshoot of MuJoCo's soft limit. Full
 torque into the limit for a whole episode reaches 3.24 rad, random actions 3.22 rad: any Reacher-v5
 episode fits."""
+SHOULDER_LIMIT = 3.4
+"""Largest |theta1| (rad) a caller's own trajectory may reach once shifted by whole turns to start within
+±π (:mod:`nudge.inputs`): π plus the overshoot of a reach to a target behind the base. Beyond it the
+shoulder goes the long way round, which the training families hold only by accident (0.8% of their
+trajectories pass it) and where verified Adjust passed 24% of the time: such a trajectory is refused,
+naming this range, rather than answered badly. A constant shift of whole turns is no change of meaning (the
+arm is planar: neither its dynamics nor its fingertip depend on theta1's turn count), so it is done."""
 DIRECTIONS = 8
 """Directions of feedback, spread uniformly: angle k·45°, k = 0..7, 0 = +x."""
 
 LAYOUT = TrajectoryLayout(
     fields=(
-        StateField("theta1", "rad", "angle of joint0 (shoulder), unlimited"),
+        StateField("theta1", "rad", "angle of joint0 (shoulder), unlimited", period=2 * np.pi,
+                   wrap_limit=SHOULDER_LIMIT),
         # the joint range is ±3.0 rad, but MuJoCo's limits are soft: recorded states overshoot it (the
         # expert by ~2 mrad, a policy slamming the limit by up to 0.24 rad), and must be accepted
         StateField("theta2", "rad", "angle of joint1 (elbow) relative to link 0; joint range ±3.0, "
-                   "soft", -JOINT1_ACCEPT, JOINT1_ACCEPT),
+                   "soft", -JOINT1_ACCEPT, JOINT1_ACCEPT, period=2 * np.pi),
         StateField("theta1_dot", "rad/s", "angular velocity of joint0", rate_of="theta1"),
         StateField("theta2_dot", "rad/s", "angular velocity of joint1", rate_of="theta2"),
     ),
