@@ -17,7 +17,10 @@ Common options (before or after the subcommand): --target HOST:PORT (default $NU
 127.0.0.1:50051; dns:///HOST:PORT spreads calls over every address), --domain
 (reacher | nav2d, default reacher), --json (machine-readable JSON on stdout), --timeout, --retries.
 Trajectories come from --trajectory FILE (.npy, or .json holding a list of states or {"trajectory": [...]});
-without one, the domain's built-in example (clients/examples/) is used. ``--batch FILE.npy`` (encode,
+without one, the domain's built-in example (clients/examples/) is used. Your own trajectories may hold any
+number of states with --dt SECONDS (between states) and/or --units UNIT (nav2d: cells): the server resamples
+them to the model's layout or refuses saying why, and the answer's "input" line says what it did;
+--gymnasium reads the files as Gymnasium Reacher-v5 observations (steps x 10). ``--batch FILE.npy`` (encode,
 adjust, extrapolate) sends a (batch, length, state_dim) array as one call and prints one result per item. adjust, describe and extrapolate
 verify and record by default (--no-verify, --no-record). adjust and extrapolate take --feedback TEXT, or a
 structured ask instead: --dx/--dy, a change of the final position in the domain's display unit (`info`
@@ -115,7 +118,39 @@ class Output:
 
 def _trajectory(args, flag: str = "trajectory", which: str = "before") -> np.ndarray:
     path = getattr(args, flag, None)
-    return load_trajectory(path) if path else example_trajectory(args.domain, which)
+    if not path:
+        return example_trajectory(args.domain, which)
+    x = load_trajectory(path)
+    if getattr(args, "gymnasium", False):
+        from nudge.domains.reacher import from_gymnasium
+        from nudge.errors import InvalidInput
+
+        try:
+            return from_gymnasium(x, dt=args.dt or 0.02)
+        except InvalidInput as e:
+            raise TrajectoryFileError(f"--gymnasium {path}: {e}") from None
+    return x
+
+
+def _own(args) -> dict:
+    """The calls' dt= and unit= when the command line states the trajectories' own layout (--dt, --units)."""
+    dt, unit = getattr(args, "dt", None), getattr(args, "units", None)
+    if getattr(args, "gymnasium", False) and args.domain != "reacher":
+        raise argparse.ArgumentTypeError("--gymnasium reads Reacher-v5 observations: it goes with --domain reacher")
+    if getattr(args, "gymnasium", False) and dt is None:
+        dt = 0.0  # the observations' own length goes to the server, which resamples it if need be
+    return {} if dt is None and unit is None else {"dt": dt, "unit": unit}
+
+
+def _as_model(args, x: np.ndarray) -> np.ndarray:
+    """``x`` in the model's layout (what the answers are in), for comparing with them; as the server does it."""
+    own = _own(args)
+    if not own or x.ndim != 2:
+        return x
+    from nudge.domains import get_domain
+    from nudge.inputs import InputLayout, prepare
+
+    return prepare(get_domain(args.domain), x, InputLayout(own["dt"] or 0.0, own["unit"] or "")).trajectory
 
 
 def _lambdas(text: str) -> list[float]:
@@ -184,11 +219,11 @@ def _items(results, text) -> Output:
 
 def cmd_encode(c: NudgeClient, args) -> Output:
     if getattr(args, "batch", None):
-        return _items(c.encode_trajectories(_batch(args.batch), domain=args.domain), summary.encode_text)
+        return _items(c.encode_trajectories(_batch(args.batch), domain=args.domain, **_own(args)), summary.encode_text)
     if args.feedback is not None:
         r = c.encode_feedback(args.feedback, domain=args.domain)
     else:
-        r = c.encode_trajectory(_trajectory(args), domain=args.domain)
+        r = c.encode_trajectory(_trajectory(args), domain=args.domain, **_own(args))
     return Output(as_json(r), summary.encode_text(r))
 
 
@@ -231,7 +266,8 @@ def cmd_adjust(c: NudgeClient, args) -> Output:
             raise argparse.ArgumentTypeError("--batch needs --feedback TEXT")
         originals = _batch(args.batch)
         rs = c.adjust_batch(originals, args.feedback, domain=args.domain, verify=args.verify, record=args.record,
-                            decoding=args.decoding)
+                            decoding=args.decoding, **_own(args))
+        originals = np.stack([_as_model(args, o) for o in originals])
         _save(args.out, np.stack([r.trajectory for r in rs]))
         return Output([as_json(r) for r in rs], "\n\n".join(
             f"[{i}]\n{summary.adjust_text(r, o)}" for i, (r, o) in enumerate(zip(rs, originals))))
@@ -240,7 +276,8 @@ def cmd_adjust(c: NudgeClient, args) -> Output:
         return _adjust_turn(c, args, what)
     original = _trajectory(args)
     r = c.adjust(original, domain=args.domain, verify=args.verify, record=args.record, decoding=args.decoding,
-                 strict=args.strict, **what)
+                 strict=args.strict, **what, **_own(args))
+    original = _as_model(args, original)
     _save(args.out, r.trajectory)
     failed = (r.verification is not None and not r.verification.passed) or \
         (r.realization is not None and not r.realization.met)
@@ -265,7 +302,8 @@ def _session(c: NudgeClient, args, create: bool) -> Session:
         return s
     if not create:
         raise argparse.ArgumentTypeError(f"no session file {path}: `adjust --session {path} --feedback ...` starts one")
-    return Session(c, _trajectory(args), domain=args.domain, verify=args.verify)
+    own = _own(args)
+    return c.session(_trajectory(args), domain=args.domain, verify=args.verify, **own)
 
 
 def _adjust_turn(c: NudgeClient, args, what: dict) -> Output:
@@ -301,7 +339,7 @@ def cmd_session(c: NudgeClient, args) -> Output:
 
 def cmd_describe(c: NudgeClient, args) -> Output:
     before, after = _trajectory(args, "before", "before"), _trajectory(args, "after", "after")
-    r = c.describe(before, after, domain=args.domain, record=args.record)
+    r = c.describe(before, after, domain=args.domain, record=args.record, **_own(args))
     return _save_recording(c, args, Output(as_json(r), summary.describe_text(r)))
 
 
@@ -316,7 +354,8 @@ def cmd_extrapolate(c: NudgeClient, args) -> Output:
     else:
         kw = {"lambdas": args.lambdas}
     r = c.extrapolate(original, domain=args.domain, verify=args.verify, record=args.record, decoding=args.decoding,
-                      strict=args.strict, **what, **kw)
+                      strict=args.strict, **what, **kw, **_own(args))
+    original = _as_model(args, original)
     failed = any(s.verification is not None and not s.verification.passed for s in r.steps)
     return _save_recording(c, args, Output(as_json(r), summary.extrapolate_text(r, original),
                                            ok=not (args.strict and failed)))
@@ -357,6 +396,18 @@ def _run_flags(p: argparse.ArgumentParser, verify: bool = True) -> None:
                         f"the default {DEFAULT_VIEWER}, a port, or a rerun+http://HOST:PORT/proxy URL")
 
 
+def _own_flags(p: argparse.ArgumentParser) -> None:
+    """--dt, --units, --gymnasium: the trajectory files in the caller's own layout (any number of states)."""
+    p.add_argument("--dt", type=float, metavar="SECONDS",
+                   help="seconds between the file's states (0: the model's); the trajectory may hold any number of "
+                        "states, resampled by the server to the model's, or refused saying why")
+    p.add_argument("--units", metavar="UNIT",
+                   help="the unit of the file's state fields, one `info` lists (nav2d: cells instead of arena units)")
+    p.add_argument("--gymnasium", action="store_true",
+                   help="the trajectory files hold Gymnasium Reacher-v5 observations (steps x 10), converted with "
+                        "nudge.domains.reacher.from_gymnasium")
+
+
 def _ask_flags(p: argparse.ArgumentParser, example: str) -> None:
     """--feedback TEXT, or a structured ask instead (--dx/--dy, --unsized, --steps)."""
     p.add_argument("--feedback", help=f'e.g. "{example}"; or a structured ask instead (--dx/--dy)')
@@ -391,6 +442,7 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--feedback", help="feedback text to encode")
     g.add_argument("--trajectory", help="trajectory file (.npy/.json); default: the built-in example")
     g.add_argument("--batch", help="a .npy of shape [batch, length, state_dim]: one call, one point each")
+    _own_flags(p)
     p = add("adjust", cmd_adjust, "apply feedback (or a structured ask) to a trajectory; verify and record by default")
     _ask_flags(p, "reach higher")
     p.add_argument("--trajectory", help="trajectory file (.npy/.json); default: the built-in example")
@@ -399,6 +451,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--session", metavar="FILE.json",
                    help="a conversation's turn: the feedback may refer to the earlier turns in FILE ('a bit more', "
                         "'undo', 'no, I meant left'); the first call starts FILE from --trajectory (or the example)")
+    _own_flags(p)
     _run_flags(p)
     p = add("session", cmd_session, "show a --session file's turns, or reset it to its start")
     p.add_argument("action", choices=("show", "reset"))
@@ -406,6 +459,7 @@ def parser() -> argparse.ArgumentParser:
     p = add("describe", cmd_describe, "the feedback that takes one trajectory to another")
     p.add_argument("--before", help="trajectory file; default: the built-in example")
     p.add_argument("--after", help="trajectory file; default: the built-in example moved by the domain's first example feedback")
+    _own_flags(p)
     _run_flags(p, verify=False)
     p = add("extrapolate", cmd_extrapolate, "apply feedback (or a structured ask) scaled by each lambda")
     _ask_flags(p, "move right")
@@ -414,6 +468,7 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--lambdas", type=_lambdas, default=[0.0, 1.0, 2.0], help="comma-separated, default 0,1,2")
     g.add_argument("--range", type=float, nargs=3, metavar=("START", "STOP", "COUNT"),
                    help="COUNT evenly spaced lambdas from START to STOP inclusive")
+    _own_flags(p)
     _run_flags(p)
     return ap
 

@@ -30,10 +30,18 @@ replay a call with a side effect that this client refuses to repeat.
 
 Batches: :meth:`NudgeClient.adjust_batch` and its siblings send a (batch, length, state_dim) array as one
 call (at most ``Info().limits.max_batch`` items) and return one result per item.
+
+Your own trajectories: every call that sends trajectories takes ``dt=`` (seconds between your states; 0:
+the model's) and ``unit=`` (e.g. ``"cells"`` for nav2d positions); with either, a trajectory may hold any
+number of states, and the server brings it into the model's layout (:mod:`nudge.inputs`: resampled in
+time, unwrapped, converted) or refuses it saying why. The answer's ``input_report.note`` says what was
+done; its trajectories are in the model's layout. Reacher-v5 observations convert first with
+:func:`nudge.domains.reacher.from_gymnasium`.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import random
 import time
@@ -162,9 +170,12 @@ class NudgeClient:
         """The server's do-nothing call, the baseline of benchmarks."""
         return self._call("Echo", self._stub.Echo, pb.EchoRequest(payload=payload)).payload
 
-    def encode_trajectory(self, trajectory, *, domain: str = "reacher") -> R.EncodeResult:
-        """A trajectory (length, state_dim) -> its point E_tau(tau)."""
-        req = pb.EncodeRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"))
+    def encode_trajectory(self, trajectory, *, domain: str = "reacher", dt: float | None = None,
+                          unit: str | None = None) -> R.EncodeResult:
+        """A trajectory (length, state_dim) -> its point E_tau(tau). ``dt``, ``unit``: your own layout (module
+        docstring)."""
+        req = pb.EncodeRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"),
+                               **input_layout(dt, unit))
         return self._call("Encode", self._stub.Encode, req, R.encode_of)
 
     def encode_feedback(self, text: str, *, domain: str = "reacher") -> R.EncodeResult:
@@ -173,7 +184,7 @@ class NudgeClient:
 
     def adjust(self, trajectory, feedback: str | None = None, *, ask: R.Ask | tuple[float, float] | None = None,
                strict: bool = False, domain: str = "reacher", verify: bool = False, record: bool = False,
-               decoding: str = "anchored") -> R.AdjustResult:
+               decoding: str = "anchored", dt: float | None = None, unit: str | None = None) -> R.AdjustResult:
         """``trajectory`` changed as ``feedback`` says: anchored at its first state (``decoding="plain"``: the
         paper's D_tau(E_tau(tau) + E_l(f))); ``verify`` executes it from that state (MuJoCo / the grid),
         ``record`` writes a .rrd.
@@ -182,30 +193,42 @@ class NudgeClient:
         sized ask for that change in the domain's display unit (reacher cm, nav2d whole cells), which the
         server meets in execution within tolerance (the answer's ``realization``). ``strict``: the server
         refuses text it did not read exactly (its grammar's or rules' own words), short of a sure reading by
-        its sentence encoder; the refusal names what it read."""
+        its sentence encoder; the refusal names what it read. ``dt``, ``unit``: ``trajectory`` in your own
+        layout (any length; the module docstring)."""
         req = pb.AdjustRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"), verify=verify,
                                record=record, decoding=_decoding(decoding), strict=strict,
-                               **_text_or_ask(feedback, ask))
+                               **_text_or_ask(feedback, ask), **input_layout(dt, unit))
         return self._call("Adjust", self._stub.Adjust, req, R.adjust_of, side_effect=record)
 
-    def session(self, trajectory=None, *, domain: str = "reacher", verify: bool = True) -> "Session":
+    def session(self, trajectory=None, *, domain: str = "reacher", verify: bool = True, dt: float | None = None,
+                unit: str | None = None) -> "Session":
         """A conversation starting from ``trajectory`` (None: the domain's built-in example): each
         ``session.adjust("a bit more")`` is a turn read against the earlier ones, and moves the session on
-        (:class:`clients.session.Session`; the server keeps nothing between turns)."""
+        (:class:`clients.session.Session`; the server keeps nothing between turns). ``dt``, ``unit``: the
+        start in your own layout, brought into the model's here (:func:`nudge.inputs.prepare`, as the server
+        would; a refusal raises :class:`nudge.errors.InvalidInput`), since the turns are the model's."""
         from clients.session import Session
 
+        if trajectory is not None and (dt is not None or unit is not None):
+            from nudge.domains import get_domain
+            from nudge.inputs import InputLayout, prepare
+
+            trajectory = prepare(get_domain(domain), trajectory, InputLayout(dt or 0.0, unit or "")).trajectory
         return Session(self, trajectory, domain=domain, verify=verify)
 
-    def describe(self, before, after, *, domain: str = "reacher", record: bool = False) -> R.DescribeResult:
-        """The feedback that takes ``before`` to ``after``: D_l(E_tau(after) - E_tau(before))."""
+    def describe(self, before, after, *, domain: str = "reacher", record: bool = False, dt: float | None = None,
+                 unit: str | None = None) -> R.DescribeResult:
+        """The feedback that takes ``before`` to ``after``: D_l(E_tau(after) - E_tau(before)). ``dt``, ``unit``:
+        both in your own layout (each of any length)."""
         req = pb.DescribeRequest(domain=domain, before=self._tensor(before, "before"),
-                                 after=self._tensor(after, "after"), record=record)
+                                 after=self._tensor(after, "after"), record=record, **input_layout(dt, unit))
         return self._call("Describe", self._stub.Describe, req, R.describe_of, side_effect=record)
 
     def extrapolate(self, trajectory, feedback: str | None = None, *, lambdas: Sequence[float] | None = None,
                     range: tuple[float, float, int] | None = None, ask: R.Ask | tuple[float, float] | None = None,
                     strict: bool = False, domain: str = "reacher", verify: bool = False, record: bool = False,
-                    decoding: str = "anchored") -> R.ExtrapolateResult:
+                    decoding: str = "anchored", dt: float | None = None, unit: str | None = None
+                    ) -> R.ExtrapolateResult:
         """The feedback applied lambda times for each lambda (a list, or ``range=(start, stop, count)``),
         decoded as in :meth:`adjust`. ``ask`` and ``strict`` as in :meth:`adjust`: each lambda asks for lambda
         times the ask (a verified step of a sized ask is judged against that)."""
@@ -213,7 +236,7 @@ class NudgeClient:
             raise ValueError("pass exactly one of lambdas=[...] or range=(start, stop, count)")
         req = pb.ExtrapolateRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"), verify=verify,
                                     record=record, decoding=_decoding(decoding), strict=strict,
-                                    **_text_or_ask(feedback, ask))
+                                    **_text_or_ask(feedback, ask), **input_layout(dt, unit))
         if lambdas is not None:
             req.lambdas.extend(float(v) for v in lambdas)
         else:
@@ -223,9 +246,11 @@ class NudgeClient:
 
     # ---- batches: one call, one result per item -----------------------------------------------------------
 
-    def encode_trajectories(self, trajectories, *, domain: str = "reacher") -> list[R.EncodeResult]:
+    def encode_trajectories(self, trajectories, *, domain: str = "reacher", dt: float | None = None,
+                            unit: str | None = None) -> list[R.EncodeResult]:
         """(batch, length, state_dim) -> each trajectory's point."""
-        req = pb.EncodeRequest(domain=domain, trajectory=self._tensor(trajectories, "trajectories"))
+        req = pb.EncodeRequest(domain=domain, trajectory=self._tensor(trajectories, "trajectories"),
+                               **input_layout(dt, unit))
         return self._call("Encode", self._stub.Encode, req, _items(R.encode_of))
 
     def encode_feedbacks(self, texts: Sequence[str], *, domain: str = "reacher") -> list[R.EncodeResult]:
@@ -234,27 +259,30 @@ class NudgeClient:
         return self._call("Encode", self._stub.Encode, req, _items(R.encode_of))
 
     def adjust_batch(self, trajectories, feedback: str | Sequence[str], *, domain: str = "reacher",
-                     verify: bool = False, record: bool = False, decoding: str = "anchored") -> list[R.AdjustResult]:
+                     verify: bool = False, record: bool = False, decoding: str = "anchored", dt: float | None = None,
+                     unit: str | None = None) -> list[R.AdjustResult]:
         """:meth:`adjust` of each item of ``trajectories`` (batch, length, state_dim): ``feedback`` one text for
         all, or one per item."""
         req = pb.AdjustRequest(domain=domain, trajectory=self._tensor(trajectories, "trajectories"), verify=verify,
-                               record=record, decoding=_decoding(decoding), **_feedback(feedback))
+                               record=record, decoding=_decoding(decoding), **_feedback(feedback),
+                               **input_layout(dt, unit))
         return self._call("Adjust", self._stub.Adjust, req, _items(R.adjust_of), side_effect=record)
 
-    def describe_batch(self, befores, afters, *, domain: str = "reacher", record: bool = False
-                       ) -> list[R.DescribeResult]:
+    def describe_batch(self, befores, afters, *, domain: str = "reacher", record: bool = False,
+                       dt: float | None = None, unit: str | None = None) -> list[R.DescribeResult]:
         """:meth:`describe` of each pair, ``befores`` and ``afters`` (batch, length, state_dim)."""
         req = pb.DescribeRequest(domain=domain, before=self._tensor(befores, "befores"),
-                                 after=self._tensor(afters, "afters"), record=record)
+                                 after=self._tensor(afters, "afters"), record=record, **input_layout(dt, unit))
         return self._call("Describe", self._stub.Describe, req, _items(R.describe_of), side_effect=record)
 
     def extrapolate_batch(self, trajectories, feedback: str | Sequence[str], *, lambdas: Sequence[float],
                           domain: str = "reacher", verify: bool = False, record: bool = False,
-                          decoding: str = "anchored") -> list[R.ExtrapolateResult]:
+                          decoding: str = "anchored", dt: float | None = None, unit: str | None = None
+                          ) -> list[R.ExtrapolateResult]:
         """:meth:`extrapolate` of each item with the same ``lambdas``."""
         req = pb.ExtrapolateRequest(domain=domain, trajectory=self._tensor(trajectories, "trajectories"),
                                     lambdas=[float(v) for v in lambdas], verify=verify, record=record,
-                                    decoding=_decoding(decoding), **_feedback(feedback))
+                                    decoding=_decoding(decoding), **_feedback(feedback), **input_layout(dt, unit))
         return self._call("Extrapolate", self._stub.Extrapolate, req, _items(R.extrapolate_of), side_effect=record)
 
     def fetch_recording(self, name: str, path, *, max_bytes: int = 256 * 1024 * 1024) -> int:
@@ -393,5 +421,18 @@ def _feedback(feedback: str | Sequence[str]) -> dict:
 
 
 def _items(convert):
-    """A batched answer -> one result per item."""
-    return lambda response: [convert(item) for item in response.items]
+    """A batched answer -> one result per item (the batch's input_report, where there is one, on each)."""
+    def items(response):
+        report = R.input_report_in(response)
+        out = [convert(item) for item in response.items]
+        return out if report is None else [dataclasses.replace(r, input_report=report) for r in out]
+
+    return items
+
+
+def input_layout(dt: float | None, unit: str | None) -> dict:
+    """A request's ``input_layout`` when the caller states its own (``dt`` seconds, ``unit``), else nothing:
+    the trajectory is then the model's layout exactly, as before such layouts existed."""
+    if dt is None and unit is None:
+        return {}
+    return {"input_layout": pb.InputLayout(dt=float(dt or 0.0), unit=unit or "")}

@@ -113,8 +113,28 @@ def info_text(info: R.Info) -> str:
              f"of random-action and {d.familiarity.wrong_layout_flag_rate:.1%} of wrong-layout behaviour"),
             ("free text", understanding_line(d.understanding)),
             *ask_rows(d),
+            *own_rows(d),
         ])]
     return "\n".join(out)
+
+
+def own_rows(d: R.DomainInfo) -> list[tuple[str, str]]:
+    """How the domain takes a caller's own trajectories (--dt, --units): units, periodic fields, resampling."""
+    rules = d.input_rules
+    if rules is None:
+        return []
+    units = [f"{f.name} in {u} ({per:g} per {f.unit})" for f in d.state_fields for u, per in f.input_units]
+    wrapped = [f"{f.name} every {f.period:.4g} {f.unit}" + (f", within ±{f.wrap_limit:g}" if f.wrap_limit else "")
+               for f in d.state_fields if f.period]
+    time = (f"any length at --dt up to {rules.max_dt:g} s, resampled to {d.trajectory_length} states at {d.dt:g} s"
+            if rules.continuous else f"moves {d.dt:g} apart, any number up to {d.trajectory_length - 1} (a shorter "
+            "walk is held where it stopped)")
+    rows = [("own data", time)]
+    if units:
+        rows.append(("other units", "; ".join(units)))
+    if wrapped:
+        rows.append(("periodic", "; ".join(wrapped) + " (unwrapped; whole turns shifted away)"))
+    return rows
 
 
 def ask_rows(d: R.DomainInfo) -> list[tuple[str, str]]:
@@ -164,8 +184,18 @@ def reading_rows(r) -> list[tuple[str, str]]:
     return [("read as", line)] if line else []
 
 
+def input_rows(r) -> list[tuple[str, str]]:
+    """What the server did to a trajectory sent in the caller's own layout; none for the model's own."""
+    report = getattr(r, "input_report", None)
+    if report is None:
+        return []
+    done = report.note or "already the model's layout: nothing to do"
+    return [("input", f"{done}; the answer is in the model's layout ({report.model_states} states at "
+                      f"{report.model_dt:g} s)")]
+
+
 def encode_text(r: R.EncodeResult) -> str:
-    rows = [("domain", r.domain)]
+    rows = [("domain", r.domain), *input_rows(r)]
     if r.feedback is not None:
         rows.append(("parsed", f"{r.feedback.text!r} ({words(r.feedback)})"))
         rows += reading_rows(r) + asked_rows(r)
@@ -215,7 +245,7 @@ def verification_rows(v: R.VerificationResult | None, domain: str,
 def adjust_text(r: R.AdjustResult, original: np.ndarray) -> str:
     domain = get_domain(r.domain)
     change = domain.final_position(r.trajectory) - domain.final_position(original)
-    rows = [("parsed", f"{r.text!r} ({words(r.feedback)})"), *reading_rows(r), *asked_rows(r),
+    rows = [*input_rows(r), ("parsed", f"{r.text!r} ({words(r.feedback)})"), *reading_rows(r), *asked_rows(r),
             ("decoded", f"final {domain.plane_point} moves {movement(change, r.domain)} ({r.decoding})")]
     rows += familiarity_row(r.familiarity, "trajectory")
     rows += verification_rows(r.verification, r.domain, r.realization)
@@ -248,7 +278,7 @@ def session_text(history: list[R.TurnResult], domain: str) -> str:
 
 
 def describe_text(r: R.DescribeResult) -> str:
-    rows = [("description", f"{r.text!r} ({words(r.feedback)}), confidence {r.confidence:.3f}")]
+    rows = [*input_rows(r), ("description", f"{r.text!r} ({words(r.feedback)}), confidence {r.confidence:.3f}")]
     if r.sized_text:
         rows.append(("measured", r.sized_text))
     if r.change is not None:
@@ -270,7 +300,8 @@ def describe_text(r: R.DescribeResult) -> str:
 def extrapolate_text(r: R.ExtrapolateResult, original: np.ndarray) -> str:
     domain = get_domain(r.domain)
     start = domain.final_position(original)
-    lines = [f"parsed {r.feedback.text!r} ({words(r.feedback)}), decoding {r.decoding}"]
+    lines = [f"{k} {v}" for k, v in input_rows(r)]
+    lines.append(f"parsed {r.feedback.text!r} ({words(r.feedback)}), decoding {r.decoding}")
     lines += [f"read as {line}" for line in [reading_line(r.reading)] if line]
     ask = None if r.reading is None else r.reading.ask
     if ask is not None:

@@ -15,6 +15,7 @@ them from the wire; every name is also importable from here:
 - :mod:`~clients.results.familiarity`: how familiar an input is, and the calibration behind the flag
 - :mod:`~clients.results.reading`: what free text a domain reads, what a text parsed to, how it was read
 - :mod:`~clients.results.verification`: what executing a decoded trajectory showed
+- :mod:`~clients.results.input`: what was done to a request's own trajectories (any length, rate, unit)
 - :mod:`~clients.results.turn`: a conversation's turn (how it was read against the turns before it)
 - :mod:`~clients.results.encode`, :mod:`~clients.results.adjust`, :mod:`~clients.results.describe`,
   :mod:`~clients.results.extrapolate`: each call's answer
@@ -29,6 +30,7 @@ from clients.results.encode import EncodeResult, encode_of
 from clients.results.extrapolate import ExtrapolateResult, ExtrapolationStep, extrapolate_of
 from clients.results.familiarity import Familiarity, FamiliarityCalibration
 from clients.results.info import DomainInfo, Info, Limits, info_of
+from clients.results.input import InputReport, InputRules, input_report_in
 from clients.results.reading import (PATH_NAMES, ClauseReading, FeedbackReading, ParsedFeedback, Understanding,
                                      feedback_of, reading_of)
 from clients.results.turn import TurnResult, turn_of
@@ -54,6 +56,8 @@ __all__ = [
     "AdjustResult", "adjust_of",
     "GroupDistribution", "DescribeResult", "describe_of",
     "ExtrapolationStep", "ExtrapolateResult", "extrapolate_of",
+    # a caller's own trajectories, brought into the model's layout
+    "InputReport", "InputRules", "input_report_in",
     # shared
     "Point2", "as_json",
 ]

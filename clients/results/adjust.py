@@ -11,6 +11,7 @@ import numpy as np
 from clients.arrays import from_tensor
 from clients.results.ask import Realization, realization_in
 from clients.results.convert import decoding, recording
+from clients.results.input import InputReport, input_report_in
 from clients.results.familiarity import Familiarity, familiarity_of
 from clients.results.reading import FeedbackReading, ParsedFeedback, feedback_of, reading_of
 from clients.results.turn import TurnResult, turn_in
@@ -44,6 +45,9 @@ class AdjustResult:
     realization: Realization | None = None
     # a conversation's turn (clients.session keeps them); None outside a conversation
     turn: TurnResult | None = None
+    # what was done to a trajectory sent in the caller's own layout (dt=, unit=): the answer is in the
+    # model's; None otherwise
+    input_report: InputReport | None = None
 
     @property
     def words(self) -> tuple[tuple[str, str], ...]:
@@ -60,5 +64,5 @@ def adjust_of(r: pb.AdjustResponse) -> AdjustResult:
         point_before=from_tensor(r.point_before), point_after=from_tensor(r.point_after),
         verification=verification_in(r), recording=recording(r),
         familiarity=familiarity_of(r, "familiarity"), decoding=decoding(r), reading=reading_of(r),
-        realization=realization_in(r), turn=turn_in(r),
+        realization=realization_in(r), turn=turn_in(r), input_report=input_report_in(r),
     )

@@ -11,6 +11,7 @@ import numpy as np
 from clients.arrays import from_tensor
 from clients.results.ask import Ask, ask_in
 from clients.results.convert import recording
+from clients.results.input import InputReport, input_report_in
 from clients.results.familiarity import Familiarity, familiarity_of
 from clients.results.reading import ParsedFeedback, feedback_of
 from nudge.v1 import nudge_pb2 as pb
@@ -52,6 +53,8 @@ class DescribeResult:
     change: Ask | None = None
     # it in words with its size, "reach higher by about 4.8 cm" (nav2d exact cells); "" from an older server
     sized_text: str = ""
+    # what was done to the pair sent in the caller's own layout (dt=, unit=); None otherwise
+    input_report: InputReport | None = None
 
 
 def describe_of(r: pb.DescribeResponse) -> DescribeResult:
@@ -62,5 +65,5 @@ def describe_of(r: pb.DescribeResponse) -> DescribeResult:
         confidence=r.confidence, point_before=from_tensor(r.point_before), point_after=from_tensor(r.point_after),
         recording=recording(r), familiarity_before=familiarity_of(r, "familiarity_before"),
         familiarity_after=familiarity_of(r, "familiarity_after"), change=ask_in(r, "change"),
-        sized_text=r.sized_text,
+        sized_text=r.sized_text, input_report=input_report_in(r),
     )

@@ -8,6 +8,7 @@ import numpy as np
 
 from clients.arrays import from_tensor
 from clients.results.convert import Point2, decoding, point2, recording
+from clients.results.input import InputReport, input_report_in
 from clients.results.familiarity import Familiarity, familiarity_of
 from clients.results.reading import FeedbackReading, ParsedFeedback, feedback_of, reading_of
 from clients.results.verification import VerificationResult, verification_in
@@ -44,6 +45,8 @@ class ExtrapolateResult:
     decoding: str = "plain"
     # how the feedback text was read; None when no text was sent (or an older server)
     reading: FeedbackReading | None = None
+    # what was done to a trajectory sent in the caller's own layout (dt=, unit=); None otherwise
+    input_report: InputReport | None = None
 
     @property
     def lambdas(self) -> tuple[float, ...]:
@@ -59,4 +62,5 @@ def extrapolate_of(r: pb.ExtrapolateResponse) -> ExtrapolateResult:
         for s in r.steps
     )
     return ExtrapolateResult(r.domain, feedback_of(r.feedback), steps, recording(r),
-                             familiarity_of(r, "familiarity"), decoding(r), reading=reading_of(r))
+                             familiarity_of(r, "familiarity"), decoding(r), reading=reading_of(r),
+                             input_report=input_report_in(r))

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 from clients.results.ask import StepSize, step_size_of
 from clients.results.familiarity import FamiliarityCalibration, calibration_of
+from clients.results.input import InputRules, input_rules_in
 from clients.results.reading import Understanding, understanding_of
 from nudge.layout import StateField
 from nudge.v1 import nudge_pb2 as pb
@@ -61,6 +62,9 @@ class DomainInfo:
     # verified (0: a server that does not say)
     max_extrapolate_steps: int = 0
     max_verified_extrapolate_steps: int = 0
+    # how a request's own trajectory (any length, rate, unit) is resampled to this domain's; None from a
+    # server from before that
+    input_rules: InputRules | None = None
 
     @property
     def state_shape(self) -> tuple[int, int]:
@@ -115,7 +119,8 @@ def info_of(r: pb.InfoResponse) -> Info:
     domains = tuple(
         DomainInfo(
             name=d.name, description=d.description, trajectory_length=d.trajectory_length, dt=d.dt,
-            state_fields=tuple(StateField(f.name, f.unit, f.description, f.low, f.high, f.rate_of)
+            state_fields=tuple(StateField(f.name, f.unit, f.description, f.low, f.high, f.rate_of, f.period,
+                                          f.wrap_limit, tuple((u.name, u.per_field_unit) for u in f.input_units))
                                for f in d.state_fields),
             word_groups=tuple(WordGroup(g.name, tuple(g.words)) for g in d.word_groups),
             example_feedback=tuple(d.example_feedback), model_version=d.model_version,
@@ -126,6 +131,7 @@ def info_of(r: pb.InfoResponse) -> Info:
             length_tolerance_fraction=d.length_tolerance_fraction, length_tolerance_min=d.length_tolerance_min,
             direction_tolerance_deg=d.direction_tolerance_deg, whole_units=d.whole_units,
             max_extrapolate_steps=d.max_extrapolate_steps, max_verified_extrapolate_steps=d.max_verified_extrapolate_steps,
+            input_rules=input_rules_in(d),
         )
         for d in r.domains
     )

@@ -91,20 +91,68 @@ class InfoRequest(_message.Message):
     def __init__(self) -> None: ...
 
 class StateField(_message.Message):
-    __slots__ = ("name", "unit", "description", "low", "high", "rate_of")
+    __slots__ = ("name", "unit", "description", "low", "high", "rate_of", "period", "wrap_limit", "input_units")
     NAME_FIELD_NUMBER: _ClassVar[int]
     UNIT_FIELD_NUMBER: _ClassVar[int]
     DESCRIPTION_FIELD_NUMBER: _ClassVar[int]
     LOW_FIELD_NUMBER: _ClassVar[int]
     HIGH_FIELD_NUMBER: _ClassVar[int]
     RATE_OF_FIELD_NUMBER: _ClassVar[int]
+    PERIOD_FIELD_NUMBER: _ClassVar[int]
+    WRAP_LIMIT_FIELD_NUMBER: _ClassVar[int]
+    INPUT_UNITS_FIELD_NUMBER: _ClassVar[int]
     name: str
     unit: str
     description: str
     low: float
     high: float
     rate_of: str
-    def __init__(self, name: _Optional[str] = ..., unit: _Optional[str] = ..., description: _Optional[str] = ..., low: _Optional[float] = ..., high: _Optional[float] = ..., rate_of: _Optional[str] = ...) -> None: ...
+    period: float
+    wrap_limit: float
+    input_units: _containers.RepeatedCompositeFieldContainer[InputUnit]
+    def __init__(self, name: _Optional[str] = ..., unit: _Optional[str] = ..., description: _Optional[str] = ..., low: _Optional[float] = ..., high: _Optional[float] = ..., rate_of: _Optional[str] = ..., period: _Optional[float] = ..., wrap_limit: _Optional[float] = ..., input_units: _Optional[_Iterable[_Union[InputUnit, _Mapping]]] = ...) -> None: ...
+
+class InputUnit(_message.Message):
+    __slots__ = ("name", "per_field_unit")
+    NAME_FIELD_NUMBER: _ClassVar[int]
+    PER_FIELD_UNIT_FIELD_NUMBER: _ClassVar[int]
+    name: str
+    per_field_unit: float
+    def __init__(self, name: _Optional[str] = ..., per_field_unit: _Optional[float] = ...) -> None: ...
+
+class InputLayout(_message.Message):
+    __slots__ = ("dt", "unit")
+    DT_FIELD_NUMBER: _ClassVar[int]
+    UNIT_FIELD_NUMBER: _ClassVar[int]
+    dt: float
+    unit: str
+    def __init__(self, dt: _Optional[float] = ..., unit: _Optional[str] = ...) -> None: ...
+
+class InputReport(_message.Message):
+    __slots__ = ("note", "states", "dt", "unit", "model_states", "model_dt")
+    NOTE_FIELD_NUMBER: _ClassVar[int]
+    STATES_FIELD_NUMBER: _ClassVar[int]
+    DT_FIELD_NUMBER: _ClassVar[int]
+    UNIT_FIELD_NUMBER: _ClassVar[int]
+    MODEL_STATES_FIELD_NUMBER: _ClassVar[int]
+    MODEL_DT_FIELD_NUMBER: _ClassVar[int]
+    note: str
+    states: int
+    dt: float
+    unit: str
+    model_states: int
+    model_dt: float
+    def __init__(self, note: _Optional[str] = ..., states: _Optional[int] = ..., dt: _Optional[float] = ..., unit: _Optional[str] = ..., model_states: _Optional[int] = ..., model_dt: _Optional[float] = ...) -> None: ...
+
+class InputRules(_message.Message):
+    __slots__ = ("continuous", "max_dt", "rest")
+    CONTINUOUS_FIELD_NUMBER: _ClassVar[int]
+    MAX_DT_FIELD_NUMBER: _ClassVar[int]
+    REST_FIELD_NUMBER: _ClassVar[int]
+    continuous: bool
+    max_dt: float
+    rest: float
+    def __init__(self, continuous: _Optional[bool] = ..., max_dt: _Optional[float] = ..., rest: _Optional[float] = ...) -> None: ...
 
 class WordGroup(_message.Message):
     __slots__ = ("name", "words")
@@ -115,7 +163,7 @@ class WordGroup(_message.Message):
     def __init__(self, name: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class DomainInfo(_message.Message):
-    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics", "familiarity", "understanding", "display_unit", "display_scale", "plane_point", "step_sizes", "length_tolerance_fraction", "length_tolerance_min", "direction_tolerance_deg", "whole_units", "max_extrapolate_steps", "max_verified_extrapolate_steps")
+    __slots__ = ("name", "description", "trajectory_length", "dt", "state_fields", "word_groups", "example_feedback", "model_version", "model_sha256", "embedding_dim", "metrics", "familiarity", "understanding", "display_unit", "display_scale", "plane_point", "step_sizes", "length_tolerance_fraction", "length_tolerance_min", "direction_tolerance_deg", "whole_units", "max_extrapolate_steps", "max_verified_extrapolate_steps", "input_rules")
     class MetricsEntry(_message.Message):
         __slots__ = ("key", "value")
         KEY_FIELD_NUMBER: _ClassVar[int]
@@ -146,6 +194,7 @@ class DomainInfo(_message.Message):
     WHOLE_UNITS_FIELD_NUMBER: _ClassVar[int]
     MAX_EXTRAPOLATE_STEPS_FIELD_NUMBER: _ClassVar[int]
     MAX_VERIFIED_EXTRAPOLATE_STEPS_FIELD_NUMBER: _ClassVar[int]
+    INPUT_RULES_FIELD_NUMBER: _ClassVar[int]
     name: str
     description: str
     trajectory_length: int
@@ -169,7 +218,8 @@ class DomainInfo(_message.Message):
     whole_units: bool
     max_extrapolate_steps: int
     max_verified_extrapolate_steps: int
-    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ..., familiarity: _Optional[_Union[FamiliarityCalibration, _Mapping]] = ..., understanding: _Optional[_Union[FeedbackUnderstanding, _Mapping]] = ..., display_unit: _Optional[str] = ..., display_scale: _Optional[float] = ..., plane_point: _Optional[str] = ..., step_sizes: _Optional[_Iterable[_Union[StepSize, _Mapping]]] = ..., length_tolerance_fraction: _Optional[float] = ..., length_tolerance_min: _Optional[float] = ..., direction_tolerance_deg: _Optional[float] = ..., whole_units: _Optional[bool] = ..., max_extrapolate_steps: _Optional[int] = ..., max_verified_extrapolate_steps: _Optional[int] = ...) -> None: ...
+    input_rules: InputRules
+    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ..., trajectory_length: _Optional[int] = ..., dt: _Optional[float] = ..., state_fields: _Optional[_Iterable[_Union[StateField, _Mapping]]] = ..., word_groups: _Optional[_Iterable[_Union[WordGroup, _Mapping]]] = ..., example_feedback: _Optional[_Iterable[str]] = ..., model_version: _Optional[str] = ..., model_sha256: _Optional[str] = ..., embedding_dim: _Optional[int] = ..., metrics: _Optional[_Mapping[str, float]] = ..., familiarity: _Optional[_Union[FamiliarityCalibration, _Mapping]] = ..., understanding: _Optional[_Union[FeedbackUnderstanding, _Mapping]] = ..., display_unit: _Optional[str] = ..., display_scale: _Optional[float] = ..., plane_point: _Optional[str] = ..., step_sizes: _Optional[_Iterable[_Union[StepSize, _Mapping]]] = ..., length_tolerance_fraction: _Optional[float] = ..., length_tolerance_min: _Optional[float] = ..., direction_tolerance_deg: _Optional[float] = ..., whole_units: _Optional[bool] = ..., max_extrapolate_steps: _Optional[int] = ..., max_verified_extrapolate_steps: _Optional[int] = ..., input_rules: _Optional[_Union[InputRules, _Mapping]] = ...) -> None: ...
 
 class StepSize(_message.Message):
     __slots__ = ("label_text", "nominal", "decoded_median")
@@ -396,32 +446,36 @@ class GroupWord(_message.Message):
     def __init__(self, group: _Optional[str] = ..., word: _Optional[str] = ...) -> None: ...
 
 class EncodeRequest(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "feedbacks")
+    __slots__ = ("domain", "trajectory", "feedback", "feedbacks", "input_layout")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
     FEEDBACKS_FIELD_NUMBER: _ClassVar[int]
+    INPUT_LAYOUT_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: str
     feedbacks: _containers.RepeatedScalarFieldContainer[str]
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., feedbacks: _Optional[_Iterable[str]] = ...) -> None: ...
+    input_layout: InputLayout
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., feedbacks: _Optional[_Iterable[str]] = ..., input_layout: _Optional[_Union[InputLayout, _Mapping]] = ...) -> None: ...
 
 class EncodeResponse(_message.Message):
-    __slots__ = ("domain", "embedding", "feedback", "familiarity", "items", "reading")
+    __slots__ = ("domain", "embedding", "feedback", "familiarity", "items", "reading", "input_report")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     EMBEDDING_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
     FAMILIARITY_FIELD_NUMBER: _ClassVar[int]
     ITEMS_FIELD_NUMBER: _ClassVar[int]
     READING_FIELD_NUMBER: _ClassVar[int]
+    INPUT_REPORT_FIELD_NUMBER: _ClassVar[int]
     domain: str
     embedding: Tensor
     feedback: ParsedFeedback
     familiarity: Familiarity
     items: _containers.RepeatedCompositeFieldContainer[EncodeResponse]
     reading: FeedbackReading
-    def __init__(self, domain: _Optional[str] = ..., embedding: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., items: _Optional[_Iterable[_Union[EncodeResponse, _Mapping]]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ...) -> None: ...
+    input_report: InputReport
+    def __init__(self, domain: _Optional[str] = ..., embedding: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., items: _Optional[_Iterable[_Union[EncodeResponse, _Mapping]]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ..., input_report: _Optional[_Union[InputReport, _Mapping]] = ...) -> None: ...
 
 class Verification(_message.Message):
     __slots__ = ("passed", "summary", "realized", "actions", "tracking_rmse", "decoded_final", "realized_final", "original_final", "realized_change", "requested_direction", "angle_deg", "angle_threshold_deg", "direction_ok", "illegal_steps", "off_grid_states", "executed_by", "sized", "asked_change", "size_ok", "length_tolerance", "direction_tolerance_deg", "saturated", "limit")
@@ -510,7 +564,7 @@ class Conversation(_message.Message):
     def __init__(self, start: _Optional[_Union[Tensor, _Mapping]] = ..., turns: _Optional[_Iterable[_Union[Turn, _Mapping]]] = ...) -> None: ...
 
 class AdjustRequest(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "verify", "record", "decoding", "ask", "strict", "conversation", "feedbacks")
+    __slots__ = ("domain", "trajectory", "feedback", "verify", "record", "decoding", "ask", "strict", "conversation", "feedbacks", "input_layout")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -521,6 +575,7 @@ class AdjustRequest(_message.Message):
     STRICT_FIELD_NUMBER: _ClassVar[int]
     CONVERSATION_FIELD_NUMBER: _ClassVar[int]
     FEEDBACKS_FIELD_NUMBER: _ClassVar[int]
+    INPUT_LAYOUT_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: str
@@ -531,10 +586,11 @@ class AdjustRequest(_message.Message):
     strict: bool
     conversation: Conversation
     feedbacks: _containers.RepeatedScalarFieldContainer[str]
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., ask: _Optional[_Union[Ask, _Mapping]] = ..., strict: _Optional[bool] = ..., conversation: _Optional[_Union[Conversation, _Mapping]] = ..., feedbacks: _Optional[_Iterable[str]] = ...) -> None: ...
+    input_layout: InputLayout
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., ask: _Optional[_Union[Ask, _Mapping]] = ..., strict: _Optional[bool] = ..., conversation: _Optional[_Union[Conversation, _Mapping]] = ..., feedbacks: _Optional[_Iterable[str]] = ..., input_layout: _Optional[_Union[InputLayout, _Mapping]] = ...) -> None: ...
 
 class AdjustResponse(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording", "familiarity", "decoding", "items", "reading", "realization", "turn")
+    __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording", "familiarity", "decoding", "items", "reading", "realization", "turn", "input_report")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -548,6 +604,7 @@ class AdjustResponse(_message.Message):
     READING_FIELD_NUMBER: _ClassVar[int]
     REALIZATION_FIELD_NUMBER: _ClassVar[int]
     TURN_FIELD_NUMBER: _ClassVar[int]
+    INPUT_REPORT_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: ParsedFeedback
@@ -561,19 +618,22 @@ class AdjustResponse(_message.Message):
     reading: FeedbackReading
     realization: Realization
     turn: Turn
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., items: _Optional[_Iterable[_Union[AdjustResponse, _Mapping]]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ..., realization: _Optional[_Union[Realization, _Mapping]] = ..., turn: _Optional[_Union[Turn, _Mapping]] = ...) -> None: ...
+    input_report: InputReport
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., items: _Optional[_Iterable[_Union[AdjustResponse, _Mapping]]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ..., realization: _Optional[_Union[Realization, _Mapping]] = ..., turn: _Optional[_Union[Turn, _Mapping]] = ..., input_report: _Optional[_Union[InputReport, _Mapping]] = ...) -> None: ...
 
 class DescribeRequest(_message.Message):
-    __slots__ = ("domain", "before", "after", "record")
+    __slots__ = ("domain", "before", "after", "record", "input_layout")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     BEFORE_FIELD_NUMBER: _ClassVar[int]
     AFTER_FIELD_NUMBER: _ClassVar[int]
     RECORD_FIELD_NUMBER: _ClassVar[int]
+    INPUT_LAYOUT_FIELD_NUMBER: _ClassVar[int]
     domain: str
     before: Tensor
     after: Tensor
     record: bool
-    def __init__(self, domain: _Optional[str] = ..., before: _Optional[_Union[Tensor, _Mapping]] = ..., after: _Optional[_Union[Tensor, _Mapping]] = ..., record: _Optional[bool] = ...) -> None: ...
+    input_layout: InputLayout
+    def __init__(self, domain: _Optional[str] = ..., before: _Optional[_Union[Tensor, _Mapping]] = ..., after: _Optional[_Union[Tensor, _Mapping]] = ..., record: _Optional[bool] = ..., input_layout: _Optional[_Union[InputLayout, _Mapping]] = ...) -> None: ...
 
 class GroupDistribution(_message.Message):
     __slots__ = ("group", "words", "probabilities")
@@ -586,7 +646,7 @@ class GroupDistribution(_message.Message):
     def __init__(self, group: _Optional[str] = ..., words: _Optional[_Iterable[str]] = ..., probabilities: _Optional[_Iterable[float]] = ...) -> None: ...
 
 class DescribeResponse(_message.Message):
-    __slots__ = ("domain", "text", "feedback", "distributions", "confidence", "point_before", "point_after", "recording", "familiarity_before", "familiarity_after", "items", "change", "sized_text")
+    __slots__ = ("domain", "text", "feedback", "distributions", "confidence", "point_before", "point_after", "recording", "familiarity_before", "familiarity_after", "items", "change", "sized_text", "input_report")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TEXT_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -600,6 +660,7 @@ class DescribeResponse(_message.Message):
     ITEMS_FIELD_NUMBER: _ClassVar[int]
     CHANGE_FIELD_NUMBER: _ClassVar[int]
     SIZED_TEXT_FIELD_NUMBER: _ClassVar[int]
+    INPUT_REPORT_FIELD_NUMBER: _ClassVar[int]
     domain: str
     text: str
     feedback: ParsedFeedback
@@ -613,7 +674,8 @@ class DescribeResponse(_message.Message):
     items: _containers.RepeatedCompositeFieldContainer[DescribeResponse]
     change: Ask
     sized_text: str
-    def __init__(self, domain: _Optional[str] = ..., text: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., distributions: _Optional[_Iterable[_Union[GroupDistribution, _Mapping]]] = ..., confidence: _Optional[float] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity_before: _Optional[_Union[Familiarity, _Mapping]] = ..., familiarity_after: _Optional[_Union[Familiarity, _Mapping]] = ..., items: _Optional[_Iterable[_Union[DescribeResponse, _Mapping]]] = ..., change: _Optional[_Union[Ask, _Mapping]] = ..., sized_text: _Optional[str] = ...) -> None: ...
+    input_report: InputReport
+    def __init__(self, domain: _Optional[str] = ..., text: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., distributions: _Optional[_Iterable[_Union[GroupDistribution, _Mapping]]] = ..., confidence: _Optional[float] = ..., point_before: _Optional[_Union[Tensor, _Mapping]] = ..., point_after: _Optional[_Union[Tensor, _Mapping]] = ..., recording: _Optional[str] = ..., familiarity_before: _Optional[_Union[Familiarity, _Mapping]] = ..., familiarity_after: _Optional[_Union[Familiarity, _Mapping]] = ..., items: _Optional[_Iterable[_Union[DescribeResponse, _Mapping]]] = ..., change: _Optional[_Union[Ask, _Mapping]] = ..., sized_text: _Optional[str] = ..., input_report: _Optional[_Union[InputReport, _Mapping]] = ...) -> None: ...
 
 class LambdaRange(_message.Message):
     __slots__ = ("start", "stop", "count")
@@ -626,7 +688,7 @@ class LambdaRange(_message.Message):
     def __init__(self, start: _Optional[float] = ..., stop: _Optional[float] = ..., count: _Optional[int] = ...) -> None: ...
 
 class ExtrapolateRequest(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "lambdas", "range", "verify", "record", "decoding", "ask", "strict", "feedbacks")
+    __slots__ = ("domain", "trajectory", "feedback", "lambdas", "range", "verify", "record", "decoding", "ask", "strict", "feedbacks", "input_layout")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -638,6 +700,7 @@ class ExtrapolateRequest(_message.Message):
     ASK_FIELD_NUMBER: _ClassVar[int]
     STRICT_FIELD_NUMBER: _ClassVar[int]
     FEEDBACKS_FIELD_NUMBER: _ClassVar[int]
+    INPUT_LAYOUT_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: str
@@ -649,7 +712,8 @@ class ExtrapolateRequest(_message.Message):
     ask: Ask
     strict: bool
     feedbacks: _containers.RepeatedScalarFieldContainer[str]
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., lambdas: _Optional[_Iterable[float]] = ..., range: _Optional[_Union[LambdaRange, _Mapping]] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., ask: _Optional[_Union[Ask, _Mapping]] = ..., strict: _Optional[bool] = ..., feedbacks: _Optional[_Iterable[str]] = ...) -> None: ...
+    input_layout: InputLayout
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., lambdas: _Optional[_Iterable[float]] = ..., range: _Optional[_Union[LambdaRange, _Mapping]] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., ask: _Optional[_Union[Ask, _Mapping]] = ..., strict: _Optional[bool] = ..., feedbacks: _Optional[_Iterable[str]] = ..., input_layout: _Optional[_Union[InputLayout, _Mapping]] = ...) -> None: ...
 
 class ExtrapolationStep(_message.Message):
     __slots__ = ("trajectory", "point", "final_position", "verification")
@@ -665,7 +729,7 @@ class ExtrapolationStep(_message.Message):
     def __init__(self, trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., point: _Optional[_Union[Tensor, _Mapping]] = ..., final_position: _Optional[_Union[Point2, _Mapping]] = ..., verification: _Optional[_Union[Verification, _Mapping]] = ..., **kwargs) -> None: ...
 
 class ExtrapolateResponse(_message.Message):
-    __slots__ = ("domain", "feedback", "steps", "recording", "familiarity", "decoding", "items", "reading")
+    __slots__ = ("domain", "feedback", "steps", "recording", "familiarity", "decoding", "items", "reading", "input_report")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
     STEPS_FIELD_NUMBER: _ClassVar[int]
@@ -674,6 +738,7 @@ class ExtrapolateResponse(_message.Message):
     DECODING_FIELD_NUMBER: _ClassVar[int]
     ITEMS_FIELD_NUMBER: _ClassVar[int]
     READING_FIELD_NUMBER: _ClassVar[int]
+    INPUT_REPORT_FIELD_NUMBER: _ClassVar[int]
     domain: str
     feedback: ParsedFeedback
     steps: _containers.RepeatedCompositeFieldContainer[ExtrapolationStep]
@@ -682,7 +747,8 @@ class ExtrapolateResponse(_message.Message):
     decoding: Decoding
     items: _containers.RepeatedCompositeFieldContainer[ExtrapolateResponse]
     reading: FeedbackReading
-    def __init__(self, domain: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., steps: _Optional[_Iterable[_Union[ExtrapolationStep, _Mapping]]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., items: _Optional[_Iterable[_Union[ExtrapolateResponse, _Mapping]]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ...) -> None: ...
+    input_report: InputReport
+    def __init__(self, domain: _Optional[str] = ..., feedback: _Optional[_Union[ParsedFeedback, _Mapping]] = ..., steps: _Optional[_Iterable[_Union[ExtrapolationStep, _Mapping]]] = ..., recording: _Optional[str] = ..., familiarity: _Optional[_Union[Familiarity, _Mapping]] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., items: _Optional[_Iterable[_Union[ExtrapolateResponse, _Mapping]]] = ..., reading: _Optional[_Union[FeedbackReading, _Mapping]] = ..., input_report: _Optional[_Union[InputReport, _Mapping]] = ...) -> None: ...
 
 class EchoRequest(_message.Message):
     __slots__ = ("payload",)

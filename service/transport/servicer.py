@@ -21,7 +21,7 @@ from nudge.v1 import nudge_pb2_grpc as pb_grpc
 from service.engine import Engine, NotReady
 from service.recording import fetch
 from service import turns
-from service.transport import messages, reply_size
+from service.transport import inputs, messages, reply_size
 
 
 class NudgeServicer(pb_grpc.NudgeServicer):
@@ -84,7 +84,9 @@ class NudgeServicer(pb_grpc.NudgeServicer):
                 messages.fill_reading(item.reading, fb)
             return out
         if which == "trajectory":
-            x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
+            layout = inputs.layout_of(request)
+            x, report = inputs.tensor(request, "trajectory", s, layout)
+            inputs.reported(out, s, layout, ("trajectory", report))
             values = wire.uses_values(request.trajectory)
             if batched(s, x):
                 points, familiarity = engine.encode_trajectories(s, x)
@@ -110,7 +112,8 @@ class NudgeServicer(pb_grpc.NudgeServicer):
     def Adjust(self, request, context):
         engine = self._engine()
         s = engine.served_for(request.domain)
-        x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
+        layout = inputs.layout_of(request)
+        x, report = inputs.tensor(request, "trajectory", s, layout)
         values = wire.uses_values(request.trajectory)
         decoding = messages.decoding_of(request.decoding)
         if batched(s, x):
@@ -118,7 +121,8 @@ class NudgeServicer(pb_grpc.NudgeServicer):
             self._recorded_batch(request, x)
             rs = engine.adjust_batch(s, x, texts(request), decoding=decoding, verify=request.verify,
                                      record=request.record, alive=self.alive(context))
-            return messages.batch(pb.AdjustResponse(domain=s.domain.name), rs, messages.adjust_response, values)
+            return inputs.reported(messages.batch(pb.AdjustResponse(domain=s.domain.name), rs,
+                                                  messages.adjust_response, values), s, layout, ("trajectory", report))
         single(request)
         ask = messages.ask_of(request.ask, s) if request.HasField("ask") else None
         if request.HasField("conversation"):
@@ -129,27 +133,30 @@ class NudgeServicer(pb_grpc.NudgeServicer):
             return messages.adjust_response(r, values, s=s)
         r = engine.adjust(s, x, request.feedback, decoding=decoding, verify=request.verify, record=request.record,
                           alive=self.alive(context), ask=ask, strict=request.strict)
-        return messages.adjust_response(r, values, s=s)
+        return inputs.reported(messages.adjust_response(r, values, s=s), s, layout, ("trajectory", report))
 
     def Describe(self, request, context):
         engine = self._engine()
         s = engine.served_for(request.domain)
-        shape = s.domain.layout.shape
-        before = wire.to_array(request.before, "before", shape)
-        after = wire.to_array(request.after, "after", shape)
+        layout = inputs.layout_of(request)
+        before, report_before = inputs.tensor(request, "before", s, layout)
+        after, report_after = inputs.tensor(request, "after", s, layout)
+        reports = (("before", report_before), ("after", report_after))
         values = wire.uses_values(request.before)
         if batched(s, before) or batched(s, after):
             self._recorded_batch(request, before if batched(s, before) else after)
             rs = engine.describe_batch(s, before, after, record=request.record, alive=self.alive(context))
-            return messages.batch(pb.DescribeResponse(domain=s.domain.name), rs,
-                                  lambda r, v, item, memo: item.CopyFrom(messages.describe_response(s, r, v)), values)
+            return inputs.reported(messages.batch(
+                pb.DescribeResponse(domain=s.domain.name), rs,
+                lambda r, v, item, memo: item.CopyFrom(messages.describe_response(s, r, v)), values), s, layout, *reports)
         r = engine.describe(s, before, after, record=request.record, alive=self.alive(context))
-        return messages.describe_response(s, r, values)
+        return inputs.reported(messages.describe_response(s, r, values), s, layout, *reports)
 
     def Extrapolate(self, request, context):
         engine = self._engine()
         s = engine.served_for(request.domain)
-        x = wire.to_array(request.trajectory, "trajectory", s.domain.layout.shape)
+        layout = inputs.layout_of(request)
+        x, report = inputs.tensor(request, "trajectory", s, layout)
         lr = request.range if request.HasField("range") else None
         kw = dict(lambdas=list(request.lambdas), lambda_range=None if lr is None else (lr.start, lr.stop, lr.count),
                   decoding=messages.decoding_of(request.decoding), verify=request.verify, record=request.record,
@@ -164,12 +171,12 @@ class NudgeServicer(pb_grpc.NudgeServicer):
             no_ask(request)
             self._recorded_batch(request, x)
             rs = engine.extrapolate_batch(s, x, texts(request), **kw)
-            return messages.batch(pb.ExtrapolateResponse(domain=s.domain.name), rs, messages.extrapolate_response,
-                                  values)
+            return inputs.reported(messages.batch(pb.ExtrapolateResponse(domain=s.domain.name), rs,
+                                                  messages.extrapolate_response, values), s, layout, ("trajectory", report))
         single(request)
         ask = messages.ask_of(request.ask, s) if request.HasField("ask") else None
         r = engine.extrapolate(s, x, request.feedback, ask=ask, strict=request.strict, **kw)
-        return messages.extrapolate_response(r, values)
+        return inputs.reported(messages.extrapolate_response(r, values), s, layout, ("trajectory", report))
 
     def _recorded_batch(self, request, x) -> None:
         """A batch that asks for recordings writes one file per item: at most ``max_recorded_batch`` of them
@@ -302,7 +309,11 @@ def info_response(engine: Engine, max_message_bytes: int, max_concurrent_rpcs: i
         domains.append(pb.DomainInfo(
             name=name, description=d.description, trajectory_length=d.layout.length, dt=d.layout.dt,
             state_fields=[pb.StateField(name=f.name, unit=f.unit, description=f.description, low=f.low, high=f.high,
-                                        rate_of=f.rate_of) for f in d.layout.fields],
+                                        rate_of=f.rate_of, period=f.period, wrap_limit=f.wrap_limit,
+                                        input_units=[pb.InputUnit(name=u, per_field_unit=p) for u, p in f.input_units])
+                          for f in d.layout.fields],
+            input_rules=pb.InputRules(continuous=d.input_time.continuous, max_dt=d.input_time.max_dt,
+                                      rest=d.input_time.rest * d.display_scale),
             familiarity=familiarity_calibration(m.familiarity),
             word_groups=[pb.WordGroup(name=g.name, words=g.words) for g in d.vocab.groups],
             example_feedback=list(m.examples or d.examples), model_version=m.model_version,
