@@ -106,18 +106,24 @@ def unwrap(domain: Domain, x: np.ndarray, dt: float) -> tuple[np.ndarray, str]:
 
 
 def wrap_turns(domain: Domain, x: np.ndarray, what: str) -> tuple[np.ndarray, str]:
-    """Shift each periodic field by whole periods to start within ±period/2 (of the shifts that keep it
-    within its [low, high], the one starting nearest 0: a limited joint such as the elbow cannot go round,
-    so 3.2 rad stays 3.2), then check its wrap_limit."""
+    """Shift each periodic field by whole periods so that it lies within its [low, high] and wrap_limit:
+    not at all where it does as sent (a limited joint such as the elbow cannot go round: 3.2 rad stays 3.2),
+    else by the shift that starts nearest 0; then check its wrap_limit."""
     x = x.copy()
     notes = []
     for j, f in enumerate(domain.layout.fields):
         if not f.period:
             continue
-        near = int(np.round(x[0, j] / f.period))
-        fits = [k for k in (near, near - 1, near + 1)
-                if f.low <= x[:, j].min() - k * f.period and x[:, j].max() - k * f.period <= f.high]
-        turns = min(fits, key=lambda k: abs(x[0, j] - k * f.period)) if fits else near
+        col = x[:, j]
+        limit = f.wrap_limit or np.inf
+
+        def fits(k: int) -> bool:
+            lo, hi = col.min() - k * f.period, col.max() - k * f.period
+            return f.low <= lo and hi <= f.high and max(-lo, hi) <= limit
+
+        near = int(np.round(col[0] / f.period))
+        fitting = [k for k in (near, near - 1, near + 1) if fits(k)]
+        turns = 0 if fits(0) else min(fitting, key=lambda k: abs(col[0] - k * f.period)) if fitting else near
         if turns:
             x[:, j] -= turns * f.period
             notes.append(f"{f.name} shifted by {-turns:+d} turn{'s' if abs(turns) > 1 else ''} "
@@ -127,7 +133,7 @@ def wrap_turns(domain: Domain, x: np.ndarray, what: str) -> tuple[np.ndarray, st
             if len(out):
                 i = int(out[0])
                 raise InvalidInput(
-                    f"{what} field {f.name!r} reaches {x[i, j]:.4g} {f.unit} at state {i} (from {x[0, j]:.4g} at "
+                    f"{what} field {f.name!r} reaches {x[i, j]:.3f} {f.unit} at state {i} (from {x[0, j]:.3f} at "
                     f"state 0): it goes the long way round, past the ±{f.wrap_limit:g} {f.unit} this model covers "
                     f"(Info: state_fields' wrap_limit); such behaviour is refused rather than answered badly")
     return x, "; ".join(notes)

@@ -151,7 +151,7 @@ def to_model_time(domain: Domain, states: np.ndarray, dt: float = 0.0, what: str
         notes.append(f"held at its last state for the last {missing:g} s" if rules.continuous else
                      f"held at its last state for the last {int(round(missing / model_dt))} moves (the walk "
                      "had stopped)")
-    interpolated = not same_dt or (cut and rules.continuous)
+    interpolated = not same_dt  # at the model's dt every kept state is one of the caller's, as sent
     head = f"resampled from {duration_text(n, dt)} to the model's {model}" if interpolated else \
         f"from {duration_text(n, dt)} to the model's {model}"
     if interpolated:
