@@ -15,6 +15,9 @@ sampled but never its path nor its end:
   shorter walk is one whose agent stopped.
 - **Longer**: cut at the horizon when the plane point moves less than ``rest`` after it; else refused
   (the model reads one horizon, and cutting would move the end).
+- **Another dt than stated**: where the layout holds rates, the fields' changes must agree with their rates
+  times the stated dt (within :data:`DT_AGREEMENT`; the training families agree within 1.2%), else the
+  states were recorded at another rate than the request says, and resampling would change every speed.
 - **Too coarse** (states further apart than :attr:`TimeRules.max_dt`), **too few** (under 2) or, on a grid
   (:attr:`TimeRules.continuous` false), any ``dt`` but the model's: refused, since the interpolation would
   invent the motion between states, or break the one-cell moves.
@@ -61,6 +64,27 @@ class Resampled:
     interpolated: bool = False
     held: bool = False
     cut: bool = False
+
+
+DT_AGREEMENT = 1.25
+"""Largest factor between the dt that a trajectory's changes and rates imply and the dt stated, either way."""
+MIN_MOTION = 0.05
+"""Least total change (sum of |steps| over the fields with rates, in their units) from which the implied dt is
+judged: a trajectory that barely moves says nothing of its rate."""
+
+
+def implied_dt(states: np.ndarray, dt: float, layout: TrajectoryLayout) -> float | None:
+    """The seconds between states that the fields' changes and their rates imply (least squares over every
+    step of Δfield = dt · mean of the two rates); None where the layout holds no rates or nothing moves."""
+    pairs = layout.rate_pairs()
+    if not pairs or len(states) < 2:
+        return None
+    q, r = [p for p, _ in pairs], [v for _, v in pairs]
+    change = np.diff(states[:, q], axis=0).ravel()
+    per_second = ((states[:-1, r] + states[1:, r]) / 2).ravel()
+    if np.abs(change).sum() < MIN_MOTION or not per_second.any():
+        return None
+    return float(change @ per_second / (per_second @ per_second))
 
 
 def duration_text(n: int, dt: float) -> str:
@@ -113,6 +137,12 @@ def to_model_time(domain: Domain, states: np.ndarray, dt: float = 0.0, what: str
     if n < 2:
         x = np.concatenate([x, x])  # a walk of no moves: the agent stood there
         n = 2
+    implied = implied_dt(x, dt, layout) if rules.continuous else None
+    if implied is not None and not 1 / DT_AGREEMENT <= implied / dt <= DT_AGREEMENT:
+        rates = ", ".join(layout.fields[v].name for _, v in layout.rate_pairs())
+        raise InvalidInput(f"{what}: its states change as if they were {implied:.3g} s apart, not the stated {dt:g} s "
+                           f"(its rates {rates} say so, within a factor {DT_AGREEMENT:g}); state the dt the states "
+                           f"were recorded at")
     span = (n - 1) * dt
     tol = 1e-6 * model_dt
     path = domain.plane_path(x[None])[0]

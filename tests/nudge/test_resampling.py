@@ -106,3 +106,13 @@ def test_nav2d_a_longer_walk_is_cut_only_after_its_last_move():
         to_model_time(NAV2D, moving)
     with pytest.raises(InvalidInput, match=r"one move apart \(dt 1\)"):
         to_model_time(NAV2D, walk([(1, 0)] * 10), dt=0.5)
+
+
+def test_a_dt_the_rates_contradict_is_refused():
+    t = np.arange(51) * 0.02
+    x = at_rest_after(0.8, t)
+    assert to_model_time(REACHER, x, dt=0.02).note == ""
+    with pytest.raises(InvalidInput, match=r"as if they were 0.02 s apart, not the stated 0.01 s"):
+        to_model_time(REACHER, x, dt=0.01)
+    still = np.zeros((20, 4))  # nothing moves: nothing to judge the dt by, held as it is
+    assert to_model_time(REACHER, still, dt=0.01).held
