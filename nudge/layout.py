@@ -1,4 +1,5 @@
-"""Trajectory layout: what one state holds, how many states a trajectory has, and checking a trajectory.
+"""Trajectory layout: what one state holds, how many states a trajectory has, checking a trajectory, and how
+a domain lets a caller's trajectory of another rate or length be resampled onto it (:class:`TimeRules`).
 
 A trajectory is a float32 array of shape ``(length, len(fields))``: states s_0..s_T, one row each, the
 columns in field order. Batches add a leading axis. Networks see exactly this shape; flattening happens
@@ -112,3 +113,16 @@ class TrajectoryLayout:
     def rate_pairs(self) -> list[tuple[int, int]]:
         """(column of a field, column of its time derivative) for every field whose rate the layout holds."""
         return [(self.column(f.rate_of), j) for j, f in enumerate(self.fields) if f.rate_of]
+
+
+@dataclass(frozen=True)
+class TimeRules:
+    """How a domain's trajectories may be resampled in time (each domain states its own: ``Domain.input_time``)."""
+
+    # time is continuous (states are samples of a motion: interpolate); False: states are moves on a grid,
+    # one per layout.dt, and only holding a stopped walk or cutting a resting tail is allowed
+    continuous: bool = True
+    # coarsest spacing of a caller's states (seconds) that is still interpolated; 0: only the layout's dt
+    max_dt: float = 0.0
+    # plane units the plane point may move over a held or cut stretch without changing the behaviour's end
+    rest: float = 0.0

@@ -22,7 +22,7 @@ sampled but never its path nor its end:
   (:attr:`TimeRules.continuous` false), any ``dt`` but the model's: refused, since the interpolation would
   invent the motion between states, or break the one-cell moves.
 
-Every refusal is an :class:`~nudge.errors.InvalidInput` naming the figures; :func:`to_model_time` returns
+A domain's rules are its :class:`~nudge.layout.TimeRules` (``Domain.input_time``). Every refusal is an :class:`~nudge.errors.InvalidInput` naming the figures; :func:`to_model_time` returns
 the states and one sentence saying what was done. Shared by the server (``service/transport/inputs.py``)
 and clients; numpy only.
 """
@@ -35,23 +35,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from nudge.errors import InvalidInput
-from nudge.layout import TrajectoryLayout
+from nudge.layout import TimeRules, TrajectoryLayout
 
 if TYPE_CHECKING:
     from nudge.domains.base import Domain
-
-
-@dataclass(frozen=True)
-class TimeRules:
-    """How a domain's trajectories may be resampled in time (each domain states its own: ``Domain.input_time``)."""
-
-    # time is continuous (states are samples of a motion: interpolate); False: states are moves on a grid,
-    # one per layout.dt, and only holding a stopped walk or cutting a resting tail is allowed
-    continuous: bool = True
-    # coarsest spacing of a caller's states (seconds) that is still interpolated; 0: only the layout's dt
-    max_dt: float = 0.0
-    # plane units the plane point may move over a held or cut stretch without changing the behaviour's end
-    rest: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -13,8 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nudge.layout import TrajectoryLayout
-from nudge.resampling import TimeRules
+from nudge.layout import TimeRules, TrajectoryLayout
 from nudge.vocab import Label, Vocabulary
 
 MUJOCO = "mujoco"

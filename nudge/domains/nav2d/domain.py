@@ -10,7 +10,7 @@ from nudge.domains.nav2d.grid import cells_of, follow
 from nudge.domains.nav2d.spec import AXES, BINS, CELL, EXAMPLES, GRID, LAYOUT, LOWEST, VOCAB
 from nudge.errors import InvalidInput
 from nudge.feedback import AXIS_OF, SIGN_OF, read_moves
-from nudge.resampling import TimeRules
+from nudge.layout import TimeRules
 from nudge.vocab import Label
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from nudge.domains.base import IDENTIFIED_DYNAMICS, MUJOCO, Domain, Execution
 from nudge.domains.reacher.spec import EXAMPLES, LAYOUT, LINK0, LINK1, STEP, TEXTS, THRESHOLD, VOCAB, fingertip
 from nudge.feedback import AXIS_OF, read_moves
-from nudge.resampling import TimeRules
+from nudge.layout import TimeRules
 from nudge.vocab import Label
 
 
