@@ -192,7 +192,10 @@ from nudge.domains.reacher import from_gymnasium
 
 env = gym.make("Reacher-v5", frame_skip=1, max_episode_steps=100)   # 100 Hz
 obs, _ = env.reset(seed=4)
-observations = [obs] + [env.step(policy(o))[0] for o in ...]       # your controller, 100 steps
+observations = [obs]
+for _ in range(100):
+    obs, *_ = env.step(my_controller(obs))    # yours; the program above uses a joint-space PD
+    observations.append(obs)
 states = from_gymnasium(observations, dt=0.01)                      # (101, 4), angles unwrapped
 with NudgeClient("127.0.0.1:50051") as c:
     r = c.adjust(states, "reach higher", verify=True, dt=0.01)
