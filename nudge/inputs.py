@@ -79,7 +79,8 @@ def convert_unit(domain: Domain, x: np.ndarray, unit: str, what: str) -> tuple[n
             scales[j] = per
             converted.append((f.name, per))
     if not converted:
-        raise InvalidInput(f"{what}: unit {unit!r} is not one {domain.name} reads; expected one of "
+        shown = repr(unit) if len(unit) <= 32 else f"{unit[:32]!r}... ({len(unit)} characters)"
+        raise InvalidInput(f"{what}: unit {shown} is not one {domain.name} reads; expected one of "
                            f"{units_of(domain)} (Info: state_fields' unit and input_units)")
     names = ", ".join(n for n, _ in converted)
     pers = sorted({p for _, p in converted})
