@@ -1,7 +1,8 @@
 """The gRPC servicer: protobuf -> domain types -> :mod:`service.engine` -> protobuf, nothing more.
 
 Each handler resolves the request's domain once and decodes its tensors with the shared codec
-(:mod:`nudge.wire`); the engine checks the trajectories against the layout. Errors are raised:
+(:mod:`nudge.wire`), a request with an ``input_layout`` then brought into the model's layout
+(:mod:`service.transport.inputs`); the engine checks the trajectories against the layout. Errors are raised:
 ``service.transport.pipeline`` turns them into status codes (:func:`service.transport.status.answer`).
 Until the models are loaded every call but Echo answers UNAVAILABLE. :meth:`NudgeServicer.heavy` tells the
 pipeline which calls compute for milliseconds (they run on the compute pool, the others on the event loop).
