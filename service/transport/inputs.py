@@ -29,11 +29,24 @@ def layout_of(request) -> InputLayout | None:
 def tensor(request, field: str, s, layout: InputLayout | None) -> tuple[np.ndarray, Prepared | None]:
     """The request's tensor ``field`` as an array the engine checks: the model's layout, prepared from the
     caller's when ``layout`` is set."""
-    x = wire.to_array(getattr(request, field), field, s.domain.layout.shape)
+    spec = s.domain.layout
+    x = wire.to_array(getattr(request, field), field, spec.shape)
     if layout is None:
+        if x.ndim == 2 and x.shape[1] == spec.state_dim and x.shape[0] != spec.length:
+            hint_other_length(spec, x, field)
         return x, None
     prepared = prepare(s.domain, x, layout, field)
     return prepared.trajectory, Report(x.shape, prepared)
+
+
+def hint_other_length(spec, x: np.ndarray, field: str) -> None:
+    """Refuse a trajectory of another length sent without an input_layout, as the layout's check words it,
+    saying how such a trajectory is sent."""
+    try:
+        spec.validate(x, what=field)
+    except InvalidInput as e:
+        raise InvalidInput(f"{e}; a trajectory of another length, rate or unit is read when the request states "
+                           f"its input_layout (dt, unit), and resampled (Info: input_rules)") from None
 
 
 class Report:

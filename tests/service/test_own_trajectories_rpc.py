@@ -131,6 +131,7 @@ def test_old_callers_still_get_the_shape_error_and_the_server_keeps_serving(serv
     s = stub(server)
     e = rpc_error(s.Adjust, adjust(fine(example())))
     assert e.code() == INVALID and "(101, 4)" in e.details() and "expected (51, 4)" in e.details()
+    assert "states its input_layout (dt, unit)" in e.details()  # and how to send it
     assert s.Adjust(adjust(example()), timeout=TIMEOUT).trajectory.shape == [51, 4]
 
 
