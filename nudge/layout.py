@@ -1,4 +1,5 @@
-"""Trajectory layout: what one state holds, how many states a trajectory has, and checking a trajectory.
+"""Trajectory layout: what one state holds, how many states a trajectory has, checking a trajectory, and how
+a domain lets a caller's trajectory of another rate or length be resampled onto it (:class:`TimeRules`).
 
 A trajectory is a float32 array of shape ``(length, len(fields))``: states s_0..s_T, one row each, the
 columns in field order. Batches add a leading axis. Networks see exactly this shape; flattening happens
@@ -7,7 +8,7 @@ inside the graphs.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -28,6 +29,17 @@ class StateField:
     high: float = 1e3
     # the field this one is the time derivative of (e.g. "theta1" for "theta1_dot"); "" for none
     rate_of: str = ""
+    # The fields below say how a caller's own trajectory is brought into the layout (nudge.inputs), not what
+    # the graphs were trained on: they take no part in comparing an export's layout with this build's.
+    # values this far apart are the same physical state (an angle: 2π); 0 for none. A caller's series is
+    # unwrapped (made continuous) and shifted by whole periods so that its first state is within ±period/2
+    period: float = field(default=0.0, compare=False)
+    # after that shift, every value must be within ±wrap_limit (what the model covers); 0 for no limit
+    # beyond [low, high]
+    wrap_limit: float = field(default=0.0, compare=False)
+    # other units a request may state for this field: (name, how many of it make one of ``unit``), e.g.
+    # ("cells", 30.0) for nav2d's arena units
+    input_units: tuple[tuple[str, float], ...] = field(default=(), compare=False)
 
 
 @dataclass(frozen=True)
@@ -97,3 +109,20 @@ class TrajectoryLayout:
     @classmethod
     def from_json(cls, d: dict) -> "TrajectoryLayout":
         return cls(tuple(StateField(**f) for f in d["fields"]), int(d["length"]), float(d["dt"]))
+
+    def rate_pairs(self) -> list[tuple[int, int]]:
+        """(column of a field, column of its time derivative) for every field whose rate the layout holds."""
+        return [(self.column(f.rate_of), j) for j, f in enumerate(self.fields) if f.rate_of]
+
+
+@dataclass(frozen=True)
+class TimeRules:
+    """How a domain's trajectories may be resampled in time (each domain states its own: ``Domain.input_time``)."""
+
+    # time is continuous (states are samples of a motion: interpolate); False: states are moves on a grid,
+    # one per layout.dt, and only holding a stopped walk or cutting a resting tail is allowed
+    continuous: bool = True
+    # coarsest spacing of a caller's states (seconds) that is still interpolated; 0: only the layout's dt
+    max_dt: float = 0.0
+    # plane units the plane point may move over a held or cut stretch without changing the behaviour's end
+    rest: float = 0.0
