@@ -116,6 +116,13 @@ def test_edit_distance_by_hand(a, b, d):
     ("sligthy", "slightly"),  # exactly 7 letters, two edits: the limit is two from seven
     ("rigthwad", "rightward"),
     ("lft", None),  # 3 letters: never corrected, whatever the distance
+    ("dwn", None),  # 3 letters, though one edit from "down" alone
+    ("slgihtlxx", None),  # 9 letters, three edits from "slightly" alone: two is the limit
+    ("hgher", "higher"),  # one letter short: a deletion is one edit
+    ("rigjt", "right"),  # a substitution changes two letter counts and is still one edit
+    ("slightlx", "slightly"),  # ... from seven letters too
+    ("lesss", "less"), ("tooo", "too"),  # the corrections' own words
+    ("abit", "bit"),  # a one-word size word; "a bit" is two words, never a typo's reading
 ])
 def test_the_typo_rule_edit_limit(tok, read_as):
     out, notes = correct_typos([tok], no_word, correctable(), known_words())
@@ -132,6 +139,16 @@ def test_a_two_edit_typo_of_a_short_word_goes_to_the_encoder():
     assert directions("go rxgxt", read, is_word=no_word) == ["right"]
     assert read.calls == ["go rxgxt"]  # not corrected by the rules: the encoder read it
     assert directions("go lfet", never, is_word=no_word) == ["left"]
+
+
+def test_a_word_the_rules_know_is_never_corrected():
+    # each is one edit from exactly one word typos are corrected into (more, west, north, too, lot, east, right)
+    known = ["move", "went", "worth", "tool", "plot", "least", "eight", "past", "away"]
+    assert correct_typos(known, no_word, correctable(), known_words()) == (known, [])
+
+
+def test_a_correct_word_is_left_as_it_is_without_a_note():
+    assert correct_typos(["left", "slightly"], no_word, correctable()) == (["left", "slightly"], [])
 
 
 def test_a_real_word_is_never_corrected():

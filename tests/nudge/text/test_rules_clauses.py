@@ -13,7 +13,7 @@ import pytest
 from nudge.domains import NAV2D, REACHER
 from nudge.errors import InvalidInput
 from nudge.text.reader import Reader
-from nudge.text.rules import direction_name, lexicon_direction
+from nudge.text.rules import Doubtful, Unsure, direction_name, lexicon_direction
 
 STEP_CM = 5.0
 """One unsized reacher feedback step, in cm (its nominal size)."""
@@ -29,6 +29,10 @@ class NoEncoder:
 def ask(domain, text):
     a = Reader(domain, NoEncoder()).read(text).ask
     return a.dx, a.dy, a.sized
+
+
+def reading(domain, text):
+    return Reader(domain, NoEncoder()).read(text)
 
 
 def refusal(domain, text) -> str:
@@ -144,3 +148,92 @@ def test_the_lexicon_reads_direction_words_and_their_typos_only(phrase, kw, want
 def test_the_lexicon_refuses_both_ways_of_an_axis(phrase, axis):
     with pytest.raises(InvalidInput, match=f"names both {axis}; say one"):
         lexicon_direction(phrase)
+
+
+@pytest.mark.parametrize("domain", [REACHER, NAV2D])
+def test_stay_asks_no_change_of_one_unsized_step(domain):
+    a = reading(domain, "stay").ask
+    assert (a.dx, a.dy, a.sized, a.steps) == (0.0, 0.0, False, 1.0)
+
+
+def test_unsized_clauses_of_different_sizes_add_up_and_the_ask_keeps_the_largest_lambda():
+    # "slightly" = 0.5 of a 5 cm step up, "a lot" = 2 steps right
+    a = reading(REACHER, "slightly up, and a lot to the right").ask
+    assert (a.dx, a.dy, a.sized, a.steps) == (2 * STEP_CM, 0.5 * STEP_CM, False, 2.0)
+
+
+def test_a_sized_ask_says_how_it_sized_the_clause_without_a_distance():
+    r = reading(REACHER, "move up 2 cm, and slightly left")
+    assert (r.ask.dx, r.ask.dy, r.ask.sized, r.ask.steps) == (-0.5 * STEP_CM, 2.0, True, 1.0)
+    assert "'slightly left' names no distance: 2.5 (λ 0.5 of a 5 step)" in r.notes
+
+
+@pytest.mark.parametrize("text, want", [("move 2 right, then up", (2.0, 1.0)), ("y 3", (0.0, 3.0)),
+                                        ("+y 2", (0.0, 2.0))])
+def test_grid_asks_are_whole_cells_of_one_step(text, want):
+    a = reading(NAV2D, text).ask
+    assert (a.dx, a.dy, a.sized, a.steps) == (*want, True, 1.0)
+
+
+def test_a_distance_then_the_same_direction_bare_is_that_distance():
+    r = reading(REACHER, "2 cm right, then right")
+    assert (r.ask.dx, r.ask.dy, r.ask.sized) == (2.0, 0.0, True)
+    assert "'right' repeats a direction already read" in r.notes
+
+
+def test_a_distance_with_a_bare_direction_on_the_other_axis_is_ambiguous_and_says_both_readings():
+    assert refusal(REACHER, "2 cm right and up") == (
+        "'2 cm right' with 'up' is ambiguous: did you mean 2 along the diagonal ('2 diagonally up and to the "
+        "right'), or 2 right and one step up? Name each axis's size, e.g. '2 cm right and 1 cm up'")
+
+
+def test_a_signed_axis_is_a_direction_the_rules_read():
+    r = reading(REACHER, "+x")
+    assert (r.ask.dx, r.ask.dy, r.path) == (STEP_CM, 0.0, "rules")
+
+
+@pytest.mark.parametrize("text, message", [
+    ("move along x", "'move x' names the x axis but not which way along it; say '+x' or '-x', or give a signed "
+                     "size ('+2 cm in x')"),
+    ("that was too far, undo it", "'undo' refers to an earlier feedback, which this server does not keep (each "
+                                  "call stands alone); name the direction instead, e.g. 'move left' or 'reach higher'"),
+    ("hmm", "feedback text is empty; try for example 'reach higher' or 'move a bit to the left'"),
+])
+def test_refusals_say_what_to_write_instead(text, message):
+    assert refusal(REACHER, text) == message
+
+
+def test_an_unsure_reading_keeps_its_numbers_and_says_them():
+    e = Unsure("zig zag", 0.4213, 0.6, (((1, 0), 0.4213), ((0, 1), 0.3)))
+    assert str(e) == "cannot read 'zig zag' confidently (confidence 0.42 < 0.60)"
+    assert (e.phrase, e.confidence, e.threshold, e.nearest) == ("zig zag", 0.4213, 0.6, (((1, 0), 0.4213),
+                                                                                         ((0, 1), 0.3)))
+    assert (e.measure, e.similarity) == ("confidence", 0.0)
+    e = Unsure("zig", 0.2, 0.35, (), measure="similarity", similarity=0.2)
+    assert str(e) == "cannot read 'zig' confidently (similarity 0.20 < 0.35)" and e.similarity == 0.2
+
+
+class DoubtfulOf:
+    """An encoder that doubts every phrase it is handed, with the similarity given (None: the default)."""
+    is_word = staticmethod(lambda token: False)
+
+    def __init__(self, similarity):
+        self.similarity = similarity
+
+    def read(self, phrase):
+        if self.similarity is None:
+            raise Doubtful(f"doubtful {phrase!r}")
+        raise Doubtful(f"doubtful {phrase!r}", similarity=self.similarity)
+
+
+@pytest.mark.parametrize("similarity, passed_over", [(None, True), (0.3, True), (0.65, False), (0.9, False)])
+def test_a_doubtful_clause_beside_a_direction_is_commentary_only_when_loosely_like_one(similarity, passed_over):
+    reader = Reader(REACHER, DoubtfulOf(similarity))
+    text = "move left, the banana drifts"
+    if passed_over:
+        r = reader.read(text)
+        assert (r.ask.dx, r.ask.dy) == (-STEP_CM, 0.0)
+        assert any("reads as commentary beside the directions: passed over" in n for n in r.notes)
+    else:
+        with pytest.raises(Doubtful, match="doubtful"):
+            reader.read(text)
