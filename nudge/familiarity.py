@@ -53,6 +53,12 @@ class Familiarity:
     consistency_error: float = 0.0
     # its percentile among the validation reference
     consistency_percentile: float = 0.0
+    # P(the answer on this input is wrong), nudge.error_prediction; NaN where none is predicted
+    error_probability: float = float("nan")
+    # error_probability is past the predictor's threshold (a 2% false-alarm rate on held-out right answers)
+    error_flagged: bool = False
+    # what was predicted: "describe", "adjust", or "" for nothing
+    error_kind: str = ""
 
 
 @dataclass(frozen=True, eq=False)

@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from nudge.domains import Domain, get_domain
+from nudge.error_prediction import ERROR_PREDICTOR
 from nudge.errors import ArtifactError
 from nudge.familiarity import FAMILIARITY
 from nudge.layout import TrajectoryLayout
@@ -90,10 +91,11 @@ class Manifest:
     # feedback a person might send
     examples: list[str] = field(default_factory=list)
     # how unfamiliar inputs are flagged (nudge.familiarity): threshold, the raw thresholds and the measured
-    # flag rates on held-out validation and on foreign behaviour
+    # flag rates on held-out validation and on foreign behaviour; its ``error_prediction`` entry: the error
+    # predictor's calibration (training.evaluate.error_prediction.calibrate)
     familiarity: dict = field(default_factory=dict)
-    # sha256 of every file the service reads: the four graphs, CONTEXT_POINTS and FAMILIARITY (not the
-    # training .rrd)
+    # sha256 of every file the service reads: the four graphs, CONTEXT_POINTS, FAMILIARITY and
+    # ERROR_PREDICTOR (not the training .rrd)
     files: dict[str, str] = field(default_factory=dict)
     # manifest format version
     schema_version: int = SCHEMA_VERSION
@@ -133,7 +135,7 @@ class Manifest:
     def write(self, directory: Path) -> Path:
         """Hash every file the manifest names and write ``manifest.json``."""
         directory = Path(directory)
-        names = [g.file for g in self.graphs.values()] + [CONTEXT_POINTS, FAMILIARITY]
+        names = [g.file for g in self.graphs.values()] + [CONTEXT_POINTS, FAMILIARITY, ERROR_PREDICTOR]
         self.files = {n: sha256(directory / n) for n in names}
         path = directory / MANIFEST
         path.write_text(json.dumps(self.to_json(), indent=2) + "\n")
@@ -189,8 +191,13 @@ def load(directory: Path, *, verify_files: bool = True, verify_version: bool = T
     if not isinstance(f, dict) or not all(isinstance(f.get(k), (int, float)) for k in need):
         raise ArtifactError(f"{path}: familiarity is {f!r}; expected an object with numeric {', '.join(need)}; "
                             "re-export the model")
+    e = f.get("error_prediction")
+    if not isinstance(e, dict) or not all(isinstance(e.get(k), dict) and isinstance(e[k].get("threshold"), (int, float))
+                                          for k in ("describe", "adjust")):
+        raise ArtifactError(f"{path}: familiarity.error_prediction is {e!r}; expected describe and adjust entries "
+                            "with a numeric threshold (nudge.error_prediction); re-export the model")
     check_against_domain(m, get_domain_or_fail(m.domain, path))
-    required = [g.file for g in m.graphs.values()] + [CONTEXT_POINTS, FAMILIARITY]
+    required = [g.file for g in m.graphs.values()] + [CONTEXT_POINTS, FAMILIARITY, ERROR_PREDICTOR]
     unlisted = [n for n in required if n not in m.files]
     if unlisted:
         raise ArtifactError(f"{path}: {', '.join(unlisted)} missing from `files` (every file served must carry its "

@@ -50,6 +50,8 @@ class BatchCalls:
         recon, moved = decoded[:n], decoded[n:]
         familiarity = s.familiarity(taus, recon, before)
         adjusted = moved if decoding == "plain" else anchor(s.domain.layout, taus, recon, moved)
+        familiarity = s.predict_adjust(familiarity, taus, before, after, moved, adjusted, [fb.label for fb in fbs],
+                                       [fb.lam for fb in fbs])
         outs = [self.Adjusted(s.domain.name, fb, adjusted[i], before[i], after[i], familiarity[i], decoding)
                 for i, fb in enumerate(fbs)]
         if verify:
@@ -71,8 +73,11 @@ class BatchCalls:
         n = len(b)
         both = np.concatenate([b, a])  # (2B, T, S)
         points = s.model.trajectory_encoder(both)
-        familiarity = s.familiarity(both, s.model.trajectory_decoder(points), points)
+        recon = s.model.trajectory_decoder(points)
+        familiarity = s.familiarity(both, recon, points)
         probs = s.model.feedback_decoder(points[n:] - points[:n])  # (B, V)
+        familiarity = [f for half in s.predict_describe(familiarity[:n], familiarity[n:], probs, b, a, recon[:n],
+                                                        recon[n:]) for f in half]
         vocab = s.domain.vocab
         labels = vocab.argmax(probs)
         outs = []

@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Callable, Protocol
 
 import numpy as np
 
+from nudge import error_prediction as errors
 from nudge import familiarity as fam
 from nudge.anchoring import anchor
 from nudge.domains import DEFAULT_DOMAIN, Domain, get_domain
@@ -301,22 +302,45 @@ class Served:
         return fam.score(self.model.familiarity, trajectories, reconstructed, points,
                          self.domain.consistency(trajectories))
 
+    def predict_adjust(self, familiarity: list[fam.Familiarity], taus: np.ndarray, before: np.ndarray,
+                       after: np.ndarray, decoded_to: np.ndarray, returned: np.ndarray, labels, lams
+                       ) -> list[fam.Familiarity]:
+        """Each Adjust's familiarity with P(its verification fails) (nudge.error_prediction); one more
+        E_tau call, on the returned trajectories, for the cycle error."""
+        x = errors.adjust_features(self.domain, self.model.familiarity, familiarity, taus, decoded_to, returned,
+                                   self.model.trajectory_encoder(np.asarray(returned, np.float32)), before, after,
+                                   labels, lams)
+        return errors.attach(familiarity, *self.model.error_predictor.predict("adjust", x), "adjust")
+
+    def predict_describe(self, familiarity_before: list[fam.Familiarity], familiarity_after: list[fam.Familiarity],
+                         probs: np.ndarray, befores: np.ndarray, afters: np.ndarray, recon_before: np.ndarray,
+                         recon_after: np.ndarray) -> tuple[list[fam.Familiarity], list[fam.Familiarity]]:
+        """Both inputs' familiarity of each pair with P(its description is wrong), the same on both."""
+        x = errors.describe_features(self.domain, self.model.familiarity, familiarity_before, familiarity_after,
+                                     probs, befores, afters, recon_before, recon_after)
+        p, flagged = self.model.error_predictor.predict("describe", x)
+        return (errors.attach(familiarity_before, p, flagged, "describe"),
+                errors.attach(familiarity_after, p, flagged, "describe"))
+
     @staticmethod
     def check_decoding(decoding: str) -> None:
         """A call's decoding is one of :data:`DECODINGS`."""
         if decoding not in DECODINGS:
             raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
 
-    def decode(self, tau: np.ndarray, before: np.ndarray, points: np.ndarray, decoding: str
-               ) -> tuple[np.ndarray, fam.Familiarity]:
+    def decode(self, tau: np.ndarray, before: np.ndarray, points: np.ndarray, decoding: str,
+               predict: Feedback | None = None) -> tuple[np.ndarray, fam.Familiarity]:
         """tau (T, S), its point (1, D), target points (n, D) -> the n decoded behaviours (n, T, S) and tau's
-        familiarity; one decoder call for D_tau(z) and every target point."""
+        familiarity; one decoder call for D_tau(z) and every target point. ``predict``: an Adjust's
+        feedback (one target point), whose failure the familiarity then predicts."""
         self.check_decoding(decoding)
         decoded = self.model.trajectory_decoder(np.concatenate([before, points]).astype(np.float32))  # (1+n, T, S)
         familiarity = self.familiarity(tau[None], decoded[:1], before)[0]
-        if decoding == "plain":
-            return decoded[1:], familiarity
-        return anchor(self.domain.layout, tau, decoded[0], decoded[1:]), familiarity
+        out = decoded[1:] if decoding == "plain" else anchor(self.domain.layout, tau, decoded[0], decoded[1:])
+        if predict is not None:
+            familiarity = self.predict_adjust([familiarity], tau[None], before, points, decoded[1:], out,
+                                              [predict.label], [predict.lam])[0]
+        return out, familiarity
 
 
 class Engine(BatchCalls):
@@ -401,7 +425,7 @@ class Engine(BatchCalls):
             out = self._realize(s, tau, before, fb, decoding, verify, alive, aim)
         else:
             after = before + fb.vector
-            adjusted, familiarity = s.decode(tau, before, after, decoding)
+            adjusted, familiarity = s.decode(tau, before, after, decoding, predict=fb)
             out = Adjusted(s.domain.name, fb, adjusted[0], before[0], after[0], familiarity, decoding)
             if verify:
                 check_alive(alive)
@@ -414,8 +438,11 @@ class Engine(BatchCalls):
                  alive: Alive | None = None) -> Described:
         pair = np.stack([s.trajectory(before, "before"), s.trajectory(after, "after")])  # (2, T, S)
         points = s.model.trajectory_encoder(pair)  # (2, D)
-        familiarity = s.familiarity(pair, s.model.trajectory_decoder(points), points)
+        recon = s.model.trajectory_decoder(points)
+        familiarity = s.familiarity(pair, recon, points)
         probs = s.model.feedback_decoder(points[1:] - points[:1])[0]  # (V,)
+        familiarity = [f[0] for f in s.predict_describe(familiarity[:1], familiarity[1:], probs[None], pair[:1],
+                                                        pair[1:], recon[:1], recon[1:])]
         vocab = s.domain.vocab
         label = tuple(int(k) for k in vocab.argmax(probs)[0])
         distributions = {g.name: probs[sl] for g, sl in zip(vocab.groups, vocab.slices)}

@@ -19,6 +19,7 @@ import onnxruntime as ort
 
 from nudge import manifest as mf
 from nudge.text import manifest as tm
+from nudge.error_prediction import ERROR_PREDICTOR, ErrorPredictor
 from nudge.familiarity import FAMILIARITY, Calibration
 from nudge.domains import DOMAINS, Domain, get_domain
 from nudge.errors import ArtifactError
@@ -102,6 +103,8 @@ class DomainModel:
     context: EmbeddingContext
     # how familiar an input is (nudge.familiarity), checked against the layout and embedding_dim
     familiarity: Calibration
+    # P(an answer is wrong) from its features (nudge.error_prediction)
+    error_predictor: ErrorPredictor
 
 
 def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> DomainModel:
@@ -113,7 +116,8 @@ def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> D
                         manifest_sha256=mf.sha256(directory / mf.MANIFEST),
                         context=EmbeddingContext.from_artifacts(m, directory),
                         familiarity=Calibration.load(directory / FAMILIARITY, state_dim=m.layout.state_dim,
-                                                     embedding_dim=m.embedding_dim), **graphs)
+                                                     embedding_dim=m.embedding_dim),
+                        error_predictor=ErrorPredictor.load(directory / ERROR_PREDICTOR), **graphs)
     # last: a file or projection that is wrong in itself is named as such, before the edit that made it so
     mf.check_version(m, directory)
     return model

@@ -18,9 +18,11 @@ from torch import nn
 from nudge.domains import get_domain
 from nudge.manifest import (BATCH, CONTEXT_POINTS, FEEDBACK_DECODER, FEEDBACK_ENCODER, TRAJECTORY_DECODER,
                             TRAJECTORY_ENCODER, GraphSpec, Manifest, expected_graphs)
+from nudge.error_prediction import ERROR_PREDICTOR
 from nudge.familiarity import FAMILIARITY
 from nudge.projection import project
 from training import projection
+from training.evaluate import error_prediction
 from training.evaluate.familiarity import calibrate
 from training.model import JointModel
 
@@ -67,9 +69,10 @@ def context_points(model: JointModel, trajectories: np.ndarray) -> tuple[np.ndar
 
 @torch.no_grad()
 def export(model: JointModel, directory: Path, *, domain_name: str, training: dict, metrics: dict,
-           train_trajectories: np.ndarray, validation_trajectories: np.ndarray, seed: int = 0) -> Path:
-    """Write the four graphs, validation_points.npy, the familiarity calibration and manifest.json into
-    ``directory``; returns it."""
+           train_trajectories: np.ndarray, validation_trajectories: np.ndarray, validation_pairs, seed: int = 0
+           ) -> Path:
+    """Write the four graphs, validation_points.npy, the familiarity calibration, the error predictor
+    (fitted on the model's answers to ``validation_pairs``) and manifest.json into ``directory``; returns it."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     domain = get_domain(domain_name)
@@ -81,6 +84,9 @@ def export(model: JointModel, directory: Path, *, domain_name: str, training: di
     np.save(directory / CONTEXT_POINTS, points3)
     calibration, familiarity = calibrate(model, domain.name, train_trajectories, validation_trajectories, seed)
     calibration.save(directory / FAMILIARITY)
+    predictor, familiarity["error_prediction"] = error_prediction.calibrate(
+        error_prediction.answers(model, domain.name, calibration, validation_pairs, seed=seed), seed)
+    predictor.save(directory / ERROR_PREDICTOR)
     Manifest(
         domain=domain.name, layout=domain.layout, vocab=domain.vocab, embedding_dim=model.dim, graphs=graphs,
         projection={"mean": mean.tolist(), "components": comps.tolist()},

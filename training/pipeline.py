@@ -72,7 +72,8 @@ def export_run(result: RunResult, directory: Path, data: tuple[Pairs, Pairs], ex
                             "seconds": round(result.seconds, 2)},
                   metrics={**result.metrics, **(extra_metrics or {})},
                   train_trajectories=train_pairs.trajectories[train_pairs.used_trajectories()],
-                  validation_trajectories=val_pairs.trajectories[val_pairs.used_trajectories()], seed=cfg.seed)
+                  validation_trajectories=val_pairs.trajectories[val_pairs.used_trajectories()],
+                  validation_pairs=val_pairs, seed=cfg.seed)
 
 
 def build_artifacts(out_dir: Path, domains=("reacher", "nav2d"), preset: str = "tiny",

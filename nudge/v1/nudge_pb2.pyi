@@ -304,7 +304,7 @@ class FeedbackClauseReading(_message.Message):
     def __init__(self, text: _Optional[str] = ..., phrase: _Optional[str] = ..., direction: _Optional[str] = ..., size: _Optional[str] = ..., reversed: _Optional[bool] = ..., negated: _Optional[bool] = ..., confidence: _Optional[float] = ..., path: _Optional[_Union[ReadingPath, str]] = ..., **kwargs) -> None: ...
 
 class Familiarity(_message.Message):
-    __slots__ = ("reconstruction_error", "reconstruction_percentile", "nearest_distance", "nearest_percentile", "familiar", "consistency_error", "consistency_percentile")
+    __slots__ = ("reconstruction_error", "reconstruction_percentile", "nearest_distance", "nearest_percentile", "familiar", "consistency_error", "consistency_percentile", "error_probability", "error_flagged", "error_kind")
     RECONSTRUCTION_ERROR_FIELD_NUMBER: _ClassVar[int]
     RECONSTRUCTION_PERCENTILE_FIELD_NUMBER: _ClassVar[int]
     NEAREST_DISTANCE_FIELD_NUMBER: _ClassVar[int]
@@ -312,6 +312,9 @@ class Familiarity(_message.Message):
     FAMILIAR_FIELD_NUMBER: _ClassVar[int]
     CONSISTENCY_ERROR_FIELD_NUMBER: _ClassVar[int]
     CONSISTENCY_PERCENTILE_FIELD_NUMBER: _ClassVar[int]
+    ERROR_PROBABILITY_FIELD_NUMBER: _ClassVar[int]
+    ERROR_FLAGGED_FIELD_NUMBER: _ClassVar[int]
+    ERROR_KIND_FIELD_NUMBER: _ClassVar[int]
     reconstruction_error: float
     reconstruction_percentile: float
     nearest_distance: float
@@ -319,10 +322,13 @@ class Familiarity(_message.Message):
     familiar: bool
     consistency_error: float
     consistency_percentile: float
-    def __init__(self, reconstruction_error: _Optional[float] = ..., reconstruction_percentile: _Optional[float] = ..., nearest_distance: _Optional[float] = ..., nearest_percentile: _Optional[float] = ..., familiar: _Optional[bool] = ..., consistency_error: _Optional[float] = ..., consistency_percentile: _Optional[float] = ...) -> None: ...
+    error_probability: float
+    error_flagged: bool
+    error_kind: str
+    def __init__(self, reconstruction_error: _Optional[float] = ..., reconstruction_percentile: _Optional[float] = ..., nearest_distance: _Optional[float] = ..., nearest_percentile: _Optional[float] = ..., familiar: _Optional[bool] = ..., consistency_error: _Optional[float] = ..., consistency_percentile: _Optional[float] = ..., error_probability: _Optional[float] = ..., error_flagged: _Optional[bool] = ..., error_kind: _Optional[str] = ...) -> None: ...
 
 class FamiliarityCalibration(_message.Message):
-    __slots__ = ("threshold_percentile", "reconstruction_threshold", "nearest_threshold", "validation_flag_rate", "random_actions_flag_rate", "wrong_layout_flag_rate", "consistency_threshold")
+    __slots__ = ("threshold_percentile", "reconstruction_threshold", "nearest_threshold", "validation_flag_rate", "random_actions_flag_rate", "wrong_layout_flag_rate", "consistency_threshold", "describe_error_auroc", "describe_error_threshold", "describe_false_alarm_rate", "describe_flag_rate", "adjust_error_auroc", "adjust_error_threshold", "adjust_false_alarm_rate", "adjust_flag_rate", "target_false_alarm_rate")
     THRESHOLD_PERCENTILE_FIELD_NUMBER: _ClassVar[int]
     RECONSTRUCTION_THRESHOLD_FIELD_NUMBER: _ClassVar[int]
     NEAREST_THRESHOLD_FIELD_NUMBER: _ClassVar[int]
@@ -330,6 +336,15 @@ class FamiliarityCalibration(_message.Message):
     RANDOM_ACTIONS_FLAG_RATE_FIELD_NUMBER: _ClassVar[int]
     WRONG_LAYOUT_FLAG_RATE_FIELD_NUMBER: _ClassVar[int]
     CONSISTENCY_THRESHOLD_FIELD_NUMBER: _ClassVar[int]
+    DESCRIBE_ERROR_AUROC_FIELD_NUMBER: _ClassVar[int]
+    DESCRIBE_ERROR_THRESHOLD_FIELD_NUMBER: _ClassVar[int]
+    DESCRIBE_FALSE_ALARM_RATE_FIELD_NUMBER: _ClassVar[int]
+    DESCRIBE_FLAG_RATE_FIELD_NUMBER: _ClassVar[int]
+    ADJUST_ERROR_AUROC_FIELD_NUMBER: _ClassVar[int]
+    ADJUST_ERROR_THRESHOLD_FIELD_NUMBER: _ClassVar[int]
+    ADJUST_FALSE_ALARM_RATE_FIELD_NUMBER: _ClassVar[int]
+    ADJUST_FLAG_RATE_FIELD_NUMBER: _ClassVar[int]
+    TARGET_FALSE_ALARM_RATE_FIELD_NUMBER: _ClassVar[int]
     threshold_percentile: float
     reconstruction_threshold: float
     nearest_threshold: float
@@ -337,7 +352,16 @@ class FamiliarityCalibration(_message.Message):
     random_actions_flag_rate: float
     wrong_layout_flag_rate: float
     consistency_threshold: float
-    def __init__(self, threshold_percentile: _Optional[float] = ..., reconstruction_threshold: _Optional[float] = ..., nearest_threshold: _Optional[float] = ..., validation_flag_rate: _Optional[float] = ..., random_actions_flag_rate: _Optional[float] = ..., wrong_layout_flag_rate: _Optional[float] = ..., consistency_threshold: _Optional[float] = ...) -> None: ...
+    describe_error_auroc: float
+    describe_error_threshold: float
+    describe_false_alarm_rate: float
+    describe_flag_rate: float
+    adjust_error_auroc: float
+    adjust_error_threshold: float
+    adjust_false_alarm_rate: float
+    adjust_flag_rate: float
+    target_false_alarm_rate: float
+    def __init__(self, threshold_percentile: _Optional[float] = ..., reconstruction_threshold: _Optional[float] = ..., nearest_threshold: _Optional[float] = ..., validation_flag_rate: _Optional[float] = ..., random_actions_flag_rate: _Optional[float] = ..., wrong_layout_flag_rate: _Optional[float] = ..., consistency_threshold: _Optional[float] = ..., describe_error_auroc: _Optional[float] = ..., describe_error_threshold: _Optional[float] = ..., describe_false_alarm_rate: _Optional[float] = ..., describe_flag_rate: _Optional[float] = ..., adjust_error_auroc: _Optional[float] = ..., adjust_error_threshold: _Optional[float] = ..., adjust_false_alarm_rate: _Optional[float] = ..., adjust_flag_rate: _Optional[float] = ..., target_false_alarm_rate: _Optional[float] = ...) -> None: ...
 
 class Limits(_message.Message):
     __slots__ = ("max_lambdas", "max_abs_lambda", "max_message_bytes", "max_feedback_chars", "max_concurrent_rpcs", "recording_allowed", "max_batch", "max_turns", "max_conversation_bytes", "max_recorded_batch", "max_fetch_streams", "fetch_stream_seconds")

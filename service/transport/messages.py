@@ -34,6 +34,8 @@ def fill_familiarity(out: pb.Familiarity, f: Familiarity) -> pb.Familiarity:
     out.reconstruction_error, out.reconstruction_percentile = f.reconstruction_error, f.reconstruction_percentile
     out.nearest_distance, out.nearest_percentile, out.familiar = f.nearest_distance, f.nearest_percentile, f.familiar
     out.consistency_error, out.consistency_percentile = f.consistency_error, f.consistency_percentile
+    if f.error_kind:
+        out.error_probability, out.error_flagged, out.error_kind = f.error_probability, f.error_flagged, f.error_kind
     return out
 
 

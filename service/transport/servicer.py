@@ -268,7 +268,17 @@ def familiarity_calibration(entry: dict) -> pb.FamiliarityCalibration:
         r = rates.get(name, {}).get("flagged")
         return float("nan") if r is None else float(r)
 
+    errors = entry.get("error_prediction", {})
+
+    def predicted(kind: str, name: str) -> float:
+        v = errors.get(kind, {}).get(name)
+        return float("nan") if v is None else float(v)
+
     return pb.FamiliarityCalibration(
+        **{f"{kind}_{field}": predicted(kind, key) for kind in ("describe", "adjust") for field, key in
+           (("error_auroc", "auroc"), ("error_threshold", "threshold"), ("false_alarm_rate", "false_alarm_rate"),
+            ("flag_rate", "flag_rate"))},
+        target_false_alarm_rate=float(errors.get("false_alarm_target", float("nan"))),
         threshold_percentile=float(entry["threshold_percentile"]),
         reconstruction_threshold=float(entry["reconstruction_threshold"]),
         nearest_threshold=float(entry["nearest_threshold"]),

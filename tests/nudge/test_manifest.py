@@ -17,11 +17,13 @@ def _export(tmp_path, domain="reacher"):
         (tmp_path / g.file).write_bytes(b"not really onnx " + g.file.encode())
     np.save(tmp_path / M.CONTEXT_POINTS, np.zeros((4, 3), np.float32))
     (tmp_path / M.FAMILIARITY).write_bytes(b"not really an npz")
+    (tmp_path / M.ERROR_PREDICTOR).write_bytes(b"not really an npz either")
     m = M.Manifest(domain=d.name, layout=d.layout, vocab=d.vocab, embedding_dim=32, graphs=graphs,
                    projection={"mean": [0.0] * 32, "components": [[0.0] * 32] * 3},
                    training={"seed": 0}, metrics={"val_pred_mse": 0.1}, examples=list(d.examples),
                    familiarity={"threshold_percentile": 97.5, "reconstruction_threshold": 0.1,
-                                "nearest_threshold": 0.5, "consistency_threshold": 0.01})
+                                "nearest_threshold": 0.5, "consistency_threshold": 0.01,
+                                "error_prediction": {"describe": {"threshold": 0.3}, "adjust": {"threshold": 0.4}}})
     m.write(tmp_path)
     return m
 
@@ -31,7 +33,8 @@ def test_round_trip(tmp_path):
     back = M.load(tmp_path)
     assert back.graphs == m.graphs and back.vocab == m.vocab and back.layout == m.layout
     assert back.model_version == m.model_version and back.model_version.startswith("reacher-")
-    assert set(back.files) == {g.file for g in m.graphs.values()} | {M.CONTEXT_POINTS, M.FAMILIARITY}
+    assert set(back.files) == {g.file for g in m.graphs.values()} | {M.CONTEXT_POINTS, M.FAMILIARITY,
+                                                                             M.ERROR_PREDICTOR}
 
 
 def test_familiarity_thresholds_are_required(tmp_path):
@@ -246,4 +249,31 @@ def test_refusals_name_the_manifest_and_the_remedy(tmp_path):
     d["domain"] = "mars"
     path.write_text(json.dumps(d))
     with pytest.raises(ArtifactError, match=f"{path} is for domain 'mars'"):
+        M.load(tmp_path)
+
+
+def test_error_predictor_is_required(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    del d["files"][M.ERROR_PREDICTOR]
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match="error_predictor.npz missing from `files`"):
+        M.load(tmp_path)
+
+
+def test_error_prediction_entry_is_required(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    d["familiarity"]["error_prediction"] = {"describe": {"threshold": 0.3}}
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match="error_prediction .*expected describe and adjust"):
+        M.load(tmp_path)
+
+
+def test_a_replaced_error_predictor_is_refused(tmp_path):
+    _export(tmp_path)
+    (tmp_path / M.ERROR_PREDICTOR).write_bytes(b"something else")
+    with pytest.raises(ArtifactError, match="error_predictor.npz does not match its sha256"):
         M.load(tmp_path)

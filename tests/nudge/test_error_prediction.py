@@ -1,0 +1,115 @@
+"""The error predictor's math against values worked out by hand, and its file's refusals."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from nudge import error_prediction as ep
+from nudge.errors import ArtifactError
+
+
+def test_a_logistic_model_on_three_points_gives_the_hand_computed_probabilities():
+    # x = 1, 2, 3: mean 2, population std sqrt(2/3); weight ln 3 per standard deviation, bias 0
+    sd = math.sqrt(2 / 3)
+    m = ep.Logistic(np.array([2.0]), np.array([sd]), np.array([math.log(3) * sd]), 0.0)
+    # z = (x - 2) / sd; w z = ln 3 * (x - 2): sigmoid(-ln 3) = 1/4, sigmoid(0) = 1/2, sigmoid(ln 3) = 3/4
+    assert m.probability(np.array([[1.0], [2.0], [3.0]])) == pytest.approx([0.25, 0.5, 0.75], abs=1e-12)
+
+
+def test_fitting_three_points_of_one_value_gives_their_share_of_wrong_answers():
+    # no feature varies: only the bias is fitted, and one wrong answer in three is P = 1/3, bias ln(1/2)
+    m = ep.fit_logistic(np.zeros((3, 1)), np.array([True, False, False]), l2=1e-9)
+    assert m.bias == pytest.approx(math.log(0.5), abs=1e-6)
+    assert m.probability(np.zeros((1, 1))) == pytest.approx([1 / 3], abs=1e-6)
+
+
+def test_the_fit_sets_the_penalised_score_to_zero_on_three_points():
+    # x = -1, 0, 1 with wrong = F, T, T (separable: only the penalty keeps the weight finite). At the
+    # optimum of sum log-loss + l2/2 (w^2 + 1e-3 b^2) the gradient vanishes:
+    # sum (p - y) z + l2 w = 0 and sum (p - y) + 1e-3 l2 b = 0, with z = x / sqrt(2/3)
+    x = np.array([[-1.0], [0.0], [1.0]])
+    y = np.array([0.0, 1.0, 1.0])
+    m = ep.fit_logistic(x, y.astype(bool), l2=1.0)
+    z = x[:, 0] / math.sqrt(2 / 3)
+    p = 1 / (1 + np.exp(-(m.weights[0] * z + m.bias)))
+    assert ((p - y) * z).sum() + m.weights[0] == pytest.approx(0.0, abs=1e-9)
+    assert (p - y).sum() + 1e-3 * m.bias == pytest.approx(0.0, abs=1e-9)
+    assert m.weights[0] > 0 and p[0] < p[1] < p[2]
+
+
+def test_auroc_of_a_hand_counted_case():
+    # wrong 0.9 beats all three right answers (3); wrong 0.4 beats 0.1 (1), ties 0.4 (0.5), loses to 0.8:
+    # 4.5 of 2 x 3 = 6 pairs
+    scores = np.array([0.9, 0.4, 0.1, 0.4, 0.8])
+    wrong = np.array([True, True, False, False, False])
+    assert ep.auroc(scores, wrong) == 0.75
+    assert ep.auroc(-scores, wrong) == 0.25
+    assert math.isnan(ep.auroc(scores, np.zeros(5, bool)))
+
+
+def test_the_threshold_flags_two_percent_of_right_answers():
+    right = np.arange(100.0)
+    t = ep.threshold_for(right, 0.02)
+    assert t == 97.0 and (right > t).sum() == 2
+    assert (np.arange(49.0) > ep.threshold_for(np.arange(49.0), 0.02)).sum() == 0  # 2% of 49 is no answer
+
+
+def _predictor() -> ep.ErrorPredictor:
+    k_d, k_a = len(ep.DESCRIBE_FEATURES), len(ep.ADJUST_FEATURES)
+    return ep.ErrorPredictor(ep.Logistic(np.zeros(k_d), np.ones(k_d), np.full(k_d, 0.5), -1.0), 0.4,
+                             ep.Logistic(np.zeros(k_a), np.ones(k_a), np.full(k_a, -0.5), 2.0), 0.9)
+
+
+def test_save_and_load_round_trip(tmp_path):
+    path = tmp_path / ep.ERROR_PREDICTOR
+    _predictor().save(path)
+    back = ep.ErrorPredictor.load(path)
+    x = np.ones((1, len(ep.DESCRIBE_FEATURES)))
+    p, flagged = back.predict("describe", x)
+    # bias -1 + 0.5 per feature
+    assert p[0] == pytest.approx(1 / (1 + math.exp(-(-1 + 0.5 * len(ep.DESCRIBE_FEATURES)))))
+    assert flagged[0] == (p[0] > 0.4)
+    assert back.adjust_threshold == 0.9
+
+
+def test_a_missing_file_is_refused(tmp_path):
+    with pytest.raises(ArtifactError, match="is not a readable error predictor"):
+        ep.ErrorPredictor.load(tmp_path / ep.ERROR_PREDICTOR)
+
+
+def test_a_corrupt_file_is_refused(tmp_path):
+    path = tmp_path / ep.ERROR_PREDICTOR
+    path.write_bytes(b"PK\x03\x04 not a zip")
+    with pytest.raises(ArtifactError, match="is not a readable error predictor"):
+        ep.ErrorPredictor.load(path)
+
+
+def _rewrite(tmp_path, **changes):
+    path = tmp_path / ep.ERROR_PREDICTOR
+    _predictor().save(path)
+    with np.load(path) as f:
+        arrays = {k: f[k] for k in f.files}
+    arrays.update(changes)
+    np.savez(path, **arrays)
+    return path
+
+
+def test_another_builds_features_are_refused(tmp_path):
+    path = _rewrite(tmp_path, adjust_features=np.array(["reconstruction", "something else"]))
+    with pytest.raises(ArtifactError, match="adjust features are .*this build computes"):
+        ep.ErrorPredictor.load(path)
+
+
+def test_non_finite_weights_are_refused(tmp_path):
+    path = _rewrite(tmp_path, describe_weights=np.full(len(ep.DESCRIBE_FEATURES), np.nan))
+    with pytest.raises(ArtifactError, match="describe holds non-finite values"):
+        ep.ErrorPredictor.load(path)
+
+
+def test_wrong_shapes_are_refused(tmp_path):
+    path = _rewrite(tmp_path, describe_mean=np.zeros(2))
+    with pytest.raises(ArtifactError, match=r"describe arrays have shapes \(2,\)"):
+        ep.ErrorPredictor.load(path)
