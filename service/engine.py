@@ -521,6 +521,10 @@ class Engine(BatchCalls):
                     limits=LoopLimits(max_abs_lambda=self.limits.max_abs_lambda, aim=aim),
                     checkpoint=lambda: check_alive(alive))
         familiarity = s.familiarity(tau[None], r.recon[None], before)[0]
+        # the answer's failure predicted as for an unsized Adjust: one more decoder call, for D_tau(z + v)
+        point = np.asarray(r.point, np.float32)[None]
+        familiarity = s.predict_adjust([familiarity], tau[None], before, point, s.model.trajectory_decoder(point),
+                                       r.trajectory[None], [fb.label], [1.0])[0]
         lam = float(np.linalg.norm(r.vector)) / max(float(np.linalg.norm(s.by_label[fb.label].vector)), 1e-12)
         moved = Feedback(fb.label, fb.text, fb.words, r.vector, fb.reading, lam, fb.ask)
         out = Adjusted(s.domain.name, moved, r.trajectory, before[0], r.point, familiarity, decoding,

@@ -196,23 +196,78 @@ def _num(v) -> str:
     return "–" if v is None else f"{v:.3f}"
 
 
-def markdown(rows: dict[str, dict]) -> str:
-    """``rows``: name -> :func:`evaluate`'s result. One table per kind: AUROC, flag rate, false alarms,
-    wrong flagged and wrong-and-not-flagged, the predictor's beside the old familiarity flag's."""
+def _cells(a: dict, b: dict) -> str:
+    """A predictor's rates beside the familiarity flag's, ``a | b`` per column."""
+    return (f"{a['n']} | {_pct(a['wrong'])} | {_num(a.get('auroc'))} / {_num(b.get('auroc'))} | "
+            f"{_pct(a['flagged'])} / {_pct(b['flagged'])} | {_pct(a['false_alarm'])} / {_pct(b['false_alarm'])} | "
+            f"{_pct(a['wrong_flagged'])} / {_pct(b['wrong_flagged'])} | "
+            f"{_pct(a['wrong_not_flagged'])} / {_pct(b['wrong_not_flagged'])} |")
+
+
+HEAD = ("| {what} | answers | wrong | AUROC | flagged | false alarms | wrong flagged | wrong and not flagged |\n"
+        "|---|---|---|---|---|---|---|---|\n")
+
+
+def markdown(rows: dict[str, dict], what: str = "held out") -> str:
+    """``rows``: name -> :func:`evaluate`'s result. A table per kind, and one of all answers, each cell
+    ``predictor / familiarity flag``, with the rows pooled at the end."""
     out = []
-    for kind, title in (("describe", "a wrong Describe"), ("adjust", "a failed Adjust")):
-        out += [f"\n**Predicting {title}** (predictor | familiarity flag before it)\n\n",
-                "| held out | answers | wrong | AUROC | flagged | false alarms | wrong flagged | "
-                "wrong and not flagged |\n|---|---|---|---|---|---|---|---|\n"]
+    evaluations = list(rows.values())
+    for kind, title in (("describe", "a wrong Describe"), ("adjust", "a failed Adjust"), ("answers", "any wrong answer")):
+        out += [f"\n**Predicting {title}** (each cell: the error predictor / the familiarity flag before it)\n\n",
+                HEAD.format(what=what)]
         for name, ev in rows.items():
-            r = ev.get(kind, {})
-            for group, both in r.items():
-                if group != "all" and group != name:
-                    continue
-                a, b = both["predictor"], both["familiarity_flag"]
-                out.append(f"| {name} | {a['n']} | {_pct(a['wrong'])} | {_num(a['auroc'])} \\| {_num(b['auroc'])} | "
-                           f"{_pct(a['flagged'])} \\| {_pct(b['flagged'])} | {_pct(a['false_alarm'])} \\| "
-                           f"{_pct(b['false_alarm'])} | {_pct(a['wrong_flagged'])} \\| {_pct(b['wrong_flagged'])} | "
-                           f"{_pct(a['wrong_not_flagged'])} \\| {_pct(b['wrong_not_flagged'])} |\n")
-                break
+            if kind in ev:
+                r = ev[kind]["all"] if kind in KINDS else ev[kind]
+                out.append(f"| {name} | " + _cells(r["predictor"], r["familiarity_flag"]) + "\n")
+        if len(evaluations) > 1:
+            a, b = pooled(evaluations)[kind], pooled(evaluations, "familiarity_flag")[kind]
+            out.append("| **all pooled** | " + _cells(a, b) + "\n")
     return "".join(out)
+
+
+def held_out_markdown(rows: list[dict]) -> str:
+    """The leave-one-family-out rows' error prediction: each family's answers scored by the predictor its
+    run calibrated on its own validation answers (families seen, starts unseen)."""
+    return ("\n### Error prediction, leave one family out (reacher)\n\n"
+            "Each row: the run trained without the family calibrates the error predictor on its validation "
+            "answers (`training/evaluate/error_prediction.py`: 5-fold cross-fit, the threshold at a 2% false-alarm "
+            "rate on right answers) and scores the held-out family's answers with it. *Wrong and not flagged* is "
+            "a share of all that row's answers. Beside each figure, the familiarity flag the service had before "
+            "(any measure past its threshold; its AUROC ranks by the largest percentile).\n"
+            + markdown({r["family"]: r["error_prediction"]["held_out"] for r in rows}))
+
+
+def held_out(model, domain_name: str, train_pairs: Pairs, val_pairs: Pairs, test: Pairs, *, limit: int,
+             seed: int = 0) -> dict:
+    """A run's predictor calibrated as export does (familiarity, then the validation answers), scored on
+    the answers to ``test`` (behaviour the run never saw): ``{"calibration": ..., "held_out": evaluate(...)}``."""
+    from training.evaluate.familiarity import calibrate as calibrate_familiarity
+
+    c, _ = calibrate_familiarity(model, domain_name, train_pairs.trajectories[train_pairs.used_trajectories()],
+                                 val_pairs.trajectories[val_pairs.used_trajectories()], seed)
+    predictor, entry = calibrate(answers(model, domain_name, c, val_pairs, seed=seed), seed)
+    return {"calibration": entry, "held_out": evaluate(predictor, answers(model, domain_name, c, test, limit=limit,
+                                                                          seed=seed))}
+
+
+def pooled(evaluations: list[dict], who: str = "predictor") -> dict:
+    """Several :func:`evaluate` results (e.g. every held-out family's) as one: each kind's and all answers'
+    counts added up; AUROC is not poolable across predictors and is left out."""
+    out = {}
+    for key in (*KINDS, "answers"):
+        parts = [(e[key]["all"] if key in KINDS else e[key])[who] for e in evaluations if key in e]
+        n = sum(p["n"] for p in parts)
+
+        def total(name: str, of: str | None = None) -> float | None:
+            # a share of all answers, or of the wrong (``of="wrong"``) or right answers
+            num = sum((p[name] or 0.0) * p["n"] * (1.0 if of is None else (p["wrong"] or 0.0) if of == "wrong"
+                                                   else 1.0 - (p["wrong"] or 0.0)) for p in parts)
+            den = sum(p["n"] * (1.0 if of is None else (p["wrong"] or 0.0) if of == "wrong"
+                                else 1.0 - (p["wrong"] or 0.0)) for p in parts)
+            return num / den if den else None
+
+        out[key] = {"n": n, "wrong": total("wrong"), "flagged": total("flagged"),
+                    "false_alarm": total("false_alarm", "right"), "wrong_flagged": total("wrong_flagged", "wrong"),
+                    "wrong_not_flagged": total("wrong_not_flagged")}
+    return out

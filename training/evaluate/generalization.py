@@ -86,13 +86,18 @@ def leave_one_out_job(cfg: TrainConfig, family: str, budget: Budget) -> dict:
     from training.pipeline import data_for
     from training.train import train
 
+    from training.evaluate import error_prediction
+
     train_pairs, val_pairs = data_for(cfg)
     result = train(cfg, train_pairs, val_pairs)
+    held = test_pairs("reacher", family, cfg.seed, budget.test_groups)
     return {"family": family,
-            "held_out": _scores(result.model, "reacher", test_pairs("reacher", family, cfg.seed, budget.test_groups),
-                                budget),
+            "held_out": _scores(result.model, "reacher", held, budget),
             "validation": _scores(result.model, "reacher", val_pairs, budget),
-            "val_desc_accuracy": result.metrics["val_desc_accuracy"], "seconds": round(result.seconds, 1)}
+            "val_desc_accuracy": result.metrics["val_desc_accuracy"], "seconds": round(result.seconds, 1),
+            # the family's answers scored by a predictor calibrated on the run's validation answers (without it)
+            "error_prediction": error_prediction.held_out(result.model, "reacher", train_pairs, val_pairs, held,
+                                                          limit=budget.limit, seed=cfg.seed)}
 
 
 def gymnasium_scores(model, seed: int, budget: Budget) -> dict:
@@ -151,6 +156,10 @@ def markdown(summary: dict) -> str:
         v = Scores(**row["validation"][mode])
         out.append(_row(row["family"], row["held_out"][mode],
                         f" {v.describe_accuracy:.3f} / {v.adjust_pass:.3f} |") + "\n")
+    rows = [r for r in summary.get("leave_one_out", []) if "error_prediction" in r]
+    if rows:
+        from training.evaluate import error_prediction as ep
+        out.append(ep.held_out_markdown(rows))
     if "before" in summary:
         out += ["\n### Before: the single-expert model (main's reacher config at 982add4), same test sets\n\n",
                 HEAD.format(what="family", extra="", extra_sep="")]
