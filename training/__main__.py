@@ -57,6 +57,9 @@ def parse(argv: list[str]) -> argparse.Namespace:
     tx = sub.add_parser("text", help="export the sentence encoder into OUT/text/")
     tx.add_argument("--out", type=Path, default=Path("artifacts"))
     tx.add_argument("--no-quantize", dest="quantize", action="store_false", help="keep float32 weights (90 MB)")
+    u = sub.add_parser("unseen", help="an exported reacher model on the unseen behaviour families")
+    u.add_argument("--models", type=Path, default=Path("artifacts"), help="artifact directory holding reacher/")
+    u.add_argument("--json", type=Path, help="also write the per-family scores there")
     sh = sub.add_parser("show", help="metrics of the exported models")
     sh.add_argument("--out", type=Path, default=Path("artifacts"))
     args = p.parse_args(argv)
@@ -69,6 +72,10 @@ def main(argv: list[str]) -> int:
     args = parse(argv)
     if args.command == "show":
         print(pipeline.show(args.out))
+        return 0
+    if args.command == "unseen":
+        from training.evaluate.unseen import run
+        print(run(args.models / "reacher", args.json))
         return 0
     if args.command == "report":
         try:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from tqdm import tqdm
 
-from nudge.domains.reacher.sim import ReacherSim, sample_target
+from nudge.domains.reacher.sim import ReacherSim
 from nudge.domains.reacher.spec import DIRECTIONS, STEP, direction_vector
 from training.data.reacher_families import EXPERT, FAMILIES
 
@@ -29,9 +29,12 @@ PAPER = (EXPERT.name,)
 
 
 def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, group_size: int,
-             behaviours: tuple[str, ...], progress: bool):
+             behaviours: tuple[str, ...], progress: bool, known: dict | None = None):
     """Returns states (N, 51, 4), first (n,), second (n,), group (n,), kind (n,) index into ``behaviours``.
-    ``group_size`` does not apply: a reacher group is always a centre target and its 8 neighbours."""
+    ``group_size`` does not apply: a reacher group is always a centre target and its 8 neighbours.
+    ``known``: the families ``behaviours`` names (default KNOWN; the evaluation's unseen families pass
+    their own, which training never names)."""
+    known = KNOWN if known is None else known
     sim = ReacherSim()
     per_group = 2 if protocol == "paper" else DIRECTIONS + 1
     n_groups = trajectories // per_group
@@ -40,9 +43,9 @@ def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, grou
                disable=None if progress else True)  # None: shown on terminals only
     for g in bar:
         k = g % len(behaviours)
-        family = KNOWN[behaviours[k]]
+        family = known[behaviours[k]]
         start = family.draw(rng, sim)
-        centre = sample_target(rng)
+        centre = family.centre(rng)
         if protocol == "paper":
             moved = [centre + STEP * direction_vector(int(rng.integers(DIRECTIONS)))]
         else:

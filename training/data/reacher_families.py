@@ -47,7 +47,8 @@ from typing import Callable
 import numpy as np
 
 from nudge.domains import REACHER
-from nudge.domains.reacher.sim import ReacherSim, initial_state, inverse_kinematics, minimum_jerk, track
+from nudge.domains.reacher.sim import (ReacherSim, initial_state, inverse_kinematics, minimum_jerk, sample_target,
+                                       track)
 from nudge.domains.reacher.spec import DT, EPISODE_STEPS, LINK0, LINK1
 
 L = REACHER.layout
@@ -77,6 +78,8 @@ class Family:
     draw: Callable[[np.random.Generator, ReacherSim], Start]
     # sim, start, target -> (51, 4) float32 states of one episode
     run: Callable[[ReacherSim, Start, np.ndarray], np.ndarray]
+    # rng -> the group's centre target (2,) m; its 8 neighbours are STEP away from it
+    centre: Callable[[np.random.Generator], np.ndarray] = sample_target
 
 
 # --- shared pieces ------------------------------------------------------------------------------------
