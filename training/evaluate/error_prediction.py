@@ -77,7 +77,8 @@ def _percentile(f) -> float:
 def answers(model, domain_name: str, calibration: Calibration, pairs: Pairs, *, limit: int = CALIBRATION_LIMIT,
             seed: int = 0) -> dict[str, Answers]:
     """The model's Describe and Adjust answers on up to ``limit`` of ``pairs``, with their features."""
-    model.eval()
+    if hasattr(model, "eval"):  # a torch JointModel; an exported one (ServedModel) has nothing to switch
+        model.eval()
     domain = get_domain(domain_name)
     vocab = domain.vocab
     rng = np.random.default_rng([seed, 19])
@@ -271,3 +272,22 @@ def pooled(evaluations: list[dict], who: str = "predictor") -> dict:
                     "false_alarm": total("false_alarm", "right"), "wrong_flagged": total("wrong_flagged", "wrong"),
                     "wrong_not_flagged": total("wrong_not_flagged")}
     return out
+
+
+def calibration_markdown(entries: dict[str, dict]) -> str:
+    """``entries``: model -> its manifest's ``error_prediction`` entry. What Info states, per kind."""
+    if not entries:
+        return ""
+    out = ["Every Adjust and Describe answer also carries P(the answer is wrong) from the error predictor "
+           "(`nudge/error_prediction.py`), flagged past a threshold set for a 2% false-alarm rate on held-out "
+           "right answers. Fitted at export on the validation pairs' answers; the figures are 5-fold cross-fitted "
+           "(each answer scored by a model that did not see it), as Info states them:\n\n",
+           "| model | answer | answers | wrong | AUROC | threshold | false alarms | flagged | wrong flagged |\n"
+           "|---|---|---|---|---|---|---|---|---|\n"]
+    for model, e in entries.items():
+        for kind in KINDS:
+            k = e[kind]
+            out.append(f"| {model} | {kind} | {k['answers']} | {k['wrong']} | {_num(k['auroc'])} | "
+                       f"{k['threshold']:.3f} | {_pct(k['false_alarm_rate'])} | {_pct(k['flag_rate'])} | "
+                       f"{_pct(k['wrong_flagged'])} |\n")
+    return "".join(out)

@@ -110,6 +110,14 @@ def familiarity_section(summary: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def error_prediction_section(summary: dict) -> str:
+    """Each exported model's error predictor, as calibrated at export (``familiarity.error_prediction``)."""
+    from training.evaluate.error_prediction import calibration_markdown
+
+    return calibration_markdown({k: f["error_prediction"] for k, f in summary.get("familiarity", {}).items()
+                                 if "error_prediction" in f})
+
+
 def printed(summary: dict) -> str:
     """The plain-text results the CLI prints."""
     out = ["Results (validation sets):", protocol_table(summary),
@@ -194,6 +202,7 @@ foreign behaviour (random actions; a trajectory written in the wrong layout with
 layout check lets through), measure the flag at export (`training/evaluate/familiarity.py`):
 
 {familiarity_section(summary)}
+{error_prediction_section(summary)}
 ## Free-text feedback
 
 How the service reads feedback as people and language models write it (the grammar, the rules for sizes,
