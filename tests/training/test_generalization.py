@@ -32,10 +32,15 @@ def test_generalization_program(tmp_path):
                         "--out", str(tmp_path / "out"), "--workers", "2", "--no-progress"], cwd=REPO,
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-3000:]
-    rows = [line for line in r.stdout.splitlines() if line.startswith("| ")]
+    matrix, _, errors = r.stdout.partition("### Error prediction, leave one family out")
+    rows = [line for line in matrix.splitlines() if line.startswith("| ")]
     named = [line.split("|")[1].strip() for line in rows]
     for family in DEFAULT:
         assert named.count(family) == 1, f"{family} rows in the table: {named.count(family)}\n{r.stdout}"
+    # the error prediction's tables: Describe, Adjust, all answers, one row per family each
+    error_rows = [line.split("|")[1].strip() for line in errors.splitlines() if line.startswith("| ")]
+    for family in DEFAULT:
+        assert error_rows.count(family) == 3, f"{family} rows in the error tables: {error_rows}"
     assert str(tmp_path / "out" / "generalization.json") in r.stdout
     summary = json.loads((docs / "generalization.json").read_text())
     assert summary == json.loads((tmp_path / "out" / "generalization.json").read_text())
@@ -51,6 +56,11 @@ def test_generalization_program(tmp_path):
             assert row[side]["plain"]["max_start_error"] > 0.0, f"{row['family']} {side}"
         # the held-out test set holds the held-out family only, scored up to the tiny budget's limit
         assert row["held_out"]["anchored"]["pairs"] == BUDGETS["tiny"].limit
+        # the same pairs' answers, scored by a predictor calibrated on the run's own validation answers
+        e = row["error_prediction"]
+        assert e["held_out"]["describe"]["all"]["predictor"]["n"] == BUDGETS["tiny"].limit
+        assert set(e["held_out"]["describe"]) == {"all", row["family"]}
+        assert e["calibration"]["describe"]["answers"] > 0
 
 
 @pytest.fixture(scope="module")
