@@ -113,3 +113,17 @@ def test_wrong_shapes_are_refused(tmp_path):
     path = _rewrite(tmp_path, describe_mean=np.zeros(2))
     with pytest.raises(ArtifactError, match=r"describe arrays have shapes \(2,\)"):
         ep.ErrorPredictor.load(path)
+
+
+def test_label_edge_distance_by_hand():
+    from nudge.domains import get_domain
+    from nudge.domains.reacher.spec import STEP, THRESHOLD
+
+    reacher = get_domain("reacher")
+    # 5% past the x threshold: scaled by 0.9 it falls below it (|log 0.9| / log 1.4 = 0.313); every turn
+    # tried (5° and more: 1/3 of the range and more) costs more
+    assert ep.label_edge_distance(reacher, np.array([1.05 * THRESHOLD, 0.0])) == pytest.approx(
+        math.log(1 / 0.9) / math.log(1.4))
+    # a full step right: 0.6 of it is still past the threshold, 15° of turn leaves y at 0.26 STEP < THRESHOLD
+    assert THRESHOLD < 0.6 * STEP and STEP * math.sin(math.radians(15)) < THRESHOLD
+    assert ep.label_edge_distance(reacher, np.array([STEP, 0.0])) == 1.0
