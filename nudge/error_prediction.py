@@ -45,11 +45,14 @@ DESCRIBE_FEATURES = ("reconstruction", "nearest", "consistency", "margin", "log_
 log(1 + value / threshold)), the smallest top-1 minus top-2 probability of any word group, the log of
 the answer's confidence, 1 when the reconstructions' change names other words, 1 when the measured change
 is near an edge of its label (20% shorter or longer changes it), and how near: the smallest change of its
-length (up to ±40%) or direction (up to ±15°) that changes its label, as a fraction of those ranges (1: none
-does)."""
-EDGE_SCALES = (0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4)
-EDGE_TURNS_DEG = (-15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0)
-"""The changes of length and direction :func:`label_edge_distance` tries."""
+length (x 0.7 to 1.3) or direction (±6°, half of a 12° range) that changes its label, as a fraction of
+those ranges (1: none does)."""
+EDGE_SCALES = (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3)
+EDGE_TURNS_DEG = (-6.0, 0.0, 6.0)
+"""The changes of length and direction :func:`label_edge_distance` tries (21 labellings: a Describe's
+call pays for each)."""
+EDGE_TURN_RANGE_DEG = 12.0
+"""The turn that counts as far as scaling by 1.3 does."""
 ADJUST_FEATURES = ("reconstruction", "nearest", "consistency", "returned_consistency", "fastest_rate",
                    "anchoring", "cycle", "plan_fails", "plan_angle", "plan_along")
 """Adjust's features, in order: the input's familiarity measures (log(1 + value / threshold)), the returned
@@ -226,16 +229,18 @@ def describe_features(domain, calibration, familiarity_before, familiarity_after
 
 
 def label_edge_distance(domain, change: np.ndarray) -> float:
-    """How far the (2,) ``change`` is from an edge of its label: the smallest max(|log s| / log 1.4, |turn| /
-    15°) over the scalings s and turns of EDGE_SCALES x EDGE_TURNS_DEG whose label differs; 1 when none does."""
+    """How far the (2,) ``change`` is from an edge of its label: the smallest max(|log s| / log 1.3, |turn| /
+    12°) over the scalings s and turns of EDGE_SCALES x EDGE_TURNS_DEG whose label differs; 1 when none does."""
     own = domain.label_of_displacement(change)
     best = 1.0
     for deg in EDGE_TURNS_DEG:
         c, s_ = math.cos(math.radians(deg)), math.sin(math.radians(deg))
         turned = np.array([c * change[0] - s_ * change[1], s_ * change[0] + c * change[1]])
         for scale in EDGE_SCALES:
-            size = max(abs(math.log(scale)) / math.log(EDGE_SCALES[-1]), abs(deg) / EDGE_TURNS_DEG[-1])
-            if size < best and domain.label_of_displacement(scale * turned) != own:
+            size = max(abs(math.log(scale)) / math.log(EDGE_SCALES[-1]), abs(deg) / EDGE_TURN_RANGE_DEG)
+            if size >= best:
+                continue
+            if domain.label_of_displacement(scale * turned) != own:
                 best = size
     return best
 
