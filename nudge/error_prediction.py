@@ -40,19 +40,11 @@ FALSE_ALARM_RATE = 0.02
 """Share of held-out right answers the flag is allowed to fire on; the threshold is set to it."""
 KINDS = ("describe", "adjust")
 DESCRIBE_FEATURES = ("reconstruction", "nearest", "consistency", "margin", "log_confidence",
-                     "decoders_disagree", "near_label_edge", "label_edge_distance")
+                     "decoders_disagree", "near_label_edge")
 """Describe's features, in order: the familiarity measures (the worse of the two inputs, each as
 log(1 + value / threshold)), the smallest top-1 minus top-2 probability of any word group, the log of
 the answer's confidence, 1 when the reconstructions' change names other words, 1 when the measured change
-is near an edge of its label (20% shorter or longer changes it), and how near: the smallest change of its
-length (x 0.7 to 1.3) or direction (±6°, half of a 12° range) that changes its label, as a fraction of
-those ranges (1: none does)."""
-EDGE_SCALES = (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3)
-EDGE_TURNS_DEG = (-6.0, 0.0, 6.0)
-"""The changes of length and direction :func:`label_edge_distance` tries (21 labellings: a Describe's
-call pays for each)."""
-EDGE_TURN_RANGE_DEG = 12.0
-"""The turn that counts as far as scaling by 1.3 does."""
+is near an edge of its label (20% shorter or longer would change it: people would describe it either way)."""
 ADJUST_FEATURES = ("reconstruction", "nearest", "consistency", "returned_consistency", "fastest_rate",
                    "anchoring", "cycle", "plan_fails", "plan_angle", "plan_along")
 """Adjust's features, in order: the input's familiarity measures (log(1 + value / threshold)), the returned
@@ -217,32 +209,14 @@ def describe_features(domain, calibration, familiarity_before, familiarity_after
     named = vocab.argmax(probs)  # (n, groups)
     measured = domain.final_position(after) - domain.final_position(before)  # (n, 2)
     recon_change = domain.final_position(recon_after) - domain.final_position(recon_before)
-    disagree, edge, distance = [], [], []
+    disagree, edge = [], []
     for i in range(len(fam)):
         said = tuple(int(k) for k in named[i])
         disagree.append(float(domain.label_of_displacement(recon_change[i]) != said))
         own = domain.label_of_displacement(measured[i])
         edge.append(float(domain.label_of_displacement(0.8 * measured[i]) != own
                           or domain.label_of_displacement(1.2 * measured[i]) != own))
-        distance.append(label_edge_distance(domain, measured[i]))
-    return np.column_stack([fam, np.min(margins, axis=0), np.sum(confidences, axis=0), disagree, edge, distance])
-
-
-def label_edge_distance(domain, change: np.ndarray) -> float:
-    """How far the (2,) ``change`` is from an edge of its label: the smallest max(|log s| / log 1.3, |turn| /
-    12°) over the scalings s and turns of EDGE_SCALES x EDGE_TURNS_DEG whose label differs; 1 when none does."""
-    own = domain.label_of_displacement(change)
-    best = 1.0
-    for deg in EDGE_TURNS_DEG:
-        c, s_ = math.cos(math.radians(deg)), math.sin(math.radians(deg))
-        turned = np.array([c * change[0] - s_ * change[1], s_ * change[0] + c * change[1]])
-        for scale in EDGE_SCALES:
-            size = max(abs(math.log(scale)) / math.log(EDGE_SCALES[-1]), abs(deg) / EDGE_TURN_RANGE_DEG)
-            if size >= best:
-                continue
-            if domain.label_of_displacement(scale * turned) != own:
-                best = size
-    return best
+    return np.column_stack([fam, np.min(margins, axis=0), np.sum(confidences, axis=0), disagree, edge])
 
 
 def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_to: np.ndarray,

@@ -114,16 +114,3 @@ def test_wrong_shapes_are_refused(tmp_path):
     with pytest.raises(ArtifactError, match=r"describe arrays have shapes \(2,\)"):
         ep.ErrorPredictor.load(path)
 
-
-def test_label_edge_distance_by_hand():
-    from nudge.domains import get_domain
-    from nudge.domains.reacher.spec import STEP, THRESHOLD
-
-    reacher = get_domain("reacher")
-    # 5% past the x threshold: scaled by 0.9 it falls below it (|log 0.9| / log 1.3 = 0.40); a turn of 6°
-    # alone keeps x at 1.044 THRESHOLD (and costs 0.5 anyway)
-    assert ep.label_edge_distance(reacher, np.array([1.05 * THRESHOLD, 0.0])) == pytest.approx(
-        math.log(1 / 0.9) / math.log(1.3))
-    # a full step right: 0.7 of it is still past the threshold, 6° of turn leaves y at 0.10 STEP < THRESHOLD
-    assert THRESHOLD < 0.7 * STEP * math.cos(math.radians(6)) and 1.3 * STEP * math.sin(math.radians(6)) < THRESHOLD
-    assert ep.label_edge_distance(reacher, np.array([STEP, 0.0])) == 1.0

@@ -281,7 +281,8 @@ def calibration_markdown(entries: dict[str, dict]) -> str:
     out = ["Every Adjust and Describe answer also carries P(the answer is wrong) from the error predictor "
            "(`nudge/error_prediction.py`), flagged past a threshold set for a 2% false-alarm rate on held-out "
            "right answers. Fitted at export on the validation pairs' answers; the figures are 5-fold cross-fitted "
-           "(each answer scored by a model that did not see it), as Info states them:\n\n",
+           "(each answer scored by a model that did not see it), as Info states them. On behaviour no training run "
+           "saw, per family: [error_prediction.md](error_prediction.md) (`python -m tools.error_eval`).\n\n",
            "| model | answer | answers | wrong | AUROC | threshold | false alarms | flagged | wrong flagged |\n"
            "|---|---|---|---|---|---|---|---|---|\n"]
     for model, e in entries.items():
