@@ -13,9 +13,10 @@ from nudge.domains import DOMAINS
 PROTOCOLS = ("paper", "grouped")
 LOSS_TERMS = ("align", "pred", "tau", "desc")
 """The paper's four loss terms (§3.2)."""
-EXTRA_TERMS = ("anchored", "final")
+EXTRA_TERMS = ("anchored", "final", "feasible")
 """Terms beyond the paper's (training.losses): ``anchored`` trains the anchored decoding the service returns,
-``final`` the final position on the plane that feedback speaks of."""
+``final`` the final position on the plane that feedback speaks of, ``feasible`` keeps the anchored decoding
+within what the robot's motors can follow (reacher; training.feasibility)."""
 SCHEDULES = ("constant", "cosine")
 
 
@@ -41,6 +42,8 @@ class TrainConfig:
     # E_tau also reads the path on the plane the feedback speaks of (reacher: the fingertip, by forward
     # kinematics inside the graph), beside the raw state fields
     plane_features: bool = False
+    # D_tau's rate fields are the time derivatives of its decoded angles, not free outputs (training.model)
+    derived_rates: bool = False
     # which loss terms are on (the ablation switches them off)
     losses: tuple[str, ...] = LOSS_TERMS
     # weight of L_pred + L_tau in the total loss
@@ -49,6 +52,8 @@ class TrainConfig:
     lambda2: float = 1.0
     # weight of L_final in the total loss (when "final" is among the losses)
     lambda3: float = 1.0
+    # weight of L_feasible in the total loss (when "feasible" is among the losses)
+    lambda4: float = 1.0
     # Adam learning rate (paper: 1e-4)
     lr: float = 1e-4
     # "constant", or "cosine" decay to lr/20 over the run
@@ -89,7 +94,7 @@ class TrainConfig:
             raise ValueError(f"losses is {self.losses!r}; expected a non-empty subset of {LOSS_TERMS + EXTRA_TERMS}")
         if self.hidden < 0:
             raise ValueError(f"hidden is {self.hidden}; expected >= 0 (0 = the paper's sizes)")
-        for name in ("lambda1", "lambda2", "lambda3", "weight_decay"):
+        for name in ("lambda1", "lambda2", "lambda3", "lambda4", "weight_decay"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} is {getattr(self, name)}; expected >= 0")
         if not 0.0 < self.lr < 1.0:

@@ -10,12 +10,16 @@
     L_final = mean of || P(final state of tau-hat) - P(final state of tau_2) ||^2 over the predicted and the
               anchored tau-hat, P the plane path (training.plane) in standardised plane units: what
               feedback speaks of, two numbers a trajectory that the element-wise losses weigh as 2 of T*S
+    L_feasible = the anchored tau-hat's demand on the motors beyond what they can follow (actions above
+              the headroom and above tau_1's own, an elbow past its limit; training.feasibility), reacher only
     total   = w_align L_align + w_pred L_pred + w_tau L_tau + w_desc L_desc + w_anchored L_anchored
-              + w_final L_final
+              + w_final L_final + w_feasible L_feasible
 
-with the paper's weights (1, lambda1, lambda1, lambda2), lambda1 for L_anchored and lambda3 for L_final
-(not paper terms; off unless a config names them); a term switched off weighs 0 and is still computed and
-logged, except L_final, which needs the model's plane path (``plane_features``) and is 0 without it.
+with the paper's weights (1, lambda1, lambda1, lambda2), lambda1 for L_anchored, lambda3 for L_final and
+lambda4 for L_feasible (not paper terms; off unless a config names them); a term switched off weighs 0 and
+is still computed and logged, except L_final, which needs the model's plane path (``plane_features``) and
+is 0 without it, and L_feasible, computed only when on (it costs time) and 0 for a domain without
+arm dynamics.
 """
 
 from __future__ import annotations
@@ -44,13 +48,15 @@ class LossWeights:
     anchored: float = 0.0
     # weight of L_final (lambda3 when on; not in the paper)
     final: float = 0.0
+    # weight of L_feasible (lambda4 when on; not in the paper)
+    feasible: float = 0.0
 
     @classmethod
     def of(cls, cfg: TrainConfig) -> "LossWeights":
         on = set(cfg.losses)
         return cls(1.0 * ("align" in on), cfg.lambda1 * ("pred" in on), cfg.lambda1 * ("tau" in on),
                    cfg.lambda2 * ("desc" in on), cfg.lambda1 * ("anchored" in on),
-                   cfg.lambda3 * ("final" in on))
+                   cfg.lambda3 * ("final" in on), cfg.lambda4 * ("feasible" in on))
 
 
 @dataclass
@@ -112,6 +118,22 @@ def final_position_loss(model: JointModel, standardized: torch.Tensor, physical:
     return ((p_hat - p) ** 2).sum(dim=-1).mean()
 
 
+_DEMAND: list = []
+
+
+def feasibility_loss(model: JointModel, anchored: torch.Tensor, tau1: torch.Tensor) -> torch.Tensor:
+    """L_feasible of the anchored decoding (standardised) against tau_1 (physical); 0 off the reacher."""
+    from nudge.domains import REACHER
+
+    if model.layout != REACHER.layout:
+        return anchored.new_zeros(())
+    from training.feasibility import ActionDemand, excess
+
+    if not _DEMAND:
+        _DEMAND.append(ActionDemand())  # identified from MuJoCo once per process
+    return excess(_DEMAND[0], model.standardizer.denormalize(anchored), tau1)
+
+
 def joint_loss(model: JointModel, tau1: torch.Tensor, tau2: torch.Tensor, words: torch.Tensor,
                labels: torch.Tensor, weights: LossWeights, out: Outputs | None = None
                ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
@@ -126,8 +148,9 @@ def joint_loss(model: JointModel, tau1: torch.Tensor, tau2: torch.Tensor, words:
         "desc": description_ce(model, out.logits, labels).mean(),
         "anchored": F.mse_loss(anchored[:, 1:], out.target[b:, 1:]),  # s_0 is the caller's: never changed
         "final": final_position_loss(model, torch.cat([out.predicted, anchored]), torch.cat([tau2, tau2])),
+        "feasible": (feasibility_loss(model, anchored, tau1) if weights.feasible else anchored.new_zeros(())),
     }
     total = (weights.align * terms["align"] + weights.pred * terms["pred"] + weights.tau * terms["tau"]
              + weights.desc * terms["desc"] + weights.anchored * terms["anchored"]
-             + weights.final * terms["final"])
+             + weights.final * terms["final"] + weights.feasible * terms["feasible"])
     return total, terms

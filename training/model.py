@@ -5,7 +5,10 @@ per-field standardisation (mean/std of the training trajectories) is a buffer of
 baked into the exported graphs and stated nowhere else. Flattening happens inside, too.
 
 - E_tau: flattened trajectory D -> D/2 -> D/4 -> 32
-- D_tau: 32 -> D/4 -> D/2 -> D (the mirror)
+- D_tau: 32 -> D/4 -> D/2 -> D (the mirror); with ``derived_rates``, every rate field of the output
+  (``StateField.rate_of``) is the time derivative of its field's decoded values (central differences,
+  one-sided at the ends) instead of a free output, so decoded rates agree with decoded angles by
+  construction, in both the plain and the anchored decoding
   (``hidden`` > 0 replaces D/2 and D/4 by hidden and hidden/2; with a plane path, E_tau's input also holds
   the standardised path on the plane, (length, 2) more inputs)
 - E_l:   bag of words V -> V/2 -> V/2 -> 32
@@ -93,17 +96,37 @@ class TrajectoryEncoder(nn.Module):
         return self.net(z)  # -> (b, dim)
 
 
+def difference_operator(layout: TrajectoryLayout) -> np.ndarray:
+    """(T, T) d/dt of a field sampled every ``layout.dt``: central differences, one-sided at both ends."""
+    T = layout.length
+    out = np.zeros((T, T))
+    for t in range(T):
+        lo, hi = max(t - 1, 0), min(t + 1, T - 1)
+        out[t, hi] += 1.0 / ((hi - lo) * layout.dt)
+        out[t, lo] -= 1.0 / ((hi - lo) * layout.dt)
+    return out
+
+
 class TrajectoryDecoder(nn.Module):
-    def __init__(self, layout: TrajectoryLayout, dim: int, standardizer: Standardizer, hidden: int = 0):
+    def __init__(self, layout: TrajectoryLayout, dim: int, standardizer: Standardizer, hidden: int = 0,
+                 derived_rates: bool = False):
         super().__init__()
         d = layout.flat_dim
         self.shape = layout.shape
         self.standardizer = standardizer
         h1, h2 = hidden_sizes(d, hidden)
         self.net = mlp(dim, h2, h1, d)
+        self.derived_rates = derived_rates and any(f.rate_of for f in layout.fields)
+        if self.derived_rates:
+            # transposed: a (b, T) field times it is its (b, T) derivative
+            self.register_buffer("difference_t", torch.as_tensor(difference_operator(layout).T, dtype=torch.float32))
+            names = [f.name for f in layout.fields]
+            self.sources = [names.index(f.rate_of) if f.rate_of else None for f in layout.fields]
 
     def standardized(self, point: torch.Tensor) -> torch.Tensor:
         """(b, dim) -> (b, length, S) in standardised units: what the losses compare."""
+        if self.derived_rates:
+            return self.standardizer.normalize(self.forward(point))
         # (b, length*S) -> (b, length, S); reshape(-1, ...) exports as one Reshape with a constant shape,
         # where unflatten exports a Shape/Slice/Concat chain that costs the served graph microseconds
         return self.net(point).reshape(-1, *self.shape)
@@ -111,7 +134,12 @@ class TrajectoryDecoder(nn.Module):
     def forward(self, point: torch.Tensor) -> torch.Tensor:
         length = self.shape[0]
         # (b, length*S) -> (b, length, S) after the arithmetic (see Standardizer.normalize_rows)
-        return self.standardizer.denormalize_rows(self.net(point), length).reshape(-1, *self.shape)
+        raw = self.standardizer.denormalize_rows(self.net(point), length).reshape(-1, *self.shape)
+        if not self.derived_rates:
+            return raw
+        columns = [raw[..., j] if src is None else raw[..., src] @ self.difference_t
+                   for j, src in enumerate(self.sources)]
+        return torch.stack(columns, dim=-1)
 
 
 class FeedbackEncoder(nn.Module):
@@ -143,11 +171,12 @@ class FeedbackDecoder(nn.Module):
 
 class JointModel(nn.Module):
     def __init__(self, layout: TrajectoryLayout, vocab: Vocabulary, dim: int, standardizer: Standardizer,
-                 hidden: int = 0, plane: nn.Module | None = None, plane_standardizer: Standardizer | None = None):
+                 hidden: int = 0, plane: nn.Module | None = None, plane_standardizer: Standardizer | None = None,
+                 derived_rates: bool = False):
         super().__init__()
         self.layout, self.vocab, self.dim = layout, vocab, dim
         self.standardizer = standardizer
         self.trajectory_encoder = TrajectoryEncoder(layout, dim, standardizer, hidden, plane, plane_standardizer)
-        self.trajectory_decoder = TrajectoryDecoder(layout, dim, standardizer, hidden)
+        self.trajectory_decoder = TrajectoryDecoder(layout, dim, standardizer, hidden, derived_rates)
         self.feedback_encoder = FeedbackEncoder(vocab, dim)
         self.feedback_decoder = FeedbackDecoder(vocab, dim)

@@ -53,7 +53,8 @@ def build_model(cfg: TrainConfig, train: Pairs) -> JointModel:
     plane = plane_std = None
     if cfg.plane_features:
         plane, plane_std = plane_path(cfg.domain), Standardizer.fit(domain.plane_path(used))
-    return JointModel(domain.layout, domain.vocab, cfg.embedding_dim, std, cfg.hidden, plane, plane_std)
+    return JointModel(domain.layout, domain.vocab, cfg.embedding_dim, std, cfg.hidden, plane, plane_std,
+                      cfg.derived_rates)
 
 
 def train(cfg: TrainConfig, train_pairs: Pairs, val_pairs: Pairs, recording: Path | None = None,

@@ -1,4 +1,5 @@
-"""reacher data (paper §4): MuJoCo episodes of the behaviour families of :mod:`training.data.reacher_families`.
+"""reacher data (paper §4): MuJoCo episodes of the behaviour families of :mod:`training.data.reacher_families`
+and :mod:`training.data.reacher_coverage`.
 
 - "paper": each pair draws a start and a target; tau_1 reaches the target, tau_2 the target moved STEP
   along one of the 8 directions (drawn uniformly): 2 episodes per pair, both from the same start and
@@ -18,11 +19,14 @@ from tqdm import tqdm
 
 from nudge.domains.reacher.sim import ReacherSim
 from nudge.domains.reacher.spec import DIRECTIONS, STEP, direction_vector
+from training.data.reacher_coverage import COVERAGE
 from training.data.reacher_families import EXPERT, FAMILIES
 
-DEFAULT = tuple(FAMILIES)
+TRAINING = {**FAMILIES, **COVERAGE}
+"""Every training family: the seven controllers and the four shaped paths."""
+DEFAULT = tuple(TRAINING)
 """The families the exported model is trained on: all of them."""
-KNOWN = {**FAMILIES, EXPERT.name: EXPERT}
+KNOWN = {**TRAINING, EXPERT.name: EXPERT}
 """Every behaviour a config may name."""
 PAPER = (EXPERT.name,)
 """The paper protocol's single behaviour: the fixed expert."""

@@ -7,6 +7,11 @@ the centre target and to its 8 STEP-moved neighbours. Pairs inside a group there
 the controller was sent; their labels come from the realized final fingertips (see
 :mod:`training.data.pairs`), so a controller that falls short still gets the label of what it did.
 
+Centre targets cover the whole disk the fingertip can reach, down to the base (:func:`workspace_target`),
+where Reacher-v5's own draw (``sample_target``, the paper expert's) skips the inner 5 cm. Four more
+families, shaped paths (through a waypoint, corrected mid-reach, the long way round, slewing without
+settling), are in :mod:`training.data.reacher_coverage`.
+
 Every family starts from Reacher-v5's reset distribution (:func:`nudge.domains.reacher.sim.initial_state`);
 ``moving_start`` then runs a random prelude first, so its s_0 is that reset state after a few steps of
 random torque, arm in motion. Joint references are tracked by the computed-torque tracker of
@@ -83,6 +88,23 @@ class Family:
 
 
 # --- shared pieces ------------------------------------------------------------------------------------
+
+NEAR_BASE = 0.05
+"""Radius (m) of the inner disk that Reacher-v5's own targets rarely fall in (6% of its disk) and
+``sample_target`` skips; the workspace draw puts a fixed share of centres there."""
+NEAR_BASE_SHARE = 0.15
+"""Share of centre targets drawn in the inner disk (beside the 6% the whole disk holds)."""
+
+
+def workspace_target(rng: np.random.Generator) -> np.ndarray:
+    """A centre target anywhere the fingertip can be: uniform over the disk of LINK0 + LINK1, and with
+    probability NEAR_BASE_SHARE uniform over the inner disk of NEAR_BASE (down to the base: inside the fold
+    radius, 1.8 cm, the arm ends at its nearest point)."""
+    radius = NEAR_BASE if rng.random() < NEAR_BASE_SHARE else LINK0 + LINK1
+    r = radius * math.sqrt(rng.random())  # uniform over the disk's area
+    a = rng.uniform(-math.pi, math.pi)
+    return np.array([r * math.cos(a), r * math.sin(a)])
+
 
 def _reset_start(rng: np.random.Generator, **params) -> Start:
     theta, theta_dot = initial_state(rng)
@@ -212,13 +234,13 @@ def _draw_expert(rng, sim):
 
 
 FAMILIES: dict[str, Family] = {f.name: f for f in (
-    Family("minjerk", _draw_minjerk, _run_quintic),
-    Family("late", _draw_late, _run_quintic),
-    Family("pd", _draw_pd, _run_pd),
-    Family("cartesian", _draw_cartesian, _run_cartesian),
-    Family("noisy", _draw_noisy, _run_noisy),
-    Family("overshoot", _draw_overshoot, _run_overshoot),
-    Family("moving_start", _draw_moving, _run_quintic),
+    Family("minjerk", _draw_minjerk, _run_quintic, workspace_target),
+    Family("late", _draw_late, _run_quintic, workspace_target),
+    Family("pd", _draw_pd, _run_pd, workspace_target),
+    Family("cartesian", _draw_cartesian, _run_cartesian, workspace_target),
+    Family("noisy", _draw_noisy, _run_noisy, workspace_target),
+    Family("overshoot", _draw_overshoot, _run_overshoot, workspace_target),
+    Family("moving_start", _draw_moving, _run_quintic, workspace_target),
 )}
 """Every family of the diverse data, in report order."""
 EXPERT = Family("expert", _draw_expert, _run_quintic)

@@ -9,9 +9,9 @@ scores them (anchored decoding, as served):
   f asks (:func:`nudge.judging.judge`) and was tracked within the domain's bound.
 
 Every pair keeps its inputs and its outcome (:class:`PairRecords`), so a predictor of wrong answers can be
-trained and scored on them; per family the shares come with the decoded behaviour's own health: how far its
-rates disagree with its angles (``Domain.consistency``), its peak joint speed, and how often the tracker
-failed to follow it.
+trained and scored on them; per family the shares come with the decoded behaviour's own health: how far the
+rates of the change it makes disagree with its angles (``Domain.consistency``), its peak joint speed, and
+how often the tracker failed to follow it.
 
 ``python -m training unseen --models artifacts`` prints the table for an exported model (:func:`run`).
 """
@@ -74,7 +74,8 @@ class FamilyScores:
     adjust_pass: float
     # share of Adjusts the tracker did not follow within the domain's bound
     tracking_failures: float
-    # median RMS (rad/s) of the returned trajectory's rates against its angles' change (Domain.consistency)
+    # median RMS (rad/s) of the change's rates against its angles' change (Domain.consistency of the
+    # returned trajectory minus tau_1: what the model adds, tau_1 being the caller's own)
     median_inconsistency: float
     # largest joint speed (rad/s) of any returned trajectory
     peak_speed: float
@@ -120,7 +121,7 @@ def summarize(records: PairRecords) -> FamilyScores:
         adjust_pass=float(records.adjust_ok[moves].mean()) if moves.any() else float("nan"),
         tracking_failures=float((records.tracking_rmse[moves] > domain.tracking_rmse_max).mean())
         if moves.any() else float("nan"),
-        median_inconsistency=float(np.median(domain.consistency(records.adjusted))),
+        median_inconsistency=float(np.median(domain.consistency(records.adjusted - records.first))),
         peak_speed=float(np.abs(records.adjusted[..., rates]).max()))
 
 
