@@ -54,6 +54,8 @@ def parse(argv: list[str]) -> argparse.Namespace:
         t.add_argument(f"--{field.replace('_', '-')}", type=int)
     g = sub.add_parser("generalization", parents=[common], help="leave-one-family-out matrix (reacher)")
     g.add_argument("--docs", type=Path, help="also publish generalization.json and results.md there")
+    g.add_argument("--before-models", type=Path,
+                   help="an earlier artifact directory whose reacher model is scored on the unseen families too")
     tx = sub.add_parser("text", help="export the sentence encoder into OUT/text/")
     tx.add_argument("--out", type=Path, default=Path("artifacts"))
     tx.add_argument("--no-quantize", dest="quantize", action="store_false", help="keep float32 weights (90 MB)")
@@ -99,7 +101,8 @@ def main(argv: list[str]) -> int:
               + ("" if args.docs else f"; `python -m training report --out {args.out} --docs docs` publishes them"))
     elif args.command == "generalization":
         from training.evaluate.generalization import markdown
-        summary = pipeline.run_generalization(args.out, args.docs, args.preset, args.seed, args.workers, progress)
+        summary = pipeline.run_generalization(args.out, args.docs, args.preset, args.seed, args.workers, progress,
+                                              args.before_models)
         print(markdown(summary))
         print(f"{summary['seconds']:.1f} s; written to {args.out / pipeline.GENERALIZATION}")
     elif args.command == "ablation":

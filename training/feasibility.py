@@ -63,9 +63,13 @@ class ActionDemand(nn.Module):
 
 
 def excess(demand: ActionDemand, returned: torch.Tensor, original: torch.Tensor) -> torch.Tensor:
-    """Mean squared excess of ``returned`` (b, T, 4) over what the motors can follow, physical units: its
-    action demand above HEADROOM and above ``original``'s own, and its elbow beyond ELBOW_MAX."""
+    """Squared excess of ``returned`` (b, T, 4) over what the motors can follow, physical units, summed over
+    the steps and joints of a trajectory and averaged over the batch: its action demand above HEADROOM and
+    above ``original``'s own at that step, and its elbow beyond ELBOW_MAX and beyond ``original``'s own
+    (MuJoCo's soft limit lets a recorded elbow overshoot it). Summed over time because one trajectory that
+    breaks the limits for a few steps fails as a whole; a mean over the steps would hide it in the batch."""
     asked, had = demand(returned).abs(), demand(original).abs()
     over = torch.relu(asked - torch.clamp(had, min=HEADROOM))
-    elbow = torch.relu(returned[..., demand.q[1]].abs() - ELBOW_MAX)
-    return (over ** 2).mean() + (elbow ** 2).mean()
+    q2 = demand.q[1]
+    elbow = torch.relu(returned[..., q2].abs() - torch.clamp(original[..., q2].abs(), min=ELBOW_MAX))
+    return (over ** 2).sum(dim=(1, 2)).mean() + (elbow ** 2).sum(dim=1).mean()

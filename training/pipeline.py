@@ -250,22 +250,31 @@ def run_one(cfg: TrainConfig, out_dir: Path) -> tuple[RunResult, Path]:
 
 
 def run_generalization(out_dir: Path, docs_dir: Path | None = None, preset: str = "full", seed: int = 0,
-                       workers: int = 2, progress: bool = True) -> dict:
+                       workers: int = 2, progress: bool = True, before_models: Path | None = None) -> dict:
     """The leave-one-family-out matrix (``python -m training generalization``): one reacher run per family,
     trained without it; written to ``out_dir/generalization.json`` (and into ``out_dir/report/results.md``
-    when ``out_dir`` holds the main run's summary; both published to ``docs_dir`` when given) and returned."""
+    when ``out_dir`` holds the main run's summary; both published to ``docs_dir`` when given) and returned.
+    The exported reacher model in ``out_dir`` (when there is one) and the one in ``before_models`` (when
+    given) are scored on the unseen families too."""
     from training import jobs
     from training.data.reacher import DEFAULT
     from training.evaluate import generalization as gen
 
     t = time.perf_counter()
     budget = gen.BUDGETS["tiny" if preset == "tiny" else "matrix"]
-    done = jobs.run([(gen.leave_one_out_job, (gen.held_out_config(preset, f, seed, progress), f, budget))
+    # every row trains on the exported config's data less its family: generated once, not once per row
+    data = data_for(presets.config(preset, "reacher", "grouped", seed=seed, progress=progress))
+    done = jobs.run([(gen.leave_one_out_job, (gen.held_out_config(preset, f, seed, progress), f, budget, data))
                      for f in DEFAULT] + [(gen.before_job, (gen.before_config(preset, seed, progress), budget))],
                     workers)
     rows = [r for r, _ in done]
     summary = {"preset": preset, "seed": seed, "workers": workers, "budget": asdict(budget),
-               "leave_one_out": rows[:-1], "before": rows[-1], "seconds": round(time.perf_counter() - t, 1)}
+               "leave_one_out": rows[:-1], "before": rows[-1]}
+    if (Path(out_dir) / "reacher" / "manifest.json").is_file():
+        summary["unseen"] = gen.unseen_scores(Path(out_dir) / "reacher")
+    if before_models is not None:
+        summary["unseen_before"] = gen.unseen_scores(Path(before_models) / "reacher")
+    summary["seconds"] = round(time.perf_counter() - t, 1)
     Path(out_dir).mkdir(parents=True, exist_ok=True)
     (Path(out_dir) / GENERALIZATION).write_text(json.dumps(summary, indent=2) + "\n")
     # results.md embeds the matrix: write it again from the main run's summary, when there is one

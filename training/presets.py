@@ -40,11 +40,13 @@ _FULL = {
     # L_desc's weight; more data seen fewer times beat less data seen more often at the same step count;
     # lambda3 = 10 on L_final raised verified Adjust most, 30 began to cost Describe)
     # eleven families (the seven controllers and four shaped paths of training.data.reacher_coverage) on
-    # the same trajectory budget; rates derived from the decoded angles and L_feasible (lambda4) keep the
-    # returned behaviour one the tracker follows
+    # the same trajectory budget; L_feasible (lambda4) keeps the returned behaviour one the tracker follows.
+    # derived_rates stays off: in a half-size run it tripled L_tau and L_final (rates as differences of
+    # decoded angles amplify their errors) and cost verified Adjust; the anchored decoding the service
+    # returns derives the change's rates from its angles anyway (nudge.anchoring)
     ("reacher", "grouped"): dict(trajectories=18000, epochs=40, batch_size=128, lr=3e-3, lr_schedule="cosine",
-                                 lambda2=3.0, lambda3=10.0, lambda4=10.0, evals=80, hidden=256,
-                                 plane_features=True, derived_rates=True, losses=LOSS_TERMS + EXTRA_TERMS),
+                                 lambda2=3.0, lambda3=10.0, lambda4=1.0, evals=80, hidden=256,
+                                 plane_features=True, losses=LOSS_TERMS + EXTRA_TERMS),
 }
 
 _TINY = {
@@ -52,7 +54,7 @@ _TINY = {
     "grouped": dict(trajectories=120, group_size=6, epochs=3, batch_size=64, lr=1e-3, evals=3,
                     losses=LOSS_TERMS + EXTRA_TERMS),
 }
-_TINY_DOMAIN = {"reacher": dict(hidden=64, plane_features=True, derived_rates=True), "nav2d": {}}
+_TINY_DOMAIN = {"reacher": dict(hidden=64, plane_features=True), "nav2d": {}}
 """What the tiny runs share with their domain's full grouped model, so tests exercise the same graphs."""
 
 

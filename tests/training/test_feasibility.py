@@ -7,7 +7,7 @@ import torch
 
 from nudge.domains import REACHER
 from nudge.domains.reacher.sim import ReacherSim, initial_state, inverse_kinematics, minimum_jerk, sample_target, track
-from training.feasibility import ActionDemand, excess
+from training.feasibility import ELBOW_MAX, ActionDemand, excess
 from training.model import Standardizer, TrajectoryDecoder
 
 L = REACHER.layout
@@ -38,10 +38,23 @@ def test_excess_is_zero_for_the_original_and_grows_with_a_sharp_change():
     v = L.column("theta2_dot")
     # a 50 rad/s spike of the elbow rate at one state: the steps into and out of it accelerate by
     # ±2500 rad/s², which the elbow's inertia (at least its armature, 1 kg·m²) turns into >= 2500 N·m,
-    # 12.5 units of the gear's 200: two of the 49 x 2 entries exceed what the original asked there (within
-    # the motors' range, at most 1) by 11.5 or more
+    # 12.5 units of the gear's 200: two steps exceed what the original asked there (within the motors'
+    # range, at most 1) by 11.5 or more
     jump[0, 25, v] += 50.0
-    assert float(excess(demand, jump, tau)) >= 2 * (2500 / 200 - 1.0) ** 2 / (49 * 2) * 0.99
+    assert float(excess(demand, jump, tau)) >= 2 * (2500 / 200 - 1.0) ** 2 * 0.99
+
+
+def test_excess_counts_an_elbow_past_its_limit_step_by_step():
+    demand = ActionDemand()
+    tau = torch.from_numpy(_tracked(4, 30).states[None])
+    bent = tau.clone()
+    q = L.column("theta2")
+    # held at 3.25 rad for the last 10 states (rates untouched, so no torque is asked for it): 0.3 rad past
+    # ELBOW_MAX, or past the original's own angle where that was further out
+    bent[0, 41:, q] = 3.25
+    want = float((torch.relu(3.25 - torch.clamp(tau[0, 41:, q].abs(), min=ELBOW_MAX)) ** 2).sum())
+    assert want > 0
+    np.testing.assert_allclose(float(excess(demand, bent, tau)), want, rtol=1e-5)
 
 
 def test_derived_rates_are_the_central_differences_of_the_decoded_angles():

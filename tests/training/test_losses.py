@@ -28,13 +28,30 @@ def test_terms_by_name_and_weighted_total(batch):
     model, *data = batch
     w = LossWeights(align=1.0, pred=0.5, tau=0.25, desc=2.0, anchored=0.75)
     total, terms = joint_loss(model, *data, w)
-    assert set(terms) == {"align", "pred", "tau", "desc", "anchored", "final"}
+    assert set(terms) == {"align", "pred", "tau", "desc", "anchored", "final", "feasible"}
     expected = (terms["align"] + 0.5 * terms["pred"] + 0.25 * terms["tau"] + 2.0 * terms["desc"]
                 + 0.75 * terms["anchored"])
     assert torch.allclose(total, expected)
     assert all(float(terms[k].detach()) > 0 for k in ("align", "pred", "tau", "desc", "anchored"))
-    # L_final reads the model's plane path; this model has none
-    assert float(terms["final"]) == 0.0
+    # L_final reads the model's plane path; this model has none; L_feasible is off
+    assert float(terms["final"]) == 0.0 and float(terms["feasible"]) == 0.0
+
+
+def test_feasible_is_the_anchored_decodings_excess_over_the_motors(batch):
+    from training.feasibility import ActionDemand, excess
+
+    model, tau1, tau2, words, labels = batch
+    domain = get_domain("reacher")
+    w = LossWeights(align=0.0, pred=0.0, tau=0.0, desc=0.0, feasible=2.0)
+    total, terms = joint_loss(model, tau1, tau2, words, labels, w)
+    with torch.no_grad():
+        p1 = model.trajectory_encoder(tau1)
+        v = model.feedback_encoder(words)
+        anchored = torch.from_numpy(anchor(domain.layout, tau1.numpy(), model.trajectory_decoder(p1).numpy(),
+                                           model.trajectory_decoder(p1 + v).numpy()))
+        want = excess(ActionDemand(), anchored, tau1)
+    assert torch.allclose(terms["feasible"], want, rtol=1e-3, atol=1e-6)
+    assert torch.allclose(total, 2.0 * terms["feasible"])
 
 
 def test_anchored_and_final_definitions(batch):

@@ -9,6 +9,9 @@
   the families is (:mod:`training.evaluate.gymnasium_episodes`), scored with the all-family model.
 - **Walk styles** (nav2d): the nav2d model, trained on the paper's random walk only, scored on fresh groups
   of every walk style of :mod:`training.data.nav2d`.
+- **Unseen families** (reacher): the exported model (and, given, an earlier export: the "before") on the
+  evaluation-only families of :mod:`training.data.reacher_unseen`, which no run trains or is tuned on
+  (:mod:`training.evaluate.unseen`).
 
 Every test set is drawn from seeds no training run uses.
 """
@@ -81,12 +84,23 @@ def held_out_config(preset: str, family: str, seed: int, progress: bool) -> Trai
                           behaviours=tuple(f for f in DEFAULT if f != family))
 
 
-def leave_one_out_job(cfg: TrainConfig, family: str, budget: Budget) -> dict:
-    """One row of the matrix: train ``cfg`` (without ``family``), score held out and in distribution."""
+def without(pairs: Pairs, family: str) -> Pairs:
+    """``pairs`` less every pair of ``family``: the data of a run that never sees it."""
+    return pairs.subset(pairs.kind != pairs.kinds.index(family))
+
+
+def leave_one_out_job(cfg: TrainConfig, family: str, budget: Budget, data: tuple[Pairs, Pairs] | None = None
+                      ) -> dict:
+    """One row of the matrix: train ``cfg`` (without ``family``), score held out and in distribution.
+    ``data``: the all-family train and validation pairs, of which the run keeps the other families' (the
+    matrix generates them once); None: the run generates its own from ``cfg``."""
     from training.pipeline import data_for
     from training.train import train
 
-    train_pairs, val_pairs = data_for(cfg)
+    if data is None:
+        train_pairs, val_pairs = data_for(cfg)
+    else:
+        train_pairs, val_pairs = (without(p, family) for p in data)
     result = train(cfg, train_pairs, val_pairs)
     return {"family": family,
             "held_out": _scores(result.model, "reacher", test_pairs("reacher", family, cfg.seed, budget.test_groups),
@@ -110,6 +124,17 @@ def gymnasium_scores(model, seed: int, budget: Budget) -> dict:
     pairs = Pairs(trajectories, first, second, labels, first.copy(), np.zeros(n, np.int64), ("gymnasium",))
     return {"recorded": g.attempted, "kept": n,
             **{k: v.to_json() for k, v in score(model, "reacher", pairs, limit=n).items()}}
+
+
+def unseen_scores(directory) -> dict:
+    """The exported reacher model in ``directory`` on every unseen family (:func:`training.evaluate.unseen.score_unseen`)."""
+    from training.evaluate.served_model import ServedModel
+    from training.evaluate.unseen import GROUPS, LIMIT, overall, score_unseen
+
+    model = ServedModel(directory)
+    scores, records = score_unseen(model)
+    return {"model_version": model.manifest.model_version, "groups": GROUPS, "limit": LIMIT,
+            "families": {f: s.to_json() for f, s in scores.items()}, "all": overall(records).to_json()}
 
 
 def walk_style_scores(model, seed: int, budget: Budget) -> dict[str, dict]:
@@ -166,6 +191,17 @@ def markdown(summary: dict) -> str:
         out += [f"\n### Reacher-v5 episodes recorded through Gymnasium ({g['kept']} clean pairs of "
                 f"{g['recorded']} recorded)\n\n", HEAD.format(what="decoding", extra="", extra_sep="")]
         out += [_row(m, g[m]) + "\n" for m in ("anchored", "plain")]
+    for key, title in (("unseen", "the exported model"), ("unseen_before", "before: the earlier export")):
+        if key in summary:
+            from training.evaluate.unseen import FamilyScores, markdown as unseen_markdown
+            u = summary[key]
+            out += [f"\n### Unseen reacher families, {title} ({u['model_version']})\n\n",
+                    "Evaluation-only behaviour (`training/data/reacher_unseen.py`), no run trains on it; "
+                    f"{u['groups']} groups per family, at most {u['limit']} pairs. Rate inconsistency: of the change "
+                    "the answer makes (Domain.consistency). Tracking failures: Adjusts the tracker did not follow "
+                    "within 0.05 rad.\n\n",
+                    unseen_markdown({f: FamilyScores(**s) for f, s in u["families"].items()},
+                                    FamilyScores(**u["all"]))]
     if "walk_styles" in summary:
         out += ["\n### nav2d walk styles (trained on `random` only)\n\n",
                 "| style | Describe acc. | Describe within one cell | Adjust pass (grid-executed) | "

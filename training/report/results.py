@@ -94,7 +94,7 @@ def generalization_section(summary: dict) -> str:
         head.append(f"\nThe leave-one-family-out matrix comes from `python -m training generalization --preset "
                     f"{lofo['preset']} --seed {lofo['seed']}` ({lofo['seconds']:.0f} s with {lofo['workers']} "
                     f"workers), embedded from [generalization.json](generalization.json).\n\n")
-    from_matrix = {k: lofo[k] for k in ("leave_one_out", "before") if lofo and k in lofo}
+    from_matrix = {k: lofo[k] for k in ("leave_one_out", "before", "unseen", "unseen_before") if lofo and k in lofo}
     return "".join(head) + behaviour_markdown({**from_matrix,
                                                **{k: v for k, v in b.items() if k != "leave_one_out_file"}})
 
