@@ -1,4 +1,5 @@
-"""reacher data (paper §4): MuJoCo episodes of the behaviour families of :mod:`training.data.reacher_families`.
+"""reacher data (paper §4): MuJoCo episodes of the behaviour families of :mod:`training.data.reacher_families`
+and :mod:`training.data.reacher_coverage`.
 
 - "paper": each pair draws a start and a target; tau_1 reaches the target, tau_2 the target moved STEP
   along one of the 8 directions (drawn uniformly): 2 episodes per pair, both from the same start and
@@ -16,22 +17,28 @@ from __future__ import annotations
 import numpy as np
 from tqdm import tqdm
 
-from nudge.domains.reacher.sim import ReacherSim, sample_target
+from nudge.domains.reacher.sim import ReacherSim
 from nudge.domains.reacher.spec import DIRECTIONS, STEP, direction_vector
+from training.data.reacher_coverage import COVERAGE
 from training.data.reacher_families import EXPERT, FAMILIES
 
-DEFAULT = tuple(FAMILIES)
+TRAINING = {**FAMILIES, **COVERAGE}
+"""Every training family: the seven controllers and the four shaped paths."""
+DEFAULT = tuple(TRAINING)
 """The families the exported model is trained on: all of them."""
-KNOWN = {**FAMILIES, EXPERT.name: EXPERT}
+KNOWN = {**TRAINING, EXPERT.name: EXPERT}
 """Every behaviour a config may name."""
 PAPER = (EXPERT.name,)
 """The paper protocol's single behaviour: the fixed expert."""
 
 
 def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, group_size: int,
-             behaviours: tuple[str, ...], progress: bool):
+             behaviours: tuple[str, ...], progress: bool, known: dict | None = None):
     """Returns states (N, 51, 4), first (n,), second (n,), group (n,), kind (n,) index into ``behaviours``.
-    ``group_size`` does not apply: a reacher group is always a centre target and its 8 neighbours."""
+    ``group_size`` does not apply: a reacher group is always a centre target and its 8 neighbours.
+    ``known``: the families ``behaviours`` names (default KNOWN; the evaluation's unseen families pass
+    their own, which training never names)."""
+    known = KNOWN if known is None else known
     sim = ReacherSim()
     per_group = 2 if protocol == "paper" else DIRECTIONS + 1
     n_groups = trajectories // per_group
@@ -40,9 +47,9 @@ def generate(protocol: str, trajectories: int, rng: np.random.Generator, *, grou
                disable=None if progress else True)  # None: shown on terminals only
     for g in bar:
         k = g % len(behaviours)
-        family = KNOWN[behaviours[k]]
+        family = known[behaviours[k]]
         start = family.draw(rng, sim)
-        centre = sample_target(rng)
+        centre = family.centre(rng)
         if protocol == "paper":
             moved = [centre + STEP * direction_vector(int(rng.integers(DIRECTIONS)))]
         else:

@@ -94,7 +94,7 @@ def generalization_section(summary: dict) -> str:
         head.append(f"\nThe leave-one-family-out matrix comes from `python -m training generalization --preset "
                     f"{lofo['preset']} --seed {lofo['seed']}` ({lofo['seconds']:.0f} s with {lofo['workers']} "
                     f"workers), embedded from [generalization.json](generalization.json).\n\n")
-    from_matrix = {k: lofo[k] for k in ("leave_one_out", "before") if lofo and k in lofo}
+    from_matrix = {k: lofo[k] for k in ("leave_one_out", "before", "unseen", "unseen_before") if lofo and k in lofo}
     return "".join(head) + behaviour_markdown({**from_matrix,
                                                **{k: v for k, v in b.items() if k != "leave_one_out_file"}})
 
@@ -108,6 +108,14 @@ def familiarity_section(summary: dict) -> str:
         lines.append(f"| {key} | {f['threshold_percentile']} | {cell('validation_held_out')} | "
                      f"{cell('random_actions')} | {cell('wrong_layout')} |")
     return "\n".join(lines) + "\n"
+
+
+def error_prediction_section(summary: dict) -> str:
+    """Each exported model's error predictor, as calibrated at export (``familiarity.error_prediction``)."""
+    from training.evaluate.error_prediction import calibration_markdown
+
+    return calibration_markdown({k: f["error_prediction"] for k, f in summary.get("familiarity", {}).items()
+                                 if "error_prediction" in f})
 
 
 def printed(summary: dict) -> str:
@@ -194,6 +202,7 @@ foreign behaviour (random actions; a trajectory written in the wrong layout with
 layout check lets through), measure the flag at export (`training/evaluate/familiarity.py`):
 
 {familiarity_section(summary)}
+{error_prediction_section(summary)}
 ## Free-text feedback
 
 How the service reads feedback as people and language models write it (the grammar, the rules for sizes,
