@@ -12,6 +12,8 @@ import pytest
 
 from nudge.domains import NAV2D, REACHER
 from nudge.errors import InvalidInput
+from nudge.feedback import Move
+from nudge.text import sizes as mag
 from nudge.text.reader import Reader
 from nudge.text.rules import Doubtful, Unsure, direction_name, lexicon_direction
 
@@ -237,3 +239,44 @@ def test_a_doubtful_clause_beside_a_direction_is_commentary_only_when_loosely_li
     else:
         with pytest.raises(Doubtful, match="doubtful"):
             reader.read(text)
+
+
+def clause_readings(domain, text):
+    """The clauses as read with no encoder at all (the rules' keyword reading is then the last word)."""
+    return Reader(domain, None).read(text).clauses
+
+
+@pytest.mark.parametrize("domain, text, direction, passed_over", [
+    (REACHER, "the banana should go higher", (0, 1), ("banana",)),
+    (REACHER, "lower the banana", (0, -1), ("banana",)),
+    (REACHER, "the banana rght", (1, 0), ("banana",)),  # "rght" is a typo of "right", not passed over
+    (NAV2D, "the banana should go left", (-1, 0), ("banana",)),
+    (NAV2D, "+x 2 zorp", (1, 0), ("zorp",)),  # a signed axis: the words beside it are passed over
+])
+def test_direction_words_among_unknown_ones_are_read_and_the_rest_named_as_passed_over(domain, text, direction,
+                                                                                       passed_over):
+    (c,) = clause_readings(domain, text)
+    assert (c.direction, c.path, c.passed_over, c.confidence, c.similarity) == (direction, "rules", passed_over,
+                                                                               1.0, 1.0)
+
+
+def test_a_clause_the_lexicon_reads_says_how_and_at_what_lambda():
+    (c,) = clause_readings(REACHER, "higher")
+    assert (c.direction, c.path, c.lam, c.passed_over, c.moves) == ((0, 1), "grammar", 1.0, (), (Move("up", None),))
+    (c,) = clause_readings(REACHER, "a lot higher")  # a size word: the rules' reading, λ 2
+    assert (c.direction, c.path, c.lam, c.moves) == ((0, 1), "rules", 2.0, (Move("up", None),))
+    (c,) = clause_readings(REACHER, "you went too far right")  # a correction reverses
+    assert (c.direction, c.path, c.moves) == ((-1, 0), "rules", (Move("left", None),))
+
+
+def test_grid_clauses_move_whole_cells_at_lambda_one():
+    (c,) = clause_readings(NAV2D, "higher")
+    assert (c.moves, c.lam, c.path) == ((Move("up", 1),), 1.0, "grammar")
+    (c,) = clause_readings(NAV2D, "a lot higher")  # "a lot" on the grid: its large move in cells
+    assert (c.moves, c.lam, c.path) == ((Move("up", mag.NAV2D_LARGE_CELLS),), 1.0, "rules")
+    (c,) = clause_readings(NAV2D, "move 3 up")
+    assert (c.moves, c.lam) == ((Move("up", 3),), 1.0)
+
+
+def test_an_axis_with_a_direction_off_it_is_refused():
+    assert refusal(REACHER, "x 2 cm up") == "'x 2 cm up' names the x axis and a direction off it; say one"
