@@ -28,6 +28,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -209,7 +210,10 @@ def run_module(name: str, config: MutateConfig, scratch: Path) -> Outcome:
     for v in status.values():
         counts[v] = counts.get(v, 0) + 1
     survivors = [m for m, v in status.items() if v not in KILLED]
-    diffs = [f"### {m} ({status[m]})\n{mutmut(['show', m], work, config, 600).stdout.strip()}\n" for m in survivors]
+    # one `mutmut show` process per survivor (each parses the mutated module again): several at once
+    with ThreadPoolExecutor(max_workers=config.workers) as pool:
+        shown = list(pool.map(lambda m: mutmut(["show", m], work, config, 600).stdout.strip(), survivors))
+    diffs = [f"### {m} ({status[m]})\n{diff}\n" for m, diff in zip(survivors, shown)]
     config.out.mkdir(parents=True, exist_ok=True)
     (config.out / f"{name}.survivors.txt").write_text("\n".join(diffs))
     return Outcome(name, counts, seconds, survivors)
