@@ -62,6 +62,8 @@ def parse(argv: list[str]) -> argparse.Namespace:
     u = sub.add_parser("unseen", help="an exported reacher model on the unseen behaviour families")
     u.add_argument("--models", type=Path, default=Path("artifacts"), help="artifact directory holding reacher/")
     u.add_argument("--json", type=Path, help="also write the per-family scores there")
+    u.add_argument("--before-models", type=Path, help="an earlier artifact directory, scored beside it")
+    u.add_argument("--docs", type=Path, help="also write DOCS/unseen.md")
     sh = sub.add_parser("show", help="metrics of the exported models")
     sh.add_argument("--out", type=Path, default=Path("artifacts"))
     args = p.parse_args(argv)
@@ -77,7 +79,8 @@ def main(argv: list[str]) -> int:
         return 0
     if args.command == "unseen":
         from training.evaluate.unseen import run
-        print(run(args.models / "reacher", args.json))
+        before = None if args.before_models is None else args.before_models / "reacher"
+        print(run(args.models / "reacher", args.json, before, args.docs))
         return 0
     if args.command == "report":
         try:

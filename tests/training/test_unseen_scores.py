@@ -52,3 +52,17 @@ def test_per_family_summaries_count_what_the_records_say(artifacts):
         assert s.describe_accuracy == r.describe_ok.mean()
         assert s.adjust_pass == r.adjust_ok[~r.stay].mean()
         assert s == summarize(r)
+
+
+def test_the_page_names_its_command_and_every_family(artifacts, tmp_path):
+    from training.data.reacher_unseen import UNSEEN
+    from training.evaluate.unseen import page
+
+    model = ServedModel(artifacts / "reacher")
+    scores, records = score_unseen(model, families=("near_base",), groups=1, limit=5)
+    runs = {"now": {"model_version": "m1", "groups": 1, "limit": 5,
+                    "families": {f: s.to_json() for f, s in scores.items()}, "all": summarize(records).to_json()}}
+    text = page(runs, with_before=False)
+    assert "python -m training unseen --models MODELS --docs docs" in text and "(m1)" in text
+    assert "| near_base | 5 |" in text and "| all | 5 |" in text
+    assert len(UNSEEN) >= 10
