@@ -48,12 +48,16 @@ def test_adjust_reads_corrections_and_clauses(stub):
     assert [getattr(c, "lambda") for c in r.reading.clauses] == [1.0, 0.5]
 
 
-def test_size_words_scale_the_verified_change(stub):
-    sizes = []
+def test_size_words_scale_the_change_in_the_embedding(stub):
+    # z + λ v: the point moves λ times the plain feedback's vector ("a bit" 0.5, "a lot" 2); how far the
+    # arm then moves is the model's quality (docs/feedback.md measures its ordering on the trained models)
+    moved = []
     for text in ("move a bit to the left", "move to the left", "move a lot to the left"):
         r = stub.Adjust(pb.AdjustRequest(trajectory=traj(), feedback=text, verify=True))
-        sizes.append(-r.verification.realized_change.x)
-    assert sizes[0] < sizes[1] < sizes[2], sizes
+        assert r.verification.executed_by != pb.EXECUTOR_UNSPECIFIED
+        moved.append(np.asarray(r.point_after.values) - np.asarray(r.point_before.values))
+    np.testing.assert_allclose(moved[0], 0.5 * moved[1], rtol=1e-4, atol=1e-6)
+    np.testing.assert_allclose(moved[2], 2.0 * moved[1], rtol=1e-4, atol=1e-6)
 
 
 def test_extrapolate_composes_its_lambdas_with_the_texts(stub):

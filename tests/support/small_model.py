@@ -4,7 +4,7 @@ agent gets back from "reach higher" needs a model that reaches higher.
 
 The settings are the tiny preset's graph (so the same export path runs) with the full reacher model's
 optimizer and loss weights, on more data for more epochs. At seed 0 "reach higher" from the built-in
-example moves the fingertip 2.2 cm at 14 degrees (45 passes); seed 1: 2.0 cm at 22, seed 2: 3.8 cm at 22.
+example passes its verification (tests/clients/test_mcp.py asserts it).
 """
 
 from __future__ import annotations
@@ -13,11 +13,13 @@ import shutil
 from pathlib import Path
 
 from training import presets
+from training.data.reacher_families import FAMILIES
 from training.pipeline import export_dir, train_and_export
 
 SMALL_REACHER = dict(trajectories=1500, group_size=10, epochs=10, lr=3e-3, lr_schedule="cosine", lambda2=3.0,
-                     lambda3=10.0)
-"""Overrides of the tiny grouped reacher config (see the module docstring)."""
+                     lambda3=10.0, behaviours=tuple(FAMILIES))
+"""Overrides of the tiny grouped reacher config (see the module docstring); the seven controller families
+only: 1500 trajectories shared with the shaped-path families left "reach higher" short of passing."""
 
 
 def small_artifacts(out: Path, tiny: Path, seed: int = 0) -> Path:
