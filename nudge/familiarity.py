@@ -164,10 +164,17 @@ def score(c: Calibration, trajectories: np.ndarray, reconstructed: np.ndarray, p
           consistency: np.ndarray) -> list[Familiarity]:
     """(n, T, S) inputs, their reconstructions, their points (n, D) and Domain.consistency of them (n,)
     -> one Familiarity each."""
-    if len(trajectories) == 1:  # one input, every Adjust: plain floats, the same values as the arrays below
-        return [_score_one(c, float(reconstruction_errors(trajectories, reconstructed, c.scale)[0]),
-                           float(_nearest(points, c)[0]), float(np.asarray(consistency, np.float64)[0]))]
-    measured = {"reconstruction": reconstruction_errors(trajectories, reconstructed, c.scale),
+    return score_errors(c, reconstruction_errors(trajectories, reconstructed, c.scale), points, consistency)
+
+
+def score_errors(c: Calibration, errors: np.ndarray, points: np.ndarray, consistency: np.ndarray
+                 ) -> list[Familiarity]:
+    """:func:`score` from the inputs' reconstruction errors (n,) (:func:`reconstruction_errors`, or the fused
+    Adjust graph's, which computes them in the same run as the points)."""
+    if len(errors) == 1:  # one input, every Adjust: plain floats, the same values as the arrays below
+        return [_score_one(c, float(errors[0]), float(_nearest(points, c)[0]),
+                           float(np.asarray(consistency, np.float64)[0]))]
+    measured = {"reconstruction": np.asarray(errors, np.float64),
                 "nearest": _nearest(points, c),
                 "consistency": np.asarray(consistency, np.float64)}
     pct = {k: percentile_of(getattr(c, k), v) for k, v in measured.items()}

@@ -32,6 +32,9 @@ TRAJECTORY_DECODER = "trajectory_decoder"
 FEEDBACK_ENCODER = "feedback_encoder"
 FEEDBACK_DECODER = "feedback_decoder"
 GRAPH_NAMES = (TRAJECTORY_ENCODER, TRAJECTORY_DECODER, FEEDBACK_ENCODER, FEEDBACK_DECODER)
+ADJUST = "adjust"
+"""The optional fused graph of one Adjust (:func:`optional_graphs`): an export may carry it, a server uses it
+when it is there and the four graphs when it is not."""
 
 
 @dataclass(frozen=True)
@@ -48,9 +51,9 @@ class TensorSpec:
 class GraphSpec:
     # file name inside the artifact directory
     file: str
-    # the graph's one input
+    # the graph's inputs (one, except in an optional graph)
     inputs: tuple[TensorSpec, ...]
-    # the graph's one output
+    # the graph's outputs (one, except in an optional graph)
     outputs: tuple[TensorSpec, ...]
 
 
@@ -67,6 +70,19 @@ def expected_graphs(layout: TrajectoryLayout, vocab: Vocabulary, embedding_dim: 
         FEEDBACK_ENCODER: GraphSpec(f"{FEEDBACK_ENCODER}.onnx", (words,), (vector,)),
         FEEDBACK_DECODER: GraphSpec(f"{FEEDBACK_DECODER}.onnx", (vector,), (probs,)),
     }
+
+
+def optional_graphs(layout: TrajectoryLayout, embedding_dim: int) -> dict[str, GraphSpec]:
+    """Graphs an export may add beside the four, by name, with their interfaces. ``adjust``: one Adjust in
+    one run, z = E_tau(trajectory), D_tau on z and z + vector in one batch, the anchored change
+    (:mod:`nudge.anchoring`) and the familiarity reconstruction error (:mod:`nudge.familiarity`, float64);
+    every output the four graphs and numpy give, from one onnxruntime call instead of two and ~20 numpy
+    calls (``training/fused.py`` builds it from the exported graphs)."""
+    traj = (BATCH, layout.length, layout.state_dim)
+    return {ADJUST: GraphSpec(f"{ADJUST}.onnx",
+                              (TensorSpec("trajectory", traj), TensorSpec("vector", (BATCH, embedding_dim))),
+                              (TensorSpec("point", (BATCH, embedding_dim)), TensorSpec("anchored", traj),
+                               TensorSpec("decoded", traj), TensorSpec("reconstruction_error", (BATCH,), "double")))}
 
 
 @dataclass
@@ -99,6 +115,9 @@ class Manifest:
     schema_version: int = SCHEMA_VERSION
     # where normalization lives (here only to say so)
     normalization: str = "inside the graphs: trajectories enter and leave in the layout's physical units"
+    # graphs beside the four that a server uses when present (:func:`optional_graphs`), by name; an
+    # export without them serves the same answers
+    optional_graphs: dict[str, GraphSpec] = field(default_factory=dict)
 
     @property
     def model_version(self) -> str:
@@ -110,7 +129,12 @@ class Manifest:
         return f"{self.domain}-{hashlib.sha256(canonical.encode()).hexdigest()[:12]}"
 
     def to_json(self) -> dict:
-        return {"model_version": self.model_version, **self.content()}
+        # optional graphs stay out of the version: their files' sha256 are in ``files`` (so in the version)
+        # and their interfaces are this build's, checked at load; a build that does not know them computes
+        # the same version from the same file and serves the export with the four graphs
+        optional = {k: asdict(g) for k, g in self.optional_graphs.items()}
+        return {"model_version": self.model_version, **self.content(),
+                **({"optional_graphs": optional} if optional else {})}
 
     def content(self) -> dict:
         """The manifest's fields without the version derived from them."""
@@ -134,6 +158,9 @@ class Manifest:
         """Hash every file the manifest names and write ``manifest.json``."""
         directory = Path(directory)
         names = [g.file for g in self.graphs.values()] + [CONTEXT_POINTS, FAMILIARITY]
+        names += [g.file for g in self.optional_graphs.values()]
+        # and every file already listed (a manifest re-written beside files other exporters added keeps them)
+        names += [n for n in self.files if n not in names]
         self.files = {n: sha256(directory / n) for n in names}
         path = directory / MANIFEST
         path.write_text(json.dumps(self.to_json(), indent=2) + "\n")
@@ -172,15 +199,14 @@ def load(directory: Path, *, verify_files: bool = True, verify_version: bool = T
             layout=TrajectoryLayout.from_json(d["layout"]),
             vocab=Vocabulary.from_json(d["vocabulary"]),
             embedding_dim=int(d["embedding_dim"]),
-            graphs={k: GraphSpec(g["file"], tuple(TensorSpec(t["name"], tuple(t["shape"]), t["dtype"]) for t in g["inputs"]),
-                                 tuple(TensorSpec(t["name"], tuple(t["shape"]), t["dtype"]) for t in g["outputs"]))
-                    for k, g in d["graphs"].items()},
+            graphs={k: graph_spec(g) for k, g in d["graphs"].items()},
             projection=d["projection"],
             training=d.get("training", {}),
             metrics=d.get("metrics", {}),
             examples=d.get("examples", []),
             familiarity=d["familiarity"],
             files=d["files"],
+            optional_graphs={k: graph_spec(g) for k, g in d.get("optional_graphs", {}).items()},
         )
     except (KeyError, TypeError, ValueError) as e:
         raise ArtifactError(f"{path} is missing or has a malformed field: {e!r}") from None
@@ -195,11 +221,20 @@ def load(directory: Path, *, verify_files: bool = True, verify_version: bool = T
     if unlisted:
         raise ArtifactError(f"{path}: {', '.join(unlisted)} missing from `files` (every file served must carry its "
                             "sha256); re-export the model")
+    unlisted = [g.file for g in m.optional_graphs.values() if g.file not in m.files]
+    if unlisted:
+        raise ArtifactError(f"{path}: optional graph {', '.join(unlisted)} missing from `files`; re-export the model")
     if verify_files:
         check_files(directory, m.files, path, "re-run the training pipeline")
     if verify_version:
         check_version(m, directory)
     return m
+
+
+def graph_spec(g: dict) -> GraphSpec:
+    """A manifest's graph entry -> its GraphSpec."""
+    return GraphSpec(g["file"], tuple(TensorSpec(t["name"], tuple(t["shape"]), t["dtype"]) for t in g["inputs"]),
+                     tuple(TensorSpec(t["name"], tuple(t["shape"]), t["dtype"]) for t in g["outputs"]))
 
 
 def check_version(m: Manifest, directory: Path) -> None:
@@ -244,3 +279,8 @@ def check_against_domain(m: Manifest, domain: Domain) -> None:
     for name, spec in expected.items():
         if m.graphs[name] != spec:
             raise ArtifactError(f"the {m.domain} export's {name} interface is {m.graphs[name]}; expected {spec}")
+    # optional graphs this build knows must have its interface; ones it does not know are not read at all
+    for name, spec in optional_graphs(domain.layout, m.embedding_dim).items():
+        if name in m.optional_graphs and m.optional_graphs[name] != spec:
+            raise ArtifactError(f"the {m.domain} export's optional {name} interface is {m.optional_graphs[name]}; "
+                                f"expected {spec}; re-export the model")

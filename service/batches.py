@@ -39,17 +39,12 @@ class BatchCalls:
     def adjust_batch(self, s, trajectories: np.ndarray, texts: list[str], *, decoding: str = "anchored",
                      verify: bool = False, record: bool = False, alive: Callable[[], bool] | None = None) -> list:
         """Adjust of each (T, S) item of ``trajectories`` (B, T, S) by its feedback (``texts``: one for all or
-        one each): E_tau once on the batch, D_tau once on its 2B points."""
+        one each): E_tau once on the batch, D_tau once on its 2B points (:meth:`Served.adjusted`)."""
         taus = s.trajectories(trajectories, self.limits.max_batch)
         fbs = self.feedbacks(s, texts, len(taus))
-        s.check_decoding(decoding)
-        before = s.model.trajectory_encoder(taus)  # (B, D)
-        after = before + np.stack([fb.vector for fb in fbs])
-        decoded = s.model.trajectory_decoder(np.concatenate([before, after]).astype(np.float32))  # (2B, T, S)
-        n = len(taus)
-        recon, moved = decoded[:n], decoded[n:]
-        familiarity = s.familiarity(taus, recon, before)
-        adjusted = moved if decoding == "plain" else anchor(s.domain.layout, taus, recon, moved)
+        vectors = np.stack([fb.vector for fb in fbs])
+        before, adjusted, familiarity = s.adjusted(taus, vectors, decoding)  # one graph run where exported
+        after = before + vectors
         outs = [self.Adjusted(s.domain.name, fb, adjusted[i], before[i], after[i], familiarity[i], decoding)
                 for i, fb in enumerate(fbs)]
         if verify:

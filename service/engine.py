@@ -301,6 +301,24 @@ class Served:
         return fam.score(self.model.familiarity, trajectories, reconstructed, points,
                          self.domain.consistency(trajectories))
 
+    def adjusted(self, taus: np.ndarray, vectors: np.ndarray, decoding: str
+                 ) -> tuple[np.ndarray, np.ndarray, list[fam.Familiarity]]:
+        """Adjust's graphs: (B, T, S) checked inputs and their feedback vectors (B, D) -> z (B, D), the decoded
+        behaviours (B, T, S) and each input's familiarity. One run of the fused graph where the export has it
+        (service.fused: the same answers), else E_tau, D_tau on [z; z + v], anchoring and the error in numpy."""
+        self.check_decoding(decoding)
+        fused = self.model.adjust
+        if fused is not None:
+            before, adjusted, errors = fused(taus, vectors, decoding)
+            return before, adjusted, fam.score_errors(self.model.familiarity, errors, before,
+                                                      self.domain.consistency(taus))
+        before = self.model.trajectory_encoder(taus)  # (B, D)
+        decoded = self.model.trajectory_decoder(np.concatenate([before, before + vectors]).astype(np.float32))
+        n = len(taus)
+        recon, moved = decoded[:n], decoded[n:]
+        adjusted = moved if decoding == "plain" else anchor(self.domain.layout, taus, recon, moved)
+        return before, adjusted, self.familiarity(taus, recon, before)
+
     @staticmethod
     def check_decoding(decoding: str) -> None:
         """A call's decoding is one of :data:`DECODINGS`."""
@@ -396,13 +414,13 @@ class Engine(BatchCalls):
         """``aim``: a sized ask's realization stops early only within this fraction of its tolerance."""
         tau = s.trajectory(trajectory)
         fb = self.requested(s, text, ask, strict=strict)
-        before = s.model.trajectory_encoder(tau[None])  # (1, D)
         if fb.ask is not None and fb.ask.sized and self.verify_fn is not None:
+            before = s.model.trajectory_encoder(tau[None])  # (1, D)
             out = self._realize(s, tau, before, fb, decoding, verify, alive, aim)
         else:
-            after = before + fb.vector
-            adjusted, familiarity = s.decode(tau, before, after, decoding)
-            out = Adjusted(s.domain.name, fb, adjusted[0], before[0], after[0], familiarity, decoding)
+            before, adjusted, familiarity = s.adjusted(tau[None], fb.vector[None], decoding)
+            out = Adjusted(s.domain.name, fb, adjusted[0], before[0], before[0] + fb.vector, familiarity[0],
+                           decoding)
             if verify:
                 check_alive(alive)
                 out.verification = self._verify(s, tau, out.trajectory, fb.label, fb.lam)

@@ -5,7 +5,8 @@ graphs and checks each one's real ONNX input and output names, shapes and elemen
 manifest's interface: a mismatch is an :class:`ArtifactError` at start, never a wrong answer later. The
 recordings' embedding context (the manifest's projection and the validation points) is read and checked
 here too, so a bad one stops the start rather than a recording, and so is the familiarity calibration.
-Sessions are opened once and shared by all threads (``InferenceSession.run`` is thread-safe).
+The optional fused Adjust graph, when the manifest lists it, is opened and checked against the four graphs
+(:mod:`service.fused`). Sessions are opened once and shared by all threads (``InferenceSession.run`` is thread-safe).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from nudge.text import manifest as tm
 from nudge.familiarity import FAMILIARITY, Calibration
 from nudge.domains import DOMAINS, Domain, get_domain
 from nudge.errors import ArtifactError
+from service.fused import FusedAdjust
 from service.recording.context import EmbeddingContext
 
 
@@ -102,6 +104,8 @@ class DomainModel:
     context: EmbeddingContext
     # how familiar an input is (nudge.familiarity), checked against the layout and embedding_dim
     familiarity: Calibration
+    # the optional fused Adjust graph (service.fused), checked against the graphs above; None: not exported
+    adjust: FusedAdjust | None = None
 
 
 def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> DomainModel:
@@ -114,6 +118,11 @@ def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> D
                         context=EmbeddingContext.from_artifacts(m, directory),
                         familiarity=Calibration.load(directory / FAMILIARITY, state_dim=m.layout.state_dim,
                                                      embedding_dim=m.embedding_dim), **graphs)
+    spec = m.optional_graphs.get(mf.ADJUST)
+    if spec is not None:
+        model.adjust = FusedAdjust(directory / spec.file, spec, options, m.files[spec.file])
+        model.adjust.check(model.trajectory_encoder, model.trajectory_decoder, m.layout, m.embedding_dim,
+                           model.familiarity.scale)
     # last: a file or projection that is wrong in itself is named as such, before the edit that made it so
     mf.check_version(m, directory)
     return model

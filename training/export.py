@@ -1,4 +1,5 @@
-"""Export a trained model as the contract the service reads: four ONNX graphs and a manifest.
+"""Export a trained model as the contract the service reads: four ONNX graphs, the optional fused Adjust
+graph built from them (``training/fused.py``) and a manifest.
 
 Graph interfaces (file, tensor names, shapes) come from :func:`nudge.manifest.expected_graphs`; the
 leading ``batch`` dimension is dynamic. Standardisation is inside the trajectory graphs, and the feedback
@@ -16,11 +17,11 @@ import torch
 from torch import nn
 
 from nudge.domains import get_domain
-from nudge.manifest import (BATCH, CONTEXT_POINTS, FEEDBACK_DECODER, FEEDBACK_ENCODER, TRAJECTORY_DECODER,
+from nudge.manifest import (ADJUST, BATCH, CONTEXT_POINTS, FEEDBACK_DECODER, FEEDBACK_ENCODER, TRAJECTORY_DECODER,
                             TRAJECTORY_ENCODER, GraphSpec, Manifest, expected_graphs)
 from nudge.familiarity import FAMILIARITY
 from nudge.projection import project
-from training import projection
+from training import fused, projection
 from training.evaluate.familiarity import calibrate
 from training.model import JointModel
 
@@ -68,8 +69,8 @@ def context_points(model: JointModel, trajectories: np.ndarray) -> tuple[np.ndar
 @torch.no_grad()
 def export(model: JointModel, directory: Path, *, domain_name: str, training: dict, metrics: dict,
            train_trajectories: np.ndarray, validation_trajectories: np.ndarray, seed: int = 0) -> Path:
-    """Write the four graphs, validation_points.npy, the familiarity calibration and manifest.json into
-    ``directory``; returns it."""
+    """Write the four graphs, the fused Adjust graph, validation_points.npy, the familiarity calibration and
+    manifest.json into ``directory``; returns it."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     domain = get_domain(domain_name)
@@ -81,9 +82,12 @@ def export(model: JointModel, directory: Path, *, domain_name: str, training: di
     np.save(directory / CONTEXT_POINTS, points3)
     calibration, familiarity = calibrate(model, domain.name, train_trajectories, validation_trajectories, seed)
     calibration.save(directory / FAMILIARITY)
-    Manifest(
+    manifest = Manifest(
         domain=domain.name, layout=domain.layout, vocab=domain.vocab, embedding_dim=model.dim, graphs=graphs,
         projection={"mean": mean.tolist(), "components": comps.tolist()},
         training=training, metrics=metrics, examples=list(domain.examples), familiarity=familiarity,
-    ).write(directory)
+    )
+    # the optional one-run Adjust, from the graphs just written (training/fused.py; checked against them)
+    manifest.optional_graphs = {ADJUST: fused.write(directory, manifest, calibration.scale)}
+    manifest.write(directory)
     return directory
