@@ -19,7 +19,7 @@ from pathlib import Path
 from nudge.errors import NudgeError
 from service.config import ServerConfig
 from service.ops.envflags import apply_env, unknown
-from service.ops.memory import fix_malloc_thresholds
+from service.ops.memory import fix_malloc_thresholds, freeze_startup_objects
 
 TOKEN_ENV = "NUDGE_TOKEN"
 """Environment variable holding the bearer token (instead of --token-file)."""
@@ -169,6 +169,7 @@ def serve(config: ServerConfig) -> int:
         return 1
     except KeyboardInterrupt:  # Ctrl-C while the models load
         return 130
+    freeze_startup_objects()  # what the start loaded stays out of every garbage collection pass
     stop = threading.Event()
     for sig in (signal.SIGTERM, signal.SIGINT):
         signal.signal(sig, lambda signum, frame: stop.set())

@@ -1,5 +1,5 @@
 """Keep memory from large requests returnable to the system without paying for it on every batch (glibc
-only; elsewhere nothing is done).
+only; elsewhere nothing is done), and keep Python's garbage collector off what the start loaded.
 
 glibc serves an allocation above its mmap threshold (128 KiB at start) with its own mapping, returned on
 free, but raises the threshold to the size of each such block freed (up to 32 MiB): after one large
@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import gc
 
 M_TRIM_THRESHOLD = -1
 M_MMAP_THRESHOLD = -3
@@ -37,3 +38,16 @@ def fix_malloc_thresholds(nbytes: int = MMAP_THRESHOLD_BYTES) -> bool:
         return bool(libc.mallopt(M_MMAP_THRESHOLD, nbytes)) and bool(libc.mallopt(M_TRIM_THRESHOLD, 2 * nbytes))
     except (OSError, AttributeError):  # not glibc
         return False
+
+
+def freeze_startup_objects() -> int:
+    """Move every object alive now (modules, models, protobuf descriptors, the vocabulary: ~58000 tracked
+    objects once loaded) out of the collector's reach; -> how many. Called once the server is loaded.
+
+    Every call allocates (grpc.aio's tasks and futures, messages, arrays), so the collector runs often, and
+    each of its full passes walked the whole start-up heap: under 3000 Adjusts at 8 in flight one full pass
+    took 147 ms and the gen-1 passes 25 ms more, about 60 µs per call and a 147 ms stall of every call in
+    flight (gc.callbacks timing in the server, ad hoc). Frozen, the passes see only what calls allocated."""
+    gc.collect()
+    gc.freeze()
+    return gc.get_freeze_count()
