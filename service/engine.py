@@ -21,8 +21,9 @@ words ask for, which Adjust adds as it is and Extrapolate multiplies by each of 
 Speed: each feedback label's :class:`Feedback` (its text, words and vector E_l(f)) is built once at start
 for every label of the domain (the vocabulary is small: 9 labels for reacher, 3600 for nav2d), and parsed
 texts are cached, so Adjust runs two graphs per call (E_tau, then D_tau on z and z + v in one batch: the
-reconstruction D_tau(z) serves both anchoring and familiarity) and Describe three (E_tau on both
-trajectories in one batch, D_tau on both points, D_l).
+reconstruction D_tau(z) serves both anchoring and familiarity), or one where the export has the fused
+Adjust graph (:meth:`Served.adjusted`, ``service/fused.py``: the same answers), and Describe three (E_tau on
+both trajectories in one batch, D_tau on both points, D_l).
 """
 
 from __future__ import annotations

@@ -5,21 +5,25 @@
     python tools/bench_scale.py --calls 300 --repeats 1 --json
 
 Starts, each in its own process on a free loopback port: a bare grpc-python echo server
-(:mod:`tools.bare_echo`), nudge with ``--workers 1`` (without and with its call log, and with
-``--pin-cpus``) and nudge with ``--workers 2 --no-call-log`` (unpinned and pinned), and the baseline checkout's
-``python -m service`` with its default flags, when given. Then, ``--repeats`` times, interleaved
-so that a noisy moment hits every server alike:
+(:mod:`tools.bare_echo`, the floor) and the same on grpc.aio (``--aio``, the floor of nudge's server
+design), nudge with ``--workers 1`` (without and with its call log, and with ``--pin-cpus``), nudge on a copy
+of the artifacts without the optional fused Adjust graph (``nudge_four_graphs``, when the artifacts have it),
+nudge with ``--workers 2 --no-call-log`` (unpinned and pinned), and the baseline checkout's ``python -m
+service`` with its default flags, when given. Then, ``--repeats`` times, interleaved so that a noisy moment
+hits every server alike:
 
 1. sequential p50 of bare Echo, nudge Echo and nudge Adjust (reacher, no verification), and their ratios;
-2. throughput with 8 calls in flight on one channel: bare Echo, nudge Echo, nudge Adjust, each with the CPU
-   time the client and the server spent per call (on shared CPUs their sums bound the ratios);
+2. throughput with 8 calls in flight on one channel: bare Echo (both floors), nudge Echo, nudge Adjust, each
+   with the CPU time the client and the server spent per call (on shared CPUs their sums bound the ratios),
+   and each server's CPU per call against the bare echo server's;
 3. Adjust throughput with 16 in flight spread over 8 connections, 1 worker vs 2 workers (each unpinned and
    pinned), from two load generators: grpc's synchronous stubs with futures (as in the other figures) and a
    grpc.aio client, which spends less CPU per call. With each, the CPU time the client (this process) and
    the servers spent per call: where the client shares the machine's CPUs, ``CPUs / (client + server)``
    calls per second is the most 2 workers can reach;
 4. a batch of 64 trajectories in one Adjust vs 64 single Adjusts: trajectories per second;
-5. verified Adjust p50 and verified Extrapolate of 64 lambdas p50.
+5. verified Adjust p50, the closed loop's (a sized ask met in execution: ``CLOSED_LOOP``) p50 and verified
+   Extrapolate of 64 lambdas p50, each with the server's CPU per call.
 
 Quoted: the median over repeats of each figure and each ratio. Also: cold start to SERVING per server and the
 resident memory (RSS) of each worker process. The machine is shared: read the ratios, not the absolute times.
@@ -39,6 +43,7 @@ import argparse
 import asyncio
 import json
 import os
+import shutil
 import statistics
 import tempfile
 import time
@@ -52,6 +57,7 @@ from clients.arrays import to_tensor
 from clients.examples import example_trajectory
 from nudge.v1 import nudge_pb2 as pb
 from nudge.v1 import nudge_pb2_grpc
+from nudge import manifest as mf
 from tools import timing
 from tools.server_process import ServerProcess
 
@@ -60,6 +66,8 @@ WORKER_SETS = ("nudge", "nudge2", "nudge_pinned", "nudge2_pinned")
 """The servers of the 16-in-flight figure: 1 and 2 workers, unpinned and with --pin-cpus."""
 LAMBDAS = 64
 BATCH = 64
+CLOSED_LOOP = (1.5, -1.0)
+"""The closed loop's sized ask, cm (README's ``adjust --dx 1.5 --dy -1``): verifications until it is met."""
 
 
 @dataclass
@@ -130,6 +138,34 @@ def accounted(run: Callable[[], float], n: int, server_pids: list[int]) -> dict:
             "server_cpu_us": (cpu_seconds(server_pids) - s0) / n * 1e6}
 
 
+def without_fused(artifacts: Path, out: Path) -> Path | None:
+    """A copy of ``artifacts`` whose domains lack the optional fused Adjust graph (served by the four graphs),
+    or None when no domain has it: the fused graph's worth, side by side."""
+    domains = [d for d in sorted(Path(artifacts).iterdir()) if (d / mf.MANIFEST).is_file()]
+    if not any(mf.ADJUST in mf.load(d).optional_graphs for d in domains):
+        return None
+    for d in Path(artifacts).iterdir():
+        if d.is_dir():
+            shutil.copytree(d, out / d.name, ignore=shutil.ignore_patterns("*.rrd"))
+    for d in domains:
+        m = mf.load(out / d.name)
+        spec = m.optional_graphs.pop(mf.ADJUST, None)
+        if spec is not None:
+            (out / d.name / spec.file).unlink()
+            m.files.pop(spec.file)
+            m.write(out / d.name)
+    return out
+
+
+def server_cpu_per_call(call: Callable[[], object], n: int, pids: list[int]) -> tuple[np.ndarray, float]:
+    """(n,) seconds of ``n`` sequential calls after 2 untimed ones, and the server's CPU µs per timed call."""
+    for _ in range(2):
+        call()
+    s0 = cpu_seconds(pids)
+    times = timing.per_call(call, n)
+    return times, (cpu_seconds(pids) - s0) / n * 1e6
+
+
 def aio_throughput(target: str, method: str, request, n: int, in_flight: int, connections: int) -> float:
     """Calls per second for ``n`` calls of ``method`` with ``in_flight`` outstanding, spread over
     ``connections`` grpc.aio channels with a connection each: a load generator on one event loop, which
@@ -188,9 +224,13 @@ def run(cfg: ScaleConfig) -> dict:
                              feedback=FEEDBACK)
     extrapolate = pb.ExtrapolateRequest(domain="reacher", trajectory=to_tensor(traj), feedback=FEEDBACK,
                                         verify=True, range=pb.LambdaRange(start=-2, stop=2, count=LAMBDAS))
-    figures: dict = {"runs": []}
+    closed = pb.AdjustRequest(domain="reacher", trajectory=to_tensor(traj), verify=True,
+                              ask=pb.Ask(dx=CLOSED_LOOP[0], dy=CLOSED_LOOP[1], sized=True))
+    figures: dict = {"runs": [], "load_average_1min_start": os.getloadavg()[0]}
     with tempfile.TemporaryDirectory(prefix="nudge-scale-") as tmp:
         servers = {"bare": ServerProcess(cfg.artifacts, Path(tmp) / "b", workers=None, module="tools.bare_echo"),
+                   "bare_aio": ServerProcess(cfg.artifacts, Path(tmp) / "ba", workers=None, module="tools.bare_echo",
+                                             extra_args=("--aio",)),
                    "nudge": ServerProcess(cfg.artifacts, Path(tmp) / "n1", workers=1, extra_args=("--no-call-log",)),
                    "nudge_logged": ServerProcess(cfg.artifacts, Path(tmp) / "nl", workers=1),
                    "nudge_pinned": ServerProcess(cfg.artifacts, Path(tmp) / "np", workers=1,
@@ -199,6 +239,10 @@ def run(cfg: ScaleConfig) -> dict:
                    "nudge2": ServerProcess(cfg.artifacts, Path(tmp) / "n2", workers=2, extra_args=("--no-call-log",)),
                    "nudge2_pinned": ServerProcess(cfg.artifacts, Path(tmp) / "n2p", workers=2,
                                                   extra_args=("--no-call-log", "--pin-cpus"))}
+        four = without_fused(cfg.artifacts, Path(tmp) / "four-graphs")
+        if four is not None:
+            servers["nudge_four_graphs"] = ServerProcess(four, Path(tmp) / "n4", workers=1,
+                                                         extra_args=("--no-call-log",))
         if cfg.baseline_root is not None:
             servers["baseline"] = ServerProcess(cfg.artifacts, Path(tmp) / "m", workers=None, root=cfg.baseline_root)
         try:
@@ -212,7 +256,8 @@ def run(cfg: ScaleConfig) -> dict:
             stubs = {name: nudge_pb2_grpc.NudgeStub(c) for name, c in chans.items()}
             multi = {name: [nudge_pb2_grpc.NudgeStub(c) for c in channels(servers[name].target, 8)]
                      for name in WORKER_SETS}
-            nudges = [n for n in ("nudge", "nudge_logged", "nudge_pinned", "baseline") if n in servers]
+            nudges = [n for n in ("nudge", "nudge_logged", "nudge_pinned", "nudge_four_graphs", "baseline")
+                      if n in servers]
             seq = {"bare/Echo": lambda: stubs["bare"].Echo(echo, timeout=10)}
             for n in nudges:
                 seq[f"{n}/Echo"] = (lambda st: lambda: st.Echo(echo, timeout=10))(stubs[n])
@@ -223,8 +268,9 @@ def run(cfg: ScaleConfig) -> dict:
                 lat = timing.sequential(seq, cfg.calls)
                 r["p50_us"] = {k: float(np.median(v)) * 1e6 for k, v in lat.items()}
                 calls8 = 2 * cfg.calls
-                eight = {"bare/Echo": accounted(lambda: timing.throughput(
-                    lambda: stubs["bare"].Echo.future(echo, timeout=30), calls8, 8), calls8, pids["bare"])}
+                eight = {f"{b}/Echo": accounted((lambda st: lambda: timing.throughput(
+                    lambda: st.Echo.future(echo, timeout=30), calls8, 8))(stubs[b]), calls8, pids[b])
+                    for b in ("bare", "bare_aio")}
                 for n in nudges:
                     st = stubs[n]
                     for method, req in (("Echo", echo), ("Adjust", adjust)):
@@ -239,13 +285,22 @@ def run(cfg: ScaleConfig) -> dict:
                 r["workers_16"] = {client: {n: accounted(lambda: load(n), calls8, pids[n]) for n in WORKER_SETS}
                                    for client, load in loaders.items()}
                 singles = timing.per_call(lambda: stubs["nudge"].Adjust(adjust, timeout=10), max(20, cfg.calls // 10))
-                batched = timing.per_call(lambda: stubs["nudge"].Adjust(batch, timeout=30), max(5, cfg.calls // 50))
+                # with the server's CPU per trajectory of the batch, against a single Adjust's (8 in flight above)
+                n_batch = max(5, cfg.calls // 50)
+                batched, batch_cpu = server_cpu_per_call(lambda: stubs["nudge"].Adjust(batch, timeout=30), n_batch,
+                                                         pids["nudge"])
                 r["batch"] = {"single_per_s": 1 / float(np.median(singles)),
-                              "batch_trajectories_per_s": BATCH / float(np.median(batched))}
+                              "batch_trajectories_per_s": BATCH / float(np.median(batched)),
+                              "server_cpu_us_per_trajectory": batch_cpu / BATCH}
                 n_ver = max(10, cfg.calls // 20)
-                r["verified_adjust_ms"] = {n: float(np.median(timing.per_call(
-                    (lambda st: lambda: st.Adjust(verified, timeout=30))(stubs[n]), n_ver, warmup=2))) * 1e3
-                    for n in nudges}
+                verified_runs = {n: server_cpu_per_call((lambda st: lambda: st.Adjust(verified, timeout=30))(stubs[n]),
+                                                        n_ver, pids[n]) for n in nudges}
+                r["verified_adjust_ms"] = {n: float(np.median(v[0])) * 1e3 for n, v in verified_runs.items()}
+                r["verified_adjust_server_cpu_us"] = {n: v[1] for n, v in verified_runs.items()}
+                closed_runs = {n: server_cpu_per_call((lambda st: lambda: st.Adjust(closed, timeout=30))(stubs[n]),
+                                                      n_ver, pids[n]) for n in nudges}
+                r["closed_loop_adjust_ms"] = {n: float(np.median(v[0])) * 1e3 for n, v in closed_runs.items()}
+                r["closed_loop_server_cpu_us"] = {n: v[1] for n, v in closed_runs.items()}
                 r["verified_extrapolate_64_ms"] = {n: float(np.median(timing.per_call(
                     (lambda st: lambda: st.Extrapolate(extrapolate, timeout=60))(stubs[n]), max(5, n_ver // 4),
                     warmup=1))) * 1e3 for n in nudges}
@@ -261,8 +316,12 @@ def run(cfg: ScaleConfig) -> dict:
 
 
 def ratios(r: dict, nudges: list[str]) -> dict:
-    p, t = r["p50_us"], r["throughput_8"]
+    p, t, c = r["p50_us"], r["throughput_8"], r["cpu_8_us"]
+    bare_cpu = c["bare/Echo"]["server_cpu_us"] or float("nan")  # 0 only below the clock's tick
+    r["bare_aio_echo_server_cpu_x_bare"] = c["bare_aio/Echo"]["server_cpu_us"] / bare_cpu
     for n in nudges:
+        r[f"{n}_echo_server_cpu_x_bare"] = c[f"{n}/Echo"]["server_cpu_us"] / bare_cpu
+        r[f"{n}_adjust_server_cpu_x_bare"] = c[f"{n}/Adjust"]["server_cpu_us"] / bare_cpu
         r[f"{n}_echo_p50_x_bare"] = p[f"{n}/Echo"] / p["bare/Echo"]
         r[f"{n}_adjust_p50_x_bare"] = p[f"{n}/Adjust"] / p["bare/Echo"]
         r[f"{n}_adjust_throughput_x_bare"] = t[f"{n}/Adjust"] / t["bare/Echo"]
@@ -290,7 +349,7 @@ def table(f: dict) -> str:
     m = f["median"]
     p, t = m["p50_us"], m["throughput_8"]
     rows = [("bare echo p50 (us)", f"{p['bare/Echo']:.0f}", "")]
-    names = [n for n in ("baseline", "nudge_logged", "nudge", "nudge_pinned") if f"{n}/Echo" in p]
+    names = [n for n in ("baseline", "nudge_logged", "nudge", "nudge_pinned", "nudge_four_graphs") if f"{n}/Echo" in p]
     for n in names:
         rows += [(f"{n}: Echo p50 (us)", f"{p[n + '/Echo']:.0f}", f"{m[n + '_echo_p50_x_bare']:.2f}x bare"),
                  (f"{n}: Adjust p50 (us)", f"{p[n + '/Adjust']:.0f}", f"{m[n + '_adjust_p50_x_bare']:.2f}x bare")]
@@ -301,27 +360,34 @@ def table(f: dict) -> str:
                  (f"{n}: Adjust throughput, 8 in flight (/s)", f"{t[n + '/Adjust']:.0f}",
                   f"{m[n + '_adjust_throughput_x_bare']:.2f}x bare")]
     c8 = m["cpu_8_us"]
-    rows += [(f"  CPU per call, 8 in flight, {k}: client / server (us)",
-              f"{c8[k]['client_cpu_us']:.0f} / {c8[k]['server_cpu_us']:.0f}", "")
-             for k in ("bare/Echo", "nudge/Echo", "nudge/Adjust")]
+    rows += [("CPU per call, 8 in flight: client / server (us)", "", "server x bare echo's")]
+    for k in c8:  # every server started, each method timed
+        n, _, method = k.partition("/")
+        ratio = m.get(f"{n}_{method.lower()}_server_cpu_x_bare", 1.0 if n == "bare" else float("nan"))
+        rows.append((f"  {k}", f"{c8[k]['client_cpu_us']:.0f} / {c8[k]['server_cpu_us']:.0f}", f"{ratio:.2f}x"))
     rows += [("Adjust throughput, 16 in flight over 8 connections", "", "")]
     for client, label in (("futures", "grpc sync stubs + futures"), ("aio", "grpc.aio client")):
         w = m["workers_16"][client]
-        cpu = [f"{w[n]['client_cpu_us']:.0f} / {w[n]['server_cpu_us']:.0f}" for n in ("nudge", "nudge2")]
+        cpu = [f"{w[n]['client_cpu_us']:.0f} / {w[n]['server_cpu_us']:.0f}" for n in WORKER_SETS]
         rows += [(f"  {label}: 1 worker (/s)", f"{w['nudge']['per_s']:.0f}", ""),
                  (f"  {label}: 2 workers (/s)", f"{w['nudge2']['per_s']:.0f}",
                   f"{m['workers2_x_workers1_' + client]:.2f}x 1 worker"),
                  (f"  {label}: 1 / 2 workers with --pin-cpus (/s)",
                   f"{w['nudge_pinned']['per_s']:.0f} / {w['nudge2_pinned']['per_s']:.0f}",
                   f"{m['workers2_pinned_x_workers1_pinned_' + client]:.2f}x"),
-                 (f"  {label}: CPU per call, client / server, 1 | 2 workers (us)", " | ".join(cpu), ""),
+                 (f"  {label}: CPU per call, client / server, {' | '.join(WORKER_SETS)} (us)", " | ".join(cpu), ""),
                  (f"  {label}: most {os.cpu_count()} CPUs allow 2 workers", "",
                   f"{m['workers2_cpu_bound_x_workers1_' + client]:.2f}x 1 worker")]
     rows += [("single Adjust, trajectories/s", f"{m['batch']['single_per_s']:.0f}", ""),
              (f"batch of {BATCH} in one Adjust, trajectories/s", f"{m['batch']['batch_trajectories_per_s']:.0f}",
-              f"{m['batch64_x_single']:.1f}x single")]
+              f"{m['batch64_x_single']:.1f}x single"),
+             (f"batch of {BATCH}: server CPU per trajectory (us)", f"{m['batch']['server_cpu_us_per_trajectory']:.0f}",
+              f"single Adjust at 8 in flight: {c8['nudge/Adjust']['server_cpu_us']:.0f}")]
     for n in names:
-        rows += [(f"{n}: verified Adjust p50 (ms)", f"{m['verified_adjust_ms'][n]:.2f}", ""),
+        rows += [(f"{n}: verified Adjust p50 (ms)", f"{m['verified_adjust_ms'][n]:.2f}",
+                  f"server CPU {m['verified_adjust_server_cpu_us'][n]:.0f} us/call"),
+                 (f"{n}: closed loop (sized ask {CLOSED_LOOP[0]:g}, {CLOSED_LOOP[1]:g} cm, verified) p50 (ms)",
+                  f"{m['closed_loop_adjust_ms'][n]:.2f}", f"server CPU {m['closed_loop_server_cpu_us'][n]:.0f} us/call"),
                  (f"{n}: verified Extrapolate, {LAMBDAS} lambdas, p50 (ms)",
                   f"{m['verified_extrapolate_64_ms'][n]:.1f}", "")]
     rows += [(f"cold start to SERVING (s): {name}", f"{s:.2f}", "") for name, s in f["cold_start_s"].items()]
@@ -329,9 +395,12 @@ def table(f: dict) -> str:
              for name, rss in f["rss_mb"].items()]
     w0 = max(len(r[0]) for r in rows)
     lines = [f"{r[0].ljust(w0)}  {r[1]:>10}  {r[2]}" for r in rows]
-    lines.append(f"medians of {len(f['runs'])} interleaved repeats; nudge = --workers 1 --no-call-log, "
-                 f"nudge_logged = --workers 1 with the call log, nudge_pinned = nudge with --pin-cpus, nudge2 = --workers 2 --no-call-log; 1-min load average {f['load_average_1min']:.2f} "
-                 f"on {os.cpu_count()} CPUs")
+    lines.append(f"medians of {len(f['runs'])} interleaved repeats; bare = grpc's thread-pool server, bare_aio = "
+                 "grpc.aio, both echoing bytes; nudge = --workers 1 --no-call-log, nudge_logged = --workers 1 with "
+                 "the call log, nudge_pinned = nudge with --pin-cpus, nudge_four_graphs = nudge without the fused "
+                 "Adjust graph, nudge2 = --workers 2 --no-call-log; 1-min load average "
+                 f"{f.get('load_average_1min_start', float('nan')):.2f} at the start, {f['load_average_1min']:.2f} "
+                 f"at the end, on {os.cpu_count()} CPUs")
     return "\n".join(lines)
 
 
