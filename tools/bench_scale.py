@@ -2,6 +2,7 @@
 
     python tools/bench_scale.py                               # ~3 min on 2 busy cores
     python tools/bench_scale.py --baseline-root /tmp/main     # also another checkout (e.g. `git archive main`)
+    python tools/bench_scale.py --baseline-root /tmp/main --baseline-args "--workers 1 --no-call-log"
     python tools/bench_scale.py --calls 300 --repeats 1 --json
 
 Starts, each in its own process on a free loopback port: a bare grpc-python echo server
@@ -80,6 +81,8 @@ class ScaleConfig:
     repeats: int = 3
     # another checkout whose `python -m service` (default flags) runs beside, e.g. main before this work
     baseline_root: Path | None = None
+    # flags for the baseline's server instead of its defaults, e.g. "--workers 1 --no-call-log" (as nudge's)
+    baseline_args: str = ""
     # print JSON instead of the table
     json: bool = False
 
@@ -244,7 +247,8 @@ def run(cfg: ScaleConfig) -> dict:
             servers["nudge_four_graphs"] = ServerProcess(four, Path(tmp) / "n4", workers=1,
                                                          extra_args=("--no-call-log",))
         if cfg.baseline_root is not None:
-            servers["baseline"] = ServerProcess(cfg.artifacts, Path(tmp) / "m", workers=None, root=cfg.baseline_root)
+            servers["baseline"] = ServerProcess(cfg.artifacts, Path(tmp) / "m", workers=None, root=cfg.baseline_root,
+                                                extra_args=tuple(cfg.baseline_args.split()))
         try:
             figures["cold_start_s"] = {name: s.start() for name, s in servers.items()}
             figures["rss_mb"] = {name: [round(rss_mb(p), 1) for p in ([s.proc.pid] if not name.startswith("nudge2")
@@ -412,11 +416,14 @@ def parse_args(argv=None) -> ScaleConfig:
     ap.add_argument("--calls", type=int, default=d.calls)
     ap.add_argument("--repeats", type=int, default=d.repeats)
     ap.add_argument("--baseline-root", default=None, help="another checkout to run beside (default: none)")
+    ap.add_argument("--baseline-args", default=d.baseline_args,
+                    help="the baseline server's flags instead of its defaults, e.g. '--workers 1 --no-call-log'")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     try:
         return ScaleConfig(Path(a.artifacts), a.calls, a.repeats,
-                           None if a.baseline_root is None else Path(a.baseline_root), a.json).validate()
+                           None if a.baseline_root is None else Path(a.baseline_root), baseline_args=a.baseline_args,
+                           json=a.json).validate()
     except ValueError as e:
         ap.error(str(e))
 
