@@ -156,11 +156,27 @@ for every item builds its ParsedFeedback and FeedbackReading once and copies the
 once per item in Python (64 answers: 553 -> 277 µs, ``tools/profile_stages.py`` before and after)."""
 
 
+BUILT_LIMIT = 256
+"""Feedbacks whose wire parts :data:`BUILT` keeps: a server's repeated texts are few, and a structured ask
+or a conversation turn makes a new Feedback per call, so a full table (~0.5 MB) is emptied."""
+BUILT: dict[int, tuple] = {}
+"""Single answers' already-built feedback parts, by the id of their Feedback, each entry holding the Feedback
+itself (so its id names no other object while the entry lives): a repeated text's Feedback comes from the
+engine's parse cache, and its ParsedFeedback and FeedbackReading are copied (C) instead of built field by
+field in Python on every call. Emptied when full; plain dict reads and writes, safe from any thread."""
+
+
 def fill_feedback(parsed: pb.ParsedFeedback, reading: pb.FeedbackReading, fb: Feedback, memo: Memo | None) -> None:
-    """``fb`` -> the (empty) ``parsed`` and ``reading``, in place; built once per Feedback of ``memo``."""
+    """``fb`` -> the (empty) ``parsed`` and ``reading``, in place; built once per Feedback of ``memo`` (a
+    batch's), or of :data:`BUILT` (single answers)."""
     if memo is None:
-        fill_parsed(parsed, fb)
-        fill_reading(reading, fb)
+        kept = BUILT.get(id(fb))
+        if kept is None or kept[0] is not fb:
+            if len(BUILT) >= BUILT_LIMIT:
+                BUILT.clear()
+            kept = BUILT[id(fb)] = (fb, fill_parsed(pb.ParsedFeedback(), fb), fill_reading(pb.FeedbackReading(), fb))
+        parsed.CopyFrom(kept[1])
+        reading.CopyFrom(kept[2])
         return
     built = memo.get(id(fb))  # the batch's results hold every fb for as long as the memo lives
     if built is None:
