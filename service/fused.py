@@ -10,7 +10,6 @@ by the four graphs alone.
 
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 
 import numpy as np
@@ -26,20 +25,10 @@ class FusedAdjust:
     and the reconstruction errors (B,) float64, in one run."""
 
     def __init__(self, path: Path, spec: mf.GraphSpec, options: ort.SessionOptions, sha256: str | None = None):
-        try:
-            model = Path(path).read_bytes()
-        except OSError as e:
-            raise ArtifactError(f"{path} cannot be read: {e}") from None
-        if sha256 is not None and hashlib.sha256(model).hexdigest() != sha256:
-            raise ArtifactError(f"{path} does not match its sha256 in the manifest (corrupt or replaced)")
-        try:
-            self.session = ort.InferenceSession(model, sess_options=options, providers=["CPUExecutionProvider"])
-        except Exception as e:  # onnxruntime raises its own classes for unreadable or invalid models
-            raise ArtifactError(f"{path} is not a loadable ONNX model: {str(e).splitlines()[0]}") from None
-        from service.models import check_interface
+        """``sha256``: the manifest's digest of the file (:func:`service.models.open_session`)."""
+        from service.models import open_session  # which imports this module
 
-        check_interface(path, "input", self.session.get_inputs(), spec.inputs)
-        check_interface(path, "output", self.session.get_outputs(), spec.outputs)
+        self.session = open_session(path, spec, options, sha256)
         self.path = Path(path)
         self.trajectory, self.vector = (t.name for t in spec.inputs)
         point, anchored, decoded, error = (t.name for t in spec.outputs)

@@ -41,24 +41,32 @@ def session_options() -> ort.SessionOptions:
     return so
 
 
+def open_session(path: Path, spec: mf.GraphSpec, options: ort.SessionOptions,
+                 sha256: str | None = None) -> ort.InferenceSession:
+    """The graph at ``path`` as a session whose inputs and outputs are ``spec``'s. ``sha256``: the manifest's
+    digest of the file; the bytes loaded are the bytes checked (a file swapped after the manifest's check
+    would otherwise load unchecked)."""
+    try:
+        model = Path(path).read_bytes()
+    except OSError as e:
+        raise ArtifactError(f"{path} cannot be read: {e}") from None
+    if sha256 is not None and hashlib.sha256(model).hexdigest() != sha256:
+        raise ArtifactError(f"{path} does not match its sha256 in the manifest (corrupt or replaced)")
+    try:
+        session = ort.InferenceSession(model, sess_options=options, providers=["CPUExecutionProvider"])
+    except Exception as e:  # onnxruntime raises its own classes for unreadable or invalid models
+        raise ArtifactError(f"{path} is not a loadable ONNX model: {str(e).splitlines()[0]}") from None
+    check_interface(path, "input", session.get_inputs(), spec.inputs)
+    check_interface(path, "output", session.get_outputs(), spec.outputs)
+    return session
+
+
 class Graph:
     """One ONNX graph with one input and one output, called with a batch."""
 
     def __init__(self, path: Path, spec: mf.GraphSpec, options: ort.SessionOptions, sha256: str | None = None):
-        """``sha256``: the manifest's digest of the file; the bytes loaded are the bytes checked (a file
-        swapped after the manifest's check would otherwise load unchecked)."""
-        try:
-            model = Path(path).read_bytes()
-        except OSError as e:
-            raise ArtifactError(f"{path} cannot be read: {e}") from None
-        if sha256 is not None and hashlib.sha256(model).hexdigest() != sha256:
-            raise ArtifactError(f"{path} does not match its sha256 in the manifest (corrupt or replaced)")
-        try:
-            self.session = ort.InferenceSession(model, sess_options=options, providers=["CPUExecutionProvider"])
-        except Exception as e:  # onnxruntime raises its own classes for unreadable or invalid models
-            raise ArtifactError(f"{path} is not a loadable ONNX model: {str(e).splitlines()[0]}") from None
-        check_interface(path, "input", self.session.get_inputs(), spec.inputs)
-        check_interface(path, "output", self.session.get_outputs(), spec.outputs)
+        """``sha256``: the manifest's digest of the file (:func:`open_session`)."""
+        self.session = open_session(path, spec, options, sha256)
         self.input = spec.inputs[0].name
         self.outputs = [spec.outputs[0].name]
         # made once: without it onnxruntime builds default run options on every call (~7 µs of a ~17 µs run)
