@@ -21,8 +21,9 @@ words ask for, which Adjust adds as it is and Extrapolate multiplies by each of 
 Speed: each feedback label's :class:`Feedback` (its text, words and vector E_l(f)) is built once at start
 for every label of the domain (the vocabulary is small: 9 labels for reacher, 3600 for nav2d), and parsed
 texts are cached, so Adjust runs two graphs per call (E_tau, then D_tau on z and z + v in one batch: the
-reconstruction D_tau(z) serves both anchoring and familiarity) and Describe three (E_tau on both
-trajectories in one batch, D_tau on both points, D_l).
+reconstruction D_tau(z) serves both anchoring and familiarity), or one where the export has the fused
+Adjust graph (:meth:`Served.adjusted`, ``service/fused.py``: the same answers), and Describe three (E_tau on
+both trajectories in one batch, D_tau on both points, D_l).
 """
 
 from __future__ import annotations
@@ -322,6 +323,27 @@ class Served:
         return (errors.attach(familiarity_before, p, flagged, "describe"),
                 errors.attach(familiarity_after, p, flagged, "describe"))
 
+    def adjusted(self, taus: np.ndarray, vectors: np.ndarray, decoding: str, labels, lams
+                 ) -> tuple[np.ndarray, np.ndarray, list[fam.Familiarity]]:
+        """Adjust's graphs: (B, T, S) checked inputs, their feedback vectors (B, D), labels and λs -> z (B, D),
+        the decoded behaviours (B, T, S) and each input's familiarity with P(its Adjust fails). One run of the
+        fused graph where the export has it (service.fused: the same answers), else E_tau, D_tau on
+        [z; z + v], anchoring and the error in numpy."""
+        self.check_decoding(decoding)
+        fused = self.model.adjust
+        if fused is not None:
+            before, adjusted, moved, errs = fused(taus, vectors, decoding)
+            familiarity = fam.score_errors(self.model.familiarity, errs, before, self.domain.consistency(taus))
+        else:
+            before = self.model.trajectory_encoder(taus)  # (B, D)
+            decoded = self.model.trajectory_decoder(np.concatenate([before, before + vectors]).astype(np.float32))
+            n = len(taus)
+            recon, moved = decoded[:n], decoded[n:]
+            adjusted = moved if decoding == "plain" else anchor(self.domain.layout, taus, recon, moved)
+            familiarity = self.familiarity(taus, recon, before)
+        familiarity = self.predict_adjust(familiarity, taus, before, before + vectors, moved, adjusted, labels, lams)
+        return before, adjusted, familiarity
+
     @staticmethod
     def check_decoding(decoding: str) -> None:
         """A call's decoding is one of :data:`DECODINGS`."""
@@ -420,13 +442,13 @@ class Engine(BatchCalls):
         """``aim``: a sized ask's realization stops early only within this fraction of its tolerance."""
         tau = s.trajectory(trajectory)
         fb = self.requested(s, text, ask, strict=strict)
-        before = s.model.trajectory_encoder(tau[None])  # (1, D)
         if fb.ask is not None and fb.ask.sized and self.verify_fn is not None:
+            before = s.model.trajectory_encoder(tau[None])  # (1, D)
             out = self._realize(s, tau, before, fb, decoding, verify, alive, aim)
         else:
-            after = before + fb.vector
-            adjusted, familiarity = s.decode(tau, before, after, decoding, predict=fb)
-            out = Adjusted(s.domain.name, fb, adjusted[0], before[0], after[0], familiarity, decoding)
+            before, adjusted, familiarity = s.adjusted(tau[None], fb.vector[None], decoding, [fb.label], [fb.lam])
+            out = Adjusted(s.domain.name, fb, adjusted[0], before[0], before[0] + fb.vector, familiarity[0],
+                           decoding)
             if verify:
                 check_alive(alive)
                 out.verification = self._verify(s, tau, out.trajectory, fb.label, fb.lam)

@@ -5,7 +5,8 @@ graphs and checks each one's real ONNX input and output names, shapes and elemen
 manifest's interface: a mismatch is an :class:`ArtifactError` at start, never a wrong answer later. The
 recordings' embedding context (the manifest's projection and the validation points) is read and checked
 here too, so a bad one stops the start rather than a recording, and so is the familiarity calibration.
-Sessions are opened once and shared by all threads (``InferenceSession.run`` is thread-safe).
+The optional fused Adjust graph, when the manifest lists it, is opened and checked against the four graphs
+(:mod:`service.fused`). Sessions are opened once and shared by all threads (``InferenceSession.run`` is thread-safe).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from nudge.error_prediction import ERROR_PREDICTOR, ErrorPredictor
 from nudge.familiarity import FAMILIARITY, Calibration
 from nudge.domains import DOMAINS, Domain, get_domain
 from nudge.errors import ArtifactError
+from service.fused import FusedAdjust
 from service.recording.context import EmbeddingContext
 
 
@@ -40,24 +42,32 @@ def session_options() -> ort.SessionOptions:
     return so
 
 
+def open_session(path: Path, spec: mf.GraphSpec, options: ort.SessionOptions,
+                 sha256: str | None = None) -> ort.InferenceSession:
+    """The graph at ``path`` as a session whose inputs and outputs are ``spec``'s. ``sha256``: the manifest's
+    digest of the file; the bytes loaded are the bytes checked (a file swapped after the manifest's check
+    would otherwise load unchecked)."""
+    try:
+        model = Path(path).read_bytes()
+    except OSError as e:
+        raise ArtifactError(f"{path} cannot be read: {e}") from None
+    if sha256 is not None and hashlib.sha256(model).hexdigest() != sha256:
+        raise ArtifactError(f"{path} does not match its sha256 in the manifest (corrupt or replaced)")
+    try:
+        session = ort.InferenceSession(model, sess_options=options, providers=["CPUExecutionProvider"])
+    except Exception as e:  # onnxruntime raises its own classes for unreadable or invalid models
+        raise ArtifactError(f"{path} is not a loadable ONNX model: {str(e).splitlines()[0]}") from None
+    check_interface(path, "input", session.get_inputs(), spec.inputs)
+    check_interface(path, "output", session.get_outputs(), spec.outputs)
+    return session
+
+
 class Graph:
     """One ONNX graph with one input and one output, called with a batch."""
 
     def __init__(self, path: Path, spec: mf.GraphSpec, options: ort.SessionOptions, sha256: str | None = None):
-        """``sha256``: the manifest's digest of the file; the bytes loaded are the bytes checked (a file
-        swapped after the manifest's check would otherwise load unchecked)."""
-        try:
-            model = Path(path).read_bytes()
-        except OSError as e:
-            raise ArtifactError(f"{path} cannot be read: {e}") from None
-        if sha256 is not None and hashlib.sha256(model).hexdigest() != sha256:
-            raise ArtifactError(f"{path} does not match its sha256 in the manifest (corrupt or replaced)")
-        try:
-            self.session = ort.InferenceSession(model, sess_options=options, providers=["CPUExecutionProvider"])
-        except Exception as e:  # onnxruntime raises its own classes for unreadable or invalid models
-            raise ArtifactError(f"{path} is not a loadable ONNX model: {str(e).splitlines()[0]}") from None
-        check_interface(path, "input", self.session.get_inputs(), spec.inputs)
-        check_interface(path, "output", self.session.get_outputs(), spec.outputs)
+        """``sha256``: the manifest's digest of the file (:func:`open_session`)."""
+        self.session = open_session(path, spec, options, sha256)
         self.input = spec.inputs[0].name
         self.outputs = [spec.outputs[0].name]
         # made once: without it onnxruntime builds default run options on every call (~7 µs of a ~17 µs run)
@@ -105,6 +115,8 @@ class DomainModel:
     familiarity: Calibration
     # P(an answer is wrong) from its features (nudge.error_prediction)
     error_predictor: ErrorPredictor
+    # the optional fused Adjust graph (service.fused), checked against the graphs above; None: not exported
+    adjust: FusedAdjust | None = None
 
 
 def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> DomainModel:
@@ -118,6 +130,11 @@ def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> D
                         familiarity=Calibration.load(directory / FAMILIARITY, state_dim=m.layout.state_dim,
                                                      embedding_dim=m.embedding_dim),
                         error_predictor=ErrorPredictor.load(directory / ERROR_PREDICTOR), **graphs)
+    spec = m.optional_graphs.get(mf.ADJUST)
+    if spec is not None:
+        model.adjust = FusedAdjust(directory / spec.file, spec, options, m.files[spec.file])
+        model.adjust.check(model.trajectory_encoder, model.trajectory_decoder, m.layout, m.embedding_dim,
+                           model.familiarity.scale)
     # last: a file or projection that is wrong in itself is named as such, before the edit that made it so
     mf.check_version(m, directory)
     return model
