@@ -7,6 +7,8 @@ grace answers the waiting (not started) and the computing (cut off) at once."""
 from __future__ import annotations
 
 import asyncio
+import gc
+import logging
 import threading
 import time
 
@@ -192,3 +194,53 @@ def test_a_call_offloaded_after_the_grace_ended_is_answered_at_once(admission):
         release.set()
 
     asyncio.run(main())
+
+
+@pytest.mark.parametrize("limit", [1, 3])
+def test_exactly_max_streams_recordings_stream_at_once(admission, limit):
+    a = admission(max_streams=limit)
+    assert [a.open_stream() for _ in range(limit)] == [None] * limit
+    assert a.open_stream() == (grpc.StatusCode.RESOURCE_EXHAUSTED, f"the server already streams {limit} "
+                               "recordings (--max-fetch-streams); retry with backoff")
+    a.close_stream()
+    assert a.open_stream() is None and a.open_stream()[0] == grpc.StatusCode.RESOURCE_EXHAUSTED
+    for _ in range(limit):
+        a.close_stream()
+    assert [a.open_stream() for _ in range(limit)] == [None] * limit  # every place freed, none twice
+    assert a.in_flight == 0  # streams never take a computing call's place
+
+
+def test_the_default_stream_bound_and_no_stream_after_close(admission):
+    a = admission()
+    assert a.max_streams == 4 and all(a.open_stream() is None for _ in range(4)) and a.open_stream() is not None
+    b = admission()
+    b.close()
+    assert b.open_stream() == (grpc.StatusCode.UNAVAILABLE, NOT_STARTED)
+
+
+def test_a_call_cut_off_that_fails_afterwards_leaves_no_unretrieved_error(admission, caplog):
+    a = admission(3, threads=1)
+    release = threading.Event()
+
+    def fails_late():
+        release.wait(5)
+        raise RuntimeError("failed after its call was answered")
+
+    async def main():
+        a.enter()
+        call = asyncio.ensure_future(a.offload(fails_late, remaining=None))
+        await asyncio.sleep(0.05)
+        a.cut_off()
+        with pytest.raises(CutOff):
+            await call
+        release.set()
+        deadline = time.monotonic() + 5
+        while a.in_flight and time.monotonic() < deadline:
+            await asyncio.sleep(0.01)
+        await asyncio.sleep(0.05)  # the thread's outcome reaches the loop
+
+    with caplog.at_level(logging.ERROR, logger="asyncio"):
+        asyncio.run(main())
+        gc.collect()
+    assert a.in_flight == 0
+    assert "exception was never retrieved" not in caplog.text  # its outcome was taken and dropped
