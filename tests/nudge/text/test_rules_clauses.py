@@ -280,3 +280,53 @@ def test_grid_clauses_move_whole_cells_at_lambda_one():
 
 def test_an_axis_with_a_direction_off_it_is_refused():
     assert refusal(REACHER, "x 2 cm up") == "'x 2 cm up' names the x axis and a direction off it; say one"
+
+
+PLAIN_CLAUSE = dict(size="plain", size_words=(), reversed=False, negated=False, count=None, distance=None, steps=None,
+                    axis=None, sign=1, quantity_first=False, judgement=False, size_first=False, size_last=False,
+                    signed=False, each=False)
+"""A clause that names only a direction: what every field of :class:`nudge.text.rules.Clause` then holds."""
+
+
+@pytest.mark.parametrize("domain, text, i, want", [
+    (REACHER, "move a bit to the left", 0, dict(phrase="move to the left", size="small", size_words=("a bit",),
+                                                size_first=True)),
+    (REACHER, "slightly up", 0, dict(phrase="up", size="small", size_words=("slightly",), size_first=True)),
+    (REACHER, "up a little", 0, dict(phrase="up", size="small", size_words=("a little",), size_last=True)),
+    (REACHER, "a lot higher", 0, dict(phrase="higher", size="large", size_words=("a lot",), size_first=True)),
+    (REACHER, "less to the right", 0, dict(phrase="to the right", size="small", reversed=True)),
+    (REACHER, "way too far up", 0, dict(phrase="up", size="large", size_words=("way",), reversed=True)),
+    (REACHER, "the endpoint looks slightly low", 0, dict(size="small", size_words=("slightly",), reversed=True)),
+    (REACHER, "don't go so far left, go up", 0, dict(phrase="left", size="small", reversed=True)),
+    (REACHER, "don't go so far left, go up", 1, dict(phrase="go up")),
+    (REACHER, "overshot too far to the left", 0, dict(phrase="to the left")),  # two corrections cancel
+    (REACHER, "do not go left, go right", 0, dict(phrase="go left", negated=True)),
+    (REACHER, "the height is fine, move left", 0, dict(phrase="stay", judgement=True)),
+    (REACHER, "move up 2 steps", 0, dict(phrase="move up", steps=2.0)),
+    (REACHER, "move left 3 times", 0, dict(phrase="move left", steps=3.0)),
+    (REACHER, "2 cm up", 0, dict(phrase="up", distance=2.0, quantity_first=True)),
+    (REACHER, "up 2 cm", 0, dict(phrase="up", distance=2.0)),
+    (REACHER, "the x coordinate should be 1 cm larger", 0, dict(phrase="", distance=1.0, axis="x",
+                                                               quantity_first=True, signed=True)),
+    (NAV2D, "move 3 up", 0, dict(phrase="move up", count=3)),
+    (NAV2D, "move -3 right", 0, dict(phrase="move right", count=3, sign=-1)),  # the number's sign: left
+])
+def test_a_clause_is_taken_apart_into_its_direction_words_size_correction_and_number(domain, text, i, want):
+    c = Reader(domain, None).read(text).clauses[i].clause
+    # size_first/size_last are asked only where no correction's words ("too far") stand before the direction
+    corrected = any("reverses" in n for n in c.notes)
+    fields = [f for f in PLAIN_CLAUSE if f not in ("size_first", "size_last") or not corrected]
+    expected = {**PLAIN_CLAUSE, **want}
+    assert {f: getattr(c, f) for f in fields if f in expected} == {f: expected[f] for f in fields}
+    if "phrase" in want:
+        assert c.phrase == want["phrase"]
+
+
+@pytest.mark.parametrize("domain, text, note", [
+    (REACHER, "less to the right", "'less' reverses the direction"),
+    (REACHER, "you went too far right", "'too far' reverses the direction"),
+    (REACHER, "do not go left, go right", "'do not': says what not to do"),
+    (REACHER, "the height is fine, move left", "judged fine"),
+])
+def test_a_clause_says_what_the_rules_did(domain, text, note):
+    assert note in Reader(domain, None).read(text).clauses[0].clause.notes
