@@ -330,3 +330,40 @@ def test_a_clause_is_taken_apart_into_its_direction_words_size_correction_and_nu
 ])
 def test_a_clause_says_what_the_rules_did(domain, text, note):
     assert note in Reader(domain, None).read(text).clauses[0].clause.notes
+
+
+@pytest.mark.parametrize("domain, text, dx, first, second", [
+    (REACHER, "2 cm right, then another 1 cm right", 3.0, "2 cm right", "another 1 cm right"),
+    (NAV2D, "3 left, then another 2 left", -5.0, "3 left", "another 2 left"),
+])
+def test_another_adds_its_size_to_the_same_direction(domain, text, dx, first, second):
+    r = Reader(domain, None).read(text)
+    assert (r.ask.dx, r.ask.dy, r.ask.sized) == (dx, 0.0, True)
+    assert r.notes[:2] == (f"{second!r} adds to {first!r}", f"{second!r} repeats a direction already read")
+
+
+def test_a_component_of_size_zero_asks_nothing_along_its_axis():
+    r = Reader(REACHER, None).read("dx=+2cm dy=0")
+    assert (r.ask.dx, r.ask.dy, r.ask.sized, r.notes) == (2.0, 0.0, True, ())
+
+
+@pytest.mark.parametrize("text, dy, path", [("higher, please", STEP_CM, "grammar"), ("no, lower", -STEP_CM, "rules"),
+                                            ("based on the trajectory, move slightly up", STEP_CM / 2, "rules")])
+def test_interjections_and_commentary_leave_the_direction(text, dy, path):
+    r = Reader(REACHER, None).read(text)
+    assert (r.ask.dx, r.ask.dy, r.path, r.confidence) == (0.0, dy, path, 1.0)
+
+
+def test_a_repeated_direction_is_read_once_and_a_later_size_stands():
+    r = Reader(REACHER, None).read("too high; it should be lower")
+    assert (r.ask.dy, r.ask.steps) == (-STEP_CM, 1.0)
+    assert "'it should be lower' repeats a direction already read" in r.notes
+    r = Reader(REACHER, None).read("it stops short on the right, so end considerably further right")
+    assert (r.ask.dx, r.ask.steps, r.ask.sized) == (2 * STEP_CM, 2.0, False)  # "considerably": 2 steps
+    assert not any("repeats" in n for n in r.notes)
+
+
+def test_what_not_to_do_alone_is_refused_saying_which_words_said_it():
+    assert refusal(REACHER, "do not go left") == (
+        "feedback 'do not go left' only says what not to do ('do not': says what not to do); say which way to go, "
+        "e.g. 'move left' or 'a bit higher'")
