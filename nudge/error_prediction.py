@@ -178,18 +178,22 @@ class ErrorPredictor:
 # --- the features, shared by the service and the fit -----------------------------------------------
 
 
-def _ratio(values, threshold: float) -> np.ndarray:
-    """log(1 + value / threshold): 0 for nothing, log 2 at the familiarity threshold."""
-    v = np.nan_to_num(np.asarray(values, np.float64), nan=1e6, posinf=1e6)
-    return np.log1p(np.maximum(v, 0.0) / max(float(threshold), 1e-9))
+def _ratio(values, threshold) -> np.ndarray:
+    """log(1 + value / threshold): 0 for nothing, log 2 at the familiarity threshold; a NaN or an infinite
+    value counts as 1e6 (very far), a negative one as 0. ``threshold``: a float, or one per column."""
+    v = np.maximum(np.asarray(values, np.float64), 0.0)  # NaN stays NaN, -inf becomes 0
+    v = np.where(np.isfinite(v), v, 1e6)
+    return np.log1p(v / np.maximum(np.asarray(threshold, np.float64), 1e-9))
+
+
+_FAMILIARITY_MEASURES = ("reconstruction", "nearest", "consistency")
 
 
 def familiarity_features(calibration, familiarities) -> np.ndarray:
     """(n, 3): each Familiarity's three measures as log(1 + value / threshold)."""
     rows = [(f.reconstruction_error, f.nearest_distance, f.consistency_error) for f in familiarities]
-    v = np.asarray(rows, np.float64).reshape(-1, 3)
-    return np.stack([_ratio(v[:, i], calibration.threshold(k))
-                     for i, k in enumerate(("reconstruction", "nearest", "consistency"))], axis=1)
+    v = np.array(rows, np.float64).reshape(-1, 3)
+    return _ratio(v, [calibration.threshold(k) for k in _FAMILIARITY_MEASURES])
 
 
 def describe_features(domain, calibration, familiarity_before, familiarity_after, probabilities: np.ndarray,
@@ -228,24 +232,25 @@ def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_t
 
     tau, returned = np.asarray(tau, np.float64), np.asarray(returned, np.float64)
     n = len(tau)
-    fam = familiarity_features(calibration, familiarity)
-    layout = domain.layout
-    rates = [i for i, f in enumerate(layout.fields) if f.rate_of]
-    bound = np.array([max(abs(layout.fields[i].low), abs(layout.fields[i].high), 1e-9) for i in rates])
-    fastest = (np.abs(returned[..., rates]) / bound).max(axis=(-2, -1)) if rates else np.zeros(n)
-    anchoring = np.sqrt((((returned - np.asarray(decoded_to, np.float64)) / calibration.scale) ** 2).mean((-2, -1)))
-    v = np.linalg.norm(np.asarray(point_after, np.float64) - np.asarray(point_before, np.float64), axis=-1)
-    cycle = np.linalg.norm(np.asarray(cycle_point, np.float64) - np.asarray(point_after, np.float64), axis=-1)
-    cycle = cycle / np.maximum(v, 1e-9)
-    fails, angles, alongs = [], [], []
+    out = np.empty((n, len(ADJUST_FEATURES)))
+    out[:, :3] = familiarity_features(calibration, familiarity)
+    out[:, 3] = _ratio(domain.consistency(returned), calibration.threshold("consistency"))
+    fields = domain.layout.fields
+    rates = [i for i, f in enumerate(fields) if f.rate_of]
+    bound = np.array([max(abs(fields[i].low), abs(fields[i].high), 1e-9) for i in rates])
+    out[:, 4] = (np.abs(returned[..., rates]) / bound).max(axis=(-2, -1)) if rates else 0.0
+    anchoring = (returned - np.asarray(decoded_to, np.float64)) / calibration.scale
+    out[:, 5] = np.log1p(np.sqrt((anchoring * anchoring).mean((-2, -1))))
+    moved = np.asarray(point_after, np.float64) - np.asarray(point_before, np.float64)
+    missed = np.asarray(cycle_point, np.float64) - np.asarray(point_after, np.float64)
+    out[:, 6] = np.log1p(np.sqrt((missed * missed).sum(-1)) / np.maximum(np.sqrt((moved * moved).sum(-1)), 1e-9))
     for i in range(n):
         change = domain.final_position(returned[i]) - domain.reference_final(tau[i])
         j = judge(domain, change, tuple(labels[i]), float(scales[i]))
-        fails.append(float(not j.ok))
-        angles.append((j.angle_deg if j.angle_deg is not None else 0.0) / 45.0)
-        alongs.append(float(np.clip(j.along / j.least, -3.0, 3.0)) if j.least > 0 else 0.0)
-    return np.column_stack([fam, _ratio(domain.consistency(returned), calibration.threshold("consistency")),
-                            fastest, np.log1p(anchoring), np.log1p(cycle), fails, angles, alongs])
+        out[i, 7] = float(not j.ok)
+        out[i, 8] = (j.angle_deg if j.angle_deg is not None else 0.0) / 45.0
+        out[i, 9] = min(max(j.along / j.least, -3.0), 3.0) if j.least > 0 else 0.0
+    return out
 
 
 def attach(familiarities, probabilities: np.ndarray, flagged: np.ndarray, kind: str) -> list:

@@ -114,3 +114,34 @@ def test_wrong_shapes_are_refused(tmp_path):
     with pytest.raises(ArtifactError, match=r"describe arrays have shapes \(2,\)"):
         ep.ErrorPredictor.load(path)
 
+
+
+class _Thresholds:
+    """The one part of a familiarity Calibration the features read."""
+
+    def __init__(self, **thresholds):
+        self.thresholds = thresholds
+
+    def threshold(self, which):
+        return self.thresholds[which]
+
+
+def test_familiarity_features_are_log_one_plus_each_measure_over_its_threshold():
+    from nudge.familiarity import Familiarity
+
+    cal = _Thresholds(reconstruction=2.0, nearest=0.5, consistency=4.0)
+    fams = [Familiarity(2.0, 50.0, 1.5, 50.0, True, consistency_error=0.0),
+            # NaN and +inf read as 1e6 (very far), a negative value as nothing
+            Familiarity(float("nan"), 0.0, float("inf"), 0.0, False, consistency_error=-3.0)]
+    x = ep.familiarity_features(cal, fams)
+    assert x.shape == (2, 3)
+    assert x[0].tolist() == pytest.approx([math.log(2.0), math.log(4.0), 0.0], abs=1e-15)
+    assert x[1].tolist() == pytest.approx([math.log1p(1e6 / 2.0), math.log1p(1e6 / 0.5), 0.0], abs=1e-12)
+
+
+def test_a_zero_threshold_is_read_as_a_tiny_one_not_a_division_by_zero():
+    from nudge.familiarity import Familiarity
+
+    cal = _Thresholds(reconstruction=0.0, nearest=1.0, consistency=1.0)
+    x = ep.familiarity_features(cal, [Familiarity(1e-9, 0.0, 0.0, 0.0, True)])
+    assert x[0].tolist() == pytest.approx([math.log(2.0), 0.0, 0.0], abs=1e-12)
