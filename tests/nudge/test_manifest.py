@@ -277,3 +277,128 @@ def test_a_replaced_error_predictor_is_refused(tmp_path):
     (tmp_path / M.ERROR_PREDICTOR).write_bytes(b"something else")
     with pytest.raises(ArtifactError, match="error_predictor.npz does not match its sha256"):
         M.load(tmp_path)
+
+
+def _export_with_the_fused_graph(tmp_path):
+    """An export with the optional Adjust graph beside the four (a stand-in file, as for the four)."""
+    m = _export(tmp_path)
+    d = get_domain("reacher")
+    m.optional_graphs = M.optional_graphs(d.layout, 32)
+    (tmp_path / "adjust.onnx").write_bytes(b"not really a fused graph")
+    m.write(tmp_path)
+    return m
+
+
+def test_the_fused_adjust_graph_interface_is_fixed_here():
+    d = get_domain("reacher")
+    g = M.optional_graphs(d.layout, 32)
+    traj, point = ("batch", 51, 4), ("batch", 32)
+    assert g == {"adjust": M.GraphSpec(
+        "adjust.onnx",
+        (M.TensorSpec("trajectory", traj, "float32"), M.TensorSpec("vector", point, "float32")),
+        (M.TensorSpec("point", point, "float32"), M.TensorSpec("anchored", traj, "float32"),
+         M.TensorSpec("decoded", traj, "float32"), M.TensorSpec("reconstruction_error", ("batch",), "double")))}
+    nav = get_domain("nav2d")
+    assert M.optional_graphs(nav.layout, 8)["adjust"].inputs[0].shape == ("batch", 61, 2)
+    assert M.optional_graphs(nav.layout, 8)["adjust"].inputs[1].shape == ("batch", 8)
+
+
+def test_the_optional_graph_is_written_hashed_and_read_back(tmp_path):
+    m = _export_with_the_fused_graph(tmp_path)
+    d = json.loads((tmp_path / M.MANIFEST).read_text())
+    assert d["optional_graphs"]["adjust"]["file"] == "adjust.onnx"
+    assert d["optional_graphs"]["adjust"]["outputs"][3] == {"name": "reconstruction_error", "shape": ["batch"],
+                                                           "dtype": "double"}
+    assert d["files"]["adjust.onnx"] == M.sha256(tmp_path / "adjust.onnx")
+    back = M.load(tmp_path)
+    assert back.optional_graphs == m.optional_graphs
+    assert back.optional_graphs["adjust"].outputs[3].dtype == "double"
+    # without optional graphs the entry is left out (a build that predates them reads the same file)
+    plain = tmp_path / "plain"
+    plain.mkdir()
+    assert "optional_graphs" not in _export(plain).to_json()
+
+
+def test_rewriting_keeps_files_other_exporters_added(tmp_path):
+    m = _export(tmp_path)
+    (tmp_path / "extra.bin").write_bytes(b"added by another exporter")
+    m.files["extra.bin"] = "stale"
+    m.write(tmp_path)
+    assert m.files["extra.bin"] == M.sha256(tmp_path / "extra.bin")
+    names = list(json.loads((tmp_path / M.MANIFEST).read_text())["files"])
+    assert names[:4] == [g.file for g in m.graphs.values()] and names[-1] == "extra.bin"
+    assert len(names) == len(set(names)) == 8
+
+
+def test_an_optional_graph_missing_from_files_is_refused(tmp_path):
+    _export_with_the_fused_graph(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    del d["files"]["adjust.onnx"]
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError) as e:
+        M.load(tmp_path, verify_version=False)
+    assert str(e.value) == f"{path}: optional graph adjust.onnx missing from `files`; re-export the model"
+
+
+def test_an_optional_graph_of_another_interface_is_refused(tmp_path):
+    _export_with_the_fused_graph(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    d["optional_graphs"]["adjust"]["outputs"][3]["dtype"] = "float32"
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError) as e:
+        M.load(tmp_path)
+    message = str(e.value)
+    assert message.startswith("the reacher export's optional adjust interface is GraphSpec(file='adjust.onnx'")
+    assert "expected GraphSpec(" in message and message.endswith("; re-export the model")
+    assert "dtype='double'" in message.split("expected")[1] and "dtype='double'" not in message.split("expected")[0]
+
+
+def test_an_optional_graph_this_build_does_not_know_is_not_read(tmp_path):
+    m = _export_with_the_fused_graph(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    d["optional_graphs"]["later"] = {"file": "adjust.onnx", "inputs": [], "outputs": []}
+    path.write_text(json.dumps(d))
+    back = M.load(tmp_path)  # the version does not cover the optional graphs
+    assert back.model_version == m.model_version and set(back.optional_graphs) == {"adjust", "later"}
+
+
+def test_an_edited_manifest_names_its_stated_and_hashed_versions(tmp_path):
+    m = _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    d["metrics"]["val_pred_mse"] = 0.0001
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError) as e:
+        M.load(tmp_path)
+    edited = M.load(tmp_path, verify_version=False).model_version
+    assert str(e.value) == (f"{path} states model_version {m.model_version!r}, but its content hashes to {edited!r}: "
+                            "the manifest was changed after export (metrics, thresholds, projection, ...); "
+                            "re-export the model rather than editing its manifest")
+
+
+def test_malformed_familiarity_entries_are_refused_with_the_remedy(tmp_path):
+    _export(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    d["familiarity"]["error_prediction"]["adjust"]["threshold"] = "high"
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError) as e:
+        M.load(tmp_path)
+    assert str(e.value).endswith("expected describe and adjust entries with a numeric threshold "
+                                 "(nudge.error_prediction); re-export the model")
+    d["familiarity"]["nearest_threshold"] = None
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError) as e:
+        M.load(tmp_path)
+    assert str(e.value).endswith("expected an object with numeric threshold_percentile, reconstruction_threshold, "
+                                 "nearest_threshold, consistency_threshold; re-export the model")
+
+
+def test_checking_the_version_of_a_manifest_gone_since_names_the_remedy(tmp_path):
+    m = _export(tmp_path)
+    with pytest.raises(ArtifactError) as e:
+        M.check_version(m, tmp_path / "elsewhere")
+    assert str(e.value) == f"no manifest.json in {tmp_path / 'elsewhere'}; run the training pipeline first (see README)"
