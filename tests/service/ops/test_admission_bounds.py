@@ -243,4 +243,6 @@ def test_a_call_cut_off_that_fails_afterwards_leaves_no_unretrieved_error(admiss
         asyncio.run(main())
         gc.collect()
     assert a.in_flight == 0
-    assert "exception was never retrieved" not in caplog.text  # its outcome was taken and dropped
+    # its outcome was taken and dropped: no "exception was never retrieved", no callback that failed
+    assert "exception was never retrieved" not in caplog.text
+    assert [r.getMessage() for r in caplog.records if r.name == "asyncio" and r.levelno >= logging.ERROR] == []
