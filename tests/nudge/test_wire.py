@@ -111,3 +111,18 @@ def test_one_value_is_values_and_the_default_encoding_is_bytes():
     assert t.data == np.array([1.0, 2.0], "<f4").tobytes() and len(t.values) == 0
     a = wire.to_array(pb.Tensor(shape=[1, 2], values=[1.0, 2.0]))
     assert a.dtype == np.float32 and a.shape == (1, 2) and not a.flags.writeable
+
+
+def test_fill_writes_bytes_unless_asked_for_values():
+    t = pb.Tensor()
+    assert wire.fill(t, np.array([[1.0, 2.0]], np.float32)) is t
+    assert t.data == np.array([1.0, 2.0], "<f4").tobytes() and len(t.values) == 0 and list(t.shape) == [1, 2]
+    v = wire.fill(pb.Tensor(), np.array([3.0]), values=True)
+    assert list(v.values) == [3.0] and v.data == b"" and v.dtype == pb.DTYPE_FLOAT32
+
+
+def test_an_unnamed_tensor_with_no_expected_shape_is_worded_plainly():
+    with pytest.raises(wire.WireError) as e:
+        wire.to_array(pb.Tensor(shape=[3], dtype=F32, values=[1.0]))
+    assert str(e.value) == ("tensor declares shape [3] (3 floats) but holds 1 values; expected float32, as "
+                            "little-endian bytes in `data` (dtype DTYPE_FLOAT32) or as `values`")
