@@ -15,7 +15,7 @@ from nudge.errors import InvalidInput
 from nudge.feedback import Move
 from nudge.text import sizes as mag
 from nudge.text.reader import Reader
-from nudge.text.rules import Doubtful, Unsure, direction_name, lexicon_direction
+from nudge.text.rules import Clause, Doubtful, Unsure, direction_name, lexicon_direction
 
 STEP_CM = 5.0
 """One unsized reacher feedback step, in cm (its nominal size)."""
@@ -367,3 +367,119 @@ def test_what_not_to_do_alone_is_refused_saying_which_words_said_it():
     assert refusal(REACHER, "do not go left") == (
         "feedback 'do not go left' only says what not to do ('do not': says what not to do); say which way to go, "
         "e.g. 'move left' or 'a bit higher'")
+
+
+def clause_of(domain, text, i=0):
+    """Clause ``i`` of the text as the rules took it apart (read with no encoder)."""
+    return Reader(domain, None).read(text).clauses[i].clause
+
+
+def stay_clause(text, note, judgement):
+    """A clause read as staying: no direction words, size, correction, negation or number of its own."""
+    return Clause(text=text, phrase="stay", size="plain", size_words=(), reversed=False, negated=False, count=None,
+                  notes=(note,), judgement=judgement)
+
+
+@pytest.mark.parametrize("domain, text, i, want", [
+    # one axis held beside a move on the other: a constraint, set aside like a judgement
+    (REACHER, "move left, but it must not move up or down", 1,
+     stay_clause("it must not move up or down", "an axis held", True)),
+    (REACHER, "move up, x looks ok", 1, stay_clause("x looks ok", "x held", True)),
+    (REACHER, "move up, keep x unchanged", 1, stay_clause("keep x unchanged", "x held", True)),
+    # a stay phrase asks to stay; it is a judgement when it judges a part or names an axis
+    (REACHER, "leave it where it is", 0, stay_clause("leave it where it is", "read as stay", False)),
+    (REACHER, "make sure the height is fine", 0, stay_clause("make sure the height is fine", "read as stay", True)),
+    (REACHER, "move up, keep x where it is", 1, stay_clause("keep x where it is", "read as stay", True)),
+    # a judgement of what is, not an ask
+    (REACHER, "move up, it looks fine", 1, stay_clause("it looks fine", "judged fine", True)),
+])
+def test_a_clause_that_holds_an_axis_or_asks_to_stay_is_stay_and_says_why(domain, text, i, want):
+    assert clause_of(domain, text, i) == want
+
+
+def test_a_held_axis_beside_a_move_leaves_the_move():
+    r = Reader(REACHER, None).read("move left, but it must not move up or down")
+    assert (r.ask.dx, r.ask.dy, r.ask.sized) == (-STEP_CM, 0.0, False)
+    assert r.notes[0] == "an axis held"
+
+
+@pytest.mark.parametrize("text, want", [
+    # "not far enough" asks for more of the same direction; "not quite" for a little more
+    ("not far enough right", Clause(text="further right", phrase="right", size="plain", size_words=("further",),
+                                    reversed=False, negated=False, count=None, size_first=True)),
+    ("not quite far enough left", Clause(text="a bit further left", phrase="left", size="small",
+                                         size_words=("a bit further",), reversed=False, negated=False, count=None,
+                                         size_first=True)),
+    ("not high enough", Clause(text="further high", phrase="high", size="plain", size_words=("further",),
+                               reversed=False, negated=False, count=None, size_first=True)),
+    ("it is not low enough", Clause(text="it is further low", phrase="it is low", size="plain",
+                                    size_words=("further",), reversed=False, negated=False, count=None,
+                                    size_first=True)),
+    # "not very far" is a size (small), not a negation
+    ("not very far left", Clause(text="not very far left", phrase="left", size="small", size_words=("not very far",),
+                                 reversed=False, negated=False, count=None, size_first=True)),
+    # size words right after the direction word size it from behind
+    ("up slightly", Clause(text="up slightly", phrase="up", size="small", size_words=("slightly",), reversed=False,
+                           negated=False, count=None, size_last=True)),
+    # an axis and a word that gives its sign: "smaller" is the negative way along y
+    ("the y coordinate should be 1 cm smaller", Clause(text="y should be 1 cm smaller", phrase="", size="plain",
+                                                       size_words=(), reversed=False, negated=False, count=None,
+                                                       distance=1.0, axis="y", sign=-1, quantity_first=True,
+                                                       signed=True)),
+    # size words with no direction word are neither before nor after one
+    ("the x coordinate should be a lot larger", Clause(text="x should be a lot larger", phrase="", size="large",
+                                                       size_words=("a lot",), reversed=False, negated=False,
+                                                       count=None, axis="x", signed=True)),
+])
+def test_a_clause_is_taken_apart_into_every_field(text, want):
+    assert clause_of(REACHER, text) == want
+
+
+@pytest.mark.parametrize("text, direction, moves", [
+    ("not far enough right", (1, 0), (Move("right", None),)),
+    ("not high enough", (0, 1), (Move("up", None),)),
+    ("it is not low enough", (0, -1), (Move("down", None),)),
+    ("the y coordinate should be 1 cm smaller", (0, -1), (Move("down", None),)),
+])
+def test_not_enough_and_a_signed_axis_ask_their_own_way(text, direction, moves):
+    (c,) = Reader(REACHER, None).read(text).clauses
+    assert (c.direction, c.moves) == (direction, moves)
+
+
+def test_where_it_is_against_the_target_is_a_correction_read_once():
+    # "slightly left of the target": it is left, so the ask is right, half a step
+    (c,) = Reader(REACHER, None).read("it is slightly left of the target").clauses
+    assert (c.direction, c.clause.reversed, c.clause.size, c.clause.size_words, c.lam) == ((1, 0), True, "small",
+                                                                                         ("slightly",), 0.5)
+
+
+def test_a_state_under_a_modal_is_the_way_to_go():
+    # "make sure it is higher" asks up: it does not say where it is now
+    (c,) = Reader(REACHER, None).read("make sure it is higher").clauses
+    assert (c.direction, c.clause.reversed, c.clause.phrase, c.clause.notes) == ((0, 1), False,
+                                                                                 "make sure it is higher", ())
+
+
+def test_a_correction_said_twice_against_the_target_reverses_once():
+    r = Reader(NAV2D, None).read("four cells too far up relative to the target")
+    (c,) = r.clauses
+    assert (c.direction, c.moves, c.clause.reversed, c.clause.count) == ((0, -1), (Move("down", 4),), True, 4)
+    assert c.clause.notes == ("'too far' reverses the direction",)
+    assert (r.ask.dx, r.ask.dy, r.ask.sized) == (0.0, -4.0, True)
+
+
+def test_three_corrections_in_one_clause_reverse_the_direction():
+    # "overshot", "too far" and "past the target" all say it went too far left: go right
+    (c,) = Reader(REACHER, None).read("it overshot too far past the target to the left").clauses
+    assert (c.direction, c.clause.reversed, c.moves) == ((1, 0), True, (Move("right", None),))
+
+
+@pytest.mark.parametrize("text, message", [
+    ("make x larger or smaller", "'make x larger or smaller' both increases and decreases x; say one"),
+    ("move three left", "'three' has no unit: this domain reads distances with a unit (cm, mm, m, inches: 'move 3 cm "
+                        "to the left') or in feedback steps ('2 steps left'), or a size in words ('a bit', 'a lot')"),
+])
+def test_a_clause_the_rules_cannot_size_or_sign_is_refused_saying_why(text, message):
+    with pytest.raises(InvalidInput) as e:
+        Reader(REACHER, None).read(text)
+    assert str(e.value) == message
