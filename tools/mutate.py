@@ -61,7 +61,10 @@ TARGETS = {
     # tests/nudge/text/test_reader_grammar_regression.py, takes ~20 s a run: hours over every mutant)
     "rules": Target("nudge/text/rules.py", ("tests/nudge/text/test_rules.py", "tests/nudge/text/test_rules_bounds.py",
                                             "tests/nudge/text/test_asks_reading.py", "tests/nudge/text/test_turns.py",
-                                            "tests/nudge/text/test_rules_clauses.py")),
+                                            "tests/nudge/text/test_rules_clauses.py",
+                                            "tests/nudge/text/test_rules_reading.py",
+                                            "tests/nudge/text/test_rules_quantities.py",
+                                            "tests/nudge/text/test_rules_words.py")),
 }
 """The rule modules and the tests that judge them."""
 
