@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import difflib
 import functools
+import itertools
 import math
 import re
 from collections import Counter
@@ -574,8 +575,9 @@ def _count(tokens: list[str]) -> tuple[list[str], int | None, list[str]]:
     if relative:
         r = relative[0]
         n = 2 * n if r in mag.RELATIVE_DOUBLE else n + mag.RELATIVE[r]
+        n = max(n, 0)  # "almost 0 right": no cell, not a cell the other way
         notes.append(f"{r!r} {counts[0]} -> {n}")
-    return rest, max(n, 0), notes
+    return rest, n, notes
 
 
 def lexicon_direction(phrase: str, *, keywords: bool = False, is_word: IsWord | None = None
@@ -885,7 +887,8 @@ def _scope_sizes(clauses: list[Clause]) -> list[Clause]:
 
 def _lend_sizes(clauses: list[Clause]) -> list[Clause]:
     """A clause of size words alone ("higher, just a bit") gives its size to the clause before it (or,
-    when first, the one after) and is dropped."""
+    when first, the one after) and is dropped; a size said "each" goes to every bare direction it speaks of,
+    before it ("up and left, 2 cm each") or after it ("2 cm each, up and left", "2 cm up and left each")."""
     out = list(clauses)
     i = 0
     while len(out) > 1 and i < len(out):
@@ -906,6 +909,18 @@ def _lend_sizes(clauses: list[Clause]) -> list[Clause]:
                 out[k] = replace(out[k], distance=c.distance, steps=c.steps, count=c.count, each=True)
             i += 1
             continue
+        later = range(i + 1, len(out))
+        if (_measured(c) and not c.reversed and not c.negated and later and all(_bare(out[k]) for k in later)
+                and ("each" in c.phrase.split() or "each" in out[-1].phrase.split())):
+            # "2 cm each, up and left", "2 cm up and to the left each": every bare direction after the size
+            # gets it too (a size alone is dropped once given; a clause with its own direction keeps it)
+            sign = c.sign if lends_quantity else 1
+            for k in later:
+                out[k] = replace(out[k], distance=c.distance, steps=c.steps, count=c.count, sign=out[k].sign * sign,
+                                 each=True)
+            if lends_quantity:
+                del out[i]
+            break
         if lends_quantity:
             # "higher, by 2 cm": the size goes to the clause before (or after) that has a direction
             j = i - 1 if i > 0 else i + 1
@@ -918,8 +933,12 @@ def _lend_sizes(clauses: list[Clause]) -> list[Clause]:
             i += 1
             continue
         j = i - 1 if i > 0 else i + 1
-        # a trailing size after bare clauses sizes them all ("up and to the left, a bit")
-        targets = [k for k in range(i) if _bare(out[k])] if i > 0 and all(_bare(out[k]) for k in range(i)) else [j]
+        # a trailing size after bare clauses sizes them all ("up and to the left, a bit"), a leading one the
+        # bare clauses after it ("a bit, up and left")
+        if i > 0:
+            targets = list(range(i)) if all(_bare(out[k]) for k in range(i)) else [j]
+        else:
+            targets = list(itertools.takewhile(lambda k: _bare(out[k]), range(1, len(out)))) or [j]
         for k in targets:
             t = out[k]
             out[k] = replace(t, size=mag.strongest([c.size, *([t.size] if t.size_words else [])]),

@@ -128,11 +128,40 @@ def test_a_size_of_its_own_sizes_the_clause_it_speaks_of(domain, text, want):
     assert ask(domain, text) == (*want, True)
 
 
-@pytest.mark.parametrize("domain, text", [(REACHER, "2 cm each, up and left"), (NAV2D, "2 each, up and left")])
-def test_a_size_named_before_the_directions_is_not_lost(domain, text):
-    # "up", the direction right after the size, is 2 (cm or cells); the size is never dropped
-    dx, dy, sized = ask(domain, text)
-    assert dy == 2.0 and sized
+@pytest.mark.parametrize("domain, text, want", [
+    # "each" gives the size to every direction it speaks of, whether it comes before or after them
+    (REACHER, "2 cm each, up and left", (-2.0, 2.0)),
+    (NAV2D, "2 each, up and left", (-2.0, 2.0)),
+    (REACHER, "2 cm up and to the left each", (-2.0, 2.0)),
+    (REACHER, "2 cm up and left each", (-2.0, 2.0)),
+    (REACHER, "2 cm each up and left", (-2.0, 2.0)),
+    (NAV2D, "3 up and right each", (3.0, 3.0)),
+    (NAV2D, "3 each up and right", (3.0, 3.0)),
+    (REACHER, "-2 cm each, up and left", (2.0, -2.0)),  # a negative size reverses each direction
+])
+def test_a_size_said_each_sizes_every_direction_before_or_after_it(domain, text, want):
+    assert ask(domain, text) == (*want, True)
+    assert reading(domain, text).notes == ()  # not a diagonal's length, no direction left unsized
+
+
+def test_without_each_a_leading_distance_up_and_left_is_the_diagonal():
+    r = reading(REACHER, "2 cm up and to the left")
+    assert math.isclose(r.ask.dx, -math.sqrt(2)) and math.isclose(r.ask.dy, math.sqrt(2)) and r.ask.sized
+    assert r.notes == ("2 is the length of the diagonal move",)
+
+
+@pytest.mark.parametrize("text", ["a bit, up and left", "up and left, a bit"])
+def test_size_words_of_their_own_size_every_bare_direction_beside_them(text):
+    # half a step (λ 0.5) along the up-and-left diagonal: 2.5 cm in all, 2.5/√2 cm on each axis
+    r = reading(REACHER, text)
+    assert [c.lam for c in r.clauses] == [0.5, 0.5] and r.ask.steps == 0.5 and not r.ask.sized
+    assert math.isclose(r.ask.dx, -2.5 / math.sqrt(2)) and math.isclose(r.ask.dy, 2.5 / math.sqrt(2))
+
+
+def test_a_count_made_negative_is_no_cell_and_its_note_says_zero():
+    r = reading(NAV2D, "almost 0 right")
+    assert [c.moves for c in r.clauses] == [(Move("right", 0),)] and (r.ask.dx, r.ask.dy) == (0.0, 0.0)
+    assert r.notes == ("'almost' 0 -> 0",)
 
 
 @pytest.mark.parametrize("text", ["higher, by 2 steps", "up and left, 2 steps each"])
