@@ -170,9 +170,10 @@ def test_steps_given_to_the_clauses_are_their_lambda(text):
     assert {c.lam for c in r.clauses} == {2.0} and r.ask.steps == 2.0 and not r.ask.sized
 
 
-def test_steps_each_size_both_directions_as_one_diagonal_label():
+@pytest.mark.parametrize("text", ["up and left 2 steps each", "2 steps up and left each", "2 steps each, up and left"])
+def test_steps_each_size_both_directions_as_one_diagonal_label(text):
     # λ 2 on the up-and-left label: two 5 cm steps along the diagonal, 10/√2 cm on each axis
-    r = reading(REACHER, "up and left 2 steps each")
+    r = reading(REACHER, text)
     assert [c.lam for c in r.clauses] == [2.0, 2.0]
     assert math.isclose(r.ask.dx, -10 / math.sqrt(2)) and math.isclose(r.ask.dy, 10 / math.sqrt(2))
     assert (r.ask.sized, r.ask.steps) == (False, 2.0)
