@@ -17,31 +17,10 @@ from nudge.text import sizes as mag
 from nudge.text.reader import Reader
 from nudge.text.rules import Clause, Doubtful, Unsure, direction_name, lexicon_direction
 
+from tests.support.reading import ask, reading, refusal
+
 STEP_CM = 5.0
 """One unsized reacher feedback step, in cm (its nominal size)."""
-
-
-class NoEncoder:
-    is_word = staticmethod(lambda token: False)
-
-    def read(self, phrase):
-        raise AssertionError(f"the encoder was consulted for {phrase!r}")
-
-
-def ask(domain, text):
-    a = Reader(domain, NoEncoder()).read(text).ask
-    return a.dx, a.dy, a.sized
-
-
-def reading(domain, text):
-    return Reader(domain, NoEncoder()).read(text)
-
-
-def refusal(domain, text) -> str:
-    with pytest.raises(InvalidInput) as e:
-        Reader(domain, NoEncoder()).read(text)
-    return str(e.value)
-
 
 @pytest.mark.parametrize("d, name", [
     ((1, 0), "right"), ((-1, 0), "left"), ((0, 1), "up"), ((0, -1), "down"), ((0, 0), "stay"),

@@ -13,37 +13,14 @@ import math
 import pytest
 
 from nudge.domains import NAV2D, REACHER
-from nudge.errors import InvalidInput
 from nudge.feedback import Move
-from nudge.text.reader import Reader
+
+from tests.support.reading import ask, reading, refusal
 
 STEP_CM = 5.0
 """One unsized reacher feedback step, in cm."""
 HALF_DIAGONAL = STEP_CM / 2 / math.sqrt(2)
 """Each axis's share of half a step (λ 0.5) along a diagonal, in cm."""
-
-
-class NoEncoder:
-    is_word = staticmethod(lambda token: False)
-
-    def read(self, phrase):
-        raise AssertionError(f"the encoder was consulted for {phrase!r}")
-
-
-def reading(domain, text):
-    return Reader(domain, NoEncoder()).read(text)
-
-
-def ask(domain, text):
-    a = reading(domain, text).ask
-    return a.dx, a.dy, a.sized
-
-
-def refusal(domain, text) -> str:
-    with pytest.raises(InvalidInput) as e:
-        Reader(domain, NoEncoder()).read(text)
-    return str(e.value)
-
 
 # --- sizes the domain cannot carry out: refused, saying why ---------------------------------------------------
 

@@ -15,8 +15,9 @@ from nudge.domains import REACHER
 from nudge.errors import InvalidInput
 from nudge.feedback import Move
 from nudge.text import rules
-from nudge.text.reader import Reader
 from nudge.text.rules import clauses_of, correct_typos, edit_distance, lexicon_direction, parse_clause, read_text, words
+
+from tests.support.reading import reading as rules_reading, refusal as rules_refusal
 
 STEP_CM = 5.0
 """One unsized reacher feedback step, in cm (its nominal size)."""
@@ -26,21 +27,12 @@ def never(phrase):
     raise AssertionError(f"the encoder was asked to read {phrase!r}")
 
 
-class NoEncoder:
-    is_word = staticmethod(lambda token: False)
-
-    def read(self, phrase):
-        raise AssertionError(f"the encoder was consulted for {phrase!r}")
-
-
 def reading(text):
-    return Reader(REACHER, NoEncoder()).read(text)
+    return rules_reading(REACHER, text)
 
 
 def refusal(text) -> str:
-    with pytest.raises(InvalidInput) as e:
-        reading(text)
-    return str(e.value)
+    return rules_refusal(REACHER, text)
 
 
 # --- words and clauses ---------------------------------------------------------------------------------
