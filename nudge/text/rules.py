@@ -759,6 +759,24 @@ def read_text(text: str, read_phrase: ReadPhrase, *, sized: bool, grammar_read: 
                 j = active.index(seen)
                 active[j] = seen = replace(seen, moves=())
                 moves[:] = [m for m in moves if (0 if m.direction in ("left", "right") else 1) != axis]
+        seen = by_axis.get(0)
+        if (all(r.direction) and seen is not None and seen is not r and by_axis.get(1) is seen
+                and seen.direction == r.direction and _measured(r.clause) and not _measured(seen.clause)):
+            # "toward the upper left, then 2 cm toward the upper left": the sized diagonal replaces the unsized one
+            active[active.index(seen)] = replace(seen, moves=())
+            moves[:] = [m for m in moves if m not in seen.moves]
+            by_axis[0] = by_axis[1] = r
+        for axis in (0, 1):
+            seen = by_axis.get(axis)
+            if (seen is not None and seen is not r and r.direction[axis] and not all(r.direction)
+                    and all(seen.direction) and _measured(r.clause) and not _measured(seen.clause)):
+                # "toward the upper left, then 2 cm up": the size is for one axis of a diagonal; which size
+                # the other axis gets (none, the same, the diagonal's share) the words do not say
+                raise InvalidInput(
+                    f"feedback {text!r} is ambiguous: {r.clause.text!r} sizes the "
+                    f"{direction_name(_axis_only(r.direction, axis))} part of {seen.clause.text!r}, which also moves "
+                    f"{direction_name(_axis_only(seen.direction, 1 - axis))}. Name each axis's size, e.g. '2 cm right "
+                    "and 1 cm up', or the diagonal's length, e.g. '2 cm diagonally up and to the right'")
         for axis in (0, 1):
             seen = by_axis.get(axis)
             if (seen is not None and seen is not r and r.direction[axis] and r.direction == seen.direction

@@ -200,11 +200,19 @@ def test_a_sized_clause_takes_its_axis_over_from_an_unsized_one(text, moves, cla
     assert (r.moves, [c.moves for c in r.clauses], r.ask) == (moves, clause_moves, ask)
 
 
-def test_a_sized_clause_on_one_axis_of_an_earlier_diagonal_leaves_the_diagonal_whole():
-    # the later clause names a size on y only: the diagonal's clause keeps both its moves, the ask goes up-left
-    r = rules_reading("toward the upper left, then 2 cm up")
-    assert (r.moves, [c.moves for c in r.clauses]) == ((LEFT, UP), [(LEFT, UP), ()])
-    assert r.ask.signs() == (-1, 1)
+def test_a_size_for_one_axis_of_an_earlier_diagonal_is_refused_as_ambiguous():
+    # "2 cm up" after "toward the upper left": is "left" then unsized, 2 cm too, or the diagonal's share?
+    assert refusal(REACHER, "toward the upper left, then 2 cm up") == (InvalidInput, (
+        "feedback 'toward the up left, then 2 cm up' is ambiguous: '2 cm up' sizes the up part of 'toward the up "
+        "left', which also moves left. Name each axis's size, e.g. '2 cm right and 1 cm up', or the diagonal's "
+        "length, e.g. '2 cm diagonally up and to the right'"))
+
+
+def test_a_sized_diagonal_after_the_same_unsized_one_replaces_it():
+    # 2 cm along the up-left diagonal: √2 cm on each axis, and the unsized clause makes no move of its own
+    r = rules_reading("toward the upper left, then 2 cm toward the upper left")
+    assert [c.moves for c in r.clauses] == [(), (LEFT, UP)] and r.notes == ()
+    assert math.isclose(r.ask.dx, -math.sqrt(2)) and math.isclose(r.ask.dy, math.sqrt(2)) and r.ask.sized
 
 
 @pytest.mark.parametrize("text, moves, ask", [
