@@ -206,12 +206,15 @@ def test_a_size_for_one_axis_of_an_earlier_diagonal_is_refused_as_ambiguous():
         "feedback 'toward the up left, then 2 cm up' is ambiguous: '2 cm up' sizes the up part of 'toward the up "
         "left', which also moves left. Name each axis's size, e.g. '2 cm right and 1 cm up', or the diagonal's "
         "length, e.g. '2 cm diagonally up and to the right'"))
+    assert refusal(REACHER, "toward the upper right, then 2 cm right")[1].startswith(
+        "feedback 'toward the up right, then 2 cm right' is ambiguous: '2 cm right' sizes the right part of "
+        "'toward the up right', which also moves up.")
 
 
 def test_a_sized_diagonal_after_the_same_unsized_one_replaces_it():
     # 2 cm along the up-left diagonal: √2 cm on each axis, and the unsized clause makes no move of its own
     r = rules_reading("toward the upper left, then 2 cm toward the upper left")
-    assert [c.moves for c in r.clauses] == [(), (LEFT, UP)] and r.notes == ()
+    assert [c.moves for c in r.clauses] == [(), (LEFT, UP)] and r.moves == (LEFT, UP) and r.notes == ()
     assert math.isclose(r.ask.dx, -math.sqrt(2)) and math.isclose(r.ask.dy, math.sqrt(2)) and r.ask.sized
 
 
