@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from nudge.errors import ArtifactError
+from nudge.familiarity import MEASURES
 
 ERROR_PREDICTOR = "error_predictor.npz"
 """The predictor's arrays, beside a domain's manifest."""
@@ -186,14 +187,11 @@ def _ratio(values, threshold) -> np.ndarray:
     return np.log1p(v / np.maximum(np.asarray(threshold, np.float64), 1e-9))
 
 
-_FAMILIARITY_MEASURES = ("reconstruction", "nearest", "consistency")
-
-
 def familiarity_features(calibration, familiarities) -> np.ndarray:
     """(n, 3): each Familiarity's three measures as log(1 + value / threshold)."""
     rows = [(f.reconstruction_error, f.nearest_distance, f.consistency_error) for f in familiarities]
     v = np.array(rows, np.float64).reshape(-1, 3)
-    return _ratio(v, [calibration.threshold(k) for k in _FAMILIARITY_MEASURES])
+    return _ratio(v, [calibration.threshold(k) for k in MEASURES])
 
 
 def describe_features(domain, calibration, familiarity_before, familiarity_after, probabilities: np.ndarray,

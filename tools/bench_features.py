@@ -61,7 +61,7 @@ def run(cfg: Config) -> dict[str, float]:
     x = trajectory(s.domain)
     fb = s.feedback("reach higher")
     taus, vectors = x[None], fb.vector[None]
-    before, adjusted, familiarity = s.adjusted(taus, vectors, "anchored", [fb.label], [fb.lam])
+    before, adjusted, _ = s.adjusted(taus, vectors, "anchored", [fb.label], [fb.lam])
     decoded = s.model.trajectory_decoder(before + vectors)
     familiarity = fam.score(s.model.familiarity, taus, s.model.trajectory_decoder(before), before,
                             s.domain.consistency(taus))

@@ -1,5 +1,5 @@
-"""Feedback text read by the reader's rules alone, for the reader's tests: no sentence encoder, and no word
-taken as a real one (so every typo correction the rules can make is made)."""
+"""Feedback text read by the reader's rules alone, for the reader's tests: no sentence encoder. By default no
+word is taken as a real one (so every typo correction the rules can make is made)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import pytest
 
 from nudge.errors import InvalidInput
 from nudge.text.reader import Reader
+from nudge.text.rules import NotADirection
 
 
 class RulesOnly:
@@ -18,9 +19,19 @@ class RulesOnly:
         raise AssertionError(f"the encoder was consulted for {phrase!r}")
 
 
-def reading(domain, text):
-    """The reader's reading of ``text`` on ``domain``, by the rules alone."""
-    return Reader(domain, RulesOnly()).read(text)
+class EveryWordKnown:
+    """Every word is a real word (no typo is corrected) and no phrase reads as a direction: what the encoder
+    would leave to the rules."""
+
+    is_word = staticmethod(lambda token: True)
+
+    def read(self, phrase):
+        raise NotADirection(f"{phrase!r} is no direction here")
+
+
+def reading(domain, text, encoder=None):
+    """The reader's reading of ``text`` on ``domain``, by the rules alone (``encoder``: default RulesOnly)."""
+    return Reader(domain, encoder or RulesOnly()).read(text)
 
 
 def ask(domain, text) -> tuple[float, float, bool]:

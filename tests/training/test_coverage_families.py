@@ -10,14 +10,14 @@ import pytest
 
 from nudge.domains import REACHER
 from nudge.domains.reacher.sim import ReacherSim, inverse_kinematics
-from nudge.domains.reacher.spec import DIRECTIONS, LINK0, LINK1, STEP, direction_vector, fingertip
+from nudge.domains.reacher.spec import LINK0, LINK1, fingertip
 from training.data.reacher import DEFAULT, KNOWN
 from training.data.reacher_coverage import COVERAGE
 from training.data.reacher_families import FAMILIES, NEAR_BASE, NEAR_BASE_SHARE, workspace_target
 
+from tests.support.reacher_groups import Q, V, group, tip
+
 L = REACHER.layout
-Q = [L.column("theta1"), L.column("theta2")]
-V = [L.column("theta1_dot"), L.column("theta2_dot")]
 
 
 @pytest.fixture(scope="module")
@@ -26,16 +26,7 @@ def sim():
 
 
 def _group(name, seed, sim):
-    family = COVERAGE[name]
-    rng = np.random.default_rng(seed)
-    start = family.draw(rng, sim)
-    centre = family.centre(rng)
-    targets = [centre] + [centre + STEP * direction_vector(d) for d in range(DIRECTIONS)]
-    return start, targets, [family.run(sim, start, t) for t in targets]
-
-
-def _tip(states, t=-1):
-    return fingertip(states[t, Q[0]], states[t, Q[1]])
+    return group(COVERAGE[name], seed, sim)
 
 
 def test_the_exported_model_trains_on_every_family():
@@ -61,7 +52,7 @@ def test_episodes_are_valid_share_their_start_and_follow_the_target(name, sim):
     s0 = np.stack([e[0] for e in episodes])
     assert (s0 == s0[0]).all()
     np.testing.assert_allclose(s0[0, Q], start.theta, atol=1e-6)
-    assert np.ptp(np.stack([_tip(e) for e in episodes]), axis=0).max() > 0.02
+    assert np.ptp(np.stack([tip(e) for e in episodes]), axis=0).max() > 0.02
 
 
 def test_via_stops_at_its_waypoint_then_reaches_the_target(sim):
@@ -71,10 +62,10 @@ def test_via_stops_at_its_waypoint_then_reaches_the_target(sim):
         e, k = episodes[0], start.params["first"]
         checked += 1
         # it stops there, the tracker (critically damped at 25 rad/s) a step or two late
-        assert min(np.linalg.norm(_tip(e, t) - start.params["waypoint"]) for t in range(k, k + 4)) < 0.005
+        assert min(np.linalg.norm(tip(e, t) - start.params["waypoint"]) for t in range(k, k + 4)) < 0.005
         # (a target inside the fold radius, ~2 cm, is reached at the arm's nearest point instead)
         if start.params["first"] + start.params["second"] <= 45 and np.linalg.norm(targets[0]) > 0.03:
-            assert np.linalg.norm(_tip(e) - targets[0]) < 0.005
+            assert np.linalg.norm(tip(e) - targets[0]) < 0.005
     assert checked >= 4
 
 
@@ -83,9 +74,9 @@ def test_retarget_heads_for_the_wrong_point_first(sim):
         start, targets, episodes = _group("retarget", seed, sim)
         e, k = episodes[0], start.params["switch"]
         wrong = targets[0] + start.params["offset"]
-        tip0 = _tip(e, 0)
+        tip0 = tip(e, 0)
         # the fingertip on its way: along the line to the wrong point, not the one to the target
-        heading = _tip(e, k) - tip0
+        heading = tip(e, k) - tip0
         to_wrong, to_target = wrong - tip0, targets[0] - tip0
         cos_w = heading @ to_wrong / (np.linalg.norm(heading) * np.linalg.norm(to_wrong))
         cos_t = heading @ to_target / (np.linalg.norm(heading) * np.linalg.norm(to_target))
@@ -98,7 +89,7 @@ def test_wide_turn_turns_the_shoulder_more_than_half_round(sim):
         e = episodes[0]
         assert abs(e[-1, Q[0]] - e[0, Q[0]]) > math.pi
         short = inverse_kinematics(targets[0], near=start.theta)
-        assert np.linalg.norm(_tip(e) - fingertip(*short)) < 0.005  # the same place as the short way
+        assert np.linalg.norm(tip(e) - fingertip(*short)) < 0.005  # the same place as the short way
 
 
 def test_slew_never_outruns_its_rate_and_leaves_far_goals_unreached(sim):

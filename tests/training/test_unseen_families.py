@@ -10,14 +10,14 @@ import pytest
 
 from nudge.domains import REACHER
 from nudge.domains.reacher.sim import ReacherSim, inverse_kinematics
-from nudge.domains.reacher.spec import DIRECTIONS, LINK0, LINK1, STEP, direction_vector, fingertip
+from nudge.domains.reacher.spec import DIRECTIONS, LINK0, LINK1, fingertip
 from training.config import TrainConfig
 from training.data.reacher import KNOWN
 from training.data.reacher_unseen import NEAR_BASE, NEAR_EXTENSION, UNSEEN, unseen_pairs
 
+from tests.support.reacher_groups import Q, V, group, tip
+
 L = REACHER.layout
-Q = [L.column("theta1"), L.column("theta2")]
-V = [L.column("theta1_dot"), L.column("theta2_dot")]
 
 
 @pytest.fixture(scope="module")
@@ -26,16 +26,7 @@ def sim():
 
 
 def _group(name, seed, sim):
-    family = UNSEEN[name]
-    rng = np.random.default_rng(seed)
-    start = family.draw(rng, sim)
-    centre = family.centre(rng)
-    targets = [centre] + [centre + STEP * direction_vector(d) for d in range(DIRECTIONS)]
-    return start, targets, [family.run(sim, start, t) for t in targets]
-
-
-def _tip(states, t=-1):
-    return fingertip(states[t, Q[0]], states[t, Q[1]])
+    return group(UNSEEN[name], seed, sim)
 
 
 def test_there_are_at_least_ten_and_none_is_a_training_family():
@@ -54,7 +45,7 @@ def test_episodes_are_valid_share_their_start_and_follow_the_target(name, sim):
     s0 = np.stack([e[0] for e in episodes])
     assert (s0 == s0[0]).all()
     np.testing.assert_allclose(s0[0, Q], start.theta, atol=1e-6)
-    finals = np.stack([_tip(e) for e in episodes])
+    finals = np.stack([tip(e) for e in episodes])
     assert np.ptp(finals, axis=0).max() > 0.02, f"{name}: the targets did not change where the fingertip went"
 
 
@@ -72,14 +63,14 @@ def test_near_base_targets_and_ends_are_within_5_cm_of_the_base(sim):
         _, targets, episodes = _group("near_base", seed, sim)
         assert np.linalg.norm(targets[0]) < NEAR_BASE
         reach = max(np.linalg.norm(targets[0]), fold)
-        assert np.linalg.norm(_tip(episodes[0])) < reach + 0.005
+        assert np.linalg.norm(tip(episodes[0])) < reach + 0.005
 
 
 def test_near_extension_ends_almost_straight(sim):
     for seed in range(5):
         _, targets, episodes = _group("near_extension", seed, sim)
         assert NEAR_EXTENSION[0] <= np.linalg.norm(targets[0]) <= NEAR_EXTENSION[1]
-        assert np.linalg.norm(_tip(episodes[0])) > NEAR_EXTENSION[0] - 0.003
+        assert np.linalg.norm(tip(episodes[0])) > NEAR_EXTENSION[0] - 0.003
         assert abs(episodes[0][-1, Q[1]]) < 1.0  # r > 0.18 m needs cos theta2 > 0.36
 
 
@@ -91,7 +82,7 @@ def test_long_way_turns_the_shoulder_past_pi(sim):
         assert abs(e[-1, Q[0]] - e[0, Q[0]]) > math.pi
         assert abs(e[-1, Q[0]]) > math.pi
         # the same place as the short way: the fingertip ends at the target
-        assert np.linalg.norm(_tip(e) - fingertip(*short)) < 0.005
+        assert np.linalg.norm(tip(e) - fingertip(*short)) < 0.005
 
 
 def test_waypoint_passes_its_waypoint_at_speed(sim):
@@ -99,9 +90,9 @@ def test_waypoint_passes_its_waypoint_at_speed(sim):
         start, targets, episodes = _group("waypoint", seed, sim)
         p = start.params
         e = episodes[0]
-        assert np.linalg.norm(_tip(e, p["at"]) - p["waypoint"]) < 0.01
+        assert np.linalg.norm(tip(e, p["at"]) - p["waypoint"]) < 0.01
         assert np.abs(e[p["at"], V]).max() > 0.1  # it does not stop there
-        assert np.linalg.norm(_tip(e) - targets[0]) < 0.005
+        assert np.linalg.norm(tip(e) - targets[0]) < 0.005
 
 
 def test_correction_heads_for_the_wrong_point_then_reaches_the_target(sim):
@@ -111,9 +102,9 @@ def test_correction_heads_for_the_wrong_point_then_reaches_the_target(sim):
         wrong = targets[0] + start.params["offset"]
         k = start.params["switch"]
         # by the switch it has moved towards the wrong point more than towards the target
-        d0 = np.linalg.norm(_tip(e, 0) - wrong)
-        assert np.linalg.norm(_tip(e, k) - wrong) < d0
-        assert np.linalg.norm(_tip(e) - targets[0]) < 0.005
+        d0 = np.linalg.norm(tip(e, 0) - wrong)
+        assert np.linalg.norm(tip(e, k) - wrong) < d0
+        assert np.linalg.norm(tip(e) - targets[0]) < 0.005
 
 
 def test_stop_and_go_stops_in_the_middle(sim):
@@ -124,7 +115,7 @@ def test_stop_and_go_stops_in_the_middle(sim):
         still = np.abs(e[:, V]).max(axis=1) < 0.05
         assert still[p["first"] + 2:p["first"] + p["pause"] - 1].all()
         assert np.abs(e[p["first"] + p["pause"] + 5, V]).max() > 0.1  # and goes again
-        assert np.linalg.norm(_tip(e) - targets[0]) < 0.005
+        assert np.linalg.norm(tip(e) - targets[0]) < 0.005
 
 
 def test_unsettled_is_still_moving_and_short_of_its_target(sim):
@@ -133,7 +124,7 @@ def test_unsettled_is_still_moving_and_short_of_its_target(sim):
         _, targets, episodes = _group("unsettled", seed, sim)
         for t, e in zip(targets, episodes):
             moving += np.abs(e[-1, V]).max() > 0.05
-            short += np.linalg.norm(_tip(e) - t) > 0.01
+            short += np.linalg.norm(tip(e) - t) > 0.01
     assert moving >= 45 and short >= 40, (moving, short)
 
 
@@ -141,7 +132,7 @@ def test_random_search_ends_off_its_target_still_moving(sim):
     errors, speeds = [], []
     for seed in range(4):
         _, targets, episodes = _group("random_search", seed, sim)
-        errors += [np.linalg.norm(_tip(e) - t) for t, e in zip(targets, episodes)]
+        errors += [np.linalg.norm(tip(e) - t) for t, e in zip(targets, episodes)]
         speeds += [np.abs(e[-1, V]).max() for e in episodes]
     # the tracked families end within 0.2 mm of a reachable target, at rest
     assert np.median(errors) > 0.003 and np.median(speeds) > 0.05, (np.median(errors), np.median(speeds))

@@ -8,23 +8,14 @@ import pytest
 from nudge.domains import NAV2D, REACHER
 from nudge.errors import InvalidInput
 from nudge.text.quantities import prepare
-from nudge.text.reader import Reader
+
+from tests.support.reading import EveryWordKnown, reading
 
 D = 1 / math.sqrt(2)
 
 
-class NoEncoder:
-    """Every word is a word (no typo is corrected) and no phrase reaches an encoder: what the rules read alone."""
-
-    is_word = staticmethod(lambda token: True)
-
-    def read(self, phrase):
-        from nudge.text.rules import NotADirection
-        raise NotADirection(f"{phrase!r} is no direction here")
-
-
 def read(domain, text):
-    return Reader(domain, NoEncoder()).read(text).ask
+    return reading(domain, text, EveryWordKnown()).ask
 
 
 SIZED_REACHER = [

@@ -18,8 +18,9 @@ from nudge.domains import NAV2D, REACHER
 from nudge.errors import InvalidInput
 from nudge.feedback import Move
 from nudge.text.quantities import prepare
-from nudge.text.reader import Reader
 from nudge.text.rules import Doubtful, NotADirection, PhraseReading, read_text
+
+from tests.support.reading import EveryWordKnown, reading as rules_only
 
 D = 1 / math.sqrt(2)
 """Each axis's share of a unit step along a diagonal."""
@@ -29,17 +30,8 @@ LEFT, RIGHT, UP, DOWN = (Move(w, None) for w in ("left", "right", "up", "down"))
 """The reacher's moves (no cell counts)."""
 
 
-class NoEncoder:
-    """Every word is a word (no typo is corrected) and no phrase reads as a direction: the rules alone."""
-
-    is_word = staticmethod(lambda token: True)
-
-    def read(self, phrase):
-        raise NotADirection(f"{phrase!r} is no direction here")
-
-
 def reading(domain, text):
-    return Reader(domain, NoEncoder()).read(text)
+    return rules_only(domain, text, EveryWordKnown())
 
 
 def refusal(domain, text):
