@@ -17,7 +17,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from nudge.errors import NudgeError
-from service.config import ServerConfig
+from service.config import EVENT_LOOPS, ServerConfig
 from service.ops.envflags import apply_env, unknown
 from service.ops.memory import fix_malloc_thresholds, freeze_startup_objects
 
@@ -58,6 +58,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--pin-cpus", action="store_true", default=d.pin_cpus, dest="pin_cpus",
                    help="keep each worker process on one of the CPUs available (faster on dedicated cores; "
                         "off by default)")
+    p.add_argument("--event-loop", choices=EVENT_LOOPS, default=d.event_loop,
+                   help="the event loop the handlers run on: uvloop (less CPU per call) or asyncio's own "
+                        "(default %(default)s)")
     p.add_argument("--max-message-bytes", type=int, default=d.max_message_bytes,
                    help="largest request/response (default %(default)s)")
     p.add_argument("--max-batch", type=int, default=d.max_batch,

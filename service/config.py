@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 LOOPBACK_NAMES = ("localhost",)
+EVENT_LOOPS = ("uvloop", "asyncio")
+"""The event loops a server can run on (``event_loop``)."""
 
 
 def available_cores() -> int:
@@ -107,6 +109,9 @@ class ServerConfig:
     # keep each worker process on one CPU of those this process may use (service.ops.placement says when that
     # helps and when not); off by default
     pin_cpus: bool = False
+    # the event loop every handler runs on (service.server.new_event_loop): "uvloop" (libuv's, the default:
+    # ~20% less server CPU per call than asyncio's own, docs/scale.md) or "asyncio" (the standard library's)
+    event_loop: str = "uvloop"
     # share the port with sibling processes (SO_REUSEPORT); set by the supervisor for its workers only, so that
     # a second server started by mistake on a taken port fails instead of silently sharing it
     reuse_port: bool = False
@@ -126,6 +131,8 @@ class ServerConfig:
         for name in ("recordings_max_bytes", "recordings_max_files", "recordings_max_age_s"):
             if getattr(self, name) < 0:
                 problems.append(f"{name} is {getattr(self, name)}; expected >= 0 (0 = no limit)")
+        if self.event_loop not in EVENT_LOOPS:
+            problems.append(f"event_loop is {self.event_loop!r}; expected one of {EVENT_LOOPS}")
         if self.log_format not in ("text", "json"):
             problems.append(f"log_format is {self.log_format!r}; expected 'text' or 'json'")
         if (self.tls_cert is None) != (self.tls_key is None):

@@ -1,7 +1,8 @@
 """The gRPC server: Nudge, grpc.health.v1 and (optionally) server reflection on one port, with graceful
 shutdown.
 
-It is a grpc.aio server on an event loop of its own thread: every handler runs on that loop
+It is a grpc.aio server on an event loop of its own thread (uvloop's by default, ``--event-loop``): every
+handler runs on that loop
 (:mod:`service.transport.pipeline`), light calls to the end, heavy ones handed to the compute pool
 (:mod:`service.ops.admission`). Measured against grpc's thread-pool server (one more thread hop per call and a
 pool of threads taking turns with the GIL): see docs/scale.md. The class's own methods are synchronous and
@@ -114,6 +115,20 @@ class StartError(NudgeError):
     """The server cannot start as configured (port taken, bad address)."""
 
 
+def new_event_loop(kind: str) -> asyncio.AbstractEventLoop:
+    """A fresh event loop of ``kind`` (:data:`service.config.EVENT_LOOPS`). uvloop's runs grpc.aio's calls with
+    less CPU of its own than asyncio's (its bare echo floor 1.16x grpc's thread-pool server against 1.41x,
+    docs/scale.md); both run the same handlers, and the tests run on both."""
+    if kind == "asyncio":
+        return asyncio.new_event_loop()
+    try:
+        import uvloop
+    except ImportError:
+        raise StartError("--event-loop uvloop needs the uvloop package (pip install -e '.[serve]'); or serve "
+                         "with --event-loop asyncio") from None
+    return uvloop.new_event_loop()
+
+
 class Server:
     def __init__(self, config: ServerConfig):
         self.config = config.validate()
@@ -127,7 +142,7 @@ class Server:
         self.recorder: DeferredRecorder | None = None
         self.stopped = threading.Event()
         self.metrics = metrics.for_server(config)
-        self._loop = asyncio.new_event_loop()
+        self._loop = new_event_loop(self.config.event_loop)
         self._thread = threading.Thread(target=self._loop.run_forever, name="nudge-loop", daemon=True)
         self._thread.start()
         try:

@@ -62,6 +62,7 @@ def main(argv=None) -> int:
     ap.add_argument("--port", type=int, default=0)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--aio", action="store_true", help="serve on grpc.aio instead of grpc's thread pool")
+    ap.add_argument("--uvloop", action="store_true", help="with --aio: on uvloop's event loop")
     # ServerProcess passes these to every server it starts; the echo server has no use for them
     ap.add_argument("--artifacts")
     ap.add_argument("--recordings")
@@ -70,7 +71,11 @@ def main(argv=None) -> int:
     for sig in (signal.SIGTERM, signal.SIGINT):
         signal.signal(sig, lambda signum, frame: stop.set())
     if a.aio:
-        asyncio.run(serve_aio(a.host, a.port, stop))
+        if a.uvloop:
+            import uvloop
+            uvloop.run(serve_aio(a.host, a.port, stop))
+        else:
+            asyncio.run(serve_aio(a.host, a.port, stop))
         return 0
     server, port = serve(a.host, a.port, a.threads)
     print(f"serving on {a.host}:{port}", flush=True)

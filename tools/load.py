@@ -286,7 +286,7 @@ def sigkill(artifacts: Path, rounds: int = 3, in_flight: int = 4, server_args=()
                             stub.Describe(pb.DescribeRequest(before=X, after=X_AFTER), timeout=30)
                         else:
                             stub.Adjust(pb.AdjustRequest(trajectory=X, feedback="move left", verify=True), timeout=30)
-                    except grpc.RpcError:
+                    except (grpc.RpcError, ValueError):  # ValueError: the kill closed the channel between calls
                         return
 
             workers = [threading.Thread(target=client, args=(i,), daemon=True) for i in range(in_flight)]

@@ -263,3 +263,44 @@ def _until_ended(stream):
         yield from stream
     except grpc.RpcError:
         return
+
+
+@pytest.mark.parametrize("kind", ["uvloop", "asyncio"])
+def test_both_event_loops_serve_calls_and_stop(artifacts, tmp_path, kind):
+    from service.config import ServerConfig
+    from service.server import Server
+
+    server = Server(ServerConfig(port=0, artifacts=artifacts, recordings=tmp_path, log_calls=False,
+                                 event_loop=kind)).start()
+    try:
+        assert type(server._loop).__module__.split(".")[0] == kind
+        channel = grpc.insecure_channel(server.address)
+        nudge = stub(type("S", (), {"channel": lambda self: channel})())
+        answer = nudge.Adjust(pb.AdjustRequest(trajectory=tensor(example("reacher")), feedback="reach higher",
+                                               verify=True), timeout=TIMEOUT)
+        assert answer.HasField("verification") and answer.verification.tracking_rmse >= 0
+        health = health_pb2_grpc.HealthStub(channel)
+        assert (health.Check(health_pb2.HealthCheckRequest(service=""), timeout=TIMEOUT).status
+                == health_pb2.HealthCheckResponse.SERVING)
+        channel.close()
+    finally:
+        assert server.stop(0) == 0
+
+
+def test_an_unknown_event_loop_is_named(tmp_path):
+    from service.config import ServerConfig
+
+    with pytest.raises(ValueError, match=r"event_loop is 'trio'; expected one of \('uvloop', 'asyncio'\)"):
+        ServerConfig(event_loop="trio").validate()
+    r = run_service("--event-loop", "trio", real_process=True)
+    assert r.returncode == 2 and "invalid choice: 'trio'" in r.stderr
+
+
+def test_uvloop_missing_says_how_to_serve(monkeypatch):
+    from service.server import StartError, new_event_loop
+
+    monkeypatch.setitem(sys.modules, "uvloop", None)  # import uvloop now raises ImportError
+    with pytest.raises(StartError, match=r"needs the uvloop package .*--event-loop asyncio"):
+        new_event_loop("uvloop")
+    loop = new_event_loop("asyncio")
+    loop.close()
