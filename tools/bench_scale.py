@@ -6,8 +6,9 @@
     python tools/bench_scale.py --calls 300 --repeats 1 --json
 
 Starts, each in its own process on a free loopback port: a bare grpc-python echo server
-(:mod:`tools.bare_echo`, the floor) and the same on grpc.aio (``--aio``, the floor of nudge's server
-design), nudge with ``--workers 1`` (without and with its call log, and with ``--pin-cpus``), nudge on a copy
+(:mod:`tools.bare_echo`, the floor) and the same on grpc.aio (``--aio``) and on grpc.aio with uvloop
+(``--aio --uvloop``, the floor of nudge's server design), nudge with ``--workers 1`` (without and with its
+call log, on asyncio's event loop instead of uvloop's, and with ``--pin-cpus``), nudge on a copy
 of the artifacts without the optional fused Adjust graph (``nudge_four_graphs``, when the artifacts have it),
 nudge with ``--workers 2 --no-call-log`` (unpinned and pinned), and the baseline checkout's ``python -m
 service`` with its default flags, when given. Then, ``--repeats`` times, interleaved so that a noisy moment
@@ -234,8 +235,13 @@ def run(cfg: ScaleConfig) -> dict:
         servers = {"bare": ServerProcess(cfg.artifacts, Path(tmp) / "b", workers=None, module="tools.bare_echo"),
                    "bare_aio": ServerProcess(cfg.artifacts, Path(tmp) / "ba", workers=None, module="tools.bare_echo",
                                              extra_args=("--aio",)),
+                   "bare_uvloop": ServerProcess(cfg.artifacts, Path(tmp) / "bu", workers=None,
+                                                module="tools.bare_echo", extra_args=("--aio", "--uvloop")),
                    "nudge": ServerProcess(cfg.artifacts, Path(tmp) / "n1", workers=1, extra_args=("--no-call-log",)),
                    "nudge_logged": ServerProcess(cfg.artifacts, Path(tmp) / "nl", workers=1),
+                   # the same as "nudge" on asyncio's own event loop instead of uvloop's (the default)
+                   "nudge_asyncio": ServerProcess(cfg.artifacts, Path(tmp) / "na", workers=1,
+                                                  extra_args=("--no-call-log", "--event-loop", "asyncio")),
                    "nudge_pinned": ServerProcess(cfg.artifacts, Path(tmp) / "np", workers=1,
                                                  extra_args=("--no-call-log", "--pin-cpus")),
                    # as the 1-worker servers they are compared with: without the call log
@@ -260,7 +266,7 @@ def run(cfg: ScaleConfig) -> dict:
             stubs = {name: nudge_pb2_grpc.NudgeStub(c) for name, c in chans.items()}
             multi = {name: [nudge_pb2_grpc.NudgeStub(c) for c in channels(servers[name].target, 8)]
                      for name in WORKER_SETS}
-            nudges = [n for n in ("nudge", "nudge_logged", "nudge_pinned", "nudge_four_graphs", "baseline")
+            nudges = [n for n in ("nudge", "nudge_logged", "nudge_asyncio", "nudge_pinned", "nudge_four_graphs", "baseline")
                       if n in servers]
             seq = {"bare/Echo": lambda: stubs["bare"].Echo(echo, timeout=10)}
             for n in nudges:
@@ -274,7 +280,7 @@ def run(cfg: ScaleConfig) -> dict:
                 calls8 = 2 * cfg.calls
                 eight = {f"{b}/Echo": accounted((lambda st: lambda: timing.throughput(
                     lambda: st.Echo.future(echo, timeout=30), calls8, 8))(stubs[b]), calls8, pids[b])
-                    for b in ("bare", "bare_aio")}
+                    for b in ("bare", "bare_aio", "bare_uvloop")}
                 for n in nudges:
                     st = stubs[n]
                     for method, req in (("Echo", echo), ("Adjust", adjust)):
@@ -323,6 +329,7 @@ def ratios(r: dict, nudges: list[str]) -> dict:
     p, t, c = r["p50_us"], r["throughput_8"], r["cpu_8_us"]
     bare_cpu = c["bare/Echo"]["server_cpu_us"] or float("nan")  # 0 only below the clock's tick
     r["bare_aio_echo_server_cpu_x_bare"] = c["bare_aio/Echo"]["server_cpu_us"] / bare_cpu
+    r["bare_uvloop_echo_server_cpu_x_bare"] = c["bare_uvloop/Echo"]["server_cpu_us"] / bare_cpu
     for n in nudges:
         r[f"{n}_echo_server_cpu_x_bare"] = c[f"{n}/Echo"]["server_cpu_us"] / bare_cpu
         r[f"{n}_adjust_server_cpu_x_bare"] = c[f"{n}/Adjust"]["server_cpu_us"] / bare_cpu
@@ -353,7 +360,8 @@ def table(f: dict) -> str:
     m = f["median"]
     p, t = m["p50_us"], m["throughput_8"]
     rows = [("bare echo p50 (us)", f"{p['bare/Echo']:.0f}", "")]
-    names = [n for n in ("baseline", "nudge_logged", "nudge", "nudge_pinned", "nudge_four_graphs") if f"{n}/Echo" in p]
+    names = [n for n in ("baseline", "nudge_logged", "nudge", "nudge_asyncio", "nudge_pinned", "nudge_four_graphs")
+             if f"{n}/Echo" in p]
     for n in names:
         rows += [(f"{n}: Echo p50 (us)", f"{p[n + '/Echo']:.0f}", f"{m[n + '_echo_p50_x_bare']:.2f}x bare"),
                  (f"{n}: Adjust p50 (us)", f"{p[n + '/Adjust']:.0f}", f"{m[n + '_adjust_p50_x_bare']:.2f}x bare")]
@@ -400,7 +408,8 @@ def table(f: dict) -> str:
     w0 = max(len(r[0]) for r in rows)
     lines = [f"{r[0].ljust(w0)}  {r[1]:>10}  {r[2]}" for r in rows]
     lines.append(f"medians of {len(f['runs'])} interleaved repeats; bare = grpc's thread-pool server, bare_aio = "
-                 "grpc.aio, both echoing bytes; nudge = --workers 1 --no-call-log, nudge_logged = --workers 1 with "
+                 "grpc.aio, bare_uvloop = grpc.aio on uvloop, all echoing bytes; nudge = --workers 1 --no-call-log "
+                 "(on uvloop), nudge_asyncio = nudge on asyncio's event loop, nudge_logged = --workers 1 with "
                  "the call log, nudge_pinned = nudge with --pin-cpus, nudge_four_graphs = nudge without the fused "
                  "Adjust graph, nudge2 = --workers 2 --no-call-log; 1-min load average "
                  f"{f.get('load_average_1min_start', float('nan')):.2f} at the start, {f['load_average_1min']:.2f} "

@@ -22,8 +22,8 @@ def test_bench_scale_smoke(artifacts, tmp_path):
         assert m[key] > 0, key
     assert m["verified_adjust_ms"]["nudge"] > 0 and m["verified_extrapolate_64_ms"]["nudge"] > 0
     # the test artifacts carry the fused Adjust graph: a copy without it is served beside
-    assert set(f["cold_start_s"]) == {"bare", "bare_aio", "nudge", "nudge_logged", "nudge_pinned", "nudge2",
-                                      "nudge2_pinned", "nudge_four_graphs"}
+    assert set(f["cold_start_s"]) == {"bare", "bare_aio", "bare_uvloop", "nudge", "nudge_logged", "nudge_asyncio",
+                                      "nudge_pinned", "nudge2", "nudge2_pinned", "nudge_four_graphs"}
     assert len(f["rss_mb"]["nudge2"]) == len(f["rss_mb"]["nudge2_pinned"]) == 2  # one figure per worker process
     assert m["nudge_pinned_adjust_throughput_x_bare"] > 0 and m["workers2_pinned_x_workers1_pinned_aio"] > 0
     # each load generator's 16-in-flight rates, the CPU each side spent per call, and the bound on 2 workers
@@ -36,12 +36,13 @@ def test_bench_scale_smoke(artifacts, tmp_path):
     servers = {k.split("/")[0] for k in m["cpu_8_us"]}
     assert servers == set(f["cold_start_s"]) - {"nudge2", "nudge2_pinned"}  # those: in workers_16
     assert all(v["server_cpu_us"] >= 0 for v in m["cpu_8_us"].values())
-    for n in ("nudge", "nudge_four_graphs"):
+    assert m["bare_uvloop_echo_server_cpu_x_bare"] > 0
+    for n in ("nudge", "nudge_asyncio", "nudge_four_graphs"):
         assert m[f"{n}_adjust_server_cpu_x_bare"] >= 0 and m[f"{n}_echo_server_cpu_x_bare"] >= 0
     assert m["closed_loop_adjust_ms"]["nudge"] > 0 and m["closed_loop_server_cpu_us"]["nudge"] >= 0
     assert m["batch"]["server_cpu_us_per_trajectory"] >= 0
     from tools.bench_scale import table
 
     text = table(f)
-    assert "closed loop" in text and "bare_aio/Echo" in text and "server CPU per trajectory" in text
+    assert "closed loop" in text and "bare_aio/Echo" in text and "bare_uvloop/Echo" in text and "nudge_asyncio/Adjust" in text and "server CPU per trajectory" in text
     assert "2 workers" in text and "batch of 64" in text and "x bare" in text and "CPUs allow 2 workers" in text and "grpc.aio client" in text
