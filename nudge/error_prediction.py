@@ -223,16 +223,20 @@ def describe_features(domain, calibration, familiarity_before, familiarity_after
 
 def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_to: np.ndarray,
                     returned: np.ndarray, cycle_point: np.ndarray, point_before: np.ndarray,
-                    point_after: np.ndarray, labels, scales) -> np.ndarray:
+                    point_after: np.ndarray, labels, scales, returned_consistency: np.ndarray | None = None
+                    ) -> np.ndarray:
     """(n, len(ADJUST_FEATURES)) for n Adjusts: Familiarity list, (n, T, S) inputs, D_tau(z + v), the
-    returned trajectories, E_tau(returned) (n, D), z and z + v (n, D), each one's label and λ."""
+    returned trajectories, E_tau(returned) (n, D), z and z + v (n, D), each one's label and λ;
+    ``returned_consistency``: ``domain.consistency(returned)`` when the caller has it (computed here if not)."""
     from nudge.judging import judge
 
     tau, returned = np.asarray(tau, np.float64), np.asarray(returned, np.float64)
     n = len(tau)
     out = np.empty((n, len(ADJUST_FEATURES)))
     out[:, :3] = familiarity_features(calibration, familiarity)
-    out[:, 3] = _ratio(domain.consistency(returned), calibration.threshold("consistency"))
+    if returned_consistency is None:
+        returned_consistency = domain.consistency(returned)
+    out[:, 3] = _ratio(returned_consistency, calibration.threshold("consistency"))
     fields = domain.layout.fields
     rates = [i for i, f in enumerate(fields) if f.rate_of]
     bound = np.array([max(abs(fields[i].low), abs(fields[i].high), 1e-9) for i in rates])

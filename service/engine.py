@@ -304,13 +304,14 @@ class Served:
                          self.domain.consistency(trajectories))
 
     def predict_adjust(self, familiarity: list[fam.Familiarity], taus: np.ndarray, before: np.ndarray,
-                       after: np.ndarray, decoded_to: np.ndarray, returned: np.ndarray, labels, lams
-                       ) -> list[fam.Familiarity]:
+                       after: np.ndarray, decoded_to: np.ndarray, returned: np.ndarray, labels, lams,
+                       returned_consistency: np.ndarray | None = None) -> list[fam.Familiarity]:
         """Each Adjust's familiarity with P(its verification fails) (nudge.error_prediction); one more
-        E_tau call, on the returned trajectories, for the cycle error."""
+        E_tau call, on the returned trajectories, for the cycle error. ``returned_consistency``: the domain's
+        consistency of ``returned``, when the caller has it already."""
         x = errors.adjust_features(self.domain, self.model.familiarity, familiarity, taus, decoded_to, returned,
                                    self.model.trajectory_encoder(np.asarray(returned, np.float32)), before, after,
-                                   labels, lams)
+                                   labels, lams, returned_consistency)
         return errors.attach(familiarity, *self.model.error_predictor.predict("adjust", x), "adjust")
 
     def predict_describe(self, familiarity_before: list[fam.Familiarity], familiarity_after: list[fam.Familiarity],
@@ -331,17 +332,20 @@ class Served:
         [z; z + v], anchoring and the error in numpy."""
         self.check_decoding(decoding)
         fused = self.model.adjust
+        n = len(taus)
         if fused is not None:
             before, adjusted, moved, errs = fused(taus, vectors, decoding)
-            familiarity = fam.score_errors(self.model.familiarity, errs, before, self.domain.consistency(taus))
         else:
             before = self.model.trajectory_encoder(taus)  # (B, D)
             decoded = self.model.trajectory_decoder(np.concatenate([before, before + vectors]).astype(np.float32))
-            n = len(taus)
             recon, moved = decoded[:n], decoded[n:]
             adjusted = moved if decoding == "plain" else anchor(self.domain.layout, taus, recon, moved)
-            familiarity = self.familiarity(taus, recon, before)
-        familiarity = self.predict_adjust(familiarity, taus, before, before + vectors, moved, adjusted, labels, lams)
+            errs = fam.reconstruction_errors(taus, recon, self.model.familiarity.scale)
+        # the inputs' consistency (familiarity) and the answers' (the error predictor) in one call
+        consistency = self.domain.consistency(np.concatenate([taus, adjusted]))
+        familiarity = fam.score_errors(self.model.familiarity, errs, before, consistency[:n])
+        familiarity = self.predict_adjust(familiarity, taus, before, before + vectors, moved, adjusted, labels, lams,
+                                          consistency[n:])
         return before, adjusted, familiarity
 
     @staticmethod

@@ -72,13 +72,17 @@ class Reacher(Domain):
         angles, rates = self._rate_pairs
         x, v = t[..., angles], t[..., rates]  # (..., T, k) each: every angle with its velocity
         err = (x[..., 1:, :] - x[..., :-1, :]) / self.layout.dt - (v[..., 1:, :] + v[..., :-1, :]) / 2
-        return np.sqrt((err ** 2).mean(axis=(-2, -1)))
+        # one trajectory's steps as one row: each row's mean is then the same whatever the batch around it
+        # (an Adjust scores its input and its answer in one call)
+        flat = err.reshape(*err.shape[:-2], -1)
+        return np.sqrt((flat * flat).mean(-1))
 
     @functools.cached_property
-    def _rate_pairs(self) -> tuple[list[int], list[int]]:
-        """Columns of the angles that have a rate field, and of those rate fields, in the same order."""
+    def _rate_pairs(self) -> tuple[list[int] | slice, list[int] | slice]:
+        """Columns of the angles that have a rate field, and of those rate fields, in the same order; a slice
+        where they are adjacent (a view instead of a copy)."""
         pairs = [(self.layout.column(f.rate_of), self.layout.column(f.name)) for f in self.layout.fields if f.rate_of]
-        return [a for a, _ in pairs], [r for _, r in pairs]
+        return tuple(_as_slice([c[i] for c in pairs]) for i in (0, 1))
 
     def plane_path(self, trajectories: np.ndarray) -> np.ndarray:
         t = np.asarray(trajectories)
@@ -161,3 +165,10 @@ def _execution(tr) -> Execution:
 
 
 REACHER = Reacher()
+
+
+def _as_slice(columns: list[int]) -> list[int] | slice:
+    """``columns`` as a slice when they are consecutive and ascending, else the list itself."""
+    if columns and columns == list(range(columns[0], columns[0] + len(columns))):
+        return slice(columns[0], columns[0] + len(columns))
+    return columns
