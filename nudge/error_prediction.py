@@ -25,7 +25,6 @@ manifest's ``error_prediction`` entry (inside ``familiarity``).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -246,8 +245,10 @@ def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_t
     moved = np.asarray(point_after, np.float64) - np.asarray(point_before, np.float64)
     missed = np.asarray(cycle_point, np.float64) - np.asarray(point_after, np.float64)
     out[:, 6] = np.log1p(np.sqrt((missed * missed).sum(-1)) / np.maximum(np.sqrt((moved * moved).sum(-1)), 1e-9))
+    # a batch's final positions in one call (the same values as one by one: a test checks)
+    finals = domain.final_position(returned) if n > 1 else [domain.final_position(returned[0])]
     for i in range(n):
-        change = domain.final_position(returned[i]) - domain.reference_final(tau[i])
+        change = finals[i] - domain.reference_final(tau[i])
         j = judge(domain, change, tuple(labels[i]), float(scales[i]))
         out[i, 7] = float(not j.ok)
         out[i, 8] = (j.angle_deg if j.angle_deg is not None else 0.0) / 45.0
@@ -257,5 +258,6 @@ def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_t
 
 def attach(familiarities, probabilities: np.ndarray, flagged: np.ndarray, kind: str) -> list:
     """Each Familiarity with its answer's prediction (``kind``: one of KINDS)."""
-    return [dataclasses.replace(f, error_probability=float(p), error_flagged=bool(g), error_kind=kind)
+    # the constructor with the fields as they are (dataclasses.replace costs twice as much, per item of a batch)
+    return [type(f)(**{**vars(f), "error_probability": float(p), "error_flagged": bool(g), "error_kind": kind})
             for f, p, g in zip(familiarities, probabilities, flagged)]

@@ -145,3 +145,32 @@ def test_a_zero_threshold_is_read_as_a_tiny_one_not_a_division_by_zero():
     cal = _Thresholds(reconstruction=0.0, nearest=1.0, consistency=1.0)
     x = ep.familiarity_features(cal, [Familiarity(1e-9, 0.0, 0.0, 0.0, True)])
     assert x[0].tolist() == pytest.approx([math.log(2.0), 0.0, 0.0], abs=1e-12)
+
+
+@pytest.mark.parametrize("name", ["reacher", "nav2d"])
+def test_a_batchs_adjust_features_are_each_items_own_bit_for_bit(name):
+    """The batch path (final positions in one call, consistency passed in) gives every row exactly what the
+    same Adjust alone gives."""
+    from nudge.domains import get_domain
+    from nudge.familiarity import Familiarity
+
+    domain = get_domain(name)
+    rng = np.random.default_rng(7)
+    n, (T, S), D = 5, domain.layout.shape, 8
+    cal = _Thresholds(reconstruction=2.0, nearest=0.5, consistency=4.0)
+    cal.scale = np.linspace(0.5, 2.0, S)
+    lo = np.array([max(f.low, -1.0) for f in domain.layout.fields])
+    hi = np.array([min(f.high, 1.0) for f in domain.layout.fields])
+    tau, decoded, returned = (lo + (hi - lo) * rng.random((3, n, T, S))).astype(np.float32)
+    cycle, before, after = rng.normal(size=(3, n, D))
+    labels = [domain.all_labels()[i % len(domain.all_labels())] for i in range(n)]
+    scales = [1.0, 2.0, 0.5, -1.0, 1.0]
+    fams = [Familiarity(float(i), 10.0, 0.1 * i, 20.0, True, consistency_error=0.5 * i) for i in range(n)]
+    batch = ep.adjust_features(domain, cal, fams, tau, decoded, returned, cycle, before, after, labels, scales)
+    given = ep.adjust_features(domain, cal, fams, tau, decoded, returned, cycle, before, after, labels, scales,
+                               domain.consistency(returned))
+    assert np.array_equal(batch, given)
+    for i in range(n):
+        one = ep.adjust_features(domain, cal, fams[i:i + 1], tau[i:i + 1], decoded[i:i + 1], returned[i:i + 1],
+                                 cycle[i:i + 1], before[i:i + 1], after[i:i + 1], labels[i:i + 1], scales[i:i + 1])
+        assert np.array_equal(one[0], batch[i]), (i, one[0], batch[i])
