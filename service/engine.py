@@ -305,13 +305,15 @@ class Served:
 
     def predict_adjust(self, familiarity: list[fam.Familiarity], taus: np.ndarray, before: np.ndarray,
                        after: np.ndarray, decoded_to: np.ndarray, returned: np.ndarray, labels, lams,
-                       returned_consistency: np.ndarray | None = None) -> list[fam.Familiarity]:
-        """Each Adjust's familiarity with P(its verification fails) (nudge.error_prediction); one more
-        E_tau call, on the returned trajectories, for the cycle error. ``returned_consistency``: the domain's
-        consistency of ``returned``, when the caller has it already."""
+                       returned_consistency: np.ndarray | None = None, returned_points: np.ndarray | None = None
+                       ) -> list[fam.Familiarity]:
+        """Each Adjust's familiarity with P(its verification fails) (nudge.error_prediction). The domain's
+        consistency of ``returned`` and E_tau of it (the cycle error's points), when the caller has them;
+        else computed here (one more E_tau call)."""
+        if returned_points is None:
+            returned_points = self.model.trajectory_encoder(np.asarray(returned, np.float32))
         x = errors.adjust_features(self.domain, self.model.familiarity, familiarity, taus, decoded_to, returned,
-                                   self.model.trajectory_encoder(np.asarray(returned, np.float32)), before, after,
-                                   labels, lams, returned_consistency)
+                                   returned_points, before, after, labels, lams, returned_consistency)
         return errors.attach(familiarity, *self.model.error_predictor.predict("adjust", x), "adjust")
 
     def predict_describe(self, familiarity_before: list[fam.Familiarity], familiarity_after: list[fam.Familiarity],
@@ -333,8 +335,9 @@ class Served:
         self.check_decoding(decoding)
         fused = self.model.adjust
         n = len(taus)
+        returned_points = None  # E_tau(adjusted): the fused graph's, or the error predictor's own call
         if fused is not None:
-            before, adjusted, moved, errs = fused(taus, vectors, decoding)
+            before, adjusted, moved, errs, returned_points = fused(taus, vectors, decoding)
         else:
             before = self.model.trajectory_encoder(taus)  # (B, D)
             decoded = self.model.trajectory_decoder(np.concatenate([before, before + vectors]).astype(np.float32))
@@ -345,7 +348,7 @@ class Served:
         consistency = self.domain.consistency(np.concatenate([taus, adjusted]))
         familiarity = fam.score_errors(self.model.familiarity, errs, before, consistency[:n])
         familiarity = self.predict_adjust(familiarity, taus, before, before + vectors, moved, adjusted, labels, lams,
-                                          consistency[n:])
+                                          consistency[n:], returned_points)
         return before, adjusted, familiarity
 
     @staticmethod

@@ -84,6 +84,9 @@ class ScaleConfig:
     baseline_root: Path | None = None
     # flags for the baseline's server instead of its defaults, e.g. "--workers 1 --no-call-log" (as nudge's)
     baseline_args: str = ""
+    # the export the baseline serves (None: ``artifacts``); a checkout from before an interface change refuses
+    # this build's export, so it is given one of its own
+    baseline_artifacts: Path | None = None
     # print JSON instead of the table
     json: bool = False
 
@@ -92,6 +95,8 @@ class ScaleConfig:
             raise ValueError(f"calls is {self.calls} and repeats {self.repeats}; expected calls >= 20, repeats >= 1")
         if self.baseline_root is not None and not (Path(self.baseline_root) / "service").is_dir():
             raise ValueError(f"baseline_root {self.baseline_root} holds no service/ package")
+        if self.baseline_artifacts is not None and not Path(self.baseline_artifacts).is_dir():
+            raise ValueError(f"baseline_artifacts {self.baseline_artifacts} is not a directory")
         return self
 
 
@@ -253,7 +258,8 @@ def run(cfg: ScaleConfig) -> dict:
             servers["nudge_four_graphs"] = ServerProcess(four, Path(tmp) / "n4", workers=1,
                                                          extra_args=("--no-call-log",))
         if cfg.baseline_root is not None:
-            servers["baseline"] = ServerProcess(cfg.artifacts, Path(tmp) / "m", workers=None, root=cfg.baseline_root,
+            servers["baseline"] = ServerProcess(cfg.baseline_artifacts or cfg.artifacts, Path(tmp) / "m", workers=None,
+                                                root=cfg.baseline_root,
                                                 extra_args=tuple(cfg.baseline_args.split()))
         try:
             figures["cold_start_s"] = {name: s.start() for name, s in servers.items()}
@@ -427,11 +433,14 @@ def parse_args(argv=None) -> ScaleConfig:
     ap.add_argument("--baseline-root", default=None, help="another checkout to run beside (default: none)")
     ap.add_argument("--baseline-args", default=d.baseline_args,
                     help="the baseline server's flags instead of its defaults, e.g. '--workers 1 --no-call-log'")
+    ap.add_argument("--baseline-artifacts", default=None,
+                    help="the export the baseline serves (default: --artifacts; an older checkout may not read it)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     try:
         return ScaleConfig(Path(a.artifacts), a.calls, a.repeats,
                            None if a.baseline_root is None else Path(a.baseline_root), baseline_args=a.baseline_args,
+                           baseline_artifacts=None if a.baseline_artifacts is None else Path(a.baseline_artifacts),
                            json=a.json).validate()
     except ValueError as e:
         ap.error(str(e))

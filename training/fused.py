@@ -12,10 +12,12 @@ one call:
     recon, decoded = split(D_tau(concat(point, point + vector)))   the exported decoder's nodes, unchanged
     anchored = trajectory + reshape(flatten(decoded - recon) @ A)  A = nudge.anchoring.operator(layout).flat
     reconstruction_error = mean(((f64(recon) - f64(trajectory)) / scale)^2)   scale: the calibration's
+    anchored_point, decoded_point = split(E_tau(concat(anchored, decoded)))   the encoder's nodes again
 
 The encoder's and decoder's nodes are copied with their weights, so ``point``, D_tau(z) and ``decoded`` are
 the four graphs' own values bit for bit (:mod:`nudge.fused` checks it at export, :func:`check`, and at
-every server start, ``service/fused.py``). ``anchored`` is the same product in another BLAS (onnxruntime's,
+every server start, ``service/fused.py``); so are E_tau of the two answers, the error predictor's cycle
+error (the encoder's nodes a second time, reading the same weights). ``anchored`` is the same product in another BLAS (onnxruntime's,
 not numpy's): equal on batches, within float32 rounding of the change on one trajectory; the error is the
 same float64 arithmetic summed in another order (a relative 1e-15). The four graphs stay: an export without this one
 serves the same answers.
@@ -35,8 +37,30 @@ from nudge.anchoring import operator
 from nudge.familiarity import FAMILIARITY, Calibration
 from nudge.fused import mismatch
 
-ENC, DEC = "enc/", "dec/"
-"""Prefixes of the copied encoder's and decoder's node, initializer and value names."""
+ENC, DEC, CYCLE = "enc/", "dec/", "cycle/"
+"""Prefixes of the copied encoder's and decoder's node, initializer and value names, and of the encoder's
+second copy (on the answers), whose nodes read the first copy's initializers."""
+
+
+def second_copy(nodes, initializers: set[str], source: str, reads: str) -> list[onnx.NodeProto]:
+    """The encoder's ``nodes`` (prefixed ENC) again, reading ``reads`` where they read ``source`` and the
+    same ``initializers``; every other value and node name prefixed CYCLE instead of ENC."""
+    def renamed(name: str) -> str:
+        if name == source:
+            return reads
+        if name in initializers or not name.startswith(ENC):
+            return name
+        return CYCLE + name[len(ENC):]
+
+    out = []
+    for node in nodes:
+        copy = onnx.NodeProto()
+        copy.CopyFrom(node)
+        copy.input[:] = [renamed(i) for i in node.input]
+        copy.output[:] = [renamed(o) for o in node.output]
+        copy.name = CYCLE + node.name[len(ENC):] if node.name.startswith(ENC) else CYCLE + node.name
+        out.append(copy)
+    return out
 
 
 def build(directory: Path, m: mf.Manifest, scale: np.ndarray) -> onnx.ModelProto:
@@ -47,7 +71,7 @@ def build(directory: Path, m: mf.Manifest, scale: np.ndarray) -> onnx.ModelProto
     enc = compose.add_prefix(onnx.load(directory / enc_spec.file), ENC)
     dec = compose.add_prefix(onnx.load(directory / dec_spec.file), DEC)
     traj_in, vector_in = (t.name for t in spec.inputs)
-    point_out, anchored_out, decoded_out, error_out = (t.name for t in spec.outputs)
+    point_out, anchored_out, decoded_out, error_out, anchored_point_out, decoded_point_out = (t.name for t in spec.outputs)
     z = ENC + enc_spec.outputs[0].name
     # the copies read the fused graph's input and the stacked points instead of their own inputs
     rename = {ENC + enc_spec.inputs[0].name: traj_in, DEC + dec_spec.inputs[0].name: "both"}
@@ -76,7 +100,11 @@ def build(directory: Path, m: mf.Manifest, scale: np.ndarray) -> onnx.ModelProto
              n("Div", ["error", "familiarity/scale"], ["standardised"]),
              n("Mul", ["standardised", "standardised"], ["squared"]),
              n("ReduceMean", ["squared"], [error_out], axes=[1, 2], keepdims=0),
-             n("Identity", [z], [point_out])]
+             n("Identity", [z], [point_out]),
+             # E_tau of both answers in one batch: the cycle error of whichever decoding the call asked for
+             n("Concat", [anchored_out, decoded_out], ["answers"], axis=0),
+             *second_copy(enc.graph.node, {i.name for i in enc.graph.initializer}, traj_in, "answers"),
+             n("Split", [CYCLE + enc_spec.outputs[0].name], [anchored_point_out, decoded_point_out], axis=0)]
     types = {"float32": TensorProto.FLOAT, "double": TensorProto.DOUBLE}
 
     def value(t: mf.TensorSpec):

@@ -293,11 +293,15 @@ def test_the_fused_adjust_graph_interface_is_fixed_here():
     d = get_domain("reacher")
     g = M.optional_graphs(d.layout, 32)
     traj, point = ("batch", 51, 4), ("batch", 32)
-    assert g == {"adjust": M.GraphSpec(
-        "adjust.onnx",
-        (M.TensorSpec("trajectory", traj, "float32"), M.TensorSpec("vector", point, "float32")),
-        (M.TensorSpec("point", point, "float32"), M.TensorSpec("anchored", traj, "float32"),
-         M.TensorSpec("decoded", traj, "float32"), M.TensorSpec("reconstruction_error", ("batch",), "double")))}
+    inputs = (M.TensorSpec("trajectory", traj, "float32"), M.TensorSpec("vector", point, "float32"))
+    first_four = (M.TensorSpec("point", point, "float32"), M.TensorSpec("anchored", traj, "float32"),
+                  M.TensorSpec("decoded", traj, "float32"), M.TensorSpec("reconstruction_error", ("batch",), "double"))
+    answers = (M.TensorSpec("anchored_point", point, "float32"), M.TensorSpec("decoded_point", point, "float32"))
+    assert g == {"adjust": M.GraphSpec("adjust.onnx", inputs, first_four + answers)}
+    # the graph as exported before it computed E_tau of its answers still serves
+    assert M.accepted_optional_graphs(d.layout, 32) == {
+        "adjust": (M.GraphSpec("adjust.onnx", inputs, first_four + answers),
+                   M.GraphSpec("adjust.onnx", inputs, first_four))}
     nav = get_domain("nav2d")
     assert M.optional_graphs(nav.layout, 8)["adjust"].inputs[0].shape == ("batch", 61, 2)
     assert M.optional_graphs(nav.layout, 8)["adjust"].inputs[1].shape == ("batch", 8)
@@ -353,6 +357,21 @@ def test_an_optional_graph_of_another_interface_is_refused(tmp_path):
     assert message.startswith("the reacher export's optional adjust interface is GraphSpec(file='adjust.onnx'")
     assert "expected GraphSpec(" in message and message.endswith("; re-export the model")
     assert "dtype='double'" in message.split("expected")[1] and "dtype='double'" not in message.split("expected")[0]
+
+
+def test_the_fused_graph_of_an_earlier_export_is_accepted_and_a_partial_one_refused(tmp_path):
+    _export_with_the_fused_graph(tmp_path)
+    path = tmp_path / M.MANIFEST
+    d = json.loads(path.read_text())
+    outputs = d["optional_graphs"]["adjust"]["outputs"]
+    assert [o["name"] for o in outputs[4:]] == ["anchored_point", "decoded_point"]
+    d["optional_graphs"]["adjust"]["outputs"] = outputs[:4]  # as exported before the answers' points
+    path.write_text(json.dumps(d))
+    assert len(M.load(tmp_path).optional_graphs["adjust"].outputs) == 4
+    d["optional_graphs"]["adjust"]["outputs"] = outputs[:5]  # neither interface
+    path.write_text(json.dumps(d))
+    with pytest.raises(ArtifactError, match="optional adjust interface is .*expected .*decoded_point"):
+        M.load(tmp_path)
 
 
 def test_an_optional_graph_this_build_does_not_know_is_not_read(tmp_path):

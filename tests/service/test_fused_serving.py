@@ -69,6 +69,41 @@ def test_a_directory_without_the_fused_graph_serves_the_same_answers(artifacts, 
             assert np.max(np.abs(array(i.trajectory) - array(j.trajectory))) < 1e-5
 
 
+def _with_an_earlier_fused_graph(artifacts, tmp_path):
+    """The export with its fused graph as exported before the graph computed E_tau of its answers: the first
+    four outputs only (the graph's last two removed, the manifest listing the four)."""
+    copy = _copy(artifacts, tmp_path)
+    for d in ("reacher", "nav2d"):
+        m = mf.load(copy / d)
+        spec = m.optional_graphs[mf.ADJUST]
+        path = copy / d / spec.file
+        graph = onnx.load(str(path))
+        assert [o.name for o in graph.graph.output][4:] == ["anchored_point", "decoded_point"]
+        del graph.graph.output[4:]
+        onnx.save(graph, str(path))
+        m.optional_graphs[mf.ADJUST] = mf.GraphSpec(spec.file, spec.inputs, spec.outputs[:4])
+        m.write(copy / d)
+    return copy
+
+
+def test_an_earlier_exports_fused_graph_serves_the_same_answers(artifacts, tmp_path, start_server):
+    earlier = _with_an_earlier_fused_graph(artifacts, tmp_path)
+    assert all(len(s.adjust.outputs["anchored"]) == 4 for s in models.load_all(earlier).values())
+    assert all(len(s.adjust.outputs["anchored"]) == 5 for s in models.load_all(artifacts).values())
+    now, before = start_server(artifacts), start_server(earlier)
+    for domain, text in (("reacher", "reach higher"), ("nav2d", "move 3 right")):
+        x = example(domain)
+        for decoding in (pb.DECODING_ANCHORED, pb.DECODING_PLAIN):
+            req = pb.AdjustRequest(domain=domain, trajectory=tensor(np.stack([x, x[::-1].copy()])), feedback=text,
+                                   decoding=decoding)
+            a, b = stub(now).Adjust(req, timeout=30), stub(before).Adjust(req, timeout=30)
+            for i, j in zip(a.items, b.items):
+                assert np.array_equal(array(i.trajectory), array(j.trajectory))
+                # the cycle error's points: the graph's E_tau against the engine's own call
+                assert i.familiarity.error_probability == pytest.approx(j.familiarity.error_probability, rel=1e-9)
+                assert i.familiarity.error_flagged == j.familiarity.error_flagged
+
+
 def test_a_fused_graph_that_gives_other_answers_stops_the_load(artifacts, tmp_path):
     copy = _copy(artifacts, tmp_path)
     d = copy / "reacher"

@@ -11,7 +11,7 @@ import pytest
 from nudge import manifest as mf
 from nudge.anchoring import RAMP_STEPS, SMOOTH_STEPS
 from nudge.familiarity import FAMILIARITY, Calibration
-from nudge.fused import difference, probes, reference
+from nudge.fused import answer_points, difference, probes, reference
 from training import fused
 
 
@@ -57,10 +57,13 @@ def test_the_exported_fused_graph_gives_the_four_graphs_values(artifacts, domain
     f, enc, dec = (_session(d / n) for n in ("adjust.onnx", "trajectory_encoder.onnx", "trajectory_decoder.onnx"))
     for batch in (1, 3):
         x, v = probes(m.layout, m.embedding_dim, batch, seed=10 + batch)
-        point, anchored, decoded, error = f.run(None, {"trajectory": x, "vector": v})
+        point, anchored, decoded, error, anchored_point, decoded_point = f.run(None, {"trajectory": x, "vector": v})
         z = enc.run(None, {"trajectory": x})[0]
         both = dec.run(None, {"point": np.concatenate([z, z + v])})[0]
         assert np.array_equal(point, z) and np.array_equal(decoded, both[batch:])
+        # E_tau of both answers, as the exported encoder gives it on the same batch
+        answers = enc.run(None, {"trajectory": np.concatenate([anchored, decoded])})[0]
+        assert np.array_equal(anchored_point, answers[:batch]) and np.array_equal(decoded_point, answers[batch:])
         for i in range(batch):
             by_hand = _anchored_by_hand(m.layout, x[i], both[i], both[batch + i])
             assert np.max(np.abs(anchored[i] - by_hand)) < 1e-5
@@ -77,9 +80,15 @@ def test_a_fused_graph_built_with_the_wrong_scale_is_caught(artifacts, tmp_path)
     enc, dec, good, bad = (_session(p) for p in (d / "trajectory_encoder.onnx", d / "trajectory_decoder.onnx",
                                                   d / "adjust.onnx", wrong))
     x, v = probes(m.layout, m.embedding_dim, 2)
-    expected = reference(lambda t: enc.run(None, {"trajectory": t})[0], lambda p: dec.run(None, {"point": p})[0],
-                         m.layout, scale, x, v)
+    encode = lambda t: enc.run(None, {"trajectory": t})[0]  # noqa: E731
+    expected = reference(encode, lambda p: dec.run(None, {"point": p})[0], m.layout, scale, x, v)
     names = [o.name for o in good.get_outputs()]
-    assert difference(dict(zip(names, good.run(None, {"trajectory": x, "vector": v}))), expected) is None
-    problem = difference(dict(zip(names, bad.run(None, {"trajectory": x, "vector": v}))), expected)
+    right, wrong_out = (dict(zip(names, g.run(None, {"trajectory": x, "vector": v}))) for g in (good, bad))
+    assert difference(right, {**expected, **answer_points(encode, right)}) is None
+    problem = difference(wrong_out, {**expected, **answer_points(encode, wrong_out)})
     assert problem is not None and "reconstruction_error" in problem
+    # a graph whose answer points are not the encoder's is caught too
+    off = {**right, "decoded_point": right["decoded_point"] + np.float32(1e-3)}
+    assert difference(off, {**expected, **answer_points(encode, right)}) == "decoded_point is not the four graphs' bit for bit"
+    assert difference({k: right[k] for k in names[:4]}, {**expected, **answer_points(encode, right)}) == \
+        "anchored_point is missing"
