@@ -15,6 +15,7 @@ from nudge.familiarity import FAMILIARITY, Calibration
 from nudge.v1 import nudge_pb2 as pb
 from service import models
 from tests.support.rpc import array, example, stub, tensor
+from tools import earlier_export
 from training import fused
 
 
@@ -69,25 +70,8 @@ def test_a_directory_without_the_fused_graph_serves_the_same_answers(artifacts, 
             assert np.max(np.abs(array(i.trajectory) - array(j.trajectory))) < 1e-5
 
 
-def _with_an_earlier_fused_graph(artifacts, tmp_path):
-    """The export with its fused graph as exported before the graph computed E_tau of its answers: the first
-    four outputs only (the graph's last two removed, the manifest listing the four)."""
-    copy = _copy(artifacts, tmp_path)
-    for d in ("reacher", "nav2d"):
-        m = mf.load(copy / d)
-        spec = m.optional_graphs[mf.ADJUST]
-        path = copy / d / spec.file
-        graph = onnx.load(str(path))
-        assert [o.name for o in graph.graph.output][4:] == ["anchored_point", "decoded_point"]
-        del graph.graph.output[4:]
-        onnx.save(graph, str(path))
-        m.optional_graphs[mf.ADJUST] = mf.GraphSpec(spec.file, spec.inputs, spec.outputs[:4])
-        m.write(copy / d)
-    return copy
-
-
 def test_an_earlier_exports_fused_graph_serves_the_same_answers(artifacts, tmp_path, start_server):
-    earlier = _with_an_earlier_fused_graph(artifacts, tmp_path)
+    earlier = earlier_export.write(artifacts, tmp_path / "earlier")
     assert all(len(s.adjust.outputs["anchored"]) == 4 for s in models.load_all(earlier).values())
     assert all(len(s.adjust.outputs["anchored"]) == 5 for s in models.load_all(artifacts).values())
     now, before = start_server(artifacts), start_server(earlier)
