@@ -25,6 +25,7 @@ manifest's ``error_prediction`` entry (inside ``familiarity``).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -232,16 +233,18 @@ def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_t
     tau, returned = np.asarray(tau, np.float64), np.asarray(returned, np.float64)
     n = len(tau)
     out = np.empty((n, len(ADJUST_FEATURES)))
-    out[:, :3] = familiarity_features(calibration, familiarity)
     if returned_consistency is None:
         returned_consistency = domain.consistency(returned)
-    out[:, 3] = _ratio(returned_consistency, calibration.threshold("consistency"))
-    fields = domain.layout.fields
-    rates = [i for i, f in enumerate(fields) if f.rate_of]
-    bound = np.array([max(abs(fields[i].low), abs(fields[i].high), 1e-9) for i in rates])
+    # the input's three measures and the answer's consistency, each over its threshold, in one call
+    measured = np.empty((n, 4))
+    measured[:, :3] = [(f.reconstruction_error, f.nearest_distance, f.consistency_error) for f in familiarity]
+    measured[:, 3] = returned_consistency
+    out[:, :4] = _ratio(measured, [*(calibration.threshold(k) for k in MEASURES), calibration.threshold("consistency")])
+    rates, bound = _rate_bounds(domain.layout)
     out[:, 4] = (np.abs(returned[..., rates]) / bound).max(axis=(-2, -1)) if rates else 0.0
-    anchoring = (returned - np.asarray(decoded_to, np.float64)) / calibration.scale
-    out[:, 5] = np.log1p(np.sqrt((anchoring * anchoring).mean((-2, -1))))
+    # one answer's T x S standardised corrections as one row: the same mean whatever the batch around it
+    anchoring = ((returned - np.asarray(decoded_to, np.float64)) / calibration.scale).reshape(n, -1)
+    out[:, 5] = np.log1p(np.sqrt(np.add.reduce(anchoring * anchoring, axis=-1) / anchoring.shape[-1]))
     moved = np.asarray(point_after, np.float64) - np.asarray(point_before, np.float64)
     missed = np.asarray(cycle_point, np.float64) - np.asarray(point_after, np.float64)
     out[:, 6] = np.log1p(np.sqrt((missed * missed).sum(-1)) / np.maximum(np.sqrt((moved * moved).sum(-1)), 1e-9))
@@ -254,6 +257,13 @@ def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_t
         out[i, 8] = (j.angle_deg if j.angle_deg is not None else 0.0) / 45.0
         out[i, 9] = min(max(j.along / j.least, -3.0), 3.0) if j.least > 0 else 0.0
     return out
+
+
+@functools.lru_cache(maxsize=None)
+def _rate_bounds(layout) -> tuple[list[int], np.ndarray]:
+    """The columns of the layout's rate fields and the largest |value| each may take (one per layout)."""
+    rates = [i for i, f in enumerate(layout.fields) if f.rate_of]
+    return rates, np.array([max(abs(layout.fields[i].low), abs(layout.fields[i].high), 1e-9) for i in rates])
 
 
 def attach(familiarities, probabilities: np.ndarray, flagged: np.ndarray, kind: str) -> list:

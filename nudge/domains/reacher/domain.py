@@ -75,7 +75,7 @@ class Reacher(Domain):
         # one trajectory's steps as one row: each row's mean is then the same whatever the batch around it
         # (an Adjust scores its input and its answer in one call)
         flat = err.reshape(*err.shape[:-2], -1)
-        return np.sqrt((flat * flat).mean(-1))
+        return np.sqrt(np.add.reduce(flat * flat, axis=-1) / flat.shape[-1])  # the mean, without its wrapper
 
     @functools.cached_property
     def _rate_pairs(self) -> tuple[list[int] | slice, list[int] | slice]:
