@@ -21,4 +21,4 @@ find "$A" -name '*.pyx' -delete -o -name '*.pxd' -delete
 strip --strip-unneeded "$SITE"/rerun_bindings/*.so "$SITE"/mujoco/libmujoco.so.* "$A"/*.so*
 # outside any source tree (a nudge/ there has no built C extension and would shadow the installed one)
 cd /
-"$VENV/bin/python" -c 'import nudge.domains.reacher._kernel, service.server, service.recording.recorder, rerun, pyarrow.compute, pyarrow.dataset, onnxruntime, mujoco, tokenizers, prometheus_client'
+"$VENV/bin/python" -c 'import nudge.domains.reacher._kernel, service.server, service.recording.recorder, rerun, pyarrow.compute, pyarrow.dataset, onnxruntime, mujoco, tokenizers, prometheus_client, uvloop'
