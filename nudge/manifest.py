@@ -92,8 +92,10 @@ def accepted_optional_graphs(layout: TrajectoryLayout, embedding_dim: int) -> di
     inputs = (TensorSpec("trajectory", traj), TensorSpec("vector", (BATCH, embedding_dim)))
     outputs = (point, TensorSpec("anchored", traj), TensorSpec("decoded", traj),
                TensorSpec("reconstruction_error", (BATCH,), "double"))
-    answers = (TensorSpec("anchored_point", (BATCH, embedding_dim)), TensorSpec("decoded_point", (BATCH, embedding_dim)))
-    return {ADJUST: (GraphSpec(f"{ADJUST}.onnx", inputs, outputs + answers), GraphSpec(f"{ADJUST}.onnx", inputs, outputs))}
+    answers = (TensorSpec("anchored_point", (BATCH, embedding_dim)),
+               TensorSpec("decoded_point", (BATCH, embedding_dim)))
+    return {ADJUST: (GraphSpec(f"{ADJUST}.onnx", inputs, outputs + answers),
+                     GraphSpec(f"{ADJUST}.onnx", inputs, outputs))}
 
 
 @dataclass

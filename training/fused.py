@@ -17,10 +17,10 @@ one call:
 The encoder's and decoder's nodes are copied with their weights, so ``point``, D_tau(z) and ``decoded`` are
 the four graphs' own values bit for bit (:mod:`nudge.fused` checks it at export, :func:`check`, and at
 every server start, ``service/fused.py``); so are E_tau of the two answers, the error predictor's cycle
-error (the encoder's nodes a second time, reading the same weights). ``anchored`` is the same product in another BLAS (onnxruntime's,
-not numpy's): equal on batches, within float32 rounding of the change on one trajectory; the error is the
-same float64 arithmetic summed in another order (a relative 1e-15). The four graphs stay: an export without this one
-serves the same answers.
+error (the encoder's nodes a second time, reading the same weights). ``anchored`` is the same product in
+another BLAS (onnxruntime's, not numpy's): equal on batches, within float32 rounding of the change on one
+trajectory; the error is the same float64 arithmetic summed in another order (a relative 1e-15). The four
+graphs stay: an export without this one serves the same answers.
 """
 
 from __future__ import annotations
@@ -71,7 +71,8 @@ def build(directory: Path, m: mf.Manifest, scale: np.ndarray) -> onnx.ModelProto
     enc = compose.add_prefix(onnx.load(directory / enc_spec.file), ENC)
     dec = compose.add_prefix(onnx.load(directory / dec_spec.file), DEC)
     traj_in, vector_in = (t.name for t in spec.inputs)
-    point_out, anchored_out, decoded_out, error_out, anchored_point_out, decoded_point_out = (t.name for t in spec.outputs)
+    point_out, anchored_out, decoded_out, error_out, anchored_point_out, decoded_point_out = (
+        t.name for t in spec.outputs)
     z = ENC + enc_spec.outputs[0].name
     # the copies read the fused graph's input and the stacked points instead of their own inputs
     rename = {ENC + enc_spec.inputs[0].name: traj_in, DEC + dec_spec.inputs[0].name: "both"}

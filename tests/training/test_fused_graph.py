@@ -89,6 +89,7 @@ def test_a_fused_graph_built_with_the_wrong_scale_is_caught(artifacts, tmp_path)
     assert problem is not None and "reconstruction_error" in problem
     # a graph whose answer points are not the encoder's is caught too
     off = {**right, "decoded_point": right["decoded_point"] + np.float32(1e-3)}
-    assert difference(off, {**expected, **answer_points(encode, right)}) == "decoded_point is not the four graphs' bit for bit"
+    problem = difference(off, {**expected, **answer_points(encode, right)})
+    assert problem == "decoded_point is not the four graphs' bit for bit"
     assert difference({k: right[k] for k in names[:4]}, {**expected, **answer_points(encode, right)}) == \
         "anchored_point is missing"
