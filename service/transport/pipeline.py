@@ -16,7 +16,8 @@ FetchRecording (server streaming) passes 1, 3 and 5; it is counted apart from th
 ``--max-fetch-streams`` at once) and cut off when it is not read to its end within ``--fetch-stream-s``, so
 that a slow reader holds a stream's place for a bounded time and never a computing call's. Every unary
 answer is checked against the send limit before it leaves (:mod:`service.transport.reply_size`). Health Check passes 6 only; health Watch streams are bounded in number;
-reflection passes the token check only; undecodable health requests get INVALID_ARGUMENT too. Methods the servicers do not name are grpc's: UNIMPLEMENTED.
+reflection passes the token check; undecodable health requests (Check and Watch) and reflection requests get
+INVALID_ARGUMENT too. Methods the servicers do not name are grpc's: UNIMPLEMENTED.
 """
 
 from __future__ import annotations
@@ -83,16 +84,17 @@ class Pipeline:
 
     def wrap(self, method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
         if method == WATCH:
-            return grpc.unary_stream_rpc_method_handler(self._watch(handler.unary_stream),
-                                                        handler.request_deserializer, handler.response_serializer)
+            return grpc.unary_stream_rpc_method_handler(self._watch(method, handler.unary_stream),
+                                                        tolerant(handler.request_deserializer),
+                                                        handler.response_serializer)
         if method.startswith(EXEMPT_PREFIXES):
             if handler.unary_unary is not None:  # health Check
                 return grpc.unary_unary_rpc_method_handler(self._timed(method, handler.unary_unary),
                                                            tolerant(handler.request_deserializer),
                                                            handler.response_serializer)
-            if handler.stream_stream is not None and self.token is not None:  # reflection
-                return grpc.stream_stream_rpc_method_handler(self._authenticated(handler.stream_stream),
-                                                             handler.request_deserializer,
+            if handler.stream_stream is not None:  # reflection
+                return grpc.stream_stream_rpc_method_handler(self._reflection(method, handler.stream_stream),
+                                                             tolerant(handler.request_deserializer),
                                                              handler.response_serializer)
             return handler
         if handler.unary_unary is not None:
@@ -222,11 +224,13 @@ class Pipeline:
 
         return call
 
-    def _watch(self, inner) -> Callable:
+    def _watch(self, method: str, inner) -> Callable:
         """Health Watch writes its updates with ``context.write`` (a coroutine, not a generator)."""
         admission = self.admission
 
         async def watch(request, context):
+            if type(request) is Undecodable:
+                await context.abort(*status.answer(request.problem(), method, False, None))
             refusal = admission.open_watch()
             if refusal is not None:
                 await context.abort(*refusal)
@@ -237,13 +241,21 @@ class Pipeline:
 
         return watch
 
-    def _authenticated(self, inner) -> Callable:
+    def _reflection(self, method: str, inner) -> Callable:
+        """Reflection's stream: the token checked first (when the server has one); a request whose bytes do not
+        parse ends it INVALID_ARGUMENT before the servicer sees it."""
         token = self.token
 
+        async def decoded(requests, context):
+            async for request in requests:
+                if type(request) is Undecodable:
+                    await context.abort(*status.answer(request.problem(), method, False, None))
+                yield request
+
         async def bidi(requests, context):
-            if not token.passes(context.invocation_metadata()):
+            if token is not None and not token.passes(context.invocation_metadata()):
                 await context.abort(grpc.StatusCode.UNAUTHENTICATED, UNAUTHENTICATED)
-            async for response in inner(requests, context):
+            async for response in inner(decoded(requests, context), context):
                 yield response
 
         return bidi

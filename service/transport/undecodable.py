@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from google.protobuf.message import DecodeError
 
 from nudge.errors import InvalidInput
 
@@ -18,7 +17,7 @@ from nudge.errors import InvalidInput
 class Undecodable:
     """Stands in for a request whose bytes did not parse, so that the pipeline can answer for it."""
 
-    def __init__(self, message_type: str, error: DecodeError):
+    def __init__(self, message_type: str, error: Exception):
         self.message_type, self.error = message_type, error
 
     def problem(self) -> InvalidInput:
@@ -37,7 +36,7 @@ def tolerant(parse: Callable[[bytes], object] | None) -> Callable[[bytes], objec
     def deserialize(raw: bytes):
         try:
             return parse(raw)
-        except DecodeError as e:
+        except Exception as e:  # noqa: BLE001 - DecodeError, or whatever else the parser raises: no request
             return Undecodable(message_type, e)
 
     return deserialize

@@ -156,3 +156,30 @@ def test_request_bytes_that_are_no_message_are_invalid_argument(server):
     assert server.health() == "SERVING"
     output = settled_output(server)
     assert "Exception deserializing" not in output and "Traceback" not in output
+
+
+def test_undecodable_health_watch_and_reflection_requests_are_invalid_argument(artifacts, start_server):
+    """Health Watch and both reflection services parse with grpc's deserializers: bytes that are no request
+    get INVALID_ARGUMENT naming the message expected, no traceback in the log, and reflection still answers."""
+    from grpc_reflection.v1alpha import reflection_pb2 as rpb
+
+    own = start_server(artifacts)
+    channel = own.channel()
+    watch = channel.unary_stream("/grpc.health.v1.Health/Watch")(b"\xff\xff\xff", timeout=TIMEOUT)
+    with pytest.raises(grpc.RpcError) as info:
+        list(watch)
+    assert info.value.code() == INVALID
+    assert "expected a serialized grpc.health.v1.HealthCheckRequest message" in info.value.details()
+    for version in ("v1", "v1alpha"):
+        method = f"/grpc.reflection.{version}.ServerReflection/ServerReflectionInfo"
+        with pytest.raises(grpc.RpcError) as info:
+            list(channel.stream_stream(method)(iter([b"\xff\xff\xff"]), timeout=TIMEOUT))
+        assert info.value.code() == INVALID
+        assert "expected a serialized grpc.reflection.v1alpha.ServerReflectionRequest message" in info.value.details()
+        listing = rpb.ServerReflectionRequest(list_services="").SerializeToString()
+        answers = list(channel.stream_stream(method)(iter([listing]), timeout=TIMEOUT))
+        names = {s.name for s in rpb.ServerReflectionResponse.FromString(answers[0]).list_services_response.service}
+        assert "nudge.v1.Nudge" in names
+    assert own.health() == "SERVING"
+    output = settled_output(own)
+    assert "Traceback" not in output and "Unexpected" not in output, output[-2000:]
