@@ -5,8 +5,8 @@
 
 Starts ``python -m service`` on a free loopback port (a temporary recordings directory capped at 20 MB),
 then sends ``--requests`` requests over Info, Encode, Adjust, Describe, Extrapolate, Echo, FetchRecording
-(names of a file planted in the recordings directory, and hostile ones: too long, outside it, NUL, ...)
-and health Check:
+(names of a file planted in the recordings directory, and hostile ones: too long, outside it, NUL, ...),
+health Check and Watch (its first update read, then the stream cancelled) and server reflection:
 
 * structured: requests with one field (half of them) or any number of fields replaced by hostile values (negative, zero, huge and too many
   dimensions; wrong dtypes; data of the wrong length; NaN/inf; long, unicode and digit-laden feedback; long
@@ -15,7 +15,8 @@ and health Check:
 
 It reports the count of answers by status code, the server's RSS at start, after a warm-up of
 ``--warmup`` fuzzed requests (another seed) and at the end, and whether the server still serves. Targets:
-0 INTERNAL, 0 UNKNOWN, no crash, RSS growth <= 50 MB. Exit 1 when one is missed.
+0 INTERNAL, 0 UNKNOWN, no traceback in the server's log, no crash, RSS growth <= 50 MB. Exit 1 when one
+is missed.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ from dataclasses import dataclass
 import grpc
 import numpy as np
 from grpc_health.v1 import health_pb2
+from grpc_reflection.v1alpha import reflection_pb2
 
 from clients.examples import example_trajectory
 from nudge import wire
@@ -56,9 +58,16 @@ METHODS = {
     "Echo": ("/nudge.v1.Nudge/Echo", pb.EchoRequest, pb.EchoResponse),
     "FetchRecording": ("/nudge.v1.Nudge/FetchRecording", pb.FetchRecordingRequest, pb.RecordingPiece),
     "Check": ("/grpc.health.v1.Health/Check", health_pb2.HealthCheckRequest, health_pb2.HealthCheckResponse),
+    "Watch": ("/grpc.health.v1.Health/Watch", health_pb2.HealthCheckRequest, health_pb2.HealthCheckResponse),
+    "Reflection": ("/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                   reflection_pb2.ServerReflectionRequest, reflection_pb2.ServerReflectionResponse),
 }
 STREAMING = {"FetchRecording"}
 """Server-streaming methods: every piece is read before the answer counts."""
+OPEN_ENDED = {"Watch"}
+"""Server-streaming methods that never end by themselves: the first piece is read, then the call cancelled."""
+BIDI = {"Reflection"}
+"""Bidirectional methods: the one request sent, every answer read."""
 PLANTED = "fuzz-planted.rrd"
 """A file put in the recordings directory once the server serves (3 MiB: several pieces), so that some
 FetchRecording names find a file; the server hands out any .rrd of its directory."""
@@ -213,8 +222,14 @@ class Mutator:
             return req
         if name == "Echo":
             return pb.EchoRequest(payload=self.rng.randbytes(self.rng.choice([0, 10, 100_000])))
-        if name == "Check":
+        if name in ("Check", "Watch"):
             return health_pb2.HealthCheckRequest(service=self.pick("", "nudge.v1.Nudge", "foo", "\n"))
+        if name == "Reflection":
+            return self.pick(reflection_pb2.ServerReflectionRequest(list_services=""),
+                             reflection_pb2.ServerReflectionRequest(file_containing_symbol=self.pick(
+                                 "nudge.v1.Nudge", "nudge.v1.AdjustRequest", "no.such.Symbol", self.text())),
+                             reflection_pb2.ServerReflectionRequest(file_by_filename=self.pick(
+                                 "nudge/v1/nudge.proto", "../etc/passwd", self.text())))
         if name == "FetchRecording":
             return pb.FetchRecordingRequest(name=self.recording_name())
         return pb.InfoRequest()
@@ -265,7 +280,8 @@ def run(cfg: FuzzConfig) -> dict:
             channel = grpc.insecure_channel(server.target, options=[("grpc.max_send_message_length", 64 << 20),
                                                                     ("grpc.max_receive_message_length", 64 << 20)])
             # bytes in, bytes out; a stream's pieces are read to the end
-            calls = {n: (channel.unary_stream(m) if n in STREAMING else channel.unary_unary(m))
+            calls = {n: (channel.unary_stream(m) if n in STREAMING | OPEN_ENDED else
+                         channel.stream_stream(m) if n in BIDI else channel.unary_unary(m))
                      for n, (m, _, _) in METHODS.items()}
             lock = threading.Lock()
             rss_start = rss_mb(server.proc.pid)
@@ -287,8 +303,11 @@ def run(cfg: FuzzConfig) -> dict:
                         return
                     name, raw = job
                     try:
-                        answer = calls[name](raw, timeout=30)
-                        if name in STREAMING:
+                        answer = calls[name](iter([raw]) if name in BIDI else raw, timeout=30)
+                        if name in OPEN_ENDED:
+                            next(answer)  # the current status; the stream would then wait for the next change
+                            answer.cancel()
+                        elif name in STREAMING | BIDI:
                             for _ in answer:
                                 pass
                         code = "OK"
@@ -305,16 +324,18 @@ def run(cfg: FuzzConfig) -> dict:
             send(jobs, codes, by_method)
             rss1 = rss_mb(server.proc.pid)
             alive = server.proc.poll() is None and server.health() == "SERVING"
-            internal_lines = sum("internal error" in line for line in server.output.splitlines())
+            log = server.output.splitlines()
+            internal_lines = sum("internal error" in line for line in log)
+            tracebacks = sum(line.startswith("Traceback") for line in log)
             channel.close()
     codes_all = codes + warm_codes
     out = {"requests": cfg.requests, "warmup": cfg.warmup, "codes": dict(codes.most_common()),
            "warmup_codes": dict(warm_codes.most_common()), "rss_start_mb": round(rss_start, 1),
            "by_method": {n: dict(c.most_common()) for n, c in by_method.items()},
            "rss_before_mb": round(rss0, 1), "rss_after_mb": round(rss1, 1), "rss_growth_mb": round(rss1 - rss0, 1),
-           "server_alive": alive, "internal_errors_logged": internal_lines}
+           "server_alive": alive, "internal_errors_logged": internal_lines, "tracebacks_logged": tracebacks}
     out["rss_judged"] = cfg.warmup >= MIN_WARMUP_FOR_RSS
-    out["ok"] = (codes_all["INTERNAL"] == 0 and codes_all["UNKNOWN"] == 0 and alive
+    out["ok"] = (codes_all["INTERNAL"] == 0 and codes_all["UNKNOWN"] == 0 and alive and tracebacks == 0
                  and (not out["rss_judged"] or out["rss_growth_mb"] <= TARGET_RSS_GROWTH_MB))
     return out
 
@@ -355,7 +376,8 @@ def main(argv=None) -> int:
         print(f"server RSS        {out['rss_start_mb']} at start, {out['rss_before_mb']} after the warm-up -> "
               f"{out['rss_after_mb']} MB (growth {out['rss_growth_mb']} MB; target <= {TARGET_RSS_GROWTH_MB:g}"
               + ("" if out["rss_judged"] else f", not judged: warm-up under {MIN_WARMUP_FOR_RSS}") + ")")
-        print(f"server alive      {out['server_alive']}; internal errors logged {out['internal_errors_logged']}")
+        print(f"server alive      {out['server_alive']}; internal errors logged {out['internal_errors_logged']}; "
+              f"tracebacks logged {out['tracebacks_logged']}")
         print("PASS" if out["ok"] else "FAIL")
     return 0 if out["ok"] else 1
 

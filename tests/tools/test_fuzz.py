@@ -12,7 +12,7 @@ def test_bounded_fuzz_run(artifacts):
     codes = out["codes"]
     assert sum(codes.values()) == 400 and sum(out["warmup_codes"].values()) == 50
     assert "INTERNAL" not in codes and "UNKNOWN" not in codes and "INTERNAL" not in out["warmup_codes"], codes
-    assert out["server_alive"] and out["internal_errors_logged"] == 0
+    assert out["server_alive"] and out["internal_errors_logged"] == 0 and out["tracebacks_logged"] == 0
     # every RPC was reached, and both kinds of answer came back
     assert set(out["by_method"]) == set(METHODS) and all(out["by_method"].values())
     assert codes.get("OK", 0) > 0 and codes.get("INVALID_ARGUMENT", 0) > 0
