@@ -34,8 +34,15 @@ FEEDBACK_ENCODER = "feedback_encoder"
 FEEDBACK_DECODER = "feedback_decoder"
 GRAPH_NAMES = (TRAJECTORY_ENCODER, TRAJECTORY_DECODER, FEEDBACK_ENCODER, FEEDBACK_DECODER)
 ADJUST = "adjust"
-"""The optional fused graph of one Adjust (:func:`optional_graphs`): an export may carry it, a server uses it
-when it is there and the four graphs when it is not."""
+"""The optional fused graph of one Adjust (:func:`optional_graphs`) as exported before it gave E_tau of its
+answers: a server still uses it when an export has no :data:`ADJUST_V2`."""
+ADJUST_V2 = "adjust_v2"
+"""The optional fused graph of one Adjust that also gives E_tau of its answers: what exports carry now. Under a
+name of its own, so that a server build that knows only :data:`ADJUST` skips it (optional graphs it does not
+know are not read) and serves such an export with the four graphs, instead of refusing it."""
+FUSED_ADJUST = (ADJUST_V2, ADJUST)
+"""The fused Adjust graphs a server looks for, in this order; it serves the first one an export has, else the
+four graphs."""
 
 
 @dataclass(frozen=True)
@@ -74,28 +81,21 @@ def expected_graphs(layout: TrajectoryLayout, vocab: Vocabulary, embedding_dim: 
 
 
 def optional_graphs(layout: TrajectoryLayout, embedding_dim: int) -> dict[str, GraphSpec]:
-    """Graphs an export may add beside the four, by name, with the interface this build writes. ``adjust``:
-    one Adjust in one run, z = E_tau(trajectory), D_tau on z and z + vector in one batch, the anchored change
+    """Graphs an export may add beside the four, by name, with their interfaces. ``adjust_v2``: one Adjust in
+    one run, z = E_tau(trajectory), D_tau on z and z + vector in one batch, the anchored change
     (:mod:`nudge.anchoring`), the familiarity reconstruction error (:mod:`nudge.familiarity`, float64) and
     E_tau of both answers, anchored and plain (the error predictor's cycle error); every output the four
     graphs and numpy give, from one onnxruntime call instead of three and ~20 numpy calls
-    (``training/fused.py`` builds it from the exported graphs)."""
-    return {name: specs[0] for name, specs in accepted_optional_graphs(layout, embedding_dim).items()}
-
-
-def accepted_optional_graphs(layout: TrajectoryLayout, embedding_dim: int) -> dict[str, tuple[GraphSpec, ...]]:
-    """Every interface of each optional graph this build serves, the one it writes first: ``adjust`` as
-    exported before it computed E_tau of its answers (its first four outputs) still serves, the engine then
-    running E_tau itself."""
+    (``training/fused.py`` builds it from the exported graphs). ``adjust``: the same without E_tau of the
+    answers, as exported before (the engine then calls E_tau itself)."""
     traj = (BATCH, layout.length, layout.state_dim)
-    point = TensorSpec("point", (BATCH, embedding_dim))
     inputs = (TensorSpec("trajectory", traj), TensorSpec("vector", (BATCH, embedding_dim)))
-    outputs = (point, TensorSpec("anchored", traj), TensorSpec("decoded", traj),
-               TensorSpec("reconstruction_error", (BATCH,), "double"))
+    outputs = (TensorSpec("point", (BATCH, embedding_dim)), TensorSpec("anchored", traj),
+               TensorSpec("decoded", traj), TensorSpec("reconstruction_error", (BATCH,), "double"))
     answers = (TensorSpec("anchored_point", (BATCH, embedding_dim)),
                TensorSpec("decoded_point", (BATCH, embedding_dim)))
-    return {ADJUST: (GraphSpec(f"{ADJUST}.onnx", inputs, outputs + answers),
-                     GraphSpec(f"{ADJUST}.onnx", inputs, outputs))}
+    return {ADJUST_V2: GraphSpec(f"{ADJUST_V2}.onnx", inputs, outputs + answers),
+            ADJUST: GraphSpec(f"{ADJUST}.onnx", inputs, outputs)}
 
 
 @dataclass
@@ -299,7 +299,7 @@ def check_against_domain(m: Manifest, domain: Domain) -> None:
         if m.graphs[name] != spec:
             raise ArtifactError(f"the {m.domain} export's {name} interface is {m.graphs[name]}; expected {spec}")
     # optional graphs this build knows must have its interface; ones it does not know are not read at all
-    for name, specs in accepted_optional_graphs(domain.layout, m.embedding_dim).items():
-        if name in m.optional_graphs and m.optional_graphs[name] not in specs:
+    for name, spec in optional_graphs(domain.layout, m.embedding_dim).items():
+        if name in m.optional_graphs and m.optional_graphs[name] != spec:
             raise ArtifactError(f"the {m.domain} export's optional {name} interface is {m.optional_graphs[name]}; "
-                                f"expected {specs[0]}; re-export the model")
+                                f"expected {spec}; re-export the model")

@@ -1,6 +1,7 @@
 """The optional fused Adjust graph as an onnxruntime session, checked at load against the four graphs.
 
-An export that lists ``adjust`` among its ``optional_graphs`` (``training/fused.py``) gets one
+An export that lists ``adjust_v2`` (or, exported before it, ``adjust``) among its ``optional_graphs``
+(``training/fused.py``, ``nudge.manifest.FUSED_ADJUST``) gets one
 :class:`FusedAdjust` per domain; the engine runs it for an Adjust instead of E_tau, D_tau, the anchoring
 product, the reconstruction error and (from a graph exported since it has them) the error predictor's E_tau of
 the answer. Loading runs :func:`nudge.fused.mismatch` with the server's own
@@ -24,7 +25,8 @@ from nudge.fused import mismatch
 class FusedAdjust:
     """(trajectories (B, T, S), feedback vectors (B, D)) -> z (B, D), anchored and plain decodings (B, T, S),
     the reconstruction errors (B,) float64 and E_tau of the answer (B, D), in one run. A graph exported before
-    it computed E_tau of its answers (``nudge.manifest.accepted_optional_graphs``) gives None for that last."""
+    it computed E_tau of its answers (``adjust``, four outputs: ``nudge.manifest.FUSED_ADJUST``) gives None for that
+    last."""
 
     def __init__(self, path: Path, spec: mf.GraphSpec, options: ort.SessionOptions, sha256: str | None = None):
         """``sha256``: the manifest's digest of the file (:func:`service.models.open_session`)."""
@@ -59,5 +61,5 @@ class FusedAdjust:
         (:func:`nudge.fused.mismatch`)."""
         problem = mismatch(self.all_outputs, encoder, decoder, layout, embedding_dim, scale)
         if problem is not None:
-            raise ArtifactError(f"{self.path}: the fused {mf.ADJUST} graph does not give the four graphs' answers "
+            raise ArtifactError(f"{self.path}: the fused Adjust graph does not give the four graphs' answers "
                                 f"{problem}; re-export it (python -m training.fused {self.path.parent})")

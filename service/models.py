@@ -130,7 +130,8 @@ def load_domain(directory: Path, options: ort.SessionOptions | None = None) -> D
                         familiarity=Calibration.load(directory / FAMILIARITY, state_dim=m.layout.state_dim,
                                                      embedding_dim=m.embedding_dim),
                         error_predictor=ErrorPredictor.load(directory / ERROR_PREDICTOR), **graphs)
-    spec = m.optional_graphs.get(mf.ADJUST)
+    # the newest fused Adjust graph the export has (nudge.manifest.FUSED_ADJUST)
+    spec = next((m.optional_graphs[name] for name in mf.FUSED_ADJUST if name in m.optional_graphs), None)
     if spec is not None:
         model.adjust = FusedAdjust(directory / spec.file, spec, options, m.files[spec.file])
         model.adjust.check(model.trajectory_encoder, model.trajectory_decoder, m.layout, m.embedding_dim,

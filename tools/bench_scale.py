@@ -151,18 +151,17 @@ def without_fused(artifacts: Path, out: Path) -> Path | None:
     """A copy of ``artifacts`` whose domains lack the optional fused Adjust graph (served by the four graphs),
     or None when no domain has it: the fused graph's worth, side by side."""
     domains = [d for d in sorted(Path(artifacts).iterdir()) if (d / mf.MANIFEST).is_file()]
-    if not any(mf.ADJUST in mf.load(d).optional_graphs for d in domains):
+    if not any(set(mf.FUSED_ADJUST) & set(mf.load(d).optional_graphs) for d in domains):
         return None
     for d in Path(artifacts).iterdir():
         if d.is_dir():
             shutil.copytree(d, out / d.name, ignore=shutil.ignore_patterns("*.rrd"))
     for d in domains:
         m = mf.load(out / d.name)
-        spec = m.optional_graphs.pop(mf.ADJUST, None)
-        if spec is not None:
+        for spec in [m.optional_graphs.pop(name) for name in mf.FUSED_ADJUST if name in m.optional_graphs]:
             (out / d.name / spec.file).unlink()
             m.files.pop(spec.file)
-            m.write(out / d.name)
+        m.write(out / d.name)
     return out
 
 

@@ -1,11 +1,13 @@
-"""A copy of an export as an earlier build wrote it: its fused Adjust graph without the outputs added since (E_tau
-of the answers), so that a checkout from before serves it beside this one (``tools/bench_scale.py
---baseline-artifacts``) and this build's compatibility with it can be checked.
+"""A copy of an export as an earlier build wrote it: its fused Adjust graph as ``adjust`` without the outputs added
+since (E_tau of the answers; ``adjust_v2`` now), so that a checkout from before serves it with its fused graph
+beside this one (``tools/bench_scale.py --baseline-artifacts``) and this build's compatibility with it can be
+checked.
 
     python tools/earlier_export.py artifacts /tmp/earlier      # then --baseline-artifacts /tmp/earlier
 
 Every domain directory is copied (recordings left out); the fused graph keeps its first four outputs (the
-nodes behind the others stay, unused) and the manifest lists that interface and the file's new sha256. The
+nodes behind the others stay, unused) under the earlier name and file, and the manifest lists that interface
+and the file's sha256. The
 free-text encoder's directory, when there is one, is linked, not copied.
 """
 
@@ -23,10 +25,6 @@ import onnx
 
 from nudge import manifest as mf
 
-EARLIER_OUTPUTS = 4
-"""Outputs of the fused Adjust graph before it computed E_tau of its answers."""
-
-
 def write(source: Path, out: Path) -> Path:
     """``source`` (an artifacts directory) copied to ``out`` with every fused graph as exported before."""
     source, out = Path(source), Path(out)
@@ -38,14 +36,17 @@ def write(source: Path, out: Path) -> Path:
             continue
         shutil.copytree(d, out / d.name, ignore=shutil.ignore_patterns("*.rrd"))
         m = mf.load(out / d.name)
-        spec = m.optional_graphs.get(mf.ADJUST)
-        if spec is None or len(spec.outputs) == EARLIER_OUTPUTS:
+        spec = m.optional_graphs.pop(mf.ADJUST_V2, None)
+        if spec is None:
             continue
-        path = out / d.name / spec.file
-        graph = onnx.load(str(path))
-        del graph.graph.output[EARLIER_OUTPUTS:]
-        onnx.save(graph, str(path))
-        m.optional_graphs[mf.ADJUST] = mf.GraphSpec(spec.file, spec.inputs, spec.outputs[:EARLIER_OUTPUTS])
+        earlier = mf.optional_graphs(m.layout, m.embedding_dim)[mf.ADJUST]
+        graph = onnx.load(str(out / d.name / spec.file))
+        del graph.graph.output[len(earlier.outputs):]
+        graph.graph.name = mf.ADJUST
+        onnx.save(graph, str(out / d.name / earlier.file))
+        (out / d.name / spec.file).unlink()
+        m.files.pop(spec.file)
+        m.optional_graphs[mf.ADJUST] = earlier
         m.write(out / d.name)
     return out
 

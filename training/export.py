@@ -17,7 +17,7 @@ import torch
 from torch import nn
 
 from nudge.domains import get_domain
-from nudge.manifest import (ADJUST, BATCH, CONTEXT_POINTS, FEEDBACK_DECODER, FEEDBACK_ENCODER, TRAJECTORY_DECODER,
+from nudge.manifest import (ADJUST_V2, BATCH, CONTEXT_POINTS, FEEDBACK_DECODER, FEEDBACK_ENCODER, TRAJECTORY_DECODER,
                             TRAJECTORY_ENCODER, GraphSpec, Manifest, expected_graphs)
 from nudge.error_prediction import ERROR_PREDICTOR
 from nudge.familiarity import FAMILIARITY
@@ -94,6 +94,6 @@ def export(model: JointModel, directory: Path, *, domain_name: str, training: di
         training=training, metrics=metrics, examples=list(domain.examples), familiarity=familiarity,
     )
     # the optional one-run Adjust, from the graphs just written (training/fused.py; checked against them)
-    manifest.optional_graphs = {ADJUST: fused.write(directory, manifest, calibration.scale)}
+    manifest.optional_graphs = {ADJUST_V2: fused.write(directory, manifest, calibration.scale)}
     manifest.write(directory)
     return directory

@@ -66,7 +66,7 @@ def second_copy(nodes, initializers: set[str], source: str, reads: str) -> list[
 def build(directory: Path, m: mf.Manifest, scale: np.ndarray) -> onnx.ModelProto:
     """The fused graph of the export in ``directory`` (its manifest ``m``, the calibration's ``scale``)."""
     directory = Path(directory)
-    spec = mf.optional_graphs(m.layout, m.embedding_dim)[mf.ADJUST]
+    spec = mf.optional_graphs(m.layout, m.embedding_dim)[mf.ADJUST_V2]
     enc_spec, dec_spec = m.graphs[mf.TRAJECTORY_ENCODER], m.graphs[mf.TRAJECTORY_DECODER]
     enc = compose.add_prefix(onnx.load(directory / enc_spec.file), ENC)
     dec = compose.add_prefix(onnx.load(directory / dec_spec.file), DEC)
@@ -111,7 +111,7 @@ def build(directory: Path, m: mf.Manifest, scale: np.ndarray) -> onnx.ModelProto
     def value(t: mf.TensorSpec):
         return helper.make_tensor_value_info(t.name, types[t.dtype], list(t.shape))
 
-    graph = helper.make_graph(nodes, mf.ADJUST, [value(t) for t in spec.inputs], [value(t) for t in spec.outputs],
+    graph = helper.make_graph(nodes, mf.ADJUST_V2, [value(t) for t in spec.inputs], [value(t) for t in spec.outputs],
                               [*enc.graph.initializer, *dec.graph.initializer, *constants])
     model = helper.make_model(graph, opset_imports=enc.opset_import, ir_version=enc.ir_version)
     onnx.checker.check_model(model)
@@ -130,7 +130,7 @@ def check(directory: Path, m: mf.Manifest, scale: np.ndarray) -> None:
     def session(name: str):
         return ort.InferenceSession(str(Path(directory) / name), options, providers=["CPUExecutionProvider"])
 
-    spec = mf.optional_graphs(m.layout, m.embedding_dim)[mf.ADJUST]
+    spec = mf.optional_graphs(m.layout, m.embedding_dim)[mf.ADJUST_V2]
     fused, enc, dec = (session(f) for f in (spec.file, m.graphs[mf.TRAJECTORY_ENCODER].file,
                                             m.graphs[mf.TRAJECTORY_DECODER].file))
     problem = mismatch(lambda x, v: dict(zip([t.name for t in spec.outputs],
@@ -138,12 +138,12 @@ def check(directory: Path, m: mf.Manifest, scale: np.ndarray) -> None:
                        lambda t: enc.run(None, {enc.get_inputs()[0].name: t})[0],
                        lambda p: dec.run(None, {dec.get_inputs()[0].name: p})[0], m.layout, m.embedding_dim, scale)
     if problem is not None:
-        raise ValueError(f"{directory}: the fused {mf.ADJUST} graph {problem}")
+        raise ValueError(f"{directory}: the fused {mf.ADJUST_V2} graph {problem}")
 
 
 def write(directory: Path, m: mf.Manifest, scale: np.ndarray) -> mf.GraphSpec:
     """Build, write and check the fused graph beside the export's graphs; -> its spec for the manifest."""
-    spec = mf.optional_graphs(m.layout, m.embedding_dim)[mf.ADJUST]
+    spec = mf.optional_graphs(m.layout, m.embedding_dim)[mf.ADJUST_V2]
     onnx.save(build(directory, m, scale), str(Path(directory) / spec.file))
     check(directory, m, scale)
     return spec
@@ -151,12 +151,17 @@ def write(directory: Path, m: mf.Manifest, scale: np.ndarray) -> mf.GraphSpec:
 
 def add_to_export(directory: Path) -> Path:
     """An existing export gets the fused graph and a manifest that lists it (a new model_version: the served
-    files changed); every other file stays as it was."""
+    files changed); a fused graph of the earlier interface (``adjust``) is replaced; every other file stays as it
+    was."""
     directory = Path(directory)
     m = mf.load(directory)
     scale = Calibration.load(directory / FAMILIARITY, state_dim=m.layout.state_dim,
                              embedding_dim=m.embedding_dim).scale
-    m.optional_graphs = {**m.optional_graphs, mf.ADJUST: write(directory, m, scale)}
+    m.optional_graphs = {**m.optional_graphs, mf.ADJUST_V2: write(directory, m, scale)}
+    earlier = m.optional_graphs.pop(mf.ADJUST, None)  # one fused graph per export: the earlier one goes
+    if earlier is not None:
+        m.files.pop(earlier.file, None)
+        (directory / earlier.file).unlink(missing_ok=True)
     return m.write(directory)
 
 
@@ -166,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
         print("usage: python -m training.fused EXPORT_DIR [EXPORT_DIR ...]  (e.g. artifacts/reacher)", file=sys.stderr)
         return 2
     for d in dirs:
-        print(f"{add_to_export(Path(d))}: {mf.ADJUST} graph added and checked")
+        print(f"{add_to_export(Path(d))}: {mf.ADJUST_V2} graph added and checked")
     return 0
 
 

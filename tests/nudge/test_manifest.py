@@ -279,12 +279,12 @@ def test_a_replaced_error_predictor_is_refused(tmp_path):
         M.load(tmp_path)
 
 
-def _export_with_the_fused_graph(tmp_path):
-    """An export with the optional Adjust graph beside the four (a stand-in file, as for the four)."""
+def _export_with_the_fused_graph(tmp_path, name="adjust_v2"):
+    """An export with an optional fused Adjust graph beside the four (a stand-in file, as for the four)."""
     m = _export(tmp_path)
-    d = get_domain("reacher")
-    m.optional_graphs = M.optional_graphs(d.layout, 32)
-    (tmp_path / "adjust.onnx").write_bytes(b"not really a fused graph")
+    spec = M.optional_graphs(get_domain("reacher").layout, 32)[name]
+    m.optional_graphs = {name: spec}
+    (tmp_path / spec.file).write_bytes(b"not really a fused graph")
     m.write(tmp_path)
     return m
 
@@ -297,26 +297,25 @@ def test_the_fused_adjust_graph_interface_is_fixed_here():
     first_four = (M.TensorSpec("point", point, "float32"), M.TensorSpec("anchored", traj, "float32"),
                   M.TensorSpec("decoded", traj, "float32"), M.TensorSpec("reconstruction_error", ("batch",), "double"))
     answers = (M.TensorSpec("anchored_point", point, "float32"), M.TensorSpec("decoded_point", point, "float32"))
-    assert g == {"adjust": M.GraphSpec("adjust.onnx", inputs, first_four + answers)}
-    # the graph as exported before it computed E_tau of its answers still serves
-    assert M.accepted_optional_graphs(d.layout, 32) == {
-        "adjust": (M.GraphSpec("adjust.onnx", inputs, first_four + answers),
-                   M.GraphSpec("adjust.onnx", inputs, first_four))}
+    # what exports write now, and the graph as exported before it gave E_tau of its answers (still served)
+    assert g == {"adjust_v2": M.GraphSpec("adjust_v2.onnx", inputs, first_four + answers),
+                 "adjust": M.GraphSpec("adjust.onnx", inputs, first_four)}
+    assert M.FUSED_ADJUST == ("adjust_v2", "adjust")  # the order a server looks for them in
     nav = get_domain("nav2d")
-    assert M.optional_graphs(nav.layout, 8)["adjust"].inputs[0].shape == ("batch", 61, 2)
-    assert M.optional_graphs(nav.layout, 8)["adjust"].inputs[1].shape == ("batch", 8)
+    assert M.optional_graphs(nav.layout, 8)["adjust_v2"].inputs[0].shape == ("batch", 61, 2)
+    assert M.optional_graphs(nav.layout, 8)["adjust_v2"].inputs[1].shape == ("batch", 8)
 
 
 def test_the_optional_graph_is_written_hashed_and_read_back(tmp_path):
     m = _export_with_the_fused_graph(tmp_path)
     d = json.loads((tmp_path / M.MANIFEST).read_text())
-    assert d["optional_graphs"]["adjust"]["file"] == "adjust.onnx"
-    assert d["optional_graphs"]["adjust"]["outputs"][3] == {"name": "reconstruction_error", "shape": ["batch"],
-                                                           "dtype": "double"}
-    assert d["files"]["adjust.onnx"] == M.sha256(tmp_path / "adjust.onnx")
+    assert d["optional_graphs"]["adjust_v2"]["file"] == "adjust_v2.onnx"
+    assert d["optional_graphs"]["adjust_v2"]["outputs"][3] == {"name": "reconstruction_error", "shape": ["batch"],
+                                                              "dtype": "double"}
+    assert d["files"]["adjust_v2.onnx"] == M.sha256(tmp_path / "adjust_v2.onnx")
     back = M.load(tmp_path)
     assert back.optional_graphs == m.optional_graphs
-    assert back.optional_graphs["adjust"].outputs[3].dtype == "double"
+    assert back.optional_graphs["adjust_v2"].outputs[3].dtype == "double"
     # without optional graphs the entry is left out (a build that predates them reads the same file)
     plain = tmp_path / "plain"
     plain.mkdir()
@@ -338,39 +337,38 @@ def test_an_optional_graph_missing_from_files_is_refused(tmp_path):
     _export_with_the_fused_graph(tmp_path)
     path = tmp_path / M.MANIFEST
     d = json.loads(path.read_text())
-    del d["files"]["adjust.onnx"]
+    del d["files"]["adjust_v2.onnx"]
     path.write_text(json.dumps(d))
     with pytest.raises(ArtifactError) as e:
         M.load(tmp_path, verify_version=False)
-    assert str(e.value) == f"{path}: optional graph adjust.onnx missing from `files`; re-export the model"
+    assert str(e.value) == f"{path}: optional graph adjust_v2.onnx missing from `files`; re-export the model"
 
 
 def test_an_optional_graph_of_another_interface_is_refused(tmp_path):
     _export_with_the_fused_graph(tmp_path)
     path = tmp_path / M.MANIFEST
     d = json.loads(path.read_text())
-    d["optional_graphs"]["adjust"]["outputs"][3]["dtype"] = "float32"
+    d["optional_graphs"]["adjust_v2"]["outputs"][3]["dtype"] = "float32"
     path.write_text(json.dumps(d))
     with pytest.raises(ArtifactError) as e:
         M.load(tmp_path)
     message = str(e.value)
-    assert message.startswith("the reacher export's optional adjust interface is GraphSpec(file='adjust.onnx'")
+    assert message.startswith("the reacher export's optional adjust_v2 interface is GraphSpec(file='adjust_v2.onnx'")
     assert "expected GraphSpec(" in message and message.endswith("; re-export the model")
     assert "dtype='double'" in message.split("expected")[1] and "dtype='double'" not in message.split("expected")[0]
 
 
-def test_the_fused_graph_of_an_earlier_export_is_accepted_and_a_partial_one_refused(tmp_path):
-    _export_with_the_fused_graph(tmp_path)
+def test_the_fused_graph_of_an_earlier_export_loads_under_its_own_name_and_interface(tmp_path):
+    _export_with_the_fused_graph(tmp_path, "adjust")
+    assert len(M.load(tmp_path).optional_graphs["adjust"].outputs) == 4
     path = tmp_path / M.MANIFEST
     d = json.loads(path.read_text())
-    outputs = d["optional_graphs"]["adjust"]["outputs"]
-    assert [o["name"] for o in outputs[4:]] == ["anchored_point", "decoded_point"]
-    d["optional_graphs"]["adjust"]["outputs"] = outputs[:4]  # as exported before the answers' points
+    v2 = M.optional_graphs(get_domain("reacher").layout, 32)["adjust_v2"]
+    # the newer interface under the earlier name is neither graph: refused, naming the four outputs expected
+    d["optional_graphs"]["adjust"]["outputs"] = [vars(t) | {"shape": list(t.shape)} for t in v2.outputs]
     path.write_text(json.dumps(d))
-    assert len(M.load(tmp_path).optional_graphs["adjust"].outputs) == 4
-    d["optional_graphs"]["adjust"]["outputs"] = outputs[:5]  # neither interface
-    path.write_text(json.dumps(d))
-    with pytest.raises(ArtifactError, match="optional adjust interface is .*expected .*decoded_point"):
+    expected = r"optional adjust interface is .*anchored_point.*expected GraphSpec\(file='adjust.onnx'"
+    with pytest.raises(ArtifactError, match=expected):
         M.load(tmp_path)
 
 
@@ -378,10 +376,10 @@ def test_an_optional_graph_this_build_does_not_know_is_not_read(tmp_path):
     m = _export_with_the_fused_graph(tmp_path)
     path = tmp_path / M.MANIFEST
     d = json.loads(path.read_text())
-    d["optional_graphs"]["later"] = {"file": "adjust.onnx", "inputs": [], "outputs": []}
+    d["optional_graphs"]["later"] = {"file": "adjust_v2.onnx", "inputs": [], "outputs": []}
     path.write_text(json.dumps(d))
     back = M.load(tmp_path)  # the version does not cover the optional graphs
-    assert back.model_version == m.model_version and set(back.optional_graphs) == {"adjust", "later"}
+    assert back.model_version == m.model_version and set(back.optional_graphs) == {"adjust_v2", "later"}
 
 
 def test_an_edited_manifest_names_its_stated_and_hashed_versions(tmp_path):

@@ -31,7 +31,7 @@ def _without_fused(artifacts, tmp_path):
     copy = _copy(artifacts, tmp_path)
     for d in ("reacher", "nav2d"):
         m = mf.load(copy / d)
-        spec = m.optional_graphs.pop(mf.ADJUST)
+        spec = m.optional_graphs.pop(mf.ADJUST_V2)
         (copy / d / spec.file).unlink()
         m.files.pop(spec.file)
         m.write(copy / d)
@@ -93,7 +93,7 @@ def test_a_fused_graph_that_gives_other_answers_stops_the_load(artifacts, tmp_pa
     d = copy / "reacher"
     m = mf.load(d)
     scale = Calibration.load(d / FAMILIARITY, state_dim=m.layout.state_dim, embedding_dim=m.embedding_dim).scale
-    onnx.save(fused.build(d, m, scale * 1.5), str(d / m.optional_graphs[mf.ADJUST].file))  # a stale calibration
+    onnx.save(fused.build(d, m, scale * 1.5), str(d / m.optional_graphs[mf.ADJUST_V2].file))  # a stale calibration
     m.write(d)  # its sha256 listed: only the check against the four graphs can tell
     with pytest.raises(ArtifactError, match="does not give the four graphs' answers.*reconstruction_error"):
         models.load_domain(d)
@@ -110,3 +110,14 @@ def test_a_manifest_with_extra_files_and_an_unknown_optional_graph_still_loads(a
     m.write(d)
     assert mf.load(d).files["extra.npz"] == mf.sha256(d / "extra.npz")
     assert models.load_domain(d).adjust is not None
+
+
+def test_adding_the_fused_graph_to_an_earlier_export_replaces_its_earlier_one(artifacts, tmp_path):
+    earlier = earlier_export.write(artifacts, tmp_path / "earlier")
+    d = earlier / "reacher"
+    assert set(mf.load(d).optional_graphs) == {mf.ADJUST}
+    fused.add_to_export(d)
+    m = mf.load(d)
+    assert set(m.optional_graphs) == {mf.ADJUST_V2} and "adjust.onnx" not in m.files
+    assert not (d / "adjust.onnx").exists() and (d / "adjust_v2.onnx").exists()
+    assert len(models.load_domain(d).adjust.outputs["anchored"]) == 5

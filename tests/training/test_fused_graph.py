@@ -52,9 +52,9 @@ def _anchored_by_hand(layout, tau, recon, moved):
 def test_the_exported_fused_graph_gives_the_four_graphs_values(artifacts, domain):
     d = artifacts / domain
     m = mf.load(d)
-    assert mf.ADJUST in m.optional_graphs and m.optional_graphs[mf.ADJUST].file in m.files
+    assert set(m.optional_graphs) == {mf.ADJUST_V2} and m.optional_graphs[mf.ADJUST_V2].file in m.files
     scale = Calibration.load(d / FAMILIARITY, state_dim=m.layout.state_dim, embedding_dim=m.embedding_dim).scale
-    f, enc, dec = (_session(d / n) for n in ("adjust.onnx", "trajectory_encoder.onnx", "trajectory_decoder.onnx"))
+    f, enc, dec = (_session(d / n) for n in ("adjust_v2.onnx", "trajectory_encoder.onnx", "trajectory_decoder.onnx"))
     for batch in (1, 3):
         x, v = probes(m.layout, m.embedding_dim, batch, seed=10 + batch)
         point, anchored, decoded, error, anchored_point, decoded_point = f.run(None, {"trajectory": x, "vector": v})
@@ -75,10 +75,10 @@ def test_a_fused_graph_built_with_the_wrong_scale_is_caught(artifacts, tmp_path)
     d = artifacts / "reacher"
     m = mf.load(d)
     scale = Calibration.load(d / FAMILIARITY, state_dim=m.layout.state_dim, embedding_dim=m.embedding_dim).scale
-    wrong = tmp_path / "adjust.onnx"
+    wrong = tmp_path / "adjust_v2.onnx"
     onnx.save(fused.build(d, m, scale * 2), str(wrong))
     enc, dec, good, bad = (_session(p) for p in (d / "trajectory_encoder.onnx", d / "trajectory_decoder.onnx",
-                                                  d / "adjust.onnx", wrong))
+                                                  d / "adjust_v2.onnx", wrong))
     x, v = probes(m.layout, m.embedding_dim, 2)
     encode = lambda t: enc.run(None, {"trajectory": t})[0]  # noqa: E731
     expected = reference(encode, lambda p: dec.run(None, {"point": p})[0], m.layout, scale, x, v)
