@@ -25,7 +25,6 @@ manifest's ``error_prediction`` entry (inside ``familiarity``).
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -187,11 +186,19 @@ def _ratio(values, threshold) -> np.ndarray:
     return np.log1p(v / np.maximum(np.asarray(threshold, np.float64), 1e-9))
 
 
+def _measures(familiarities) -> list[tuple[float, float, float]]:
+    """Each Familiarity's three measures, in the order of MEASURES."""
+    return [(f.reconstruction_error, f.nearest_distance, f.consistency_error) for f in familiarities]
+
+
+def _thresholds(calibration) -> list[float]:
+    """The calibration's threshold of each of MEASURES."""
+    return [calibration.threshold(k) for k in MEASURES]
+
+
 def familiarity_features(calibration, familiarities) -> np.ndarray:
     """(n, 3): each Familiarity's three measures as log(1 + value / threshold)."""
-    rows = [(f.reconstruction_error, f.nearest_distance, f.consistency_error) for f in familiarities]
-    v = np.array(rows, np.float64).reshape(-1, 3)
-    return _ratio(v, [calibration.threshold(k) for k in MEASURES])
+    return _ratio(np.array(_measures(familiarities), np.float64).reshape(-1, 3), _thresholds(calibration))
 
 
 def describe_features(domain, calibration, familiarity_before, familiarity_after, probabilities: np.ndarray,
@@ -237,10 +244,12 @@ def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_t
         returned_consistency = domain.consistency(returned)
     # the input's three measures and the answer's consistency, each over its threshold, in one call
     measured = np.empty((n, 4))
-    measured[:, :3] = [(f.reconstruction_error, f.nearest_distance, f.consistency_error) for f in familiarity]
+    measured[:, :3] = _measures(familiarity)
     measured[:, 3] = returned_consistency
-    out[:, :4] = _ratio(measured, [*(calibration.threshold(k) for k in MEASURES), calibration.threshold("consistency")])
-    rates, bound = _rate_bounds(domain.layout)
+    out[:, :4] = _ratio(measured, [*_thresholds(calibration), calibration.threshold("consistency")])
+    fields = domain.layout.fields
+    rates = [i for i, f in enumerate(fields) if f.rate_of]
+    bound = np.array([max(abs(fields[i].low), abs(fields[i].high), 1e-9) for i in rates])
     out[:, 4] = (np.abs(returned[..., rates]) / bound).max(axis=(-2, -1)) if rates else 0.0
     # one answer's T x S standardised corrections as one row: the same mean whatever the batch around it
     anchoring = ((returned - np.asarray(decoded_to, np.float64)) / calibration.scale).reshape(n, -1)
@@ -257,13 +266,6 @@ def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_t
         out[i, 8] = (j.angle_deg if j.angle_deg is not None else 0.0) / 45.0
         out[i, 9] = min(max(j.along / j.least, -3.0), 3.0) if j.least > 0 else 0.0
     return out
-
-
-@functools.lru_cache(maxsize=None)
-def _rate_bounds(layout) -> tuple[list[int], np.ndarray]:
-    """The columns of the layout's rate fields and the largest |value| each may take (one per layout)."""
-    rates = [i for i, f in enumerate(layout.fields) if f.rate_of]
-    return rates, np.array([max(abs(layout.fields[i].low), abs(layout.fields[i].high), 1e-9) for i in rates])
 
 
 def attach(familiarities, probabilities: np.ndarray, flagged: np.ndarray, kind: str) -> list:

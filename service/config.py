@@ -110,7 +110,7 @@ class ServerConfig:
     # helps and when not); off by default
     pin_cpus: bool = False
     # the event loop every handler runs on (service.server.new_event_loop): "uvloop" (libuv's, the default:
-    # ~20% less server CPU per call than asyncio's own, docs/scale.md) or "asyncio" (the standard library's)
+    # less server CPU per call than asyncio's own, docs/scale.md) or "asyncio" (the standard library's)
     event_loop: str = "uvloop"
     # share the port with sibling processes (SO_REUSEPORT); set by the supervisor for its workers only, so that
     # a second server started by mistake on a taken port fails instead of silently sharing it

@@ -117,8 +117,8 @@ class StartError(NudgeError):
 
 def new_event_loop(kind: str) -> asyncio.AbstractEventLoop:
     """A fresh event loop of ``kind`` (:data:`service.config.EVENT_LOOPS`). uvloop's runs grpc.aio's calls with
-    less CPU of its own than asyncio's (its bare echo floor 1.16x grpc's thread-pool server against 1.41x,
-    docs/scale.md); both run the same handlers, and the tests run on both."""
+    less CPU of its own than asyncio's (docs/scale.md, ``tools/bench_percall.py``); both run the same handlers,
+    and the tests run on both."""
     if kind == "asyncio":
         return asyncio.new_event_loop()
     try:
