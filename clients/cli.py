@@ -276,7 +276,7 @@ def cmd_adjust(c: NudgeClient, args) -> Output:
         return _adjust_turn(c, args, what)
     original = _trajectory(args)
     r = c.adjust(original, domain=args.domain, verify=args.verify, record=args.record, decoding=args.decoding,
-                 strict=args.strict, **what, **_own(args))
+                 strict=args.strict, open_loop=args.open_loop, **what, **_own(args))
     original = _as_model(args, original)
     _save(args.out, r.trajectory)
     failed = (r.verification is not None and not r.verification.passed) or \
@@ -451,6 +451,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--session", metavar="FILE.json",
                    help="a conversation's turn: the feedback may refer to the earlier turns in FILE ('a bit more', "
                         "'undo', 'no, I meant left'); the first call starts FILE from --trajectory (or the example)")
+    p.add_argument("--open-loop", action="store_true",
+                   help="keep the first decoding of an unsized feedback when its verification fails (by default "
+                        "the server corrects it in execution)")
     _own_flags(p)
     _run_flags(p)
     p = add("session", cmd_session, "show a --session file's turns, or reset it to its start")

@@ -184,7 +184,8 @@ class NudgeClient:
 
     def adjust(self, trajectory, feedback: str | None = None, *, ask: R.Ask | tuple[float, float] | None = None,
                strict: bool = False, domain: str = "reacher", verify: bool = False, record: bool = False,
-               decoding: str = "anchored", dt: float | None = None, unit: str | None = None) -> R.AdjustResult:
+               decoding: str = "anchored", dt: float | None = None, unit: str | None = None,
+               open_loop: bool = False) -> R.AdjustResult:
         """``trajectory`` changed as ``feedback`` says: anchored at its first state (``decoding="plain"``: the
         paper's D_tau(E_tau(tau) + E_l(f))); ``verify`` executes it from that state (MuJoCo / the grid),
         ``record`` writes a .rrd.
@@ -194,9 +195,11 @@ class NudgeClient:
         server meets in execution within tolerance (the answer's ``realization``). ``strict``: the server
         refuses text it did not read exactly (its grammar's or rules' own words), short of a sure reading by
         its sentence encoder; the refusal names what it read. ``dt``, ``unit``: ``trajectory`` in your own
-        layout (any length; the module docstring)."""
+        layout (any length; the module docstring). With ``verify``, an unsized feedback whose first decoding
+        fails verification is corrected in execution (the answer's ``realization.corrected``);
+        ``open_loop`` keeps the first decoding instead."""
         req = pb.AdjustRequest(domain=domain, trajectory=self._tensor(trajectory, "trajectory"), verify=verify,
-                               record=record, decoding=_decoding(decoding), strict=strict,
+                               record=record, decoding=_decoding(decoding), strict=strict, open_loop=open_loop,
                                **_text_or_ask(feedback, ask), **input_layout(dt, unit))
         return self._call("Adjust", self._stub.Adjust, req, R.adjust_of, side_effect=record)
 

@@ -77,6 +77,9 @@ def realization_line(z: R.Realization, domain: str) -> str:
     (whole units: not the exact ask)."""
     done = "nothing measured" if z.realized is None else change_words(z.realized, domain)
     n = f"{z.iterations} iteration{'s' * (z.iterations != 1)}"
+    if z.corrected:
+        return f"{done} (first decoding failed verification; corrected in execution, {n}" + \
+            ("" if z.met else ", still failing") + ")"
     if z.met:
         return f"{done} (met, {n})"
     missed = f"not the exact {units(domain)[0]} asked" if units(domain)[2] else "outside the tolerance"

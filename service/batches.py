@@ -37,9 +37,12 @@ class BatchCalls:
         return [self.feedback(s, t) for t in texts]
 
     def adjust_batch(self, s, trajectories: np.ndarray, texts: list[str], *, decoding: str = "anchored",
-                     verify: bool = False, record: bool = False, alive: Callable[[], bool] | None = None) -> list:
+                     verify: bool = False, record: bool = False, alive: Callable[[], bool] | None = None,
+                     open_loop: bool = False) -> list:
         """Adjust of each (T, S) item of ``trajectories`` (B, T, S) by its feedback (``texts``: one for all or
-        one each): E_tau once on the batch, D_tau once on its 2B points (:meth:`Served.adjusted`)."""
+        one each): E_tau once on the batch, D_tau once on its 2B points (:meth:`Served.adjusted`). Verified,
+        an item whose first decoding fails is corrected in execution as a single Adjust's would be (unless
+        ``open_loop``)."""
         taus = s.trajectories(trajectories, self.limits.max_batch)
         fbs = self.feedbacks(s, texts, len(taus))
         vectors = np.stack([fb.vector for fb in fbs])
@@ -50,9 +53,14 @@ class BatchCalls:
         outs = [self.Adjusted(s.domain.name, fb, adjusted[i], before[i], after[i], familiarity[i], decoding)
                 for i, fb in enumerate(fbs)]
         if verify:
-            checks = self._verify_all(s, taus, adjusted, [fb.label for fb in fbs], [fb.lam for fb in fbs], alive)
-            for out, v in zip(outs, checks):
-                out.verification = v
+            checks = self._verify_all(s, taus, adjusted, [fb.label for fb in fbs], [fb.lam for fb in fbs], alive,
+                                      observe=False)
+            for i, v in enumerate(checks):
+                outs[i].verification = v
+                if not (open_loop or v.passed):
+                    outs[i] = self._correct(s, taus[i], before[i:i + 1], fbs[i], decoding, alive, outs[i])
+                if outs[i].realization is None:  # a corrected answer's verification is counted by the loop's
+                    self._observe(s, v)
         for tau, out in zip(taus, outs):
             if self._recording(record, alive):
                 out.recording = self._record_adjust(s, tau, out)

@@ -48,7 +48,8 @@ from nudge.text.reader import STRICT_CONFIDENCE, Reader, Reading
 from nudge.text.rules import WORDS_OF
 from nudge.vocab import Label
 from service.batches import BatchCalls
-from service.realize import LoopLimits, Realization, realize, step_sizes
+from nudge.realization import CORRECTION_ITERATIONS, LoopLimits, Realization, correct, realize
+from service.steps import step_sizes
 from service.verify import judge_execution
 
 if TYPE_CHECKING:  # the engine takes loaded models and a recorder; it needs neither onnxruntime nor rerun
@@ -143,7 +144,7 @@ class Adjusted:
     verification: Verification | None = None
     # path of the .rrd written, "" when none
     recording: str = ""
-    # how a sized ask was met in execution (service.realize); None for an unsized ask
+    # how a sized ask was met in execution (nudge.realization); None for an unsized ask
     realization: Realization | None = None
     # a conversation's turn, for the client to append (service.turns); None outside a conversation
     turn: Turn | None = None
@@ -445,8 +446,10 @@ class Engine(BatchCalls):
 
     def adjust(self, s: Served, trajectory: np.ndarray, text: str, *, decoding: str = "anchored",
                verify: bool = False, record: bool = False, alive: Alive | None = None, ask: Ask | None = None,
-               strict: bool = False, aim: float = 1.0) -> Adjusted:
-        """``aim``: a sized ask's realization stops early only within this fraction of its tolerance."""
+               strict: bool = False, aim: float = 1.0, open_loop: bool = False) -> Adjusted:
+        """``aim``: a sized ask's realization stops early only within this fraction of its tolerance.
+        ``open_loop``: a verified unsized ask keeps its first decoding even when the verification fails it
+        (else it is corrected in execution: nudge.realization.correct)."""
         tau = s.trajectory(trajectory)
         fb = self.requested(s, text, ask, strict=strict)
         if fb.ask is not None and fb.ask.sized and self.verify_fn is not None:
@@ -458,7 +461,11 @@ class Engine(BatchCalls):
                            decoding)
             if verify:
                 check_alive(alive)
-                out.verification = self._verify(s, tau, out.trajectory, fb.label, fb.lam)
+                out.verification = self._verify(s, tau, out.trajectory, fb.label, fb.lam, observe=False)
+                if not (open_loop or out.verification.passed):
+                    out = self._correct(s, tau, before, fb, decoding, alive, out)
+                if out.realization is None:  # a corrected answer's verification is counted by the loop's
+                    self._observe(s, out.verification)
         if self._recording(record, alive):
             out.recording = self._record_adjust(s, tau, out)
         return out
@@ -543,38 +550,65 @@ class Engine(BatchCalls):
 
     def _realize(self, s: Served, tau: np.ndarray, before: np.ndarray, fb: Feedback, decoding: str, verify: bool,
                  alive: Alive | None, aim: float = 1.0) -> Adjusted:
-        """A sized ask met in execution (service.realize); its last execution is the verification's."""
+        """A sized ask met in execution (nudge.realization); its last execution is the verification's."""
         if decoding not in DECODINGS:
             raise InvalidInput(f"decoding {decoding!r} is not one of {DECODINGS}")
         r = realize(s, tau, before, fb.ask, decoding=decoding,
                     limits=LoopLimits(max_abs_lambda=self.limits.max_abs_lambda, aim=aim),
                     checkpoint=lambda: check_alive(alive))
+        return self._realized(s, tau, before, fb, decoding, verify, r)
+
+    def _correct(self, s: Served, tau: np.ndarray, before: np.ndarray, fb: Feedback, decoding: str,
+                 alive: Alive | None, first: Adjusted) -> Adjusted:
+        """An unsized ask whose first decoding ``first`` failed verification, corrected in execution
+        (nudge.realization.correct); a "stay", or a feedback without an ask, keeps its first decoding."""
+        stay = s.domain.label_of_displacement(np.zeros(2))
+        if fb.ask is None or fb.label == stay or not fb.ask.length:
+            return first
+        r = correct(s, tau, before, fb.ask, fb.label, fb.lam, first.verification.summary, decoding=decoding,
+                    limits=LoopLimits(max_abs_lambda=self.limits.max_abs_lambda, iterations=CORRECTION_ITERATIONS),
+                    checkpoint=lambda: check_alive(alive))
+        return self._realized(s, tau, before, fb, decoding, True, r, scale=fb.lam)
+
+    def _realized(self, s: Served, tau: np.ndarray, before: np.ndarray, fb: Feedback, decoding: str, verify: bool,
+                  r, scale: float | None = None) -> Adjusted:
+        """The loop's answer (nudge.realization.Realized) as an Adjust's: its familiarity, P(failure), λ and
+        verification (of the loop's last execution; ``scale``: an unsized ask's λ, judged by the unsized rule)."""
         familiarity = s.familiarity(tau[None], r.recon[None], before)[0]
         # the answer's failure predicted as for an unsized Adjust: one more decoder call, for D_tau(z + v)
         point = np.asarray(r.point, np.float32)[None]
         familiarity = s.predict_adjust([familiarity], tau[None], before, point, s.model.trajectory_decoder(point),
-                                       r.trajectory[None], [fb.label], [1.0])[0]
-        lam = float(np.linalg.norm(r.vector)) / max(float(np.linalg.norm(s.by_label[fb.label].vector)), 1e-12)
+                                       r.trajectory[None], [fb.label], [1.0 if scale is None else scale])[0]
+        # a sized ask's λ is the offset's; a corrected unsized one keeps the λ it was read at (the offset's
+        # parts are in its realization)
+        lam = fb.lam if scale is not None else \
+            float(np.linalg.norm(r.vector)) / max(float(np.linalg.norm(s.by_label[fb.label].vector)), 1e-12)
         moved = Feedback(fb.label, fb.text, fb.words, r.vector, fb.reading, lam, fb.ask)
         out = Adjusted(s.domain.name, moved, r.trajectory, before[0], r.point, familiarity, decoding,
                        realization=r.realization)
         if verify:
-            out.verification = judge_execution(s.domain, tau, r.trajectory, fb.label, 1.0, r.execution,
-                                               asked=r.realization.asked, limit=r.realization.limit)
-            if self.observer is not None:
-                self.observer.verified(s.domain.name, bool(out.verification.passed))
+            if scale is None:
+                out.verification = judge_execution(s.domain, tau, r.trajectory, fb.label, 1.0, r.execution,
+                                                   asked=r.realization.asked, limit=r.realization.limit)
+            else:
+                out.verification = judge_execution(s.domain, tau, r.trajectory, fb.label, scale, r.execution)
+            self._observe(s, out.verification)
         return out
 
-    def _verify(self, s: Served, original, decoded, label, scale: float):
+    def _verify(self, s: Served, original, decoded, label, scale: float, observe: bool = True):
         if self.verify_fn is None:
             raise NudgeError("verification is not available on this server")
         v = self.verify_fn(s.domain, original, decoded, label, scale=scale)
-        if self.observer is not None:
-            self.observer.verified(s.domain.name, bool(v.passed))
+        if observe:
+            self._observe(s, v)
         return v
 
+    def _observe(self, s: Served, v: Verification) -> None:
+        if self.observer is not None:
+            self.observer.verified(s.domain.name, bool(v.passed))
+
     def _verify_all(self, s: Served, originals, decoded: np.ndarray, labels: list, scales: list[float],
-                    alive: Alive | None, asked: list | None = None) -> list[Verification]:
+                    alive: Alive | None, asked: list | None = None, observe: bool = True) -> list[Verification]:
         """Verify each of (n, T, S) ``decoded`` (``originals``: (n, T, S) or one (T, S)), against its label and
         scale or its sized ask (``asked``, plane units): all at once when the server can (``verify_many``),
         else one by one, asking ``alive`` in between."""
@@ -587,21 +621,22 @@ class Engine(BatchCalls):
                     out.append(judge_execution(s.domain, o, decoded[i], labels[i], scales[i],
                                                s.domain.execute(decoded[i]), asked=asked[i]))
                 else:
-                    out.append(self._verify(s, o, decoded[i], labels[i], scales[i]))
-            return out
-        out = self.verify_many_fn(s.domain, originals, decoded, labels, scales, lambda: check_alive(alive),
-                                  asked=asked)
-        if self.observer is not None:
+                    out.append(self._verify(s, o, decoded[i], labels[i], scales[i], observe=False))
+        else:
+            out = self.verify_many_fn(s.domain, originals, decoded, labels, scales, lambda: check_alive(alive),
+                                      asked=asked)
+        if observe:
             for v in out:
-                self.observer.verified(s.domain.name, bool(v.passed))
+                self._observe(s, v)
         return out
 
     def _record_adjust(self, s: Served, tau: np.ndarray, out: Adjusted) -> str:
         v, fb, r = out.verification, out.feedback, out.realization
         text, summary = fb.text, "" if v is None else v.summary
-        if r is not None:  # a sized ask: draw and say what was asked, and how the loop met it
+        if r is not None:  # a sized ask: draw and say what was asked; either kind: how the loop met it
             d = s.domain
-            text = f"{render(Ask(*(r.asked * d.display_scale).tolist(), sized=True), d.display_unit, whole=d.sized_moves)}"
+            if not r.corrected:
+                text = f"{render(Ask(*(r.asked * d.display_scale).tolist(), sized=True), d.display_unit, whole=d.sized_moves)}"
             summary = f"{r.summary}; {summary}" if summary else r.summary
         return recording_name(self.recorder.adjust(
             domain=s.domain, original=tau, adjusted=out.trajectory, realized=None if v is None else v.realized,

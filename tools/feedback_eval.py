@@ -149,7 +149,7 @@ def run(artifacts: Path, docs: Path) -> dict:
 
 def units_of(engine, domain: str) -> dict:
     """The domain's display unit and each direction's one-step size (nominal, and as the served decoder
-    makes it: ``service.realize.step_sizes``), as Info states them."""
+    makes it: ``service.steps.step_sizes``), as Info states them."""
     s = engine.served_for(domain)
     return {"unit": s.domain.display_unit, "plane_point": s.domain.plane_point,
             "steps": [{"label": t, "nominal": round(n, 3), "decoded_median": round(m, 3)} for t, n, m in s.step_sizes]}

@@ -61,7 +61,8 @@ class Reading(BaseModel):
 
 
 class Realization(BaseModel):
-    """How a sized ask was met in execution (verification in the loop)."""
+    """How a sized ask was met in execution (verification in the loop), or how a verified unsized ask was
+    corrected there after its first decoding failed."""
 
     met: bool = Field(description="the realized change is within tolerance of the ask (nav2d: exact cells)")
     asked: Change | None
@@ -70,6 +71,8 @@ class Realization(BaseModel):
     limit: str = Field(description="\"\" when the workspace allows the ask; else why not (e.g. beyond the reach)")
     iterations: int
     summary: str
+    corrected: bool = Field(default=False, description="an unsized ask whose first decoding failed verification, "
+                                                       "corrected in execution towards its nominal step")
 
 
 class Verdict(BaseModel):
@@ -96,7 +99,7 @@ class AdjustOutput(BaseModel):
     asked: Change | None = Field(description="the change asked for")
     realized: Change | None = Field(description="the change realized in execution (null without verify)")
     verification: Verdict | None
-    realization: Realization | None = Field(description="sized asks only")
+    realization: Realization | None = Field(description="sized asks, and unsized ones corrected in execution")
     familiarity: Familiarity | None
     trajectory: StateArray = Field(description="the adjusted behaviour, anchored at the input's first state")
     recording: Recording | None

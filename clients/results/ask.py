@@ -57,7 +57,8 @@ class LabelLambda:
 
 @dataclass(frozen=True)
 class Realization:
-    """How a sized ask was met in execution: the feedback offset searched with verification in the loop."""
+    """How a sized ask was met in execution (the feedback offset searched with verification in the loop), or
+    how a verified unsized ask was corrected there after its first decoding failed (``corrected``)."""
 
     # the realized change is within tolerance of the ask, and the workspace allows it from this start
     met: bool
@@ -74,6 +75,11 @@ class Realization:
     limit: str
     # one line for people, written by the server
     summary: str
+    # an unsized ask corrected in execution after its first decoding failed verification (``asked``: its
+    # nominal step; ``met``: the correction passes); False for a sized ask
+    corrected: bool = False
+    # the first decoding's verification summary, when corrected
+    first_verification: str = ""
 
 
 @dataclass(frozen=True)
@@ -104,12 +110,12 @@ def realization_of(r: pb.Realization) -> Realization:
         met=r.met, iterations=r.iterations, seconds=r.seconds,
         parts=tuple(LabelLambda(p.label_text, getattr(p, "lambda")) for p in r.parts),
         asked=point2(r, "asked"), realized=point2(r, "realized"), closest=point2(r, "closest"),
-        limit=r.limit, summary=r.summary,
+        limit=r.limit, summary=r.summary, corrected=r.corrected, first_verification=r.first_verification,
     )
 
 
 def realization_in(msg) -> Realization | None:
-    """``msg``'s ``realization`` field; None for an unsized ask, text read unsized, or an older server."""
+    """``msg``'s ``realization`` field; None for an unsized ask not corrected, or an older server."""
     return realization_of(msg.realization) if msg.HasField("realization") else None
 
 

@@ -244,7 +244,7 @@ class Ask(_message.Message):
     def __init__(self, dx: _Optional[float] = ..., dy: _Optional[float] = ..., sized: _Optional[bool] = ..., steps: _Optional[float] = ...) -> None: ...
 
 class Realization(_message.Message):
-    __slots__ = ("met", "iterations", "seconds", "parts", "asked", "realized", "closest", "limit", "summary")
+    __slots__ = ("met", "iterations", "seconds", "parts", "asked", "realized", "closest", "limit", "summary", "corrected", "first_verification")
     MET_FIELD_NUMBER: _ClassVar[int]
     ITERATIONS_FIELD_NUMBER: _ClassVar[int]
     SECONDS_FIELD_NUMBER: _ClassVar[int]
@@ -254,6 +254,8 @@ class Realization(_message.Message):
     CLOSEST_FIELD_NUMBER: _ClassVar[int]
     LIMIT_FIELD_NUMBER: _ClassVar[int]
     SUMMARY_FIELD_NUMBER: _ClassVar[int]
+    CORRECTED_FIELD_NUMBER: _ClassVar[int]
+    FIRST_VERIFICATION_FIELD_NUMBER: _ClassVar[int]
     met: bool
     iterations: int
     seconds: float
@@ -263,7 +265,9 @@ class Realization(_message.Message):
     closest: Point2
     limit: str
     summary: str
-    def __init__(self, met: _Optional[bool] = ..., iterations: _Optional[int] = ..., seconds: _Optional[float] = ..., parts: _Optional[_Iterable[_Union[LabelLambda, _Mapping]]] = ..., asked: _Optional[_Union[Point2, _Mapping]] = ..., realized: _Optional[_Union[Point2, _Mapping]] = ..., closest: _Optional[_Union[Point2, _Mapping]] = ..., limit: _Optional[str] = ..., summary: _Optional[str] = ...) -> None: ...
+    corrected: bool
+    first_verification: str
+    def __init__(self, met: _Optional[bool] = ..., iterations: _Optional[int] = ..., seconds: _Optional[float] = ..., parts: _Optional[_Iterable[_Union[LabelLambda, _Mapping]]] = ..., asked: _Optional[_Union[Point2, _Mapping]] = ..., realized: _Optional[_Union[Point2, _Mapping]] = ..., closest: _Optional[_Union[Point2, _Mapping]] = ..., limit: _Optional[str] = ..., summary: _Optional[str] = ..., corrected: _Optional[bool] = ..., first_verification: _Optional[str] = ...) -> None: ...
 
 class LabelLambda(_message.Message):
     __slots__ = ("label_text",)
@@ -588,7 +592,7 @@ class Conversation(_message.Message):
     def __init__(self, start: _Optional[_Union[Tensor, _Mapping]] = ..., turns: _Optional[_Iterable[_Union[Turn, _Mapping]]] = ...) -> None: ...
 
 class AdjustRequest(_message.Message):
-    __slots__ = ("domain", "trajectory", "feedback", "verify", "record", "decoding", "ask", "strict", "conversation", "feedbacks", "input_layout")
+    __slots__ = ("domain", "trajectory", "feedback", "verify", "record", "decoding", "ask", "strict", "conversation", "feedbacks", "input_layout", "open_loop")
     DOMAIN_FIELD_NUMBER: _ClassVar[int]
     TRAJECTORY_FIELD_NUMBER: _ClassVar[int]
     FEEDBACK_FIELD_NUMBER: _ClassVar[int]
@@ -600,6 +604,7 @@ class AdjustRequest(_message.Message):
     CONVERSATION_FIELD_NUMBER: _ClassVar[int]
     FEEDBACKS_FIELD_NUMBER: _ClassVar[int]
     INPUT_LAYOUT_FIELD_NUMBER: _ClassVar[int]
+    OPEN_LOOP_FIELD_NUMBER: _ClassVar[int]
     domain: str
     trajectory: Tensor
     feedback: str
@@ -611,7 +616,8 @@ class AdjustRequest(_message.Message):
     conversation: Conversation
     feedbacks: _containers.RepeatedScalarFieldContainer[str]
     input_layout: InputLayout
-    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., ask: _Optional[_Union[Ask, _Mapping]] = ..., strict: _Optional[bool] = ..., conversation: _Optional[_Union[Conversation, _Mapping]] = ..., feedbacks: _Optional[_Iterable[str]] = ..., input_layout: _Optional[_Union[InputLayout, _Mapping]] = ...) -> None: ...
+    open_loop: bool
+    def __init__(self, domain: _Optional[str] = ..., trajectory: _Optional[_Union[Tensor, _Mapping]] = ..., feedback: _Optional[str] = ..., verify: _Optional[bool] = ..., record: _Optional[bool] = ..., decoding: _Optional[_Union[Decoding, str]] = ..., ask: _Optional[_Union[Ask, _Mapping]] = ..., strict: _Optional[bool] = ..., conversation: _Optional[_Union[Conversation, _Mapping]] = ..., feedbacks: _Optional[_Iterable[str]] = ..., input_layout: _Optional[_Union[InputLayout, _Mapping]] = ..., open_loop: _Optional[bool] = ...) -> None: ...
 
 class AdjustResponse(_message.Message):
     __slots__ = ("domain", "trajectory", "feedback", "point_before", "point_after", "verification", "recording", "familiarity", "decoding", "items", "reading", "realization", "turn", "input_report")

@@ -90,10 +90,11 @@ def fill_ask(out: pb.Ask, ask) -> pb.Ask:
 
 
 def fill_realization(out: pb.Realization, r, s: Served) -> pb.Realization:
-    """service.realize.Realization -> the (empty) wire message ``out``; points in display units."""
+    """nudge.realization.Realization -> the (empty) wire message ``out``; points in display units."""
     d = s.domain
     out.met, out.iterations, out.seconds = bool(r.met), int(r.iterations), float(r.seconds)
     out.limit, out.summary = r.limit, r.summary
+    out.corrected, out.first_verification = bool(r.corrected), r.first
     for label, lam in r.parts:
         out.parts.add(label_text=d.render(label), **{"lambda": float(lam)})
     for name in ("asked", "realized", "closest"):
@@ -265,11 +266,11 @@ def extrapolate_response(r: Extrapolated, values: bool, out: pb.ExtrapolateRespo
     return out
 
 
-def batch(out, results, convert, values: bool):
+def batch(out, results, convert, values: bool, **kw):
     """A batched answer: ``out`` (the response, its domain set) with one item per result, each filled by
-    ``convert(result, values, item, memo)`` in place, as a single call's answer would be (building each item
-    and appending it would copy it once more); ``memo`` (:data:`Memo`) is shared by the batch's items."""
+    ``convert(result, values, item, memo, **kw)`` in place, as a single call's answer would be (building each
+    item and appending it would copy it once more); ``memo`` (:data:`Memo`) is shared by the batch's items."""
     memo: Memo = {}
     for r in results:
-        convert(r, values, out.items.add(), memo)
+        convert(r, values, out.items.add(), memo, **kw)
     return out

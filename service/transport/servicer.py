@@ -121,9 +121,10 @@ class NudgeServicer(pb_grpc.NudgeServicer):
             no_ask(request)
             self._recorded_batch(request, x)
             rs = engine.adjust_batch(s, x, texts(request), decoding=decoding, verify=request.verify,
-                                     record=request.record, alive=self.alive(context))
+                                     record=request.record, alive=self.alive(context), open_loop=request.open_loop)
             return inputs.reported(messages.batch(pb.AdjustResponse(domain=s.domain.name), rs,
-                                                  messages.adjust_response, values), s, layout, ("trajectory", report))
+                                                  messages.adjust_response, values, s=s), s, layout,
+                                   ("trajectory", report))
         single(request)
         ask = messages.ask_of(request.ask, s) if request.HasField("ask") else None
         if request.HasField("conversation"):
@@ -133,7 +134,7 @@ class NudgeServicer(pb_grpc.NudgeServicer):
                                 alive=self.alive(context))
             return messages.adjust_response(r, values, s=s)
         r = engine.adjust(s, x, request.feedback, decoding=decoding, verify=request.verify, record=request.record,
-                          alive=self.alive(context), ask=ask, strict=request.strict)
+                          alive=self.alive(context), ask=ask, strict=request.strict, open_loop=request.open_loop)
         return inputs.reported(messages.adjust_response(r, values, s=s), s, layout, ("trajectory", report))
 
     def Describe(self, request, context):

@@ -50,11 +50,18 @@ def test_the_json_carries_the_ask_and_the_realization(target, tmp_path):
 
 
 def test_an_unsized_ask_is_a_direction_at_its_steps(target, info, tmp_path):
-    r = cli("adjust", "--dy", "1", "--unsized", "--steps", "0.5", "--no-record", "--target", target, cwd=tmp_path)
+    # open loop: the first decoding alone, not realized to a size (nor corrected should it fail)
+    r = cli("adjust", "--dy", "1", "--unsized", "--steps", "0.5", "--no-record", "--open-loop", "--target", target,
+            cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     up = next(s for s in info.domain("reacher").step_sizes if s.label_text == "reach higher")
     assert rows(r.stdout)["asked"] == f"reach higher: 0.5 steps, about {0.5 * up.nominal:.1f} cm (unsized)"
     assert "realized" in rows(r.stdout) and "iteration" not in rows(r.stdout)["realized"]
+    # closed: passed as decoded (no loop), or corrected in execution, which the realized row says
+    r = cli("adjust", "--dy", "1", "--unsized", "--steps", "0.5", "--no-record", "--target", target, cwd=tmp_path)
+    lines = rows(r.stdout)
+    if "corrected in execution" not in lines["realized"]:
+        assert "iteration" not in lines["realized"] and lines["verified"].startswith("PASSED"), lines
 
 
 def test_a_grid_ask_beyond_the_walls_prints_the_limit_and_fails_strict(target, tmp_path):

@@ -90,5 +90,7 @@ def test_behaviour_score_anchored_starts_where_the_caller_starts(tiny_reacher):
     for s in (a, p):
         assert 0.0 <= s.adjust_pass <= 1.0 and math.isfinite(s.stay_median_error)
         assert s.to_json()["max_start_error"] == s.max_start_error
+    # the correction in execution only adds passes, and runs on the anchored answers the service returns
+    assert a.adjust_pass <= a.adjust_pass_corrected <= 1.0 and math.isnan(p.adjust_pass_corrected)
     # the reconstruction is the same model's D(E(tau)) for both: same number
     assert a.reconstruction_median_error == p.reconstruction_median_error

@@ -51,6 +51,8 @@ def test_per_family_summaries_count_what_the_records_say(artifacts):
         assert s.pairs == 17
         assert s.describe_accuracy == r.describe_ok.mean()
         assert s.adjust_pass == r.adjust_ok[~r.stay].mean()
+        assert s.adjust_pass_corrected == r.corrected_ok[~r.stay].mean()
+        assert (r.corrected_ok >= r.adjust_ok).all() and not r.corrected_ok[r.stay].any()
         assert s == summarize(r)
 
 

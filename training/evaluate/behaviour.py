@@ -10,7 +10,9 @@ For each pair (tau_1, tau_2, f) of a behaviour (typically one the model never sa
   stepping near the elbow's limit; nav2d a grid walk) and judges the
   realized change of the final position against f with the service's rule (:func:`nudge.judging.judge`)
   and its tracking bound. Both decodings are scored: ``anchored`` (what the service
-  returns, :func:`nudge.anchoring.anchor`) and ``plain`` (the paper's D_tau(E_tau(tau_1) + E_l(f))).
+  returns, :func:`nudge.anchoring.anchor`) and ``plain`` (the paper's D_tau(E_tau(tau_1) + E_l(f))). The
+  anchored Adjust is also scored as a verified call answers it (``adjust_pass_corrected``): a first
+  decoding that fails is corrected in execution by the service's loop (:mod:`training.evaluate.correction`).
 - **stay** runs Adjust with the "stay" label on each tau_1: the final-position error it leaves (metres on
   the reacher), and the same for the bare reconstruction D_tau(E_tau(tau_1)).
 """
@@ -26,6 +28,7 @@ from nudge.anchoring import anchor
 from nudge.domains import get_domain
 from nudge.judging import judge
 from training.data.pairs import Pairs
+from training.evaluate.correction import Networks, corrected_pass
 from training.model import JointModel
 
 
@@ -51,6 +54,9 @@ class Scores:
     max_start_error: float
     # Describe's accuracy on the pairs whose label a 20% shorter or longer change would keep
     describe_accuracy_clear: float = float("nan")
+    # share of Adjusts that pass as a verified call answers them: the first decoding, or where it fails its
+    # correction in execution (anchored only; NaN for plain, and in results written before it)
+    adjust_pass_corrected: float = float("nan")
     # share of such clear pairs
     clear_share: float = float("nan")
 
@@ -87,7 +93,8 @@ def score(model: JointModel, domain_name: str, pairs: Pairs, *, limit: int = 600
     clear = clear_pairs(domain, p)
     # Adjust with each pair's own feedback, and with "stay"
     stay = domain.label_of_displacement(np.zeros(2))
-    recon, adjusted, _ = _decode(model, tau1, vocab.bag_of_words(p.labels))
+    networks = Networks(model, domain)
+    recon, adjusted, z = _decode(model, tau1, vocab.bag_of_words(p.labels))
     _, stayed, _ = _decode(model, tau1, vocab.bag_of_words([stay] * len(p)))
     out = {}
     for mode in ("anchored", "plain"):
@@ -95,7 +102,7 @@ def score(model: JointModel, domain_name: str, pairs: Pairs, *, limit: int = 600
             returned, kept = anchor(domain.layout, tau1, recon, adjusted), anchor(domain.layout, tau1, recon, stayed)
         else:
             returned, kept = adjusted, stayed
-        passed, angles, ratios, stay_err = [], [], [], []
+        passed, corrected, angles, ratios, stay_err = [], [], [], [], []
         for k in range(len(p)):
             label = tuple(int(x) for x in p.labels[k])
             original_final = domain.reference_final(tau1[k])
@@ -103,6 +110,8 @@ def score(model: JointModel, domain_name: str, pairs: Pairs, *, limit: int = 600
                 ex = domain.execute(returned[k])
                 j = judge(domain, ex.final - original_final, label, 1.0)
                 passed.append(j.ok and domain.tracked(ex))
+                if mode == "anchored":
+                    corrected.append(passed[-1] or corrected_pass(networks, tau1[k], z[k].numpy(), label))
                 angles.append(j.angle_deg)
                 asked = np.linalg.norm(domain.direction_of(label))
                 ratios.append(float(np.linalg.norm(ex.final - original_final) / asked))
@@ -119,7 +128,8 @@ def score(model: JointModel, domain_name: str, pairs: Pairs, *, limit: int = 600
                 domain.final_position(recon) - domain.final_position(tau1), axis=-1))),
             max_start_error=float(start_err.max()),
             describe_accuracy_clear=float(described[clear].mean()) if clear.any() else float("nan"),
-            clear_share=float(clear.mean()))
+            clear_share=float(clear.mean()),
+            adjust_pass_corrected=float(np.mean(corrected)) if corrected else float("nan"))
     return out
 
 

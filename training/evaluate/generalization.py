@@ -160,13 +160,14 @@ def _scores(model, domain: str, pairs: Pairs, budget: Budget) -> dict:
 def _row(name: str, s: dict, extra: str = "") -> str:
     sc = Scores(**s)
     return (f"| {name} | {sc.describe_accuracy:.3f} | {sc.describe_accuracy_clear:.3f} ({sc.clear_share:.0%}) "
-            f"| {sc.adjust_pass:.3f} | {sc.median_angle_deg:.1f} "
+            f"| {sc.adjust_pass:.3f} | {sc.adjust_pass_corrected:.3f} | {sc.median_angle_deg:.1f} "
             f"| {sc.median_change_ratio:.2f} | {sc.stay_median_error * 1e3:.1f} | "
             f"{sc.reconstruction_median_error * 1e3:.1f} |{extra}")
 
 
-HEAD = ("| {what} | Describe acc. | on clear pairs (their share) | Adjust pass | median angle ° | median change / STEP "
-        "| stay error mm | D(E(τ)) final error mm |{extra}\n|---|---|---|---|---|---|---|---|{extra_sep}\n")
+HEAD = ("| {what} | Describe acc. | on clear pairs (their share) | Adjust pass | verified Adjust, corrected | "
+        "median angle ° | median change / STEP | stay error mm | D(E(τ)) final error mm |{extra}\n"
+        "|---|---|---|---|---|---|---|---|---|{extra_sep}\n")
 
 
 def markdown(summary: dict) -> str:
@@ -174,12 +175,16 @@ def markdown(summary: dict) -> str:
     mode = "anchored"
     out = ["### Leave one family out (reacher)\n",
            "Each row: trained on every family but this one, scored on fresh groups of it (held out), "
-           "and on its own validation pairs (families seen, starts unseen). Anchored decoding, as served.\n",
-           HEAD.format(what="held-out family", extra=" validation: Describe / Adjust pass |", extra_sep="---|")]
+           "and on its own validation pairs (families seen, starts unseen). Anchored decoding, as served. "
+           "Adjust pass: the first decoding; verified Adjust, corrected: as a verified call answers, a first "
+           "decoding that fails corrected in execution by the service's loop (`nudge.realization.correct`).\n",
+           HEAD.format(what="held-out family", extra=" validation: Describe / Adjust pass / corrected |",
+                       extra_sep="---|")]
     for row in summary.get("leave_one_out", []):
         v = Scores(**row["validation"][mode])
         out.append(_row(row["family"], row["held_out"][mode],
-                        f" {v.describe_accuracy:.3f} / {v.adjust_pass:.3f} |") + "\n")
+                        f" {v.describe_accuracy:.3f} / {v.adjust_pass:.3f} / {v.adjust_pass_corrected:.3f} |")
+                   + "\n")
     rows = [r for r in summary.get("leave_one_out", []) if "error_prediction" in r]
     if rows:
         from training.evaluate import error_prediction as ep

@@ -28,6 +28,7 @@ from nudge.domains import get_domain
 from nudge.judging import judge
 from training.data.pairs import Pairs
 from training.data.reacher_unseen import UNSEEN, unseen_pairs
+from training.evaluate.correction import Networks, corrected_pass
 
 GROUPS = 9
 """Fresh groups per family (17 pairs each)."""
@@ -58,6 +59,9 @@ class PairRecords:
     adjusted: np.ndarray
     # (n,) the tracker's joint RMSE (rad) executing it
     tracking_rmse: np.ndarray
+    # (n,) the Adjust passed as a verified call answers it: the first decoding, or its correction in
+    # execution where it failed (training.evaluate.correction; False where stay)
+    corrected_ok: np.ndarray
 
     def of(self, family: str) -> "PairRecords":
         m = self.family == family
@@ -79,6 +83,9 @@ class FamilyScores:
     median_inconsistency: float
     # largest joint speed (rad/s) of any returned trajectory
     peak_speed: float
+    # share of Adjusts that pass as a verified call answers them (a failed first decoding corrected in
+    # execution); NaN in results written before it
+    adjust_pass_corrected: float = float("nan")
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -101,15 +108,17 @@ def score_pairs(model, pairs: Pairs, family: str, limit: int = LIMIT, seed: int 
     stay_label = domain.label_of_displacement(np.zeros(2))
     stay = np.array([tuple(int(x) for x in lab) == stay_label for lab in p.labels])
     executed = domain.execute_many(adjusted)
-    adjust_ok = np.zeros(len(p), bool)
+    adjust_ok, corrected_ok = np.zeros(len(p), bool), np.zeros(len(p), bool)
+    networks = Networks(model, domain)
     for k, ex in enumerate(executed):
         if not stay[k]:
             label = tuple(int(x) for x in p.labels[k])
             j = judge(domain, ex.final - domain.reference_final(tau1[k]), label, 1.0)
             adjust_ok[k] = j.ok and domain.tracked(ex)
+            corrected_ok[k] = adjust_ok[k] or corrected_pass(networks, tau1[k], z1[k].numpy(), label)
     return PairRecords(np.array([family] * len(p)), tau1, tau2, p.labels.copy(), described,
                        (described == p.labels).all(axis=1), stay, adjust_ok, adjusted,
-                       np.array([ex.rmse for ex in executed]))
+                       np.array([ex.rmse for ex in executed]), corrected_ok)
 
 
 def summarize(records: PairRecords) -> FamilyScores:
@@ -122,7 +131,8 @@ def summarize(records: PairRecords) -> FamilyScores:
         tracking_failures=float((records.tracking_rmse[moves] > domain.tracking_rmse_max).mean())
         if moves.any() else float("nan"),
         median_inconsistency=float(np.median(domain.consistency(records.adjusted - records.first))),
-        peak_speed=float(np.abs(records.adjusted[..., rates]).max()))
+        peak_speed=float(np.abs(records.adjusted[..., rates]).max()),
+        adjust_pass_corrected=float(records.corrected_ok[moves].mean()) if moves.any() else float("nan"))
 
 
 def score_unseen(model, families: tuple[str, ...] = tuple(UNSEEN), groups: int = GROUPS, limit: int = LIMIT,
@@ -139,11 +149,12 @@ def overall(records: PairRecords) -> FamilyScores:
 
 
 def markdown(scores: dict[str, FamilyScores], total: FamilyScores | None = None) -> str:
-    out = ["| unseen family | pairs | Describe acc. | Adjust pass | tracking failures | median rate "
-           "inconsistency rad/s | peak speed rad/s |\n|---|---|---|---|---|---|---|\n"]
+    out = ["| unseen family | pairs | Describe acc. | Adjust pass | verified Adjust, corrected | tracking failures | "
+           "median rate inconsistency rad/s | peak speed rad/s |\n|---|---|---|---|---|---|---|---|\n"]
     rows = list(scores.items()) + ([("all", total)] if total is not None else [])
     for name, s in rows:
         out.append(f"| {name} | {s.pairs} | {s.describe_accuracy:.3f} | {s.adjust_pass:.3f} | "
+                   f"{s.adjust_pass_corrected:.3f} | "
                    f"{s.tracking_failures:.3f} | {s.median_inconsistency:.3f} | {s.peak_speed:.1f} |\n")
     return "".join(out)
 
@@ -185,7 +196,9 @@ def page(runs: dict, with_before: bool) -> str:
            f"{GROUPS} fresh groups each, at most {LIMIT} pairs scored per family, answers as served (anchored "
            "decoding) and Adjust executed on the arm's dynamics and judged by the service's rule. Rate "
            "inconsistency: `Domain.consistency` of the change the answer makes (its rates against its "
-           "angles). Tracking failures: Adjusts the tracker did not follow within 0.05 rad RMSE.\n"]
+           "angles). Tracking failures: Adjusts the tracker did not follow within 0.05 rad RMSE. Verified "
+           "Adjust, corrected: as a verified call answers, a first decoding that fails corrected in execution "
+           "by the service's loop (`nudge.realization.correct`); the columns beside it are the first decoding's.\n"]
     for name, r in runs.items():
         title = "The exported model" if name == "now" else "Before: the earlier export"
         out.append(f"\n## {title} ({r['model_version']})\n\n")

@@ -18,7 +18,18 @@ answer either way, and :class:`Realization` says how it went. An ask beyond the 
 reach, the grid's walls) is realized as far as the workspace allows along it and reported as not met,
 naming the most that start allows.
 
-Pure: numpy, onnxruntime through the served model, and the domain's own execution; no gRPC.
+An **unsized** ask ("reach higher") is answered by the decoder alone, D_tau(z + v); only when that first
+decoding fails its verification does the same loop correct it (:func:`correct`): it aims at the ask's
+nominal step (``Ask.dx, dy``) and stops at the first candidate the verification passes (the unsized rule,
+:func:`nudge.judging.judge`, and the tracking bound). On behaviour unlike the training data the decoder's
+step may turn far off its word or fall short; in execution the loop still finds the move asked for.
+
+A candidate whose plan the tracker cannot follow (RMSE over the domain's bound: a path that asks for more
+than the motors give, or pushes into the elbow's joint limit) is replaced by the states the tracker reached
+when they score better. They are a motion the robot has just made, so it follows them again; they are
+executed once more, so that the answer's verdict is that of its own execution.
+
+Pure: numpy, the model's decoder (:class:`Served`) and the domain's own execution; no gRPC.
 """
 
 from __future__ import annotations
@@ -26,21 +37,38 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable
+from typing import Any, Callable, Mapping, Protocol
 
 import numpy as np
 
 from nudge.anchoring import anchor
 from nudge.asks import Ask, decompose, feedback_steps, render
-from nudge.domains.base import Execution
-from nudge.judging import AskJudgement, boundary, judge_ask, reachable_along
+from nudge.domains.base import Domain, Execution
+from nudge.judging import AskJudgement, boundary, judge, judge_ask, reachable_along
+from nudge.vocab import Label
 
-if TYPE_CHECKING:
-    from service.engine import Served
+
+
+class Decoders(Protocol):
+    # D_tau: (n, D) float32 points -> (n, T, S) behaviours
+    trajectory_decoder: Callable[[np.ndarray], np.ndarray]
+
+
+class Served(Protocol):
+    """What the loop reads of a model: the service's ``service.engine.Served`` is one, and training's
+    evaluations wrap their torch networks as another, so that both run this one loop."""
+    domain: Domain
+    model: Decoders
+    # label -> its Feedback, whose ``vector`` is E_l(label) (D,)
+    by_label: Mapping[Label, Any]
 
 ITERATIONS = 8
 """Most iterations of the loop, each one decoder call and one batched execution: the first candidate alone,
 then its two probes, then each Newton step's candidate with its probes."""
+CORRECTION_ITERATIONS = 16
+"""Most iterations of an unsized ask's correction: its goal is a direction more than a size, which the
+decoder may miss by far on behaviour unlike the training data, so Newton is given more steps (still within
+``SECONDS``)."""
 SECONDS = 0.05
 """Most wall-clock seconds the loop may take; the best candidate so far answers after it."""
 PROBE = 0.25
@@ -89,6 +117,11 @@ class Realization:
     judgement: AskJudgement
     # one line for people
     summary: str
+    # an unsized ask whose first decoding failed verification, corrected in execution (met: the correction
+    # passes it); False for a sized ask, which is always realized in the loop
+    corrected: bool = False
+    # the first decoding's verification summary, when it was corrected; "" otherwise
+    first: str = ""
 
 
 @dataclass
@@ -114,35 +147,85 @@ def realize(s: Served, tau: np.ndarray, before: np.ndarray, ask: Ask, *, decodin
     d = s.domain
     t0 = time.perf_counter()
     asked = ask.plane(d.display_scale)
-    start = d.reference_final(tau)
+    goal, closest, limit = _within_reach(d, d.reference_final(tau), asked)
+
+    def assess(change: np.ndarray, ex: Execution) -> tuple[float, bool]:
+        if d.sized_moves:
+            miss = float(np.abs(np.rint(change * d.display_scale) - np.rint(goal * d.display_scale)).sum())
+            return miss, miss == 0
+        j = judge_ask(d, change, goal)
+        score = _score(j)
+        if not d.tracked(ex):  # the verification fails it whatever its change: after every tracked one
+            return 1.0 + score, False
+        return score, j.ok and score <= limits.aim
+
+    return _run(s, tau, before, asked, goal, closest, limit, assess, decoding, limits, checkpoint, t0)
+
+
+def correct(s: Served, tau: np.ndarray, before: np.ndarray, ask: Ask, label: Label, scale: float, first: str, *,
+            decoding: str, limits: LoopLimits = LoopLimits(), checkpoint: Callable[[], None] | None = None
+            ) -> Realized:
+    """Correct an unsized ``ask`` (``label`` at λ ``scale``) whose first decoding failed verification
+    (``first``: that verification's summary): the loop aims at the ask's nominal step and stops at the first
+    candidate the verification's own rule passes (direction, least move, tracking)."""
+    d = s.domain
+    t0 = time.perf_counter()
+    asked = ask.plane(d.display_scale)
+    goal, closest, limit = _within_reach(d, d.reference_final(tau), asked)
+
+    def assess(change: np.ndarray, ex: Execution) -> tuple[float, bool]:
+        if judge(d, change, label, scale).ok and d.tracked(ex):
+            return 0.0, True
+        # a candidate that fails ranks after every one that passes, by its distance from the goal
+        if d.sized_moves:
+            return 1.0 + float(np.abs(np.rint((change - goal) * d.display_scale)).sum()), False
+        return 1.0 + _score(judge_ask(d, change, goal)) + (0.0 if d.tracked(ex) else 1.0), False
+
+    return _run(s, tau, before, asked, goal, closest, limit, assess, decoding, limits, checkpoint, t0, first=first)
+
+
+def _within_reach(d, start: np.ndarray, asked: np.ndarray) -> tuple[np.ndarray, np.ndarray, str]:
+    """-> the goal the loop aims at, the most of ``asked`` the workspace allows from ``start`` (== asked
+    when it fits), and why not ("" when it does)."""
     fraction = reachable_along(d, start, asked)
-    goal, limit = asked, ""
-    if fraction < 1.0:
-        closest = fraction * asked
-        if d.sized_moves:  # whole cells inside the walls
-            closest = np.trunc(closest * d.display_scale) / d.display_scale
-        limit = (f"beyond the {boundary(d)}: at most "
-                 f"{render(Ask(*(closest * d.display_scale).tolist(), sized=True), d.display_unit, whole=d.sized_moves)} "
-                 f"from this start")
-        goal = closest if d.sized_moves else closest * EDGE_MARGIN
-    else:
-        closest = asked
+    if fraction >= 1.0:
+        return asked, asked, ""
+    closest = fraction * asked
+    if d.sized_moves:  # whole cells inside the walls
+        closest = np.trunc(closest * d.display_scale) / d.display_scale
+    limit = (f"beyond the {boundary(d)}: at most "
+             f"{render(Ask(*(closest * d.display_scale).tolist(), sized=True), d.display_unit, whole=d.sized_moves)} "
+             f"from this start")
+    return (closest if d.sized_moves else closest * EDGE_MARGIN), closest, limit
+
+
+def _run(s: Served, tau, before, asked, goal, closest, limit: str, assess, decoding: str, limits: LoopLimits,
+         checkpoint, t0: float, first: str | None = None) -> Realized:
+    d = s.domain
+    start = d.reference_final(tau)
     loop = _grid_loop if d.sized_moves else _blend_loop
     decoder = _Decoder(s, tau, before[0], decoding)
-    best, iterations = loop(s, tau, before[0], decoder, goal, limits, checkpoint, t0)
+    best, iterations, met = loop(s, tau, before[0], decoder, goal, assess, limits, checkpoint, t0)
     trajectory, execution, point, vector, parts = best
     realized = execution.final - start
     j = judge_ask(d, realized, asked)
-    met = j.ok and not limit
     seconds = time.perf_counter() - t0
     shown = lambda v: render(Ask(*(np.asarray(v) * d.display_scale).tolist(), sized=True), d.display_unit,  # noqa: E731
                              whole=d.sized_moves)
-    summary = (f"asked {shown(asked)}, realized {shown(realized)} "
-               f"({'within' if j.ok else 'outside'} tolerance) in {iterations} iteration{'s' * (iterations != 1)}")
+    plural = "s" * (iterations != 1)
+    if first is None:
+        met = j.ok and not limit
+        summary = (f"asked {shown(asked)}, realized {shown(realized)} "
+                   f"({'within' if j.ok else 'outside'} tolerance) in {iterations} iteration{plural}")
+    else:
+        summary = (f"the first decoding failed verification; corrected in execution towards {shown(asked)} "
+                   f"(one step): realized {shown(realized)}, {'passed' if met else 'still failing'} after "
+                   f"{iterations} iteration{plural}")
     if limit:
         summary += f"; {limit}"
     return Realized(trajectory, execution, point, vector,
-                    Realization(met, iterations, seconds, parts, asked, realized, closest, limit, j, summary),
+                    Realization(met, iterations, seconds, parts, asked, realized, closest, limit, j, summary,
+                                corrected=first is not None, first=first or ""),
                     decoder.recon)
 
 
@@ -170,18 +253,21 @@ def _score(j: AskJudgement) -> float:
     return max(length, angle)
 
 
-def _blend_loop(s: Served, tau, z, decode: _Decoder, goal, limits: LoopLimits, checkpoint, t0):
+def _blend_loop(s: Served, tau, z, decode: _Decoder, goal, assess, limits: LoopLimits, checkpoint, t0):
+    """-> the best candidate (decoded, execution, point, vector, parts), the iterations run, and whether
+    ``assess`` (change, execution) -> (score, done) called it done."""
     d = s.domain
+    start = d.reference_final(tau)
     if not goal.any():  # a sized "stay": the stay label's own vector, judged against no change
         stay = d.label_of_displacement(np.zeros(2))
         vector = s.by_label[stay].vector.astype(np.float32)
         decoded = decode((z + vector)[None])
-        return (decoded[0], d.execute_many(decoded)[0], z + vector, vector, ((stay, 1.0),)), 1
-    start = d.reference_final(tau)
+        ex = d.execute_many(decoded)[0]
+        return (decoded[0], ex, z + vector, vector, ((stay, 1.0),)), 1, assess(ex.final - start, ex)[1]
     la, lb, lam = _bracket(d, goal)
     basis = np.stack([s.by_label[la].vector, s.by_label[lb].vector]).astype(np.float64)  # (2, D)
     probes = np.array([[0.0, 0.0], [PROBE, 0.0], [0.0, PROBE]])
-    best, best_score, iterations = None, math.inf, 0
+    best, best_score, best_done, iterations = None, math.inf, False, 0
     known = None  # the candidate already run at this λ (decoded, execution, change), when probes are still owed
     while iterations < limits.iterations:
         if checkpoint is not None:
@@ -199,12 +285,14 @@ def _blend_loop(s: Served, tau, z, decode: _Decoder, goal, limits: LoopLimits, c
             changes = np.concatenate([known[2][None], changes])
             points, vectors = np.concatenate([known[3][None], points]), np.concatenate([known[4][None], vectors])
             known = None
-        j = judge_ask(d, changes[0], goal)
-        score = _score(j)
+        score, done = assess(changes[0], ex[0])
+        answer = decoded[0], ex[0]
+        if not done and not d.tracked(ex[0]):
+            answer, score, done = _followed(d, ex[0], start, assess, answer, score, done)
         if score < best_score:
             parts = tuple((label, float(v)) for label, v in ((la, lam[0]), (lb, lam[1])) if abs(v) > 1e-9)
-            best, best_score = (decoded[0], ex[0], points[0], vectors[0], parts), score
-        if (j.ok and score <= limits.aim) or time.perf_counter() - t0 > limits.seconds:
+            best, best_score, best_done = (*answer, points[0], vectors[0], parts), score, done
+        if done or time.perf_counter() - t0 > limits.seconds:
             break
         if len(changes) == 1:  # no Jacobian yet: the next call runs the probes of this same λ
             known = (decoded[0], ex[0], changes[0], points[0], vectors[0])
@@ -215,7 +303,19 @@ def _blend_loop(s: Served, tau, z, decode: _Decoder, goal, limits: LoopLimits, c
         if norm > MAX_STEP:
             step *= MAX_STEP / norm
         lam = np.clip(lam + step, -limits.max_abs_lambda, limits.max_abs_lambda)
-    return best, iterations
+    return best, iterations, best_done
+
+
+def _followed(d, ex: Execution, start: np.ndarray, assess, answer, score: float, done: bool):
+    """A candidate whose plan the tracker could not follow, replaced by the states it reached when they
+    score better: a motion the robot has just made, which it follows again (executed once more, so that
+    the answer's verdict is its own execution's)."""
+    states = np.asarray(ex.states, np.float32)
+    again = d.execute_many(states[None])[0]
+    f_score, f_done = assess(again.final - start, again)
+    if f_score < score:
+        return (states, again), f_score, f_done
+    return answer, score, done
 
 
 def _bracket(d, goal: np.ndarray):
@@ -233,13 +333,14 @@ def _bracket(d, goal: np.ndarray):
     return la, lb, np.array([lam_a, lam_b], np.float64)
 
 
-def _grid_loop(s: Served, tau, z, decode: _Decoder, goal, limits: LoopLimits, checkpoint, t0):
+def _grid_loop(s: Served, tau, z, decode: _Decoder, goal, assess, limits: LoopLimits, checkpoint, t0):
+    """:func:`_blend_loop` on a grid: one label's vector, moved by the cells the walk missed."""
     d = s.domain
     start = d.reference_final(tau)
     scale = d.display_scale
     want = np.rint(goal * scale)
     cells = want.copy()
-    best, best_miss, iterations, tried = None, math.inf, 0, set()
+    best, best_score, best_done, iterations, tried = None, math.inf, False, 0, set()
     while iterations < limits.iterations:
         if checkpoint is not None:
             checkpoint()
@@ -250,45 +351,13 @@ def _grid_loop(s: Served, tau, z, decode: _Decoder, goal, limits: LoopLimits, ch
         point = z + vector
         decoded = decode(point[None])
         ex = d.execute_many(decoded)[0]
-        got = np.rint((ex.final - start) * scale)
-        miss = float(np.abs(got - want).sum())
-        if miss < best_miss:
-            best, best_miss = (decoded[0], ex, point, vector, ((label, 1.0),)), miss
-        if miss == 0 or time.perf_counter() - t0 > limits.seconds:
+        score, done = assess(ex.final - start, ex)
+        if score < best_score:
+            best, best_score, best_done = (decoded[0], ex, point, vector, ((label, 1.0),)), score, done
+        if done or time.perf_counter() - t0 > limits.seconds:
             break
+        got = np.rint((ex.final - start) * scale)
         cells = cells + (want - got)
         if d.label_of_displacement(cells / scale) in tried:
             break
-    return best, iterations
-
-
-STEP_SAMPLE = 64
-"""Training behaviours the one-step sizes are measured on at start (one decoder call on 9 x 64 points)."""
-
-
-def step_sizes(s: Served) -> list[tuple[str, float, float]]:
-    """Each feedback direction's one-step size in display units: (label text, nominal, decoded median),
-    the nominal from the data (``Domain.direction_of``) and the decoded one measured on up to
-    ``STEP_SAMPLE`` of the model's training points (their familiarity reference): the final position of
-    D_tau(z + E_l(label)) against D_tau(z). Decoded, not executed: it tells a caller what an unsized step
-    roughly makes; sized asks are realized to tolerance."""
-    d = s.domain
-    steps = feedback_steps(d)
-    if d.sized_moves:  # a grid's unit step is one cell in each direction
-        steps = [(d.label_of_displacement(np.array(v) / d.display_scale), None, None)
-                 for v in ((1, 0), (0, 1), (-1, 0), (0, -1))]
-    points = np.asarray(s.model.familiarity.points, np.float32)[:STEP_SAMPLE]
-    labels = [label for label, _, _ in steps]
-    if not len(points):
-        return [(d.render(label), float(np.linalg.norm(d.direction_of(label))) * d.display_scale, float("nan"))
-                for label in labels]
-    vectors = np.stack([s.by_label[label].vector for label in labels])  # (k, D)
-    moved = (points[None] + vectors[:, None]).reshape(-1, points.shape[1])
-    decoded = s.model.trajectory_decoder(np.concatenate([points, moved]).astype(np.float32))
-    finals = d.final_position(decoded)  # (n + k n, 2)
-    base, after = finals[:len(points)], finals[len(points):].reshape(len(labels), len(points), 2)
-    out = []
-    for label, a in zip(labels, after):
-        median = float(np.median(np.linalg.norm(a - base, axis=1))) * d.display_scale
-        out.append((d.render(label), float(np.linalg.norm(d.direction_of(label))) * d.display_scale, median))
-    return out
+    return best, iterations, best_done

@@ -1,0 +1,62 @@
+"""Verified Adjust as the service answers it: a first decoding that fails verification is corrected in
+execution by the service's own loop (:func:`nudge.realization.correct`), run here on a trained model.
+
+The loop reads a model through :class:`nudge.realization.Served`; :class:`Networks` is a
+:class:`training.model.JointModel` (or an export wrapped by :class:`training.evaluate.served_model.ServedModel`)
+seen that way. The evaluation gives the loop its iterations but no wall-clock limit (the service's 50 ms
+bounds a call's latency, not its answer, on a fast machine), so that a figure does not depend on how busy
+the machine was.
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import torch
+
+from nudge.asks import Ask
+from nudge.domains.base import Domain
+from nudge.judging import judge
+from nudge.realization import CORRECTION_ITERATIONS, LoopLimits, correct
+from nudge.vocab import Label
+
+LIMITS = LoopLimits(iterations=CORRECTION_ITERATIONS, seconds=math.inf)
+"""The loop's limits here: the service's iterations, no wall clock."""
+
+
+class Networks:
+    """A trained model's decoder and feedback vectors as the loop reads a served model."""
+
+    def __init__(self, model, domain: Domain):
+        self.domain = domain
+        decoder = model.trajectory_decoder
+
+        def decode(points: np.ndarray) -> np.ndarray:
+            with torch.no_grad():
+                out = decoder(torch.from_numpy(np.ascontiguousarray(points, np.float32)))
+            return out.numpy() if isinstance(out, torch.Tensor) else np.asarray(out)
+
+        self.model = SimpleNamespace(trajectory_decoder=decode)
+        labels = domain.all_labels()
+        with torch.no_grad():
+            vectors = model.feedback_encoder(torch.from_numpy(domain.vocab.bag_of_words(labels)))
+        vectors = vectors.numpy() if isinstance(vectors, torch.Tensor) else np.asarray(vectors)
+        self.by_label = {label: SimpleNamespace(vector=v.astype(np.float32)) for label, v in zip(labels, vectors)}
+
+
+def unsized_ask(domain: Domain, label: Label) -> Ask:
+    """The unsized ask of ``label`` at one step, as the reader makes it of the label's own words."""
+    nominal = np.asarray(domain.direction_of(label), np.float64) * domain.display_scale
+    return Ask(float(nominal[0]), float(nominal[1]), sized=False, steps=1.0)
+
+
+def corrected_pass(networks: Networks, tau: np.ndarray, point: np.ndarray, label: Label) -> bool:
+    """Does the service's correction of the anchored Adjust of ``tau`` (T, S) by ``label`` (its first
+    decoding having failed) pass verification? ``point``: E_tau(tau), (D,)."""
+    d = networks.domain
+    r = correct(networks, tau, np.asarray(point, np.float32)[None], unsized_ask(d, label), label, 1.0, "",
+                decoding="anchored", limits=LIMITS)
+    # the verification's own rule on the loop's last execution, not the loop's word for it
+    return bool(judge(d, r.execution.final - d.reference_final(tau), label, 1.0).ok and d.tracked(r.execution))
