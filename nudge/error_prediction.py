@@ -8,8 +8,11 @@ familiarity measures together with the answer's own warning signs:
 
 - **Describe** (a wrong description): the familiarity of both inputs, the feedback decoder's margin and
   confidence, whether the change of the two reconstructions D_tau(E_tau(.)) names the same words as the
-  description (the model's two decoders agreeing), and whether the measured change of the inputs sits near
-  an edge of its label (20% shorter or longer would change it: people would describe it either way).
+  description (the model's two decoders agreeing), whether the measured change of the inputs sits near
+  an edge of its label (20% shorter or longer would change it: people would describe it either way), and
+  whether the measured change itself names other words than the description (the answer checked against
+  the inputs' own final positions, as a verified Adjust is checked against its execution; the answer keeps
+  the model's words and states the measured change beside them).
 - **Adjust** (a failed verification): the familiarity of the input, the returned trajectory's consistency
   with the domain's dynamics (rates against positions: what the tracker cannot follow), its fastest rate
   against the layout's bound, the size of the anchoring's correction, the cycle error |E_tau(returned) -
@@ -40,11 +43,12 @@ FALSE_ALARM_RATE = 0.02
 """Share of held-out right answers the flag is allowed to fire on; the threshold is set to it."""
 KINDS = ("describe", "adjust")
 DESCRIBE_FEATURES = ("reconstruction", "nearest", "consistency", "margin", "log_confidence",
-                     "decoders_disagree", "near_label_edge")
+                     "decoders_disagree", "near_label_edge", "measured_disagrees")
 """Describe's features, in order: the familiarity measures (the worse of the two inputs, each as
 log(1 + value / threshold)), the smallest top-1 minus top-2 probability of any word group, the log of
 the answer's confidence, 1 when the reconstructions' change names other words, 1 when the measured change
-is near an edge of its label (20% shorter or longer would change it: people would describe it either way)."""
+is near an edge of its label (20% shorter or longer would change it: people would describe it either way),
+1 when the measured change names other words than the answer."""
 ADJUST_FEATURES = ("reconstruction", "nearest", "consistency", "returned_consistency", "fastest_rate",
                    "anchoring", "cycle", "plan_fails", "plan_angle", "plan_along")
 """Adjust's features, in order: the input's familiarity measures (log(1 + value / threshold)), the returned
@@ -218,14 +222,16 @@ def describe_features(domain, calibration, familiarity_before, familiarity_after
     named = vocab.argmax(probs)  # (n, groups)
     measured = domain.final_position(after) - domain.final_position(before)  # (n, 2)
     recon_change = domain.final_position(recon_after) - domain.final_position(recon_before)
-    disagree, edge = [], []
+    disagree, edge, measured_disagrees = [], [], []
     for i in range(len(fam)):
         said = tuple(int(k) for k in named[i])
         disagree.append(float(domain.label_of_displacement(recon_change[i]) != said))
         own = domain.label_of_displacement(measured[i])
         edge.append(float(domain.label_of_displacement(0.8 * measured[i]) != own
                           or domain.label_of_displacement(1.2 * measured[i]) != own))
-    return np.column_stack([fam, np.min(margins, axis=0), np.sum(confidences, axis=0), disagree, edge])
+        measured_disagrees.append(float(own != said))
+    return np.column_stack([fam, np.min(margins, axis=0), np.sum(confidences, axis=0), disagree, edge,
+                            measured_disagrees])
 
 
 def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_to: np.ndarray,

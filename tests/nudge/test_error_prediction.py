@@ -174,3 +174,38 @@ def test_a_batchs_adjust_features_are_each_items_own_bit_for_bit(name):
         one = ep.adjust_features(domain, cal, fams[i:i + 1], tau[i:i + 1], decoded[i:i + 1], returned[i:i + 1],
                                  cycle[i:i + 1], before[i:i + 1], after[i:i + 1], labels[i:i + 1], scales[i:i + 1])
         assert np.array_equal(one[0], batch[i]), (i, one[0], batch[i])
+
+
+def test_describe_flags_words_the_measured_change_contradicts():
+    """The last feature is 1 exactly when the inputs' own final positions, moved 5 cm up (forward kinematics
+    by hand), name other words than the description: "reach higher" agrees, "move left" does not."""
+    from nudge.domains import get_domain
+    from nudge.familiarity import Familiarity
+
+    d = get_domain("reacher")
+    L = d.layout
+    before = np.zeros((1, *L.shape), np.float32)
+    before[0, :, L.column("theta2")] = 2.0
+    tip = np.array([0.1 + 0.11 * math.cos(2.0), 0.11 * math.sin(2.0)])
+    goal = tip + np.array([0.0, 0.05])  # 5 cm up: the "up" word and x "none"
+    # the elbow angle that puts the fingertip at |goal| from the base, and the shoulder that turns it there
+    c2 = (goal @ goal - 0.1 ** 2 - 0.11 ** 2) / (2 * 0.1 * 0.11)
+    t2 = math.acos(c2)
+    t1 = math.atan2(goal[1], goal[0]) - math.atan2(0.11 * math.sin(t2), 0.1 + 0.11 * math.cos(t2))
+    after = before.copy()
+    after[0, :, L.column("theta1")], after[0, :, L.column("theta2")] = t1, t2
+    cal = _Thresholds(reconstruction=1.0, nearest=1.0, consistency=1.0)
+    fams = [Familiarity(0.0, 0.0, 0.0, 0.0, True)]
+    vocab = d.vocab
+
+    def probabilities(words: dict) -> np.ndarray:
+        p = np.zeros((1, sum(len(g.words) for g in vocab.groups)))
+        for g, sl in zip(vocab.groups, vocab.slices):
+            p[0, sl.start + g.words.index(words[g.name])] = 1.0
+        return p
+
+    last = ep.DESCRIBE_FEATURES.index("measured_disagrees")
+    up = ep.describe_features(d, cal, fams, fams, probabilities({"x": "none", "y": "up"}), before, after, before, after)
+    left = ep.describe_features(d, cal, fams, fams, probabilities({"x": "left", "y": "none"}), before, after, before,
+                                after)
+    assert up[0, last] == 0.0 and left[0, last] == 1.0
