@@ -64,6 +64,10 @@ class TrainConfig:
     epochs: int = 300
     # pairs per optimisation step
     batch_size: int = 32
+    # share of each batch's pairs given a new behaviour style (the same time warp and path detour on both
+    # trajectories, training.augment) for a second L_desc + L_align on the encoders and the feedback decoder
+    # (training.losses.style_loss); 0 = none. Reacher only (nav2d's walks are grid paths)
+    augment: float = 0.0
     # validation evaluations over the run (the best checkpoint is chosen among them)
     evals: int = 60
     # seeds data generation, initialisation and batching
@@ -97,6 +101,11 @@ class TrainConfig:
         for name in ("lambda1", "lambda2", "lambda3", "lambda4", "weight_decay"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} is {getattr(self, name)}; expected >= 0")
+        if not 0.0 <= self.augment <= 1.0:
+            raise ValueError(f"augment is {self.augment}; expected a share in [0, 1]")
+        if self.augment and self.domain != "reacher":
+            raise ValueError(f"augment is {self.augment} for {self.domain}; only the reacher's trajectories take "
+                             "time warps and detours (set 0)")
         if not 0.0 < self.lr < 1.0:
             raise ValueError(f"lr is {self.lr}; expected in (0, 1)")
         if self.lr_schedule not in SCHEDULES:

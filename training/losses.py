@@ -154,3 +154,16 @@ def joint_loss(model: JointModel, tau1: torch.Tensor, tau2: torch.Tensor, words:
              + weights.desc * terms["desc"] + weights.anchored * terms["anchored"]
              + weights.final * terms["final"] + weights.feasible * terms["feasible"])
     return total, terms
+
+
+def style_loss(model: JointModel, tau1: torch.Tensor, tau2: torch.Tensor, words: torch.Tensor,
+               labels: torch.Tensor, weights: LossWeights) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+    """L_desc and L_align again on pairs given a new behaviour style (training.augment): the encoder and
+    the feedback decoder only, so that a change of ending reads the same whatever the path and its timing
+    while the decoders keep fitting the data as generated. Returns (total, terms)."""
+    b = len(tau1)
+    points = model.trajectory_encoder(torch.cat([tau1, tau2]))
+    delta = points[b:] - points[:b]
+    terms = {"style_desc": description_ce(model, model.feedback_decoder.logits(delta), labels).mean(),
+             "style_align": ((model.feedback_encoder(words) - delta) ** 2).sum(dim=1).mean()}
+    return weights.desc * terms["style_desc"] + weights.align * terms["style_align"], terms

@@ -16,10 +16,11 @@ import torch
 from tqdm import tqdm
 
 from nudge.domains import get_domain
+from training.augment import augment_pairs
 from training.config import TrainConfig
 from training.data.pairs import Pairs
 from training.export import context_points
-from training.losses import LossWeights, joint_loss
+from training.losses import LossWeights, joint_loss, style_loss
 from training.metrics import evaluate
 from training.model import JointModel, Standardizer
 from training.plane import plane_path
@@ -92,7 +93,12 @@ def train(cfg: TrainConfig, train_pairs: Pairs, val_pairs: Pairs, recording: Pat
             idx = order[b * cfg.batch_size:(b + 1) * cfg.batch_size]
             for g in opt.param_groups:
                 g["lr"] = lr_at(step)
-            total, terms = joint_loss(model, *tr.batch(idx), weights)
+            tau1, tau2, words, labels = tr.batch(idx)
+            total, terms = joint_loss(model, tau1, tau2, words, labels, weights)
+            if cfg.augment:  # the same pairs in new behaviour styles, for the encoder and the feedback decoder
+                styled, style_terms = style_loss(model, *augment_pairs(tau1, tau2, domain.layout, cfg.augment, gen),
+                                                 words, labels, weights)
+                total, terms = total + styled, {**terms, **style_terms}
             opt.zero_grad(set_to_none=True)
             total.backward()
             opt.step()
