@@ -79,3 +79,22 @@ def test_split_is_by_group_and_seeded(pairs):
     assert not set(train.group) & set(val.group)
     again, _ = split(p, 0.25, np.random.default_rng(3))
     np.testing.assert_array_equal(train.first, again.first)
+
+
+def test_generated_trajectories_the_layout_refuses_are_dropped_with_their_pairs():
+    from nudge.domains import get_domain
+    from training.data.pairs import without_invalid
+
+    layout = get_domain("reacher").layout
+    states = np.zeros((4, *layout.shape), np.float32)
+    states[1, 10, layout.column("theta2")] = 3.306  # past the elbow's accepted ±3.3 rad
+    states[3, 5, 0] = np.nan
+    first, second = np.array([0, 0, 2, 1]), np.array([1, 2, 0, 3])
+    group, kind = np.array([7, 7, 8, 9]), np.array([0, 1, 1, 0])
+    s, f, sc, g, k = without_invalid(layout, states, first, second, group, kind)
+    # pairs (0, 2) and (2, 0) survive; trajectories 0 and 2 become 0 and 1
+    assert len(s) == 2 and f.tolist() == [0, 1] and sc.tolist() == [1, 0]
+    assert g.tolist() == [7, 8] and k.tolist() == [1, 1]
+    layout.validate(s, batched=True)
+    same = without_invalid(layout, states[[0, 2]], np.array([0]), np.array([1]), np.array([7]), np.array([0]))
+    assert same[0] is not None and np.array_equal(same[0], states[[0, 2]])

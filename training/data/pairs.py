@@ -78,9 +78,31 @@ def make_pairs(domain_name: str, protocol: str, trajectories: int, rng: np.rando
         raise ValueError(f"{domain.name} behaviours {behaviours!r}; expected a subset of {tuple(gen.KNOWN)}")
     states, first, second, group, kind = gen.generate(
         protocol, trajectories, rng, group_size=group_size, behaviours=behaviours, progress=progress)
+    states, first, second, group, kind = without_invalid(domain.layout, states, first, second, group, kind)
     # MuJoCo joint limits are soft: the elbow may overshoot its ±3 rad limit by a few mrad
     domain.layout.validate(states, batched=True, what=f"generated {domain.name} trajectories")
     return Pairs(states, first, second, label_pairs(domain, states, first, second), group, kind, behaviours)
+
+
+def without_invalid(layout, states: np.ndarray, first: np.ndarray, second: np.ndarray, group: np.ndarray,
+                    kind: np.ndarray):
+    """The generated data less every trajectory the layout would refuse (non-finite, or a field outside
+    its range: a rare policy that slams the elbow's soft limit past what callers may send) and the pairs
+    that use one; the rest renumbered. Data with none is returned as it came (the same arrays)."""
+    finite = np.isfinite(states).all(axis=(1, 2))
+    inside = np.ones(len(states), bool)
+    for j, f in enumerate(layout.fields):
+        col = np.nan_to_num(states[..., j])
+        inside &= ((col >= f.low) & (col <= f.high)).all(axis=1)
+    bad = ~(finite & inside)
+    if not bad.any():
+        return states, first, second, group, kind
+    keep_pairs = ~(bad[first] | bad[second])
+    first, second, group, kind = first[keep_pairs], second[keep_pairs], group[keep_pairs], kind[keep_pairs]
+    used = np.unique(np.concatenate([first, second]))
+    renumber = np.full(len(states), -1, np.int64)
+    renumber[used] = np.arange(len(used))
+    return states[used], renumber[first], renumber[second], group, kind
 
 
 def split(pairs: Pairs, val_fraction: float, rng: np.random.Generator) -> tuple[Pairs, Pairs]:
