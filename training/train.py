@@ -95,9 +95,10 @@ def train(cfg: TrainConfig, train_pairs: Pairs, val_pairs: Pairs, recording: Pat
                 g["lr"] = lr_at(step)
             tau1, tau2, words, labels = tr.batch(idx)
             total, terms = joint_loss(model, tau1, tau2, words, labels, weights)
-            if cfg.augment:  # the same pairs in new behaviour styles, for the encoder and the feedback decoder
-                styled, style_terms = style_loss(model, *augment_pairs(tau1, tau2, domain.layout, cfg.augment, gen),
-                                                 words, labels, weights)
+            if cfg.augment:  # a share of the pairs in new behaviour styles, for the encoder and the feedback decoder
+                k = max(1, round(cfg.augment * len(idx)))  # the batch's order is random: its first k pairs
+                styled, style_terms = style_loss(model, *augment_pairs(tau1[:k], tau2[:k], domain.layout, 1.0, gen),
+                                                 words[:k], labels[:k], weights)
                 total, terms = total + styled, {**terms, **style_terms}
             opt.zero_grad(set_to_none=True)
             total.backward()
