@@ -62,6 +62,7 @@ class Served(Protocol):
     # label -> its Feedback, whose ``vector`` is E_l(label) (D,)
     by_label: Mapping[Label, Any]
 
+
 ITERATIONS = 8
 """Most iterations of the loop, each one decoder call and one batched execution: the first candidate alone,
 then its two probes, then each Newton step's candidate with its probes."""
