@@ -1,0 +1,23 @@
+"""tools/bench_correction.py runs on a tiny budget and prints its table (speed itself is measured by running
+the script, never in a timed test)."""
+
+import pytest
+
+from tools import bench_correction
+
+
+def test_bench_correction_smoke(artifacts, capsys):
+    bench_correction.main(["--artifacts", str(artifacts), "--families", "waypoint", "--groups", "1",
+                           "--rounds", "1"])
+    lines = capsys.readouterr().out.splitlines()
+    n = int(lines[0].split()[0])
+    assert n > 0 and lines[0].startswith(f"{n} verified unsized Adjusts (waypoint) x 1 rounds")
+    rows = [line for line in lines if line.startswith("| first") or line.startswith("| the same")]
+    assert len(rows) == 3
+    counts = [int(r.split("|")[2]) for r in rows]
+    assert counts[0] + counts[1] == n and counts[1] == counts[2]  # each call is one of the two kinds
+
+
+def test_bench_correction_refuses_what_it_cannot_run():
+    with pytest.raises(ValueError, match="not unseen families"):
+        bench_correction.BenchCorrectionConfig(families=("minjerk",)).validate()
