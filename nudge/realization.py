@@ -22,7 +22,10 @@ An **unsized** ask ("reach higher") is answered by the decoder alone, D_tau(z + 
 decoding fails its verification does the same loop correct it (:func:`correct`): it aims at the ask's
 nominal step (``Ask.dx, dy``) and stops at the first candidate the verification passes (the unsized rule,
 :func:`nudge.judging.judge`, and the tracking bound). On behaviour unlike the training data the decoder's
-step may turn far off its word or fall short; in execution the loop still finds the move asked for.
+step may turn far off its word or fall short; in execution the loop still finds the move asked for. When
+Newton from the word's own directions has not found it in half the iterations, every feedback direction
+is tried at once at ``SCAN_STEPS`` (one decoder call, one batched execution) and Newton starts again from
+the best of them: far from the data a word's vector may move the arm another word's way.
 
 A candidate whose plan the tracker cannot follow (RMSE over the domain's bound: a path that asks for more
 than the motors give, or pushes into the elbow's joint limit) is replaced by the states the tracker reached
@@ -206,7 +209,16 @@ def _run(s: Served, tau, before, asked, goal, closest, limit: str, assess, decod
     start = d.reference_final(tau)
     loop = _grid_loop if d.sized_moves else _blend_loop
     decoder = _Decoder(s, tau, before[0], decoding)
-    best, iterations, met = loop(s, tau, before[0], decoder, goal, assess, limits, checkpoint, t0)
+    scan = first is not None and not d.sized_moves
+    # a correction keeps half its iterations for a scan of every direction, should Newton from its own fail
+    own = LoopLimits(limits.iterations // 2, limits.seconds, limits.max_abs_lambda, limits.aim) if scan else limits
+    best, iterations, met, score = loop(s, tau, before[0], decoder, goal, assess, own, checkpoint, t0)
+    if scan and not met and time.perf_counter() - t0 <= limits.seconds:
+        found, more, found_met, found_score = _scan_restart(s, tau, before[0], decoder, goal, assess, limits,
+                                                            checkpoint, t0, iterations)
+        iterations += more
+        if found_score < score:
+            best, met = found, found_met
     trajectory, execution, point, vector, parts = best
     realized = execution.final - start
     j = judge_ask(d, realized, asked)
@@ -254,9 +266,11 @@ def _score(j: AskJudgement) -> float:
     return max(length, angle)
 
 
-def _blend_loop(s: Served, tau, z, decode: _Decoder, goal, assess, limits: LoopLimits, checkpoint, t0):
-    """-> the best candidate (decoded, execution, point, vector, parts), the iterations run, and whether
-    ``assess`` (change, execution) -> (score, done) called it done."""
+def _blend_loop(s: Served, tau, z, decode: _Decoder, goal, assess, limits: LoopLimits, checkpoint, t0,
+                bracket=None):
+    """-> the best candidate (decoded, execution, point, vector, parts), the iterations run, whether
+    ``assess`` (change, execution) -> (score, done) called it done, and its score. ``bracket``: the two
+    labels and the λ to start from (default: those of the goal's direction, :func:`_bracket`)."""
     d = s.domain
     start = d.reference_final(tau)
     if not goal.any():  # a sized "stay": the stay label's own vector, judged against no change
@@ -264,8 +278,9 @@ def _blend_loop(s: Served, tau, z, decode: _Decoder, goal, assess, limits: LoopL
         vector = s.by_label[stay].vector.astype(np.float32)
         decoded = decode((z + vector)[None])
         ex = d.execute_many(decoded)[0]
-        return (decoded[0], ex, z + vector, vector, ((stay, 1.0),)), 1, assess(ex.final - start, ex)[1]
-    la, lb, lam = _bracket(d, goal)
+        score, done = assess(ex.final - start, ex)
+        return (decoded[0], ex, z + vector, vector, ((stay, 1.0),)), 1, done, score
+    la, lb, lam = bracket if bracket is not None else _bracket(d, goal)
     basis = np.stack([s.by_label[la].vector, s.by_label[lb].vector]).astype(np.float64)  # (2, D)
     probes = np.array([[0.0, 0.0], [PROBE, 0.0], [0.0, PROBE]])
     best, best_score, best_done, iterations = None, math.inf, False, 0
@@ -304,7 +319,36 @@ def _blend_loop(s: Served, tau, z, decode: _Decoder, goal, assess, limits: LoopL
         if norm > MAX_STEP:
             step *= MAX_STEP / norm
         lam = np.clip(lam + step, -limits.max_abs_lambda, limits.max_abs_lambda)
-    return best, iterations, best_done
+    return best, iterations, best_done, best_score
+
+
+SCAN_STEPS = (0.5, 1.0, 2.0)
+"""λ of every feedback direction tried at once when a correction's Newton steps from the word's own
+direction fail: the decoder may move one word's way for another's on behaviour it never saw."""
+
+
+def _scan_restart(s: Served, tau, z, decode: _Decoder, goal, assess, limits: LoopLimits, checkpoint, t0, used: int):
+    """Every feedback direction at each of ``SCAN_STEPS``, decoded and executed in one batch; Newton again
+    from the best of them (its label and the next one round), with the iterations left after ``used``."""
+    d = s.domain
+    start = d.reference_final(tau)
+    labels = [label for label, _, _ in feedback_steps(d)]
+    terms = [(label, lam) for label in labels for lam in SCAN_STEPS]
+    vectors = np.stack([lam * s.by_label[label].vector for label, lam in terms]).astype(np.float32)
+    decoded = decode(z[None] + vectors)
+    executed = d.execute_many(decoded)
+    scores = [assess(e.final - start, e) for e in executed]
+    k = min(range(len(terms)), key=lambda i: scores[i][0])
+    label, lam = terms[k]
+    found = (decoded[k], executed[k], z + vectors[k], vectors[k], ((label, float(lam)),))
+    left = limits.iterations - used - 1
+    if scores[k][1] or left < 2 or time.perf_counter() - t0 > limits.seconds:
+        return found, 1, scores[k][1], scores[k][0]
+    nxt = labels[(labels.index(label) + 1) % len(labels)]
+    again = LoopLimits(left, limits.seconds, limits.max_abs_lambda, limits.aim)
+    best, n, done, score = _blend_loop(s, tau, z, decode, goal, assess, again, checkpoint, t0,
+                                       bracket=(label, nxt, np.array([lam, 0.0])))
+    return (best, n + 1, done, score) if score < scores[k][0] else (found, n + 1, scores[k][1], scores[k][0])
 
 
 def _followed(d, ex: Execution, start: np.ndarray, assess, answer, score: float, done: bool):
@@ -361,4 +405,4 @@ def _grid_loop(s: Served, tau, z, decode: _Decoder, goal, assess, limits: LoopLi
         cells = cells + (want - got)
         if d.label_of_displacement(cells / scale) in tried:
             break
-    return best, iterations, best_done
+    return best, iterations, best_done, best_score
