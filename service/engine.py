@@ -43,12 +43,12 @@ from nudge.asks import Ask, decompose, measured, render
 from nudge.conversation import MAX_CONVERSATION_BYTES, MAX_TURNS
 from nudge.errors import InvalidInput, NudgeError, UnknownDomain
 from nudge.feedback import Move
+from nudge.realization import CORRECTION_ITERATIONS, LoopLimits, Realization, correct, realize
 from nudge.text import sizes as mag
 from nudge.text.reader import STRICT_CONFIDENCE, Reader, Reading
 from nudge.text.rules import WORDS_OF
 from nudge.vocab import Label
 from service.batches import BatchCalls
-from nudge.realization import CORRECTION_ITERATIONS, LoopLimits, Realization, correct, realize
 from service.steps import step_sizes
 from service.verify import judge_execution
 
@@ -144,7 +144,8 @@ class Adjusted:
     verification: Verification | None = None
     # path of the .rrd written, "" when none
     recording: str = ""
-    # how a sized ask was met in execution (nudge.realization); None for an unsized ask
+    # how a sized ask was met in execution, or how a verified unsized one whose first decoding failed was
+    # corrected there (nudge.realization); None otherwise
     realization: Realization | None = None
     # a conversation's turn, for the client to append (service.turns); None outside a conversation
     turn: Turn | None = None
