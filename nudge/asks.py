@@ -77,6 +77,13 @@ def render(ask: Ask, unit: str, *, whole: bool) -> str:
     return " and ".join(parts) or ("no change" if whole else f"no change (under 0.05 {unit})")
 
 
+def nominal(domain, label, steps: float = 1.0) -> Ask:
+    """The unsized ask of ``label`` at ``steps`` feedback steps: its direction's nominal step
+    (``Domain.direction_of``) times ``steps``, in display units."""
+    v = np.asarray(domain.direction_of(label), np.float64) * domain.display_scale * steps
+    return Ask(float(v[0]), float(v[1]), sized=False, steps=steps)
+
+
 def decompose(domain, ask: Ask) -> tuple[tuple[tuple[int, ...], float], ...]:
     """The ask as λ along the domain's two feedback directions that bracket it -> ((label, λ), ...), from
     each label's nominal displacement (``Domain.direction_of``): the open-loop start that closed-loop

@@ -39,7 +39,7 @@ from nudge import error_prediction as errors
 from nudge import familiarity as fam
 from nudge.anchoring import anchor
 from nudge.domains import DEFAULT_DOMAIN, Domain, get_domain
-from nudge.asks import Ask, decompose, measured, render
+from nudge.asks import Ask, decompose, measured, nominal, render
 from nudge.conversation import MAX_CONVERSATION_BYTES, MAX_TURNS
 from nudge.errors import InvalidInput, NudgeError, UnknownDomain
 from nudge.feedback import Move
@@ -261,8 +261,7 @@ class Served:
             label = d.label_of_moves([Move(WORDS_OF[v][axis], 1 if d.sized_moves else None)
                                       for axis, v in enumerate(signs) if v])
             parts = ((label, ask.steps),)
-            nominal = d.direction_of(label) * d.display_scale * ask.steps
-            ask = Ask(float(nominal[0]), float(nominal[1]), sized=False, steps=ask.steps)
+            ask = nominal(d, label, ask.steps)
         shown = render(ask, d.display_unit, whole=d.sized_moves)
         reading = Reading(parts[0][0], parts, mag.PLAIN, (), 1.0, "ask",
                           notes=(f"a structured ask: {shown}" + ("" if ask.sized else f", unsized at λ {ask.steps:g}"),),

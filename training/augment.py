@@ -26,6 +26,7 @@ import math
 
 import torch
 
+from nudge.domains.reacher.spec import JOINT1_RANGE
 from nudge.layout import TrajectoryLayout
 
 WARP_C1 = 0.7
@@ -34,8 +35,8 @@ WARP_C2 = 0.3
 """Largest |c2|: with |c1| <= 0.7 it keeps w' >= 0 (|1 - 6s + 6s²| <= 1 on [0, 1])."""
 DETOUR_RAD = 0.35
 """Largest detour of a joint at mid-path (rad)."""
-ELBOW_KEEP = 2.9
-"""The elbow is clipped to ±this (rad) after a detour: inside its ±3.0 joint range."""
+ELBOW_KEEP = JOINT1_RANGE - 0.1
+"""The elbow is clipped to ±this (rad) after a detour: inside its joint range."""
 
 
 def _columns(layout: TrajectoryLayout) -> tuple[list[int], list[int]]:

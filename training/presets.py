@@ -44,9 +44,10 @@ _FULL = {
     # derived_rates stays off: in a half-size run it tripled L_tau and L_final (rates as differences of
     # decoded angles amplify their errors) and cost verified Adjust; the anchored decoding the service
     # returns derives the change's rates from its angles anyway (nudge.anchoring)
-    # augment: half of each batch again in new behaviour styles for the encoder (training.augment): on
-    # held-out families (single runs, the family left out) Describe rose from 0.94 to 0.98 (via) and from
-    # 0.81 to 0.92 (wide turns); half rather than all of the batch to keep the pipeline's time
+    # augment: half of each batch again in new behaviour styles for the encoder (training.augment), chosen
+    # by scratch single runs with a family left out; the leave-one-family-out matrix (python -m training
+    # generalization, docs/results.md) measures it. Half rather than all of the batch to keep the
+    # pipeline's time
     ("reacher", "grouped"): dict(trajectories=18000, epochs=40, batch_size=128, lr=3e-3, lr_schedule="cosine",
                                  lambda2=3.0, lambda3=10.0, lambda4=1.0, evals=80, hidden=256,
                                  plane_features=True, losses=LOSS_TERMS + EXTRA_TERMS, augment=0.5),

@@ -12,7 +12,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from nudge.asks import Ask
+from nudge.asks import nominal
 from nudge.domains import get_domain
 from nudge.domains.reacher.sim import inverse_kinematics, minimum_jerk
 from nudge.realization import LoopLimits, correct
@@ -81,8 +81,7 @@ def test_a_word_the_decoder_turns_60_degrees_is_corrected_within_the_cone(text):
     first = model.decode((z0 + model.by_label[word].vector)[None])[0]
     first_angle, _ = by_hand(tau, D.execute(first).states, word)
     assert first_angle > 45.0  # the premise: the first decoding misses the cone
-    nominal = np.asarray(D.direction_of(word)) * D.display_scale
-    r = correct(model, tau, z0[None], Ask(*nominal.tolist(), sized=False), word, 1.0, "first failed",
+    r = correct(model, tau, z0[None], nominal(D, word), word, 1.0, "first failed",
                 decoding="anchored", limits=LIMITS)
     angle, along = by_hand(tau, r.execution.states, word)
     assert angle <= 45.0 and along >= 0.35 * 0.05, (angle, along)
@@ -99,8 +98,7 @@ def test_a_plan_no_tracker_follows_is_answered_with_the_states_it_reached():
     word = next(label for label in D.all_labels() if D.render(label) == "reach higher")
     plan = model.decode((z0 + model.by_label[word].vector)[None])[0]
     assert D.execute(plan).rmse > D.tracking_rmse_max  # the premise: the jolt is not followed
-    nominal = np.asarray(D.direction_of(word)) * D.display_scale
-    r = correct(model, tau, z0[None], Ask(*nominal.tolist(), sized=False), word, 1.0, "untracked",
+    r = correct(model, tau, z0[None], nominal(D, word), word, 1.0, "untracked",
                 decoding="anchored", limits=LIMITS)
     again = D.execute(r.trajectory)  # the answer, executed once more: followed, and the move asked for
     assert again.rmse <= D.tracking_rmse_max

@@ -16,7 +16,7 @@ from types import SimpleNamespace
 import numpy as np
 import torch
 
-from nudge.asks import Ask
+from nudge.asks import nominal
 from nudge.domains.base import Domain
 from nudge.judging import judge
 from nudge.realization import CORRECTION_ITERATIONS, LoopLimits, correct
@@ -46,17 +46,11 @@ class Networks:
         self.by_label = {label: SimpleNamespace(vector=v.astype(np.float32)) for label, v in zip(labels, vectors)}
 
 
-def unsized_ask(domain: Domain, label: Label) -> Ask:
-    """The unsized ask of ``label`` at one step, as the reader makes it of the label's own words."""
-    nominal = np.asarray(domain.direction_of(label), np.float64) * domain.display_scale
-    return Ask(float(nominal[0]), float(nominal[1]), sized=False, steps=1.0)
-
-
 def corrected_pass(networks: Networks, tau: np.ndarray, point: np.ndarray, label: Label) -> bool:
     """Does the service's correction of the anchored Adjust of ``tau`` (T, S) by ``label`` (its first
     decoding having failed) pass verification? ``point``: E_tau(tau), (D,)."""
     d = networks.domain
-    r = correct(networks, tau, np.asarray(point, np.float32)[None], unsized_ask(d, label), label, 1.0, "",
+    r = correct(networks, tau, np.asarray(point, np.float32)[None], nominal(d, label), label, 1.0, "",
                 decoding="anchored", limits=LIMITS)
     # the verification's own rule on the loop's last execution, not the loop's word for it
     return bool(judge(d, r.execution.final - d.reference_final(tau), label, 1.0).ok and d.tracked(r.execution))
