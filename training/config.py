@@ -42,6 +42,9 @@ class TrainConfig:
     # E_tau also reads the path on the plane the feedback speaks of (reacher: the fingertip, by forward
     # kinematics inside the graph), beside the raw state fields
     plane_features: bool = False
+    # E_tau's point also holds a linear map of the standardised final plane point (needs plane_features):
+    # a change of ending, what feedback speaks of, moves the point the same way whatever the path before it
+    final_point: bool = False
     # D_tau's rate fields are the time derivatives of its decoded angles, not free outputs (training.model)
     derived_rates: bool = False
     # which loss terms are on (the ablation switches them off)
@@ -102,6 +105,9 @@ class TrainConfig:
         for name in ("lambda1", "lambda2", "lambda3", "lambda4", "weight_decay"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} is {getattr(self, name)}; expected >= 0")
+        if self.final_point and not self.plane_features:
+            raise ValueError("final_point is True with plane_features False; the final plane point is read "
+                             "from the plane path (set plane_features)")
         if not 0.0 <= self.augment <= 1.0:
             raise ValueError(f"augment is {self.augment}; expected a share in [0, 1]")
         if self.augment and self.domain != "reacher":

@@ -4,7 +4,10 @@ Trajectories enter E_tau and leave D_tau in PHYSICAL units, shape (batch, length
 per-field standardisation (mean/std of the training trajectories) is a buffer of the networks, so it is
 baked into the exported graphs and stated nowhere else. Flattening happens inside, too.
 
-- E_tau: flattened trajectory D -> D/2 -> D/4 -> 32
+- E_tau: flattened trajectory D -> D/2 -> D/4 -> 32; with ``final_point``, plus W p_T, the standardised
+  final point on the plane (p_T, 2 numbers) through a linear map W (2 -> 32): every trajectory that ends at
+  the same place moves its point the same way, so the difference of two points holds the change of ending
+  that feedback names, however the paths before it differ
 - D_tau: 32 -> D/4 -> D/2 -> D (the mirror); with ``derived_rates``, every rate field of the output
   (``StateField.rate_of``) is the time derivative of its field's decoded values (central differences,
   one-sided at the ends) instead of a free output, so decoded rates agree with decoded angles by
@@ -77,8 +80,11 @@ def hidden_sizes(flat_dim: int, hidden: int) -> tuple[int, int]:
 
 class TrajectoryEncoder(nn.Module):
     def __init__(self, layout: TrajectoryLayout, dim: int, standardizer: Standardizer, hidden: int = 0,
-                 plane: nn.Module | None = None, plane_standardizer: Standardizer | None = None):
+                 plane: nn.Module | None = None, plane_standardizer: Standardizer | None = None,
+                 final_point: bool = False):
         super().__init__()
+        if final_point and plane is None:
+            raise ValueError("final_point needs a plane path: the final point is read from it")
         d = layout.flat_dim
         self.length = layout.length
         self.standardizer = standardizer
@@ -86,14 +92,18 @@ class TrajectoryEncoder(nn.Module):
         d_in = d + (2 * layout.length if plane is not None else 0)
         h1, h2 = hidden_sizes(d, hidden)
         self.net = mlp(d_in, h1, h2, dim)
+        self.final = nn.Linear(2, dim, bias=False) if final_point else None
 
     def forward(self, trajectory: torch.Tensor) -> torch.Tensor:
         z = self.standardizer.normalize_rows(trajectory, self.length)  # (b, length, S) -> (b, length*S)
-        if self.plane is not None:
-            # (b, length, 2) -> (b, length*2)
-            path = self.plane_standardizer.normalize_rows(self.plane(trajectory), self.length)
-            z = torch.cat([z, path], dim=1)  # (b, length*(S+2))
-        return self.net(z)  # -> (b, dim)
+        if self.plane is None:
+            return self.net(z)  # -> (b, dim)
+        # (b, length, 2) -> (b, length*2), point after point
+        path = self.plane_standardizer.normalize_rows(self.plane(trajectory), self.length)
+        point = self.net(torch.cat([z, path], dim=1))  # (b, length*(S+2)) -> (b, dim)
+        if self.final is None:
+            return point
+        return point + self.final(path[:, -2:])  # the last point's x, y
 
 
 def difference_operator(layout: TrajectoryLayout) -> np.ndarray:
@@ -172,11 +182,12 @@ class FeedbackDecoder(nn.Module):
 class JointModel(nn.Module):
     def __init__(self, layout: TrajectoryLayout, vocab: Vocabulary, dim: int, standardizer: Standardizer,
                  hidden: int = 0, plane: nn.Module | None = None, plane_standardizer: Standardizer | None = None,
-                 derived_rates: bool = False):
+                 derived_rates: bool = False, final_point: bool = False):
         super().__init__()
         self.layout, self.vocab, self.dim = layout, vocab, dim
         self.standardizer = standardizer
-        self.trajectory_encoder = TrajectoryEncoder(layout, dim, standardizer, hidden, plane, plane_standardizer)
+        self.trajectory_encoder = TrajectoryEncoder(layout, dim, standardizer, hidden, plane, plane_standardizer,
+                                                    final_point)
         self.trajectory_decoder = TrajectoryDecoder(layout, dim, standardizer, hidden, derived_rates)
         self.feedback_encoder = FeedbackEncoder(vocab, dim)
         self.feedback_decoder = FeedbackDecoder(vocab, dim)

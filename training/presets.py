@@ -47,10 +47,12 @@ _FULL = {
     # augment: half of each batch again in new behaviour styles for the encoder (training.augment), chosen
     # by scratch single runs with a family left out; the leave-one-family-out matrix (python -m training
     # generalization, docs/results.md) measures it. Half rather than all of the batch to keep the
-    # pipeline's time
+    # pipeline's time. final_point: E_tau's point also moves linearly with where the fingertip ends
+    # (training.model), chosen the same way and measured by the same matrix
     ("reacher", "grouped"): dict(trajectories=18000, epochs=40, batch_size=128, lr=3e-3, lr_schedule="cosine",
                                  lambda2=3.0, lambda3=10.0, lambda4=1.0, evals=80, hidden=256,
-                                 plane_features=True, losses=LOSS_TERMS + EXTRA_TERMS, augment=0.5),
+                                 plane_features=True, final_point=True, losses=LOSS_TERMS + EXTRA_TERMS,
+                                 augment=0.5),
 }
 
 _TINY = {
@@ -58,7 +60,7 @@ _TINY = {
     "grouped": dict(trajectories=120, group_size=6, epochs=3, batch_size=64, lr=1e-3, evals=3,
                     losses=LOSS_TERMS + EXTRA_TERMS),
 }
-_TINY_DOMAIN = {"reacher": dict(hidden=64, plane_features=True), "nav2d": {}}
+_TINY_DOMAIN = {"reacher": dict(hidden=64, plane_features=True, final_point=True), "nav2d": {}}
 """What the tiny runs share with their domain's full grouped model, so tests exercise the same graphs."""
 
 

@@ -16,7 +16,7 @@ import torch
 from tqdm import tqdm
 
 from nudge.domains import get_domain
-from training.augment import augment_pairs
+from training.augment import styled_pairs
 from training.config import TrainConfig
 from training.data.pairs import Pairs
 from training.export import context_points
@@ -55,7 +55,7 @@ def build_model(cfg: TrainConfig, train: Pairs) -> JointModel:
     if cfg.plane_features:
         plane, plane_std = plane_path(cfg.domain), Standardizer.fit(domain.plane_path(used))
     return JointModel(domain.layout, domain.vocab, cfg.embedding_dim, std, cfg.hidden, plane, plane_std,
-                      cfg.derived_rates)
+                      cfg.derived_rates, cfg.final_point)
 
 
 def train(cfg: TrainConfig, train_pairs: Pairs, val_pairs: Pairs, recording: Path | None = None,
@@ -97,8 +97,7 @@ def train(cfg: TrainConfig, train_pairs: Pairs, val_pairs: Pairs, recording: Pat
             total, terms = joint_loss(model, tau1, tau2, words, labels, weights)
             if cfg.augment:  # a share of the pairs in new behaviour styles, for the encoder and the feedback decoder
                 k = max(1, round(cfg.augment * len(idx)))  # the batch's order is random: its first k pairs
-                styled, style_terms = style_loss(model, *augment_pairs(tau1[:k], tau2[:k], domain.layout, 1.0, gen),
-                                                 words[:k], labels[:k], weights)
+                styled, style_terms = style_loss(model, *styled_pairs(tau1[:k], tau2[:k], domain, gen), weights)
                 total, terms = total + styled, {**terms, **style_terms}
             opt.zero_grad(set_to_none=True)
             total.backward()

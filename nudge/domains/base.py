@@ -114,6 +114,13 @@ class Domain(ABC):
     def label_of_displacement(self, displacement: np.ndarray) -> Label:
         """How a change of the final position (x, y), in the domain's plane units, is described."""
 
+    def labels_of_displacements(self, displacements: np.ndarray) -> np.ndarray:
+        """(n, 2) changes -> (n, groups) int64: :meth:`label_of_displacement` of each row (a domain whose
+        rule works on whole arrays overrides this with the same values)."""
+        d = np.asarray(displacements, dtype=np.float64)
+        labels = [self.label_of_displacement(x) for x in d]
+        return np.array(labels, dtype=np.int64).reshape(len(d), len(self.vocab.groups))
+
     @abstractmethod
     def direction_of(self, label: Label) -> np.ndarray:
         """The (x, y) displacement a label asks for, in the domain's plane units."""

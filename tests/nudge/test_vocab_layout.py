@@ -43,6 +43,22 @@ def test_reacher_displacement_bins():
     assert d.vocab.words_of(d.label_of_displacement(np.zeros(2))) == ("none", "none")
 
 
+@pytest.mark.parametrize("name", ["reacher", "nav2d"])
+def test_labels_of_whole_arrays_are_each_rows_label(name):
+    from nudge.domains.reacher.spec import THRESHOLD
+
+    d = get_domain(name)
+    rng = np.random.default_rng(4)
+    scale = THRESHOLD * 3 if name == "reacher" else 0.5
+    rows = rng.uniform(-scale, scale, (300, 2))
+    if name == "reacher":  # both edges of both thresholds, where digitize's side matters
+        rows[:8] = [[-THRESHOLD, 0], [THRESHOLD, 0], [0, -THRESHOLD], [0, THRESHOLD],
+                    [np.nextafter(-THRESHOLD, 0), 0], [np.nextafter(THRESHOLD, 0), 0], [0, 0], [1, -1]]
+    want = np.array([d.label_of_displacement(r) for r in rows])
+    np.testing.assert_array_equal(d.labels_of_displacements(rows), want)
+    assert d.labels_of_displacements(np.zeros((0, 2))).shape == (0, len(d.vocab.groups))
+
+
 def test_walk_is_legal_and_reaches_target():
     from nudge.domains.nav2d.grid import cells_of
     rng = np.random.default_rng(0)

@@ -68,3 +68,51 @@ def test_exported_standardisation_broadcasts_whole_rows(tmp_path):
         elementwise = [(n.op_type, dims[i]) for n in graph.node if n.op_type in ("Sub", "Div", "Mul", "Add")
                        for i in n.input if i in dims and len(dims[i]) == 1 and dims[i][0] > 1]
         assert elementwise and all(d[0] >= model.layout.length for _, d in elementwise), (name, elementwise)
+
+
+def test_final_point_adds_a_linear_map_of_where_the_trajectory_ends(tmp_path):
+    """With ``final_point`` the point is the MLP's plus W p_T: with the MLP's last layer zeroed, the point is
+    W times the standardised final fingertip (by hand here), the same for two paths that end alike, in torch
+    and in the exported graph."""
+    import onnxruntime as ort
+
+    from nudge.domains.reacher.spec import LINK0, LINK1
+
+    d = get_domain("reacher")
+    rng = np.random.default_rng(1)
+    plane_std = Standardizer(np.array([0.02, -0.01]), np.array([0.1, 0.12]))
+    torch.manual_seed(0)
+    model = JointModel(d.layout, d.vocab, 32, Standardizer(np.zeros(4), np.ones(4)), plane=plane_path("reacher"),
+                       plane_standardizer=plane_std, final_point=True).eval()
+    last = model.trajectory_encoder.net[-1]
+    with torch.no_grad():
+        last.weight.zero_()
+        last.bias.zero_()
+    tau = rng.uniform(-1.5, 1.5, (3, *d.layout.shape)).astype(np.float32)
+    tau[1, :-1] = rng.uniform(-1.5, 1.5, tau[1, :-1].shape)  # another path ...
+    tau[1, -1] = tau[0, -1]  # ... to the same last state
+    t1, t2 = tau[:, -1, d.layout.column("theta1")].astype(np.float64), tau[:, -1, d.layout.column("theta2")]
+    tip = np.stack([LINK0 * np.cos(t1) + LINK1 * np.cos(t1 + t2), LINK0 * np.sin(t1) + LINK1 * np.sin(t1 + t2)], 1)
+    expected = ((tip - [0.02, -0.01]) / [0.1, 0.12]) @ model.trajectory_encoder.final.weight.detach().numpy().T.astype(np.float64)
+    with torch.no_grad():
+        point = model.trajectory_encoder(torch.from_numpy(tau)).numpy()
+    np.testing.assert_allclose(point, expected, atol=1e-5)
+    np.testing.assert_allclose(point[0], point[1], atol=1e-6)
+    spec = mf.expected_graphs(model.layout, model.vocab, model.dim)[mf.TRAJECTORY_ENCODER]
+    path = tmp_path / "enc.onnx"
+    export_graph(graph_modules(model)[mf.TRAJECTORY_ENCODER], spec, path)
+    session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    (served,) = session.run(None, {spec.inputs[0].name: tau})
+    np.testing.assert_allclose(served, point, atol=1e-5)
+
+
+def test_final_point_needs_the_plane_path():
+    import pytest
+
+    from training.config import TrainConfig
+
+    d = get_domain("reacher")
+    with pytest.raises(ValueError, match="final_point needs a plane path"):
+        JointModel(d.layout, d.vocab, 32, Standardizer(np.zeros(4), np.ones(4)), final_point=True)
+    with pytest.raises(ValueError, match="final_point is True with plane_features False"):
+        TrainConfig(domain="reacher", final_point=True)

@@ -51,8 +51,7 @@ class Pairs:
 def label_pairs(domain: Domain, trajectories: np.ndarray, first: np.ndarray, second: np.ndarray) -> np.ndarray:
     """(n,) index pairs -> (n, groups) labels of the change of final position from tau_1 to tau_2."""
     final = domain.final_position(trajectories)  # (N, 2) plane units
-    moved = final[second] - final[first]
-    return np.array([domain.label_of_displacement(d) for d in moved], dtype=np.int64).reshape(len(first), -1)
+    return domain.labels_of_displacements(final[second] - final[first])
 
 
 def generators() -> dict:

@@ -58,6 +58,11 @@ class Reacher(Domain):
         d = np.asarray(displacement, dtype=np.float64)
         return tuple(int(np.digitize(v, [-THRESHOLD, THRESHOLD])) for v in d[:2])
 
+    def labels_of_displacements(self, displacements: np.ndarray) -> np.ndarray:
+        """As :meth:`label_of_displacement`, every row at once (the same digitisation)."""
+        d = np.asarray(displacements, dtype=np.float64).reshape(-1, 2)
+        return np.digitize(d, [-THRESHOLD, THRESHOLD]).astype(np.int64)
+
     def direction_of(self, label: Label) -> np.ndarray:
         """The displacement the label names: STEP metres along its direction (zero for "stay")."""
         v = np.array([k - 1 for k in self.vocab.check(label)], dtype=np.float64)
