@@ -67,10 +67,10 @@ class TrainConfig:
     epochs: int = 300
     # pairs per optimisation step
     batch_size: int = 32
-    # share of each batch's pairs also given a new behaviour style (the same time warp and path detour on
-    # both trajectories, training.augment) for a second L_desc + L_align on the encoders and the feedback
-    # decoder (training.losses.style_loss; each styled pair costs about a fifth of a step's pair); 0 = none.
-    # Reacher only (nav2d's walks are grid paths)
+    # share of each batch's pairs also given a new behaviour style (the same time warp, path detour and
+    # start or end window on both trajectories, labelled again from where they end: training.augment) for a
+    # second L_desc + L_align on the encoders and the feedback decoder (training.losses.style_loss; each
+    # styled pair costs about a fifth of a step's pair); 0 = none. Reacher only (nav2d's walks are grid paths)
     augment: float = 0.0
     # validation evaluations over the run (the best checkpoint is chosen among them)
     evals: int = 60
