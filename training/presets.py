@@ -48,9 +48,10 @@ _FULL = {
     # by scratch single runs with a family left out; the leave-one-family-out matrix (python -m training
     # generalization, docs/results.md) measures it. Half rather than all of the batch to keep the
     # pipeline's time. final_point: E_tau's point also moves linearly with where the fingertip ends
-    # (training.model), chosen the same way and measured by the same matrix
+    # (training.model), chosen the same way and measured by the same matrix. 20 evaluations: one over the
+    # 8500 validation pairs takes ~0.4 s, and the cosine decay's best checkpoint is at or near the last
     ("reacher", "grouped"): dict(trajectories=18000, epochs=40, batch_size=128, lr=3e-3, lr_schedule="cosine",
-                                 lambda2=3.0, lambda3=10.0, lambda4=1.0, evals=80, hidden=256,
+                                 lambda2=3.0, lambda3=10.0, lambda4=1.0, evals=20, hidden=256,
                                  plane_features=True, final_point=True, losses=LOSS_TERMS + EXTRA_TERMS,
                                  augment=0.5),
 }
