@@ -55,7 +55,8 @@ def test_pairs(domain: str, behaviour: str, seed: int, groups: int = 60, group_s
 
 
 BEFORE = dict(trajectories=2000, epochs=100, batch_size=64, lr=3e-3, lr_schedule="cosine", evals=80, hidden=0,
-              plane_features=False, lambda2=1.0, losses=("align", "pred", "tau", "desc"), behaviours=("expert",))
+              plane_features=False, final_point=False, lambda2=1.0, losses=("align", "pred", "tau", "desc"),
+              behaviours=("expert",))
 """The reacher's exported config before the families (main at 982add4): the fixed expert's data only, the
 paper's network sizes and losses. Trained and scored beside the matrix, so its row says what the families,
 the wider networks and the anchored decoding changed."""
