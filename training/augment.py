@@ -122,7 +122,7 @@ def _edit(tau, w, dw, a, bump, dbump, angles, rates, elbow, dt):
     u = (x - lo.to(x.dtype))[..., None]  # (n, T, 1)
     idx = lo[..., None].expand(-1, -1, tau.shape[2])
     p0, p1 = torch.gather(tau, 1, idx), torch.gather(tau, 1, idx + 1)
-    # index_select and index_copy_ with index tensors: list indexing costs ~10x as much on these small batches
+    # index_select and index_copy_ with index tensors: list indexing cost several times as much here (profiled)
     angles, rates = torch.tensor(angles), torch.tensor(rates)
     q0, q1 = p0.index_select(-1, angles), p1.index_select(-1, angles)
     v0, v1 = p0.index_select(-1, rates) * dt, p1.index_select(-1, rates) * dt
