@@ -132,17 +132,15 @@ def run_all(out_dir: Path, docs_dir: Path | None = None, preset: str = "full", s
         if name != "Full model":
             runs[f"ablation/{_slug(name)}"] = (cfg, out_dir / "ablation" / _slug(name))
     # each job makes its own data (seeded by its config alone, so runs that share a protocol share data)
-    # and trains on it: no stage waits for all data sets, and the longest run starts first
-    done = jobs.run([(data_and_train, (cfg, d / RECORDING, name)) for name, (cfg, d) in runs.items()], workers)
+    # and trains on it: no stage waits for all data sets, and the longest run starts first. The free-text
+    # reader's sentence encoder needs none of the trained models: it is the last job, on the first free worker
+    from training.text.export import export_text
+    work = [(data_and_train, (cfg, d / RECORDING, name)) for name, (cfg, d) in runs.items()]
+    *done, (_, text_seconds) = jobs.run([*work, (export_text, (out_dir,))], workers)
     results = {name: r for name, ((r, _, _), _) in zip(runs, done)}
     data = {name: (tr, va) for name, ((_, tr, va), _) in zip(runs, done)}
     job_times = {name: {"data": r.pairs["data_seconds"], "train": round(r.seconds, 2)} for name, r in results.items()}
-    stage("data+training")
-
-    # the free-text reader's sentence encoder (needs none of the trained models)
-    from training.text.export import export_text
-    export_text(out_dir)
-    stage("text encoder")
+    stage("data+training, text encoder")
 
     extra: dict[str, dict] = {}
     extrapolation = {}
@@ -204,6 +202,7 @@ def run_all(out_dir: Path, docs_dir: Path | None = None, preset: str = "full", s
         "familiarity": familiarity,
         "stages": stages,
         "jobs": job_times,
+        "text_encoder_seconds": round(text_seconds, 2),
     }
     report.write(report_dir / "results.md", summary)
     stage("report")

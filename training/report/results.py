@@ -55,8 +55,10 @@ def stage_table(summary: dict) -> str:
     lines = ["| stage | seconds |", "|---|---|"]
     lines += [f"| {k} | {v:.1f} |" for k, v in summary["stages"].items()]
     lines.append(f"| total | {sum(summary['stages'].values()):.1f} |")
-    lines += ["", "Inside data+training, per job (on its worker):", "", "| job | data s | train s |", "|---|---|---|"]
+    lines += ["", "Inside the first stage, per job (on its worker):", "", "| job | data s | train s |", "|---|---|---|"]
     lines += [f"| {k} | {v['data']:.1f} | {v['train']:.1f} |" for k, v in summary.get("jobs", {}).items()]
+    if "text_encoder_seconds" in summary:  # the last job: the sentence encoder's export
+        lines.append(f"| text encoder (export) | – | {summary['text_encoder_seconds']:.1f} |")
     return "\n".join(lines) + "\n"
 
 
