@@ -35,8 +35,10 @@ def test_cli_all_tiny(tmp_path, capsys, monkeypatch):
     verify = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify", str(rrd)],
                             capture_output=True, text=True, timeout=120)
     assert verify.returncode == 0, verify.stderr
-    # the sentence encoder is a stage of the pipeline, with its own manifest
+    # the sentence encoder is the pool's last job, timed in the stage table, with its own manifest
     from nudge.text import manifest as tm
+
+    assert "| text encoder (export) | – |" in text
 
     assert tm.load(out / tm.DIRECTORY).weights == "int8-dynamic"
     assert main(["show", "--out", str(out)]) == 0
