@@ -27,6 +27,13 @@ Newton from the word's own directions has not found it in half the iterations, e
 is tried at once at ``SCAN_STEPS`` (one decoder call, one batched execution) and Newton starts again from
 the best of them: far from the data a word's vector may move the arm another word's way.
 
+When the whole search from the behaviour's own point z = E_tau(tau) fails, it runs once more from
+z' = E_tau(D_tau(z)), the point of the behaviour's reconstruction (the loop's first decoder call already
+made it): far from the training data the decoder may barely respond to an offset at z, while z' lies where
+the decoder was trained, and anchoring still adds the change it decodes there to the caller's own
+behaviour. That answer is returned only when it passes (``Realization.reprojected``); a sized ask beyond
+the workspace, never met, is not searched again.
+
 A candidate whose plan the tracker cannot follow (RMSE over the domain's bound: a path that asks for more
 than the motors give, or pushes into the elbow's joint limit) is replaced by the states the tracker reached
 when they score better. They are a motion the robot has just made, so it follows them again; they are
@@ -55,6 +62,8 @@ from nudge.vocab import Label
 class Decoders(Protocol):
     # D_tau: (n, D) float32 points -> (n, T, S) behaviours
     trajectory_decoder: Callable[[np.ndarray], np.ndarray]
+    # E_tau: (n, T, S) float32 behaviours -> (n, D) points (the search again from a reconstruction's point)
+    trajectory_encoder: Callable[[np.ndarray], np.ndarray]
 
 
 class Served(Protocol):
@@ -126,6 +135,9 @@ class Realization:
     corrected: bool = False
     # the first decoding's verification summary, when it was corrected; "" otherwise
     first: str = ""
+    # the answer was found by the search from E_tau(D_tau(z)), the point of the behaviour's reconstruction,
+    # after the search from z itself failed: ``parts`` then sum to point - that point, not point - z
+    reprojected: bool = False
 
 
 @dataclass
@@ -134,12 +146,13 @@ class Realized:
     trajectory: np.ndarray
     # its execution (the verification judges it without running it again)
     execution: Execution
-    # (D,) E_tau(tau) + the offset
+    # (D,) the point decoded: E_tau(tau) + the offset (reprojected: E_tau(D_tau(z)) + the offset)
     point: np.ndarray
     # (D,) the offset itself
     vector: np.ndarray
     realization: Realization
-    # (T, S) D_tau(z): the reconstruction the anchoring used (familiarity reads it too)
+    # (T, S) D_tau(z): the reconstruction of the caller's behaviour, which familiarity reads (and the
+    # anchoring used, unless reprojected)
     recon: np.ndarray
 
 
@@ -163,7 +176,9 @@ def realize(s: Served, tau: np.ndarray, before: np.ndarray, ask: Ask, *, decodin
             return 1.0 + score, False
         return score, j.ok and score <= limits.aim
 
-    return _run(s, tau, before, asked, goal, closest, limit, assess, decoding, limits, checkpoint, t0)
+    run = lambda point: _run(s, tau, point, asked, goal, closest, limit, assess, decoding, limits,  # noqa: E731
+                             checkpoint, t0)
+    return _reprojected(s, run(before), run, limits, t0)
 
 
 def correct(s: Served, tau: np.ndarray, before: np.ndarray, ask: Ask, label: Label, scale: float, first: str, *,
@@ -185,7 +200,27 @@ def correct(s: Served, tau: np.ndarray, before: np.ndarray, ask: Ask, label: Lab
             return 1.0 + float(np.abs(np.rint((change - goal) * d.display_scale)).sum()), False
         return 1.0 + _score(judge_ask(d, change, goal)) + (0.0 if d.tracked(ex) else 1.0), False
 
-    return _run(s, tau, before, asked, goal, closest, limit, assess, decoding, limits, checkpoint, t0, first=first)
+    run = lambda point: _run(s, tau, point, asked, goal, closest, limit, assess, decoding, limits,  # noqa: E731
+                             checkpoint, t0, first=first)
+    return _reprojected(s, run(before), run, limits, t0)
+
+
+def _reprojected(s: Served, found: Realized, run: Callable[[np.ndarray], Realized], limits: LoopLimits,
+                 t0: float) -> Realized:
+    """``found`` (the search from z), or where it fails, the search again from E_tau(D_tau(z)) when that one
+    passes (see the module docstring); the answer counts the iterations of both."""
+    r = found.realization
+    if r.met or (r.limit and not r.corrected) or time.perf_counter() - t0 > limits.seconds:
+        return found
+    again = run(np.asarray(s.model.trajectory_encoder(found.recon[None].astype(np.float32)), np.float32))
+    answer, other = (again, found) if again.realization.met else (found, again)
+    a = answer.realization
+    a.iterations += other.realization.iterations
+    a.seconds = time.perf_counter() - t0
+    a.reprojected = answer is again
+    a.summary = _summary(s.domain, a)
+    # familiarity reads the caller's own reconstruction, whichever point the answer was found from
+    return Realized(answer.trajectory, answer.execution, answer.point, answer.vector, a, found.recon)
 
 
 def _within_reach(d, start: np.ndarray, asked: np.ndarray) -> tuple[np.ndarray, np.ndarray, str]:
@@ -222,24 +257,31 @@ def _run(s: Served, tau, before, asked, goal, closest, limit: str, assess, decod
     trajectory, execution, point, vector, parts = best
     realized = execution.final - start
     j = judge_ask(d, realized, asked)
-    seconds = time.perf_counter() - t0
-    shown = lambda v: render(Ask(*(np.asarray(v) * d.display_scale).tolist(), sized=True), d.display_unit,  # noqa: E731
-                             whole=d.sized_moves)
-    plural = "s" * (iterations != 1)
     if first is None:
         met = j.ok and not limit
-        summary = (f"asked {shown(asked)}, realized {shown(realized)} "
-                   f"({'within' if j.ok else 'outside'} tolerance) in {iterations} iteration{plural}")
+    r = Realization(met, iterations, time.perf_counter() - t0, parts, asked, realized, closest, limit, j, "",
+                    corrected=first is not None, first=first or "")
+    r.summary = _summary(d, r)
+    return Realized(trajectory, execution, point, vector, r, decoder.recon)
+
+
+def _summary(d: Domain, r: Realization) -> str:
+    """The realization's line for people."""
+    shown = lambda v: render(Ask(*(np.asarray(v) * d.display_scale).tolist(), sized=True), d.display_unit,  # noqa: E731
+                             whole=d.sized_moves)
+    plural = "s" * (r.iterations != 1)
+    if not r.corrected:
+        summary = (f"asked {shown(r.asked)}, realized {shown(r.realized)} "
+                   f"({'within' if r.judgement.ok else 'outside'} tolerance) in {r.iterations} iteration{plural}")
     else:
-        summary = (f"the first decoding failed verification; corrected in execution towards {shown(asked)} "
-                   f"(one step): realized {shown(realized)}, {'passed' if met else 'still failing'} after "
-                   f"{iterations} iteration{plural}")
-    if limit:
-        summary += f"; {limit}"
-    return Realized(trajectory, execution, point, vector,
-                    Realization(met, iterations, seconds, parts, asked, realized, closest, limit, j, summary,
-                                corrected=first is not None, first=first or ""),
-                    decoder.recon)
+        summary = (f"the first decoding failed verification; corrected in execution towards {shown(r.asked)} "
+                   f"(one step): realized {shown(r.realized)}, {'passed' if r.met else 'still failing'} after "
+                   f"{r.iterations} iteration{plural}")
+    if r.reprojected:
+        summary += ", searched again from the point of the behaviour's reconstruction"
+    if r.limit:
+        summary += f"; {r.limit}"
+    return summary
 
 
 class _Decoder:

@@ -80,6 +80,9 @@ class Realization:
     corrected: bool = False
     # the first decoding's verification summary, when corrected
     first_verification: str = ""
+    # the search from the behaviour's own point failed and the answer was found from the point of its
+    # reconstruction, E_tau(D_tau(z)) (``parts`` then sum to point_after minus that point)
+    reprojected: bool = False
 
 
 @dataclass(frozen=True)
@@ -111,6 +114,7 @@ def realization_of(r: pb.Realization) -> Realization:
         parts=tuple(LabelLambda(p.label_text, getattr(p, "lambda")) for p in r.parts),
         asked=point2(r, "asked"), realized=point2(r, "realized"), closest=point2(r, "closest"),
         limit=r.limit, summary=r.summary, corrected=r.corrected, first_verification=r.first_verification,
+        reprojected=r.reprojected,
     )
 
 

@@ -244,7 +244,7 @@ class Ask(_message.Message):
     def __init__(self, dx: _Optional[float] = ..., dy: _Optional[float] = ..., sized: _Optional[bool] = ..., steps: _Optional[float] = ...) -> None: ...
 
 class Realization(_message.Message):
-    __slots__ = ("met", "iterations", "seconds", "parts", "asked", "realized", "closest", "limit", "summary", "corrected", "first_verification")
+    __slots__ = ("met", "iterations", "seconds", "parts", "asked", "realized", "closest", "limit", "summary", "corrected", "first_verification", "reprojected")
     MET_FIELD_NUMBER: _ClassVar[int]
     ITERATIONS_FIELD_NUMBER: _ClassVar[int]
     SECONDS_FIELD_NUMBER: _ClassVar[int]
@@ -256,6 +256,7 @@ class Realization(_message.Message):
     SUMMARY_FIELD_NUMBER: _ClassVar[int]
     CORRECTED_FIELD_NUMBER: _ClassVar[int]
     FIRST_VERIFICATION_FIELD_NUMBER: _ClassVar[int]
+    REPROJECTED_FIELD_NUMBER: _ClassVar[int]
     met: bool
     iterations: int
     seconds: float
@@ -267,7 +268,8 @@ class Realization(_message.Message):
     summary: str
     corrected: bool
     first_verification: str
-    def __init__(self, met: _Optional[bool] = ..., iterations: _Optional[int] = ..., seconds: _Optional[float] = ..., parts: _Optional[_Iterable[_Union[LabelLambda, _Mapping]]] = ..., asked: _Optional[_Union[Point2, _Mapping]] = ..., realized: _Optional[_Union[Point2, _Mapping]] = ..., closest: _Optional[_Union[Point2, _Mapping]] = ..., limit: _Optional[str] = ..., summary: _Optional[str] = ..., corrected: _Optional[bool] = ..., first_verification: _Optional[str] = ...) -> None: ...
+    reprojected: bool
+    def __init__(self, met: _Optional[bool] = ..., iterations: _Optional[int] = ..., seconds: _Optional[float] = ..., parts: _Optional[_Iterable[_Union[LabelLambda, _Mapping]]] = ..., asked: _Optional[_Union[Point2, _Mapping]] = ..., realized: _Optional[_Union[Point2, _Mapping]] = ..., closest: _Optional[_Union[Point2, _Mapping]] = ..., limit: _Optional[str] = ..., summary: _Optional[str] = ..., corrected: _Optional[bool] = ..., first_verification: _Optional[str] = ..., reprojected: _Optional[bool] = ...) -> None: ...
 
 class LabelLambda(_message.Message):
     __slots__ = ("label_text",)

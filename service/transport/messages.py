@@ -94,7 +94,7 @@ def fill_realization(out: pb.Realization, r, s: Served) -> pb.Realization:
     d = s.domain
     out.met, out.iterations, out.seconds = bool(r.met), int(r.iterations), float(r.seconds)
     out.limit, out.summary = r.limit, r.summary
-    out.corrected, out.first_verification = bool(r.corrected), r.first
+    out.corrected, out.first_verification, out.reprojected = bool(r.corrected), r.first, bool(r.reprojected)
     for label, lam in r.parts:
         out.parts.add(label_text=d.render(label), **{"lambda": float(lam)})
     for name in ("asked", "realized", "closest"):

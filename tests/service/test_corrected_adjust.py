@@ -50,6 +50,9 @@ def test_a_failed_first_decoding_is_corrected_and_says_so(server, which):
         z = r.realization
         assert z.corrected and z.first_verification == first.verification.summary
         assert z.iterations >= 1 and z.summary.startswith("the first decoding failed verification")
+        # searched again from the reconstruction's point only when the search from the caller's failed
+        assert z.reprojected == ("from the point of the behaviour's reconstruction" in z.summary)
+        assert not (z.reprojected and not z.met)
         assert (z.asked.x, z.asked.y) == pytest.approx(tuple(5.0 * np.array(DIRECTION[text]) /
                                                              np.linalg.norm(DIRECTION[text])), abs=1e-9)
         assert r.verification.passed == passes_by_hand(r.verification, text) == z.met

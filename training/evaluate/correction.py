@@ -27,18 +27,20 @@ LIMITS = LoopLimits(iterations=CORRECTION_ITERATIONS, seconds=math.inf)
 
 
 class Networks:
-    """A trained model's decoder and feedback vectors as the loop reads a served model."""
+    """A trained model's encoder, decoder and feedback vectors as the loop reads a served model."""
 
     def __init__(self, model, domain: Domain):
         self.domain = domain
-        decoder = model.trajectory_decoder
 
-        def decode(points: np.ndarray) -> np.ndarray:
-            with torch.no_grad():
-                out = decoder(torch.from_numpy(np.ascontiguousarray(points, np.float32)))
-            return out.numpy() if isinstance(out, torch.Tensor) else np.asarray(out)
+        def numpy_of(network):
+            def call(x: np.ndarray) -> np.ndarray:
+                with torch.no_grad():
+                    out = network(torch.from_numpy(np.ascontiguousarray(x, np.float32)))
+                return out.numpy() if isinstance(out, torch.Tensor) else np.asarray(out)
+            return call
 
-        self.model = SimpleNamespace(trajectory_decoder=decode)
+        self.model = SimpleNamespace(trajectory_decoder=numpy_of(model.trajectory_decoder),
+                                     trajectory_encoder=numpy_of(model.trajectory_encoder))
         labels = domain.all_labels()
         with torch.no_grad():
             vectors = model.feedback_encoder(torch.from_numpy(domain.vocab.bag_of_words(labels)))
