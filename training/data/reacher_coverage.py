@@ -32,7 +32,8 @@ import math
 import numpy as np
 
 from nudge.domains import REACHER
-from nudge.domains.reacher.sim import inverse_kinematics, track
+from nudge.domains.reacher.sim import inverse_kinematics
+from nudge.domains.reacher.single import track
 from nudge.domains.reacher.spec import DT, EPISODE_STEPS, fingertip
 from training.data.reacher_families import (ELBOW_LIMIT, Family, _goal, _reset_start, workspace_target)
 

@@ -15,7 +15,9 @@ settling), are in :mod:`training.data.reacher_coverage`.
 Every family starts from Reacher-v5's reset distribution (:func:`nudge.domains.reacher.sim.initial_state`);
 ``moving_start`` then runs a random prelude first, so its s_0 is that reset state after a few steps of
 random torque, arm in motion. Joint references are tracked by the computed-torque tracker of
-:func:`nudge.domains.reacher.sim.track` unless a family says otherwise.
+:func:`nudge.domains.reacher.sim.track` unless a family says otherwise, through its C loop over the dynamics
+identified from MuJoCo (:func:`nudge.domains.reacher.single.track`: the same states to rounding, MuJoCo
+stepping near the elbow's limit and under action noise), which takes a small fraction of MuJoCo's time.
 
 ============  =============================================================================================
 family        how it works (parameters drawn per group)
@@ -52,8 +54,8 @@ from typing import Callable
 import numpy as np
 
 from nudge.domains import REACHER
-from nudge.domains.reacher.sim import (ReacherSim, initial_state, inverse_kinematics, minimum_jerk, sample_target,
-                                       track)
+from nudge.domains.reacher.sim import ReacherSim, initial_state, inverse_kinematics, minimum_jerk, sample_target
+from nudge.domains.reacher.single import track
 from nudge.domains.reacher.spec import DT, EPISODE_STEPS, LINK0, LINK1
 
 L = REACHER.layout

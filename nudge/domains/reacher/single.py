@@ -25,7 +25,8 @@ import numpy as np
 from nudge.domains.base import IDENTIFIED_DYNAMICS
 from nudge.domains.reacher.dynamics import ELBOW_CLEAR, identify
 from nudge.domains.reacher.sim import (FRAME_SKIP, KD, KP, TIMESTEP, ReacherSim, Tracking, desired_array,
-                                       feed_forward, load_model, track)
+                                       feed_forward, load_model)
+from nudge.domains.reacher.sim import track as mujoco_track
 from nudge.domains.reacher.spec import LAYOUT
 
 try:
@@ -35,7 +36,7 @@ except ImportError:  # installed without a C compiler: every trajectory goes to 
 
 
 class SingleTracker:
-    """Tracks one (T, S) desired trajectory as :func:`track` does; not thread-safe (one per thread or
+    """Tracks one (T, S) desired trajectory as :func:`nudge.domains.reacher.sim.track` does; not thread-safe (one per thread or
     borrowed from a pool, like the ReacherSim it holds for MuJoCo's share of the work)."""
 
     def __init__(self, model: mujoco.MjModel | None = None):
@@ -46,28 +47,43 @@ class SingleTracker:
 
     def track(self, desired) -> Tracking:
         """``desired`` (T, S) -> its :class:`Tracking`, from the C loop where it can, else from MuJoCo."""
-        return self.track_compiled(desired) or track(self.sim, desired)
+        return self.track_compiled(desired) or mujoco_track(self.sim, desired)
 
     def track_compiled(self, desired) -> Tracking | None:
-        """The C loop's :class:`Tracking` of ``desired``, or None where only MuJoCo tracks it as ``track``
-        does (see the module docstring)."""
-        desired = desired_array(desired)
-        sim = self.sim
-        q_d, v_d = desired[:, sim._sq], desired[:, sim._sv]
-        if not self.compiled or not np.abs(q_d[:, 1]).max() <= ELBOW_CLEAR:
-            return None
-        length = LAYOUT.length
-        angles, rates, raw = np.empty((length, 2)), np.empty((length, 2)), np.empty((length - 1, 2))
-        (q0, q1), (v0, v1) = q_d[0].tolist(), v_d[0].tolist()
-        if not _kernel.track(feed_forward(q_d, v_d), self.dynamics.packed, angles, rates, raw,
-                             q0, q1, v0, v1, KP, KD, TIMESTEP, ELBOW_CLEAR, FRAME_SKIP):
-            return None
-        states = np.empty(LAYOUT.shape, np.float32)
-        states[:, sim._sq], states[:, sim._sv] = angles, rates
-        actions = np.clip(raw, self.dynamics.low, self.dynamics.high).astype(np.float32)
-        err = angles - q_d
-        rmse = math.sqrt(float((err * err).sum()) / err.size)  # np.mean's sum and division, without its wrapper
-        return Tracking(states, actions, rmse, sim.fingertip_at(angles[-1]), IDENTIFIED_DYNAMICS)
+        """The C loop's :class:`Tracking` of ``desired``, or None where only MuJoCo tracks it as
+        :func:`nudge.domains.reacher.sim.track` does (see the module docstring)."""
+        return _compiled(self.sim, self.dynamics, desired) if self.compiled else None
+
+
+def track(sim: ReacherSim, desired, action_noise=None) -> Tracking:
+    """:func:`nudge.domains.reacher.sim.track` on ``sim``, by the C loop where it can (the same states to
+    rounding, see the module docstring): for callers that own their simulator, as the data generators do.
+    With ``action_noise`` MuJoCo always tracks it (the C loop has no noisy executor)."""
+    dynamics = identify(sim.model)
+    if action_noise is None and _kernel is not None and dynamics.exact:
+        out = _compiled(sim, dynamics, desired)
+        if out is not None:
+            return out
+    return mujoco_track(sim, desired, action_noise)
+
+
+def _compiled(sim: ReacherSim, dynamics, desired) -> Tracking | None:
+    desired = desired_array(desired)
+    q_d, v_d = desired[:, sim._sq], desired[:, sim._sv]
+    if not np.abs(q_d[:, 1]).max() <= ELBOW_CLEAR:
+        return None
+    length = LAYOUT.length
+    angles, rates, raw = np.empty((length, 2)), np.empty((length, 2)), np.empty((length - 1, 2))
+    (q0, q1), (v0, v1) = q_d[0].tolist(), v_d[0].tolist()
+    if not _kernel.track(feed_forward(q_d, v_d), dynamics.packed, angles, rates, raw,
+                         q0, q1, v0, v1, KP, KD, TIMESTEP, ELBOW_CLEAR, FRAME_SKIP):
+        return None
+    states = np.empty(LAYOUT.shape, np.float32)
+    states[:, sim._sq], states[:, sim._sv] = angles, rates
+    actions = np.clip(raw, dynamics.low, dynamics.high).astype(np.float32)
+    err = angles - q_d
+    rmse = math.sqrt(float((err * err).sum()) / err.size)  # np.mean's sum and division, without its wrapper
+    return Tracking(states, actions, rmse, sim.fingertip_at(angles[-1]), IDENTIFIED_DYNAMICS)
 
 
 _pool: list[SingleTracker] = []

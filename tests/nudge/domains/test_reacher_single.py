@@ -102,3 +102,15 @@ def test_threads_track_alike():
         t.join()
     for states in got.values():
         assert all(np.abs(s - want[i % len(desired)]).max() <= 1e-6 for i, s in enumerate(states))
+
+
+def test_a_callers_own_simulator_tracks_through_the_c_loop_unless_noise_is_added():
+    own, ref_sim = rs.ReacherSim(), rs.ReacherSim()
+    desired = desired_set(8, seed=5)
+    for i, x in enumerate(desired):
+        got, ref = reacher_single.track(own, x), rs.track(ref_sim, x)
+        assert_same(got, ref)
+        assert got.executed_by == (MUJOCO if i == PAST_THE_LIMIT else IDENTIFIED_DYNAMICS)
+    noise = np.random.default_rng(6).normal(scale=0.1, size=(REACHER.layout.length - 1, 2))
+    got, ref = reacher_single.track(own, desired[1], noise), rs.track(ref_sim, desired[1], noise)
+    assert got.executed_by == MUJOCO and np.array_equal(got.states, ref.states)
