@@ -35,7 +35,8 @@ from nudge.domains import REACHER
 from nudge.domains.reacher.sim import inverse_kinematics
 from nudge.domains.reacher.single import track
 from nudge.domains.reacher.spec import DT, EPISODE_STEPS, fingertip
-from training.data.reacher_families import (ELBOW_LIMIT, Family, _goal, _reset_start, workspace_target)
+from training.data.reacher_families import (ELBOW_LIMIT, Family, _cartesian_reference, _goal, _reset_start,
+                                            workspace_target)
 
 L = REACHER.layout
 _Q = [L.column("theta1"), L.column("theta2")]
@@ -46,20 +47,6 @@ def _scaling(steps: int, length: int) -> np.ndarray:
     """(length,) quintic time scaling 0 -> 1 over ``steps`` steps, then held at 1."""
     s = np.minimum(np.arange(length) / steps, 1.0)
     return 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
-
-
-def _cartesian_reference(start, points: np.ndarray) -> np.ndarray:
-    """(51, 2) fingertip points -> (51, 4) joint reference: the IK of each, continued from the last (no elbow
-    flips on the way), rates by differences, s_0 the start's."""
-    ref = np.empty(L.shape)
-    q = np.asarray(start.theta, np.float64)
-    for t, p in enumerate(points):
-        q = inverse_kinematics(p, near=q)
-        q[1] = float(np.clip(q[1], -ELBOW_LIMIT, ELBOW_LIMIT))
-        ref[t, _Q] = q
-    ref[:, _V] = np.gradient(ref[:, _Q], DT, axis=0)
-    ref[0, _V] = start.theta_dot
-    return ref
 
 
 def _draw_via(rng, sim):

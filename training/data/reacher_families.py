@@ -128,6 +128,20 @@ def _goal(start: Start, target: np.ndarray) -> np.ndarray:
     return goal
 
 
+def _cartesian_reference(start, points: np.ndarray) -> np.ndarray:
+    """(51, 2) fingertip points -> (51, 4) joint reference: the IK of each, continued from the last (no elbow
+    flips on the way), rates by differences, s_0 the start's."""
+    ref = np.empty(L.shape)
+    q = np.asarray(start.theta, np.float64)
+    for t, p in enumerate(points):
+        q = inverse_kinematics(p, near=q)
+        q[1] = min(max(float(q[1]), -ELBOW_LIMIT), ELBOW_LIMIT)
+        ref[t, _Q] = q
+    ref[:, _V] = np.gradient(ref[:, _Q], DT, axis=0)
+    ref[0, _V] = start.theta_dot
+    return ref
+
+
 def _track(sim: ReacherSim, reference: np.ndarray, noise: np.ndarray | None = None) -> np.ndarray:
     return track(sim, reference, action_noise=noise).states
 
@@ -173,15 +187,7 @@ def _run_cartesian(sim, start, target):
     tip0 = fingertip(*start.theta)
     s = np.minimum(np.arange(EPISODE_STEPS + 1) / duration, 1.0)
     s = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5  # quintic time scaling, 0 -> 1
-    ref = np.empty(L.shape)
-    q = np.asarray(start.theta, np.float64)
-    for t, p in enumerate(tip0 + s[:, None] * (np.asarray(target) - tip0)):
-        q = inverse_kinematics(p, near=q)  # continued from the last point: no elbow flips on the way
-        q[1] = float(np.clip(q[1], -ELBOW_LIMIT, ELBOW_LIMIT))
-        ref[t, _Q] = q
-    ref[:, _V] = np.gradient(ref[:, _Q], DT, axis=0)
-    ref[0, _V] = start.theta_dot
-    return _track(sim, ref)
+    return _track(sim, _cartesian_reference(start, tip0 + s[:, None] * (np.asarray(target) - tip0)))
 
 
 def _draw_noisy(rng, sim):

@@ -35,6 +35,7 @@ calls per step because each costs more than the arithmetic).
 
 from __future__ import annotations
 
+import math
 import threading
 from dataclasses import dataclass
 
@@ -251,18 +252,21 @@ def inverse_kinematics(target, near) -> np.ndarray:
     ``near`` wins. Targets outside the reachable annulus [_R_MIN, LINK0 + LINK1] are pulled radially onto
     it, so the fingertip goes as close as the arm allows.
     """
+    # Python floats and math: called per point of a path by the data generators, where numpy's per-call
+    # overhead on scalars was most of its time
     x, y = float(target[0]), float(target[1])
-    r = float(np.clip(np.hypot(x, y), _R_MIN, _R_MAX))
-    c2 = np.clip((r * r - LINK0 ** 2 - LINK1 ** 2) / (2 * LINK0 * LINK1), -1.0, 1.0)
-    bearing = np.arctan2(y, x)
-    best, best_d = None, np.inf
-    for t2 in (np.arccos(c2), -np.arccos(c2)):
-        t1 = bearing - np.arctan2(LINK1 * np.sin(t2), LINK0 + LINK1 * np.cos(t2))
-        t1 = near[0] + (t1 - near[0] + np.pi) % (2 * np.pi) - np.pi
-        d = (t1 - near[0]) ** 2 + (t2 - near[1]) ** 2
+    n0, n1 = float(near[0]), float(near[1])
+    r = min(max(math.hypot(x, y), _R_MIN), _R_MAX)
+    c2 = min(max((r * r - LINK0 ** 2 - LINK1 ** 2) / (2 * LINK0 * LINK1), -1.0), 1.0)
+    bearing = math.atan2(y, x)
+    best, best_d = None, math.inf
+    for t2 in (math.acos(c2), -math.acos(c2)):
+        t1 = bearing - math.atan2(LINK1 * math.sin(t2), LINK0 + LINK1 * math.cos(t2))
+        t1 = n0 + (t1 - n0 + math.pi) % (2 * math.pi) - math.pi
+        d = (t1 - n0) ** 2 + (t2 - n1) ** 2
         if d < best_d:
-            best, best_d = np.array([t1, t2]), d
-    return best
+            best, best_d = (t1, t2), d
+    return np.array(best)
 
 
 def minimum_jerk(q0, v0, q1, steps: int = REACH_STEPS) -> np.ndarray:
