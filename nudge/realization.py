@@ -80,10 +80,16 @@ ITERATIONS = 8
 then its two probes, then each Newton step's candidate with its probes."""
 CORRECTION_ITERATIONS = 16
 """Most iterations of an unsized ask's correction: its goal is a direction more than a size, which the
-decoder may miss by far on behaviour unlike the training data, so Newton is given more steps (still within
-``SECONDS``)."""
+decoder may miss by far on behaviour unlike the training data, so Newton is given more steps (within
+``CORRECTION_SECONDS``)."""
 SECONDS = 0.05
 """Most wall-clock seconds the loop may take; the best candidate so far answers after it."""
+CORRECTION_SECONDS = 0.2
+"""Most wall-clock seconds of a correction, its two searches together: the verified answer's last chance
+(without it the call answers a failing verdict), and only failed first decodings pay it. Near the elbow's
+limit MuJoCo itself tracks each candidate (~1.5 ms each, 24 at once in a scan): on unseen families the
+slowest corrections that passed took ~180 ms on this 2-core machine, and 50 ms cut 4 of 33 short
+(``python -m tools.bench_correction``; docs/scale.md)."""
 PROBE = 0.25
 """λ step of the probes that measure the Jacobian (a quarter of a feedback step: large enough to rise
 above the tracking noise, small enough to stay in the locally linear region)."""

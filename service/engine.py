@@ -43,7 +43,8 @@ from nudge.asks import Ask, decompose, measured, nominal, render
 from nudge.conversation import MAX_CONVERSATION_BYTES, MAX_TURNS
 from nudge.errors import InvalidInput, NudgeError, UnknownDomain
 from nudge.feedback import Move
-from nudge.realization import CORRECTION_ITERATIONS, LoopLimits, Realization, correct, realize
+from nudge.realization import (CORRECTION_ITERATIONS, CORRECTION_SECONDS, LoopLimits, Realization, correct,
+                               realize)
 from nudge.text import sizes as mag
 from nudge.text.reader import STRICT_CONFIDENCE, Reader, Reading
 from nudge.text.rules import WORDS_OF
@@ -566,7 +567,8 @@ class Engine(BatchCalls):
         if fb.ask is None or fb.label == stay or not fb.ask.length:
             return first
         r = correct(s, tau, before, fb.ask, fb.label, fb.lam, first.verification.summary, decoding=decoding,
-                    limits=LoopLimits(max_abs_lambda=self.limits.max_abs_lambda, iterations=CORRECTION_ITERATIONS),
+                    limits=LoopLimits(max_abs_lambda=self.limits.max_abs_lambda, iterations=CORRECTION_ITERATIONS,
+                                      seconds=CORRECTION_SECONDS),
                     checkpoint=lambda: check_alive(alive))
         return self._realized(s, tau, before, fb, decoding, True, r, scale=fb.lam)
 

@@ -8,7 +8,8 @@ Every move pair of the evaluation-only families (training/data/reacher_unseen.py
 Adjust of its first trajectory by its label's words. Each round makes every call once: the calls whose first
 decoding passed (no loop), the calls that were corrected (nudge.realization.correct), and those same calls
 again with ``open_loop`` (the first decoding alone, failing). Quoted are medians and the 90th percentile in
-milliseconds, and how many corrections passed.
+milliseconds, how many corrections passed, and the corrections found from the reconstruction's point (two
+searches).
 """
 
 from __future__ import annotations
@@ -72,7 +73,7 @@ def run(cfg: BenchCorrectionConfig) -> str:
     todo = calls(s, cfg)
     for tau, text in todo[:20]:  # warm caches
         engine.adjust(s, tau, text, verify=True)
-    passed, corrected, first_only, met = [], [], [], 0
+    passed, corrected, reprojected, first_only, met = [], [], [], [], 0
     for _ in range(cfg.rounds):
         for tau, text in todo:
             t = time.perf_counter()
@@ -82,6 +83,8 @@ def run(cfg: BenchCorrectionConfig) -> str:
                 passed.append(seconds)
                 continue
             corrected.append(seconds)
+            if r.realization.reprojected:  # searched twice: from the caller's point, then its reconstruction's
+                reprojected.append(seconds)
             met += bool(r.verification.passed)
             t = time.perf_counter()
             engine.adjust(s, tau, text, verify=True, open_loop=True)
@@ -99,6 +102,7 @@ def run(cfg: BenchCorrectionConfig) -> str:
         "", "| calls | count | p50 ms | p90 ms |", "|---|---|---|---|",
         row("first decoding passed (no loop)", passed),
         row("first decoding failed, corrected", corrected),
+        row("of those, found from the reconstruction's point (reprojected)", reprojected),
         row("the same calls, open loop (first decoding only)", first_only)])
 
 

@@ -81,7 +81,7 @@ def realization(z: R.Realization | None, domain: str) -> O.Realization | None:
         return None
     return O.Realization(met=z.met, asked=change(z.asked, domain), realized=change(z.realized, domain),
                          closest=change(z.closest, domain), limit=z.limit, iterations=z.iterations,
-                         summary=z.summary, corrected=z.corrected)
+                         summary=z.summary, corrected=z.corrected, reprojected=z.reprojected)
 
 
 # ---- notes: what to make of an answer ------------------------------------------------------------------

@@ -73,6 +73,8 @@ class Realization(BaseModel):
     summary: str
     corrected: bool = Field(default=False, description="an unsized ask whose first decoding failed verification, "
                                                        "corrected in execution towards its nominal step")
+    reprojected: bool = Field(default=False, description="the search from the behaviour's own point failed and "
+                                                         "the answer was found from its reconstruction's point")
 
 
 class Verdict(BaseModel):

@@ -16,6 +16,8 @@ def test_bench_correction_smoke(artifacts, capsys):
     assert len(rows) == 3
     counts = [int(r.split("|")[2]) for r in rows]
     assert counts[0] + counts[1] == n and counts[1] == counts[2]  # each call is one of the two kinds
+    reprojected = [line for line in lines if line.startswith("| of those, found from the reconstruction")]
+    assert len(reprojected) == 1 and 0 <= int(reprojected[0].split("|")[2]) <= counts[1]
 
 
 def test_bench_correction_refuses_what_it_cannot_run():

@@ -3,9 +3,10 @@ execution by the service's own loop (:func:`nudge.realization.correct`), run her
 
 The loop reads a model through :class:`nudge.realization.Served`; :class:`Networks` is a
 :class:`training.model.JointModel` (or an export wrapped by :class:`training.evaluate.served_model.ServedModel`)
-seen that way. The evaluation gives the loop its iterations but no wall-clock limit (the service's 50 ms
-bounds a call's latency, not its answer, on a fast machine), so that a figure does not depend on how busy
-the machine was.
+seen that way. The evaluation gives the loop its iterations but no wall-clock limit, so that a figure does
+not depend on how busy the machine was; the service bounds a correction by
+:data:`nudge.realization.CORRECTION_SECONDS`, which on a quiet 2-core machine passed 93 of the 99
+corrections of ``python -m tools.bench_correction`` (docs/scale.md has the row).
 """
 
 from __future__ import annotations
