@@ -92,5 +92,8 @@ def test_behaviour_score_anchored_starts_where_the_caller_starts(tiny_reacher):
         assert s.to_json()["max_start_error"] == s.max_start_error
     # the correction in execution only adds passes, and runs on the anchored answers the service returns
     assert a.adjust_pass <= a.adjust_pass_corrected <= 1.0 and math.isnan(p.adjust_pass_corrected)
+    # an answer the tracker did not follow never passes
+    for s in (a, p):
+        assert 0.0 <= s.tracking_failures <= 1.0 and s.adjust_pass <= 1.0 - s.tracking_failures
     # the reconstruction is the same model's D(E(tau)) for both: same number
     assert a.reconstruction_median_error == p.reconstruction_median_error

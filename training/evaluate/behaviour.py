@@ -59,6 +59,9 @@ class Scores:
     adjust_pass_corrected: float = float("nan")
     # share of such clear pairs
     clear_share: float = float("nan")
+    # share of Adjusts whose first decoding the tracker did not follow within the domain's bound (the
+    # verification fails those whatever their final position; NaN in results written before it)
+    tracking_failures: float = float("nan")
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -102,14 +105,15 @@ def score(model: JointModel, domain_name: str, pairs: Pairs, *, limit: int = 600
             returned, kept = anchor(domain.layout, tau1, recon, adjusted), anchor(domain.layout, tau1, recon, stayed)
         else:
             returned, kept = adjusted, stayed
-        passed, corrected, angles, ratios, stay_err = [], [], [], [], []
+        passed, corrected, untracked, angles, ratios, stay_err = [], [], [], [], [], []
         for k in range(len(p)):
             label = tuple(int(x) for x in p.labels[k])
             original_final = domain.reference_final(tau1[k])
             if label != stay:
                 ex = domain.execute(returned[k])
                 j = judge(domain, ex.final - original_final, label, 1.0)
-                passed.append(j.ok and domain.tracked(ex))
+                untracked.append(not domain.tracked(ex))
+                passed.append(j.ok and not untracked[-1])
                 if mode == "anchored":
                     corrected.append(passed[-1] or corrected_pass(networks, tau1[k], z[k].numpy(), label))
                 angles.append(j.angle_deg)
@@ -129,7 +133,8 @@ def score(model: JointModel, domain_name: str, pairs: Pairs, *, limit: int = 600
             max_start_error=float(start_err.max()),
             describe_accuracy_clear=float(described[clear].mean()) if clear.any() else float("nan"),
             clear_share=float(clear.mean()),
-            adjust_pass_corrected=float(np.mean(corrected)) if corrected else float("nan"))
+            adjust_pass_corrected=float(np.mean(corrected)) if corrected else float("nan"),
+            tracking_failures=float(np.mean(untracked)) if untracked else float("nan"))
     return out
 
 

@@ -198,8 +198,11 @@ def markdown(summary: dict) -> str:
         out += [_row(f"Gymnasium episodes ({m})", b["gymnasium"][m]) + "\n" for m in ("anchored", "plain")]
     if "all_families" in summary:
         out += ["\n### The exported model (all families) on fresh groups of each family\n\n",
-                HEAD.format(what="family", extra="", extra_sep="")]
-        out += [_row(f, s[mode]) + "\n" for f, s in summary["all_families"].items()]
+                "First decodings not tracked: Adjusts whose first decoding the tracker did not follow within "
+                "0.05 rad RMSE (the verification fails them; a verified call corrects them).\n\n",
+                HEAD.format(what="family", extra=" first decodings not tracked |", extra_sep="---|")]
+        out += [_row(f, s[mode], f" {Scores(**s[mode]).tracking_failures:.3f} |") + "\n"
+                for f, s in summary["all_families"].items()]
     if "gymnasium" in summary:
         g = summary["gymnasium"]
         out += [f"\n### Reacher-v5 episodes recorded through Gymnasium ({g['kept']} clean pairs of "
