@@ -88,8 +88,8 @@ CORRECTION_SECONDS = 0.2
 """Most wall-clock seconds of a correction, its two searches together: the verified answer's last chance
 (without it the call answers a failing verdict), and only failed first decodings pay it. Near the elbow's
 limit MuJoCo itself tracks each candidate (~1.5 ms each, 24 at once in a scan): on unseen families the
-slowest corrections that passed took ~180 ms on this 2-core machine, and 50 ms cut 4 of 33 short
-(``python -m tools.bench_correction``; docs/scale.md)."""
+slowest corrections that passed took ~180 ms on this 2-core machine, and 50 ms cut 12 of 99 short
+(``python -m tools.bench_correction --correction-seconds 0.05``; docs/scale.md)."""
 PROBE = 0.25
 """λ step of the probes that measure the Jacobian (a quarter of a feedback step: large enough to rise
 above the tracking noise, small enough to stay in the locally linear region)."""

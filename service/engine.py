@@ -216,6 +216,8 @@ class Limits:
     max_turns: int = MAX_TURNS
     # largest encoded conversation one turn may carry, bytes
     max_conversation_bytes: int = MAX_CONVERSATION_BYTES
+    # wall-clock seconds of a failed first decoding's correction (nudge.realization.CORRECTION_SECONDS)
+    correction_seconds: float = CORRECTION_SECONDS
 
 
 class Observer(Protocol):
@@ -568,7 +570,7 @@ class Engine(BatchCalls):
             return first
         r = correct(s, tau, before, fb.ask, fb.label, fb.lam, first.verification.summary, decoding=decoding,
                     limits=LoopLimits(max_abs_lambda=self.limits.max_abs_lambda, iterations=CORRECTION_ITERATIONS,
-                                      seconds=CORRECTION_SECONDS),
+                                      seconds=self.limits.correction_seconds),
                     checkpoint=lambda: check_alive(alive))
         return self._realized(s, tau, before, fb, decoding, True, r, scale=fb.lam)
 

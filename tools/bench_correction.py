@@ -3,6 +3,7 @@ test).
 
     python -m tools.bench_correction                       # artifacts/, three unseen families, 3 rounds
     python -m tools.bench_correction --families waypoint --rounds 5
+    python -m tools.bench_correction --correction-seconds 0.05      # a correction's wall clock other than the service's
 
 Every move pair of the evaluation-only families (training/data/reacher_unseen.py) is a verified unsized
 Adjust of its first trajectory by its label's words. Each round makes every call once: the calls whose first
@@ -23,7 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from service import models
-from service.engine import Engine
+from nudge.realization import CORRECTION_SECONDS
+from service.engine import Engine, Limits
 from service.verify import verify, verify_many
 
 FAMILIES = ("waypoint", "resolved_rate", "near_extension")
@@ -40,6 +42,8 @@ class BenchCorrectionConfig:
     rounds: int = 3
     # groups drawn per family (nine reaches each)
     groups: int = 9
+    # wall-clock seconds of a correction (the service's: nudge.realization.CORRECTION_SECONDS)
+    correction_seconds: float = CORRECTION_SECONDS
 
     def validate(self) -> "BenchCorrectionConfig":
         from training.data.reacher_unseen import UNSEEN
@@ -49,6 +53,8 @@ class BenchCorrectionConfig:
             raise ValueError(f"families {unknown} are not unseen families; expected some of {sorted(UNSEEN)}")
         if self.rounds < 1 or self.groups < 1:
             raise ValueError(f"rounds is {self.rounds} and groups {self.groups}; expected at least 1 each")
+        if not self.correction_seconds > 0:
+            raise ValueError(f"correction_seconds is {self.correction_seconds}; expected > 0")
         self.artifacts = Path(self.artifacts)
         return self
 
@@ -68,7 +74,8 @@ def calls(s, cfg: BenchCorrectionConfig) -> list[tuple[np.ndarray, str]]:
 
 
 def run(cfg: BenchCorrectionConfig) -> str:
-    engine = Engine(models.load_all(cfg.artifacts), verify=verify, verify_many=verify_many)
+    engine = Engine(models.load_all(cfg.artifacts), verify=verify, verify_many=verify_many,
+                    limits=Limits(correction_seconds=cfg.correction_seconds))
     s = engine.served_for("reacher")
     todo = calls(s, cfg)
     for tau, text in todo[:20]:  # warm caches
@@ -97,7 +104,8 @@ def run(cfg: BenchCorrectionConfig) -> str:
 
     return "\n".join([
         f"{len(todo)} verified unsized Adjusts ({', '.join(cfg.families)}) x {cfg.rounds} rounds, "
-        f"{s.model.manifest.model_version}, load {os.getloadavg()[0]:.2f}; corrections that pass: "
+        f"{s.model.manifest.model_version}, load {os.getloadavg()[0]:.2f}, correction wall clock "
+        f"{1e3 * cfg.correction_seconds:g} ms; corrections that pass: "
         f"{met} of {len(corrected)}",
         "", "| calls | count | p50 ms | p90 ms |", "|---|---|---|---|",
         row("first decoding passed (no loop)", passed),
@@ -113,9 +121,12 @@ def main(argv=None) -> int:
     ap.add_argument("--families", nargs="+", default=list(c.families), help="unseen reacher families")
     ap.add_argument("--rounds", type=int, default=c.rounds, help=f"rounds (default {c.rounds})")
     ap.add_argument("--groups", type=int, default=c.groups, help=f"groups per family (default {c.groups})")
+    ap.add_argument("--correction-seconds", type=float, default=c.correction_seconds,
+                    help=f"a correction's wall clock (default {c.correction_seconds}, the service's)")
     args = ap.parse_args(argv)
     try:
-        cfg = BenchCorrectionConfig(args.artifacts, tuple(args.families), args.rounds, args.groups).validate()
+        cfg = BenchCorrectionConfig(args.artifacts, tuple(args.families), args.rounds, args.groups,
+                                    args.correction_seconds).validate()
     except ValueError as e:
         ap.error(str(e))
     print(run(cfg))

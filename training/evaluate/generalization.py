@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nudge.domains import get_domain
 from nudge.domains.reacher.spec import DIRECTIONS
 from training import presets
 from training.config import TrainConfig
@@ -116,7 +117,6 @@ def leave_one_out_job(cfg: TrainConfig, family: str, budget: Budget, data: tuple
 
 def gymnasium_scores(model, seed: int, budget: Budget) -> dict:
     """The all-family reacher model on Reacher-v5 episodes recorded through Gymnasium."""
-    from nudge.domains import get_domain
     from training.data.pairs import label_pairs
     from training.evaluate.gymnasium_episodes import record
 
@@ -199,7 +199,8 @@ def markdown(summary: dict) -> str:
     if "all_families" in summary:
         out += ["\n### The exported model (all families) on fresh groups of each family\n\n",
                 "First decodings not tracked: Adjusts whose first decoding the tracker did not follow within "
-                "0.05 rad RMSE (the verification fails them; a verified call corrects them).\n\n",
+                f"{get_domain('reacher').tracking_rmse_max:g} rad RMSE (the verification fails them; a verified "
+                "call corrects them).\n\n",
                 HEAD.format(what="family", extra=" first decodings not tracked |", extra_sep="---|")]
         out += [_row(f, s[mode], f" {Scores(**s[mode]).tracking_failures:.3f} |") + "\n"
                 for f, s in summary["all_families"].items()]

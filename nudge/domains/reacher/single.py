@@ -36,14 +36,14 @@ except ImportError:  # installed without a C compiler: every trajectory goes to 
 
 
 class SingleTracker:
-    """Tracks one (T, S) desired trajectory as :func:`nudge.domains.reacher.sim.track` does; not thread-safe (one per thread or
-    borrowed from a pool, like the ReacherSim it holds for MuJoCo's share of the work)."""
+    """Tracks one (T, S) desired trajectory as :func:`nudge.domains.reacher.sim.track` does; not thread-safe
+    (one per thread or borrowed from a pool, like the ReacherSim it holds for MuJoCo's share of the work)."""
 
     def __init__(self, model: mujoco.MjModel | None = None):
         self.sim = ReacherSim(load_model() if model is None else model)
         self.dynamics = identify(self.sim.model)
         # False: every trajectory goes to MuJoCo (dynamics that do not fit, or no compiled kernel)
-        self.compiled = _kernel is not None and self.dynamics.exact
+        self.compiled = _compiles(self.dynamics)
 
     def track(self, desired) -> Tracking:
         """``desired`` (T, S) -> its :class:`Tracking`, from the C loop where it can, else from MuJoCo."""
@@ -60,11 +60,16 @@ def track(sim: ReacherSim, desired, action_noise=None) -> Tracking:
     rounding, see the module docstring): for callers that own their simulator, as the data generators do.
     With ``action_noise`` MuJoCo always tracks it (the C loop has no noisy executor)."""
     dynamics = identify(sim.model)
-    if action_noise is None and _kernel is not None and dynamics.exact:
+    if action_noise is None and _compiles(dynamics):
         out = _compiled(sim, dynamics, desired)
         if out is not None:
             return out
     return mujoco_track(sim, desired, action_noise)
+
+
+def _compiles(dynamics) -> bool:
+    """The C loop can track over ``dynamics``: the extension is built and the dynamics fit MuJoCo's."""
+    return _kernel is not None and dynamics.exact
 
 
 def _compiled(sim: ReacherSim, dynamics, desired) -> Tracking | None:
