@@ -28,6 +28,7 @@ manifest's ``error_prediction`` entry (inside ``familiarity``).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,6 +37,7 @@ import numpy as np
 
 from nudge.errors import ArtifactError
 from nudge.familiarity import MEASURES
+from nudge.judging import judge, judge_rows
 
 ERROR_PREDICTOR = "error_predictor.npz"
 """The predictor's arrays, beside a domain's manifest."""
@@ -234,6 +236,19 @@ def describe_features(domain, calibration, familiarity_before, familiarity_after
                             measured_disagrees])
 
 
+@functools.lru_cache(maxsize=None)
+def _rate_bounds(layout) -> tuple[slice | list[int], np.ndarray | None]:
+    """The layout's rate columns (a slice where adjacent: a view, not a copy) and each one's bound, the larger
+    |limit| (None without rate fields); once per layout, as every Adjust asks."""
+    fields = layout.fields
+    rates = [i for i, f in enumerate(fields) if f.rate_of]
+    if not rates:
+        return [], None
+    bound = np.array([max(abs(fields[i].low), abs(fields[i].high), 1e-9) for i in rates])
+    adjacent = rates == list(range(rates[0], rates[-1] + 1))
+    return (slice(rates[0], rates[-1] + 1) if adjacent else rates), bound
+
+
 def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_to: np.ndarray,
                     returned: np.ndarray, cycle_point: np.ndarray, point_before: np.ndarray,
                     point_after: np.ndarray, labels, scales, returned_consistency: np.ndarray | None = None
@@ -241,8 +256,6 @@ def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_t
     """(n, len(ADJUST_FEATURES)) for n Adjusts: Familiarity list, (n, T, S) inputs, D_tau(z + v), the
     returned trajectories, E_tau(returned) (n, D), z and z + v (n, D), each one's label and λ;
     ``returned_consistency``: ``domain.consistency(returned)`` when the caller has it (computed here if not)."""
-    from nudge.judging import judge
-
     tau, returned = np.asarray(tau, np.float64), np.asarray(returned, np.float64)
     n = len(tau)
     out = np.empty((n, len(ADJUST_FEATURES)))
@@ -253,29 +266,33 @@ def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_t
     measured[:, :3] = _measures(familiarity)
     measured[:, 3] = returned_consistency
     out[:, :4] = _ratio(measured, [*_thresholds(calibration), calibration.threshold("consistency")])
-    fields = domain.layout.fields
-    rates = [i for i, f in enumerate(fields) if f.rate_of]
-    bound = np.array([max(abs(fields[i].low), abs(fields[i].high), 1e-9) for i in rates])
-    out[:, 4] = (np.abs(returned[..., rates]) / bound).max(axis=(-2, -1)) if rates else 0.0
+    rates, bound = _rate_bounds(domain.layout)
+    out[:, 4] = (np.abs(returned[..., rates]) / bound).max(axis=(-2, -1)) if bound is not None else 0.0
     # one answer's T x S standardised corrections as one row: the same mean whatever the batch around it
     anchoring = ((returned - np.asarray(decoded_to, np.float64)) / calibration.scale).reshape(n, -1)
     out[:, 5] = np.log1p(np.sqrt(np.add.reduce(anchoring * anchoring, axis=-1) / anchoring.shape[-1]))
     moved = np.asarray(point_after, np.float64) - np.asarray(point_before, np.float64)
     missed = np.asarray(cycle_point, np.float64) - np.asarray(point_after, np.float64)
     out[:, 6] = np.log1p(np.sqrt((missed * missed).sum(-1)) / np.maximum(np.sqrt((moved * moved).sum(-1)), 1e-9))
-    # a batch's final positions in one call (the same values as one by one: a test checks)
-    finals = domain.final_position(returned) if n > 1 else [domain.final_position(returned[0])]
-    for i in range(n):
-        change = finals[i] - domain.reference_final(tau[i])
-        j = judge(domain, change, tuple(labels[i]), float(scales[i]))
-        out[i, 7] = float(not j.ok)
-        out[i, 8] = (j.angle_deg if j.angle_deg is not None else 0.0) / 45.0
-        out[i, 9] = min(max(j.along / j.least, -3.0), 3.0) if j.least > 0 else 0.0
+    if n == 1:  # one Adjust: plain floats (the rule on whole rows costs more for one)
+        j = judge(domain, domain.final_position(returned[0]) - domain.reference_final(tau[0]), tuple(labels[0]),
+                  float(scales[0]))
+        out[0, 7] = float(not j.ok)
+        out[0, 8] = (j.angle_deg if j.angle_deg is not None else 0.0) / 45.0
+        out[0, 9] = min(max(j.along / j.least, -3.0), 3.0) if j.least > 0 else 0.0
+        return out
+    # a batch: its final positions and the rule on whole rows (the same values as one by one: a test checks)
+    j = judge_rows(domain, domain.final_position(returned) - domain.reference_final(tau), labels, scales)
+    out[:, 7] = ~j.ok
+    out[:, 8] = np.where(np.isnan(j.angle_deg), 0.0, j.angle_deg) / 45.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out[:, 9] = np.where(j.least > 0, np.clip(j.along / j.least, -3.0, 3.0), 0.0)
     return out
 
 
 def attach(familiarities, probabilities: np.ndarray, flagged: np.ndarray, kind: str) -> list:
     """Each Familiarity with its answer's prediction (``kind``: one of KINDS)."""
     # the constructor with the fields as they are (dataclasses.replace costs twice as much, per item of a batch)
-    return [type(f)(**{**vars(f), "error_probability": float(p), "error_flagged": bool(g), "error_kind": kind})
-            for f, p, g in zip(familiarities, probabilities, flagged)]
+    return [type(f)(**{**vars(f), "error_probability": p, "error_flagged": g, "error_kind": kind})
+            for f, p, g in zip(familiarities, np.asarray(probabilities, np.float64).tolist(),
+                               np.asarray(flagged, bool).tolist())]

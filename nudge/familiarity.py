@@ -185,10 +185,10 @@ def score_errors(c: Calibration, errors: np.ndarray, points: np.ndarray, consist
                 "consistency": np.asarray(consistency, np.float64)}
     pct = {k: percentile_of(getattr(c, k), v) for k, v in measured.items()}
     familiar = np.all([measured[k] <= c.threshold(k) for k in MEASURES], axis=0)
-    return [Familiarity(float(measured["reconstruction"][i]), float(pct["reconstruction"][i]),
-                        float(measured["nearest"][i]), float(pct["nearest"][i]), bool(familiar[i]),
-                        float(measured["consistency"][i]), float(pct["consistency"][i]))
-            for i in range(len(familiar))]
+    # whole columns to Python floats at once (indexing an array per item costs more, per item of a batch)
+    columns = [measured["reconstruction"], pct["reconstruction"], measured["nearest"], pct["nearest"], familiar,
+               measured["consistency"], pct["consistency"]]
+    return [Familiarity(*row) for row in zip(*(np.asarray(col).tolist() for col in columns))]
 
 
 def _score_one(c: Calibration, reconstruction: float, nearest: float, consistency: float) -> Familiarity:

@@ -66,6 +66,45 @@ def judge(domain: Domain, change: np.ndarray, label: Label, scale: float = 1.0) 
     return Judgement(angle <= ANGLE_THRESHOLD_DEG and along >= least, np.array([dx, dy]), angle, along, least)
 
 
+@dataclass(frozen=True)
+class Judgements:
+    """:func:`judge` of n changes, as (n,) arrays (a batch's answers; the same values as one by one)."""
+    # each change is the one asked for
+    ok: np.ndarray
+    # the angle to the requested direction; NaN where none is asked for ("stay", λ = 0)
+    angle_deg: np.ndarray
+    # the component along the requested direction (plane units)
+    along: np.ndarray
+    # the least component along it that passes (plane units; 0 for "stay")
+    least: np.ndarray
+
+
+def judge_rows(domain: Domain, changes: np.ndarray, labels, scales) -> Judgements:
+    """:func:`judge` of each (2,) row of ``changes`` (n, 2) against its label and scale, bit for bit: the
+    arithmetic in the same order on whole rows, the acos through :mod:`math` as there (numpy's may differ in
+    the last bit); a row that asks for no move, or whose change is not finite (Python's min and max order a
+    NaN unlike numpy's), is judged by :func:`judge` itself."""
+    c = np.asarray(changes, np.float64).reshape(-1, 2)
+    scale = np.asarray(scales, np.float64).reshape(-1)
+    asked = np.array([asked_step(domain, tuple(label)) for label in labels], np.float64).reshape(-1, 3)
+    ax, ay, asked_len = asked[:, 0], asked[:, 1], asked[:, 2]
+    apart = (asked_len == 0.0) | (scale == 0.0) | ~np.isfinite(c).all(axis=1)
+    sign = np.copysign(1.0, scale)
+    with np.errstate(divide="ignore", invalid="ignore"):  # the rows set apart are judged below
+        dx, dy = ax / asked_len * sign, ay / asked_len * sign
+        size = np.array(list(map(math.hypot, c[:, 0].tolist(), c[:, 1].tolist())))
+        along = c[:, 0] * dx + c[:, 1] * dy
+        cosine = np.maximum(-1.0, np.minimum(1.0, along / size))
+    angle = np.array([math.degrees(math.acos(v)) if s > 0 else 180.0 for v, s in zip(cosine.tolist(), size.tolist())])
+    least = MIN_MOVE_FRACTION * np.minimum(np.abs(scale), 1.0) * asked_len
+    ok = (angle <= ANGLE_THRESHOLD_DEG) & (along >= least)
+    for i in np.flatnonzero(apart):
+        j = judge(domain, c[i], tuple(labels[i]), float(scale[i]))
+        ok[i], along[i], least[i] = j.ok, j.along, j.least
+        angle[i] = np.nan if j.angle_deg is None else j.angle_deg
+    return Judgements(ok, angle, along, least)
+
+
 @functools.lru_cache(maxsize=None)
 def asked_step(domain: Domain, label: Label) -> tuple[float, float, float]:
     """``domain.direction_of(label)`` (one step of the label) as floats, and its length (bounded by the labels: 9 for reacher, 3600

@@ -151,7 +151,8 @@ class Domain(ABC):
 
     def reference_final(self, trajectory: np.ndarray) -> np.ndarray:
         """(2,) where a reference trajectory (the one feedback was given on) ends, as execution would
-        count it (a grid domain snaps it to its cell); by default its final position."""
+        count it (a grid domain snaps it to its cell); by default its final position. (n, T, S) trajectories
+        give (n, 2), each row the value of its trajectory alone."""
         return self.final_position(trajectory)
 
     def links(self, trajectories: np.ndarray) -> np.ndarray | None:

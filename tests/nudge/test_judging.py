@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from nudge.domains import NAV2D, REACHER
 from nudge.judging import (ANGLE_THRESHOLD_DEG, MIN_MOVE_FRACTION, _outline, asked_step, boundary, judge, judge_ask,
-                           length_tolerance, reachable_along, saturated)
+                           judge_rows, length_tolerance, reachable_along, saturated)
 
 STEP = 0.05
 """The reacher's feedback step, metres (nudge.domains.reacher.spec.STEP), written out: the rule's inputs."""
@@ -385,3 +385,27 @@ def test_a_box_off_the_origin_bounds_an_ask():
                                    (-1e-12, 0.5), (1.0 + 1e-12, 0.5), (0.5, -1e-12), (0.5, 1.0 + 1e-12)])
 def test_a_start_on_a_wall_or_a_rounding_beyond_it_is_inside(start):
     assert reachable_along(NAV2D, np.array(start), np.zeros(2)) == 1.0
+
+
+@pytest.mark.parametrize("domain", [REACHER, NAV2D], ids=["reacher", "nav2d"])
+def test_the_rule_on_whole_rows_gives_each_rows_own_judgement_bit_for_bit(domain):
+    """A batch's answers are judged on whole rows: every field equals judge of that row alone, for every
+    label, λ of either sign, λ = 0, a change of zero, changes on the cone's edge and a NaN change."""
+    rng = np.random.default_rng(3)
+    labels = domain.all_labels()[:40]
+    rows, ls, scales = [], [], []
+    for label in labels:
+        ax, ay, _ = asked_step(domain, label)
+        for scale in (1.0, -1.0, 0.5, 2.0, 0.0):
+            for c in (rng.normal(scale=0.05, size=2), np.array([ax, ay]) * 0.35, np.zeros(2),
+                      polar(0.05, 45.0 + math.degrees(math.atan2(ay, ax)))):
+                rows.append(c), ls.append(label), scales.append(scale)
+    rows.append(np.array([np.nan, 0.01])), ls.append(labels[0]), scales.append(1.0)
+    j = judge_rows(domain, np.array(rows), ls, scales)
+    assert j.ok.dtype == bool and len(j.ok) == len(rows)
+    for i, (c, label, scale) in enumerate(zip(rows, ls, scales)):
+        one = judge(domain, c, label, scale)
+        assert j.ok[i] == one.ok, i
+        assert (np.isnan(j.angle_deg[i]) if one.angle_deg is None else j.angle_deg[i] == one.angle_deg), i
+        assert j.along[i] == one.along or (math.isnan(one.along) and np.isnan(j.along[i])), i
+        assert j.least[i] == one.least, i

@@ -83,8 +83,8 @@ class Nav2D(Domain):
         return np.array([[fx.low, fy.low], [fx.high, fy.low], [fx.high, fy.high], [fx.low, fy.high], [fx.low, fy.low]])
 
     def reference_final(self, trajectory: np.ndarray) -> np.ndarray:
-        """The final state's cell (the agent can only end on one)."""
-        return (cells_of(np.asarray(trajectory)[-1:])[0] * CELL).astype(np.float64)
+        """The final state's cell (the agent can only end on one); of each trajectory of a batch."""
+        return (cells_of(np.asarray(trajectory)[..., -1, :]) * CELL).astype(np.float64)
 
     def execute(self, desired: np.ndarray) -> Execution:
         """An agent follows ``desired`` with legal one-cell moves (:func:`nudge.domains.nav2d.grid.follow`):
