@@ -28,7 +28,6 @@ manifest's ``error_prediction`` entry (inside ``familiarity``).
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -236,19 +235,6 @@ def describe_features(domain, calibration, familiarity_before, familiarity_after
                             measured_disagrees])
 
 
-@functools.lru_cache(maxsize=None)
-def _rate_bounds(layout) -> tuple[slice | list[int], np.ndarray | None]:
-    """The layout's rate columns (a slice where adjacent: a view, not a copy) and each one's bound, the larger
-    |limit| (None without rate fields); once per layout, as every Adjust asks."""
-    fields = layout.fields
-    rates = [i for i, f in enumerate(fields) if f.rate_of]
-    if not rates:
-        return [], None
-    bound = np.array([max(abs(fields[i].low), abs(fields[i].high), 1e-9) for i in rates])
-    adjacent = rates == list(range(rates[0], rates[-1] + 1))
-    return (slice(rates[0], rates[-1] + 1) if adjacent else rates), bound
-
-
 def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_to: np.ndarray,
                     returned: np.ndarray, cycle_point: np.ndarray, point_before: np.ndarray,
                     point_after: np.ndarray, labels, scales, returned_consistency: np.ndarray | None = None
@@ -266,7 +252,7 @@ def adjust_features(domain, calibration, familiarity, tau: np.ndarray, decoded_t
     measured[:, :3] = _measures(familiarity)
     measured[:, 3] = returned_consistency
     out[:, :4] = _ratio(measured, [*_thresholds(calibration), calibration.threshold("consistency")])
-    rates, bound = _rate_bounds(domain.layout)
+    rates, bound = domain.layout.rate_bounds
     out[:, 4] = (np.abs(returned[..., rates]) / bound).max(axis=(-2, -1)) if bound is not None else 0.0
     # one answer's T x S standardised corrections as one row: the same mean whatever the batch around it
     anchoring = ((returned - np.asarray(decoded_to, np.float64)) / calibration.scale).reshape(n, -1)

@@ -8,6 +8,7 @@ inside the graphs.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -113,6 +114,18 @@ class TrajectoryLayout:
     def rate_pairs(self) -> list[tuple[int, int]]:
         """(column of a field, column of its time derivative) for every field whose rate the layout holds."""
         return [(self.column(f.rate_of), j) for j, f in enumerate(self.fields) if f.rate_of]
+
+    @functools.cached_property
+    def rate_bounds(self) -> tuple[slice | list[int], np.ndarray | None]:
+        """The rate fields' columns (a slice where adjacent: indexing gives a view, not a copy) and each one's
+        bound, the larger |limit| (at least 1e-9); ``([], None)`` without rate fields. Once per layout: every
+        Adjust's error prediction reads them."""
+        rates = [j for j, f in enumerate(self.fields) if f.rate_of]
+        if not rates:
+            return [], None
+        bound = np.array([max(abs(self.fields[j].low), abs(self.fields[j].high), 1e-9) for j in rates])
+        adjacent = rates == list(range(rates[0], rates[-1] + 1))
+        return (slice(rates[0], rates[-1] + 1) if adjacent else rates), bound
 
 
 @dataclass(frozen=True)
