@@ -100,3 +100,20 @@ def test_layout_range():
     t[5, layout.column("theta2")] = 3.5
     with pytest.raises(InvalidInput, match=r"'theta2' is 3.5 rad at state 5; expected within \[-3.3, 3.3\]"):
         layout.validate(t)
+
+
+def test_rate_bounds_name_the_rate_columns_and_their_limits():
+    """The reacher's rates are columns 2 and 3 (theta1_dot, theta2_dot: its docstring's table), each bounded by
+    its own larger |limit|; a custom layout with a gap between its rates gets a list; nav2d has none."""
+    from nudge.layout import StateField, TrajectoryLayout
+
+    reacher = get_domain("reacher").layout
+    columns, bound = reacher.rate_bounds
+    assert columns == slice(2, 4)
+    assert bound.tolist() == [max(abs(reacher.fields[j].low), abs(reacher.fields[j].high)) for j in (2, 3)]
+    gapped = TrajectoryLayout((StateField("a", "m", "", -2.0, 1.0), StateField("a_dot", "m/s", "", -5.0, 3.0, rate_of="a"),
+                               StateField("b", "m", "", -1.0, 1.0), StateField("b_dot", "m/s", "", -0.5, 0.25, rate_of="b")),
+                              length=3, dt=0.1)
+    columns, bound = gapped.rate_bounds
+    assert columns == [1, 3] and bound.tolist() == [5.0, 0.5]
+    assert get_domain("nav2d").layout.rate_bounds == ([], None)
