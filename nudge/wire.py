@@ -96,6 +96,27 @@ def fill(t: pb.Tensor, a, values: bool = False) -> pb.Tensor:
     return t
 
 
+def fill_header(t: pb.Tensor, shape: tuple[int, ...]) -> pb.Tensor:
+    """The (empty) Tensor ``t`` states ``shape`` and float32, and holds no data yet: the part a batch's answers
+    share, built once and copied into each (:func:`fill_data` then writes one item's numbers)."""
+    t.shape.extend(shape)
+    t.dtype = pb.DTYPE_FLOAT32
+    return t
+
+
+def fill_data(t: pb.Tensor, a: np.ndarray, values: bool = False) -> pb.Tensor:
+    """Array ``a``'s numbers into Tensor ``t`` whose header (:func:`fill_header`) already states ``a``'s shape:
+    the same message :func:`fill` builds, with two field writes fewer."""
+    arr = np.asarray(a)
+    if arr.dtype != FLOAT32:
+        arr = arr.astype(FLOAT32)  # tobytes() writes C order whatever the strides
+    if values:
+        t.values.extend(arr.ravel().tolist())
+    else:
+        t.data = arr.tobytes()
+    return t
+
+
 def to_tensor(a, values: bool = False) -> pb.Tensor:
     """Array -> a new Tensor (see :func:`fill`)."""
     return fill(pb.Tensor(), a, values)

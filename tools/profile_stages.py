@@ -120,6 +120,11 @@ def run(cfg: StagesConfig) -> dict[str, tuple[float, float]]:
             lambda: anchor(s.domain.layout, x, recon[0], recon[1:]), n, None),
         "E_tau graph (onnxruntime)": (lambda: s.model.trajectory_encoder(x[None]), n, None),
         "D_tau graph (onnxruntime)": (lambda: s.model.trajectory_decoder(point + fb.vector), n, None),
+        **({"fused Adjust graph, one run (onnxruntime)": (
+            lambda: s.model.adjust(x[None], fb.vector[None], "anchored"), n, None),
+            f"fused Adjust graph, {BATCH} trajectories": (
+            lambda: s.model.adjust(batch, np.repeat(fb.vector[None], BATCH, 0), "anchored"), max(10, n // 50), None)}
+           if s.model.adjust is not None else {}),
         "engine.adjust (all of the above but parsing)": (lambda: engine.adjust(s, x, cfg.feedback), n, None),
         "AdjustResponse build": (lambda: messages.adjust_response(adjusted, False), n, None),
         "AdjustResponse -> bytes": (response.SerializeToString, n, None),

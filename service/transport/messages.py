@@ -154,9 +154,10 @@ def fill_turn(out: pb.Turn, t, values: bool) -> pb.Turn:
 
 
 Memo = dict
-"""One batched answer's already-built feedback parts, by the id of their Feedback: a batch with one text
-for every item builds its ParsedFeedback and FeedbackReading once and copies them (C) into each item, not
-once per item in Python (64 answers: 553 -> 277 µs, ``tools/profile_stages.py`` before and after)."""
+"""One batched answer's already-built parts: the feedback parts by the id of their Feedback (a batch with one
+text for every item builds its ParsedFeedback and FeedbackReading once and copies them (C) into each item, not
+once per item in Python: 64 answers 553 -> 277 µs, ``tools/profile_stages.py`` before and after), and an
+Adjust item's shared fields (:func:`adjust_template`)."""
 
 
 BUILT_LIMIT = 256
@@ -212,19 +213,42 @@ def fill_verification(out: pb.Verification, v: Verification, values: bool = Fals
     return out
 
 
+def adjust_template(r: Adjusted, memo: Memo) -> pb.AdjustResponse:
+    """What a batch's Adjust items with ``r``'s feedback, decoding and shapes share, built once per batch and
+    copied (C) into each: the domain, the decoding, the feedback parts and the tensors' shapes and dtype."""
+    key = ("adjust", id(r.feedback), r.domain, r.decoding, r.trajectory.shape, r.point_before.shape,
+           r.point_after.shape)
+    t = memo.get(key)
+    if t is None:
+        t = memo[key] = pb.AdjustResponse(domain=r.domain, decoding=wire.DECODINGS[r.decoding])
+        fill_feedback(t.feedback, t.reading, r.feedback, memo)
+        for tensor, a in ((t.trajectory, r.trajectory), (t.point_before, r.point_before),
+                          (t.point_after, r.point_after)):
+            wire.fill_header(tensor, a.shape)
+    return t
+
+
 def adjust_response(r: Adjusted, values: bool, out: pb.AdjustResponse | None = None, memo: Memo | None = None,
                     s: Served | None = None) -> pb.AdjustResponse:
-    """``out``: an empty message to fill in place (a batch's item), else a new one; ``memo``: a batch's;
-    ``s``: the served domain (needed for a realization's display units)."""
+    """``out``: an empty message to fill in place (a batch's item), else a new one; ``memo``: a batch's (its
+    items start from :func:`adjust_template`: the same message, half the work per item); ``s``: the served
+    domain (needed for a realization's display units)."""
     out = pb.AdjustResponse() if out is None else out
+    if memo is not None:
+        out.CopyFrom(adjust_template(r, memo))
+        out.recording = r.recording
+        for tensor, a in ((out.trajectory, r.trajectory), (out.point_before, r.point_before),
+                          (out.point_after, r.point_after)):
+            wire.fill_data(tensor, a, values)
+    else:
+        out.domain, out.recording, out.decoding = r.domain, r.recording, wire.DECODINGS[r.decoding]
+        wire.fill(out.trajectory, r.trajectory, values)
+        fill_feedback(out.feedback, out.reading, r.feedback, memo)
+        wire.fill(out.point_before, r.point_before, values)
+        wire.fill(out.point_after, r.point_after, values)
     if r.realization is not None and s is not None:
         fill_realization(out.realization, r.realization, s)
-    out.domain, out.recording, out.decoding = r.domain, r.recording, wire.DECODINGS[r.decoding]
     fill_familiarity(out.familiarity, r.familiarity)
-    wire.fill(out.trajectory, r.trajectory, values)
-    fill_feedback(out.feedback, out.reading, r.feedback, memo)
-    wire.fill(out.point_before, r.point_before, values)
-    wire.fill(out.point_after, r.point_after, values)
     if r.verification is not None:
         fill_verification(out.verification, r.verification, values)
     if r.turn is not None:
