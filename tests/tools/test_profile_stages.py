@@ -9,10 +9,11 @@ def test_profile_stages_smoke(artifacts, capsys):
     profile_stages.main(["--artifacts", str(artifacts), "--calls", "10"])
     lines = capsys.readouterr().out.splitlines()
     timed = [line for line in lines if line.endswith(" us")]
-    # each stage: back to back, and after an idle gap
-    assert len(timed) == 18 and all(float(line.split()[-2]) > 0 and float(line.split()[-4]) > 0 for line in timed)
+    # each stage: back to back, and after an idle gap (an export made now has the fused Adjust graph: 2 stages)
+    assert len(timed) == 20 and all(float(line.split()[-2]) > 0 and float(line.split()[-4]) > 0 for line in timed)
     text = "\n".join(timed)
     assert "whole path bytes -> bytes" in text and "cache sweep" in text and "after 2 ms idle" in lines[0]
+    assert "fused Adjust graph, one run" in text and "fused Adjust graph, 64 trajectories" in text
 
 
 def test_profile_stages_refuses_a_tiny_budget():
