@@ -3,6 +3,7 @@ a test).
 
     python tools/bench_percall.py                       # 9 rounds of 3000 calls per server and method
     python tools/bench_percall.py --rounds 15 --json
+    python tools/bench_percall.py --baseline-root /tmp/main     # another checkout's server beside, same calls
 
 ``tools/bench_scale.py`` measures everything once per repeat, a few seconds apart; on a shared 2-vCPU VM one
 server's CPU per call moves by ±25% between its repeats, more than the event loops differ. This runs only the
@@ -12,7 +13,10 @@ in the same round. Servers, each its own process on loopback: grpc's thread-pool
 grpc.aio's echo on asyncio's loop and on uvloop's (``bare_aio``, ``bare_uvloop``), and nudge ``--workers 1
 --no-call-log`` on uvloop (the default) and on asyncio (``nudge_asyncio``). Calls: Echo on every server, Adjust
 (reacher, "reach higher", no verification) on nudge's, 8 in flight on one channel, grpc's synchronous stubs
-with futures. Server CPU is user + system time of the server's process from /proc.
+with futures, and a batch of 64 trajectories in one Adjust (``Adjust64``, one call in flight, a fifteenth as many
+calls: its CPU is quoted per trajectory). Server CPU is user + system time of the server's process from /proc;
+with ``--baseline-root``, that checkout's server (``baseline``, ``--workers 1 --no-call-log`` on its own default
+loop) gets the same calls in every round.
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ import tempfile
 from dataclasses import dataclass
 
 import grpc
+import numpy as np
 
 from clients.arrays import to_tensor
 from clients.examples import example_trajectory
@@ -43,6 +48,8 @@ from tools.bench_scale import accounted, children
 from tools.server_process import ServerProcess
 
 IN_FLIGHT = 8
+BATCH = 64
+"""Trajectories in the batched Adjust (its figure is server CPU per trajectory)."""
 FLOORS = {"bare": (), "bare_aio": ("--aio",), "bare_uvloop": ("--aio", "--uvloop")}
 """The echo servers (tools/bare_echo.py) and their flags."""
 NUDGES = {"nudge": ("--no-call-log",), "nudge_asyncio": ("--no-call-log", "--event-loop", "asyncio")}
@@ -55,8 +62,12 @@ class PerCallConfig:
     artifacts: Path = Path("artifacts")
     # interleaved rounds; each figure is the median over them
     rounds: int = 9
-    # calls per server and method in one round
+    # calls per server and method in one round (a batch of 64: a fifteenth as many)
     calls: int = 3000
+    # another checkout whose server gets the same calls (None: none)
+    baseline_root: Path | None = None
+    # the exported models that checkout serves (None: ``artifacts``)
+    baseline_artifacts: Path | None = None
 
     def validate(self) -> "PerCallConfig":
         if self.rounds < 1:
@@ -65,35 +76,50 @@ class PerCallConfig:
             raise ValueError(f"calls is {self.calls}; expected at least 100 (the CPU clock ticks every 10 ms)")
         if not Path(self.artifacts).is_dir():
             raise ValueError(f"artifacts {self.artifacts} is not a directory; train first (python -m training all)")
+        if self.baseline_root is not None and not (Path(self.baseline_root) / "service").is_dir():
+            raise ValueError(f"baseline root {self.baseline_root} holds no service/ package; expected a checkout")
+        if self.baseline_artifacts is not None and not Path(self.baseline_artifacts).is_dir():
+            raise ValueError(f"baseline artifacts {self.baseline_artifacts} is not a directory")
         return self
 
 
 def run(cfg: PerCallConfig) -> dict:
     echo = pb.EchoRequest()
-    adjust = pb.AdjustRequest(domain="reacher", trajectory=to_tensor(example_trajectory("reacher")),
-                              feedback="reach higher")
+    trajectory = example_trajectory("reacher")
+    adjust = pb.AdjustRequest(domain="reacher", trajectory=to_tensor(trajectory), feedback="reach higher")
+    batch = pb.AdjustRequest(domain="reacher", trajectory=to_tensor(np.repeat(trajectory[None], BATCH, 0)),
+                             feedback="reach higher")
     rounds = []
     with tempfile.TemporaryDirectory(prefix="nudge-percall-") as tmp:
         servers = {name: ServerProcess(cfg.artifacts, Path(tmp) / name, workers=None, module="tools.bare_echo",
                                        extra_args=args) for name, args in FLOORS.items()}
         servers.update({name: ServerProcess(cfg.artifacts, Path(tmp) / name, workers=1, extra_args=args)
                         for name, args in NUDGES.items()})
+        nudges = list(NUDGES)
+        if cfg.baseline_root is not None:
+            servers["baseline"] = ServerProcess(cfg.baseline_artifacts or cfg.artifacts, Path(tmp) / "baseline",
+                                                workers=1, root=cfg.baseline_root, extra_args=("--no-call-log",))
+            nudges.append("baseline")
         try:
             for s in servers.values():
                 s.start()
             stubs = {name: nudge_pb2_grpc.NudgeStub(grpc.insecure_channel(s.target)) for name, s in servers.items()}
             pids = {name: [s.proc.pid, *children(s.proc.pid)] for name, s in servers.items()}
-            calls = [(name, "Echo", echo) for name in servers] + [(name, "Adjust", adjust) for name in NUDGES]
-            for name, method, request in calls:  # warm-up: connections open, first calls' costs paid
-                for _ in range(200):
+            # (server, figure, method, request, calls per round, calls in flight, trajectories per call)
+            calls = ([(name, "Echo", "Echo", echo, cfg.calls, IN_FLIGHT, 1) for name in servers]
+                     + [(name, "Adjust", "Adjust", adjust, cfg.calls, IN_FLIGHT, 1) for name in nudges]
+                     + [(name, f"Adjust{BATCH}", "Adjust", batch, max(20, cfg.calls // 15), 1, BATCH)
+                        for name in nudges])
+            for name, _, method, request, *_ in calls:  # warm-up: connections open, first calls' costs paid
+                for _ in range(50):
                     getattr(stubs[name], method)(request, timeout=10)
             for _ in range(cfg.rounds):
                 cpu = {}
-                for name, method, request in calls:
+                for name, figure, method, request, n, in_flight, per_call in calls:
                     start = getattr(stubs[name], method).future
-                    figures = accounted(lambda: timing.throughput(lambda: start(request, timeout=30), cfg.calls,
-                                                                  IN_FLIGHT), cfg.calls, pids[name])
-                    cpu[f"{name}/{method}"] = figures["server_cpu_us"]
+                    figures = accounted(lambda: timing.throughput(lambda: start(request, timeout=30), n, in_flight),
+                                        n, pids[name])
+                    cpu[f"{name}/{figure}"] = figures["server_cpu_us"] / per_call
                 rounds.append(cpu)
         finally:
             for s in servers.values():
@@ -114,7 +140,8 @@ def table(f: dict) -> str:
     lines = [f"{'server/method':24s} {'server CPU/call':>16s} {'x bare':>8s}"]
     for k, us in f["server_cpu_us"].items():
         lines.append(f"{k:24s} {us:13.0f} us {f['x_bare'][k]:7.2f}x")
-    lines.append(f"medians of {len(f['rounds'])} interleaved rounds, {IN_FLIGHT} in flight; 1-min load average "
+    lines.append(f"medians of {len(f['rounds'])} interleaved rounds, {IN_FLIGHT} in flight (Adjust{BATCH}: one, "
+                 f"server CPU per trajectory); 1-min load average "
                  f"{f['load_average_1min']:.2f} at the end, on {os.cpu_count()} CPUs")
     return "\n".join(lines)
 
@@ -125,10 +152,12 @@ def main(argv=None) -> int:
     ap.add_argument("--artifacts", type=Path, default=d.artifacts)
     ap.add_argument("--rounds", type=int, default=d.rounds)
     ap.add_argument("--calls", type=int, default=d.calls)
+    ap.add_argument("--baseline-root", type=Path, default=None, help="another checkout whose server runs beside")
+    ap.add_argument("--baseline-artifacts", type=Path, default=None, help="what it serves (default: --artifacts)")
     ap.add_argument("--json", action="store_true", help="print the figures as JSON instead of a table")
     a = ap.parse_args(argv)
     try:
-        cfg = PerCallConfig(a.artifacts, a.rounds, a.calls).validate()
+        cfg = PerCallConfig(a.artifacts, a.rounds, a.calls, a.baseline_root, a.baseline_artifacts).validate()
     except ValueError as e:
         ap.error(str(e))
     f = run(cfg)
