@@ -18,9 +18,22 @@ def percentiles(samples: np.ndarray, qs=(50, 90, 99)) -> dict[str, float]:
     return {f"p{q}": float(np.percentile(samples, q)) for q in qs}
 
 
+def rounds_order(names: list[str], i: int) -> list[str]:
+    """The order of round ``i``: rotated by one each round, so that every name takes every place in a round
+    alike and no name follows itself across two rounds. (Reversing every other round, as this did before,
+    made the first and the last name repeat at every other boundary: that call then found its own server's
+    caches warm, and measured ~80-100 µs faster in half its samples, the floor's echo among them.) With one or
+    two names the order stays fixed, the only one that never repeats a name."""
+    k = len(names)
+    if k <= 2:
+        return list(names)
+    s = i % k
+    return names[s:] + names[:s]
+
+
 def sequential(calls: dict[str, Callable[[], object]], n: int, warmup: int = 0) -> dict[str, np.ndarray]:
-    """Latency of each call, one at a time, interleaved call by call (the order alternating each round) so
-    that a noisy moment of the machine hits every call alike. Returns {name: (n,) seconds}."""
+    """Latency of each call, one at a time, interleaved call by call (:func:`rounds_order`) so that a noisy
+    moment of the machine hits every call alike. Returns {name: (n,) seconds}."""
     names = list(calls)
     for _ in range(warmup):
         for name in names:
@@ -28,7 +41,7 @@ def sequential(calls: dict[str, Callable[[], object]], n: int, warmup: int = 0) 
     out = {name: np.empty(n) for name in names}
     clock = time.perf_counter
     for i in range(n):
-        for name in (names if i % 2 == 0 else names[::-1]):
+        for name in rounds_order(names, i):
             fn = calls[name]
             t0 = clock()
             fn()
