@@ -231,7 +231,7 @@ def adjust_template(r: Adjusted, memo: Memo) -> pb.AdjustResponse:
 def adjust_response(r: Adjusted, values: bool, out: pb.AdjustResponse | None = None, memo: Memo | None = None,
                     s: Served | None = None) -> pb.AdjustResponse:
     """``out``: an empty message to fill in place (a batch's item), else a new one; ``memo``: a batch's (its
-    items start from :func:`adjust_template`: the same message, half the work per item); ``s``: the served
+    items start from :func:`adjust_template`: the same message, with fewer field writes per item); ``s``: the served
     domain (needed for a realization's display units)."""
     out = pb.AdjustResponse() if out is None else out
     if memo is not None:
@@ -243,7 +243,7 @@ def adjust_response(r: Adjusted, values: bool, out: pb.AdjustResponse | None = N
     else:
         out.domain, out.recording, out.decoding = r.domain, r.recording, wire.DECODINGS[r.decoding]
         wire.fill(out.trajectory, r.trajectory, values)
-        fill_feedback(out.feedback, out.reading, r.feedback, memo)
+        fill_feedback(out.feedback, out.reading, r.feedback, None)
         wire.fill(out.point_before, r.point_before, values)
         wire.fill(out.point_after, r.point_after, values)
     if r.realization is not None and s is not None:
