@@ -14,7 +14,8 @@ grpc.aio's echo on asyncio's loop and on uvloop's (``bare_aio``, ``bare_uvloop``
 --no-call-log`` on uvloop (the default) and on asyncio (``nudge_asyncio``). Calls: Echo on every server, Adjust
 (reacher, "reach higher", no verification) on nudge's, 8 in flight on one channel, grpc's synchronous stubs
 with futures, and a batch of 64 trajectories in one Adjust (``Adjust64``, one call in flight, a fifteenth as many
-calls: its CPU is quoted per trajectory). Server CPU is user + system time of the server's process from /proc;
+calls: its CPU is quoted per trajectory). Server CPU is user + system time of the server's process, every thread,
+from its CPU clock (``tools.bench_scale.cpu_seconds``, to the nanosecond);
 with ``--baseline-root``, that checkout's server (``baseline``, ``--workers 1 --no-call-log`` on its own default
 loop) gets the same calls in every round.
 """
@@ -73,7 +74,7 @@ class PerCallConfig:
         if self.rounds < 1:
             raise ValueError(f"rounds is {self.rounds}; expected at least 1")
         if self.calls < 100:
-            raise ValueError(f"calls is {self.calls}; expected at least 100 (the CPU clock ticks every 10 ms)")
+            raise ValueError(f"calls is {self.calls}; expected at least 100")
         if not Path(self.artifacts).is_dir():
             raise ValueError(f"artifacts {self.artifacts} is not a directory; train first (python -m training all)")
         if self.baseline_root is not None and not (Path(self.baseline_root) / "service").is_dir():

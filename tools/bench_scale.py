@@ -119,16 +119,23 @@ def children(pid: int) -> list[int]:
     return out
 
 
+def process_cpu_clock(pid: int) -> int:
+    """The clock id of process ``pid``'s CPU time, every thread, user and system (clock_getcpuclockid(3) on
+    Linux: ``((~pid) << 3) | CPUCLOCK_SCHED``), read to the nanosecond; /proc's utime and stime count in
+    10 ms ticks, so a figure of a few dozen calls could read 0 or a tick too many."""
+    return ((~pid) << 3) | 2
+
+
 def cpu_seconds(pids: list[int]) -> float:
-    """User + system CPU seconds the processes ``pids`` have used so far (from /proc)."""
-    total = 0
+    """User + system CPU seconds the processes ``pids`` have used so far (a process that has exited counts
+    0)."""
+    total = 0.0
     for pid in pids:
         try:
-            fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+            total += time.clock_gettime(process_cpu_clock(pid))
         except OSError:
             continue
-        total += int(fields[11]) + int(fields[12])  # utime, stime: fields 14 and 15 of proc(5)
-    return total / os.sysconf("SC_CLK_TCK")
+    return total
 
 
 def own_cpu_seconds() -> float:
@@ -332,7 +339,7 @@ def run(cfg: ScaleConfig) -> dict:
 
 def ratios(r: dict, nudges: list[str]) -> dict:
     p, t, c = r["p50_us"], r["throughput_8"], r["cpu_8_us"]
-    bare_cpu = c["bare/Echo"]["server_cpu_us"] or float("nan")  # 0 only below the clock's tick
+    bare_cpu = c["bare/Echo"]["server_cpu_us"] or float("nan")  # 0 only if the server's clock could not be read
     r["bare_aio_echo_server_cpu_x_bare"] = c["bare_aio/Echo"]["server_cpu_us"] / bare_cpu
     r["bare_uvloop_echo_server_cpu_x_bare"] = c["bare_uvloop/Echo"]["server_cpu_us"] / bare_cpu
     for n in nudges:
@@ -347,7 +354,7 @@ def ratios(r: dict, nudges: list[str]) -> dict:
         r[f"workers2_x_workers1_{client}"] = w["nudge2"]["per_s"] / w["nudge"]["per_s"]
         r[f"workers2_pinned_x_workers1_pinned_{client}"] = w["nudge2_pinned"]["per_s"] / w["nudge_pinned"]["per_s"]
         # the most 2 workers can serve when the client's CPU comes out of the same cores, against 1 worker's
-        spent = w["nudge2"]["client_cpu_us"] + w["nudge2"]["server_cpu_us"]  # 0 only below the clock's tick
+        spent = w["nudge2"]["client_cpu_us"] + w["nudge2"]["server_cpu_us"]  # 0 only if no clock could be read
         bound = (os.cpu_count() or 1) * 1e6 / spent if spent else float("nan")
         r[f"workers2_cpu_bound_x_workers1_{client}"] = bound / w["nudge"]["per_s"]
     return r

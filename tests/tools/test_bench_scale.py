@@ -46,3 +46,34 @@ def test_bench_scale_smoke(artifacts, tmp_path):
     text = table(f)
     assert "closed loop" in text and "bare_aio/Echo" in text and "bare_uvloop/Echo" in text and "nudge_asyncio/Adjust" in text and "server CPU per trajectory" in text
     assert "2 workers" in text and "batch of 64" in text and "x bare" in text and "CPUs allow 2 workers" in text and "grpc.aio client" in text
+
+
+def test_a_servers_cpu_is_read_to_the_nanosecond_over_every_thread():
+    """The benchmarks' server CPU reads the process's CPU clock: every thread's user + system time, agreeing
+    with /proc's 10 ms ticks to within two of them, and above 0 for work far shorter than a tick."""
+    import os
+    import time
+
+    from tools.bench_scale import cpu_seconds
+
+    busy = ("import threading\n"
+            "def spin():\n    x = 0\n    for i in range(2 * 10**6): x += i\n"
+            "ts = [threading.Thread(target=spin) for _ in range(2)]\n"
+            "[t.start() for t in ts]; spin(); [t.join() for t in ts]\n"
+            "print('done', flush=True)\nimport sys; sys.stdin.read()\n")
+    p = subprocess.Popen([sys.executable, "-c", busy], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "done"
+        fields = open(f"/proc/{p.pid}/stat").read().rsplit(")", 1)[1].split()
+        ticks = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        clock = cpu_seconds([p.pid])
+        assert ticks > 0.05 and abs(clock - ticks) <= 2 / os.sysconf("SC_CLK_TCK") + 1e-3
+        before = cpu_seconds([p.pid])
+        p.stdin.write("x")  # a wake-up far shorter than a tick
+        p.stdin.flush()
+        time.sleep(0.05)
+        assert cpu_seconds([p.pid]) > before  # /proc's ticks would most likely read no change
+    finally:
+        p.stdin.close()
+        p.wait(timeout=10)
+    assert cpu_seconds([p.pid]) == 0.0  # gone: counted 0, not an error
