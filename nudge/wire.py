@@ -86,14 +86,7 @@ def fill(t: pb.Tensor, a, values: bool = False) -> pb.Tensor:
         arr = np.ascontiguousarray(a, dtype=FLOAT32)
     except (TypeError, ValueError) as e:
         raise WireError(f"cannot read the input as a float32 array: {e}") from None
-    t.shape.extend(arr.shape)
-    t.dtype = pb.DTYPE_FLOAT32
-    if values:
-        # tolist() hands protobuf Python floats in one go; extending with numpy scalars is ~20x slower
-        t.values.extend(arr.ravel().tolist())
-    else:
-        t.data = arr.tobytes()
-    return t
+    return fill_data(fill_header(t, arr.shape), arr, values)
 
 
 def fill_header(t: pb.Tensor, shape: tuple[int, ...]) -> pb.Tensor:
@@ -105,12 +98,13 @@ def fill_header(t: pb.Tensor, shape: tuple[int, ...]) -> pb.Tensor:
 
 
 def fill_data(t: pb.Tensor, a: np.ndarray, values: bool = False) -> pb.Tensor:
-    """Array ``a``'s numbers into Tensor ``t`` whose header (:func:`fill_header`) already states ``a``'s shape:
-    the same message :func:`fill` builds, with two field writes fewer."""
+    """Array ``a``'s numbers into Tensor ``t`` whose header (:func:`fill_header`) already states ``a``'s shape
+    (:func:`fill` is the two in turn)."""
     arr = np.asarray(a)
     if arr.dtype != FLOAT32:
         arr = arr.astype(FLOAT32)  # tobytes() writes C order whatever the strides
     if values:
+        # tolist() hands protobuf Python floats in one go; extending with numpy scalars is ~20x slower
         t.values.extend(arr.ravel().tolist())
     else:
         t.data = arr.tobytes()

@@ -22,7 +22,7 @@ def rounds_order(names: list[str], i: int) -> list[str]:
     """The order of round ``i``: rotated by one each round, so that every name takes every place in a round
     alike and no name follows itself across two rounds. (Reversing every other round, as this did before,
     made the first and the last name repeat at every other boundary: that call then found its own server's
-    caches warm, and measured ~80-100 µs faster in half its samples, the floor's echo among them.) With one or
+    caches warm and measured faster, the floor's echo among them: docs/scale.md.) With one or
     two names the order stays fixed, the only one that never repeats a name."""
     k = len(names)
     if k <= 2:
